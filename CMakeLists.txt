@@ -1,0 +1,64 @@
+cmake_minimum_required(VERSION 3.25)
+project(ibrflow VERSION 0.1.0 LANGUAGES C CXX)
+
+# SPDX-License-Identifier: GPL-3.0-or-later
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "" FORCE)
+endif()
+
+option(IBRFLOW_WERROR "Treat warnings as errors (CI)" OFF)
+option(IBRFLOW_BUILD_TESTS "Build tests and benchmarks" ON)
+option(IBRFLOW_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+# One layout for the build tree and the install tree, so the binary finds its
+# plugins at ../lib/ibrflow/plugins in both.
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_ARCHIVE_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(IBRFLOW_PLUGIN_OUTPUT_DIR ${PROJECT_BINARY_DIR}/lib/ibrflow/plugins)
+set(IBRFLOW_PLUGIN_INSTALL_DIR lib/ibrflow/plugins)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../lib")
+
+add_compile_options(-Wall -Wextra -Wpedantic)
+# GCC 12 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+if(IBRFLOW_WERROR)
+  add_compile_options(-Werror)
+endif()
+
+# Packages with a CMake config are found in CONFIG mode: CGAL's Find modules
+# would otherwise shadow them (see BUILD-NOTES).
+find_package(nlohmann_json 3.11 REQUIRED CONFIG)
+find_package(TBB 2021.8 REQUIRED CONFIG)
+find_package(spdlog 1.10 REQUIRED CONFIG)
+find_package(CLI11 2.1 REQUIRED CONFIG)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs quality)
+find_package(Threads REQUIRED)
+
+if(IBRFLOW_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest 1.12 REQUIRED CONFIG)
+  find_package(benchmark 1.7 REQUIRED CONFIG)
+  include(GoogleTest)
+endif()
+
+list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/framework/cmake)
+include(IbrflowPlugin)
+
+add_subdirectory(framework)
+add_subdirectory(nodes)
+add_subdirectory(plugins)
+if(IBRFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+
+include(IbrflowInstall)

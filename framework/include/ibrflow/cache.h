@@ -1,0 +1,86 @@
+// Content-addressed, crash-safe store of node outputs.
+//
+// <root>/<node type>/<key>/entry.json     written last: its presence makes the entry valid
+//                          /outputs/<port>/manifest.json + files
+//                          /log.txt, /stats.json
+// <root>/.staging/...      entries being computed; renamed into place when complete
+// <root>/lease.json        the run that holds the cache (pid, host, heartbeat)
+#pragma once
+
+#include "ibrflow/artifact.h"
+
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+
+namespace ibrflow {
+
+namespace fs = std::filesystem;
+
+class Cache {
+ public:
+  explicit Cache(fs::path root);
+  const fs::path& root() const { return root_; }
+
+  fs::path entry_dir(const std::string& type, const std::string& key) const;
+
+  // The entry's outputs when it is complete and every file verifies; a
+  // corrupt or partial entry is moved aside (so it is recomputed) and the
+  // reason returned through `why`.
+  std::optional<std::map<std::string, Artifact>> lookup(const std::string& type,
+                                                        const std::string& key,
+                                                        std::string* why = nullptr) const;
+
+  // A fresh staging folder for computing an entry.
+  fs::path make_staging(const std::string& type, const std::string& key) const;
+  // Writes entry.json into `staging` and renames it into place. If another
+  // run committed the same key meanwhile, keeps that one. Returns the outputs.
+  std::map<std::string, Artifact> commit(const fs::path& staging, const std::string& type,
+                                         const std::string& key, const json& entry_info) const;
+  // Removes leftover staging folders of dead runs.
+  void clean_staging() const;
+
+ private:
+  fs::path root_;
+};
+
+struct LeaseInfo {
+  long pid = 0;
+  std::string host;
+  double heartbeat = 0;  // seconds since epoch
+};
+
+// Held while a run uses the cache. A lease whose process is gone (same host)
+// or whose heartbeat is older than `stale_after` is taken over, so a crashed
+// run never leaves the cache locked.
+class Lease {
+ public:
+  static constexpr double kStaleAfterSeconds = 30.0;
+  // Throws CacheLocked if a live run holds it (unless force).
+  Lease(const fs::path& cache_root, bool force = false);
+  ~Lease();
+  Lease(const Lease&) = delete;
+  Lease& operator=(const Lease&) = delete;
+
+  static std::optional<LeaseInfo> read(const fs::path& cache_root);
+
+ private:
+  void beat();
+  fs::path file_;
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
+struct CacheLocked : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+// Process helpers used by the lease and by stats.
+std::string host_name();
+bool process_alive(long pid);
+
+}  // namespace ibrflow

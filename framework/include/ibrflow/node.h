@@ -1,0 +1,136 @@
+// The node API: what a node type declares and what its run() receives.
+#pragma once
+
+#include "ibrflow/artifact.h"
+#include "ibrflow/data_types.h"
+#include "ibrflow/params.h"
+
+#include <atomic>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace spdlog { class logger; }
+
+namespace ibrflow {
+
+namespace fs = std::filesystem;
+
+struct PortSpec {
+  std::string name;
+  DataType type = DataType::Value;
+  bool required = true;  // inputs only
+  bool multi = false;    // inputs only: accepts several links, in link order
+  std::string doc;
+};
+
+// Thrown by NodeContext::check_cancel(); the executor treats it as a clean stop.
+struct Cancelled : std::runtime_error {
+  Cancelled() : std::runtime_error("cancelled") {}
+};
+
+// Thrown for bad input the user can fix; the message names what is wrong.
+struct NodeError : std::runtime_error {
+  using std::runtime_error::runtime_error;
+};
+
+class CancelToken {
+ public:
+  void cancel() noexcept { flag_.store(true, std::memory_order_relaxed); }
+  bool cancelled() const noexcept { return flag_.load(std::memory_order_relaxed); }
+
+ private:
+  std::atomic<bool> flag_{false};
+};
+
+class NodeContext {
+ public:
+  virtual ~NodeContext() = default;
+
+  virtual const std::string& node_id() const = 0;
+
+  // Inputs: one artifact per link (empty for an unlinked optional input).
+  virtual std::vector<const Artifact*> inputs(const std::string& port) const = 0;
+  // The single artifact of a non-multi input; throws NodeError if unlinked.
+  const Artifact& input(const std::string& port) const;
+  bool has_input(const std::string& port) const { return !inputs(port).empty(); }
+
+  // The writer of an output port; every declared output must be written.
+  virtual ArtifactWriter& output(const std::string& port) = 0;
+
+  // Parameter values, already checked against their specs (defaults filled in).
+  virtual const json& params() const = 0;
+  template <class T> T param(const std::string& name) const { return params().at(name).get<T>(); }
+  // A path param resolved against the graph file's folder.
+  virtual fs::path path_param(const std::string& name) const = 0;
+
+  // fraction in [0,1]; cheap enough to call per item.
+  virtual void progress(double fraction, const std::string& message = {}) = 0;
+  virtual bool cancelled() const = 0;
+  void check_cancel() const {
+    if (cancelled()) throw Cancelled();
+  }
+  virtual spdlog::logger& log() = 0;
+  // A private folder removed after the run; also the place for temp files.
+  virtual const fs::path& scratch() const = 0;
+};
+
+using RunFn = std::function<void(NodeContext&)>;
+// Rewrites params saved by an older type version in place.
+using UpgradeFn = std::function<void(json& params, int from_version)>;
+
+struct NodeType {
+  std::string id;  // stable, dotted: "ibr.segment.slic"
+  int version = 1; // bump when results change: it is part of the cache key
+  std::string label;
+  std::string category;
+  std::string doc;
+  std::vector<PortSpec> inputs;
+  std::vector<PortSpec> outputs;
+  std::vector<ParamSpec> params;
+  RunFn run;
+  UpgradeFn upgrade;
+  std::string plugin;  // filled in by the registry
+
+  const PortSpec* find_input(const std::string& n) const;
+  const PortSpec* find_output(const std::string& n) const;
+  const ParamSpec* find_param(const std::string& n) const;
+  json default_params() const;
+};
+
+// Fluent declaration, so a node's descriptor reads as a table.
+class NodeTypeBuilder {
+ public:
+  NodeTypeBuilder(std::string id, int version);
+  NodeTypeBuilder& label(std::string s);
+  NodeTypeBuilder& category(std::string s);
+  NodeTypeBuilder& doc(std::string s);
+  NodeTypeBuilder& input(std::string name, DataType t, std::string doc, bool required = true);
+  NodeTypeBuilder& multi_input(std::string name, DataType t, std::string doc, bool required = true);
+  NodeTypeBuilder& output(std::string name, DataType t, std::string doc);
+  NodeTypeBuilder& param_int(std::string name, long long def, std::optional<double> min,
+                             std::optional<double> max, std::string unit, std::string doc);
+  NodeTypeBuilder& param_float(std::string name, double def, std::optional<double> min,
+                               std::optional<double> max, std::string unit, std::string doc);
+  NodeTypeBuilder& param_bool(std::string name, bool def, std::string doc);
+  NodeTypeBuilder& param_enum(std::string name, std::string def, std::vector<std::string> choices,
+                              std::string doc);
+  NodeTypeBuilder& param_string(std::string name, std::string def, std::string doc);
+  NodeTypeBuilder& param_path(std::string name, std::string def, std::string doc,
+                              bool is_input = true);
+  NodeTypeBuilder& param_vec(std::string name, std::vector<double> def, std::optional<double> min,
+                             std::optional<double> max, std::string unit, std::string doc);
+  // Marks the last param as not affecting results (left out of the cache key).
+  NodeTypeBuilder& no_invalidate();
+  NodeTypeBuilder& upgrade(UpgradeFn f);
+  NodeTypeBuilder& run(RunFn f);
+  NodeType build();
+
+ private:
+  NodeType t_;
+};
+
+}  // namespace ibrflow

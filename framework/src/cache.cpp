@@ -1,0 +1,222 @@
+#include "ibrflow/cache.h"
+
+#include "ibrflow/fsutil.h"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+
+namespace ibrflow {
+namespace {
+
+constexpr int kEntrySchema = 1;
+
+double now_seconds() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+// Renames a bad entry out of the way before deleting it, so no reader ever
+// sees it half-deleted.
+void discard(const fs::path& root, const fs::path& dir) {
+  std::error_code ec;
+  const fs::path trash = root / ".trash" / unique_name("entry");
+  fs::create_directories(trash.parent_path(), ec);
+  fs::rename(dir, trash, ec);
+  fs::remove_all(ec ? dir : trash, ec);
+}
+
+}  // namespace
+
+std::string host_name() {
+  char buf[256] = {};
+  if (::gethostname(buf, sizeof buf - 1) != 0) return "unknown";
+  return buf;
+}
+
+bool process_alive(long pid) {
+  if (pid <= 0) return false;
+  return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
+}
+
+Cache::Cache(fs::path root) : root_(fs::absolute(std::move(root))) {
+  fs::create_directories(root_ / ".staging");
+}
+
+fs::path Cache::entry_dir(const std::string& type, const std::string& key) const {
+  return root_ / type / key;
+}
+
+std::optional<std::map<std::string, Artifact>> Cache::lookup(const std::string& type,
+                                                             const std::string& key,
+                                                             std::string* why) const {
+  const fs::path dir = entry_dir(type, key);
+  auto bad = [&](const std::string& reason) -> std::optional<std::map<std::string, Artifact>> {
+    if (why) *why = reason;
+    discard(root_, dir);
+    return std::nullopt;
+  };
+  std::error_code ec;
+  if (!fs::exists(dir / "entry.json", ec)) {
+    if (why) *why = "not cached";
+    if (fs::exists(dir, ec)) discard(root_, dir);  // a folder without entry.json is partial
+    return std::nullopt;
+  }
+  json e;
+  try {
+    e = json::parse(read_file(dir / "entry.json"));
+  } catch (const std::exception& ex) {
+    return bad(std::string("corrupt entry.json: ") + ex.what());
+  }
+  if (!e.is_object() || e.value("ibrflow_entry", 0) != kEntrySchema || e.value("key", "") != key ||
+      !e.contains("outputs") || !e["outputs"].is_object())
+    return bad("entry.json does not describe this entry");
+  std::map<std::string, Artifact> out;
+  for (const auto& [port, digest] : e["outputs"].items()) {
+    try {
+      Artifact a = Artifact::open(dir / "outputs" / port);
+      if (!digest.is_string() || a.digest() != digest.get<std::string>())
+        return bad("manifest of output '" + port + "' changed after it was written");
+      if (auto err = a.verify()) return bad(*err);
+      out.emplace(port, std::move(a));
+    } catch (const std::exception& ex) {
+      return bad(std::string("output '") + port + "': " + ex.what());
+    }
+  }
+  return out;
+}
+
+fs::path Cache::make_staging(const std::string& type, const std::string& key) const {
+  const fs::path p = root_ / ".staging" / unique_name(type + "-" + key.substr(0, 16));
+  fs::create_directories(p);
+  return p;
+}
+
+std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std::string& type,
+                                              const std::string& key, const json& info) const {
+  json e = info;
+  e["ibrflow_entry"] = kEntrySchema;
+  e["node_type"] = type;
+  e["key"] = key;
+  json outs = json::object();
+  for (const auto& d : fs::directory_iterator(staging / "outputs"))
+    outs[d.path().filename().string()] = Artifact::open(d.path()).digest();
+  e["outputs"] = outs;
+  write_file_atomic(staging / "entry.json", e.dump(2) + "\n", false);
+
+  const fs::path dst = entry_dir(type, key);
+  fs::create_directories(dst.parent_path());
+  for (int attempt = 0; attempt < 3; ++attempt) {
+    if (::rename(staging.c_str(), dst.c_str()) == 0) break;
+    if (errno != ENOTEMPTY && errno != EEXIST)
+      throw std::runtime_error("cannot commit cache entry '" + dst.string() + "': " + std::strerror(errno));
+    // Another run committed the same key: keep a valid one, replace a bad one.
+    if (lookup(type, key)) {
+      std::error_code ec;
+      fs::remove_all(staging, ec);
+      break;
+    }
+  }
+  auto got = lookup(type, key);
+  if (!got) throw std::runtime_error("cache entry '" + dst.string() + "' did not verify after commit");
+  return *got;
+}
+
+void Cache::clean_staging() const {
+  std::error_code ec;
+  for (const auto& d : fs::directory_iterator(root_ / ".staging", ec)) {
+    // Names are "<type>-<key16>-<pid>-<n>-<rand>": the pid is the third field from the end.
+    const std::string n = d.path().filename().string();
+    std::size_t end = n.size();
+    long pid = -1;
+    for (int field = 0; field < 3 && end != std::string::npos; ++field) {
+      const auto dash = n.rfind('-', end - 1);
+      if (dash == std::string::npos) break;
+      if (field == 2) pid = std::strtol(n.c_str() + dash + 1, nullptr, 10);
+      end = dash;
+    }
+    if (pid == ::getpid() || process_alive(pid)) continue;
+    fs::remove_all(d.path(), ec);
+  }
+  fs::remove_all(root_ / ".trash", ec);
+}
+
+struct Lease::State {
+  std::mutex m;
+  std::condition_variable cv;
+  bool stop = false;
+  std::thread beater;
+};
+
+std::optional<LeaseInfo> Lease::read(const fs::path& cache_root) {
+  try {
+    const json j = json::parse(read_file(cache_root / "lease.json"));
+    return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(),
+                     j.at("heartbeat").get<double>()};
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+namespace {
+std::string lease_json() {
+  return json{{"pid", ::getpid()}, {"host", host_name()}, {"heartbeat", now_seconds()}}.dump() + "\n";
+}
+}  // namespace
+
+Lease::Lease(const fs::path& cache_root, bool force) : file_(cache_root / "lease.json"), state_(std::make_unique<State>()) {
+  fs::create_directories(cache_root);
+  for (;;) {
+    // Write the lease under a temp name, then link() it into place: link fails
+    // if a lease exists, so two runs can never both take it.
+    const fs::path tmp = cache_root / ("." + unique_name("lease"));
+    write_file_atomic(tmp, lease_json(), false);
+    const int rc = ::link(tmp.c_str(), file_.c_str());
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    if (rc == 0) break;
+    if (err != EEXIST)
+      throw std::runtime_error("cannot create '" + file_.string() + "': " + std::strerror(err));
+    const auto cur = read(cache_root);
+    const bool same_host = cur && cur->host == host_name();
+    const double age = cur ? now_seconds() - cur->heartbeat : 1e9;
+    const bool stale = !cur || age > kStaleAfterSeconds || (same_host && !process_alive(cur->pid));
+    if (!stale && !force)
+      throw CacheLocked("cache '" + cache_root.string() + "' is in use by pid " +
+                        std::to_string(cur->pid) + " on host " + cur->host + " (heartbeat " +
+                        std::to_string(static_cast<int>(age)) +
+                        " s ago); wait for it or pass --force-unlock");
+    const fs::path aside = cache_root / ("." + unique_name("stale-lease"));
+    if (::rename(file_.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
+  }
+  state_->beater = std::thread([this] {
+    std::unique_lock lk(state_->m);
+    while (!state_->cv.wait_for(lk, std::chrono::seconds(5), [this] { return state_->stop; })) beat();
+  });
+}
+
+void Lease::beat() {
+  try {
+    write_file_atomic(file_, lease_json(), false);
+  } catch (const std::exception&) {
+    // A missed heartbeat only makes the lease look older; the next one retries.
+  }
+}
+
+Lease::~Lease() {
+  {
+    std::lock_guard lk(state_->m);
+    state_->stop = true;
+  }
+  state_->cv.notify_all();
+  if (state_->beater.joinable()) state_->beater.join();
+  if (auto cur = read(file_.parent_path()); cur && cur->pid == ::getpid() && cur->host == host_name())
+    ::unlink(file_.c_str());
+}
+
+}  // namespace ibrflow

@@ -1,0 +1,298 @@
+#include "ibrflow/executor.h"
+
+#include "ibrflow/hash.h"
+#include "ibrflow/validate.h"
+#include "node_context.h"
+#include "run_stats.h"
+
+#include <oneapi/tbb/global_control.h>
+#include <oneapi/tbb/info.h>
+#include <oneapi/tbb/task_group.h>
+
+#include <algorithm>
+#include <atomic>
+#include <chrono>
+#include <deque>
+#include <mutex>
+
+namespace ibrflow {
+
+std::string_view to_string(NodeState s) {
+  switch (s) {
+    case NodeState::Pending: return "pending";
+    case NodeState::Cached: return "cached";
+    case NodeState::Running: return "running";
+    case NodeState::Done: return "done";
+    case NodeState::Failed: return "failed";
+    case NodeState::Skipped: return "skipped";
+    case NodeState::Cancelled: return "cancelled";
+  }
+  return "?";
+}
+
+bool RunResult::ok() const {
+  if (cancelled) return false;
+  for (const auto& n : nodes)
+    if (n.state != NodeState::Done && n.state != NodeState::Cached) return false;
+  return true;
+}
+
+const NodeStats* RunResult::find(const std::string& node) const {
+  for (const auto& n : nodes)
+    if (n.node == node) return &n;
+  return nullptr;
+}
+
+json RunResult::to_json(const Graph& g) const {
+  json nodes_j = json::array();
+  for (const auto& n : nodes) {
+    json outs = json::object();
+    for (const auto& [p, d] : n.outputs) outs[p] = d.string();
+    json o = {{"node", n.node},           {"type", n.type},       {"key", n.key},
+              {"state", to_string(n.state)}, {"cache_hit", n.cache_hit}, {"wall_s", n.wall_s},
+              {"cpu_s", n.cpu_s},         {"peak_rss_mb", n.peak_rss_mb},
+              {"rss_growth_mb", n.rss_growth_mb}, {"outputs", outs}};
+    if (!n.error.empty()) o["error"] = n.error;
+    nodes_j.push_back(o);
+  }
+  return {{"ibrflow_run_report", 1}, {"graph", g.id},     {"ok", ok()},
+          {"cancelled", cancelled},  {"wall_s", wall_s}, {"peak_rss_mb", peak_rss_mb()},
+          {"nodes", nodes_j}};
+}
+
+namespace {
+
+struct Plan {
+  std::vector<const GraphNode*> order;  // topological
+  std::map<std::string, const NodeType*> types;
+  std::map<std::string, std::vector<const Link*>> in_links;  // node -> links into it
+  std::map<std::string, std::vector<std::string>> downstream;
+};
+
+Plan make_plan(const Graph& g, const Registry& reg) {
+  Plan p;
+  std::map<std::string, int> indeg;
+  for (const auto& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t)
+      throw GraphInvalid("node '" + n.id + "' is a placeholder for unknown type '" + n.type +
+                         "': the graph cannot run until its plugin is loaded (" +
+                         reg.describe_sources() + ")");
+    p.types[n.id] = t;
+    indeg[n.id] = 0;
+  }
+  for (const auto& l : g.links) {
+    p.in_links[l.to.node].push_back(&l);
+    p.downstream[l.from.node].push_back(l.to.node);
+    ++indeg[l.to.node];
+  }
+  std::deque<const GraphNode*> ready;
+  for (const auto& n : g.nodes)
+    if (indeg[n.id] == 0) ready.push_back(&n);
+  while (!ready.empty()) {
+    const GraphNode* n = ready.front();
+    ready.pop_front();
+    p.order.push_back(n);
+    for (const auto& d : p.downstream[n->id])
+      if (--indeg[d] == 0) ready.push_back(g.find_node(d));
+  }
+  if (p.order.size() != g.nodes.size()) throw GraphInvalid("graph has a cycle");
+  return p;
+}
+
+std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p) {
+  std::map<std::string, std::string> keys;
+  for (const GraphNode* n : p.order) {
+    const NodeType& t = *p.types.at(n->id);
+    json params;
+    try {
+      params = resolve_params(g, *n, t);
+    } catch (const std::exception& e) {
+      throw GraphInvalid(e.what());
+    }
+    Sha256 h;
+    h.update("ibrflow-key-1\ntype=" + t.id + "\nversion=" + std::to_string(t.version) + "\n");
+    std::vector<const ParamSpec*> specs;
+    for (const auto& s : t.params) specs.push_back(&s);
+    std::sort(specs.begin(), specs.end(), [](auto* a, auto* b) { return a->name < b->name; });
+    for (const ParamSpec* s : specs) {
+      if (!s->invalidates) continue;
+      const json& v = params.at(s->name);
+      std::string text;
+      if (s->kind == ParamKind::Path) {
+        if (!s->path_is_input) continue;  // where to write, not what to compute
+        const std::string rel = v.get<std::string>();
+        if (rel.empty()) {
+          text = "none";
+        } else {
+          const fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : g.base_dir / rel;
+          try {
+            text = "content:" + sha256_tree(path);
+          } catch (const std::exception& e) {
+            throw GraphInvalid("node '" + n->id + "': param '" + s->name + "': " + e.what());
+          }
+        }
+      } else {
+        text = canonical_param(*s, v);
+      }
+      h.update("param " + s->name + "=" + text + "\n");
+    }
+    auto links = p.in_links.count(n->id) ? p.in_links.at(n->id) : std::vector<const Link*>{};
+    for (const Link* l : links)  // file order is link order for multi inputs
+      h.update("input " + l->to.port + "<-" + keys.at(l->from.node) + "." + l->from.port + "\n");
+    keys[n->id] = h.hex();
+  }
+  return keys;
+}
+
+}  // namespace
+
+std::map<std::string, std::string> Executor::keys(const Graph& g) const {
+  return compute_keys(g, make_plan(g, reg_));
+}
+
+RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn& on_event) {
+  const auto t0 = std::chrono::steady_clock::now();
+  Graph g = graph;
+  if (auto v = validate_graph(g, reg_); !v.ok()) throw GraphInvalid(v.summary());
+  const Plan plan = make_plan(g, reg_);
+  for (const auto& t : opt.targets)
+    if (!g.find_node(t)) throw GraphInvalid("unknown target node '" + t + "'");
+  for (const auto& t : opt.force)
+    if (!g.find_node(t)) throw GraphInvalid("unknown node '" + t + "' to force");
+  const auto keys = compute_keys(g, plan);
+
+  Lease lease(cache_.root(), opt.force_unlock);
+  cache_.clean_staging();
+
+  // Demand: walk up from the targets; a cached node cuts off its ancestors.
+  std::vector<std::string> targets = opt.targets;
+  if (targets.empty())
+    for (const auto& n : g.nodes)
+      if (!plan.downstream.count(n.id)) targets.push_back(n.id);
+
+  std::map<std::string, NodeStats> stats;
+  std::map<std::string, std::map<std::string, Artifact>> results;
+  std::set<std::string> to_compute;
+  std::vector<std::string> stack(targets.begin(), targets.end());
+  while (!stack.empty()) {
+    const std::string id = stack.back();
+    stack.pop_back();
+    if (stats.count(id)) continue;
+    const GraphNode& n = *g.find_node(id);
+    NodeStats& s = stats[id];
+    s.node = id;
+    s.type = n.type;
+    s.key = keys.at(id);
+    if (!opt.force.count(id)) {
+      if (auto hit = cache_.lookup(n.type, s.key)) {
+        s.state = NodeState::Cached;
+        s.cache_hit = true;
+        for (const auto& [port, a] : *hit) s.outputs[port] = a.dir();
+        results[id] = std::move(*hit);
+        continue;
+      }
+    }
+    to_compute.insert(id);
+    if (plan.in_links.count(id))
+      for (const Link* l : plan.in_links.at(id)) stack.push_back(l->from.node);
+  }
+
+  std::mutex mu;  // guards stats, results and events
+  auto emit = [&](RunEvent::Kind k, const NodeStats& s, double f = 0, const std::string& m = {}) {
+    if (on_event) on_event(RunEvent{k, &s, f, m});
+  };
+  for (const auto& [id, s] : stats)
+    if (s.cache_hit) emit(RunEvent::Kind::Finished, s);
+
+  CancelToken own_cancel;
+  CancelToken& cancel = opt.cancel ? *opt.cancel : own_cancel;
+  std::map<std::string, std::atomic<int>> waiting;
+  for (const auto& id : to_compute) {
+    int deps = 0;
+    if (plan.in_links.count(id))
+      for (const Link* l : plan.in_links.at(id)) deps += to_compute.count(l->from.node) ? 1 : 0;
+    waiting[id].store(deps);
+  }
+
+  const int jobs = opt.jobs > 0 ? opt.jobs
+                                : static_cast<int>(oneapi::tbb::info::default_concurrency());
+  oneapi::tbb::global_control limit(oneapi::tbb::global_control::max_allowed_parallelism,
+                                    static_cast<std::size_t>(std::max(1, jobs)));
+  oneapi::tbb::task_group tg;
+  std::function<void(const std::string&)> launch;
+
+  auto finish_node = [&](const std::string& id) {
+    // Called with mu held: release or skip dependents.
+    for (const auto& d : plan.downstream.count(id) ? plan.downstream.at(id) : std::vector<std::string>{}) {
+      if (!to_compute.count(d)) continue;
+      if (--waiting[d] == 0) tg.run([&, d] { launch(d); });
+    }
+  };
+
+  launch = [&](const std::string& id) {
+    const GraphNode& n = *g.find_node(id);
+    const NodeType& t = *plan.types.at(id);
+    NodeStats* s;
+    std::map<std::string, std::vector<const Artifact*>> inputs;
+    std::string blocked;
+    {
+      std::lock_guard lk(mu);
+      s = &stats[id];
+      if (plan.in_links.count(id))
+        for (const Link* l : plan.in_links.at(id)) {
+          const NodeStats& up = stats[l->from.node];
+          if (up.state != NodeState::Done && up.state != NodeState::Cached) {
+            blocked = "upstream node '" + l->from.node + "' " + std::string(to_string(up.state));
+            break;
+          }
+          inputs[l->to.port].push_back(&results[l->from.node].at(l->from.port));
+        }
+      if (blocked.empty() && cancel.cancelled()) blocked = "cancelled before start";
+      if (!blocked.empty()) {
+        s->state = cancel.cancelled() ? NodeState::Cancelled : NodeState::Skipped;
+        s->error = blocked;
+        emit(RunEvent::Kind::Finished, *s);
+        finish_node(id);
+        return;
+      }
+      s->state = NodeState::Running;
+      emit(RunEvent::Kind::Started, *s);
+    }
+    auto on_progress = [&, s](double f, const std::string& m) {
+      std::lock_guard lk(mu);
+      emit(RunEvent::Kind::Progress, *s, f, m);
+    };
+    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress);
+    std::lock_guard lk(mu);
+    s->state = r.state;
+    s->error = r.error;
+    s->wall_s = r.wall_s;
+    s->cpu_s = r.cpu_s;
+    s->peak_rss_mb = r.peak_rss_mb;
+    s->rss_growth_mb = r.rss_growth_mb;
+    if (r.state == NodeState::Done) {
+      for (const auto& [port, a] : r.outputs) s->outputs[port] = a.dir();
+      results[id] = std::move(r.outputs);
+    }
+    emit(RunEvent::Kind::Finished, *s);
+    finish_node(id);
+  };
+
+  {
+    std::vector<std::string> roots;
+    for (const auto& id : to_compute)
+      if (waiting[id].load() == 0) roots.push_back(id);
+    for (const auto& id : roots) tg.run([&, id] { launch(id); });
+    tg.wait();
+  }
+
+  RunResult res;
+  for (const GraphNode* n : plan.order)
+    if (stats.count(n->id)) res.nodes.push_back(stats[n->id]);
+  res.cancelled = cancel.cancelled();
+  res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  return res;
+}
+
+}  // namespace ibrflow

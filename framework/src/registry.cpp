@@ -1,0 +1,174 @@
+#include "ibrflow/registry.h"
+
+#include "ibrflow/plugin.h"
+
+#include <dlfcn.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace ibrflow {
+namespace {
+
+std::string check_descriptor(const NodeType& t) {
+  if (t.id.empty()) return "node type with an empty id";
+  for (char c : t.id)
+    if (!(std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) ||
+          c == '.' || c == '_' || c == '-'))
+      return "node type id '" + t.id + "' may hold only a-z, 0-9, '.', '_' and '-'";
+  if (t.version < 1) return "node type '" + t.id + "' has version < 1";
+  if (!t.run) return "node type '" + t.id + "' has no run function";
+  std::set<std::string> names;
+  for (const auto* list : {&t.inputs, &t.outputs})
+    for (const auto& p : *list)
+      if (p.name.empty() || !names.insert((list == &t.inputs ? "in:" : "out:") + p.name).second)
+        return "node type '" + t.id + "' has an empty or duplicate port '" + p.name + "'";
+  names.clear();
+  for (const auto& p : t.params) {
+    if (p.name.empty() || !names.insert(p.name).second)
+      return "node type '" + t.id + "' has an empty or duplicate param '" + p.name + "'";
+    if (auto e = check_param(p, p.default_value))
+      return "node type '" + t.id + "': default of " + *e;
+  }
+  return {};
+}
+
+}  // namespace
+
+void Registry::add(NodeType t, const std::string& plugin) {
+  if (auto e = check_descriptor(t); !e.empty()) throw std::runtime_error(e);
+  if (auto it = types_.find(t.id); it != types_.end())
+    throw std::runtime_error("duplicate node type '" + t.id + "': registered by plugin '" +
+                             it->second.plugin + "' and again by '" + plugin + "'");
+  t.plugin = plugin;
+  std::string id = t.id;
+  types_.emplace(std::move(id), std::move(t));
+}
+
+const NodeType* Registry::find(const std::string& id) const {
+  auto it = types_.find(id);
+  return it == types_.end() ? nullptr : &it->second;
+}
+
+std::vector<const NodeType*> Registry::types() const {
+  std::vector<const NodeType*> v;
+  for (const auto& [id, t] : types_) v.push_back(&t);
+  return v;
+}
+
+const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
+  PluginStatus st;
+  st.file = file;
+  st.name = file.stem().string();
+  auto fail = [&](std::string why) -> const PluginStatus& {
+    st.state = PluginState::LoadError;
+    st.error = std::move(why);
+    plugins_.push_back(std::move(st));
+    return plugins_.back();
+  };
+  void* h = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (!h) {
+    const char* e = ::dlerror();
+    return fail(std::string("dlopen failed: ") + (e ? e : "unknown error"));
+  }
+  auto entry = reinterpret_cast<IbrflowPluginEntry>(::dlsym(h, IBRFLOW_PLUGIN_ENTRY_NAME));
+  if (!entry) {
+    ::dlclose(h);
+    return fail("no entry point '" IBRFLOW_PLUGIN_ENTRY_NAME "' (not an ibrflow plugin?)");
+  }
+  const IbrflowPluginInfo* info = entry();
+  if (!info) {
+    ::dlclose(h);
+    return fail("entry point returned no plugin info");
+  }
+  if (info->abi != IBRFLOW_PLUGIN_ABI) {
+    ::dlclose(h);
+    return fail("plugin ABI " + std::to_string(info->abi) + " does not match the runtime's ABI " +
+                std::to_string(IBRFLOW_PLUGIN_ABI) + "; rebuild the plugin");
+  }
+  if (info->name && *info->name) st.name = info->name;
+  for (const auto& p : plugins_)
+    if (p.state == PluginState::Loaded && p.name == st.name) {
+      ::dlclose(h);
+      return fail("a plugin named '" + st.name + "' is already loaded from '" + p.file.string() + "'");
+    }
+  // Register into a scratch registry first, so a plugin that fails half-way
+  // (e.g. a duplicate id) adds nothing.
+  Registry staged;
+  const char* err = info->register_types(&staged);
+  if (err) {
+    // Handles stay open: the error string lives in the plugin.
+    handles_.push_back(h);
+    return fail(std::string("registration failed: ") + err);
+  }
+  for (auto& [id, t] : staged.types_)
+    if (auto it = types_.find(id); it != types_.end()) {
+      handles_.push_back(h);
+      return fail("duplicate node type '" + id + "': already registered by plugin '" +
+                  it->second.plugin + "'");
+    }
+  for (auto& [id, t] : staged.types_) {
+    st.node_types.push_back(id);
+    t.plugin = st.name;
+    types_.emplace(id, std::move(t));
+  }
+  handles_.push_back(h);
+  plugins_.push_back(std::move(st));
+  return plugins_.back();
+}
+
+void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool use_env) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> all = dirs;
+  if (use_env)
+    if (const char* env = std::getenv("IBRFLOW_PLUGIN_PATH")) {
+      std::stringstream ss(env);
+      std::string d;
+      while (std::getline(ss, d, ':'))
+        if (!d.empty()) all.emplace_back(d);
+    }
+  for (const auto& d : all) {
+    const fs::path dir = fs::weakly_canonical(d);
+    if (std::find(searched_.begin(), searched_.end(), dir) != searched_.end()) continue;
+    searched_.push_back(dir);
+    std::error_code ec;
+    if (!fs::is_directory(dir, ec)) continue;
+    std::vector<fs::path> files;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path());
+    std::sort(files.begin(), files.end());
+    for (const auto& f : files) load_plugin(f);
+  }
+}
+
+std::string Registry::describe_sources() const {
+  std::string s = "loaded plugins: ";
+  if (plugins_.empty()) s += "(none)";
+  for (std::size_t i = 0; i < plugins_.size(); ++i) {
+    const auto& p = plugins_[i];
+    s += (i ? ", " : "") + p.name +
+         (p.state == PluginState::Loaded ? "" : " (load error: " + p.error + ")");
+  }
+  s += "; searched folders: ";
+  if (searched_.empty()) s += "(none)";
+  for (std::size_t i = 0; i < searched_.size(); ++i) s += (i ? ", " : "") + searched_[i].string();
+  return s;
+}
+
+std::vector<std::filesystem::path> default_plugin_dirs() {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (ec) return {};
+  const fs::path bin = exe.parent_path();
+  // Build tree: <build>/bin/ibrflow + <build>/lib/ibrflow/plugins;
+  // install tree: <prefix>/bin + <prefix>/lib/ibrflow/plugins.
+  return {bin / ".." / "lib" / "ibrflow" / "plugins"};
+}
+
+}  // namespace ibrflow

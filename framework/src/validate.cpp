@@ -1,0 +1,224 @@
+#include "ibrflow/validate.h"
+
+#include <functional>
+#include <map>
+#include <set>
+#include <sstream>
+#include <stdexcept>
+
+namespace ibrflow {
+
+bool Validation::ok() const {
+  for (const auto& d : diagnostics)
+    if (d.level == Diagnostic::Level::Error) return false;
+  return true;
+}
+
+std::string Validation::summary() const {
+  std::string s;
+  for (const auto& d : diagnostics)
+    s += std::string(d.level == Diagnostic::Level::Error ? "error: " : "warning: ") +
+         (d.node.empty() ? "" : "node '" + d.node + "': ") + d.message + "\n";
+  return s;
+}
+
+namespace {
+
+bool is_input_ref(const json& v) {
+  return v.is_object() && v.size() == 1 && v.contains("input") && v["input"].is_string();
+}
+
+void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& out) {
+  auto err = [&](std::string m) { out.diagnostics.push_back({Diagnostic::Level::Error, n.id, m}); };
+  for (const auto& [name, v] : n.params.items()) {
+    const ParamSpec* spec = t.find_param(name);
+    if (!spec) {
+      std::string known;
+      for (const auto& p : t.params) known += (known.empty() ? "" : ", ") + p.name;
+      err("unknown param '" + name + "' for type '" + t.id + "' (known: " +
+          (known.empty() ? "none" : known) + ")");
+      continue;
+    }
+    if (is_input_ref(v)) {
+      const std::string in = v["input"].get<std::string>();
+      const GraphInput* gi = g.find_input(in);
+      if (!gi) {
+        err("param '" + name + "' refers to unknown graph input '" + in + "'");
+        continue;
+      }
+      if (!gi->default_value.is_null())
+        if (auto e = check_param(*spec, gi->default_value))
+          err("graph input '" + in + "' feeds " + *e);
+      continue;
+    }
+    if (auto e = check_param(*spec, v)) err(*e);
+  }
+}
+
+}  // namespace
+
+Validation validate_graph(Graph& g, const Registry& reg) {
+  Validation out;
+  auto err = [&](const std::string& node, std::string m) {
+    out.diagnostics.push_back({Diagnostic::Level::Error, node, std::move(m)});
+  };
+
+  std::map<std::string, const NodeType*> types;  // known nodes only
+  for (auto& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t) {
+      err(n.id, "unknown node type '" + n.type + "' (kept as a placeholder; " +
+                    reg.describe_sources() + ")");
+      continue;
+    }
+    if (n.version > t->version) {
+      err(n.id, "saved with version " + std::to_string(n.version) + " of '" + n.type +
+                    "', newer than the loaded plugin '" + t->plugin + "' (version " +
+                    std::to_string(t->version) + "); update the plugin");
+      continue;
+    }
+    if (n.version < t->version) {
+      if (t->upgrade) {
+        try {
+          t->upgrade(n.params, n.version);
+          n.version = t->version;
+        } catch (const std::exception& e) {
+          err(n.id, "upgrade of '" + n.type + "' from version " + std::to_string(n.version) +
+                        " failed: " + e.what());
+          continue;
+        }
+      } else {
+        out.diagnostics.push_back({Diagnostic::Level::Warning, n.id,
+                                   "saved with version " + std::to_string(n.version) + " of '" +
+                                       n.type + "'; loaded as version " +
+                                       std::to_string(t->version) + " (no upgrade needed)"});
+        n.version = t->version;
+      }
+    }
+    types[n.id] = t;
+    check_params(g, n, *t, out);
+  }
+
+  for (const auto& in : g.inputs)
+    if (in.default_value.is_null())
+      out.diagnostics.push_back({Diagnostic::Level::Warning, "",
+                                 "graph input '" + in.name + "' has no value; set it with --set " +
+                                     in.name + "=..."});
+
+  // Links: endpoints exist, types match, one link per non-multi input.
+  std::map<std::pair<std::string, std::string>, int> fan_in;
+  std::map<std::string, std::set<std::string>> edges;
+  for (const auto& l : g.links) {
+    const std::string ls = "link '" + to_string(l) + "'";
+    const GraphNode* a = g.find_node(l.from.node);
+    const GraphNode* b = g.find_node(l.to.node);
+    if (!a) err("", ls + ": unknown node '" + l.from.node + "'");
+    if (!b) err("", ls + ": unknown node '" + l.to.node + "'");
+    if (!a || !b) continue;
+    edges[a->id].insert(b->id);
+    auto ta = types.find(a->id), tb = types.find(b->id);
+    if (ta == types.end() || tb == types.end()) continue;  // placeholder: already reported
+    const PortSpec* out_port = ta->second->find_output(l.from.port);
+    const PortSpec* in_port = tb->second->find_input(l.to.port);
+    if (!out_port) err(a->id, ls + ": unknown output port '" + l.from.port + "' of type '" + a->type + "'");
+    if (!in_port) err(b->id, ls + ": unknown input port '" + l.to.port + "' of type '" + b->type + "'");
+    if (!out_port || !in_port) continue;
+    if (out_port->type != in_port->type)
+      err(b->id, ls + ": incompatible types, output '" + l.from.port + "' is " +
+                     std::string(to_string(out_port->type)) + " but input '" + l.to.port +
+                     "' takes " + std::string(to_string(in_port->type)));
+    if (++fan_in[{b->id, l.to.port}] == 2 && !in_port->multi)
+      err(b->id, "input '" + l.to.port + "' has more than one link but takes one");
+  }
+
+  for (const auto& [id, t] : types)
+    for (const auto& p : t->inputs)
+      if (p.required && !fan_in.count({id, p.name}))
+        err(id, "required input '" + p.name + "' (" + std::string(to_string(p.type)) +
+                    ") is not linked");
+
+  // Cycles: DFS with colours; report the nodes on the first cycle found.
+  std::map<std::string, int> colour;
+  std::vector<std::string> stack;
+  std::function<bool(const std::string&)> dfs = [&](const std::string& u) {
+    colour[u] = 1;
+    stack.push_back(u);
+    for (const auto& v : edges[u]) {
+      if (colour[v] == 1) {
+        std::string cyc;
+        bool on = false;
+        for (const auto& s : stack) {
+          if (s == v) on = true;
+          if (on) cyc += s + " -> ";
+        }
+        err("", "cycle: " + cyc + v);
+        return true;
+      }
+      if (colour[v] == 0 && dfs(v)) return true;
+    }
+    stack.pop_back();
+    colour[u] = 2;
+    return false;
+  };
+  for (const auto& n : g.nodes)
+    if (colour[n.id] == 0 && dfs(n.id)) break;
+  return out;
+}
+
+json resolve_params(const Graph& g, const GraphNode& n, const NodeType& t) {
+  json p = t.default_params();
+  for (const auto& [k, v] : n.params.items()) {
+    if (is_input_ref(v)) {
+      const GraphInput* gi = g.find_input(v["input"].get<std::string>());
+      if (gi && !gi->default_value.is_null()) p[k] = gi->default_value;
+      if (gi && gi->default_value.is_null())
+        throw std::invalid_argument("node '" + n.id + "': graph input '" + gi->name +
+                                    "' has no value; set it with --set " + gi->name + "=...");
+    } else {
+      p[k] = v;
+    }
+  }
+  return p;
+}
+
+void apply_override(Graph& g, const Registry& reg, const std::string& a) {
+  const auto eq = a.find('=');
+  if (eq == std::string::npos || eq == 0)
+    throw std::invalid_argument("--set '" + a + "': expected node.param=value or input=value");
+  const std::string lhs = a.substr(0, eq), rhs = a.substr(eq + 1);
+  json value;
+  try {
+    value = json::parse(rhs);
+  } catch (const json::exception&) {
+    value = rhs;  // bare words are strings: --set scene=/data/castle
+  }
+  const auto dot = lhs.find('.');
+  if (dot == std::string::npos) {
+    for (auto& in : g.inputs)
+      if (in.name == lhs) {
+        if ((in.kind == ParamKind::String || in.kind == ParamKind::Path || in.kind == ParamKind::Enum) &&
+            !value.is_string())
+          value = rhs;
+        in.default_value = value;
+        return;
+      }
+    std::string known;
+    for (const auto& in : g.inputs) known += (known.empty() ? "" : ", ") + in.name;
+    throw std::invalid_argument("--set '" + a + "': unknown graph input '" + lhs + "' (inputs: " +
+                                (known.empty() ? "none" : known) + ")");
+  }
+  const std::string node = lhs.substr(0, dot), param = lhs.substr(dot + 1);
+  GraphNode* n = g.find_node(node);
+  if (!n) throw std::invalid_argument("--set '" + a + "': unknown node '" + node + "'");
+  const NodeType* t = reg.find(n->type);
+  if (!t) throw std::invalid_argument("--set '" + a + "': node '" + node + "' has unknown type '" + n->type + "'");
+  const ParamSpec* s = t->find_param(param);
+  if (!s) throw std::invalid_argument("--set '" + a + "': node '" + node + "' (" + n->type + ") has no param '" + param + "'");
+  if ((s->kind == ParamKind::String || s->kind == ParamKind::Path || s->kind == ParamKind::Enum) &&
+      !value.is_string())
+    value = rhs;
+  if (auto e = check_param(*s, value)) throw std::invalid_argument("--set '" + a + "': " + *e);
+  n->params[param] = value;
+}
+
+}  // namespace ibrflow

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every Debian package ibrflow needs to build, test and run.
+# Idempotent: apt-get skips what is already installed. Debian 12 (bookworm).
+set -euo pipefail
+
+PACKAGES=(
+  # toolchain
+  g++ cmake ninja-build pkg-config git
+  # libraries (see docs/ARCHITECTURE.md for who uses what)
+  libeigen3-dev libopencv-dev libopencv-contrib-dev libcgal-dev libopenmesh-dev
+  libceres-dev libimgui-dev libglfw3-dev libtbb-dev nlohmann-json3-dev
+  libassimp-dev libspdlog-dev libcli11-dev libegl-dev libgl1-mesa-dri libgl-dev
+  libmaxflow-dev libstb-dev
+  # tests, benchmarks, fuzzing, headless windows
+  libbenchmark-dev libgtest-dev libgmock-dev clang libclang-rt-14-dev xvfb xauth
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -eq 0 ]; then
+  echo "setup: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+echo "setup: installing ${#missing[@]} packages: ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
