@@ -1,0 +1,116 @@
+#include "testnodes.h"
+
+#include "ibrflow/fsutil.h"
+#include "ibrflow/plugin.h"
+
+#include <chrono>
+#include <thread>
+
+namespace ibrflow::testnodes {
+namespace {
+
+double value_of(const Artifact& a) {
+  return json::parse(read_file(a.file("value.json"))).at("value").get<double>();
+}
+
+void write_value(NodeContext& ctx, double v) {
+  ctx.output("out").write_json("value.json", json{{"value", v}});
+}
+
+}  // namespace
+
+std::atomic<int>& run_count() {
+  static std::atomic<int> n{0};
+  return n;
+}
+
+double read_value(const std::filesystem::path& dir) { return value_of(Artifact::open(dir)); }
+
+void register_all(Registry& r) {
+  r.add(NodeTypeBuilder("test.const", 1)
+            .doc("Outputs a constant.")
+            .output("out", DataType::Value, "the constant")
+            .param_float("value", 0.0, std::nullopt, std::nullopt, "", "value to output")
+            .param_int("verbosity", 0, 0, 3, "", "log detail (does not change results)")
+            .no_invalidate()
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              write_value(ctx, ctx.param<double>("value"));
+            })
+            .build());
+  r.add(NodeTypeBuilder("test.add", 2)
+            .doc("a + b + bias.")
+            .input("a", DataType::Value, "first term")
+            .input("b", DataType::Value, "second term", false)
+            .output("out", DataType::Value, "sum")
+            .param_float("bias", 0.0, -1e6, 1e6, "", "added to the sum")
+            .upgrade([](json& p, int from) {
+              // Version 1 called the bias "offset".
+              if (from < 2 && p.contains("offset")) {
+                p["bias"] = p["offset"];
+                p.erase("offset");
+              }
+            })
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              double s = value_of(ctx.input("a")) + ctx.param<double>("bias");
+              if (ctx.has_input("b")) s += value_of(ctx.input("b"));
+              ctx.progress(1.0, "added");
+              write_value(ctx, s);
+            })
+            .build());
+  r.add(NodeTypeBuilder("test.sum", 1)
+            .doc("Sum of every linked value, and the values in link order.")
+            .multi_input("in", DataType::Value, "terms")
+            .output("out", DataType::Value, "sum")
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              double s = 0;
+              json order = json::array();
+              for (const Artifact* a : ctx.inputs("in")) {
+                s += value_of(*a);
+                order.push_back(value_of(*a));
+              }
+              ctx.output("out").write_json("value.json", json{{"value", s}, {"order", order}});
+            })
+            .build());
+  r.add(NodeTypeBuilder("test.fail", 1)
+            .doc("Always throws.")
+            .input("in", DataType::Value, "ignored", false)
+            .output("out", DataType::Value, "never written")
+            .param_string("message", "boom", "exception message")
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              ctx.output("out").write_text("partial.txt", "half");
+              throw NodeError(ctx.param<std::string>("message"));
+            })
+            .build());
+  r.add(NodeTypeBuilder("test.wait", 1)
+            .doc("Waits, checking for cancellation every millisecond.")
+            .input("in", DataType::Value, "passed through", false)
+            .output("out", DataType::Value, "the input value, or 0")
+            .param_float("seconds", 0.05, 0, 3600, "s", "how long to wait")
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              const auto end = std::chrono::steady_clock::now() +
+                               std::chrono::duration<double>(ctx.param<double>("seconds"));
+              ctx.output("out").write_text("partial.txt", "half");
+              while (std::chrono::steady_clock::now() < end) {
+                ctx.check_cancel();
+                std::this_thread::sleep_for(std::chrono::milliseconds(1));
+              }
+              write_value(ctx, ctx.has_input("in") ? value_of(ctx.input("in")) : 0.0);
+            })
+            .build());
+  r.add(NodeTypeBuilder("test.file", 1)
+            .doc("Size of an input file.")
+            .output("out", DataType::Value, "size in bytes")
+            .param_path("path", "", "file to measure")
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              write_value(ctx, static_cast<double>(std::filesystem::file_size(ctx.path_param("path"))));
+            })
+            .build());
+}
+
+}  // namespace ibrflow::testnodes
