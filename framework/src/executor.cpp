@@ -93,8 +93,9 @@ Plan make_plan(const Graph& g, const Registry& reg) {
     const GraphNode* n = ready.front();
     ready.pop_front();
     p.order.push_back(n);
-    for (const auto& d : p.downstream[n->id])
-      if (--indeg[d] == 0) ready.push_back(g.find_node(d));
+    if (auto it = p.downstream.find(n->id); it != p.downstream.end())
+      for (const auto& d : it->second)
+        if (--indeg[d] == 0) ready.push_back(g.find_node(d));
   }
   if (p.order.size() != g.nodes.size()) throw GraphInvalid("graph has a cycle");
   return p;

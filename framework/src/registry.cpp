@@ -86,9 +86,9 @@ const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
     ::dlclose(h);
     return fail("entry point returned no plugin info");
   }
-  if (info->abi != IBRFLOW_PLUGIN_ABI) {
-    ::dlclose(h);
-    return fail("plugin ABI " + std::to_string(info->abi) + " does not match the runtime's ABI " +
+  if (const std::uint32_t abi = info->abi; abi != IBRFLOW_PLUGIN_ABI) {
+    ::dlclose(h);  // info lives in the plugin: read nothing from it after this
+    return fail("plugin ABI " + std::to_string(abi) + " does not match the runtime's ABI " +
                 std::to_string(IBRFLOW_PLUGIN_ABI) + "; rebuild the plugin");
   }
   if (info->name && *info->name) st.name = info->name;

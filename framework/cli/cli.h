@@ -1,0 +1,81 @@
+// Shared pieces of the `ibrflow` command-line tool.
+#pragma once
+
+#include "ibrflow/graph.h"
+#include "ibrflow/registry.h"
+#include "ibrflow/validate.h"
+
+#include <filesystem>
+#include <set>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace ibrflow::cli {
+
+namespace fs = std::filesystem;
+
+// Scripts branch on these, so they are part of the interface (docs/CLI.md).
+enum Exit : int {
+  kOk = 0,
+  kUsage = 1,      // bad arguments, unreadable or unwritable files
+  kInvalid = 2,    // the graph does not validate
+  kFailed = 3,     // one or more nodes failed
+  kCancelled = 4,  // Ctrl-C / SIGTERM
+  kLocked = 5,     // another live run holds the cache
+};
+
+// Thrown by commands to stop with one line of explanation and an exit code.
+struct CliError : std::runtime_error {
+  CliError(int code, const std::string& what) : std::runtime_error(what), code(code) {}
+  int code;
+};
+
+struct NodesOptions {
+  bool json = false;
+};
+struct DescribeOptions {
+  std::string type;
+  bool json = false;
+};
+struct ValidateOptions {
+  fs::path graph;
+  std::vector<std::string> sets;
+  bool json = false;
+};
+struct RunCmdOptions {
+  fs::path graph;
+  std::vector<std::string> sets;
+  std::vector<std::string> targets;
+  std::set<std::string> force;
+  fs::path out;    // empty: ./out/<graph id or file stem>
+  fs::path cache;  // empty: default_cache_dir()
+  fs::path report;
+  int jobs = 0;
+  bool json = false;
+  bool force_unlock = false;
+  bool verbose = false;
+};
+
+int cmd_nodes(const Registry& reg, const NodesOptions& o);
+int cmd_describe(const Registry& reg, const DescribeOptions& o);
+int cmd_validate(const Registry& reg, const ValidateOptions& o);
+int cmd_run(const Registry& reg, const RunCmdOptions& o);
+
+// A graph file after --set overrides and validation. A file that is not a
+// graph at all yields one diagnostic holding the GraphParseError message.
+struct LoadedGraph {
+  Graph graph;
+  std::vector<Diagnostic> diagnostics;
+  bool ok = false;
+};
+// Throws CliError(kUsage) for an unreadable file or a bad --set.
+LoadedGraph load_graph(const Registry& reg, const fs::path& file,
+                       const std::vector<std::string>& sets);
+// "file: error: node 'x': ..." lines on stderr.
+void print_diagnostics(const fs::path& file, const std::vector<Diagnostic>& diags);
+
+// $IBRFLOW_CACHE, else $XDG_CACHE_HOME/ibrflow, else ~/.cache/ibrflow.
+fs::path default_cache_dir();
+
+}  // namespace ibrflow::cli

@@ -1,0 +1,135 @@
+// `ibrflow`: list node types, validate and run graphs from the shell.
+#include "cli.h"
+
+#include <CLI/CLI.hpp>
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
+
+#include <iostream>
+
+namespace {
+
+using namespace ibrflow;
+using namespace ibrflow::cli;
+
+constexpr const char* kFooter = R"(Exit codes:
+  0  success
+  1  usage or I/O error (bad option or --set, unknown target, unreadable file)
+  2  invalid graph (every diagnostic is printed)
+  3  one or more nodes failed (the others still ran and were cached)
+  4  cancelled (Ctrl-C or SIGTERM; a second Ctrl-C exits at once)
+  5  the cache is locked by another live run (see --force-unlock)
+
+Environment:
+  IBRFLOW_PLUGIN_PATH  ':'-separated plugin folders, searched after --plugin-dir
+                       and the folder installed with this binary
+  IBRFLOW_CACHE        cache folder (default $XDG_CACHE_HOME/ibrflow or ~/.cache/ibrflow)
+
+See docs/CLI.md for examples.)";
+
+Registry load_registry(const std::vector<fs::path>& dirs, bool verbose) {
+  Registry reg;
+  std::vector<fs::path> all = dirs;
+  for (const auto& d : default_plugin_dirs()) all.push_back(d);
+  reg.load_plugins(all);
+  if (verbose) {
+    for (const auto& d : reg.searched_dirs()) spdlog::debug("searched plugin folder {}", d.string());
+    for (const auto& p : reg.plugins())
+      spdlog::debug("plugin {} ({}): {}", p.name, p.file.string(),
+                    p.state == PluginState::Loaded ? "loaded" : "load error: " + p.error);
+  }
+  return reg;
+}
+
+void setup_logging(bool verbose) {
+  // Node warnings go through the default logger; stdout must stay clean for --json.
+  auto log = spdlog::stderr_color_mt("ibrflow");
+  log->set_pattern("%^%l%$: %v");
+  log->set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
+  spdlog::set_default_logger(log);
+}
+
+// Options shared by `validate` and `run`.
+void add_graph_options(CLI::App* sub, fs::path& graph, std::vector<std::string>& sets, bool& json) {
+  sub->add_option("GRAPH", graph, "graph file (.json)")->required();
+  sub->add_option("--set", sets,
+                  "override a param (node.param=value) or a graph input (input=value); "
+                  "the value is JSON, or else a string")
+      ->type_name("ASSIGN");
+  sub->add_flag("--json", json, "machine-readable output on stdout");
+}
+
+int run_main(int argc, char** argv) {
+  CLI::App app{"ibrflow: run cached dataflow graphs of plugin node types", "ibrflow"};
+  app.footer(kFooter);
+  app.set_version_flag("--version", std::string("ibrflow ") + IBRFLOW_VERSION);
+  app.require_subcommand(1);
+  // Lets global options follow the subcommand: `ibrflow run g.json -v`.
+  app.fallthrough();
+
+  std::vector<fs::path> plugin_dirs;
+  bool verbose = false;
+  app.add_option("--plugin-dir", plugin_dirs, "load plugins from DIR first (repeatable)")
+      ->type_name("DIR");
+  app.add_flag("-v,--verbose", verbose, "say what is loaded, looked up and written");
+
+  NodesOptions nodes_o;
+  auto* nodes = app.add_subcommand("nodes", "list node types by plugin, and plugin load status");
+  nodes->add_flag("--json", nodes_o.json, "one JSON object on stdout");
+
+  DescribeOptions desc_o;
+  auto* describe = app.add_subcommand("describe", "show one node type in full");
+  describe->add_option("TYPE", desc_o.type, "node type id, e.g. test.add")->required();
+  describe->add_flag("--json", desc_o.json, "one JSON object on stdout");
+
+  ValidateOptions val_o;
+  auto* validate = app.add_subcommand("validate", "check a graph against the loaded node types");
+  add_graph_options(validate, val_o.graph, val_o.sets, val_o.json);
+
+  RunCmdOptions run_o;
+  auto* run = app.add_subcommand("run", "validate and run a graph, then export its outputs");
+  add_graph_options(run, run_o.graph, run_o.sets, run_o.json);
+  run->add_option("--to", run_o.targets, "run only what NODE needs (repeatable; default: every sink)")
+      ->type_name("NODE");
+  run->add_option("--out", run_o.out, "export folder (default ./out/<graph id or file stem>)")
+      ->type_name("DIR");
+  run->add_option("--cache", run_o.cache,
+                  "cache folder (default $IBRFLOW_CACHE, $XDG_CACHE_HOME/ibrflow, ~/.cache/ibrflow)")
+      ->type_name("DIR");
+  run->add_option("--force", run_o.force, "recompute NODE even if cached (repeatable)")
+      ->type_name("NODE");
+  run->add_option("--jobs,-j", run_o.jobs, "nodes and threads at once (default: all cores)")
+      ->check(CLI::Range(0, 4096))
+      ->type_name("N");
+  run->add_flag("--force-unlock", run_o.force_unlock,
+                "take the cache even if another run seems to hold it");
+  run->add_option("--report", run_o.report, "also write the run report to FILE")->type_name("FILE");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? kOk : kUsage;
+  }
+
+  setup_logging(verbose);
+  const Registry reg = load_registry(plugin_dirs, verbose);
+  if (*nodes) return cmd_nodes(reg, nodes_o);
+  if (*describe) return cmd_describe(reg, desc_o);
+  if (*validate) return cmd_validate(reg, val_o);
+  run_o.verbose = verbose;
+  return cmd_run(reg, run_o);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return run_main(argc, argv);
+  } catch (const CliError& e) {
+    std::cerr << "ibrflow: " << e.what() << "\n";
+    return e.code;
+  } catch (const std::exception& e) {
+    std::cerr << "ibrflow: " << e.what() << "\n";
+    return kUsage;
+  }
+}

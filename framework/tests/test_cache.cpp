@@ -1,0 +1,141 @@
+#include "ibrflow/cache.h"
+#include "ibrflow/fsutil.h"
+#include "test_util.h"
+
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+
+using namespace ibrflow;
+
+namespace {
+
+// Commits an entry with one Value output holding `text`.
+std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std::string& text) {
+  const auto staging = c.make_staging("t.node", key);
+  ArtifactWriter w(staging / "outputs" / "out", DataType::Value);
+  w.write_text("value.json", text);
+  w.finish();
+  return c.commit(staging, "t.node", key, json::object());
+}
+
+double now() {
+  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+TEST(Artifact, ManifestListsFilesAndVerifyCatchesChanges) {
+  test::TempDir t;
+  ArtifactWriter w(t / "a", DataType::ImageSet);
+  w.write_text("images.json", "{}");
+  w.write_text("sub/0000.png", "pixels");
+  w.meta()["count"] = 1;
+  Artifact a = w.finish();
+  EXPECT_EQ(a.type(), DataType::ImageSet);
+  EXPECT_TRUE(a.has_file("sub/0000.png"));
+  EXPECT_EQ(a.meta().at("count"), 1);
+  EXPECT_FALSE(a.verify());
+  write_file_atomic(t / "a" / "sub" / "0000.png", "pixelz");  // same size, other bytes
+  ASSERT_TRUE(a.verify());
+  EXPECT_NE(a.verify()->find("checksum"), std::string::npos);
+  std::filesystem::remove(t / "a" / "sub" / "0000.png");
+  EXPECT_NE(a.verify()->find("missing"), std::string::npos);
+  EXPECT_THROW(w.path("../escape"), std::invalid_argument);
+  EXPECT_THROW(Artifact::open(t / "nowhere"), std::runtime_error);
+}
+
+TEST(Cache, CommitThenLookupHits) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  put(c, "k1", "{\"value\": 1}");
+  auto hit = c.lookup("t.node", "k1");
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(read_file(hit->at("out").file("value.json")), "{\"value\": 1}");
+  std::string why;
+  EXPECT_FALSE(c.lookup("t.node", "k2", &why));
+  EXPECT_EQ(why, "not cached");
+}
+
+TEST(Cache, CorruptOrPartialEntriesAreDiscarded) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  put(c, "k1", "{\"value\": 1}");
+  const auto dir = c.entry_dir("t.node", "k1");
+  write_file_atomic(dir / "outputs" / "out" / "value.json", "{\"value\": 9}");
+  std::string why;
+  EXPECT_FALSE(c.lookup("t.node", "k1", &why));
+  EXPECT_NE(why.find("checksum"), std::string::npos) << why;
+  EXPECT_FALSE(std::filesystem::exists(dir)) << "corrupt entry left in place";
+
+  put(c, "k2", "x");
+  write_file_atomic(c.entry_dir("t.node", "k2") / "entry.json", "{trunc");
+  EXPECT_FALSE(c.lookup("t.node", "k2", &why));
+  EXPECT_NE(why.find("corrupt entry.json"), std::string::npos) << why;
+
+  // A folder without entry.json (a crash mid-commit) is never used.
+  std::filesystem::create_directories(c.entry_dir("t.node", "k3") / "outputs");
+  EXPECT_FALSE(c.lookup("t.node", "k3"));
+  EXPECT_FALSE(std::filesystem::exists(c.entry_dir("t.node", "k3")));
+}
+
+TEST(Cache, CommitOfAnExistingKeyKeepsTheValidEntry) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  put(c, "k", "first");
+  auto second = put(c, "k", "second");
+  EXPECT_EQ(read_file(second.at("out").file("value.json")), "first");
+  int staged = 0;
+  for (const auto& e : std::filesystem::directory_iterator(t / "cache" / ".staging")) (void)e, ++staged;
+  EXPECT_EQ(staged, 0);
+}
+
+TEST(Cache, StagingOfDeadRunsIsCleaned) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  const auto mine = c.make_staging("t.node", "0123456789abcdef0123");
+  std::filesystem::create_directories(t / "cache" / ".staging" / "t.node-0123456789abcdef-999999999-0-abc");
+  c.clean_staging();
+  EXPECT_TRUE(std::filesystem::exists(mine));
+  EXPECT_FALSE(std::filesystem::exists(t / "cache" / ".staging" / "t.node-0123456789abcdef-999999999-0-abc"));
+}
+
+TEST(Lease, LiveLeaseLocksAndIsReleased) {
+  test::TempDir t;
+  {
+    Lease a(t.path());
+    auto info = Lease::read(t.path());
+    ASSERT_TRUE(info);
+    EXPECT_EQ(info->pid, ::getpid());
+    try {
+      Lease b(t.path());
+      FAIL() << "second lease taken while the first is live";
+    } catch (const CacheLocked& e) {
+      EXPECT_NE(std::string(e.what()).find("pid " + std::to_string(::getpid())), std::string::npos);
+      EXPECT_NE(std::string(e.what()).find("--force-unlock"), std::string::npos);
+    }
+    Lease forced(t.path(), true);  // --force-unlock
+  }
+  EXPECT_FALSE(std::filesystem::exists(t / "lease.json"));
+}
+
+TEST(Lease, LeaseOfACrashedRunIsTakenOver) {
+  test::TempDir t;
+  // A process that has exited: its pid is free.
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  write_file_atomic(t / "lease.json",
+                    json{{"pid", child}, {"host", host_name()}, {"heartbeat", now()}}.dump());
+  EXPECT_NO_THROW(Lease l(t.path()));
+  // Another host's lease with an old heartbeat is stale too.
+  write_file_atomic(t / "lease.json",
+                    json{{"pid", 1}, {"host", "elsewhere"}, {"heartbeat", now() - 3600}}.dump());
+  EXPECT_NO_THROW(Lease l(t.path()));
+  // ...but a fresh one from another host is respected.
+  write_file_atomic(t / "lease.json", json{{"pid", 1}, {"host", "elsewhere"}, {"heartbeat", now()}}.dump());
+  EXPECT_THROW(Lease l(t.path()), CacheLocked);
+}

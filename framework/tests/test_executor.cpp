@@ -1,0 +1,235 @@
+#include "ibrflow/executor.h"
+#include "ibrflow/fsutil.h"
+#include "ibrflow/validate.h"
+#include "test_util.h"
+#include "testnodes.h"
+
+#include <gtest/gtest.h>
+
+#include <mutex>
+#include <set>
+#include <thread>
+
+using namespace ibrflow;
+
+namespace {
+
+// a=1, b=2 -> s1 = a+b; s1 -> s2 (+10); c=5 independent -> s3 = c + bias
+const char* kGraph = R"({"ibrflow_graph": 1, "id": "g",
+  "nodes": {"a": {"type": "test.const", "params": {"value": 1}},
+            "b": {"type": "test.const", "params": {"value": 2}},
+            "s1": {"type": "test.add", "version": 2},
+            "s2": {"type": "test.add", "version": 2, "params": {"bias": 10}},
+            "c": {"type": "test.const", "params": {"value": 5}},
+            "s3": {"type": "test.add", "version": 2, "params": {"bias": 1}}},
+  "links": ["a.out -> s1.a", "b.out -> s1.b", "s1.out -> s2.a", "c.out -> s3.a"]})";
+
+struct Fixture : ::testing::Test {
+  test::TempDir tmp;
+  Registry reg = test::test_registry();
+  Cache cache{tmp / "cache"};
+  Executor ex{reg, cache};
+
+  RunResult run(const Graph& g, RunOptions o = {}) { return ex.run(g, o); }
+  static std::set<std::string> computed(const RunResult& r) {
+    std::set<std::string> s;
+    for (const auto& n : r.nodes)
+      if (!n.cache_hit) s.insert(n.node);
+    return s;
+  }
+  static double value(const RunResult& r, const std::string& node) {
+    return testnodes::read_value(r.find(node)->outputs.at("out"));
+  }
+};
+
+using Executor_ = Fixture;
+
+}  // namespace
+
+TEST_F(Executor_, ComputesThenHitsTheCache) {
+  Graph g = test::graph_from(kGraph);
+  auto r1 = run(g);
+  ASSERT_TRUE(r1.ok());
+  EXPECT_EQ(computed(r1).size(), 6u);
+  EXPECT_EQ(value(r1, "s2"), 13);
+  EXPECT_EQ(value(r1, "s3"), 6);
+  const int before = testnodes::run_count();
+  auto r2 = run(g);
+  ASSERT_TRUE(r2.ok());
+  EXPECT_TRUE(computed(r2).empty());
+  EXPECT_EQ(testnodes::run_count(), before);
+  // Demand-driven: cached sinks need nothing upstream, not even a lookup.
+  EXPECT_EQ(r2.nodes.size(), 2u);
+  EXPECT_EQ(value(r2, "s2"), 13);
+}
+
+TEST_F(Executor_, ChangingOneParamRecomputesOnlyItsDownstream) {
+  Graph g = test::graph_from(kGraph);
+  run(g);
+  apply_override(g, reg, "b.value=3");
+  auto r = run(g);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(computed(r), (std::set<std::string>{"b", "s1", "s2"}));
+  EXPECT_EQ(value(r, "s2"), 14);
+}
+
+TEST_F(Executor_, ParamsThatDoNotInvalidateKeepTheKey) {
+  Graph g = test::graph_from(kGraph);
+  const auto k1 = ex.keys(g);
+  apply_override(g, reg, "a.verbosity=3");
+  EXPECT_EQ(ex.keys(g), k1);
+  apply_override(g, reg, "a.value=1.0");  // same value, other spelling
+  EXPECT_EQ(ex.keys(g), k1);
+  apply_override(g, reg, "a.value=1.5");
+  EXPECT_NE(ex.keys(g).at("a"), k1.at("a"));
+  EXPECT_NE(ex.keys(g).at("s2"), k1.at("s2"));
+  EXPECT_EQ(ex.keys(g).at("s3"), k1.at("s3"));
+}
+
+TEST_F(Executor_, InputFilesAreKeyedByContentNotPath) {
+  for (const char* d : {"p1", "p2"}) {
+    std::filesystem::create_directories(tmp / d);
+    write_file_atomic(tmp / d / "data.bin", "12345");
+  }
+  const char* t = R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.file", "params": {"path": "data.bin"}}}})";
+  const auto k1 = ex.keys(test::graph_from(t, tmp / "p1"));
+  EXPECT_EQ(ex.keys(test::graph_from(t, tmp / "p2")), k1) << "moving the project changed the key";
+  write_file_atomic(tmp / "p2" / "data.bin", "123456");
+  EXPECT_NE(ex.keys(test::graph_from(t, tmp / "p2")), k1);
+  auto r = run(test::graph_from(t, tmp / "p2"));
+  EXPECT_EQ(value(r, "f"), 6);
+  const char* missing = R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.file", "params": {"path": "nope.bin"}}}})";
+  try {
+    run(test::graph_from(missing, tmp / "p1"));
+    FAIL();
+  } catch (const GraphInvalid& e) {
+    EXPECT_NE(std::string(e.what()).find("node 'f': param 'path'"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(Executor_, TargetsAndForce) {
+  Graph g = test::graph_from(kGraph);
+  RunOptions o;
+  o.targets = {"s1"};
+  auto r = run(g, o);
+  EXPECT_EQ(computed(r), (std::set<std::string>{"a", "b", "s1"}));
+  o.targets = {"s2"};
+  o.force = {"s1"};
+  r = run(g, o);
+  EXPECT_EQ(computed(r), (std::set<std::string>{"s1", "s2"}));
+  o.targets = {"ghost"};
+  EXPECT_THROW(run(g, o), GraphInvalid);
+}
+
+TEST_F(Executor_, AThrowingNodeFailsTheRunButIndependentBranchesFinish) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1, "id": "gr",
+    "nodes": {"a": {"type": "test.const", "params": {"value": 1}},
+              "bad": {"type": "test.fail", "params": {"message": "kaput"}},
+              "after": {"type": "test.add", "version": 2},
+              "ok": {"type": "test.add", "version": 2}},
+    "links": ["a.out -> bad.in", "bad.out -> after.a", "a.out -> ok.a"]})");
+  auto r = run(g);
+  EXPECT_FALSE(r.ok());
+  const auto* bad = r.find("bad");
+  EXPECT_EQ(bad->state, NodeState::Failed);
+  EXPECT_NE(bad->error.find("graph 'gr', node 'bad' (test.fail): kaput"), std::string::npos) << bad->error;
+  EXPECT_EQ(r.find("after")->state, NodeState::Skipped);
+  EXPECT_EQ(r.find("ok")->state, NodeState::Done);
+  EXPECT_FALSE(std::filesystem::exists(cache.entry_dir("test.fail", bad->key)));
+  auto r2 = run(g);
+  EXPECT_TRUE(r2.find("ok")->cache_hit);
+  EXPECT_EQ(r2.find("bad")->state, NodeState::Failed);
+  const json report = r2.to_json(g);
+  EXPECT_EQ(report.at("ok"), false);
+  EXPECT_EQ(report.at("nodes").size(), r2.nodes.size());
+}
+
+TEST_F(Executor_, CancellationStopsRunningNodesAndCommitsNothing) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"w": {"type": "test.wait", "params": {"seconds": 30}},
+              "next": {"type": "test.add", "version": 2}},
+    "links": ["w.out -> next.a"]})");
+  CancelToken token;
+  RunOptions o;
+  o.cancel = &token;
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    token.cancel();
+  });
+  auto r = ex.run(g, o);
+  stopper.join();
+  EXPECT_TRUE(r.cancelled);
+  EXPECT_FALSE(r.ok());
+  EXPECT_EQ(r.find("w")->state, NodeState::Cancelled);
+  EXPECT_EQ(r.find("next")->state, NodeState::Cancelled);
+  EXPECT_FALSE(std::filesystem::exists(cache.entry_dir("test.wait", r.find("w")->key)));
+  EXPECT_TRUE(std::filesystem::is_empty(tmp / "cache" / ".staging"));
+  EXPECT_FALSE(std::filesystem::exists(tmp / "cache" / "lease.json"));
+}
+
+TEST_F(Executor_, IndependentBranchesRunConcurrently) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"w1": {"type": "test.wait", "params": {"seconds": 0.3}},
+              "w2": {"type": "test.wait", "params": {"seconds": 0.31}}}})");
+  std::mutex m;
+  int running = 0, most = 0;
+  RunOptions o;
+  o.jobs = 2;
+  ex.run(g, o, [&](const RunEvent& e) {
+    std::lock_guard lk(m);
+    if (e.kind == RunEvent::Kind::Started) most = std::max(most, ++running);
+    if (e.kind == RunEvent::Kind::Finished) --running;
+  });
+  EXPECT_EQ(most, 2);
+}
+
+TEST_F(Executor_, MultiInputsArriveInLinkOrder) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"x": {"type": "test.const", "params": {"value": 3}},
+              "y": {"type": "test.const", "params": {"value": 1}},
+              "z": {"type": "test.const", "params": {"value": 2}},
+              "s": {"type": "test.sum"}},
+    "links": ["x.out -> s.in", "y.out -> s.in", "z.out -> s.in"]})");
+  auto r = run(g);
+  const json v = json::parse(read_file(r.find("s")->outputs.at("out") / "value.json"));
+  EXPECT_EQ(v.at("order"), json::parse("[3.0, 1.0, 2.0]"));
+  std::swap(g.links[0], g.links[2]);
+  EXPECT_NE(ex.keys(g).at("s"), Executor(reg, cache).keys(test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"x": {"type": "test.const", "params": {"value": 3}},
+              "y": {"type": "test.const", "params": {"value": 1}},
+              "z": {"type": "test.const", "params": {"value": 2}},
+              "s": {"type": "test.sum"}},
+    "links": ["x.out -> s.in", "y.out -> s.in", "z.out -> s.in"]})")).at("s"));
+}
+
+TEST_F(Executor_, CorruptEntryIsRecomputedNotUsed) {
+  Graph g = test::graph_from(kGraph);
+  auto r1 = run(g);
+  const auto dir = r1.find("s3")->outputs.at("out");
+  write_file_atomic(dir / "value.json", "{\"value\": 999}");
+  auto r2 = run(g);
+  EXPECT_FALSE(r2.find("s3")->cache_hit);
+  EXPECT_EQ(value(r2, "s3"), 6);
+}
+
+TEST_F(Executor_, PlaceholderNodesRefuseToRun) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"x": {"type": "vendor.gone"}}})");
+  try {
+    run(g);
+    FAIL();
+  } catch (const GraphInvalid& e) {
+    EXPECT_NE(std::string(e.what()).find("'vendor.gone'"), std::string::npos);
+  }
+}
+
+TEST_F(Executor_, ReportHasStatsPerNode) {
+  Graph g = test::graph_from(kGraph);
+  auto r = run(g);
+  const json j = r.to_json(g);
+  ASSERT_EQ(j.at("nodes").size(), 6u);
+  for (const auto& n : j.at("nodes")) {
+    for (const char* k : {"node", "type", "key", "state", "cache_hit", "wall_s", "cpu_s", "peak_rss_mb"})
+      EXPECT_TRUE(n.contains(k)) << k;
+    EXPECT_GT(n.at("peak_rss_mb").get<double>(), 0);
+  }
+}

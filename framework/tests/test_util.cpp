@@ -1,0 +1,30 @@
+#include "test_util.h"
+
+#include "ibrflow/fsutil.h"
+#include "testnodes.h"
+
+namespace ibrflow::test {
+
+TempDir::TempDir() {
+  p_ = std::filesystem::temp_directory_path() / unique_name("ibrflow-test");
+  std::filesystem::create_directories(p_);
+}
+
+TempDir::~TempDir() {
+  std::error_code ec;
+  std::filesystem::remove_all(p_, ec);
+}
+
+Registry test_registry() {
+  Registry r;
+  testnodes::register_all(r);
+  return r;
+}
+
+Graph graph_from(const std::string& text, const std::filesystem::path& base) {
+  Graph g = parse_graph(text, "test.json");
+  g.base_dir = base;
+  return g;
+}
+
+}  // namespace ibrflow::test
