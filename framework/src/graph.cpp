@@ -95,6 +95,9 @@ Graph parse_graph(const std::string& text, const std::string& src) {
     const auto p = msg.find("parse error");
     fail(src, "malformed JSON at line " + std::to_string(line) + ", column " + std::to_string(col) +
                   ": " + (p == std::string::npos ? msg : msg.substr(p)));
+  } catch (const json::exception& e) {
+    // e.g. a number too large for a double: not a syntax error, still bad JSON.
+    fail(src, std::string("invalid JSON: ") + e.what());
   }
   expect(j.is_object(), src, "a graph file must hold a JSON object");
   for (const auto& [k, v] : j.items())

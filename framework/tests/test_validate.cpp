@@ -59,6 +59,8 @@ TEST(Validate, StructuralErrorsNameTheField) {
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a": {}}})").find("node 'a': missing 'type'"), std::string::npos);
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "x", "version": 0}}})").find("'version'"), std::string::npos);
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {}, "links": ["a.out b.in"]})").find("a.out b.in"), std::string::npos);
+  // Found by the fuzzer: a number too large for a double is bad JSON too.
+  EXPECT_NE(msg("{\"ibrflow_graph\": 1e999999, \"nodes\": {}}").find("invalid JSON"), std::string::npos);
 }
 
 TEST(Validate, UnknownTypeListsPluginsAndFolders) {
