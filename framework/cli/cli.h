@@ -54,7 +54,6 @@ struct RunCmdOptions {
   int jobs = 0;
   bool json = false;
   bool force_unlock = false;
-  bool verbose = false;
 };
 
 int cmd_nodes(const Registry& reg, const NodesOptions& o);

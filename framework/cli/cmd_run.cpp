@@ -6,6 +6,8 @@
 #include "ibrflow/executor.h"
 #include "ibrflow/fsutil.h"
 
+#include <spdlog/spdlog.h>
+
 #include <signal.h>
 #include <unistd.h>
 
@@ -168,7 +170,7 @@ int cmd_run(const Registry& reg, const RunCmdOptions& o) {
   } catch (const std::exception& e) {
     throw CliError(kUsage, "cannot use cache folder '" + cache_dir.string() + "': " + e.what());
   }
-  if (o.verbose) std::cerr << "cache: " << cache->root().string() << "\n";
+  spdlog::debug("cache folder {}", cache->root().string());
 
   Progress progress(::isatty(STDERR_FILENO) == 1);
   progress.capture_log();
@@ -188,7 +190,10 @@ int cmd_run(const Registry& reg, const RunCmdOptions& o) {
   } catch (const CacheLocked& e) {
     throw CliError(kLocked, e.what());
   } catch (const GraphInvalid& e) {
-    throw CliError(kInvalid, o.graph.string() + ": " + e.what());
+    // The graph already validated and the targets were checked, so what is
+    // left is a graph input without a value or an input file that cannot be
+    // read: things the caller fixes with --set, not by editing the graph.
+    throw CliError(kUsage, o.graph.string() + ": " + e.what());
   }
   progress.close();
 
@@ -209,8 +214,7 @@ int cmd_run(const Registry& reg, const RunCmdOptions& o) {
   if (!o.report.empty()) write_report(o.report, text);
   if (o.json) std::cout << text << std::flush;
 
-  if (o.verbose)
-    for (const auto& e : exported) progress.note("exported " + e.node + "." + e.port + " -> " + e.dir.string());
+  for (const auto& e : exported) spdlog::debug("exported {}.{} to {}", e.node, e.port, e.dir.string());
   progress.note(summary_line(g, res));
   progress.note("outputs: " + out.string() + " (" + plural(exported.size(), "port folder") +
                 " and run_report.json)");

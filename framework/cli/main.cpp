@@ -116,7 +116,6 @@ int run_main(int argc, char** argv) {
   if (*nodes) return cmd_nodes(reg, nodes_o);
   if (*describe) return cmd_describe(reg, desc_o);
   if (*validate) return cmd_validate(reg, val_o);
-  run_o.verbose = verbose;
   return cmd_run(reg, run_o);
 }
 

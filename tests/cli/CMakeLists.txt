@@ -1,0 +1,14 @@
+# End-to-end tests of the `ibrflow` binary: each runs it as a child process
+# against the test node plugin, in a fresh temp folder.
+add_executable(ibrflow_cli_tests
+  cli_harness.cpp
+  inspect_test.cpp
+  run_test.cpp
+  interrupt_test.cpp
+)
+target_link_libraries(ibrflow_cli_tests PRIVATE GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
+target_compile_definitions(ibrflow_cli_tests PRIVATE
+  IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
+  IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}")
+add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin)
+gtest_discover_tests(ibrflow_cli_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 60)
