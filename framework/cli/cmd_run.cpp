@@ -162,8 +162,11 @@ int cmd_run(const Registry& reg, const RunCmdOptions& o) {
   check_nodes_exist(g, {o.force.begin(), o.force.end()}, "--force");
 
   const fs::path cache_dir = o.cache.empty() ? default_cache_dir() : o.cache;
+  // A graph id is free text; only one that is a plain folder name may pick the folder.
+  const bool id_is_name = !g.id.empty() && g.id != "." && g.id != ".." &&
+                          g.id.find('/') == std::string::npos;
   const fs::path out = fs::absolute(
-      o.out.empty() ? fs::path("out") / (g.id.empty() ? o.graph.stem() : fs::path(g.id)) : o.out);
+      o.out.empty() ? fs::path("out") / (id_is_name ? fs::path(g.id) : o.graph.stem()) : o.out);
   std::optional<Cache> cache;
   try {
     cache.emplace(cache_dir);
