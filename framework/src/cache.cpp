@@ -202,6 +202,10 @@ Lease::Lease(const fs::path& cache_root, bool force) : file_(cache_root / "lease
 
 void Lease::beat() {
   try {
+    // After a --force-unlock elsewhere the lease is another run's: never
+    // write ours back over it.
+    const auto cur = read(file_.parent_path());
+    if (!cur || cur->pid != ::getpid() || cur->host != host_name()) return;
     write_file_atomic(file_, lease_json(), false);
   } catch (const std::exception&) {
     // A missed heartbeat only makes the lease look older; the next one retries.

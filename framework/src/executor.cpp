@@ -101,9 +101,13 @@ Plan make_plan(const Graph& g, const Registry& reg) {
   return p;
 }
 
-std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p) {
+// Keys of the nodes in `only` (every node when null); ancestors come first in
+// topological order, so their keys are ready when a node needs them.
+std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
+                                                const std::set<std::string>* only = nullptr) {
   std::map<std::string, std::string> keys;
   for (const GraphNode* n : p.order) {
+    if (only && !only->count(n->id)) continue;
     const NodeType& t = *p.types.at(n->id);
     json params;
     try {
@@ -161,16 +165,35 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     if (!g.find_node(t)) throw GraphInvalid("unknown target node '" + t + "'");
   for (const auto& t : opt.force)
     if (!g.find_node(t)) throw GraphInvalid("unknown node '" + t + "' to force");
-  const auto keys = compute_keys(g, plan);
+  std::vector<std::string> targets = opt.targets;
+  if (targets.empty())
+    for (const auto& n : g.nodes)
+      if (!plan.downstream.count(n.id)) targets.push_back(n.id);
+  // Only the targets' ancestors matter: nodes outside are neither keyed (no
+  // input files hashed) nor looked up.
+  std::set<std::string> needed;
+  for (std::vector<std::string> up(targets); !up.empty();) {
+    const std::string id = up.back();
+    up.pop_back();
+    if (!needed.insert(id).second) continue;
+    if (auto it = plan.in_links.find(id); it != plan.in_links.end())
+      for (const Link* l : it->second) up.push_back(l->from.node);
+  }
+  // A forced node recomputes, and so does everything it feeds up to the targets.
+  std::set<std::string> forced;
+  for (std::vector<std::string> down(opt.force.begin(), opt.force.end()); !down.empty();) {
+    const std::string id = down.back();
+    down.pop_back();
+    if (!needed.count(id) || !forced.insert(id).second) continue;
+    if (auto it = plan.downstream.find(id); it != plan.downstream.end())
+      for (const auto& d : it->second) down.push_back(d);
+  }
+  const auto keys = compute_keys(g, plan, &needed);
 
   Lease lease(cache_.root(), opt.force_unlock);
   cache_.clean_staging();
 
   // Demand: walk up from the targets; a cached node cuts off its ancestors.
-  std::vector<std::string> targets = opt.targets;
-  if (targets.empty())
-    for (const auto& n : g.nodes)
-      if (!plan.downstream.count(n.id)) targets.push_back(n.id);
 
   std::map<std::string, NodeStats> stats;
   std::map<std::string, std::map<std::string, Artifact>> results;
@@ -185,7 +208,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     s.node = id;
     s.type = n.type;
     s.key = keys.at(id);
-    if (!opt.force.count(id)) {
+    if (!forced.count(id)) {
       if (auto hit = cache_.lookup(n.type, s.key)) {
         s.state = NodeState::Cached;
         s.cache_hit = true;

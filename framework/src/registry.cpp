@@ -133,7 +133,9 @@ void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool
         if (!d.empty()) all.emplace_back(d);
     }
   for (const auto& d : all) {
-    const fs::path dir = fs::weakly_canonical(d);
+    std::error_code canon_ec;
+    fs::path dir = fs::weakly_canonical(d, canon_ec);
+    if (canon_ec) dir = fs::absolute(d);  // unreadable folders are reported, not fatal
     if (std::find(searched_.begin(), searched_.end(), dir) != searched_.end()) continue;
     searched_.push_back(dir);
     std::error_code ec;

@@ -119,6 +119,26 @@ TEST_F(Executor_, TargetsAndForce) {
   EXPECT_EQ(computed(r), (std::set<std::string>{"s1", "s2"}));
   o.targets = {"ghost"};
   EXPECT_THROW(run(g, o), GraphInvalid);
+  // Forcing an ancestor of a cached target recomputes it and its downstream.
+  run(g);
+  RunOptions f;
+  f.force = {"b"};
+  r = run(g, f);
+  EXPECT_EQ(computed(r), (std::set<std::string>{"b", "s1", "s2"}));
+}
+
+TEST_F(Executor_, NodesOutsideTheTargetsAreNotKeyedOrRun) {
+  // "f" names a missing file, but --to s3 does not need it.
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"c": {"type": "test.const"}, "s3": {"type": "test.add", "version": 2},
+              "f": {"type": "test.file", "params": {"path": "missing.bin"}}},
+    "links": ["c.out -> s3.a"]})", tmp.path());
+  RunOptions o;
+  o.targets = {"s3"};
+  auto r = run(g, o);
+  EXPECT_TRUE(r.ok());
+  EXPECT_EQ(computed(r), (std::set<std::string>{"c", "s3"}));
+  EXPECT_THROW(run(g), GraphInvalid);
 }
 
 TEST_F(Executor_, AThrowingNodeFailsTheRunButIndependentBranchesFinish) {

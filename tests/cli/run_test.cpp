@@ -85,12 +85,13 @@ TEST_F(Run, ForceRecomputesTheForcedTarget) {
   EXPECT_EQ(cli("run g.json --cache " + quote(cache()) + " --force ghost").code, 1);
 }
 
-// Framework bug (see the CLI engineer's report): the executor's demand walk
-// stops at the cached target, so a forced ancestor is never reached.
-TEST_F(Run, DISABLED_ForceRecomputesAnAncestorOfACachedTarget) {
+// --force reaches past a cached target: the forced node and what it feeds
+// recompute.
+TEST_F(Run, ForceRecomputesAnAncestorOfACachedTarget) {
   run_json("g.json");
   const json r = run_json("g.json", "--force d");
   EXPECT_EQ(report_node(r, "d").at("state"), "done");
+  EXPECT_EQ(report_node(r, "e").at("state"), "done");
 }
 
 TEST_F(Run, ExportsOutputsAndReports) {

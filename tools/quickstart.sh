@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# The README's two quick-start commands.
+#   tools/quickstart.sh demo   install packages, build, run the default graph on the embedded sample
+#   tools/quickstart.sh test   install packages, build (warnings are errors), run every test
+set -euo pipefail
+cd "$(dirname "$0")/.."
+mode=${1:-}
+build=${IBRFLOW_BUILD_DIR:-build}
+tools/setup.sh
+case "$mode" in
+  demo)
+    cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
+    cmake --build "$build"
+    "$build/bin/ibrflow" run graphs/demo.json --out out/demo
+    echo "quickstart: outputs of the demo graph are in $(pwd)/out/demo (run report: out/demo/run_report.json)"
+    ;;
+  test)
+    cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIBRFLOW_WERROR=ON
+    cmake --build "$build"
+    ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
+    ;;
+  *)
+    echo "usage: tools/quickstart.sh demo|test" >&2
+    exit 1
+    ;;
+esac
