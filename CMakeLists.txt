@@ -37,6 +37,7 @@ endif()
 
 # Packages with a CMake config are found in CONFIG mode: CGAL's Find modules
 # would otherwise shadow them (see BUILD-NOTES).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(TBB 2021.8 REQUIRED CONFIG)
 find_package(spdlog 1.10 REQUIRED CONFIG)

@@ -50,6 +50,27 @@ void Registry::add(NodeType t, const std::string& plugin) {
   types_.emplace(std::move(id), std::move(t));
 }
 
+void Registry::add_command(CommandSpec c, const std::string& plugin) {
+  if (c.name.empty() || !c.run) throw std::runtime_error("command without a name or run function");
+  if (auto it = commands_.find(c.name); it != commands_.end())
+    throw std::runtime_error("duplicate command '" + c.name + "': registered by plugin '" +
+                             it->second.plugin + "' and again by '" + plugin + "'");
+  c.plugin = plugin;
+  std::string name = c.name;
+  commands_.emplace(std::move(name), std::move(c));
+}
+
+const CommandSpec* Registry::find_command(const std::string& name) const {
+  auto it = commands_.find(name);
+  return it == commands_.end() ? nullptr : &it->second;
+}
+
+std::vector<const CommandSpec*> Registry::commands() const {
+  std::vector<const CommandSpec*> v;
+  for (const auto& [n, c] : commands_) v.push_back(&c);
+  return v;
+}
+
 const NodeType* Registry::find(const std::string& id) const {
   auto it = types_.find(id);
   return it == types_.end() ? nullptr : &it->second;
@@ -112,10 +133,20 @@ const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
       return fail("duplicate node type '" + id + "': already registered by plugin '" +
                   it->second.plugin + "'");
     }
+  for (auto& [name, c] : staged.commands_)
+    if (auto it = commands_.find(name); it != commands_.end()) {
+      handles_.push_back(h);
+      return fail("duplicate command '" + name + "': already registered by plugin '" +
+                  it->second.plugin + "'");
+    }
   for (auto& [id, t] : staged.types_) {
     st.node_types.push_back(id);
     t.plugin = st.name;
     types_.emplace(id, std::move(t));
+  }
+  for (auto& [name, c] : staged.commands_) {
+    c.plugin = st.name;
+    commands_.emplace(name, std::move(c));
   }
   handles_.push_back(h);
   plugins_.push_back(std::move(st));

@@ -110,3 +110,20 @@ TEST(Registry, LoadsFoldersAndEnvPathAndReportsEach) {
   EXPECT_TRUE(has(src, "/nonexistent-dir")) << src;
   EXPECT_TRUE(has(src, "load error")) << src;
 }
+
+TEST(Registry, CommandsAreRegisteredOnceEach) {
+  Registry r;
+  r.add_command({"scene", "info PATH", "inspect a scene", [](const std::vector<std::string>& a) {
+                   return static_cast<int>(a.size());
+                 }, ""});
+  ASSERT_NE(r.find_command("scene"), nullptr);
+  EXPECT_EQ(r.find_command("scene")->run({"info", "x"}), 2);
+  EXPECT_EQ(r.commands().size(), 1u);
+  try {
+    r.add_command({"scene", "", "", [](const std::vector<std::string>&) { return 0; }, ""}, "other");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_TRUE(has(e.what(), "duplicate command 'scene'")) << e.what();
+  }
+  EXPECT_THROW(r.add_command({"x", "", "", {}, ""}), std::runtime_error);
+}

@@ -4,6 +4,7 @@
 #include "ibrflow/node.h"
 
 #include <filesystem>
+#include <functional>
 #include <map>
 #include <string>
 #include <vector>
@@ -11,6 +12,18 @@
 namespace ibrflow {
 
 enum class PluginState { Loaded, LoadError };
+
+// A CLI subcommand contributed by a plugin (`ibrflow scene info ...`), so
+// domain tools live with their nodes and the CLI stays domain-free.
+struct CommandSpec {
+  std::string name;   // first word after `ibrflow`
+  std::string usage;  // "info PATH [--json] | topview PATH OUT.png"
+  std::string doc;    // one line
+  // Gets the words after the name; returns the process exit code. Errors
+  // are printed by the command itself.
+  std::function<int(const std::vector<std::string>& args)> run;
+  std::string plugin;  // filled in by the registry
+};
 
 struct PluginStatus {
   std::string name;  // from the plugin, or the file stem when it did not load
@@ -28,6 +41,11 @@ class Registry {
   const NodeType* find(const std::string& id) const;
   std::vector<const NodeType*> types() const;  // sorted by id
 
+  // Throws on a duplicate name, naming both plugins.
+  void add_command(CommandSpec c, const std::string& plugin = "builtin");
+  const CommandSpec* find_command(const std::string& name) const;
+  std::vector<const CommandSpec*> commands() const;  // sorted by name
+
   const std::vector<PluginStatus>& plugins() const { return plugins_; }
   const std::vector<std::filesystem::path>& searched_dirs() const { return searched_; }
 
@@ -42,6 +60,7 @@ class Registry {
 
  private:
   std::map<std::string, NodeType> types_;
+  std::map<std::string, CommandSpec> commands_;
   std::vector<PluginStatus> plugins_;
   std::vector<std::filesystem::path> searched_;
   std::vector<void*> handles_;  // kept open for the registry's lifetime

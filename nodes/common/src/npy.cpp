@@ -1,0 +1,101 @@
+#include "ibrflow/data/npy.h"
+
+#include "ibrflow/data/image_set.h"  // DataError
+#include "ibrflow/fsutil.h"
+
+#include <cstring>
+
+namespace ibrflow::data {
+
+std::size_t NpyArray::count() const {
+  std::size_t n = 1;
+  for (auto s : shape) n *= s;
+  return n;
+}
+
+namespace {
+std::size_t item_size(const std::string& dtype, const std::filesystem::path& f) {
+  if (dtype.size() < 3 || (dtype[0] != '<' && dtype[0] != '|'))
+    throw DataError("'" + f.string() + "': unsupported dtype '" + dtype + "' (little endian only)");
+  return static_cast<std::size_t>(std::stoul(dtype.substr(2)));
+}
+}  // namespace
+
+void write_npy(const std::filesystem::path& file, const std::string& dtype,
+               const std::vector<std::size_t>& shape, const void* data, std::size_t bytes) {
+  std::string sh = "(";
+  for (std::size_t i = 0; i < shape.size(); ++i) sh += std::to_string(shape[i]) + (shape.size() == 1 ? "," : (i + 1 < shape.size() ? ", " : ""));
+  sh += ")";
+  std::string header = "{'descr': '" + dtype + "', 'fortran_order': False, 'shape': " + sh + ", }";
+  // Pad so that the data starts on a 64-byte boundary, ending in '\n'.
+  const std::size_t pre = 10;
+  std::size_t total = pre + header.size() + 1;
+  header.append((64 - total % 64) % 64, ' ');
+  header += '\n';
+  std::string out = "\x93NUMPY";
+  out += '\x01';
+  out += '\x00';
+  const auto hl = static_cast<std::uint16_t>(header.size());
+  out += static_cast<char>(hl & 0xff);
+  out += static_cast<char>(hl >> 8);
+  out += header;
+  out.append(static_cast<const char*>(data), bytes);
+  write_file_atomic(file, out, false);
+}
+
+NpyArray read_npy(const std::filesystem::path& file) {
+  const std::string s = read_file(file);
+  auto bad = [&](const std::string& why) { return DataError("'" + file.string() + "': " + why); };
+  if (s.size() < 10 || s.compare(0, 6, "\x93NUMPY") != 0) throw bad("not a .npy file");
+  const int major = static_cast<unsigned char>(s[6]);
+  std::size_t hlen, off;
+  if (major == 1) {
+    hlen = static_cast<unsigned char>(s[8]) | (static_cast<std::size_t>(static_cast<unsigned char>(s[9])) << 8);
+    off = 10;
+  } else if (major == 2 || major == 3) {
+    if (s.size() < 12) throw bad("truncated header");
+    hlen = 0;
+    for (int i = 0; i < 4; ++i) hlen |= static_cast<std::size_t>(static_cast<unsigned char>(s[8 + i])) << (8 * i);
+    off = 12;
+  } else {
+    throw bad("unsupported .npy version " + std::to_string(major));
+  }
+  if (s.size() < off + hlen) throw bad("truncated header");
+  const std::string h = s.substr(off, hlen);
+  NpyArray a;
+  auto field = [&](const std::string& key) {
+    const auto p = h.find("'" + key + "'");
+    if (p == std::string::npos) throw bad("header has no '" + key + "'");
+    return h.substr(h.find(':', p) + 1);
+  };
+  {
+    std::string d = field("descr");
+    const auto q1 = d.find('\''), q2 = d.find('\'', q1 + 1);
+    if (q1 == std::string::npos || q2 == std::string::npos) throw bad("malformed descr");
+    a.dtype = d.substr(q1 + 1, q2 - q1 - 1);
+  }
+  if (field("fortran_order").find("True") < field("fortran_order").find(',')) throw bad("Fortran order is not supported");
+  {
+    std::string sh = field("shape");
+    const auto b = sh.find('('), e = sh.find(')');
+    if (b == std::string::npos || e == std::string::npos) throw bad("malformed shape");
+    std::string in = sh.substr(b + 1, e - b - 1);
+    std::size_t pos = 0;
+    while (pos < in.size()) {
+      while (pos < in.size() && (in[pos] == ' ' || in[pos] == ',')) ++pos;
+      if (pos >= in.size()) break;
+      std::size_t used = 0;
+      a.shape.push_back(std::stoull(in.substr(pos), &used));
+      pos += used;
+    }
+  }
+  const std::size_t need = a.count() * item_size(a.dtype, file);
+  const std::size_t data_off = off + hlen;
+  if (s.size() - data_off < need)
+    throw bad("truncated data: " + std::to_string(s.size() - data_off) + " bytes, need " + std::to_string(need));
+  a.bytes.assign(s.begin() + static_cast<std::ptrdiff_t>(data_off),
+                 s.begin() + static_cast<std::ptrdiff_t>(data_off + need));
+  return a;
+}
+
+}  // namespace ibrflow::data
