@@ -5,16 +5,6 @@
 
 namespace ibrflow::test {
 
-TempDir::TempDir() {
-  p_ = std::filesystem::temp_directory_path() / unique_name("ibrflow-test");
-  std::filesystem::create_directories(p_);
-}
-
-TempDir::~TempDir() {
-  std::error_code ec;
-  std::filesystem::remove_all(p_, ec);
-}
-
 Registry test_registry() {
   Registry r;
   testnodes::register_all(r);
