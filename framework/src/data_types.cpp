@@ -33,6 +33,13 @@ constexpr std::array kTypes{
     DataTypeInfo{DataType::Report, "report", "human-readable report",
                  "report.json, report.csv, report.html (+ images)"},
     DataTypeInfo{DataType::Value, "value", "one small JSON value", "value.json"},
+    DataTypeInfo{DataType::DepthSamples, "depth_samples",
+                 "per-view depth samples, each in a superpixel, real or synthesized",
+                 "samples.json (views, columns) + NNNN.samples.npy (float64 [N, 6]: superpixel, x, "
+                 "y, depth, weight, flags)"},
+    DataTypeInfo{DataType::Planes, "planes", "per-view, per-superpixel plane and median depth",
+                 "planes.json (views) + NNNN.planes.npy (float64 [K, 8]: nx, ny, nz, d, median "
+                 "depth, inliers, stability, flags)"},
 };
 
 }  // namespace

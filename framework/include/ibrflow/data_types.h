@@ -28,6 +28,8 @@ enum class DataType {
   Metrics,      // named scalar / table values
   Report,       // human-readable report (HTML/JSON/CSV files)
   Value,        // one small JSON value (numbers, strings, objects)
+  DepthSamples, // per-view, per-superpixel depth samples (real MVS and synthesized)
+  Planes,       // per-view, per-superpixel planes and fronto-parallel depths
 };
 
 struct DataTypeInfo {

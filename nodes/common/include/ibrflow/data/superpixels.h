@@ -1,0 +1,106 @@
+// Per-view superpixel segmentations, depth samples and planes: the data the
+// selective-IBR preprocessing nodes pass along (thesis ch. 3). One file set
+// per view, so per-view work can run in parallel and be inspected alone.
+//
+// superpixels (DataType::Superpixels):
+//   superpixels.json {"views": [{"name", "width", "height", "count", "labels", "info"}]}
+//   NNNN.labels.npy  int32 [H, W], ids 0..count-1, contiguous
+//   NNNN.json        {"superpixels": [{"id", "pixels", "centroid": [x, y],
+//                     "bbox": [x0, y0, x1, y1] (inclusive), "mean_lab": [L, a, b],
+//                     "hist": [3 x bins Lab 1-D histograms, each summing to 1],
+//                     "neighbours": [ids]}]}
+// depth_samples (DataType::DepthSamples):
+//   NNNN.samples.npy float64 [N, 6]: superpixel, x px, y px, depth (camera Z), weight, flags
+// planes (DataType::Planes):
+//   NNNN.planes.npy  float64 [K, 8]: nx, ny, nz, d (n.X + d = 0 in camera coordinates of
+//                    the view), median depth, inliers, stability, flags
+// Pixel coordinates follow the scene convention: centres at integer + 0.5.
+#pragma once
+
+#include "ibrflow/artifact.h"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <string>
+#include <vector>
+
+namespace ibrflow::data {
+
+struct Superpixel {
+  int id = 0;
+  int pixels = 0;
+  Eigen::Vector2d centroid = Eigen::Vector2d::Zero();
+  cv::Rect bbox;  // x, y, width, height
+  Eigen::Vector3d mean_lab = Eigen::Vector3d::Zero();
+  std::vector<float> hist;  // concatenated per-channel Lab histograms
+  std::vector<int> neighbours;
+};
+
+struct SuperpixelView {
+  std::string name;  // the scene camera's name
+  cv::Mat labels;    // CV_32S
+  std::vector<Superpixel> superpixels;
+};
+
+enum SampleFlags : int {
+  kSampleReal = 0,       // an MVS point (or mesh depth) projected into the view
+  kSampleSynthetic = 1,  // made by depth synthesis
+  kSampleFromMesh = 2,
+};
+
+struct DepthSample {
+  int superpixel = 0;
+  Eigen::Vector2d xy = Eigen::Vector2d::Zero();
+  double depth = 0;
+  double weight = 1;  // lower for synthetic samples
+  int flags = kSampleReal;
+};
+
+struct DepthSampleView {
+  std::string name;
+  std::vector<DepthSample> samples;
+};
+
+enum PlaneFlags : int {
+  kPlaneNone = 0,
+  kPlaneValid = 1,       // RANSAC plane passed the stability and grazing-angle tests
+  kFrontoValid = 2,      // a median depth exists
+  kDepthSynthetic = 4,   // the superpixel's depth came from synthesis only
+};
+
+struct SuperpixelPlane {
+  Eigen::Vector3d n = Eigen::Vector3d(0, 0, 1);  // unit, camera coordinates
+  double d = 0;                                   // n.X + d = 0
+  double median_depth = 0;
+  int inliers = 0;
+  double stability = 0;  // smallest/middle singular value ratio of the inlier fit
+  int flags = kPlaneNone;
+};
+
+struct PlaneView {
+  std::string name;
+  std::vector<SuperpixelPlane> planes;  // indexed by superpixel id
+};
+
+// Writers add one view at a time; finish() writes the index JSON.
+class SuperpixelWriter {
+ public:
+  explicit SuperpixelWriter(ArtifactWriter& out) : out_(out) {}
+  void add(const SuperpixelView& v);
+  void finish();
+
+ private:
+  ArtifactWriter& out_;
+  json views_ = json::array();
+};
+int superpixel_view_count(const Artifact& a);
+SuperpixelView read_superpixel_view(const Artifact& a, int index);
+
+void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views);
+std::vector<DepthSampleView> read_depth_samples(const Artifact& a);
+
+void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views);
+std::vector<PlaneView> read_planes(const Artifact& a);
+
+}  // namespace ibrflow::data
