@@ -1,0 +1,91 @@
+#include "ibrflow/planes/nodes.h"
+
+#include "ibrflow/depth_synthesis/view_inputs.h"
+
+#include <spdlog/spdlog.h>
+
+namespace ibrflow {
+namespace planes {
+
+PlaneParams params_from_json(const json& j) {
+  PlaneParams p;
+  p.sphere_radius_factor = j.at("sphere_radius_factor").get<double>();
+  p.ransac_iterations = j.at("ransac_iterations").get<int>();
+  p.sigma = j.at("sigma").get<double>();
+  p.max_singular_ratio = j.at("max_singular_ratio").get<double>();
+  p.max_grazing_deg = j.at("max_grazing_deg").get<double>();
+  p.seed = j.at("seed").get<std::uint64_t>();
+  return p;
+}
+
+json stats_to_json(const PlaneStats& s) {
+  const double n = s.superpixels > 0 ? s.superpixels : 1;
+  json rejects = json::object();
+  for (std::size_t i = 1; i < s.rejects.size(); ++i)
+    rejects[std::string(to_string(static_cast<Reject>(i)))] = s.rejects[i];
+  return {{"superpixels", s.superpixels},   {"valid", s.valid},
+          {"fronto_only", s.fronto_only},   {"none", s.none},
+          {"fraction_valid", s.valid / n},  {"fraction_fronto_only", s.fronto_only / n},
+          {"fraction_none", s.none / n},    {"rejected", rejects}};
+}
+
+}  // namespace planes
+
+namespace {
+
+NodeType planes_node() {
+  const planes::PlaneParams d;
+  return NodeTypeBuilder("ibr.geometry.planes", 1)
+      .label("Superpixel planes")
+      .category("geometry")
+      .doc("A plane per superpixel (thesis 3.3.2): samples unprojected to camera space, those "
+           "outside a sphere around their weighted geometric median dropped (Eq. 3.5; weights "
+           "favour samples far from the contour), RANSAC with the weighted Gaussian score "
+           "(Eq. 3.6), weighted SVD refit on the inliers. A plane is valid when stable (clear "
+           "smallest singular value) and not grazing; the fronto-parallel plane at the median "
+           "depth is always given when there is a sample. Rows: n.X + d = 0 in the view's "
+           "camera coordinates, n pointing away from the camera.")
+      .input("scene", DataType::Scene, "the calibrated scene (intrinsics of each view)")
+      .input("superpixels", DataType::Superpixels, "per-view segmentation")
+      .input("depth_samples", DataType::DepthSamples,
+             "depth samples per superpixel, real and synthetic (weights are confidences)")
+      .output("planes", DataType::Planes,
+              "per superpixel: plane, median depth, inliers, stability s3/s2, flags")
+      .param_float("sphere_radius_factor", d.sphere_radius_factor, 0.0, 100.0,
+                   "x superpixel extent",
+                   "sphere radius over the superpixel's extent at the median depth; keeps "
+                   "planes tilted up to acos(1/factor) whole; 0 disables the filter")
+      .param_int("ransac_iterations", d.ransac_iterations, 1, 1000000, "minimal sets",
+                 "random 3-sample sets tried; every set when there are fewer")
+      .param_float("sigma", d.sigma, 0.0, 1e6, "fraction of depth",
+                   "tau of Eq. 3.6 and the inlier distance, times the median depth")
+      .param_float("max_singular_ratio", d.max_singular_ratio, 0.0, 1.0, "ratio",
+                   "planes whose smallest/middle singular value ratio is larger are unstable")
+      .param_float("max_grazing_deg", d.max_grazing_deg, 0.0, 90.0, "deg",
+                   "planes whose normal is further than this from the viewing ray through the "
+                   "superpixel centroid are rejected")
+      .param_int("seed", 1, 0, 4294967295.0, "", "random seed of the RANSAC sets")
+      .run([](NodeContext& ctx) {
+        const planes::PlaneParams p = planes::params_from_json(ctx.params());
+        const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
+        const auto r = preprocess::map_views<data::PlaneView, planes::PlaneStats>(
+            ctx, in, "fitted planes of",
+            [&](std::size_t i, const data::SuperpixelView& v, planes::PlaneStats& st) {
+              const auto& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
+              return planes::estimate_planes(v, in.samples[i], cam, p, &st);
+            });
+        ArtifactWriter& w = ctx.output("planes");
+        data::write_planes(w, r.out);
+        r.put_meta(w, "planes", in, planes::stats_to_json);
+        const auto total = r.total();
+        ctx.log().info("planes: {} superpixels, {} valid, {} fronto-parallel only, {} none",
+                       total.superpixels, total.valid, total.fronto_only, total.none);
+      })
+      .build();
+}
+
+}  // namespace
+
+void register_planes_nodes(Registry& registry) { registry.add(planes_node()); }
+
+}  // namespace ibrflow
