@@ -8,6 +8,7 @@ add_library(ibrflow_data STATIC
   src/npy.cpp
   src/ply.cpp
   src/scene.cpp
+  src/superpixels.cpp
 )
 add_library(ibrflow::data ALIAS ibrflow_data)
 target_include_directories(ibrflow_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

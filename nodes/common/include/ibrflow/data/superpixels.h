@@ -9,11 +9,19 @@
 //                     "bbox": [x0, y0, x1, y1] (inclusive), "mean_lab": [L, a, b],
 //                     "hist": [3 x bins Lab 1-D histograms, each summing to 1],
 //                     "neighbours": [ids]}]}
+//   NNNN.boundaries.png  optional: the image with superpixel borders, for inspection
+//                    (listed as "boundaries" in the view's index entry when present)
+//   mean_lab is in CIE units (L 0..100, a and b about -128..127); the histograms bin
+//   OpenCV's 8-bit Lab channels (0..255) into equal bins.
 // depth_samples (DataType::DepthSamples):
+//   depth_samples.json {"views": [{"name", "samples": "NNNN.samples.npy", "count",
+//                       "superpixels"}]}   ("superpixels": the view's count, 0 = unknown)
 //   NNNN.samples.npy float64 [N, 6]: superpixel, x px, y px, depth (camera Z), weight, flags
 // planes (DataType::Planes):
+//   planes.json      {"views": [{"name", "planes": "NNNN.planes.npy", "count"}]}
 //   NNNN.planes.npy  float64 [K, 8]: nx, ny, nz, d (n.X + d = 0 in camera coordinates of
 //                    the view), median depth, inliers, stability, flags
+// Readers throw DataError naming the artifact folder and the file.
 // Pixel coordinates follow the scene convention: centres at integer + 0.5.
 #pragma once
 
@@ -60,6 +68,8 @@ struct DepthSample {
 struct DepthSampleView {
   std::string name;
   std::vector<DepthSample> samples;
+  // The view's superpixel count, so readers can range-check ids; 0 = unknown.
+  int superpixels = 0;
 };
 
 enum PlaneFlags : int {
@@ -87,15 +97,28 @@ struct PlaneView {
 class SuperpixelWriter {
  public:
   explicit SuperpixelWriter(ArtifactWriter& out) : out_(out) {}
-  void add(const SuperpixelView& v);
+  // `boundaries` (optional, 8-bit BGR) is stored as NNNN.boundaries.png.
+  // Throws DataError when labels and superpixels disagree.
+  void add(const SuperpixelView& v, const cv::Mat& boundaries = {});
   void finish();
 
  private:
   ArtifactWriter& out_;
   json views_ = json::array();
+  bool finished_ = false;
 };
 int superpixel_view_count(const Artifact& a);
 SuperpixelView read_superpixel_view(const Artifact& a, int index);
+
+// The index entry of one view, and its label map alone: for nodes that need
+// only the labels (depth samples) and not the per-superpixel features.
+struct SuperpixelViewInfo {
+  std::string name;
+  int width = 0, height = 0;
+  int count = 0;  // superpixels
+};
+SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index);
+cv::Mat read_superpixel_labels(const Artifact& a, int index);  // CV_32S, checked ids
 
 void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views);
 std::vector<DepthSampleView> read_depth_samples(const Artifact& a);
