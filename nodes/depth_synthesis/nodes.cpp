@@ -45,14 +45,15 @@ NodeType synthesis_node() {
   return NodeTypeBuilder("ibr.depth.synthesis", 1)
       .label("Depth synthesis")
       .category("geometry")
-      .doc("Chaurasia et al. 2013 depth synthesis: a superpixel with too few real depth samples "
-           "borrows a fronto-parallel depth from superpixels with depth that look alike (Lab "
-           "histogram chi-squared distance) and are near in the superpixel graph (Dijkstra, edge "
-           "cost = chi-squared distance of neighbours, so paths avoid crossing colour edges). "
-           "Its depth is the inverse-path-cost weighted mean of the sources' median depths, or "
-           "the nearest source's alone when they disagree; it gets a few synthetic samples at "
-           "that depth. Real samples are never changed. Meta: per view and in total, the "
-           "superpixels with real depth, filled and left without depth.")
+      .doc(
+          "Chaurasia et al. 2013 depth synthesis: a superpixel with too few real depth samples "
+          "borrows a fronto-parallel depth from superpixels with depth that look alike (Lab "
+          "histogram chi-squared distance) and are near in the superpixel graph (Dijkstra, edge "
+          "cost = chi-squared distance of neighbours, so paths avoid crossing colour edges). "
+          "Its depth is the inverse-path-cost weighted mean of the sources' median depths, or "
+          "the nearest source's alone when they disagree; it gets a few synthetic samples at "
+          "that depth. Real samples are never changed. Meta: per view and in total, the "
+          "superpixels with real depth, filled and left without depth.")
       .input("scene", DataType::Scene, "the calibrated scene the segmentation belongs to")
       .input("superpixels", DataType::Superpixels,
              "per-view segmentation with Lab histograms and adjacency")
@@ -87,11 +88,13 @@ NodeType synthesis_node() {
       .run([](NodeContext& ctx) {
         const depth_synthesis::SynthesisParams p = depth_synthesis::params_from_json(ctx.params());
         const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
-        const auto r = preprocess::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
-            ctx, in, "synthesized depth of",
-            [&](std::size_t i, const data::SuperpixelView& v, depth_synthesis::SynthesisStats& st) {
-              return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);
-            });
+        const auto r =
+            preprocess::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
+                ctx, in, "synthesized depth of",
+                [&](std::size_t i, const data::SuperpixelView& v,
+                    depth_synthesis::SynthesisStats& st) {
+                  return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);
+                });
         ArtifactWriter& w = ctx.output("depth_samples");
         data::write_depth_samples(w, r.out);
         r.put_meta(w, "synthesis", in, depth_synthesis::stats_to_json);

@@ -7,7 +7,8 @@
 
 namespace ibrflow::preprocess {
 
-PixelIndex::PixelIndex(const cv::Mat& labels, int count) : width_(labels.cols), height_(labels.rows) {
+PixelIndex::PixelIndex(const cv::Mat& labels, int count)
+    : width_(labels.cols), height_(labels.rows) {
   if (count < 0) throw std::invalid_argument("negative superpixel count");
   if (labels.empty()) {
     start_.assign(static_cast<std::size_t>(count) + 1, 0);
@@ -31,7 +32,8 @@ PixelIndex::PixelIndex(const cv::Mat& labels, int count) : width_(labels.cols), 
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (int y = 0; y < height_; ++y) {
     const int* row = labels.ptr<int>(y);
-    for (int x = 0; x < width_; ++x) order_[static_cast<std::size_t>(fill[row[x]]++)] = y * width_ + x;
+    for (int x = 0; x < width_; ++x)
+      order_[static_cast<std::size_t>(fill[row[x]]++)] = y * width_ + x;
   }
 }
 

@@ -23,7 +23,8 @@ void SynthesisStats::add(const SynthesisStats& o) {
   samples_added += o.samples_added;
   if (filled_per_pass.size() < o.filled_per_pass.size())
     filled_per_pass.resize(o.filled_per_pass.size(), 0);
-  for (std::size_t i = 0; i < o.filled_per_pass.size(); ++i) filled_per_pass[i] += o.filled_per_pass[i];
+  for (std::size_t i = 0; i < o.filled_per_pass.size(); ++i)
+    filled_per_pass[i] += o.filled_per_pass[i];
 }
 
 double chi2_distance(std::span<const float> h, std::span<const float> g, double bound) {
@@ -70,7 +71,8 @@ Graph build_graph(const std::vector<data::Superpixel>& sps) {
     auto& a = adj[static_cast<std::size_t>(i)];
     std::sort(a.begin(), a.end());
     a.erase(std::unique(a.begin(), a.end()), a.end());
-    g.start[static_cast<std::size_t>(i) + 1] = g.start[static_cast<std::size_t>(i)] + static_cast<int>(a.size());
+    g.start[static_cast<std::size_t>(i) + 1] =
+        g.start[static_cast<std::size_t>(i)] + static_cast<int>(a.size());
   }
   g.to.reserve(static_cast<std::size_t>(g.start.back()));
   g.cost.reserve(static_cast<std::size_t>(g.start.back()));
@@ -142,21 +144,26 @@ class CandidateIndex {
         return means_[3 * static_cast<std::size_t>(a)] < means_[3 * static_cast<std::size_t>(b)];
       });
     key_.reserve(order_.size());
-    for (const int i : order_) key_.push_back(prunable_ ? means_[3 * static_cast<std::size_t>(i)] : 0.0);
+    for (const int i : order_)
+      key_.push_back(prunable_ ? means_[3 * static_cast<std::size_t>(i)] : 0.0);
   }
 
   // The `cap` most similar superpixels to `t` with chi² ≤ max_chi2 as a
   // max-heap on (chi², id): ties go to the lower id whatever the scan order.
-  void nearest(int t, std::size_t cap, double max_chi2, std::vector<std::pair<double, int>>& heap) const {
+  void nearest(int t, std::size_t cap, double max_chi2,
+               std::vector<std::pair<double, int>>& heap) const {
     heap.clear();
     const auto& ht = sps_[static_cast<std::size_t>(t)].hist;
-    auto bound = [&] { return heap.size() == cap ? std::min(max_chi2, heap.front().first) : max_chi2; };
+    auto bound = [&] {
+      return heap.size() == cap ? std::min(max_chi2, heap.front().first) : max_chi2;
+    };
     auto offer = [&](int c) {
       const double b = bound();
       if (prunable_) {
         double lb = 0;
         for (std::size_t ch = 0; ch < 3; ++ch) {
-          const double dm = means_[3 * static_cast<std::size_t>(t) + ch] - means_[3 * static_cast<std::size_t>(c) + ch];
+          const double dm = means_[3 * static_cast<std::size_t>(t) + ch] -
+                            means_[3 * static_cast<std::size_t>(c) + ch];
           lb += lower_bound(dm);
         }
         if (lb > b) return;
@@ -183,8 +190,10 @@ class CandidateIndex {
     std::ptrdiff_t lo = hi - 1;
     const auto n = static_cast<std::ptrdiff_t>(key_.size());
     while (lo >= 0 || hi < n) {
-      const double dl = lo >= 0 ? m - key_[static_cast<std::size_t>(lo)] : std::numeric_limits<double>::infinity();
-      const double dh = hi < n ? key_[static_cast<std::size_t>(hi)] - m : std::numeric_limits<double>::infinity();
+      const double dl = lo >= 0 ? m - key_[static_cast<std::size_t>(lo)]
+                                : std::numeric_limits<double>::infinity();
+      const double dh =
+          hi < n ? key_[static_cast<std::size_t>(hi)] - m : std::numeric_limits<double>::infinity();
       const bool low = dl <= dh;
       const double dm = low ? dl : dh;
       if (lower_bound(dm) > bound()) break;
@@ -356,6 +365,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
 
   data::DepthSampleView out;
   out.name = samples.name.empty() ? view.name : samples.name;
+  out.superpixels = n;
   for (const auto& s : samples.samples)
     if (!(s.flags & data::kSampleSynthetic)) out.samples.push_back(s);
 
@@ -370,8 +380,9 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
       const auto& s = samples.samples[static_cast<std::size_t>(k)];
       if (!(s.flags & data::kSampleSynthetic)) values.emplace_back(s.depth, s.weight);
     }
-    const double need = std::max<double>(p.min_samples,
-                                          std::ceil(p.min_fraction * static_cast<double>(pixels.pixels(static_cast<int>(i)).size())));
+    const double need = std::max<double>(
+        p.min_samples,
+        std::ceil(p.min_fraction * static_cast<double>(pixels.pixels(static_cast<int>(i)).size())));
     if (!values.empty() && static_cast<double>(values.size()) >= need) {
       depth[i] = preprocess::weighted_median(values);
       ++st.with_depth;
@@ -387,7 +398,8 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
     for (int i = 0; i < n; ++i) {
       if (depth[static_cast<std::size_t>(i)] > 0) with_depth.push_back(i);
       // A superpixel without pixels cannot hold samples, so it is no target.
-      else if (!pixels.pixels(i).empty()) targets.push_back(i);
+      else if (!pixels.pixels(i).empty())
+        targets.push_back(i);
     }
     if (targets.empty() || with_depth.empty()) break;
     const CandidateIndex index(view.superpixels, with_depth);

@@ -25,8 +25,10 @@ ViewInputs read_view_inputs(NodeContext& ctx) {
   for (const auto& v : in.samples) {
     const auto it = by_name.find(v.name);
     if (it == by_name.end())
-      throw NodeError("view '" + v.name + "' of input 'depth_samples' is not a camera of input "
-                      "'scene' (" + std::to_string(in.scene.cameras.size()) + " cameras)");
+      throw NodeError("view '" + v.name +
+                      "' of input 'depth_samples' is not a camera of input "
+                      "'scene' (" +
+                      std::to_string(in.scene.cameras.size()) + " cameras)");
     in.camera.push_back(it->second);
   }
   return in;
@@ -39,7 +41,8 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
   const std::size_t n = in.size();
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
     ctx.check_cancel();
-    const data::SuperpixelView view = data::read_superpixel_view(*in.superpixels, static_cast<int>(i));
+    const data::SuperpixelView view =
+        data::read_superpixel_view(*in.superpixels, static_cast<int>(i));
     const auto& samples = in.samples[i];
     if (view.name != samples.name)
       throw NodeError("view " + std::to_string(i) + " is '" + view.name +

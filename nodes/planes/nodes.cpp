@@ -23,10 +23,10 @@ json stats_to_json(const PlaneStats& s) {
   json rejects = json::object();
   for (std::size_t i = 1; i < s.rejects.size(); ++i)
     rejects[std::string(to_string(static_cast<Reject>(i)))] = s.rejects[i];
-  return {{"superpixels", s.superpixels},   {"valid", s.valid},
-          {"fronto_only", s.fronto_only},   {"none", s.none},
-          {"fraction_valid", s.valid / n},  {"fraction_fronto_only", s.fronto_only / n},
-          {"fraction_none", s.none / n},    {"rejected", rejects}};
+  return {{"superpixels", s.superpixels},  {"valid", s.valid},
+          {"fronto_only", s.fronto_only},  {"none", s.none},
+          {"fraction_valid", s.valid / n}, {"fraction_fronto_only", s.fronto_only / n},
+          {"fraction_none", s.none / n},   {"rejected", rejects}};
 }
 
 }  // namespace planes
@@ -38,13 +38,14 @@ NodeType planes_node() {
   return NodeTypeBuilder("ibr.geometry.planes", 1)
       .label("Superpixel planes")
       .category("geometry")
-      .doc("A plane per superpixel (thesis 3.3.2): samples unprojected to camera space, those "
-           "outside a sphere around their weighted geometric median dropped (Eq. 3.5; weights "
-           "favour samples far from the contour), RANSAC with the weighted Gaussian score "
-           "(Eq. 3.6), weighted SVD refit on the inliers. A plane is valid when stable (clear "
-           "smallest singular value) and not grazing; the fronto-parallel plane at the median "
-           "depth is always given when there is a sample. Rows: n.X + d = 0 in the view's "
-           "camera coordinates, n pointing away from the camera.")
+      .doc(
+          "A plane per superpixel (thesis 3.3.2): samples unprojected to camera space, those "
+          "outside a sphere around their weighted geometric median dropped (Eq. 3.5; weights "
+          "favour samples far from the contour), RANSAC with the weighted Gaussian score "
+          "(Eq. 3.6), weighted SVD refit on the inliers. A plane is valid when stable (clear "
+          "smallest singular value) and not grazing; the fronto-parallel plane at the median "
+          "depth is always given when there is a sample. Rows: n.X + d = 0 in the view's "
+          "camera coordinates, n pointing away from the camera.")
       .input("scene", DataType::Scene, "the calibrated scene (intrinsics of each view)")
       .input("superpixels", DataType::Superpixels, "per-view segmentation")
       .input("depth_samples", DataType::DepthSamples,

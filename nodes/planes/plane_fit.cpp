@@ -15,14 +15,22 @@ using preprocess::SplitMix64;
 
 std::string_view to_string(Reject r) {
   switch (r) {
-    case Reject::None: return "none";
-    case Reject::NoSamples: return "no_samples";
-    case Reject::TooFewSamples: return "too_few_samples";
-    case Reject::TooFewFiltered: return "too_few_filtered";
-    case Reject::Degenerate: return "degenerate";
-    case Reject::Unstable: return "unstable";
-    case Reject::Grazing: return "grazing";
-    case Reject::BehindCamera: return "behind_camera";
+    case Reject::None:
+      return "none";
+    case Reject::NoSamples:
+      return "no_samples";
+    case Reject::TooFewSamples:
+      return "too_few_samples";
+    case Reject::TooFewFiltered:
+      return "too_few_filtered";
+    case Reject::Degenerate:
+      return "degenerate";
+    case Reject::Unstable:
+      return "unstable";
+    case Reject::Grazing:
+      return "grazing";
+    case Reject::BehindCamera:
+      return "behind_camera";
   }
   return "?";
 }
@@ -93,7 +101,8 @@ std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points,
   // The thesis' radius: the median's distance to its farthest pixel
   // unprojected at the median's depth, so it grows with the superpixel's
   // size and with depth. At least half a pixel's diagonal.
-  double reach = 0.5 * std::sqrt(2.0) * c.z() / std::max(std::min(std::abs(K.fx), std::abs(K.fy)), 1e-300);
+  double reach =
+      0.5 * std::sqrt(2.0) * c.z() / std::max(std::min(std::abs(K.fx), std::abs(K.fy)), 1e-300);
   for (const auto& h : fp.hull) reach = std::max(reach, (K.unproject(h, c.z()) - c).norm());
   const double radius = radius_factor * reach;
   for (std::size_t i = 0; i < n; ++i)
@@ -201,8 +210,8 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
   const double inv_two_tau2 = std::isinf(tau) ? 0.0 : 1.0 / (2.0 * tau * tau);
 
   const std::size_t n = kp.size();
-  const double triples = static_cast<double>(n) * static_cast<double>(n - 1) *
-                         static_cast<double>(n - 2) / 6.0;
+  const double triples =
+      static_cast<double>(n) * static_cast<double>(n - 1) * static_cast<double>(n - 2) / 6.0;
   bool have = false;
   Hypothesis best{}, h{};
   double best_score = -std::numeric_limits<double>::infinity();
@@ -269,9 +278,12 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
   if (normal.dot(ray) < 0) normal = -normal;
   const double d = -normal.dot(c);
   fit.grazing_deg = grazing_angle_deg(normal, ray);
-  if (pl.stability > p.max_singular_ratio) fit.reject = Reject::Unstable;
-  else if (fit.grazing_deg > p.max_grazing_deg) fit.reject = Reject::Grazing;
-  else if (!(d < 0)) fit.reject = Reject::BehindCamera;
+  if (pl.stability > p.max_singular_ratio)
+    fit.reject = Reject::Unstable;
+  else if (fit.grazing_deg > p.max_grazing_deg)
+    fit.reject = Reject::Grazing;
+  else if (!(d < 0))
+    fit.reject = Reject::BehindCamera;
   else {
     fit.reject = Reject::None;
     pl.n = normal;

@@ -18,7 +18,8 @@ void PlaneStats::add(const PlaneStats& o) {
   valid += o.valid;
   fronto_only += o.fronto_only;
   none += o.none;
-  for (std::size_t i = 0; i < rejects.size() && i < o.rejects.size(); ++i) rejects[i] += o.rejects[i];
+  for (std::size_t i = 0; i < rejects.size() && i < o.rejects.size(); ++i)
+    rejects[i] += o.rejects[i];
 }
 
 namespace {
@@ -42,7 +43,9 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
   const int n = static_cast<int>(view.superpixels.size());
   std::vector<Footprint> out(static_cast<std::size_t>(n));
   if (view.labels.empty()) {
-    for (int i = 0; i < n; ++i) out[static_cast<std::size_t>(i)] = box_footprint(view.superpixels[static_cast<std::size_t>(i)]);
+    for (int i = 0; i < n; ++i)
+      out[static_cast<std::size_t>(i)] =
+          box_footprint(view.superpixels[static_cast<std::size_t>(i)]);
     return out;
   }
   const preprocess::PixelIndex index(view.labels, n);
@@ -89,8 +92,9 @@ data::PlaneView estimate_planes(const data::SuperpixelView& view,
       const auto ii = static_cast<std::size_t>(i);
       mine.clear();
       for (const int k : groups[ii]) mine.push_back(samples.samples[static_cast<std::size_t>(k)]);
-      const PlaneFit f = fit_plane(mine, fps[ii], K, p,
-                                   preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
+      const PlaneFit f =
+          fit_plane(mine, fps[ii], K, p,
+                    preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
       out.planes[ii] = f.plane;
       why[ii] = f.reject;
     }
@@ -100,9 +104,12 @@ data::PlaneView estimate_planes(const data::SuperpixelView& view,
     s.superpixels = n;
     for (std::size_t i = 0; i < out.planes.size(); ++i) {
       const int fl = out.planes[i].flags;
-      if (fl & data::kPlaneValid) ++s.valid;
-      else if (fl & data::kFrontoValid) ++s.fronto_only;
-      else ++s.none;
+      if (fl & data::kPlaneValid)
+        ++s.valid;
+      else if (fl & data::kFrontoValid)
+        ++s.fronto_only;
+      else
+        ++s.none;
       ++s.rejects[static_cast<std::size_t>(why[i])];
     }
     *stats = s;

@@ -63,8 +63,8 @@ PlaneCase plane_case(double tilt_deg, int count, double noise = 0, double depth 
   }
   c.fp.centroid = centre;
   c.fp.hull = {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}};
-  c.fp.contour_distance = std::max(
-      0.5, std::min({centre.x() - lo.x(), hi.x() - centre.x(), centre.y() - lo.y(), hi.y() - centre.y()}));
+  c.fp.contour_distance = std::max(0.5, std::min({centre.x() - lo.x(), hi.x() - centre.x(),
+                                                  centre.y() - lo.y(), hi.y() - centre.y()}));
   return c;
 }
 
@@ -146,8 +146,8 @@ TEST(Planes, SphereFilterKeepsTheMajorityDepthCluster) {
 }
 
 TEST(Planes, GeometricMedianIsRobustAndGuarded) {
-  std::vector<Eigen::Vector3d> p{{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1},
-                                 {100, 100, 100}};
+  std::vector<Eigen::Vector3d> p{{0, 0, 1}, {0, 0, 1}, {0, 0, 1},
+                                 {1, 0, 1}, {0, 1, 1}, {100, 100, 100}};
   const std::vector<double> w(p.size(), 1.0);
   const Eigen::Vector3d m = weighted_geometric_median(p, w);
   ASSERT_TRUE(m.allFinite());
@@ -222,7 +222,8 @@ TEST(Planes, NonPlanarBlobIsUnstable) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-0.1, 0.1);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d X = kK.unproject({330.5, 250.5}, 5) + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d X =
+        kK.unproject({330.5, 250.5}, 5) + Eigen::Vector3d(u(rng), u(rng), u(rng));
     data::DepthSample s;
     s.xy = {kK.fx * X.x() / X.z() + kK.cx, kK.fy * X.y() / X.z() + kK.cy};
     s.depth = X.z();

@@ -25,8 +25,8 @@ struct SynthesisParams {
   double depth_ratio = 1.3;     // sources' depths spread more than this: nearest source only
   int samples_per_target = 15;  // synthetic samples written per filled target
   double synthetic_weight = 0.3;
-  int passes = 2;               // later passes may use targets filled by earlier ones
-  std::uint64_t seed = 1;       // sample positions
+  int passes = 2;          // later passes may use targets filled by earlier ones
+  std::uint64_t seed = 1;  // sample positions
 };
 
 struct SynthesisStats {

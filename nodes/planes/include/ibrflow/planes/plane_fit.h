@@ -97,6 +97,10 @@ Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> point
 
 // Indices of the points inside the sphere of Eq. 3.5 around their weighted
 // geometric median, with weights w_i · N(|x_i − centroid|; contour_distance).
+// The thesis writes Eq. 3.5 over the 2-D projections but centres its sphere
+// on a 3-D sample; the median is taken in 3-D here, which is what lets a
+// superpixel split by a depth edge keep its majority depth (a 2-D median
+// cannot tell the two depths apart).
 std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points,
                                std::span<const Eigen::Vector2d> pixels,
                                std::span<const double> weights, const Footprint& fp,
@@ -111,9 +115,9 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
 
 struct PlaneStats {
   int superpixels = 0;
-  int valid = 0;         // kPlaneValid
-  int fronto_only = 0;   // kFrontoValid without a plane
-  int none = 0;          // no sample at all
+  int valid = 0;                                      // kPlaneValid
+  int fronto_only = 0;                                // kFrontoValid without a plane
+  int none = 0;                                       // no sample at all
   std::vector<int> rejects = std::vector<int>(8, 0);  // by Reject
   void add(const PlaneStats& o);
 };
