@@ -42,11 +42,40 @@ Registry load_registry(const std::vector<fs::path>& dirs, bool verbose) {
 }
 
 void setup_logging(bool verbose) {
+  if (spdlog::get("ibrflow")) return;  // already set up for a plugin command lookup
   // Node warnings go through the default logger; stdout must stay clean for --json.
   auto log = spdlog::stderr_color_mt("ibrflow");
   log->set_pattern("%^%l%$: %v");
   log->set_level(verbose ? spdlog::level::debug : spdlog::level::warn);
   spdlog::set_default_logger(log);
+}
+
+// Plugin commands (`ibrflow scene info ...`) take the rest of the command
+// line as they get it, so they are found before CLI11 parses anything.
+struct PreScan {
+  std::vector<fs::path> plugin_dirs;
+  bool verbose = false, help = false;
+  int word = 0;  // index of the first non-option word, 0 if none
+};
+
+PreScan prescan(int argc, char** argv) {
+  PreScan p;
+  for (int i = 1; i < argc && !p.word; ++i) {
+    const std::string a = argv[i];
+    if (a == "--plugin-dir" && i + 1 < argc) p.plugin_dirs.emplace_back(argv[++i]);
+    else if (a.rfind("--plugin-dir=", 0) == 0) p.plugin_dirs.emplace_back(a.substr(13));
+    else if (a == "-v" || a == "--verbose") p.verbose = true;
+    else if (a == "-h" || a == "--help") p.help = true;
+    else if (!a.empty() && a[0] != '-') p.word = i;
+  }
+  return p;
+}
+
+std::string plugin_commands_help(const Registry& reg) {
+  std::string s;
+  for (const CommandSpec* c : reg.commands())
+    s += "  " + c->name + " " + c->usage + "\n      " + c->doc + " (plugin " + c->plugin + ")\n";
+  return s.empty() ? s : "Plugin commands:\n" + s + "\n";
 }
 
 // Options shared by `validate` and `run`.
@@ -60,8 +89,22 @@ void add_graph_options(CLI::App* sub, fs::path& graph, std::vector<std::string>&
 }
 
 int run_main(int argc, char** argv) {
+  const PreScan pre = prescan(argc, argv);
+  std::string footer = kFooter;
+  if (pre.word) {
+    const std::string word = argv[pre.word];
+    if (word != "nodes" && word != "describe" && word != "validate" && word != "run") {
+      setup_logging(pre.verbose);
+      const Registry reg = load_registry(pre.plugin_dirs, pre.verbose);
+      if (const CommandSpec* c = reg.find_command(word))
+        return c->run(std::vector<std::string>(argv + pre.word + 1, argv + argc));
+    }  // else CLI11 reports the unknown word
+  } else if (pre.help) {
+    footer = plugin_commands_help(load_registry(pre.plugin_dirs, false)) + footer;
+  }
+
   CLI::App app{"ibrflow: run cached dataflow graphs of plugin node types", "ibrflow"};
-  app.footer(kFooter);
+  app.footer(footer);
   app.set_version_flag("--version", std::string("ibrflow ") + IBRFLOW_VERSION);
   app.require_subcommand(1);
   // Lets global options follow the subcommand: `ibrflow run g.json -v`.

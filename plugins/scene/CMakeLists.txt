@@ -1,0 +1,2 @@
+ibrflow_add_plugin(plugin_scene SOURCES plugin.cpp LINK ibrflow_scene_import)
+set_target_properties(plugin_scene PROPERTIES OUTPUT_NAME scene)

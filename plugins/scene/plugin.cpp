@@ -1,0 +1,9 @@
+// The scene plugin (scene.so): scene import nodes and the `ibrflow scene` command.
+// One register_* call per scene node family.
+#include "ibrflow/plugin.h"
+#include "ibrflow/scene_import/nodes.h"
+
+IBRFLOW_PLUGIN("scene") {
+  ibrflow::register_scene_import_nodes(registry);
+  ibrflow::register_scene_command(registry);
+}
