@@ -344,3 +344,46 @@ TEST(Support, WeightedMedian) {
   v.clear();
   EXPECT_EQ(preprocess::weighted_median(v), 0);
 }
+
+TEST(Synthesis, CandidatePruningMatchesAFullScan) {
+  // Histograms off 1 in sum turn the mean-bound pruning off; scaling every
+  // histogram by 1.001 scales every chi² alike, so rankings, and hence the
+  // candidate sets and depths, must be those of the pruned scan.
+  auto v = grid_view(30, 30, 3, 3);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(0, 1);
+  data::DepthSampleView s{"0000", {}};
+  auto bumps = [&](double scale) {
+    for (auto& sp : v.superpixels) {
+      std::mt19937 r(static_cast<unsigned>(sp.id));
+      std::uniform_real_distribution<double> c(0, test::kBins - 1);
+      for (int ch = 0; ch < 3; ++ch) {
+        const double m = c(r);
+        double sum = 0;
+        for (int k = 0; k < test::kBins; ++k) sum += std::exp(-0.5 * (k - m) * (k - m));
+        for (int k = 0; k < test::kBins; ++k)
+          sp.hist[static_cast<std::size_t>(ch * test::kBins + k)] =
+              static_cast<float>(scale * std::exp(-0.5 * (k - m) * (k - m)) / sum);
+      }
+    }
+  };
+  for (const auto& sp : v.superpixels)
+    if (u(rng) < 0.5) add_samples(s, v, sp.id, 1 + 9 * u(rng), 3);
+  SynthesisParams p;
+  p.max_chi2 = 6;
+  p.max_path_cost = 1e9;
+  p.depth_ratio = 1e6;
+  p.candidates = 10;
+  bumps(1.0);
+  SynthesisStats pruned_stats, full_stats;
+  const auto pruned = synthesize_depth(v, s, p, &pruned_stats);
+  bumps(1.001);
+  const auto full = synthesize_depth(v, s, p, &full_stats);
+  EXPECT_GT(pruned_stats.filled, 300);
+  EXPECT_EQ(pruned_stats.filled, full_stats.filled);
+  ASSERT_EQ(pruned.samples.size(), full.samples.size());
+  for (std::size_t i = 0; i < pruned.samples.size(); ++i) {
+    EXPECT_EQ(pruned.samples[i].superpixel, full.samples[i].superpixel);
+    EXPECT_NEAR(pruned.samples[i].depth, full.samples[i].depth, 1e-6 * pruned.samples[i].depth);
+  }
+}
