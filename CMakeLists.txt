@@ -45,6 +45,7 @@ find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d quality)
 find_package(assimp 5.2 REQUIRED CONFIG)
 find_package(Threads REQUIRED)
+find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
 
 if(IBRFLOW_BUILD_TESTS)
   enable_testing()

@@ -26,6 +26,7 @@ target_link_libraries(ibrflow_core
   PRIVATE TBB::tbb ${CMAKE_DL_LIBS} Threads::Threads)
 
 add_subdirectory(cli)
+add_subdirectory(gl)
 if(IBRFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
