@@ -193,6 +193,27 @@ std::string image_file(std::size_t i) {
 
 }  // namespace
 
+json camera_to_json(const Camera& c) {
+  return {{"name", c.name}, {"image", c.image}, {"width", c.width}, {"height", c.height},
+          {"fx", c.fx},     {"fy", c.fy},       {"cx", c.cx},       {"cy", c.cy},
+          {"R", mat_json(c.R)}, {"t", vec_json(c.t)}};
+}
+
+Camera camera_from_json(const json& c, const std::string& where) {
+  Camera cam;
+  cam.name = c.at("name").get<std::string>();
+  cam.image = c.at("image").get<std::string>();
+  cam.width = c.at("width").get<int>();
+  cam.height = c.at("height").get<int>();
+  cam.fx = c.at("fx").get<double>();
+  cam.fy = c.at("fy").get<double>();
+  cam.cx = c.at("cx").get<double>();
+  cam.cy = c.at("cy").get<double>();
+  cam.R = mat_of(c.at("R"), where + " camera '" + cam.name + "' R");
+  cam.t = vec_of(c.at("t"), where + " camera '" + cam.name + "' t");
+  return cam;
+}
+
 void write_scene(ArtifactWriter& out, Scene s, const std::vector<cv::Mat>& images) {
   if (images.size() != s.cameras.size())
     throw DataError("write_scene: " + std::to_string(images.size()) + " images for " +
@@ -208,9 +229,7 @@ void write_scene(ArtifactWriter& out, Scene s, const std::vector<cv::Mat>& image
     c.image = image_file(i);
     if (!cv::imwrite(out.path(c.image).string(), images[i]))
       throw DataError("write_scene: cannot write " + c.image);
-    cams.push_back({{"name", c.name}, {"image", c.image}, {"width", c.width}, {"height", c.height},
-                    {"fx", c.fx}, {"fy", c.fy}, {"cx", c.cx}, {"cy", c.cy},
-                    {"R", mat_json(c.R)}, {"t", vec_json(c.t)}});
+    cams.push_back(camera_to_json(c));
   }
   std::vector<double> tracks;
   std::size_t m = 0;
@@ -249,20 +268,7 @@ Scene read_scene(const Artifact& a) {
     s.to_internal.scale = ti.at("scale").get<double>();
     s.to_internal.R = mat_of(ti.at("R"), where + " to_internal.R");
     s.to_internal.t = vec_of(ti.at("t"), where + " to_internal.t");
-    for (const auto& c : j.at("cameras")) {
-      Camera cam;
-      cam.name = c.at("name").get<std::string>();
-      cam.image = c.at("image").get<std::string>();
-      cam.width = c.at("width").get<int>();
-      cam.height = c.at("height").get<int>();
-      cam.fx = c.at("fx").get<double>();
-      cam.fy = c.at("fy").get<double>();
-      cam.cx = c.at("cx").get<double>();
-      cam.cy = c.at("cy").get<double>();
-      cam.R = mat_of(c.at("R"), where + " camera '" + cam.name + "' R");
-      cam.t = vec_of(c.at("t"), where + " camera '" + cam.name + "' t");
-      s.cameras.push_back(std::move(cam));
-    }
+    for (const auto& c : j.at("cameras")) s.cameras.push_back(camera_from_json(c, where));
     s.extra = j.value("extra", json::object());
     s.points = read_points_ply(a.file("points.ply"));
     const NpyArray tr = read_npy(a.file("tracks.npy"));

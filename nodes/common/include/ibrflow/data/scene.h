@@ -108,6 +108,13 @@ struct SceneSummary {
 };
 SceneSummary summarize(const Scene& scene);
 
+// One camera as scene.json holds it: {name, image, width, height, fx, fy,
+// cx, cy, R[9] row-major, t[3]}; for other artifacts that list cameras.
+json camera_to_json(const Camera& c);
+// Throws json::exception for a missing field, DataError naming `where` for
+// a malformed R or t.
+Camera camera_from_json(const json& j, const std::string& where);
+
 // Writes the folder form; `images` are in camera order (BGR, 8-bit) and
 // each camera's `image` field is set to its file.
 void write_scene(ArtifactWriter& out, Scene scene, const std::vector<cv::Mat>& images);

@@ -1,0 +1,111 @@
+#include "ibrflow/synthetic/generate.h"
+
+#include "ibrflow/data/npy.h"
+#include "ibrflow/gl/gl.h"
+#include "ibrflow/node.h"
+#include "ibrflow/synthetic/truth.h"
+
+#include <optional>
+
+namespace ibrflow::synthetic {
+namespace {
+
+json spec_json(const StreetSpec& s, const MvsParams& m) {
+  return {{"generator", "ibr.scene.synthetic"},
+          {"seed", s.seed},
+          {"views", s.views},
+          {"heldout_every", s.heldout_every},
+          {"units", "m"},
+          {"frame", "Z up, X along the street, +Y towards the facades"},
+          {"mvs",
+           {{"ncc_threshold", m.ncc_threshold},
+            {"noise", m.noise},
+            {"outlier_fraction", m.outlier_fraction},
+            {"sample_density", m.sample_density},
+            {"min_views", m.min_views},
+            {"patch", 2 * kPatchRadius + 1},
+            {"min_patch_std", kMinPatchStd},
+            {"image_noise", m.image_noise},
+            {"colour_sigma", m.colour_sigma}}},
+          {"materials", material_table()}};
+}
+
+void report(const std::function<void(double, const std::string&)>& p, double f, const std::string& m) {
+  if (p) p(f, m);
+}
+
+}  // namespace
+
+Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
+                   const std::function<void(double, const std::string&)>& progress) {
+  check_street_spec(spec);
+  Generated g;
+  report(progress, 0.0, "building the street");
+  g.model = build_street(spec);
+  g.path = street_path(spec);
+  // Rendering takes about a third of the time, MVS the rest.
+  {
+    std::optional<Renderer> renderer;
+    try {
+      renderer.emplace(g.model);
+    } catch (const gl::GlError& e) {
+      throw NodeError(std::string("ibr.scene.synthetic renders with headless OpenGL 4.5 (EGL): ") + e.what());
+    }
+    g.gl_summary = renderer->gl_info().summary();
+    for (const auto& v : g.path) {
+      g.renders.push_back(renderer->render(v.camera));
+      report(progress, 0.05 + 0.3 * static_cast<double>(v.index + 1) / static_cast<double>(g.path.size()),
+             "rendered " + v.camera.name);
+    }
+  }
+  std::vector<ViewRender> train_renders;
+  for (auto* s : {&g.train, &g.heldout}) {
+    s->format = "synthetic";
+    s->source = "ibr.scene.synthetic seed " + std::to_string(spec.seed);
+  }
+  for (const auto& v : g.path) {
+    data::Scene& s = v.heldout ? g.heldout : g.train;
+    s.cameras.push_back(v.camera);
+    (v.heldout ? g.heldout_views : g.train_views).push_back(v.index);
+    if (!v.heldout) train_renders.push_back(g.renders[static_cast<std::size_t>(v.index)]);
+  }
+  g.mvs = simulate_mvs(g.train.cameras, train_renders, mp, [&](int done, int total) {
+    report(progress, 0.35 + 0.6 * done / total, "MVS: reference view " + std::to_string(done) + "/" + std::to_string(total));
+  });
+  g.train.points = g.mvs.points;
+  if (with_mesh) g.train.mesh = g.model.to_trimesh(&g.face_materials);
+  const json info = spec_json(spec, mp);
+  g.train.extra["synthetic"] = info;
+  g.train.extra["synthetic"]["split"] = "train";
+  g.train.extra["synthetic"]["path_indices"] = g.train_views;
+  g.train.extra["synthetic"]["mvs_stats"] = g.mvs.stats_json();
+  g.heldout.extra["synthetic"] = info;
+  g.heldout.extra["synthetic"]["split"] = "heldout";
+  g.heldout.extra["synthetic"]["path_indices"] = g.heldout_views;
+  return g;
+}
+
+void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& heldout, ArtifactWriter& truth) {
+  auto images = [&](const std::vector<int>& idx) {
+    std::vector<cv::Mat> out;
+    for (int i : idx) out.push_back(g.renders[static_cast<std::size_t>(i)].rgb);
+    return out;
+  };
+  data::write_scene(scene, g.train, images(g.train_views));
+  std::vector<std::int32_t> labels;
+  for (std::size_t i = 0; i < g.mvs.points.size(); ++i)
+    labels.insert(labels.end(), {g.mvs.material[i], g.mvs.outlier[i], g.mvs.reference[i]});
+  data::write_npy<std::int32_t>(scene.path("mvs_points.npy"), {g.mvs.points.size(), 3}, labels.data());
+  if (g.train.mesh)
+    data::write_npy<std::uint8_t>(scene.path("mesh_materials.npy"), {g.face_materials.size()},
+                                  g.face_materials.data());
+  scene.meta()["mvs"] = g.mvs.stats_json();
+  data::write_scene(heldout, g.heldout, images(g.heldout_views));
+
+  TruthWriter tw(truth);
+  int train_i = 0, held_i = 0;
+  for (const auto& v : g.path) tw.add(v, v.heldout ? held_i++ : train_i++, g.renders[static_cast<std::size_t>(v.index)]);
+  tw.finish("m");
+}
+
+}  // namespace ibrflow::synthetic

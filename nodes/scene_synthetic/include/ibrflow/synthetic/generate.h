@@ -1,0 +1,40 @@
+// The whole ibr.scene.synthetic pipeline as plain functions: build the
+// street, render every path view, split training / held-out, simulate MVS on
+// the training views, and write the three artifacts.
+#pragma once
+
+#include "ibrflow/synthetic/mvs.h"
+#include "ibrflow/synthetic/render.h"
+#include "ibrflow/synthetic/street.h"
+
+#include <functional>
+#include <string>
+
+namespace ibrflow::synthetic {
+
+struct Generated {
+  SceneModel model;
+  std::vector<PathView> path;
+  std::vector<ViewRender> renders;  // one per path view
+  // Cameras in path order. `train` holds the MVS points and, when asked,
+  // the ground-truth mesh; `heldout` has cameras and images only.
+  data::Scene train, heldout;
+  std::vector<int> train_views, heldout_views;  // path indices
+  MvsResult mvs;
+  std::vector<std::uint8_t> face_materials;  // of train.mesh
+  std::string gl_summary;
+};
+
+// `progress(fraction, message)` may throw (Cancelled) to stop. Throws
+// NodeError for bad params and when no OpenGL context can be made.
+Generated generate(const StreetSpec& spec, const MvsParams& mvs, bool with_mesh,
+                   const std::function<void(double, const std::string&)>& progress = {});
+
+// scene:   Scene folder form + mvs_points.npy (int32 [N, 3]: material, outlier
+//          0/1, reference view) + mesh_materials.npy (uint8 [F]) with the mesh
+// heldout: Scene folder form, no points
+// truth:   see truth.h
+void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& heldout,
+                     ArtifactWriter& truth);
+
+}  // namespace ibrflow::synthetic

@@ -1,0 +1,89 @@
+#include "ibrflow/synthetic/nodes.h"
+
+#include "ibrflow/synthetic/generate.h"
+
+#include <spdlog/spdlog.h>
+
+namespace ibrflow {
+namespace {
+
+using namespace ibrflow::synthetic;
+
+NodeType synthetic_node() {
+  return NodeTypeBuilder("ibr.scene.synthetic", 1)
+      .label("Synthetic street")
+      .category("scene")
+      .doc("Procedural street with ground truth, from a seed and no input files (the embedded "
+           "default sample). A brick facade facing the camera, a slanted stone facade, a fluted "
+           "pillar, road and pavement, a bush of random leaves, and a car with view-dependent "
+           "reflective paint and dark reflective windows, photographed by a camera walking along "
+           "the street. Rendered with OpenGL (headless EGL). MVS is simulated on the training "
+           "views: 7x7 patches warped by the ground-truth tangent plane must match (NCC) in other "
+           "views, so paint, glass and leaves come out sparse; then noise and outliers are added. "
+           "Scene units are metres, Z up. Material ids: 0 none/sky, 1 facade, 2 ground, 3 "
+           "vegetation, 4 car paint, 5 car window, 6 pillar, 7 car tyre.")
+      .output("scene", DataType::Scene,
+              "training views (8-bit sRGB images), MVS points with tracks (observations at the "
+              "true projections), the ground-truth mesh when 'mesh' is set; mvs_points.npy "
+              "(int32 [N,3]: material, outlier, reference view), mesh_materials.npy (uint8 per face)")
+      .output("heldout", DataType::Scene, "held-out views: cameras and images, no points")
+      .output("truth", DataType::DepthMaps,
+              "every view (training and held-out, NNNN = index along the path): NNNN.depth.npy "
+              "(float32 camera Z, 0 = none), NNNN.normal.npy (float32 HxWx3, world frame, towards "
+              "the camera), NNNN.material.png (8-bit ids); depth.json lists views, splits, "
+              "cameras and the material table")
+      .param_int("views", 16, kMinViews, kMaxViews, "views", "number of views along the camera path")
+      .param_int("heldout_every", 8, 2, kMaxViews, "views",
+                 "every k-th view is held out: view i when i % k == min(k / 2, (views - 1) / 2)")
+      .param_int("width", 512, kMinSize, kMaxSize, "px", "image width")
+      .param_int("height", 384, kMinSize, kMaxSize, "px",
+                 "image height; the field of view is 75 deg on the diagonal at any size")
+      .param_int("seed", 1, 0, 4294967295.0, "",
+                 "random seed of textures, leaves, car colour and camera jitter")
+      .param_float("mvs_ncc_threshold", 0.7, -1.0, 1.0, "NCC",
+                   "a view is photo-consistent when the warped 7x7 patch NCC is at least this")
+      .param_float("mvs_noise", 0.005, 0.0, 1.0, "scene units (m)",
+                   "standard deviation of the Gaussian noise added to each MVS point, per axis")
+      .param_float("mvs_outliers", 0.02, 0.0, 0.5, "fraction",
+                   "share of kept points moved along the reference ray to a wrong depth (x0.5-0.9 or x1.1-1.6)")
+      .param_float("mvs_samples", 0.01, 0.0001, 1.0, "fraction of pixels",
+                   "candidate surface samples per pixel of each training view (jittered grid)")
+      .param_int("mvs_min_views", 2, 2, kMaxViews, "views",
+                 "training views (reference included) a point must be photo-consistent in")
+      .param_bool("mesh", true, "store the ground-truth triangle mesh in the scene (Scene::mesh)")
+      .run([](NodeContext& ctx) {
+        StreetSpec s;
+        s.seed = static_cast<std::uint32_t>(ctx.param<long long>("seed"));
+        s.views = ctx.param<int>("views");
+        s.heldout_every = ctx.param<int>("heldout_every");
+        s.width = ctx.param<int>("width");
+        s.height = ctx.param<int>("height");
+        MvsParams m;
+        m.seed = s.seed;
+        m.ncc_threshold = ctx.param<double>("mvs_ncc_threshold");
+        m.noise = ctx.param<double>("mvs_noise");
+        m.outlier_fraction = ctx.param<double>("mvs_outliers");
+        m.sample_density = ctx.param<double>("mvs_samples");
+        m.min_views = ctx.param<int>("mvs_min_views");
+        const Generated g = generate(s, m, ctx.param<bool>("mesh"), [&](double f, const std::string& msg) {
+          ctx.check_cancel();
+          ctx.progress(f, msg);
+        });
+        ctx.log().info("{}", g.gl_summary);
+        ctx.log().info("{} triangles, {} training + {} held-out views, {} MVS points", g.model.triangle_count(),
+                       g.train.cameras.size(), g.heldout.cameras.size(), g.mvs.points.size());
+        for (int id = 1; id < kMaterialCount; ++id) {
+          const auto& st = g.mvs.stats[static_cast<std::size_t>(id)];
+          ctx.log().info("MVS coverage {}: {}/{} = {:.3f}", material_name(id), st.kept, st.candidates, st.coverage());
+        }
+        write_generated(g, ctx.output("scene"), ctx.output("heldout"), ctx.output("truth"));
+        ctx.progress(1.0, "written");
+      })
+      .build();
+}
+
+}  // namespace
+
+void register_scene_synthetic_nodes(Registry& registry) { registry.add(synthetic_node()); }
+
+}  // namespace ibrflow

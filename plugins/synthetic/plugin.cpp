@@ -1,0 +1,5 @@
+// The synthetic plugin (synthetic.so): scenes with ground truth, rendered headless.
+#include "ibrflow/plugin.h"
+#include "ibrflow/synthetic/nodes.h"
+
+IBRFLOW_PLUGIN("synthetic") { ibrflow::register_scene_synthetic_nodes(registry); }
