@@ -1,0 +1,116 @@
+#include "ibrflow/segment_slic/nodes.h"
+
+#include "ibrflow/data/scene.h"
+#include "ibrflow/data/superpixels.h"
+#include "ibrflow/segment_slic/slic.h"
+#include "ibrflow/segment_slic/view_batches.h"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+namespace ibrflow {
+namespace {
+
+using namespace ibrflow::slic;
+
+SlicParams params_of(const NodeContext& ctx) {
+  SlicParams p;
+  const auto algo = slic_algorithm_from_string(ctx.param<std::string>("algorithm"));
+  if (!algo) throw NodeError("unknown SLIC algorithm '" + ctx.param<std::string>("algorithm") + "'");
+  p.algorithm = *algo;
+  p.by_size = ctx.param<std::string>("mode") == "size";
+  p.count = ctx.param<int>("count");
+  p.region_size = ctx.param<int>("region_size");
+  p.ruler = ctx.param<double>("ruler");
+  p.iterations = ctx.param<int>("iterations");
+  p.min_size_percent = ctx.param<int>("min_size_percent");
+  p.blur = ctx.param<bool>("blur");
+  p.hist_bins = ctx.param<int>("hist_bins");
+  return p;
+}
+
+struct Segmented {
+  data::SuperpixelView view;
+  cv::Mat overlay;
+  int region_size = 0;
+};
+
+void run_slic(NodeContext& ctx) {
+  const Artifact& in = ctx.input("scene");
+  const data::Scene scene = data::read_scene(in);
+  const SlicParams p = params_of(ctx);
+  data::SuperpixelWriter out(ctx.output("superpixels"));
+  const int views = static_cast<int>(scene.cameras.size());
+  json counts = json::array(), steps = json::array();
+  long long total = 0;
+  selective::for_each_view_batched<Segmented>(
+      ctx, views, "segmented",
+      [&](int i) {
+        const data::Camera& cam = scene.cameras[static_cast<std::size_t>(i)];
+        const cv::Mat image = data::read_scene_image(in, cam);
+        Segmented s;
+        s.region_size = slic_region_size(image.size(), p);
+        s.view = segment_slic(image, p);
+        s.view.name = cam.name;
+        s.overlay = boundary_overlay(image, s.view.labels);
+        return s;
+      },
+      [&](int i, Segmented s) {
+        const auto k = static_cast<long long>(s.view.superpixels.size());
+        ctx.log().info("view {} '{}': {} superpixels (grid step {} px)", i, s.view.name, k, s.region_size);
+        out.add(s.view, s.overlay);
+        counts.push_back(k);
+        steps.push_back(s.region_size);
+        total += k;
+      });
+  out.finish();
+  json& meta = ctx.output("superpixels").meta();
+  meta["algorithm"] = std::string(to_string(p.algorithm));
+  meta["superpixels_per_view"] = counts;
+  meta["region_size_px"] = steps;
+  meta["mean_superpixels_per_view"] = views > 0 ? static_cast<double>(total) / views : 0.0;
+}
+
+NodeType slic_node() {
+  return NodeTypeBuilder("ibr.segment.slic", 1)
+      .label("SLIC superpixels")
+      .category("selective")
+      .doc("Oversegments every view with OpenCV's SLIC (8-bit CIE-Lab, optional 3x3 blur), "
+           "enforces connectivity and renumbers superpixels 0..K-1. Per superpixel: pixel "
+           "count, centroid, bounding box, mean Lab colour, 1-D Lab histograms (each summing "
+           "to 1) and 4-neighbour adjacency. Also writes NNNN.boundaries.png per view. The "
+           "thesis used 1-3k superpixels per Mpixel.")
+      .input("scene", DataType::Scene, "calibrated views whose images are segmented")
+      .output("superpixels", DataType::Superpixels,
+              "label map + features per view; meta: superpixels_per_view, region_size_px")
+      .param_enum("algorithm", "slico", {"slic", "slico", "mslic"},
+                  "slic: fixed compactness 'ruler'; slico: compactness adapted per superpixel; "
+                  "mslic: manifold SLIC, content-sensitive sizes (falls back to slico on images "
+                  "under 3 grid steps across)")
+      .param_enum("mode", "count", {"count", "size"},
+                  "count: grid step S = sqrt(pixels / count); size: S = region_size")
+      .param_int("count", 1500, 1, 100'000'000, "superpixels",
+                 "target superpixels per image (mode = count); more than the pixels gives one "
+                 "per pixel")
+      .param_int("region_size", 25, 1, 100'000, "px",
+                 "grid step S (mode = size); clamped to the image's shorter side")
+      .param_float("ruler", 10.0, 0.01, 1000.0, "Lab units",
+                   "compactness m: colour distance that equals one grid step in space "
+                   "(slic, mslic)")
+      .param_int("iterations", 10, 1, 100, "iterations", "SLIC assignment/update rounds")
+      .param_int("min_size_percent", 25, 0, 100, "%",
+                 "segments smaller than this share of the mean superpixel size are merged "
+                 "into a neighbour; 0 skips the connectivity pass (superpixels may then be "
+                 "disconnected)")
+      .param_bool("blur", true, "3x3 Gaussian blur before segmenting (features use the unblurred image)")
+      .param_int("hist_bins", 20, 1, 256, "bins", "histogram bins per Lab channel")
+      .run(run_slic)
+      .build();
+}
+
+}  // namespace
+
+void register_segment_slic_nodes(Registry& registry) { registry.add(slic_node()); }
+
+}  // namespace ibrflow

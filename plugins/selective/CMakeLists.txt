@@ -1,0 +1,3 @@
+ibrflow_add_plugin(plugin_selective SOURCES plugin.cpp
+  LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes)
+set_target_properties(plugin_selective PROPERTIES OUTPUT_NAME selective)
