@@ -1,0 +1,122 @@
+#include "ibrflow/depth_samples/nodes.h"
+
+#include "ibrflow/data/scene.h"
+#include "ibrflow/data/superpixels.h"
+#include "ibrflow/depth_samples/depth_samples.h"
+#include "ibrflow/segment_slic/view_batches.h"
+
+#include <spdlog/spdlog.h>
+
+namespace ibrflow {
+namespace {
+
+using namespace ibrflow::depth_samples;
+
+DepthSampleParams params_of(const NodeContext& ctx) {
+  DepthSampleParams p;
+  const auto vis = visibility_from_string(ctx.param<std::string>("visibility"));
+  if (!vis) throw NodeError("unknown visibility '" + ctx.param<std::string>("visibility") + "'");
+  p.visibility = *vis;
+  p.use_mesh = ctx.param<bool>("use_mesh");
+  p.mesh_step = ctx.param<int>("mesh_step");
+  p.mesh_weight = ctx.param<double>("mesh_weight");
+  p.min_depth = ctx.param<double>("min_depth");
+  return p;
+}
+
+// The superpixels must be of this scene: same views, in order, same sizes.
+void check_views(const data::Scene& scene, const Artifact& sp) {
+  const int n = data::superpixel_view_count(sp);
+  if (n != static_cast<int>(scene.cameras.size()))
+    throw NodeError("input 'superpixels' has " + std::to_string(n) + " views but input 'scene' has " +
+                    std::to_string(scene.cameras.size()) + " cameras; segment the same scene");
+  for (int i = 0; i < n; ++i) {
+    const data::SuperpixelViewInfo v = data::superpixel_view_info(sp, i);
+    const data::Camera& c = scene.cameras[static_cast<std::size_t>(i)];
+    if (v.name != c.name || v.width != c.width || v.height != c.height)
+      throw NodeError("superpixel view " + std::to_string(i) + " is '" + v.name + "' " +
+                      std::to_string(v.width) + "x" + std::to_string(v.height) + " but scene camera " +
+                      std::to_string(i) + " is '" + c.name + "' " + std::to_string(c.width) + "x" +
+                      std::to_string(c.height) + "; segment the same scene");
+  }
+}
+
+void run_samples(NodeContext& ctx) {
+  const data::Scene scene = data::read_scene(ctx.input("scene"));
+  const Artifact& sp = ctx.input("superpixels");
+  check_views(scene, sp);
+  const DepthSampleParams p = params_of(ctx);
+  const bool mesh = p.use_mesh && scene.mesh && !scene.mesh->faces.empty();
+  const auto lists = points_per_view(scene, p.visibility);
+  const int views = static_cast<int>(scene.cameras.size());
+  std::vector<data::DepthSampleView> out;
+  json per_view = json::array(), from_mesh = json::array(), frac = json::array();
+  std::size_t samples = 0;
+  long long superpixels = 0, with_three = 0;
+  selective::for_each_view_batched<data::DepthSampleView>(
+      ctx, views, "sampled depth in",
+      [&](int i) {
+        const data::SuperpixelViewInfo info = data::superpixel_view_info(sp, i);
+        const cv::Mat labels = data::read_superpixel_labels(sp, i);
+        const cv::Mat depth = mesh ? rasterize_depth(*scene.mesh, scene.cameras[static_cast<std::size_t>(i)],
+                                                     p.min_depth)
+                                   : cv::Mat();
+        return samples_for_view(scene, i, lists[static_cast<std::size_t>(i)], labels, info.count, p, depth);
+      },
+      [&](int i, data::DepthSampleView v) {
+        const SampleStats s = sample_stats(v);
+        ctx.log().info("view {} '{}': {} samples ({} from the mesh), {:.1f} % of {} superpixels with >= 3",
+                       i, v.name, s.samples, s.from_mesh, 100 * s.fraction_with_three(), s.superpixels);
+        per_view.push_back(s.samples);
+        from_mesh.push_back(s.from_mesh);
+        frac.push_back(s.fraction_with_three());
+        samples += s.samples;
+        superpixels += s.superpixels;
+        with_three += s.with_three;
+        out.push_back(std::move(v));
+      });
+  ArtifactWriter& w = ctx.output("depth_samples");
+  data::write_depth_samples(w, out);
+  json& m = w.meta();
+  m["visibility"] = ctx.param<std::string>("visibility");
+  m["mesh_used"] = mesh;
+  m["samples_per_view"] = per_view;
+  m["mesh_samples_per_view"] = from_mesh;
+  m["fraction_with_3_samples_per_view"] = frac;
+  m["fraction_with_3_samples"] = superpixels > 0 ? static_cast<double>(with_three) / static_cast<double>(superpixels) : 0.0;
+  m["mean_samples_per_superpixel"] = superpixels > 0 ? static_cast<double>(samples) / static_cast<double>(superpixels) : 0.0;
+}
+
+NodeType samples_node() {
+  return NodeTypeBuilder("ibr.depth.samples", 1)
+      .label("Depth samples")
+      .category("selective")
+      .doc("Projects the scene's MVS points into each view where they are visible (the "
+           "views of their track, as PMVS visibility in the thesis) and assigns each to the "
+           "superpixel under it (camera Z, weight 1). With a mesh, adds samples of its "
+           "front-most surface (CPU z-buffer of the view) on a regular grid, so no superpixel "
+           "takes the depth of a surface hidden behind it. Meta: samples per view, fraction "
+           "of superpixels with >= 3 samples (the rest need depth synthesis), mean samples "
+           "per superpixel.")
+      .input("scene", DataType::Scene, "cameras, points with tracks and optional mesh")
+      .input("superpixels", DataType::Superpixels, "segmentation of the same scene's views")
+      .output("depth_samples", DataType::DepthSamples,
+              "per-view samples: superpixel, x, y (px), depth (camera Z), weight, flags")
+      .param_enum("visibility", "track", {"track", "project_all"},
+                  "track: a point is used only in the views of its track; project_all: every "
+                  "point in every view with no occlusion test, which gives foreground "
+                  "superpixels the depth of background points behind them (ghosting)")
+      .param_bool("use_mesh", true, "add samples of the scene's mesh when it has one")
+      .param_int("mesh_step", 4, 1, 1024, "px", "spacing of the mesh sample grid")
+      .param_float("mesh_weight", 1.0, 0.0, 1.0, "weight", "weight of mesh samples; points get 1")
+      .param_float("min_depth", 1e-4, 1e-9, 1e6, "scene units",
+                   "samples nearer than this are dropped; also the mesh's near clip plane")
+      .run(run_samples)
+      .build();
+}
+
+}  // namespace
+
+void register_depth_samples_nodes(Registry& registry) { registry.add(samples_node()); }
+
+}  // namespace ibrflow
