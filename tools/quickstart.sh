@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The README's two quick-start commands.
-#   tools/quickstart.sh demo   install packages, build, run the default graph on the embedded sample
+#   tools/quickstart.sh demo   install packages, build, run the default graph on the embedded synthetic scene
 #   tools/quickstart.sh test   install packages, build (warnings are errors), run every test
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -11,8 +11,9 @@ case "$mode" in
   demo)
     cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
     cmake --build "$build"
-    "$build/bin/ibrflow" run graphs/demo.json --out out/demo
-    echo "quickstart: outputs of the demo graph are in $(pwd)/out/demo (run report: out/demo/run_report.json)"
+    # The default graph: selective-IBR preprocessing on the embedded synthetic street.
+    "$build/bin/ibrflow" run graphs/selective_preprocess.json --out out/demo
+    echo "quickstart: outputs are in $(pwd)/out/demo/<node>/<port>/ (run report: out/demo/run_report.json)"
     ;;
   test)
     cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release -DIBRFLOW_WERROR=ON

@@ -1,3 +1,4 @@
 ibrflow_add_plugin(plugin_selective SOURCES plugin.cpp
-  LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes)
+  LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes
+  ibrflow_planes_nodes)
 set_target_properties(plugin_selective PROPERTIES OUTPUT_NAME selective)

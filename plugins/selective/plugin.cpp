@@ -1,10 +1,14 @@
 // The selective-IBR plugin (selective.so), thesis chapter 3: one register
 // call per node family, in pipeline order; add new families here.
 #include "ibrflow/depth_samples/nodes.h"
+#include "ibrflow/depth_synthesis/nodes.h"
+#include "ibrflow/planes/nodes.h"
 #include "ibrflow/plugin.h"
 #include "ibrflow/segment_slic/nodes.h"
 
 IBRFLOW_PLUGIN("selective") {
   ibrflow::register_segment_slic_nodes(registry);
   ibrflow::register_depth_samples_nodes(registry);
+  ibrflow::register_depth_synthesis_nodes(registry);
+  ibrflow::register_planes_nodes(registry);
 }
