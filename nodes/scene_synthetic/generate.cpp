@@ -39,17 +39,25 @@ void report(const std::function<void(double, const std::string&)>& p, double f, 
 Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
                    const std::function<void(double, const std::string&)>& progress) {
   check_street_spec(spec);
-  Generated g;
   report(progress, 0.0, "building the street");
-  g.model = build_street(spec);
-  g.path = street_path(spec);
+  return generate_from_model(build_street(spec), street_path(spec), mp, with_mesh, "ibr.scene.synthetic",
+                             "ibr.scene.synthetic seed " + std::to_string(spec.seed), spec_json(spec, mp),
+                             progress);
+}
+
+Generated generate_from_model(SceneModel model, std::vector<PathView> path, const MvsParams& mp, bool with_mesh,
+                              const std::string& node, const std::string& source, const json& info,
+                              const std::function<void(double, const std::string&)>& progress) {
+  Generated g;
+  g.model = std::move(model);
+  g.path = std::move(path);
   // Rendering takes about a third of the time, MVS the rest.
   {
     std::optional<Renderer> renderer;
     try {
       renderer.emplace(g.model);
     } catch (const gl::GlError& e) {
-      throw NodeError(std::string("ibr.scene.synthetic renders with headless OpenGL 4.5 (EGL): ") + e.what());
+      throw NodeError(node + " renders with headless OpenGL 4.5 (EGL): " + e.what());
     }
     g.gl_summary = renderer->gl_info().summary();
     for (const auto& v : g.path) {
@@ -61,7 +69,7 @@ Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
   std::vector<ViewRender> train_renders;
   for (auto* s : {&g.train, &g.heldout}) {
     s->format = "synthetic";
-    s->source = "ibr.scene.synthetic seed " + std::to_string(spec.seed);
+    s->source = source;
   }
   for (const auto& v : g.path) {
     data::Scene& s = v.heldout ? g.heldout : g.train;
@@ -74,7 +82,6 @@ Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
   });
   g.train.points = g.mvs.points;
   if (with_mesh) g.train.mesh = g.model.to_trimesh(&g.face_materials);
-  const json info = spec_json(spec, mp);
   g.train.extra["synthetic"] = info;
   g.train.extra["synthetic"]["split"] = "train";
   g.train.extra["synthetic"]["path_indices"] = g.train_views;

@@ -278,24 +278,29 @@ std::vector<PathView> street_path(const StreetSpec& s) {
     const Vector3d r2 = std::cos(roll) * right + std::sin(roll) * down;
     down = fwd.cross(r2);
     right = r2;
-    PathView v;
-    v.index = k;
-    v.heldout = k % s.heldout_every == heldout_offset(s);
-    char name[16];
-    std::snprintf(name, sizeof name, "view_%02d", k);
-    v.camera.name = name;
-    v.camera.width = s.width;
-    v.camera.height = s.height;
-    v.camera.fx = v.camera.fy = f;
-    v.camera.cx = 0.5 * s.width;
-    v.camera.cy = 0.5 * s.height;
-    v.camera.R.row(0) = right.transpose();
-    v.camera.R.row(1) = down.transpose();
-    v.camera.R.row(2) = fwd.transpose();
-    v.camera.t = -v.camera.R * C;
-    out.push_back(std::move(v));
+    out.push_back(path_view(s, k, C, right, down, fwd, f));
   }
   return out;
+}
+
+PathView path_view(const StreetSpec& s, int k, const Eigen::Vector3d& C, const Eigen::Vector3d& right,
+                   const Eigen::Vector3d& down, const Eigen::Vector3d& fwd, double f) {
+  PathView v;
+  v.index = k;
+  v.heldout = k % s.heldout_every == heldout_offset(s);
+  char name[16];
+  std::snprintf(name, sizeof name, "view_%02d", k);
+  v.camera.name = name;
+  v.camera.width = s.width;
+  v.camera.height = s.height;
+  v.camera.fx = v.camera.fy = f;
+  v.camera.cx = 0.5 * s.width;
+  v.camera.cy = 0.5 * s.height;
+  v.camera.R.row(0) = right.transpose();
+  v.camera.R.row(1) = down.transpose();
+  v.camera.R.row(2) = fwd.transpose();
+  v.camera.t = -v.camera.R * C;
+  return v;
 }
 
 SceneModel build_street(const StreetSpec& s) {

@@ -30,6 +30,13 @@ struct Generated {
 Generated generate(const StreetSpec& spec, const MvsParams& mvs, bool with_mesh,
                    const std::function<void(double, const std::string&)>& progress = {});
 
+// The same pipeline for any model and camera path (ibr.scene.assets feeds
+// meshes from files): render, split, MVS. `node` prefixes the OpenGL error,
+// `source` becomes Scene::source and `info` extra.synthetic.
+Generated generate_from_model(SceneModel model, std::vector<PathView> path, const MvsParams& mvs, bool with_mesh,
+                              const std::string& node, const std::string& source, const json& info,
+                              const std::function<void(double, const std::string&)>& progress = {});
+
 // scene:   Scene folder form + mvs_points.npy (int32 [N, 3]: material, outlier
 //          0/1, reference view) + mesh_materials.npy (uint8 [F]) with the mesh
 // heldout: Scene folder form, no points

@@ -49,6 +49,12 @@ struct PathView {
 // principal point at the image centre.
 std::vector<PathView> street_path(const StreetSpec& s);
 
+// Path view k of s (name "view_NN", split by heldout_offset): a pinhole
+// camera at C with axes right, down, forward, focal f px, centred principal
+// point. Shared with ibr.scene.assets.
+PathView path_view(const StreetSpec& s, int k, const Eigen::Vector3d& C, const Eigen::Vector3d& right,
+                   const Eigen::Vector3d& down, const Eigen::Vector3d& fwd, double f);
+
 // The geometry, textures and lighting.
 SceneModel build_street(const StreetSpec& s);
 

@@ -1,0 +1,202 @@
+// ibr.scene.assets through the executor on a street written by the test
+// (a textured OBJ + MTL + PNG with two facade walls and a box "car"), its
+// errors, and the shared street-1 model when it is there.
+#include "ibrflow/assets/nodes.h"
+#include "ibrflow/data/scene.h"
+#include "ibrflow/synthetic/truth.h"
+#include "ibrflow_test/runtime.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+#include <set>
+
+using namespace ibrflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// World (Z up) -> OBJ (Y up): the inverse of the node's (x, y, z) -> (x, -z, y).
+void v(std::ofstream& o, double x, double y, double z) { o << "v " << x << ' ' << z << ' ' << -y << '\n'; }
+
+// A quad with uv from world coordinates (metres / 4), so the texture repeats.
+void quad(std::ofstream& o, int& n, const std::array<std::array<double, 3>, 4>& p, bool ground) {
+  for (const auto& q : p) {
+    v(o, q[0], q[1], q[2]);
+    o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
+  }
+  o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
+    << n + 4 << '/' << n + 4 << '\n';
+  n += 4;
+}
+
+// Blocky random colours: texture MVS can match at 96x72.
+void write_texture(const fs::path& file) {
+  cv::Mat small(32, 32, CV_8UC3), big;
+  cv::RNG rng(7);
+  rng.fill(small, cv::RNG::UNIFORM, 20, 235);
+  cv::resize(small, big, {256, 256}, 0, 0, cv::INTER_NEAREST);
+  ASSERT_TRUE(cv::imwrite(file.string(), big));
+}
+
+// Ground x in [-12, 12], y in [-8, 10]; wall A at y = 8; wall B slanted
+// from (4, 8) to (12, 2); both 6 m high.
+fs::path write_street(const fs::path& dir, const std::string& texture = "tex.png") {
+  write_texture(dir / "tex.png");
+  std::ofstream m(dir / "street.mtl");
+  m << "newmtl street\nKd 1 1 1\nmap_Kd " << texture << "\nnewmtl wall\nKd 1 1 1\nmap_Kd " << texture << '\n';
+  std::ofstream o(dir / "street.obj");
+  o << "mtllib street.mtl\n";
+  int n = 0;
+  o << "usemtl street\n";
+  quad(o, n, {{{-12, -8, 0}, {12, -8, 0}, {12, 10, 0}, {-12, 10, 0}}}, true);
+  o << "usemtl wall\n";
+  quad(o, n, {{{-12, 8, 0}, {4, 8, 0}, {4, 8, 6}, {-12, 8, 6}}}, false);
+  quad(o, n, {{{4, 8, 0}, {12, 2, 0}, {12, 2, 6}, {4, 8, 6}}}, false);
+  return dir / "street.obj";
+}
+
+// A 4 x 1.8 x 1.4 m box: red paint sides, a dark "glass" top.
+fs::path write_car(const fs::path& dir) {
+  std::ofstream m(dir / "car.mtl");
+  m << "newmtl paint\nKd 0.8 0.2 0.1\nnewmtl glass\nKd 0.05 0.05 0.05\n";
+  std::ofstream o(dir / "car.obj");
+  o << "mtllib car.mtl\n";
+  for (double z : {0.0, 1.4})
+    for (double y : {-0.9, 0.9})
+      for (double x : {-2.0, 2.0}) v(o, x, y, z);
+  // Vertex k = 1 + x + 2y + 4z (bits).
+  o << "usemtl paint\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\nf 1 3 4 2\nusemtl glass\nf 5 6 8 7\n";
+  return dir / "car.obj";
+}
+
+Graph one_node(const fs::path& dir, json params) {
+  Graph g;
+  g.id = "assets";
+  g.base_dir = dir;
+  g.nodes.push_back(ibrflow::test::node("street", "ibr.scene.assets", std::move(params)));
+  return g;
+}
+
+json small_params(const fs::path& mesh, const std::string& cars) {
+  return {{"scene_mesh", mesh.string()}, {"cars", cars}, {"views", 10}, {"heldout_every", 4},
+          {"width", 96}, {"height", 72}, {"path_start", {-4, -4, 0}}, {"path_end", {4, -4, 0}},
+          {"look_dir", {0, 1, -0.1}}, {"camera_height", 1.6}, {"mvs_samples", 0.05}};
+}
+
+}  // namespace
+
+TEST(Node, RunsOnAWrittenStreetWithACar) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  const fs::path mesh = write_street(rt.dir());
+  write_car(rt.dir());
+  const RunResult r = rt.run(one_node(rt.dir(), small_params(mesh, "car.obj")));
+  ASSERT_TRUE(r.ok()) << r.nodes[0].error;
+
+  const Artifact sa = rt.output(r, "street", "scene");
+  const data::Scene scene = data::read_scene(sa);
+  const data::Scene held = data::read_scene(rt.output(r, "street", "heldout"));
+  EXPECT_EQ(scene.cameras.size(), 8u);  // views 2 and 6 are held out
+  ASSERT_EQ(held.cameras.size(), 2u);
+  EXPECT_FALSE(scene.points.empty());
+  std::set<std::string> train_names;
+  for (const auto& c : scene.cameras) train_names.insert(c.name);
+  for (const auto& c : held.cameras) EXPECT_FALSE(train_names.count(c.name)) << c.name;
+
+  const auto truth = synthetic::read_truth(rt.output(r, "street", "truth"));
+  ASSERT_EQ(truth.size(), 10u);
+  std::array<long, synthetic::kMaterialCount> pixels{};
+  for (const auto& t : truth) {
+    for (int y = 0; y < t.depth.rows; ++y)
+      for (int x = 0; x < t.depth.cols; ++x) {
+        const int m = t.material.at<std::uint8_t>(y, x);
+        ++pixels[static_cast<std::size_t>(m)];
+        const float d = t.depth.at<float>(y, x);
+        if (m != synthetic::kNone) {
+          EXPECT_TRUE(std::isfinite(d) && d > 0) << t.name << " " << x << "," << y;
+        }
+      }
+  }
+  EXPECT_GT(pixels[synthetic::kFacade], 0);
+  EXPECT_GT(pixels[synthetic::kGround], 0);
+  EXPECT_GT(pixels[synthetic::kCarPaint], 0);
+  EXPECT_GT(pixels[synthetic::kCarWindow], 0);
+  std::cout << "coverage: " << scene.extra.at("synthetic").at("mvs_stats").at("materials").dump() << '\n';
+}
+
+// The executor hashes the mesh file for the cache key, so it refuses the
+// graph before the node runs.
+TEST(Node, MissingMeshIsAnErrorNamingTheFile) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  std::string e;
+  try {
+    const RunResult r = rt.run(one_node(rt.dir(), small_params(rt.dir() / "no-such-street.obj", "")));
+    ASSERT_FALSE(r.ok());
+    e = r.nodes[0].error;
+  } catch (const std::exception& ex) {
+    e = ex.what();
+  }
+  EXPECT_NE(e.find("no-such-street.obj"), std::string::npos) << e;
+}
+
+TEST(Node, MissingCarIsAnErrorNamingTheFile) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  const RunResult r = rt.run(one_node(rt.dir(), small_params(write_street(rt.dir()), "no-car.obj")));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.nodes[0].error.find("no-car.obj"), std::string::npos) << r.nodes[0].error;
+}
+
+TEST(Node, MissingTextureIsAnErrorNamingMaterialAndFile) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  const RunResult r = rt.run(one_node(rt.dir(), small_params(write_street(rt.dir(), "gone.png"), "")));
+  ASSERT_FALSE(r.ok());
+  const std::string& e = r.nodes[0].error;
+  EXPECT_NE(e.find("gone.png"), std::string::npos) << e;
+  EXPECT_NE(e.find("street"), std::string::npos) << e;
+}
+
+TEST(Node, Street1WithACarRendersAndReportsCoverage) {
+  const fs::path shared = IBRFLOW_SHARED_DIR;
+  const fs::path mesh = shared / "data/street-1/street-1.obj";
+  const fs::path car = shared / "data/cad-cars/car1-stock1/model.obj";
+  if (!fs::exists(mesh) || !fs::exists(car)) GTEST_SKIP() << "no " << mesh << " or " << car;
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  // The defaults frame street-1; only the size is made small.
+  const json p = {{"scene_mesh", mesh.string()}, {"cars", car.string()}, {"views", 10}, {"width", 128},
+                  {"height", 96}, {"mvs_samples", 0.05}};
+  const RunResult r = rt.run(one_node(rt.dir(), p));
+  ASSERT_TRUE(r.ok()) << r.nodes[0].error;
+  const Artifact sa = rt.output(r, "street", "scene");
+  const data::Scene scene = data::read_scene(sa);
+  for (const auto& c : scene.cameras) {
+    const cv::Mat img = data::read_scene_image(sa, c);
+    cv::Scalar mean, sd;
+    cv::meanStdDev(img.reshape(1), mean, sd);
+    EXPECT_GT(sd[0], 5.0) << c.name << " looks blank";
+  }
+  long car_px = 0, surface_px = 0, total = 0;
+  for (const auto& t : synthetic::read_truth(rt.output(r, "street", "truth"))) {
+    for (int y = 0; y < t.material.rows; ++y)
+      for (int x = 0; x < t.material.cols; ++x) {
+        const int m = t.material.at<std::uint8_t>(y, x);
+        car_px += m == synthetic::kCarPaint || m == synthetic::kCarWindow;
+        surface_px += m != synthetic::kNone;
+        ++total;
+      }
+  }
+  EXPECT_GT(surface_px, total / 3);
+  EXPECT_GT(car_px, 0);
+  const json& st = scene.extra.at("synthetic").at("mvs_stats").at("materials");
+  for (auto it = st.begin(); it != st.end(); ++it)
+    std::cout << "street-1 MVS coverage " << it.key() << ": " << it.value().dump() << '\n';
+  std::cout << "street-1: " << scene.points.size() << " MVS points, car pixels " << car_px << "/" << total << '\n';
+}
