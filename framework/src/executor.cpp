@@ -124,15 +124,22 @@ std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
       if (!s->invalidates) continue;
       const json& v = params.at(s->name);
       std::string text;
-      if (s->kind == ParamKind::Path) {
-        if (!s->path_is_input) continue;  // where to write, not what to compute
-        const std::string rel = v.get<std::string>();
-        if (rel.empty()) {
-          text = "none";
-        } else {
-          const fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : g.base_dir / rel;
+      if (s->kind == ParamKind::Path || s->path_list) {
+        if (s->kind == ParamKind::Path && !s->path_is_input) continue;  // where to write, not what
+        const std::vector<std::string> files =
+            s->path_list ? split_path_list(v.get<std::string>()) : std::vector<std::string>{v.get<std::string>()};
+        text = files.empty() || files.front().empty() ? "none" : "content:";
+        for (const auto& rel : files) {
+          if (rel.empty()) continue;
+          fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : g.base_dir / rel;
+          if (s->hash_folder && !fs::is_directory(path)) {
+            if (!fs::exists(path))
+              throw GraphInvalid("node '" + n->id + "': param '" + s->name + "': input '" +
+                                 path.string() + "' does not exist");
+            path = path.parent_path();
+          }
           try {
-            text = "content:" + sha256_tree(path);
+            text += sha256_tree(path) + ";";
           } catch (const std::exception& e) {
             throw GraphInvalid("node '" + n->id + "': param '" + s->name + "': " + e.what());
           }

@@ -2,6 +2,26 @@
 
 namespace ibrflow {
 
+std::vector<std::string> split_path_list(const std::string& s) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= s.size()) {
+    std::size_t end = s.find(';', start);
+    if (end == std::string::npos) end = s.size();
+    std::string item = s.substr(start, end - start);
+    const auto b = item.find_first_not_of(" \t"), e = item.find_last_not_of(" \t");
+    if (b != std::string::npos) out.push_back(item.substr(b, e - b + 1));
+    start = end + 1;
+  }
+  return out;
+}
+
+std::vector<fs::path> NodeContext::path_list_param(const std::string& name) const {
+  std::vector<fs::path> out;
+  for (const auto& p : split_path_list(param<std::string>(name))) out.push_back(resolve_path(p));
+  return out;
+}
+
 const Artifact& NodeContext::input(const std::string& port) const {
   const auto v = inputs(port);
   if (v.empty()) throw NodeError("node '" + node_id() + "': input '" + port + "' is not linked");
@@ -107,6 +127,16 @@ NodeTypeBuilder& NodeTypeBuilder::param_vec(std::string name, std::vector<double
   auto s = spec(std::move(name), k, json(def), std::move(doc));
   s.min = min, s.max = max, s.unit = std::move(unit);
   t_.params.push_back(std::move(s));
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::param_path_list(std::string name, std::string def, std::string doc) {
+  auto s = spec(std::move(name), ParamKind::String, def, std::move(doc));
+  s.path_list = true;
+  t_.params.push_back(std::move(s));
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::hash_folder() {
+  if (!t_.params.empty()) t_.params.back().hash_folder = true;
   return *this;
 }
 NodeTypeBuilder& NodeTypeBuilder::no_invalidate() {

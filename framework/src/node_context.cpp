@@ -56,7 +56,9 @@ class Context final : public NodeContext {
   }
   const json& params() const override { return params_; }
   fs::path path_param(const std::string& name) const override {
-    const std::string v = params_.at(name).get<std::string>();
+    return resolve_path(params_.at(name).get<std::string>());
+  }
+  fs::path resolve_path(const std::string& v) const override {
     if (v.empty()) return {};
     const fs::path p(v);
     return p.is_absolute() ? p : g_.base_dir / p;

@@ -107,6 +107,31 @@ TEST_F(Executor_, InputFilesAreKeyedByContentNotPath) {
   }
 }
 
+TEST_F(Executor_, FolderAndPathListParamsHashTheirFiles) {
+  reg.add(NodeTypeBuilder("test.assets", 1)
+              .output("out", DataType::Value, "")
+              .param_path("mesh", "", "").hash_folder()
+              .param_path_list("extra", "", "").hash_folder()
+              .run([](NodeContext& ctx) { ctx.output("out").write_json("value.json", json{{"value", 0}}); })
+              .build());
+  for (const char* d : {"scene", "car"}) std::filesystem::create_directories(tmp / d);
+  write_file_atomic(tmp / "scene" / "m.obj", "v 0 0 0");
+  write_file_atomic(tmp / "scene" / "m.png", "texture");
+  write_file_atomic(tmp / "car" / "c.obj", "v 1 1 1");
+  const char* t = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.assets",
+      "params": {"mesh": "scene/m.obj", "extra": "car/c.obj; "}}}})";
+  const auto k0 = ex.keys(test::graph_from(t, tmp.path())).at("a");
+  write_file_atomic(tmp / "scene" / "m.png", "texture2");  // a sibling changed
+  const auto k1 = ex.keys(test::graph_from(t, tmp.path())).at("a");
+  EXPECT_NE(k0, k1);
+  write_file_atomic(tmp / "car" / "c.png", "paint");  // a listed file's sibling
+  EXPECT_NE(ex.keys(test::graph_from(t, tmp.path())).at("a"), k1);
+  const char* missing = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.assets",
+      "params": {"extra": "car/c.obj;car/none.obj"}}}})";
+  EXPECT_THROW(ex.keys(test::graph_from(missing, tmp.path())), GraphInvalid);
+  EXPECT_EQ(split_path_list(" a.obj ;; b.obj;"), (std::vector<std::string>{"a.obj", "b.obj"}));
+}
+
 TEST_F(Executor_, TargetsAndForce) {
   Graph g = test::graph_from(kGraph);
   RunOptions o;

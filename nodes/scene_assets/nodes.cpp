@@ -21,16 +21,6 @@ Vector3d vec3(const NodeContext& ctx, const std::string& name) {
   return {v[0], v[1], v[2]};
 }
 
-std::vector<std::string> split_list(const std::string& s) {
-  std::vector<std::string> out;
-  std::stringstream ss(s);
-  for (std::string item; std::getline(ss, item, ';');) {
-    const auto a = item.find_first_not_of(" \t"), b = item.find_last_not_of(" \t");
-    if (a != std::string::npos) out.push_back(item.substr(a, b - a + 1));
-  }
-  return out;
-}
-
 // Cars in a row beside the path: centred on its middle, car_offset metres
 // towards where the cameras look, car_spacing apart along it, length along
 // the path, wheels (lowest vertex) on the ground found under each centre.
@@ -78,9 +68,11 @@ NodeType assets_node() {
       .output("truth", DataType::DepthMaps,
               "every view: NNNN.depth.npy (float32 camera Z, 0 = none), NNNN.normal.npy, "
               "NNNN.material.png; depth.json as for ibr.scene.synthetic")
-      .param_path("scene_mesh", "", "the scene mesh file (OBJ + MTL, PLY, glTF)")
+      .param_path("scene_mesh", "", "the scene mesh file (OBJ + MTL, PLY, glTF); its folder (materials, textures) is part of the cache key")
+      .hash_folder()
       .param_enum("up_axis", "y", {"y", "z"}, "the files' up axis (TORCS/OBJ exports: y)")
-      .param_string("cars", "", "';'-separated car mesh files, absolute or relative to the scene mesh's folder; may be empty")
+      .param_path_list("cars", "", "';'-separated car mesh files, absolute or relative to the graph file like other paths; may be empty")
+      .hash_folder()
       .param_float("car_spacing", 6.0, 0.0, 1000.0, "scene units", "distance between car centres along the path")
       .param_float("car_offset", 7.0, -1000.0, 1000.0, "scene units",
                    "distance of the row of cars from the path, towards look_dir")
@@ -136,10 +128,7 @@ NodeType assets_node() {
         ctx.progress(0.0, "loading " + mesh.filename().string());
         SceneModel model = assets::load_mesh(mesh, assets::Role::kScene, y_up);
         std::vector<std::filesystem::path> cars;
-        for (const auto& c : split_list(ctx.param<std::string>("cars"))) {
-          const std::filesystem::path cp(c);
-          cars.push_back(cp.is_absolute() ? cp : mesh.parent_path() / cp);
-        }
+        for (const auto& c : ctx.path_list_param("cars")) cars.push_back(c);
         const auto path = assets::camera_path(p, model);
         place_cars(model, cars, p, ctx.param<double>("car_spacing"), ctx.param<double>("car_offset"),
                    ctx.param<double>("car_scale"), y_up);

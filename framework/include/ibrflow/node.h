@@ -66,6 +66,10 @@ class NodeContext {
   template <class T> T param(const std::string& name) const { return params().at(name).get<T>(); }
   // A path param resolved against the graph file's folder.
   virtual fs::path path_param(const std::string& name) const = 0;
+  // A path as path params resolve it: relative to the graph file's folder.
+  virtual fs::path resolve_path(const std::string& path) const = 0;
+  // The files of a path-list param, resolved.
+  std::vector<fs::path> path_list_param(const std::string& name) const;
 
   // fraction in [0,1]; cheap enough to call per item.
   virtual void progress(double fraction, const std::string& message = {}) = 0;
@@ -77,6 +81,9 @@ class NodeContext {
   // A private folder removed after the run; also the place for temp files.
   virtual const fs::path& scratch() const = 0;
 };
+
+// "a.obj; b.obj" -> {"a.obj", "b.obj"} (blank items dropped).
+std::vector<std::string> split_path_list(const std::string& s);
 
 using RunFn = std::function<void(NodeContext&)>;
 // Rewrites params saved by an older type version in place.
@@ -123,8 +130,13 @@ class NodeTypeBuilder {
                               bool is_input = true);
   NodeTypeBuilder& param_vec(std::string name, std::vector<double> def, std::optional<double> min,
                              std::optional<double> max, std::string unit, std::string doc);
+  // ';'-separated input files; each file's content is part of the cache key.
+  NodeTypeBuilder& param_path_list(std::string name, std::string def, std::string doc);
   // Marks the last param as not affecting results (left out of the cache key).
   NodeTypeBuilder& no_invalidate();
+  // Marks the last (path or path-list) param as needing its file's folder:
+  // the whole folder is hashed into the cache key.
+  NodeTypeBuilder& hash_folder();
   NodeTypeBuilder& upgrade(UpgradeFn f);
   NodeTypeBuilder& run(RunFn f);
   NodeType build();

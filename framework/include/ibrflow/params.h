@@ -28,6 +28,12 @@ struct ParamSpec {
   // the cache key, never the path string, so a project can move between
   // machines without recomputing.
   bool path_is_input = true;
+  // Path (or path-list) params whose file needs its neighbours (an OBJ with
+  // its MTL and textures): the whole folder of the file is hashed.
+  bool hash_folder = false;
+  // String params holding ';'-separated input files (resolved like path
+  // params): each file's content goes into the cache key.
+  bool path_list = false;
   // False for params that do not change results (e.g. verbosity, thread
   // count): they are left out of the cache key.
   bool invalidates = true;

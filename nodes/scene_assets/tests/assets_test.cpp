@@ -148,9 +148,15 @@ TEST(Node, MissingMeshIsAnErrorNamingTheFile) {
 TEST(Node, MissingCarIsAnErrorNamingTheFile) {
   ibrflow::test::Runtime rt;
   register_scene_assets_nodes(rt.registry());
-  const RunResult r = rt.run(one_node(rt.dir(), small_params(write_street(rt.dir()), "no-car.obj")));
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.nodes[0].error.find("no-car.obj"), std::string::npos) << r.nodes[0].error;
+  // Car files are hashed into the cache key, so a missing one is refused
+  // before anything runs, naming the param and the file.
+  try {
+    rt.run(one_node(rt.dir(), small_params(write_street(rt.dir()), (rt.dir() / "no-car.obj").string())));
+    FAIL() << "a missing car file was accepted";
+  } catch (const GraphInvalid& e) {
+    EXPECT_NE(std::string(e.what()).find("param 'cars'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("no-car.obj"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Node, MissingTextureIsAnErrorNamingMaterialAndFile) {
