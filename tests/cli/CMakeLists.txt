@@ -5,10 +5,12 @@ add_executable(ibrflow_cli_tests
   inspect_test.cpp
   run_test.cpp
   interrupt_test.cpp
+  shipped_graph_test.cpp
 )
 target_link_libraries(ibrflow_cli_tests PRIVATE GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(ibrflow_cli_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
-  IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}")
-add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin)
+  IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
+  IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin plugin_image)
 gtest_discover_tests(ibrflow_cli_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 60)
