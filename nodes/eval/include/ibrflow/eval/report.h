@@ -1,0 +1,97 @@
+// The report comparing method runs (ibr.eval.report): what it gathers from
+// the metrics artifacts and labels, and the report.json / report.csv /
+// report.html it writes. Plain functions of the gathered data so they test
+// without the runtime.
+#pragma once
+
+#include "ibrflow/artifact.h"
+
+#include <nlohmann/json.hpp>
+
+#include <array>
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ibrflow::eval {
+
+// Keys sorted, so report.json does not depend on insertion order.
+using sorted_json = nlohmann::json;
+
+// The name a run is reported under: the method, except that SWARP with the
+// prefactored solver is "SWARP_prefactored" (the paper's per-frame solver is
+// plain "SWARP").
+std::string run_name(const std::string& method, const std::string& solver);
+
+struct RunSummary {
+  std::string name, method, solver;
+  std::map<std::string, double> values;            // the metrics' values
+  std::vector<std::string> frames;                 // per_frame names, in order
+  std::map<std::string, std::filesystem::path> error_maps;  // frame -> heat map file
+  bool on_front = false;                           // speed/quality Pareto front
+
+  std::optional<double> value(const std::string& key) const;
+  // 1000 / frame_ms_median; nullopt when the time is missing or not positive.
+  std::optional<double> fps() const;
+};
+
+// Reads an ibr.eval.metrics artifact; NodeError naming `where` (the input and
+// link index) when it lacks the method, the values or the per_frame table.
+RunSummary summarize_metrics(const Artifact& metrics, const std::string& where);
+// Renames repeated run names "NAME#2", "NAME#3", ... in order.
+void make_names_unique(std::vector<RunSummary>& runs);
+// Sets on_front by frame_ms_median (lower better) and psnr (higher better).
+void mark_pareto_front(std::vector<RunSummary>& runs);
+
+// Label proportions of the Bayesian selection, per view and over views.
+struct LabelSummary {
+  struct View {
+    std::string name;
+    std::array<double, 4> percent{0, 0, 0, 0};  // FPLAN, PLAN, SWARP, none
+    std::filesystem::path image;                // the label map, NNNN.png
+  };
+  std::vector<View> views;
+  sorted_json summary;  // {"FPLAN": {"mean", "std"}, "PLAN", "SWARP", "none"}, percent
+};
+// From labels.json; NodeError naming the file and field on bad data.
+LabelSummary read_label_summary(const Artifact& labels);
+
+struct ReportData {
+  std::string scene;
+  std::vector<std::string> views;  // held-out views, in reference order
+  std::vector<RunSummary> runs;
+  std::optional<LabelSummary> labels;
+};
+
+// Frame-rate ratios from median frame times, each present only when both runs
+// are: selective_over_swarp (SWARP ms / Selective ms = Selective FPS over
+// SWARP FPS, Table 3.2), selective_over_swarp_prefactored, and
+// selective_ms_over_fplan_ms (how many FPLAN frame times a Selective frame takes).
+sorted_json speedups(const std::vector<RunSummary>& runs);
+
+// report.json: {"methods": {NAME: {method, solver, psnr, ssim, psnr_masked,
+// ssim_masked, coverage, frame_ms_median, frame_ms_p95, fps, pareto, ...every
+// metrics value}}, "scene", "views", "views_held_out", "speedup", "pareto",
+// "label_proportions" (+ "label_proportions_per_view") when labels are given,
+// "peak_rss_mb"}. Sorted keys and no timestamp, so equal inputs give equal files
+// except for peak_rss_mb.
+sorted_json report_json(const ReportData& d, double peak_rss_mb);
+// One row per run: name, method, solver, the quality and timing columns, pareto.
+std::string report_csv(const ReportData& d);
+
+// Images the HTML embeds, as data URIs (see encode.h).
+struct HtmlImages {
+  std::map<std::string, std::string> reference;             // view -> ground truth
+  std::vector<std::map<std::string, std::string>> renders;  // per run: view -> render
+  std::vector<std::map<std::string, std::string>> errors;   // per run: view -> heat map
+  std::vector<std::pair<std::string, std::string>> label_maps;  // view, label map
+};
+// The self-contained page: inline CSS and SVG, images as data URIs, no links.
+std::string report_html(const ReportData& d, const HtmlImages& images);
+// The speed/quality scatter (frame ms vs PSNR) as an inline <svg>, the Pareto
+// front drawn as a line through its highlighted points.
+std::string scatter_svg(const std::vector<RunSummary>& runs);
+
+}  // namespace ibrflow::eval

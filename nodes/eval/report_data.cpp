@@ -1,0 +1,201 @@
+#include "ibrflow/eval/encode.h"
+#include "ibrflow/eval/pareto.h"
+#include "ibrflow/eval/report.h"
+
+#include "ibrflow/data/metrics.h"
+#include "ibrflow/fsutil.h"
+#include "ibrflow/node.h"
+
+#include <cmath>
+
+namespace ibrflow::eval {
+
+std::string run_name(const std::string& method, const std::string& solver) {
+  if (method == "SWARP" && solver == "prefactored") return "SWARP_prefactored";
+  return method;
+}
+
+std::optional<double> RunSummary::value(const std::string& key) const {
+  const auto it = values.find(key);
+  if (it == values.end()) return std::nullopt;
+  return it->second;
+}
+
+std::optional<double> RunSummary::fps() const {
+  const auto ms = value("frame_ms_median");
+  if (!ms || !(*ms > 0) || !std::isfinite(*ms)) return std::nullopt;
+  return 1000.0 / *ms;
+}
+
+namespace {
+
+std::string meta_string(const Artifact& a, const char* key, const std::string& where) {
+  const json& m = a.meta();
+  if (!m.contains(key) || !m[key].is_string())
+    throw NodeError(where + " has no '" + key + "' in its meta: link the output of ibr.eval.metrics");
+  return m[key].get<std::string>();
+}
+
+int column(const data::MetricsTable& t, const std::string& name, const std::string& where) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i)
+    if (t.columns[i] == name) return static_cast<int>(i);
+  throw NodeError(where + ": table per_frame has no column '" + name + "'");
+}
+
+}  // namespace
+
+RunSummary summarize_metrics(const Artifact& a, const std::string& where) {
+  data::Metrics m;
+  try {
+    m = data::read_metrics(a);
+  } catch (const std::exception& e) {
+    throw NodeError(where + ": " + e.what());
+  }
+  RunSummary r;
+  r.method = meta_string(a, "method", where);
+  r.solver = meta_string(a, "solver", where);
+  r.name = run_name(r.method, r.solver);
+  for (const auto& [k, v] : m.values) r.values[k] = v;
+  const data::MetricsTable* t = m.find_table("per_frame");
+  if (!t) throw NodeError(where + " has no table 'per_frame': link the output of ibr.eval.metrics");
+  const int name_col = column(*t, "name", where), map_col = column(*t, "error_map", where);
+  for (const auto& row : t->rows) {
+    const json& n = row[static_cast<std::size_t>(name_col)];
+    if (!n.is_string()) throw NodeError(where + ": table per_frame has a frame name that is not a string");
+    r.frames.push_back(n.get<std::string>());
+    const json& f = row[static_cast<std::size_t>(map_col)];
+    if (f.is_string() && a.has_file(f.get<std::string>())) r.error_maps[r.frames.back()] = a.file(f.get<std::string>());
+  }
+  return r;
+}
+
+void make_names_unique(std::vector<RunSummary>& runs) {
+  std::map<std::string, int> seen;
+  for (auto& r : runs) {
+    const int n = ++seen[r.name];
+    if (n > 1) r.name += "#" + std::to_string(n);
+  }
+}
+
+void mark_pareto_front(std::vector<RunSummary>& runs) {
+  std::vector<ParetoPoint> pts;
+  for (const auto& r : runs)
+    pts.push_back({r.value("frame_ms_median").value_or(NAN), r.value("psnr").value_or(NAN)});
+  const std::vector<bool> front = pareto_front(pts);
+  for (std::size_t i = 0; i < runs.size(); ++i) runs[i].on_front = front[i];
+}
+
+LabelSummary read_label_summary(const Artifact& a) {
+  const std::string where = "input 'labels' file '" + (a.dir() / "labels.json").string() + "'";
+  LabelSummary s;
+  try {
+    const json j = json::parse(read_file(a.file("labels.json")));
+    for (const json& v : j.at("views")) {
+      LabelSummary::View out;
+      out.name = v.at("name").get<std::string>();
+      const json& p = v.at("proportions");
+      if (!p.is_array() || p.size() != 3) throw NodeError(where + ": view '" + out.name + "' needs 3 proportions");
+      double sum = 0;
+      for (int k = 0; k < 3; ++k) sum += out.percent[static_cast<std::size_t>(k)] = p[static_cast<std::size_t>(k)].get<double>();
+      // labels.json keeps FPLAN/PLAN/SWARP; the rest of a non-empty view had no depth.
+      out.percent[3] = v.at("count").get<long long>() > 0 ? std::max(0.0, 100.0 - sum) : 0.0;
+      out.image = a.file(v.at("image").get<std::string>());
+      s.views.push_back(std::move(out));
+    }
+    s.summary = sorted_json::parse(j.at("proportions").dump());
+  } catch (const NodeError&) {
+    throw;
+  } catch (const std::exception& e) {  // malformed JSON, unlisted file
+    throw NodeError(where + ": " + e.what());
+  }
+  return s;
+}
+
+namespace {
+
+const RunSummary* find_run(const std::vector<RunSummary>& runs, const std::string& name) {
+  for (const auto& r : runs)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+// a's median frame time over b's, when both are positive.
+std::optional<double> time_ratio(const RunSummary* a, const RunSummary* b) {
+  if (!a || !b) return std::nullopt;
+  const auto ta = a->value("frame_ms_median"), tb = b->value("frame_ms_median");
+  if (!ta || !tb || !(*ta > 0) || !(*tb > 0)) return std::nullopt;
+  return *ta / *tb;
+}
+
+}  // namespace
+
+sorted_json speedups(const std::vector<RunSummary>& runs) {
+  sorted_json s = sorted_json::object();
+  const RunSummary* sel = find_run(runs, "Selective");
+  if (const auto v = time_ratio(find_run(runs, "SWARP"), sel)) s["selective_over_swarp"] = *v;
+  if (const auto v = time_ratio(find_run(runs, "SWARP_prefactored"), sel))
+    s["selective_over_swarp_prefactored"] = *v;
+  if (const auto v = time_ratio(sel, find_run(runs, "FPLAN"))) s["selective_ms_over_fplan_ms"] = *v;
+  return s;
+}
+
+sorted_json report_json(const ReportData& d, double peak_rss_mb) {
+  sorted_json methods = sorted_json::object(), pareto = sorted_json::array();
+  for (const auto& r : d.runs) {
+    sorted_json m = sorted_json::object();
+    for (const auto& [k, v] : r.values) m[k] = v;
+    // The summary keys are always there, null when the metrics lack them.
+    for (const char* k : {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median", "frame_ms_p95"})
+      if (!m.contains(k)) m[k] = nullptr;
+    m["method"] = r.method;
+    m["solver"] = r.solver;
+    m["fps"] = r.fps() ? sorted_json(*r.fps()) : sorted_json(nullptr);
+    m["pareto"] = r.on_front;
+    m["frames"] = r.frames;
+    methods[r.name] = std::move(m);
+    if (r.on_front) pareto.push_back(r.name);
+  }
+  sorted_json j = {{"ibrflow_report", 1},       {"scene", d.scene},       {"views", d.views},
+                   {"views_held_out", d.views.size()}, {"methods", methods}, {"pareto", pareto},
+                   {"speedup", speedups(d.runs)}, {"peak_rss_mb", peak_rss_mb}};
+  if (d.labels) {
+    j["label_proportions"] = d.labels->summary;
+    sorted_json per_view = sorted_json::array();
+    for (const auto& v : d.labels->views)
+      per_view.push_back({{"view", v.name}, {"FPLAN", v.percent[0]}, {"PLAN", v.percent[1]},
+                          {"SWARP", v.percent[2]}, {"none", v.percent[3]}});
+    j["label_proportions_per_view"] = per_view;
+  }
+  return j;
+}
+
+namespace {
+
+const char* const kCsvValues[] = {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage",
+                                  "frame_ms_median", "frame_ms_p95"};
+
+std::string csv_field(const std::string& s) {
+  if (s.find_first_of(",\"\n") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) q += c == '"' ? std::string("\"\"") : std::string(1, c);
+  return q + "\"";
+}
+
+}  // namespace
+
+std::string report_csv(const ReportData& d) {
+  std::string csv = "name,method,solver";
+  for (const char* k : kCsvValues) csv += std::string(",") + k;
+  csv += ",fps,pareto\n";
+  for (const auto& r : d.runs) {
+    csv += csv_field(r.name) + "," + csv_field(r.method) + "," + csv_field(r.solver);
+    for (const char* k : kCsvValues) {
+      const auto v = r.value(k);
+      csv += "," + (v ? format_number(*v, 8) : std::string());
+    }
+    csv += "," + (r.fps() ? format_number(*r.fps(), 8) : std::string()) + "," + (r.on_front ? "1" : "0") + "\n";
+  }
+  return csv;
+}
+
+}  // namespace ibrflow::eval

@@ -1,0 +1,223 @@
+#include "ibrflow/eval/encode.h"
+#include "ibrflow/eval/frame_metrics.h"
+#include "ibrflow/eval/report.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace ibrflow::eval {
+
+namespace {
+
+constexpr const char* kStyle = R"(body{font-family:sans-serif;margin:1.5em;color:#222}
+h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em}
+table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:right}
+th:first-child,td:first-child{text-align:left}thead th{background:#eee}tr.summary td{font-weight:bold}
+caption{caption-side:bottom;font-size:.85em;color:#555;padding-top:.3em}
+.strip{display:flex;flex-wrap:wrap;gap:.5em;margin:.5em 0 1.2em}figure{margin:0}
+figcaption{font-size:.85em;text-align:center}img{display:block;image-rendering:pixelated}
+.front{fill:#d62728}.other{fill:#888}.axis{stroke:#333}.frontline{stroke:#d62728;fill:none;stroke-width:1.5}
+svg text{font-size:11px}
+)";
+
+std::string cell(const std::optional<double>& v, int digits = 4) {
+  return "<td>" + (v ? format_number(*v, digits) : std::string("&ndash;")) + "</td>";
+}
+
+std::string header_row(const std::vector<std::string>& cols) {
+  std::string s = "<thead><tr>";
+  for (const auto& c : cols) s += "<th>" + html_escape(c) + "</th>";
+  return s + "</tr></thead>";
+}
+
+const RunSummary* find_run(const std::vector<RunSummary>& runs, const std::string& name) {
+  for (const auto& r : runs)
+    if (r.name == name) return &r;
+  return nullptr;
+}
+
+std::string label_table(const LabelSummary& l) {
+  const char* names[4] = {"FPLAN", "PLAN", "SWARP", "none"};
+  std::string s = "<table id=\"label-proportions\">" + header_row({"View", "FPLAN %", "PLAN %", "SWARP %", "none %"}) +
+                  "<tbody>";
+  for (const auto& v : l.views) {
+    s += "<tr><td>" + html_escape(v.name) + "</td>";
+    for (double p : v.percent) s += cell(p, 4);
+    s += "</tr>";
+  }
+  s += "<tr class=\"summary\"><td>mean &plusmn; std</td>";
+  for (const char* n : names) {
+    const bool has = l.summary.contains(n) && l.summary[n].contains("mean") && l.summary[n].contains("std");
+    s += has ? "<td>" + format_number(l.summary[n]["mean"].get<double>(), 4) + " &plusmn; " +
+                   format_number(l.summary[n]["std"].get<double>(), 3) + "</td>"
+             : "<td>&ndash;</td>";
+  }
+  return s + "</tr></tbody><caption>Percent of superpixels per label of the Bayesian selection "
+             "(thesis Table 3.1 form).</caption></table>";
+}
+
+std::string frame_rate_table(const ReportData& d) {
+  const std::vector<std::string> cols = {"Selective", "SWARP", "SWARP_prefactored", "FPLAN", "PLAN"};
+  const sorted_json sp = speedups(d.runs);
+  std::string s = "<table id=\"frame-rates\">" +
+                  header_row({"Scene", "Speedup", "Selective FPS", "SWARP FPS", "SWARP_prefactored FPS",
+                              "FPLAN FPS", "PLAN FPS", "Selective / FPLAN frame time"}) +
+                  "<tbody><tr><td>" + html_escape(d.scene) + "</td>";
+  auto opt = [&](const char* k) {
+    return sp.contains(k) ? std::optional<double>(sp[k].get<double>()) : std::nullopt;
+  };
+  s += cell(opt("selective_over_swarp"), 3);
+  for (const auto& c : cols) {
+    const RunSummary* r = find_run(d.runs, c);
+    s += cell(r ? r->fps() : std::nullopt, 4);
+  }
+  s += cell(opt("selective_ms_over_fplan_ms"), 3);
+  return s + "</tr></tbody><caption>Frames per second from the median frame time (thesis Table 3.2 "
+             "form); the speed-up is Selective's FPS over SWARP's.</caption></table>";
+}
+
+bool any_value(const std::vector<RunSummary>& runs, const std::string& key) {
+  return std::any_of(runs.begin(), runs.end(), [&](const RunSummary& r) { return r.value(key).has_value(); });
+}
+
+std::string quality_table(const ReportData& d) {
+  std::vector<std::string> cols = {"Method", "Solver", "PSNR dB", "SSIM", "PSNR masked", "SSIM masked",
+                                   "Coverage %", "ms median", "ms p95", "FPS"};
+  std::vector<std::string> extra;
+  for (const auto& g : material_groups())
+    if (any_value(d.runs, "psnr_" + g.name)) extra.push_back("psnr_" + g.name);
+  for (const char* k : {"depth_abs_rel", "depth_within_1pct", "depth_within_5pct"})
+    if (any_value(d.runs, k)) extra.push_back(k);
+  for (const auto& e : extra) cols.push_back(e);
+  cols.push_back("Pareto");
+  std::string s = "<table id=\"quality\">" + header_row(cols) + "<tbody>";
+  for (const auto& r : d.runs) {
+    s += "<tr><td>" + html_escape(r.name) + "</td><td>" + html_escape(r.solver) + "</td>";
+    s += cell(r.value("psnr")) + cell(r.value("ssim")) + cell(r.value("psnr_masked")) + cell(r.value("ssim_masked"));
+    const auto cov = r.value("coverage");
+    s += cell(cov ? std::optional<double>(100 * *cov) : std::nullopt);
+    s += cell(r.value("frame_ms_median")) + cell(r.value("frame_ms_p95")) + cell(r.fps());
+    for (const auto& e : extra) s += cell(r.value(e));
+    s += std::string("<td>") + (r.on_front ? "yes" : "") + "</td></tr>";
+  }
+  return s + "</tbody><caption>Means over the held-out frames; masked values on covered pixels only, "
+             "per-material PSNR from the ground-truth material maps.</caption></table>";
+}
+
+struct Range {
+  double lo = 0, hi = 1;
+};
+
+// Padded so single points and equal values still get a non-degenerate axis.
+Range padded_range(const std::vector<double>& v) {
+  Range r{*std::min_element(v.begin(), v.end()), *std::max_element(v.begin(), v.end())};
+  const double pad = r.hi > r.lo ? 0.1 * (r.hi - r.lo) : 0.1 * std::abs(r.lo) + 1.0;
+  return {r.lo - pad, r.hi + pad};
+}
+
+std::string num(double v) { return format_number(v, 6); }
+
+}  // namespace
+
+std::string scatter_svg(const std::vector<RunSummary>& runs) {
+  constexpr double W = 560, H = 360, L = 60, R = 20, T = 20, B = 45;
+  std::vector<std::size_t> idx;
+  std::vector<double> xs, ys;
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    const auto x = runs[i].value("frame_ms_median"), y = runs[i].value("psnr");
+    if (!x || !y || !std::isfinite(*x) || !std::isfinite(*y)) continue;
+    idx.push_back(i);
+    xs.push_back(*x);
+    ys.push_back(*y);
+  }
+  std::string s = "<svg id=\"scatter\" width=\"" + num(W) + "\" height=\"" + num(H) + "\" viewBox=\"0 0 " + num(W) +
+                  " " + num(H) + "\" role=\"img\"><title>frame time vs PSNR</title>";
+  if (idx.empty()) return s + "<text x=\"20\" y=\"40\">no run has both a frame time and a PSNR</text></svg>";
+  const Range rx = padded_range(xs), ry = padded_range(ys);
+  auto px = [&](double x) { return L + (x - rx.lo) / (rx.hi - rx.lo) * (W - L - R); };
+  auto py = [&](double y) { return H - B - (y - ry.lo) / (ry.hi - ry.lo) * (H - T - B); };
+  s += "<line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(H - B) + "\" x2=\"" + num(W - R) + "\" y2=\"" +
+       num(H - B) + "\"/><line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(T) + "\" x2=\"" + num(L) +
+       "\" y2=\"" + num(H - B) + "\"/>";
+  for (int k = 0; k <= 4; ++k) {
+    const double x = rx.lo + (rx.hi - rx.lo) * k / 4, y = ry.lo + (ry.hi - ry.lo) * k / 4;
+    s += "<text x=\"" + num(px(x)) + "\" y=\"" + num(H - B + 15) + "\" text-anchor=\"middle\">" +
+         format_number(x, 3) + "</text>";
+    s += "<text x=\"" + num(L - 6) + "\" y=\"" + num(py(y) + 4) + "\" text-anchor=\"end\">" + format_number(y, 3) +
+         "</text>";
+  }
+  s += "<text x=\"" + num((L + W - R) / 2) + "\" y=\"" + num(H - 8) +
+       "\" text-anchor=\"middle\">frame time, median (ms) &rarr; lower is faster</text>";
+  s += "<text transform=\"translate(14 " + num((T + H - B) / 2) +
+       ") rotate(-90)\" text-anchor=\"middle\">PSNR (dB) &rarr; higher is better</text>";
+  std::vector<std::pair<double, double>> front;
+  for (std::size_t k = 0; k < idx.size(); ++k)
+    if (runs[idx[k]].on_front) front.emplace_back(xs[k], ys[k]);
+  std::sort(front.begin(), front.end());
+  if (front.size() > 1) {
+    s += "<polyline class=\"frontline\" points=\"";
+    for (const auto& [x, y] : front) s += num(px(x)) + "," + num(py(y)) + " ";
+    s += "\"/>";
+  }
+  for (std::size_t k = 0; k < idx.size(); ++k) {
+    const RunSummary& r = runs[idx[k]];
+    s += "<circle class=\"" + std::string(r.on_front ? "front" : "other") + "\" cx=\"" + num(px(xs[k])) +
+         "\" cy=\"" + num(py(ys[k])) + "\" r=\"5\"><title>" + html_escape(r.name) + ": " + format_number(xs[k], 4) +
+         " ms, " + format_number(ys[k], 4) + " dB</title></circle>";
+    s += "<text x=\"" + num(px(xs[k]) + 7) + "\" y=\"" + num(py(ys[k]) - 6) + "\">" + html_escape(r.name) + "</text>";
+  }
+  return s + "</svg>";
+}
+
+namespace {
+
+std::string figure(const std::string& uri, const std::string& caption) {
+  if (uri.empty()) return "<figure><figcaption>" + html_escape(caption) + " (no image)</figcaption></figure>";
+  return "<figure><img src=\"" + uri + "\" alt=\"" + html_escape(caption) + "\"><figcaption>" + html_escape(caption) +
+         "</figcaption></figure>";
+}
+
+std::string lookup(const std::map<std::string, std::string>& m, const std::string& k) {
+  const auto it = m.find(k);
+  return it == m.end() ? std::string() : it->second;
+}
+
+std::string strips(const ReportData& d, const HtmlImages& im) {
+  std::string s;
+  for (const auto& v : d.views) {
+    s += "<h3>" + html_escape(v) + "</h3><div class=\"strip\" data-view=\"" + html_escape(v) + "\">";
+    s += figure(lookup(im.reference, v), "ground truth");
+    for (std::size_t i = 0; i < d.runs.size(); ++i) {
+      if (i < im.renders.size()) s += figure(lookup(im.renders[i], v), d.runs[i].name);
+      if (i < im.errors.size()) s += figure(lookup(im.errors[i], v), d.runs[i].name + " error");
+    }
+    s += "</div>";
+  }
+  return s;
+}
+
+}  // namespace
+
+std::string report_html(const ReportData& d, const HtmlImages& im) {
+  std::string s = "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>ibrflow report: " +
+                  html_escape(d.scene) + "</title><style>" + kStyle + "</style></head><body>\n";
+  s += "<h1>ibrflow report: " + html_escape(d.scene) + "</h1><p>" + std::to_string(d.views.size()) +
+       " held-out views, " + std::to_string(d.runs.size()) + " method runs.</p>\n";
+  if (d.labels) s += "<h2>Label proportions</h2>" + label_table(*d.labels) + "\n";
+  s += "<h2>Frame rates and speed-up</h2>" + frame_rate_table(d) + "\n";
+  s += "<h2>Quality</h2>" + quality_table(d) + "\n";
+  s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
+       "(no other run is both faster and better).</p>" +
+       scatter_svg(d.runs) + "\n";
+  if (!im.label_maps.empty()) {
+    s += "<h2>Label maps</h2><p>Dark red FPLAN, medium red PLAN, blue SWARP, black none.</p><div class=\"labelmaps\">";
+    for (const auto& [view, uri] : im.label_maps) s += figure(uri, view);
+    s += "</div>\n";
+  }
+  s += "<h2>Held-out views</h2><p>Ground truth, each method, and its error heat map (turbo colour map, "
+       "blue no error, red at the metrics' heat_max and above).</p>\n" +
+       strips(d, im);
+  return s + "\n</body></html>\n";
+}
+
+}  // namespace ibrflow::eval

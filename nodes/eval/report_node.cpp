@@ -1,0 +1,168 @@
+// ibr.eval.report: the runs' metrics side by side, as JSON, CSV and one
+// self-contained HTML page.
+#include "ibrflow/eval/encode.h"
+#include "ibrflow/eval/nodes.h"
+#include "ibrflow/eval/report.h"
+
+#include "ibrflow/data/renders.h"
+#include "ibrflow/data/scene.h"
+#include "ibrflow/image/filters.h"
+
+#include <opencv2/imgcodecs.hpp>
+#include <spdlog/spdlog.h>
+
+#include <sys/resource.h>
+
+#include <algorithm>
+
+namespace ibrflow::eval {
+
+namespace {
+
+// The high-water mark of this process (Linux: ru_maxrss in KiB). Nodes
+// upstream may have run in earlier processes (cache hits), so this is a lower
+// bound of the pipeline's peak, not its measure.
+double process_peak_rss_mb() {
+  rusage u{};
+  if (getrusage(RUSAGE_SELF, &u) != 0) return 0.0;
+  return static_cast<double>(u.ru_maxrss) / 1024.0;
+}
+
+std::string strip_uri(const cv::Mat& image, int width) {
+  if (image.cols <= width) return png_data_uri(image);
+  return png_data_uri(image::resize_image(image, image::resized_size(image.size(), image::ResizeMode::Width, 1, width)));
+}
+
+std::string link_name(const char* port, std::size_t i) {
+  return "input '" + std::string(port) + "' #" + std::to_string(i + 1);
+}
+
+// The renders of run i: checked against its metrics, then its frames as strip images.
+std::map<std::string, std::string> render_strips(const Artifact& a, const RunSummary& run, std::size_t i,
+                                                 const std::string& name_before_dedup, int width) {
+  const data::RendersInfo r = data::read_renders(a);
+  const std::string name = run_name(r.method, r.solver);
+  if (name != name_before_dedup)
+    throw NodeError(link_name("renders", i) + " is a " + name + " run but " + link_name("metrics", i) + " is " +
+                    name_before_dedup + "; link renders and metrics in the same order");
+  std::map<std::string, std::string> out;
+  for (const auto& frame : run.frames) {
+    const auto it = std::find_if(r.frames.begin(), r.frames.end(),
+                                 [&](const data::RenderedFrame& f) { return f.name == frame; });
+    if (it == r.frames.end())
+      throw NodeError(link_name("renders", i) + " has no frame '" + frame + "' that " + link_name("metrics", i) +
+                      " measured; link the renders the metrics were computed from");
+    out[frame] = strip_uri(it->image, width);
+  }
+  return out;
+}
+
+std::map<std::string, std::string> error_strips(const RunSummary& run, int width) {
+  std::map<std::string, std::string> out;
+  for (const auto& [frame, file] : run.error_maps) {
+    const cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+    if (m.empty()) throw NodeError("cannot read the error heat map '" + file.string() + "' of " + run.name);
+    out[frame] = strip_uri(m, width);
+  }
+  return out;
+}
+
+std::vector<std::string> frame_union(const std::vector<RunSummary>& runs) {
+  std::vector<std::string> views;
+  for (const auto& r : runs)
+    for (const auto& f : r.frames)
+      if (std::find(views.begin(), views.end(), f) == views.end()) views.push_back(f);
+  return views;
+}
+
+std::string scene_name(NodeContext& ctx, const data::Scene* ref, const std::vector<const Artifact*>& metrics) {
+  const std::string p = ctx.param<std::string>("scene_name");
+  if (!p.empty()) return p;
+  if (ref && !ref->source.empty()) return ref->source;
+  for (const Artifact* m : metrics)
+    if (m->meta().contains("scene") && m->meta()["scene"].is_string() && !m->meta()["scene"].get<std::string>().empty())
+      return m->meta()["scene"].get<std::string>();
+  return "unnamed scene";
+}
+
+void run_report(NodeContext& ctx) {
+  const auto metrics = ctx.inputs("metrics");
+  const auto renders = ctx.inputs("renders");
+  if (metrics.empty()) throw NodeError("input 'metrics' has no links: link one ibr.eval.metrics per method run");
+  if (!renders.empty() && renders.size() != metrics.size())
+    throw NodeError("input 'renders' has " + std::to_string(renders.size()) + " links but input 'metrics' has " +
+                    std::to_string(metrics.size()) + "; link one renders per metrics run, in the same order");
+  const int width = static_cast<int>(ctx.param<long long>("strip_width"));
+  ReportData d;
+  for (std::size_t i = 0; i < metrics.size(); ++i) d.runs.push_back(summarize_metrics(*metrics[i], link_name("metrics", i)));
+  std::vector<std::string> raw_names;
+  for (const auto& r : d.runs) raw_names.push_back(r.name);
+  make_names_unique(d.runs);
+  mark_pareto_front(d.runs);
+
+  HtmlImages im;
+  std::optional<data::Scene> ref;
+  if (ctx.has_input("reference")) {
+    const Artifact& a = ctx.input("reference");
+    ref = data::read_scene(a);
+    for (const auto& c : ref->cameras) {
+      d.views.push_back(c.name);
+      im.reference[c.name] = strip_uri(data::read_scene_image(a, c), width);
+    }
+  } else {
+    d.views = frame_union(d.runs);
+  }
+  d.scene = scene_name(ctx, ref ? &*ref : nullptr, metrics);
+  for (std::size_t i = 0; i < d.runs.size(); ++i) {
+    ctx.check_cancel();
+    if (!renders.empty()) im.renders.push_back(render_strips(*renders[i], d.runs[i], i, raw_names[i], width));
+    im.errors.push_back(error_strips(d.runs[i], width));
+    ctx.progress(0.9 * static_cast<double>(i + 1) / static_cast<double>(d.runs.size()), "gathered " + d.runs[i].name);
+  }
+  if (ctx.has_input("labels")) {
+    d.labels = read_label_summary(ctx.input("labels"));
+    for (const auto& v : d.labels->views) {
+      const cv::Mat m = cv::imread(v.image.string(), cv::IMREAD_COLOR);
+      if (m.empty()) throw NodeError("input 'labels': cannot read the label map '" + v.image.string() + "'");
+      im.label_maps.emplace_back(v.name, strip_uri(m, width));
+    }
+  }
+
+  ArtifactWriter& out = ctx.output("report");
+  out.write_text("report.json", report_json(d, process_peak_rss_mb()).dump(2) + "\n");
+  out.write_text("report.csv", report_csv(d));
+  out.write_text("report.html", report_html(d, im));
+  json names = json::array();
+  for (const auto& r : d.runs) names.push_back(r.name);
+  out.meta() = {{"scene", d.scene}, {"views_held_out", d.views.size()}, {"methods", names}};
+  ctx.log().info("report of {} runs on {} held-out views of {}", d.runs.size(), d.views.size(), d.scene);
+}
+
+}  // namespace
+
+NodeType report_node() {
+  return NodeTypeBuilder("ibr.eval.report", 1)
+      .label("Evaluation report")
+      .category("eval")
+      .doc("Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
+           "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
+           "front, label proportions, peak_rss_mb of this process as a lower bound of the pipeline's "
+           "peak), report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
+           "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
+           "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
+           "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
+           "the method, SWARP with the prefactored solver being SWARP_prefactored; repeated names get #2, #3.")
+      .multi_input("metrics", DataType::Metrics, "one ibr.eval.metrics output per method run")
+      .multi_input("renders", DataType::Renders,
+                   "optional: the renders of each run, in the metrics' order, for the strips", false)
+      .input("labels", DataType::Labels, "optional: the Bayesian labels, for the proportions and label maps", false)
+      .input("reference", DataType::Scene, "optional: the held-out views, for the ground truth in the strips", false)
+      .output("report", DataType::Report, "report.json, report.csv, report.html")
+      .param_string("scene_name", "",
+                    "scene name in the report; empty takes the reference scene's source, else the metrics'")
+      .param_int("strip_width", 320, 16, 4096, "px", "images wider than this are shrunk to it in the HTML")
+      .run(run_report)
+      .build();
+}
+
+}  // namespace ibrflow::eval
