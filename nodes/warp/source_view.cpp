@@ -1,6 +1,8 @@
 // Names, the prepared source view and the plane geometry shared by all methods.
 #include "detail.h"
 
+#include <Eigen/LU>
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
