@@ -15,6 +15,8 @@ PACKAGES=(
   colmap
   # tests, benchmarks, fuzzing, headless windows
   libbenchmark-dev libgtest-dev libgmock-dev clang libclang-rt-14-dev xvfb xauth
+  # shared compile cache for developers working in several build folders (optional)
+  ccache
 )
 
 SUDO=""

@@ -141,16 +141,11 @@ void write_report(const fs::path& file, const std::string& text) {
 }  // namespace
 
 fs::path default_cache_dir() {
-  auto env = [](const char* name) -> std::string {
-    const char* v = std::getenv(name);
-    return v ? v : "";
-  };
-  if (auto c = env("IBRFLOW_CACHE"); !c.empty()) return c;
-  // The XDG spec says to ignore a relative XDG_CACHE_HOME.
-  if (auto x = env("XDG_CACHE_HOME"); !x.empty() && fs::path(x).is_absolute())
-    return fs::path(x) / "ibrflow";
-  if (auto h = env("HOME"); !h.empty()) return fs::path(h) / ".cache" / "ibrflow";
-  throw CliError(kUsage, "no cache folder: HOME is not set; pass --cache DIR or set IBRFLOW_CACHE");
+  try {
+    return ibrflow::default_cache_dir();
+  } catch (const std::runtime_error& e) {
+    throw CliError(kUsage, e.what());
+  }
 }
 
 int cmd_run(const Registry& reg, const RunCmdOptions& o) {

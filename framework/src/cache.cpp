@@ -9,10 +9,24 @@
 #include <cerrno>
 #include <chrono>
 #include <condition_variable>
+#include <cstdlib>
 #include <cstring>
 #include <mutex>
 
 namespace ibrflow {
+
+fs::path default_cache_dir() {
+  auto env = [](const char* name) -> std::string {
+    const char* v = std::getenv(name);
+    return v ? v : "";
+  };
+  if (auto c = env("IBRFLOW_CACHE"); !c.empty()) return c;
+  if (auto x = env("XDG_CACHE_HOME"); !x.empty() && fs::path(x).is_absolute())
+    return fs::path(x) / "ibrflow";
+  if (auto h = env("HOME"); !h.empty()) return fs::path(h) / ".cache" / "ibrflow";
+  throw std::runtime_error("no cache folder: HOME is not set; pass --cache DIR or set IBRFLOW_CACHE");
+}
+
 namespace {
 
 constexpr int kEntrySchema = 1;

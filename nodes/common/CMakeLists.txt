@@ -4,9 +4,11 @@
 add_library(ibrflow_data STATIC
   src/artifact_json.cpp
   src/image_set.cpp
+  src/labels.cpp
   src/metrics.cpp
   src/npy.cpp
   src/ply.cpp
+  src/renders.cpp
   src/scene.cpp
   src/superpixels.cpp
 )

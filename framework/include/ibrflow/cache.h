@@ -21,6 +21,12 @@ namespace ibrflow {
 
 namespace fs = std::filesystem;
 
+// Where runs keep their cache unless told otherwise, shared by the CLI and
+// the editor: $IBRFLOW_CACHE, else $XDG_CACHE_HOME/ibrflow (absolute only, as
+// the XDG spec says), else ~/.cache/ibrflow. Throws std::runtime_error when
+// none applies (no HOME).
+fs::path default_cache_dir();
+
 class Cache {
  public:
   explicit Cache(fs::path root);

@@ -2,7 +2,10 @@
 
 #include "ibrflow/fsutil.h"
 
+#include "ibrflow/data/npy.h"
+
 #include <cmath>
+#include <cstdio>
 
 namespace ibrflow::data::detail {
 
@@ -34,6 +37,46 @@ void expect_finite(double v, const fs::path& dir, const std::string& what) {
   if (!std::isfinite(v))
     throw DataError(describe(dir) + ": " + what + " is not finite (" + std::to_string(v) +
                     "); JSON cannot store it");
+}
+
+std::string view_file(std::size_t i, const char* suffix) {
+  char b[48];
+  std::snprintf(b, sizeof b, "%04zu.%s", i, suffix);
+  return b;
+}
+
+bool is_int_valued(double v, double lo, double hi) {
+  return std::isfinite(v) && v == std::floor(v) && v >= lo && v <= hi;
+}
+
+const json& field(const json& j, const char* key, const std::string& where) {
+  if (!j.is_object() || !j.contains(key)) throw DataError(where + ": missing '" + key + "'");
+  return j[key];
+}
+
+int int_field(const json& j, const char* key, int lo, int hi, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
+    throw DataError(where + ": '" + key + "' = " + v.dump() + " is not an integer in [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  return v.get<int>();
+}
+
+std::string string_field(const json& j, const char* key, const std::string& where) {
+  const json& v = field(j, key, where);
+  if (!v.is_string()) throw DataError(where + ": '" + key + "' is not a string");
+  return v.get<std::string>();
+}
+
+const json& index_views(const json& index, const std::string& where) {
+  const json& v = field(index, "views", where);
+  if (!v.is_array()) throw DataError(where + ": 'views' is not an array");
+  return v;
+}
+
+NpyArray read_listed_npy(const Artifact& a, const std::string& rel) {
+  if (!a.has_file(rel)) throw DataError(describe(a.dir()) + ": missing file '" + rel + "'");
+  return read_npy(a.dir() / rel);
 }
 
 }  // namespace ibrflow::data::detail

@@ -4,6 +4,7 @@
 
 #include "ibrflow/artifact.h"
 #include "ibrflow/data/image_set.h"
+#include "ibrflow/data/npy.h"
 
 #include <string>
 
@@ -17,5 +18,16 @@ void expect_type(const Artifact& a, DataType t);
 json read_json(const Artifact& a, const std::string& rel);
 // Throws DataError for NaN or infinity, which JSON cannot hold.
 void expect_finite(double v, const fs::path& dir, const std::string& what);
+
+// "0003.labels.npy": the per-view file name of view i.
+std::string view_file(std::size_t i, const char* suffix);
+bool is_int_valued(double v, double lo, double hi);
+// JSON fields of index files; each throws DataError naming `where` and the key.
+const json& field(const json& j, const char* key, const std::string& where);
+int int_field(const json& j, const char* key, int lo, int hi, const std::string& where);
+std::string string_field(const json& j, const char* key, const std::string& where);
+const json& index_views(const json& index, const std::string& where);
+// A .npy file the manifest lists.
+NpyArray read_listed_npy(const Artifact& a, const std::string& rel);
 
 }  // namespace ibrflow::data::detail

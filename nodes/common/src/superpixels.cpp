@@ -14,6 +14,13 @@
 namespace ibrflow::data {
 
 using detail::describe;
+using detail::field;
+using detail::index_views;
+using detail::int_field;
+using detail::is_int_valued;
+using detail::read_listed_npy;
+using detail::string_field;
+using detail::view_file;
 
 namespace {
 
@@ -24,41 +31,12 @@ constexpr int kSampleCols = 6;
 constexpr int kPlaneCols = 8;
 constexpr int kMaxFlags = 7;  // every defined flag bit set
 
-std::string view_file(std::size_t i, const char* suffix) {
-  char b[48];
-  std::snprintf(b, sizeof b, "%04zu.%s", i, suffix);
-  return b;
-}
-
 // The shortest decimal that reads back as the same float, so histograms
 // round-trip exactly without 17-digit noise in the JSON.
 json json_float(float f) {
   char b[32];
   const auto r = std::to_chars(b, b + sizeof b, f);
   return std::strtod(std::string(b, r.ptr).c_str(), nullptr);
-}
-
-bool is_int_valued(double v, double lo, double hi) {
-  return std::isfinite(v) && v == std::floor(v) && v >= lo && v <= hi;
-}
-
-const json& field(const json& j, const char* key, const std::string& where) {
-  if (!j.is_object() || !j.contains(key)) throw DataError(where + ": missing '" + key + "'");
-  return j[key];
-}
-
-int int_field(const json& j, const char* key, int lo, int hi, const std::string& where) {
-  const json& v = field(j, key, where);
-  if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
-    throw DataError(where + ": '" + key + "' = " + v.dump() + " is not an integer in [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  return v.get<int>();
-}
-
-std::string string_field(const json& j, const char* key, const std::string& where) {
-  const json& v = field(j, key, where);
-  if (!v.is_string()) throw DataError(where + ": '" + key + "' is not a string");
-  return v.get<std::string>();
 }
 
 std::vector<double> numbers(const json& j, const char* key, std::size_t n, const std::string& where) {
@@ -75,12 +53,6 @@ std::vector<double> numbers(const json& j, const char* key, std::size_t n, const
   return out;
 }
 
-const json& index_views(const json& index, const std::string& where) {
-  const json& v = field(index, "views", where);
-  if (!v.is_array()) throw DataError(where + ": 'views' is not an array");
-  return v;
-}
-
 const json& view_entry(const Artifact& a, const char* index_file, int i, json& holder) {
   holder = detail::read_json(a, index_file);
   const std::string where = describe(a.dir()) + ": file '" + index_file + "'";
@@ -89,11 +61,6 @@ const json& view_entry(const Artifact& a, const char* index_file, int i, json& h
     throw DataError(describe(a.dir()) + ": view " + std::to_string(i) + " requested, " +
                     index_file + " has " + std::to_string(views.size()));
   return views[static_cast<std::size_t>(i)];
-}
-
-NpyArray read_listed_npy(const Artifact& a, const std::string& rel) {
-  if (!a.has_file(rel)) throw DataError(describe(a.dir()) + ": missing file '" + rel + "'");
-  return read_npy(a.dir() / rel);
 }
 
 // ---- superpixels -------------------------------------------------------------
