@@ -1,0 +1,318 @@
+#include "ibrflow/render_ibr/nodes.h"
+
+#include "ibrflow/data/labels.h"
+#include "ibrflow/data/renders.h"
+#include "ibrflow/data/superpixels.h"
+#include "ibrflow/gl/render_thread.h"
+#include "ibrflow/render_ibr/renderer.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cctype>
+#include <map>
+#include <numeric>
+#include <string>
+
+namespace ibrflow {
+namespace {
+
+using render_ibr::RenderMethod;
+
+std::string type_id(RenderMethod m) {
+  std::string s(render_ibr::to_string(m));
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return "ibr.render." + s;
+}
+
+template <class T>
+std::map<std::string, std::size_t> index_by_name(const std::vector<T>& v) {
+  std::map<std::string, std::size_t> m;
+  for (std::size_t i = 0; i < v.size(); ++i) m.emplace(v[i].name, i);
+  return m;
+}
+
+render_ibr::RenderOptions options_of(const NodeContext& ctx, RenderMethod method) {
+  render_ibr::RenderOptions o;
+  o.views = ctx.param<int>("views");
+  o.warp.expand_px = ctx.param<double>("expand_px");
+  o.ring_weight = ctx.param<double>("ring_weight");
+  o.synthetic_blend = ctx.param<double>("synthetic_blend");
+  o.depth_epsilon = ctx.param<double>("depth_epsilon");
+  o.hole_fill = ctx.param<bool>("hole_fill");
+  if (render_ibr::uses_solver(method)) {
+    o.warp.grid = ctx.param<int>("grid");
+    o.warp.shape_weight = ctx.param<double>("shape_weight");
+    o.warp.synthetic_weight = ctx.param<double>("synthetic_weight");
+  }
+  if (method == RenderMethod::Selective) o.use_probability = ctx.param<bool>("use_probability");
+  if (method == RenderMethod::ULR)
+    o.proxy = ctx.param<std::string>("proxy") == "mesh" ? render_ibr::Proxy::Mesh
+                                                         : render_ibr::Proxy::Superpixels;
+  return o;
+}
+
+// The training views with their segmentation, geometry and labels, matched by
+// camera name; errors name the port and view.
+std::vector<render_ibr::SourceInput> read_sources(NodeContext& ctx, const data::Scene& scene,
+                                                  RenderMethod method) {
+  const Artifact& sp = ctx.input("superpixels");
+  const auto samples = data::read_depth_samples(ctx.input("depth_samples"));
+  const auto planes = data::read_planes(ctx.input("planes"));
+  std::vector<data::LabelView> labels;
+  if (method == RenderMethod::Selective) {
+    if (!ctx.has_input("labels"))
+      throw NodeError("input 'labels' is required by " + type_id(method) +
+                      ": link the labelling node's labels output");
+    labels = data::read_labels(ctx.input("labels"));
+  }
+  const auto cams = index_by_name(scene.cameras);
+  const auto by_samples = index_by_name(samples), by_planes = index_by_name(planes),
+             by_labels = index_by_name(labels);
+  const int n = data::superpixel_view_count(sp);
+  std::vector<render_ibr::SourceInput> out(static_cast<std::size_t>(n));
+  auto find = [](const auto& map, const std::string& name, const char* port) {
+    const auto it = map.find(name);
+    if (it == map.end())
+      throw NodeError("view '" + name + "' of input 'superpixels' is missing from input '" + port + "'");
+    return it->second;
+  };
+  tbb::parallel_for(0, n, [&](int i) {
+    ctx.check_cancel();
+    data::SuperpixelView v = data::read_superpixel_view(sp, i);
+    const data::Camera& cam = scene.cameras[find(cams, v.name, "scene")];
+    auto& s = out[static_cast<std::size_t>(i)];
+    try {
+      s.view = warp::make_source_view(cam, v, samples[find(by_samples, v.name, "depth_samples")],
+                                      planes[find(by_planes, v.name, "planes")]);
+    } catch (const std::invalid_argument& e) {
+      throw NodeError("view '" + v.name + "': " + e.what());
+    }
+    s.image = data::read_scene_image(ctx.input("scene"), cam);
+    s.superpixels = v.labels;
+    if (method == RenderMethod::Selective)
+      s.labels = labels[find(by_labels, v.name, "labels")].labels;
+  });
+  return out;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(pos);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+json options_json(const render_ibr::RenderOptions& o, RenderMethod m) {
+  json j = {{"views", o.views},           {"expand_px", o.warp.expand_px},
+            {"ring_weight", o.ring_weight}, {"synthetic_blend", o.synthetic_blend},
+            {"depth_epsilon", o.depth_epsilon}, {"hole_fill", o.hole_fill}};
+  if (render_ibr::uses_solver(m)) {
+    j["grid"] = o.warp.grid;
+    j["shape_weight"] = o.warp.shape_weight;
+    j["synthetic_weight"] = o.warp.synthetic_weight;
+  }
+  if (m == RenderMethod::Selective) j["use_probability"] = o.use_probability;
+  return j;
+}
+
+void run_render(NodeContext& ctx, RenderMethod method) {
+  const render_ibr::RenderOptions o = options_of(ctx, method);
+  warp::Solver solver = warp::Solver::PerFrame;
+  std::string solver_name = "none";
+  if (render_ibr::uses_solver(method)) {
+    solver_name = ctx.param<std::string>("solver");
+    const auto s = warp::solver_from_string(solver_name);
+    if (!s) throw NodeError("unknown solver '" + solver_name + "'");
+    solver = *s;
+  }
+  const int timing_frames = ctx.param<int>("timing_frames");
+  const int warmup = ctx.param<int>("warmup");
+  const data::Scene scene = data::read_scene(ctx.input("scene"));
+  const data::Scene novel = data::read_scene(ctx.input("cameras"));
+  std::vector<render_ibr::SourceInput> sources = read_sources(ctx, scene, method);
+  ctx.progress(0.05, "read " + std::to_string(sources.size()) + " source views");
+
+  gl::RenderThread& rt = gl::RenderThread::shared();
+  std::unique_ptr<render_ibr::Renderer> r;
+  // GL errors and bad geometry become node errors; the renderer dies on the
+  // render thread whatever happens.
+  auto on_gl = [&](auto&& fn) {
+    try {
+      rt.run(fn);
+    } catch (const gl::GlError& e) {
+      throw NodeError(std::string("OpenGL: ") + e.what());
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(e.what());
+    }
+  };
+  struct Release {
+    gl::RenderThread& rt;
+    std::unique_ptr<render_ibr::Renderer>& r;
+    ~Release() {
+      if (r) rt.run([&] { r.reset(); });
+    }
+  } release{rt, r};
+  const data::TriMesh* mesh = scene.mesh ? &*scene.mesh : nullptr;
+  on_gl([&] {
+    r = std::make_unique<render_ibr::Renderer>(std::move(sources), o, mesh);
+    if (render_ibr::uses_solver(method)) r->prepare(solver);
+  });
+
+  std::vector<data::RenderedFrame> frames;
+  std::vector<double> frame_ms, cpu_ms, gpu_ms;
+  long patches = 0, skipped = 0;
+  std::array<long, warp::kMethods> by_method{};
+  const int repeats = std::max(1, timing_frames);
+  for (std::size_t i = 0; i < novel.cameras.size(); ++i) {
+    ctx.check_cancel();
+    const data::Camera& cam = novel.cameras[i];
+    data::RenderedFrame f;
+    std::vector<double> mine;
+    on_gl([&] {
+      for (int w = 0; w < warmup; ++w) r->render(cam, method, solver);
+      render_ibr::FrameStats st;
+      for (int t = 0; t < repeats; ++t) {
+        st = r->render(cam, method, solver);
+        mine.push_back(st.frame_ms);
+        cpu_ms.push_back(st.cpu_ms);
+        gpu_ms.push_back(st.gpu_ms);
+      }
+      render_ibr::Frame fr = r->read();
+      f.image = fr.image;
+      f.coverage = fr.coverage;
+      for (int v : st.views) f.source_views.push_back(r->source_camera(v).name);
+      patches += st.patches;
+      skipped += st.skipped;
+      for (std::size_t k = 0; k < by_method.size(); ++k) by_method[k] += st.by_method[k];
+    });
+    f.name = cam.name;
+    f.camera = cam;
+    f.frame_ms = percentile(mine, 0.5);
+    frame_ms.insert(frame_ms.end(), mine.begin(), mine.end());
+    frames.push_back(std::move(f));
+    ctx.progress(0.05 + 0.95 * static_cast<double>(i + 1) / static_cast<double>(novel.cameras.size()),
+                 "rendered " + cam.name);
+  }
+  data::RenderTiming timing;
+  timing.frames = static_cast<int>(frame_ms.size());
+  timing.warmup = warmup;
+  timing.frame_ms_median = percentile(frame_ms, 0.5);
+  timing.frame_ms_p95 = percentile(frame_ms, 0.95);
+  timing.frame_ms_mean = mean(frame_ms);
+  timing.cpu_ms_median = percentile(cpu_ms, 0.5);
+  timing.gpu_ms_median = percentile(gpu_ms, 0.5);
+  json extra = {{"renderer", rt.info().gl_renderer},
+                {"options", options_json(o, method)},
+                {"patches", patches},
+                {"skipped", skipped},
+                {"patches_by_method",
+                 {{"FPLAN", by_method[0]}, {"PLAN", by_method[1]}, {"SWARP", by_method[2]}}}};
+  if (method == RenderMethod::ULR)
+    extra["proxy"] = r->has_mesh() && o.proxy == render_ibr::Proxy::Mesh ? "mesh" : "superpixels";
+  data::write_renders(ctx.output("renders"), std::string(render_ibr::to_string(method)), solver_name,
+                      frames, timing, extra);
+  ctx.log().info("{}: {} frames, median {:.2f} ms (cpu {:.2f}, gpu {:.2f}), p95 {:.2f} ms on {}",
+                 type_id(method), frames.size(), timing.frame_ms_median, timing.cpu_ms_median,
+                 timing.gpu_ms_median, timing.frame_ms_p95, rt.info().gl_renderer);
+}
+
+std::string doc_of(RenderMethod m) {
+  const std::string common =
+      " The k source views nearest the novel camera (centre distance, facing-away views left "
+      "out) are drawn one layer each with their superpixels masked by the source ids (a ring of "
+      "expand_px around each superpixel at a much lower weight fills cracks), blended per pixel "
+      "with a soft z-test and ULR angle weights (SIBR penalty), and holes are filled by a GPU "
+      "membrane solve. Frame times are the whole render (CPU patches and solves, upload, draws, "
+      "glFinish), readback excluded.";
+  switch (m) {
+    case RenderMethod::FPLAN:
+      return "FPLAN (Zitnick 2004, thesis 3.3.1): every superpixel as a fronto-parallel quad at "
+             "its median (or synthesized) depth." + common;
+    case RenderMethod::PLAN:
+      return "PLAN (thesis 3.3.2): every superpixel with a valid RANSAC plane as that plane's "
+             "quad; superpixels without one are not drawn." + common;
+    case RenderMethod::SWARP:
+      return "SWARP (Chaurasia 2013, thesis 3.3.3): every superpixel's grid mesh warped by least "
+             "squares on its depth samples' re-projections plus the shape-preserving term, solved "
+             "on the CPU per frame." + common;
+    case RenderMethod::Selective:
+      return "Selective IBR (thesis 3.5): every superpixel with the method its Bayesian label "
+             "chose (FPLAN, PLAN or SWARP; none is not drawn), its blend weight scaled by the "
+             "label probability (Eq. 3.18)." + common;
+    case RenderMethod::ULR:
+      return "ULR (Buehler 2001, SIBR ulr_v3 per pixel): the proxy (the scene mesh, or the k "
+             "nearest views' fronto-parallel superpixels: the synthesized depth) is rendered into "
+             "the novel view; each pixel's point is projected into every source view, tested "
+             "against that view's own proxy depth, and the best k by penalty (angle + 0.1 x "
+             "relative resolution) blended with weights 1 - p / p_k. Hole filling as the others.";
+  }
+  return {};
+}
+
+NodeType render_node(RenderMethod method) {
+  const render_ibr::RenderOptions d;
+  NodeTypeBuilder b(type_id(method), 1);
+  b.label(std::string(render_ibr::to_string(method)) + " renderer")
+      .category("render")
+      .doc(doc_of(method))
+      .input("scene", DataType::Scene, "the training scene: source cameras, images, optional mesh")
+      .input("cameras", DataType::Scene, "cameras to render (e.g. the held-out views); images ignored")
+      .input("superpixels", DataType::Superpixels, "segmentation of the training views")
+      .input("depth_samples", DataType::DepthSamples, "real and synthesized depth samples")
+      .input("planes", DataType::Planes, "per-superpixel planes and median depths");
+  if (method == RenderMethod::Selective)
+    b.input("labels", DataType::Labels, "per-superpixel method labels and probabilities");
+  b.output("renders", DataType::Renders, "rendered frames, coverage masks and frame times")
+      .param_int("views", d.views, 1, 16, "views", "source views blended per frame (k nearest)")
+      .param_float("expand_px", d.warp.expand_px, 0.0, 8.0, "px",
+                   "crack-filling ring drawn around each superpixel; 0 draws superpixels only")
+      .param_float("ring_weight", d.ring_weight, 0.0, 1.0, "x core weight",
+                   "blend weight of ring fragments relative to the superpixel's own pixels")
+      .param_float("synthetic_blend", d.synthetic_blend, 0.0, 1.0, "weight",
+                   "blend weight of superpixels whose depth was synthesized only")
+      .param_float("depth_epsilon", d.depth_epsilon, 0.0, 100.0, "fraction of depth",
+                   "soft z-test: layers within this relative depth of the front-most are blended "
+                   "(ULR: tolerance of the occlusion test)")
+      .param_bool("hole_fill", d.hole_fill, "fill uncovered pixels by a GPU membrane (Poisson) solve");
+  if (render_ibr::uses_solver(method)) {
+    b.param_enum("solver", "per_frame", {"per_frame", "prefactored"},
+                 "SWARP least squares: per_frame assembles and factors every superpixel's system "
+                 "each frame (the paper, and so the thesis' SWARP-vs-Selective comparison); "
+                 "prefactored factors once and only back-substitutes per frame")
+        .param_int("grid", d.warp.grid, 2, 16, "vertices per side", "SWARP mesh resolution")
+        .param_float("shape_weight", d.warp.shape_weight, 0.0, 1e6, "weight",
+                     "lambda_s of the shape-preserving term")
+        .param_float("synthetic_weight", d.warp.synthetic_weight, 0.0, 1.0, "weight",
+                     "weight of synthesized samples in the SWARP re-projection term");
+  }
+  if (method == RenderMethod::Selective)
+    b.param_bool("use_probability", d.use_probability,
+                 "scale each superpixel's blend weight by its label probability (Eq. 3.18)");
+  if (method == RenderMethod::ULR)
+    b.param_enum("proxy", "mesh", {"mesh", "superpixels"},
+                 "ULR geometry: the scene mesh (superpixels when the scene has none) or the "
+                 "chosen views' fronto-parallel superpixels");
+  b.param_int("timing_frames", 30, 0, 100000, "frames",
+              "measured renders per camera for the median/p95 frame time; 0 renders each once")
+      .param_int("warmup", 3, 0, 1000, "frames", "unmeasured renders per camera before timing")
+      .run([method](NodeContext& ctx) { run_render(ctx, method); });
+  return b.build();
+}
+
+}  // namespace
+
+void register_render_ibr_nodes(Registry& registry) {
+  for (auto m : {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP,
+                 RenderMethod::Selective, RenderMethod::ULR})
+    registry.add(render_node(m));
+}
+
+}  // namespace ibrflow

@@ -1,0 +1,155 @@
+// The ibr.render.* nodes through the real executor on a tiny synthetic chain:
+// ibr.scene.synthetic -> slic -> depth samples -> synthesis -> planes -> render.
+#include "ibrflow/data/labels.h"
+#include "ibrflow/data/renders.h"
+#include "ibrflow/depth_samples/nodes.h"
+#include "ibrflow/depth_synthesis/nodes.h"
+#include "ibrflow/planes/nodes.h"
+#include "ibrflow/render_ibr/nodes.h"
+#include "ibrflow/segment_slic/nodes.h"
+#include "ibrflow/synthetic/nodes.h"
+
+#include "ibrflow_test/runtime.h"
+#include "preprocess_source.h"
+
+#include <gtest/gtest.h>
+
+using namespace ibrflow;
+using test::link;
+using test::node;
+
+namespace {
+
+const char* const kTypes[] = {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp",
+                              "ibr.render.selective", "ibr.render.ulr"};
+
+class RenderNodes : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    register_scene_synthetic_nodes(rt.registry());
+    register_segment_slic_nodes(rt.registry());
+    register_depth_samples_nodes(rt.registry());
+    register_depth_synthesis_nodes(rt.registry());
+    register_planes_nodes(rt.registry());
+    register_render_ibr_nodes(rt.registry());
+  }
+
+  Graph chain(const std::string& type, json params) {
+    Graph g;
+    g.id = "test";
+    g.base_dir = rt.dir();
+    g.nodes = {node("scene", "ibr.scene.synthetic",
+                    {{"views", 10}, {"heldout_every", 5}, {"width", 128}, {"height", 96}}),
+               node("slic", "ibr.segment.slic", {{"count", 80}}),
+               node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
+               node("syn", "ibr.depth.synthesis"), node("planes", "ibr.geometry.planes"),
+               node("render", type, std::move(params))};
+    for (const char* l :
+         {"scene.scene -> slic.scene", "scene.scene -> samples.scene",
+          "slic.superpixels -> samples.superpixels", "scene.scene -> syn.scene",
+          "slic.superpixels -> syn.superpixels", "samples.depth_samples -> syn.depth_samples",
+          "scene.scene -> planes.scene", "slic.superpixels -> planes.superpixels",
+          "syn.depth_samples -> planes.depth_samples", "scene.scene -> render.scene",
+          "scene.heldout -> render.cameras", "slic.superpixels -> render.superpixels",
+          "syn.depth_samples -> render.depth_samples", "planes.planes -> render.planes"})
+      g.links.push_back(link(l));
+    return g;
+  }
+
+  test::Runtime rt;
+};
+
+}  // namespace
+
+TEST_F(RenderNodes, EveryParamIsDocumented) {
+  for (const char* id : kTypes) {
+    const NodeType* t = rt.registry().find(id);
+    ASSERT_NE(t, nullptr) << id;
+    test::expect_documented(*t);
+    EXPECT_EQ(t->version, 1);
+    EXPECT_EQ(t->find_input("labels") != nullptr, std::string(id) == "ibr.render.selective") << id;
+    EXPECT_EQ(t->find_param("solver") != nullptr,
+              std::string(id) == "ibr.render.swarp" || std::string(id) == "ibr.render.selective");
+  }
+  EXPECT_EQ(rt.registry().find("ibr.render.swarp")->default_params().at("solver"), "per_frame");
+}
+
+TEST_F(RenderNodes, EachMethodRendersTheHeldOutViews) {
+  for (const char* id : {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp",
+                         "ibr.render.ulr"}) {
+    const RunResult r = rt.run(chain(id, {{"timing_frames", 2}, {"warmup", 1}}));
+    ASSERT_TRUE(r.ok()) << id << ": " << r.find("render")->error;
+    const auto heldout = data::read_scene(rt.output(r, "scene", "heldout"));
+    const auto info = data::read_renders(rt.output(r, "render", "renders"));
+    ASSERT_EQ(info.frames.size(), heldout.cameras.size()) << id;
+    EXPECT_EQ(info.timing.frames, 2 * static_cast<int>(heldout.cameras.size()));
+    EXPECT_EQ(info.timing.warmup, 1);
+    EXPECT_GT(info.timing.frame_ms_median, 0) << id;
+    EXPECT_GE(info.timing.frame_ms_p95, info.timing.frame_ms_median) << id;
+    EXPECT_GT(info.timing.gpu_ms_median, 0) << id;
+    EXPECT_EQ(info.solver, std::string(id) == "ibr.render.swarp" ? "per_frame" : "none");
+    for (std::size_t i = 0; i < info.frames.size(); ++i) {
+      const auto& f = info.frames[i];
+      EXPECT_EQ(f.name, heldout.cameras[i].name);
+      EXPECT_EQ(f.image.cols, 128);
+      EXPECT_EQ(f.image.rows, 96);
+      EXPECT_FALSE(f.source_views.empty());
+      EXPECT_GT(cv::countNonZero(f.coverage), f.coverage.total() / 2) << id << " " << f.name;
+    }
+    EXPECT_TRUE(info.extra.contains("renderer"));
+  }
+}
+
+TEST_F(RenderNodes, SelectiveWithoutLabelsNamesThePort) {
+  Graph g = chain("ibr.render.selective", {{"timing_frames", 0}, {"warmup", 0}});
+  try {
+    rt.run(g);
+    FAIL() << "ran without labels";
+  } catch (const GraphInvalid& e) {
+    EXPECT_NE(std::string(e.what()).find("'labels'"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(RenderNodes, SelectiveRendersWithLabels) {
+  // Labels from a test node: every superpixel PLAN where it has a valid plane, else SWARP.
+  rt.registry().add(
+      NodeTypeBuilder("test.labels", 1)
+          .doc("labels from planes")
+          .input("superpixels", DataType::Superpixels, "segmentation")
+          .input("planes", DataType::Planes, "planes")
+          .output("labels", DataType::Labels, "labels")
+          .run([](NodeContext& ctx) {
+            const auto planes = data::read_planes(ctx.input("planes"));
+            std::vector<data::LabelView> views;
+            std::vector<cv::Mat> segs;
+            for (std::size_t i = 0; i < planes.size(); ++i) {
+              data::LabelView v{planes[i].name, {}};
+              for (const auto& p : planes[i].planes) {
+                data::SuperpixelLabel l;
+                l.label = (p.flags & data::kPlaneValid) ? 1 : (p.flags & data::kFrontoValid) ? 2 : -1;
+                l.probability = 0.8;
+                v.labels.push_back(l);
+              }
+              views.push_back(std::move(v));
+              segs.push_back(data::read_superpixel_labels(ctx.input("superpixels"), static_cast<int>(i)));
+            }
+            data::write_labels(ctx.output("labels"), views, segs);
+          })
+          .build(),
+      "test");
+  Graph g = chain("ibr.render.selective",
+                  {{"timing_frames", 0}, {"warmup", 0}, {"solver", "prefactored"}});
+  g.nodes.push_back(node("labels", "test.labels"));
+  g.links.push_back(link("slic.superpixels -> labels.superpixels"));
+  g.links.push_back(link("planes.planes -> labels.planes"));
+  g.links.push_back(link("labels.labels -> render.labels"));
+  const RunResult r = rt.run(g);
+  ASSERT_TRUE(r.ok()) << r.find("render")->error;
+  const auto info = data::read_renders(rt.output(r, "render", "renders"));
+  EXPECT_EQ(info.method, "Selective");
+  EXPECT_EQ(info.solver, "prefactored");
+  EXPECT_EQ(info.timing.frames, static_cast<int>(info.frames.size()));
+  const json& by = info.extra.at("patches_by_method");
+  EXPECT_GT(by.at("PLAN").get<long>() + by.at("SWARP").get<long>(), 0);
+  EXPECT_EQ(by.at("FPLAN").get<long>(), 0);
+}

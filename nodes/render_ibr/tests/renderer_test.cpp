@@ -1,0 +1,284 @@
+// The renderers on constructed planes with ray-cast ground truth.
+#include "ibrflow/gl/render_thread.h"
+#include "ibrflow/render_ibr/renderer.h"
+#include "plane_scene.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <opencv2/imgcodecs.hpp>
+
+using namespace ibrflow;
+using render_ibr::RenderMethod;
+using render_ibr::Renderer;
+
+namespace {
+
+gl::RenderThread& rt() { return gl::RenderThread::shared(); }
+
+// Four cameras on a line in front of the plane, 0.4 apart.
+std::vector<render_ibr::SourceInput> sources(const test::PlaneWorld& w, int label = -2) {
+  std::vector<render_ibr::SourceInput> s;
+  for (int i = 0; i < 4; ++i) {
+    s.push_back(test::make_source(
+        test::camera_at("cam" + std::to_string(i), {-0.6 + 0.4 * i, 0, 0}), w));
+    if (label >= -1) test::label_all(s.back(), label);
+  }
+  return s;
+}
+
+struct Result {
+  render_ibr::Frame frame;
+  render_ibr::FrameStats stats;
+  cv::Mat linear;
+};
+
+Result render(std::vector<render_ibr::SourceInput> src, const data::Camera& cam, RenderMethod m,
+              render_ibr::RenderOptions o = {}, warp::Solver s = warp::Solver::PerFrame,
+              const data::TriMesh* mesh = nullptr) {
+  return rt().run([&] {
+    Renderer r(std::move(src), o, mesh);
+    Result out;
+    out.stats = r.render(cam, m, s);
+    out.frame = r.read();
+    out.linear = r.read_linear();
+    return out;
+  });
+}
+
+bool all_finite(const cv::Mat& m) { return cv::checkRange(m); }
+
+int max_diff(const cv::Mat& a, const cv::Mat& b) {
+  double mx = 0;
+  cv::Mat d;
+  cv::absdiff(a, b, d);
+  cv::minMaxLoc(d.reshape(1), nullptr, &mx);
+  return static_cast<int>(mx);
+}
+
+double coverage(const cv::Mat& c) {
+  return cv::countNonZero(c) / static_cast<double>(c.total());
+}
+
+}  // namespace
+
+TEST(ChooseViews, NearestFirstAwayFacingDroppedAtMostK) {
+  std::vector<data::Camera> cams;
+  for (int i = 0; i < 5; ++i) cams.push_back(test::camera_at("c", {0.3 * i, 0, 0}));
+  cams[1] = test::camera_at("back", {0.3, 0, 0}, 180);  // faces away
+  const data::Camera novel = test::camera_at("n", {0.95, 0, 0}, 10);
+  EXPECT_EQ(render_ibr::choose_views(cams, novel, 3), (std::vector<int>{3, 4, 2}));
+  EXPECT_EQ(render_ibr::choose_views(cams, novel, 10), (std::vector<int>{3, 4, 2, 0}));
+  EXPECT_TRUE(render_ibr::choose_views(cams, test::camera_at("a", {0, 0, 0}, 90.5), 4).size() == 1);
+  EXPECT_TRUE(render_ibr::choose_views({}, novel, 4).empty());
+}
+
+TEST(Options, OutOfRangeNamed) {
+  render_ibr::RenderOptions o;
+  o.views = 0;
+  EXPECT_THROW(render_ibr::check_options(o), std::invalid_argument);
+  o = {};
+  o.depth_epsilon = std::nan("");
+  try {
+    render_ibr::check_options(o);
+    FAIL();
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("depth_epsilon"), std::string::npos);
+  }
+}
+
+TEST(Renderer, SourceCameraReproducesItsImage) {
+  const auto w = test::fronto_wall();
+  auto src = sources(w);
+  const cv::Mat truth = src[1].image.clone();
+  const data::Camera cam = src[1].view.camera;
+  const Result r = render(std::move(src), cam, RenderMethod::FPLAN);
+  EXPECT_EQ(r.stats.views.front(), 1);
+  EXPECT_EQ(r.stats.views.size(), 4u);
+  EXPECT_EQ(coverage(r.frame.coverage), 1.0);
+  const double p = test::psnr(r.frame.image, truth);
+  std::printf("[ psnr ] FPLAN own camera: %.2f dB\n", p);
+  EXPECT_GT(p, 35);
+}
+
+TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
+  const auto w = test::slanted_plane(50);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.15, -0.3}, 8);
+  const cv::Mat truth = test::ray_cast(cam, w);
+  const Result plan = render(sources(w), cam, RenderMethod::PLAN);
+  const Result fplan = render(sources(w), cam, RenderMethod::FPLAN);
+  const Result swarp = render(sources(w), cam, RenderMethod::SWARP);
+  const cv::Mat& cov = plan.frame.coverage;
+  const double pp = test::psnr(plan.frame.image, truth, cov),
+               pf = test::psnr(fplan.frame.image, truth, cov),
+               ps = test::psnr(swarp.frame.image, truth, cov);
+  if (std::getenv("IBRFLOW_TEST_DUMP")) {
+    cv::imwrite("/tmp/slanted_truth.png", truth);
+    cv::imwrite("/tmp/slanted_plan.png", plan.frame.image);
+    cv::imwrite("/tmp/slanted_fplan.png", fplan.frame.image);
+    cv::imwrite("/tmp/slanted_swarp.png", swarp.frame.image);
+    cv::imwrite("/tmp/slanted_cov.png", cov);
+  }
+  std::printf("[ psnr ] slanted plane: PLAN %.2f FPLAN %.2f SWARP %.2f dB (SWARP vs PLAN %.2f)\n",
+              pp, pf, ps, test::psnr(swarp.frame.image, plan.frame.image));
+  EXPECT_GT(pp, 30);
+  EXPECT_GT(pp, pf + 3);
+  EXPECT_GT(ps, pf);
+  EXPECT_GT(test::psnr(swarp.frame.image, plan.frame.image), 28);
+  EXPECT_EQ(plan.stats.by_method[1], plan.stats.patches);
+  EXPECT_EQ(swarp.stats.by_method[2], swarp.stats.patches);
+}
+
+TEST(Renderer, SelectiveWithOneLabelEqualsThatMethod) {
+  const auto w = test::slanted_plane(40);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.1, -0.2}, 5);
+  const Result plan = render(sources(w), cam, RenderMethod::PLAN);
+  const Result sel_plan = render(sources(w, 1), cam, RenderMethod::Selective);
+  EXPECT_EQ(max_diff(plan.frame.image, sel_plan.frame.image), 0);
+  EXPECT_EQ(sel_plan.stats.by_method[1], sel_plan.stats.patches);
+  const Result swarp = render(sources(w), cam, RenderMethod::SWARP);
+  const Result sel_swarp = render(sources(w, 2), cam, RenderMethod::Selective);
+  EXPECT_EQ(max_diff(swarp.frame.image, sel_swarp.frame.image), 0);
+  // Label none draws nothing.
+  const Result none = render(sources(w, -1), cam, RenderMethod::Selective);
+  EXPECT_EQ(none.stats.patches, 0);
+  EXPECT_EQ(coverage(none.frame.coverage), 0.0);
+}
+
+TEST(Renderer, SelectiveProbabilityWeightsBlending) {
+  const auto w = test::fronto_wall();
+  const data::Camera cam = test::camera_at("novel", {0.0, 0.05, 0});
+  auto src = sources(w, 1);
+  // View 2 (nearest) painted red: with its probability 0 it must vanish.
+  src[2].image.setTo(cv::Scalar(0, 0, 255));
+  for (auto& l : src[2].labels) l.probability = 0;
+  auto src2 = src;
+  const Result with = render(std::move(src), cam, RenderMethod::Selective);
+  render_ibr::RenderOptions o;
+  o.use_probability = false;
+  const Result without = render(std::move(src2), cam, RenderMethod::Selective, o);
+  const cv::Scalar m_with = cv::mean(with.frame.image), m_without = cv::mean(without.frame.image);
+  EXPECT_GT(m_without[2] - m_without[1], 20);  // red shows
+  EXPECT_LT(std::abs(m_with[2] - m_with[1]), 15);
+  EXPECT_LT(with.stats.patches, without.stats.patches);
+}
+
+TEST(Renderer, LookingAwayGivesAnEmptyFrame) {
+  const Result r = render(sources(test::fronto_wall()),
+                          test::camera_at("away", {0, 0, 0}, 180), RenderMethod::FPLAN);
+  EXPECT_TRUE(r.stats.views.empty());
+  EXPECT_EQ(coverage(r.frame.coverage), 0.0);
+  EXPECT_TRUE(all_finite(r.linear));
+}
+
+TEST(Renderer, HolesAreFilledFiniteAndWithinTheirBorders) {
+  const auto w = test::fronto_wall();
+  auto src = sources(w);
+  // Superpixel 7 (row 1, col 1) has no geometry in any view: a hole.
+  for (auto& s : src) s.view.superpixels[7].plane = {};
+  const data::Camera cam = src[1].view.camera;
+  render_ibr::RenderOptions off;
+  off.hole_fill = false;
+  off.warp.expand_px = 0;
+  off.views = 1;  // the other views see the wall there
+  render_ibr::RenderOptions on = off;
+  on.hole_fill = true;
+  const Result holes = render(src, cam, RenderMethod::FPLAN, off);
+  const Result filled = render(src, cam, RenderMethod::FPLAN, on);
+  const cv::Rect hole(16 + 2, 16 + 2, 12, 12);
+  EXPECT_EQ(cv::countNonZero(holes.frame.coverage(hole)), 0);
+  EXPECT_EQ(cv::countNonZero(filled.frame.coverage(hole)), 0);  // coverage is before filling
+  EXPECT_TRUE(all_finite(filled.linear));
+  EXPECT_EQ(cv::norm(holes.frame.image(hole), cv::NORM_INF), 0);
+  double lo = 0, hi = 0;
+  cv::Mat border = filled.linear(cv::Rect(14, 14, 20, 20)).clone();
+  for (int c = 0; c < 3; ++c) {
+    cv::Mat ch, in;
+    cv::extractChannel(filled.linear, ch, c);
+    cv::minMaxLoc(ch(cv::Rect(0, 0, 48, 48)), &lo, &hi);
+    cv::extractChannel(filled.linear(hole), in, c);
+    double ilo = 0, ihi = 0;
+    cv::minMaxLoc(in, &ilo, &ihi);
+    EXPECT_GT(ilo, 0) << c;  // every hole pixel got a colour
+    EXPECT_GE(ilo, lo - 1e-4) << c;
+    EXPECT_LE(ihi, hi + 1e-4) << c;
+  }
+}
+
+TEST(Renderer, PerFrameAndPrefactoredSwarpAgree) {
+  const auto w = test::slanted_plane(35);
+  const data::Camera cam = test::camera_at("novel", {0.15, 0.1, -0.25}, 6);
+  const Result a = render(sources(w), cam, RenderMethod::SWARP, {}, warp::Solver::PerFrame);
+  const Result b = render(sources(w), cam, RenderMethod::SWARP, {}, warp::Solver::Prefactored);
+  EXPECT_LE(max_diff(a.frame.image, b.frame.image), 1);
+  EXPECT_GT(a.stats.patches, 0);
+}
+
+TEST(Renderer, CameraAtASourceCentreIsFinite) {
+  const auto w = test::slanted_plane(30);
+  for (double eps : {0.0, 1e-9, 1e-5}) {
+    const data::Camera cam = test::camera_at("near", {-0.2 + eps, eps, 0});
+    for (auto m : {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP}) {
+      const Result r = render(sources(w), cam, m);
+      EXPECT_TRUE(all_finite(r.linear)) << eps << " " << to_string(m);
+      EXPECT_GT(coverage(r.frame.coverage), 0.9) << eps << " " << to_string(m);
+    }
+  }
+}
+
+TEST(Renderer, RejectsMixedImageSizes) {
+  auto src = sources(test::fronto_wall());
+  src[2] = test::make_source(test::camera_at("big", {0.2, 0, 0}, 0, 112, 64), test::fronto_wall());
+  const std::string msg = rt().run([&] {
+    try {
+      Renderer r(std::move(src), {});
+    } catch (const std::invalid_argument& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  });
+  EXPECT_NE(msg.find("'big'"), std::string::npos) << msg;
+  EXPECT_NE(msg.find("one size"), std::string::npos) << msg;
+}
+
+TEST(Renderer, RepeatedFramesAreIdenticalAndTimed) {
+  const auto w = test::slanted_plane(40);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.1, -0.2}, 5);
+  rt().run([&] {
+    Renderer r(sources(w), {});
+    const auto s1 = r.render(cam, RenderMethod::SWARP);
+    const cv::Mat a = r.read().image;
+    const auto s2 = r.render(test::camera_at("other", {0.3, 0, 0}, -5, 64, 48), RenderMethod::PLAN);
+    EXPECT_EQ(r.width(), 64);
+    const auto s3 = r.render(cam, RenderMethod::SWARP);
+    EXPECT_EQ(max_diff(a, r.read().image), 0);
+    for (const auto& s : {s1, s2, s3}) {
+      EXPECT_GT(s.frame_ms, 0);
+      EXPECT_NEAR(s.frame_ms, s.cpu_ms + s.gpu_ms, 1e-6);
+    }
+    EXPECT_NE(r.texture(), 0u);
+  });
+}
+
+TEST(Ulr, MeshAndSuperpixelProxiesReproduceThePlane) {
+  const auto w = test::slanted_plane(30);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.1, -0.2}, 5);
+  const cv::Mat truth = test::ray_cast(cam, w);
+  data::TriMesh mesh;  // a big quad on the plane
+  for (double a : {-6.0, 6.0})
+    for (double b : {-6.0, 6.0}) mesh.vertices.push_back(w.origin + a * w.u + b * w.v);
+  mesh.faces = {{0, 1, 3}, {0, 3, 2}};
+  render_ibr::RenderOptions o;
+  const Result m = render(sources(w), cam, RenderMethod::ULR, o, warp::Solver::PerFrame, &mesh);
+  o.proxy = render_ibr::Proxy::Superpixels;
+  const Result s = render(sources(w), cam, RenderMethod::ULR, o, warp::Solver::PerFrame, &mesh);
+  const Result none = render(sources(w), cam, RenderMethod::ULR);  // no mesh: superpixels
+  const double pm = test::psnr(m.frame.image, truth), ps = test::psnr(s.frame.image, truth);
+  std::printf("[ psnr ] ULR mesh proxy %.2f dB, superpixel proxy %.2f dB\n", pm, ps);
+  EXPECT_GT(pm, 30);
+  EXPECT_GT(ps, 18);
+  EXPECT_EQ(max_diff(s.frame.image, none.frame.image), 0);
+  EXPECT_TRUE(all_finite(m.linear));
+  EXPECT_GT(coverage(m.frame.coverage), 0.95);
+}
