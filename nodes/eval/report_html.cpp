@@ -14,7 +14,7 @@ h1{font-size:1.5em}h2{font-size:1.2em;margin-top:1.6em}
 table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #bbb;padding:.25em .6em;text-align:right}
 th:first-child,td:first-child{text-align:left}thead th{background:#eee}tr.summary td{font-weight:bold}
 caption{caption-side:bottom;font-size:.85em;color:#555;padding-top:.3em}
-.strip{display:flex;flex-wrap:wrap;gap:.5em;margin:.5em 0 1.2em}figure{margin:0}
+.strip,.labelmaps{display:flex;flex-wrap:wrap;gap:.5em;margin:.5em 0 1.2em}figure{margin:0}
 figcaption{font-size:.85em;text-align:center}img{display:block;image-rendering:pixelated}
 .front{fill:#d62728}.other{fill:#888}.axis{stroke:#333}.frontline{stroke:#d62728;fill:none;stroke-width:1.5}
 svg text{font-size:11px}
@@ -117,6 +117,13 @@ Range padded_range(const std::vector<double>& v) {
 
 std::string num(double v) { return format_number(v, 6); }
 
+// Enough significant digits that neighbouring ticks of a narrow range differ.
+int tick_digits(const Range& r) {
+  const double span = r.hi - r.lo, mag = std::max(std::abs(r.lo), std::abs(r.hi));
+  if (!(span > 0) || !(mag > 0)) return 3;
+  return 2 + std::max(1, static_cast<int>(std::ceil(std::log10(mag / span * 4))));
+}
+
 }  // namespace
 
 std::string scatter_svg(const std::vector<RunSummary>& runs) {
@@ -139,12 +146,13 @@ std::string scatter_svg(const std::vector<RunSummary>& runs) {
   s += "<line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(H - B) + "\" x2=\"" + num(W - R) + "\" y2=\"" +
        num(H - B) + "\"/><line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(T) + "\" x2=\"" + num(L) +
        "\" y2=\"" + num(H - B) + "\"/>";
+  const int dx = tick_digits(rx), dy = tick_digits(ry);
   for (int k = 0; k <= 4; ++k) {
     const double x = rx.lo + (rx.hi - rx.lo) * k / 4, y = ry.lo + (ry.hi - ry.lo) * k / 4;
     s += "<text x=\"" + num(px(x)) + "\" y=\"" + num(H - B + 15) + "\" text-anchor=\"middle\">" +
-         format_number(x, 3) + "</text>";
-    s += "<text x=\"" + num(L - 6) + "\" y=\"" + num(py(y) + 4) + "\" text-anchor=\"end\">" + format_number(y, 3) +
-         "</text>";
+         format_number(x, dx) + "</text>";
+    s += "<text x=\"" + num(L - 6) + "\" y=\"" + num(py(y) + 4) + "\" text-anchor=\"end\">" +
+         format_number(y, dy) + "</text>";
   }
   s += "<text x=\"" + num((L + W - R) / 2) + "\" y=\"" + num(H - 8) +
        "\" text-anchor=\"middle\">frame time, median (ms) &rarr; lower is faster</text>";
@@ -164,7 +172,10 @@ std::string scatter_svg(const std::vector<RunSummary>& runs) {
     s += "<circle class=\"" + std::string(r.on_front ? "front" : "other") + "\" cx=\"" + num(px(xs[k])) +
          "\" cy=\"" + num(py(ys[k])) + "\" r=\"5\"><title>" + html_escape(r.name) + ": " + format_number(xs[k], 4) +
          " ms, " + format_number(ys[k], 4) + " dB</title></circle>";
-    s += "<text x=\"" + num(px(xs[k]) + 7) + "\" y=\"" + num(py(ys[k]) - 6) + "\">" + html_escape(r.name) + "</text>";
+    // Names of points in the right half go to their left, so they stay inside the plot.
+    const bool right = px(xs[k]) > W / 2;
+    s += "<text x=\"" + num(px(xs[k]) + (right ? -7 : 7)) + "\" y=\"" + num(py(ys[k]) - 6) + "\" text-anchor=\"" +
+         (right ? "end" : "start") + "\">" + html_escape(r.name) + "</text>";
   }
   return s + "</svg>";
 }

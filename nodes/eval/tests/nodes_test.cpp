@@ -1,0 +1,225 @@
+// ibr.eval.metrics and ibr.eval.report through the real registry, executor
+// and cache, on artifacts written by test.eval_source.
+#include "ibrflow/eval/nodes.h"
+#include "ibrflow/eval/report.h"
+
+#include "eval_source.h"
+#include "ibrflow/data/metrics.h"
+#include "ibrflow/fsutil.h"
+#include "ibrflow_test/runtime.h"
+#include "preprocess_source.h"  // expect_documented
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <regex>
+#include <set>
+
+using namespace ibrflow;
+using test::link;
+using test::node;
+
+namespace {
+
+double offset_db(int offset) { return 20 * std::log10(255.0 / offset); }
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
+  return n;
+}
+
+class EvalNodes : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    register_eval_nodes(rt.registry());
+    rt.registry().add(test::eval_source_node(), "test");
+  }
+
+  static std::string metrics_id(const test::SourceRun& r) { return std::string("m_") + r.port; }
+
+  // src -> one metrics node per run -> report; `runs` picks and orders the runs
+  // linked into the report, `render_runs` those linked as its renders.
+  Graph graph(const std::vector<std::size_t>& runs, const std::vector<std::size_t>& render_runs,
+              bool optional_inputs = true, const std::string& rename = "") {
+    Graph g;
+    g.id = "eval";
+    g.base_dir = rt.dir();
+    g.nodes.push_back(node("src", "test.eval_source", {{"rename_frame", rename}}));
+    for (const auto& r : test::kRuns) {
+      g.nodes.push_back(node(metrics_id(r), "ibr.eval.metrics"));
+      g.links.push_back(link("src." + std::string(r.port) + " -> " + metrics_id(r) + ".renders"));
+      g.links.push_back(link("src.heldout -> " + metrics_id(r) + ".reference"));
+      g.links.push_back(link("src.truth -> " + metrics_id(r) + ".truth"));
+    }
+    g.nodes.push_back(node("report", "ibr.eval.report"));
+    for (std::size_t i : runs) g.links.push_back(link(metrics_id(test::kRuns[i]) + ".metrics -> report.metrics"));
+    for (std::size_t i : render_runs)
+      g.links.push_back(link("src." + std::string(test::kRuns[i].port) + " -> report.renders"));
+    if (optional_inputs) {
+      g.links.push_back(link("src.labels -> report.labels"));
+      g.links.push_back(link("src.heldout -> report.reference"));
+    }
+    return g;
+  }
+
+  Graph full_graph() { return graph({0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}); }
+
+  test::Runtime rt;
+};
+
+}  // namespace
+
+TEST_F(EvalNodes, EveryParamIsDocumented) {
+  for (const char* id : {"ibr.eval.metrics", "ibr.eval.report"}) {
+    const NodeType* t = rt.registry().find(id);
+    ASSERT_NE(t, nullptr) << id;
+    test::expect_documented(*t);
+  }
+  const NodeType* r = rt.registry().find("ibr.eval.report");
+  EXPECT_TRUE(r->find_input("metrics")->multi);
+  EXPECT_TRUE(r->find_input("renders")->multi);
+  EXPECT_FALSE(r->find_input("renders")->required);
+}
+
+TEST_F(EvalNodes, MetricsMeasureEachRunAgainstReferenceAndTruth) {
+  const RunResult res = rt.run(full_graph(), {"m_swarp", "m_swarp_pre", "m_fplan"});
+  ASSERT_TRUE(res.ok()) << res.find("m_swarp")->error;
+  const Artifact a = rt.output(res, "m_swarp", "metrics");
+  const data::Metrics m = data::read_metrics(a);
+  const double masked = offset_db(4);
+  EXPECT_NEAR(*m.get("psnr_masked"), masked, 1e-9);
+  // The black uncovered columns pull the full-frame PSNR well below.
+  EXPECT_LT(*m.get("psnr"), masked - 3);
+  EXPECT_LT(*m.get("ssim"), *m.get("ssim_masked"));
+  EXPECT_DOUBLE_EQ(*m.get("coverage"), 0.75);
+  EXPECT_EQ(*m.get("masked_empty_frames"), 0);
+  EXPECT_EQ(*m.get("frame_ms_median"), 20.0);
+  EXPECT_EQ(*m.get("frame_ms_p95"), 30.0);
+  // Facade and ground lie in the covered columns; the car reaches into the uncovered ones.
+  EXPECT_NEAR(*m.get("psnr_facade"), masked, 1e-9);
+  EXPECT_NEAR(*m.get("psnr_ground"), masked, 1e-9);
+  EXPECT_LT(*m.get("psnr_car"), masked - 3);
+  EXPECT_FALSE(m.get("psnr_vegetation").has_value());
+  EXPECT_NEAR(*m.get("depth_abs_rel"), 0.02, 1e-6);
+  EXPECT_EQ(*m.get("depth_within_1pct"), 0.0);
+  EXPECT_EQ(*m.get("depth_within_5pct"), 1.0);
+  EXPECT_EQ(*m.get("depth_pixels"), 3.0 * test::kH * test::kCovered);
+  EXPECT_EQ(a.meta().at("method"), "SWARP");
+  EXPECT_EQ(a.meta().at("solver"), "per_frame");
+  EXPECT_EQ(a.meta().at("name"), "SWARP");
+
+  const data::MetricsTable* t = m.find_table("per_frame");
+  ASSERT_NE(t, nullptr);
+  ASSERT_EQ(t->rows.size(), test::kHeldOut.size());
+  for (std::size_t i = 0; i < t->rows.size(); ++i) {
+    EXPECT_EQ(t->rows[i][0], test::kHeldOut[i]);
+    const std::string heat = t->rows[i].back().get<std::string>();
+    const cv::Mat h = cv::imread(a.file(heat).string(), cv::IMREAD_COLOR);
+    ASSERT_EQ(h.size(), cv::Size(test::kW, test::kH)) << heat;
+    // Uncovered black pixels are far off the reference: hotter than the covered ones.
+    EXPECT_NE(h.at<cv::Vec3b>(0, 0), h.at<cv::Vec3b>(0, test::kW - 1));
+  }
+
+  const data::Metrics pre = data::read_metrics(rt.output(res, "m_swarp_pre", "metrics"));
+  ASSERT_NE(pre.find_table("run"), nullptr);
+  EXPECT_EQ(pre.find_table("run")->rows.at(0).at(0), "SWARP_prefactored");
+  EXPECT_NEAR(*pre.get("psnr_masked"), offset_db(5), 1e-9);
+  // No depth in these renders: no depth values, a null depth cell.
+  EXPECT_FALSE(pre.get("depth_abs_rel").has_value());
+  EXPECT_TRUE(pre.find_table("per_frame")->rows.at(0).at(12).is_null());
+  EXPECT_EQ(rt.output(res, "m_fplan", "metrics").meta().at("solver"), "");
+}
+
+TEST_F(EvalNodes, ReportHoldsEveryMethodAndView) {
+  const RunResult res = rt.run(full_graph());
+  ASSERT_TRUE(res.ok()) << res.find("report")->error;
+  const Artifact a = rt.output(res, "report", "report");
+  const std::string text = read_file(a.file("report.json"));
+  const auto j = eval::sorted_json::parse(text);
+  EXPECT_EQ(j.dump(2) + "\n", text) << "keys must be sorted";
+  EXPECT_EQ(j.at("scene"), "eval test scene");
+  EXPECT_EQ(j.at("views_held_out"), 3);
+  EXPECT_EQ(j.at("views"), eval::sorted_json(test::kHeldOut));
+  std::set<std::string> names;
+  for (const auto& [k, v] : j.at("methods").items()) {
+    names.insert(k);
+    for (const char* key : {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median", "frame_ms_p95"})
+      EXPECT_TRUE(v.at(key).is_number()) << k << "." << key;
+    EXPECT_EQ(v.at("frames").size(), 3u);
+  }
+  EXPECT_EQ(names, (std::set<std::string>{"FPLAN", "PLAN", "SWARP", "SWARP_prefactored", "Selective"}));
+  EXPECT_NEAR(j["methods"]["Selective"]["psnr_masked"].get<double>(), offset_db(6), 1e-9);
+  EXPECT_NEAR(j["methods"]["FPLAN"]["fps"].get<double>(), 500.0, 1e-9);
+  EXPECT_NEAR(j.at("speedup").at("selective_over_swarp").get<double>(), 4.0, 1e-12);
+  EXPECT_NEAR(j.at("speedup").at("selective_over_swarp_prefactored").get<double>(), 1.6, 1e-12);
+  EXPECT_NEAR(j.at("speedup").at("selective_ms_over_fplan_ms").get<double>(), 2.5, 1e-12);
+  EXPECT_EQ(j.at("pareto"), eval::sorted_json({"FPLAN", "SWARP", "SWARP_prefactored", "Selective"}));
+  EXPECT_FALSE(j["methods"]["PLAN"]["pareto"].get<bool>());
+  EXPECT_NEAR(j.at("label_proportions").at("FPLAN").at("mean").get<double>(), 37.5, 1e-9);
+  EXPECT_NEAR(j.at("label_proportions_per_view").at(0).at("none").get<double>(), 25.0, 1e-9);
+  EXPECT_GT(j.at("peak_rss_mb").get<double>(), 0.0);
+
+  const std::string csv = read_file(a.file("report.csv"));
+  EXPECT_EQ(count(csv, "\n"), 6u);
+  EXPECT_EQ(csv.rfind("name,method,solver,psnr,ssim,", 0), 0u);
+  EXPECT_NE(csv.find("\nSWARP_prefactored,SWARP,prefactored,"), std::string::npos);
+  EXPECT_NE(csv.find("\nPLAN,PLAN,,"), std::string::npos);
+
+  const std::string html = read_file(a.file("report.html"));
+  for (const char* id : {"id=\"label-proportions\"", "id=\"frame-rates\"", "id=\"quality\"", "<svg id=\"scatter\""})
+    EXPECT_NE(html.find(id), std::string::npos) << id;
+  EXPECT_NE(html.find("mean &plusmn; std"), std::string::npos);
+  EXPECT_EQ(count(html, "class=\"strip\""), 3u);
+  for (const auto& v : test::kHeldOut) EXPECT_NE(html.find("data-view=\"" + v + "\""), std::string::npos) << v;
+  EXPECT_EQ(count(html, "<circle class=\"front\""), 4u);
+  EXPECT_EQ(count(html, "<circle class=\"other\""), 1u);
+  // 3 ground truths, 5 x 3 renders, 5 x 3 heat maps, 2 label maps.
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 35u);
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  EXPECT_EQ(html.find("https://"), std::string::npos);
+  const std::string text_only =
+      std::regex_replace(html, std::regex("data:image/png;base64,[A-Za-z0-9+/=]*"), "");
+  EXPECT_EQ(text_only.find("nan"), std::string::npos);
+  EXPECT_LT(text_only.size(), 40000u);
+}
+
+TEST_F(EvalNodes, ReportWithMetricsOnly) {
+  const RunResult res = rt.run(graph({4, 2}, {}, false));
+  ASSERT_TRUE(res.ok()) << res.find("report")->error;
+  const Artifact a = rt.output(res, "report", "report");
+  const auto j = eval::sorted_json::parse(read_file(a.file("report.json")));
+  EXPECT_EQ(j.at("views"), eval::sorted_json(test::kHeldOut));  // from the metrics' frames
+  EXPECT_EQ(j.at("scene"), "eval test scene");                  // recorded by the metrics node
+  EXPECT_FALSE(j.contains("label_proportions"));
+  EXPECT_NEAR(j.at("speedup").at("selective_over_swarp").get<double>(), 4.0, 1e-12);
+  EXPECT_FALSE(j.at("speedup").contains("selective_ms_over_fplan_ms"));
+  const std::string html = read_file(a.file("report.html"));
+  EXPECT_EQ(html.find("id=\"label-proportions\""), std::string::npos);
+  EXPECT_EQ(count(html, "class=\"strip\""), 3u);
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 6u);  // heat maps only
+}
+
+TEST_F(EvalNodes, RenderFrameWithoutReferenceCameraFails) {
+  const RunResult res = rt.run(graph({4}, {}, false, "view_77"), {"m_selective"});
+  ASSERT_FALSE(res.ok());
+  const std::string& e = res.find("m_selective")->error;
+  EXPECT_NE(e.find("input 'renders' frame 'view_77'"), std::string::npos) << e;
+  EXPECT_NE(e.find("input 'reference'"), std::string::npos) << e;
+}
+
+TEST_F(EvalNodes, MetricsAndRendersCountMismatchFails) {
+  const RunResult res = rt.run(graph({0, 1, 2}, {0, 1}));
+  ASSERT_FALSE(res.ok());
+  const std::string& e = res.find("report")->error;
+  EXPECT_NE(e.find("input 'renders' has 2 links but input 'metrics' has 3"), std::string::npos) << e;
+}
+
+TEST_F(EvalNodes, RendersInAnotherOrderThanMetricsFail) {
+  const RunResult res = rt.run(graph({0, 2}, {2, 0}));
+  ASSERT_FALSE(res.ok());
+  const std::string& e = res.find("report")->error;
+  EXPECT_NE(e.find("input 'renders' #1 is a SWARP run but input 'metrics' #1 is FPLAN"), std::string::npos) << e;
+}
