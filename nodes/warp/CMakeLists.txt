@@ -11,3 +11,7 @@ target_link_libraries(ibrflow_warp PUBLIC ibrflow::data opencv_core Eigen3::Eige
 set_target_properties(ibrflow_warp PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 
+if(IBRFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+  add_subdirectory(bench)
+endif()

@@ -45,8 +45,10 @@ struct WarpOptions {
   double synthetic_weight = 0.3; // omega of synthetic samples (times their own weight)
   // Tikhonov pull of every vertex toward the rest mesh moved by the samples'
   // mean displacement, so 0-1 distinct samples or collinear ones still give
-  // a definite warp (the pull is this times the number of samples).
-  double regularization = 1e-3;
+  // a definite warp (the pull is this times the samples' total weight, > 0).
+  // Kept tiny: it biases any scaling of the superpixel toward a translation
+  // (1e-3 already moves a 5 % zoom by ~0.03 px on a 24 px box).
+  double regularization = 1e-6;
   double expand_px = 2.0;        // box grown by this for crack filling (the "extra pixels")
 };
 
