@@ -11,6 +11,7 @@
 #include <signal.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdio>
@@ -98,16 +99,18 @@ void check_nodes_exist(const Graph& g, const std::vector<std::string>& ids, cons
   }
 }
 
-// The nodes whose outputs the user asked for: --to, else every sink.
+// The nodes whose outputs the user asked for: --to, else every sink and the
+// graph's "exports", in graph order.
 std::vector<std::string> export_targets(const Graph& g, const std::vector<std::string>& to) {
   if (!to.empty()) return to;
-  std::vector<std::string> sinks;
+  std::vector<std::string> out;
   for (const auto& n : g.nodes) {
     bool feeds = false;
     for (const auto& l : g.links) feeds = feeds || l.from.node == n.id;
-    if (!feeds) sinks.push_back(n.id);
+    const bool listed = std::find(g.exports.begin(), g.exports.end(), n.id) != g.exports.end();
+    if (!feeds || listed) out.push_back(n.id);
   }
-  return sinks;
+  return out;
 }
 
 std::string plural(std::size_t n, const std::string& what) {

@@ -102,7 +102,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   expect(j.is_object(), src, "a graph file must hold a JSON object");
   for (const auto& [k, v] : j.items())
     expect(k == "ibrflow_graph" || k == "id" || k == "doc" || k == "inputs" || k == "nodes" ||
-               k == "links" || k == "ui",
+               k == "links" || k == "exports" || k == "ui",
            src, "unknown top-level field '" + k + "'");
   expect(j.contains("ibrflow_graph") && j["ibrflow_graph"].is_number_integer(), src,
          "missing or non-integer 'ibrflow_graph' schema version");
@@ -177,6 +177,13 @@ Graph parse_graph(const std::string& text, const std::string& src) {
       g.links.push_back(*l);
     }
   }
+  if (j.contains("exports")) {
+    expect(j["exports"].is_array(), src, "'exports' must be an array of node ids");
+    for (const auto& v : j["exports"]) {
+      expect(v.is_string(), src, "export " + v.dump() + " must be a node id string");
+      g.exports.push_back(v.get<std::string>());
+    }
+  }
   if (j.contains("ui")) {
     expect(j["ui"].is_object(), src, "'ui' must be an object");
     g.ui = j["ui"];
@@ -224,6 +231,7 @@ json graph_to_json(const Graph& g) {
   json links = json::array();
   for (const auto& l : g.links) links.push_back(to_string(l));
   j["links"] = links;
+  if (!g.exports.empty()) j["exports"] = g.exports;
   if (!g.ui.empty()) j["ui"] = g.ui;
   return j;
 }

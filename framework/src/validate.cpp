@@ -137,6 +137,9 @@ Validation validate_graph(Graph& g, const Registry& reg) {
         err(id, "required input '" + p.name + "' (" + std::string(to_string(p.type)) +
                     ") is not linked");
 
+  for (const auto& e : g.exports)
+    if (!g.find_node(e)) err("", "exports: no node '" + e + "' in the graph");
+
   // Cycles: DFS with colours; report the nodes on the first cycle found.
   std::map<std::string, int> colour;
   std::vector<std::string> stack;

@@ -208,3 +208,20 @@ TEST(Validate, PlaceholderKeepsSavedDataAndRoundTripsExactly) {
   save_graph_file(g, t / "g.json");
   EXPECT_EQ(serialize_graph(load_graph_file(t / "g.json")), text);
 }
+
+TEST(Validate, ExportsRoundTripAndMustNameNodes) {
+  const std::string text = R"({"ibrflow_graph": 1, "id": "g",
+    "nodes": {"a": {"type": "test.const", "version": 1}, "s": {"type": "test.add", "version": 2}},
+    "links": ["a.out -> s.a", "a.out -> s.b"], "exports": ["a"]})";
+  Graph g = parse_graph(text, "e.json");
+  ASSERT_EQ(g.exports, std::vector<std::string>{"a"});
+  EXPECT_EQ(parse_graph(serialize_graph(g), "again").exports, g.exports);
+  Registry reg = test::test_registry();
+  EXPECT_TRUE(validate_graph(g, reg).ok());
+  g.exports = {"nope"};
+  const auto v = validate_graph(g, reg);
+  EXPECT_FALSE(v.ok());
+  EXPECT_NE(v.summary().find("exports: no node 'nope'"), std::string::npos) << v.summary();
+  EXPECT_THROW(parse_graph(R"({"ibrflow_graph": 1, "exports": "a"})", "x"), GraphParseError);
+  EXPECT_THROW(parse_graph(R"({"ibrflow_graph": 1, "exports": [3]})", "x"), GraphParseError);
+}

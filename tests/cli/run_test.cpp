@@ -120,6 +120,18 @@ TEST_F(Run, ExportsOutputsAndReports) {
   EXPECT_TRUE(fs::exists(dir() / "elsewhere/run_report.json"));
 }
 
+TEST_F(Run, GraphExportsAddIntermediateNodesToTheSinks) {
+  json g = json::parse(kFiveNodes);
+  g["exports"] = {"d"};
+  write("x.json", g.dump(2));
+  const json j = run_json("x.json");
+  const fs::path out = dir() / "out/five";
+  EXPECT_TRUE(fs::exists(out / "d/out/manifest.json"));
+  EXPECT_TRUE(fs::exists(out / "e/out/manifest.json"));
+  EXPECT_FALSE(fs::exists(out / "c"));
+  EXPECT_TRUE(j.at("exported").contains("d"));
+}
+
 TEST_F(Run, DefaultCacheAndOutputFolders) {
   write("noid.json", R"({"ibrflow_graph": 1, "nodes": {"k": {"type": "test.const"}}})");
   const Result r = cli("run noid.json", "IBRFLOW_CACHE=" + quote(dir() / "envcache"));

@@ -58,6 +58,9 @@ struct Graph {
   std::vector<GraphInput> inputs;
   std::vector<GraphNode> nodes;  // file order
   std::vector<Link> links;       // file order
+  // Nodes whose outputs `ibrflow run` exports besides the sinks (intermediate
+  // results a user wants to see, like Meshroom's Publish).
+  std::vector<std::string> exports;
   json ui = json::object();      // layout, opaque to the runtime
   std::filesystem::path base_dir;  // folder relative paths resolve against
 
