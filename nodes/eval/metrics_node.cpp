@@ -200,8 +200,10 @@ NodeType metrics_node() {
            "frame and on the covered pixels only, mean coverage, frame times from the renders' "
            "timing; with ground truth also the depth error (mean |d - t| / t and fractions within "
            "1 % and 5 %, where both depths exist) and PSNR per material (facade, vegetation, car = "
-           "paint + window + tyre, ground). Values are means over frames; a masked value is left "
-           "out when no frame has a covered pixel (masked_empty_frames counts those). Writes an "
+           "paint + window + tyre, ground; all pixels of the material). Values are means over frames "
+           "(depth error pooled over pixels); a masked value is left out when no frame has a "
+           "covered pixel (masked_empty_frames counts those); renders without a coverage mask "
+           "count as fully covered. Writes an "
            "error heat map per frame (NNNN.error.png) and the tables per_frame and run.")
       .input("renders", DataType::Renders, "frames rendered at the held-out cameras by one method")
       .input("reference", DataType::Scene, "the held-out views: cameras (by name) and their images")

@@ -78,11 +78,12 @@ inline cv::Mat material_map() {
 
 inline constexpr float kTrueDepth = 4.0f;
 
-inline void write_truth(ArtifactWriter& out) {
+inline void write_truth(ArtifactWriter& out, const std::string& drop) {
   synthetic::TruthWriter tw(out);
   // A training view first: truth holds both splits and is matched by name.
   std::vector<std::string> names = {"view_00"};
-  names.insert(names.end(), kHeldOut.begin(), kHeldOut.end());
+  for (const auto& n : kHeldOut)
+    if (n != drop) names.push_back(n);
   for (std::size_t i = 0; i < names.size(); ++i) {
     synthetic::PathView v;
     v.camera = eval_camera(names[i], 0.1 * static_cast<double>(i));
@@ -98,14 +99,14 @@ inline void write_truth(ArtifactWriter& out) {
   tw.finish("m");
 }
 
-inline void write_run(ArtifactWriter& out, const SourceRun& run, const std::string& rename_frame1) {
+inline void write_run(ArtifactWriter& out, const SourceRun& run, const std::string& rename_frame1, bool uncovered) {
   std::vector<data::RenderedFrame> frames;
   for (std::size_t i = 0; i < kHeldOut.size(); ++i) {
     data::RenderedFrame f;
     f.name = i == 1 && !rename_frame1.empty() ? rename_frame1 : kHeldOut[i];
     f.camera = eval_camera(kHeldOut[i], 0.1 * static_cast<double>(i + 1));
     f.image = render_image(static_cast<int>(i), run.offset);
-    f.coverage = coverage_mask();
+    f.coverage = uncovered ? cv::Mat::zeros(kH, kW, CV_8U) : coverage_mask();
     if (std::string(run.method) == "SWARP" && std::string(run.solver) == "per_frame") {
       f.depth = cv::Mat::zeros(kH, kW, CV_32F);
       f.depth.colRange(0, kCovered).setTo(kTrueDepth * 1.02f);
@@ -139,7 +140,9 @@ inline void write_test_labels(ArtifactWriter& out) {
   data::write_labels(out, views, {ids, ids});
 }
 
-// "rename_frame": the Selective run's second frame gets this name instead.
+// "rename_frame": the Selective run's second frame gets this name instead;
+// "uncovered": Selective's coverage masks are empty; "drop_truth": this
+// held-out view has no ground truth.
 inline NodeType eval_source_node() {
   NodeTypeBuilder b("test.eval_source", 1);
   b.doc("constructed held-out views, truth, renders of five runs and labels")
@@ -148,6 +151,8 @@ inline NodeType eval_source_node() {
       .output("labels", DataType::Labels, "labels of two training views");
   for (const auto& r : kRuns) b.output(r.port, DataType::Renders, std::string("renders of ") + r.method);
   b.param_string("rename_frame", "", "name of Selective's second frame; empty keeps it");
+  b.param_bool("uncovered", false, "Selective covers no pixel");
+  b.param_string("drop_truth", "", "held-out view left out of the truth");
   return b.run([](NodeContext& ctx) {
             data::Scene scene;
             scene.format = "synthetic";
@@ -158,11 +163,13 @@ inline NodeType eval_source_node() {
               images.push_back(reference_image(static_cast<int>(i)));
             }
             data::write_scene(ctx.output("heldout"), scene, images);
-            write_truth(ctx.output("truth"));
+            write_truth(ctx.output("truth"), ctx.param<std::string>("drop_truth"));
             write_test_labels(ctx.output("labels"));
             const std::string rename = ctx.param<std::string>("rename_frame");
-            for (const auto& r : kRuns)
-              write_run(ctx.output(r.port), r, std::string(r.method) == "Selective" ? rename : "");
+            for (const auto& r : kRuns) {
+              const bool selective = std::string(r.method) == "Selective";
+              write_run(ctx.output(r.port), r, selective ? rename : "", selective && ctx.param<bool>("uncovered"));
+            }
           })
       .build();
 }

@@ -43,11 +43,11 @@ class EvalNodes : public ::testing::Test {
   // src -> one metrics node per run -> report; `runs` picks and orders the runs
   // linked into the report, `render_runs` those linked as its renders.
   Graph graph(const std::vector<std::size_t>& runs, const std::vector<std::size_t>& render_runs,
-              bool optional_inputs = true, const std::string& rename = "") {
+              bool optional_inputs = true, json source_params = json::object()) {
     Graph g;
     g.id = "eval";
     g.base_dir = rt.dir();
-    g.nodes.push_back(node("src", "test.eval_source", {{"rename_frame", rename}}));
+    g.nodes.push_back(node("src", "test.eval_source", std::move(source_params)));
     for (const auto& r : test::kRuns) {
       g.nodes.push_back(node(metrics_id(r), "ibr.eval.metrics"));
       g.links.push_back(link("src." + std::string(r.port) + " -> " + metrics_id(r) + ".renders"));
@@ -203,7 +203,7 @@ TEST_F(EvalNodes, ReportWithMetricsOnly) {
 }
 
 TEST_F(EvalNodes, RenderFrameWithoutReferenceCameraFails) {
-  const RunResult res = rt.run(graph({4}, {}, false, "view_77"), {"m_selective"});
+  const RunResult res = rt.run(graph({4}, {}, false, {{"rename_frame", "view_77"}}), {"m_selective"});
   ASSERT_FALSE(res.ok());
   const std::string& e = res.find("m_selective")->error;
   EXPECT_NE(e.find("input 'renders' frame 'view_77'"), std::string::npos) << e;
@@ -222,4 +222,26 @@ TEST_F(EvalNodes, RendersInAnotherOrderThanMetricsFail) {
   ASSERT_FALSE(res.ok());
   const std::string& e = res.find("report")->error;
   EXPECT_NE(e.find("input 'renders' #1 is a SWARP run but input 'metrics' #1 is FPLAN"), std::string::npos) << e;
+}
+
+TEST_F(EvalNodes, HeldOutViewWithoutTruthFails) {
+  const RunResult res = rt.run(graph({0}, {}, false, {{"drop_truth", "view_05"}}), {"m_fplan"});
+  ASSERT_FALSE(res.ok());
+  const std::string& e = res.find("m_fplan")->error;
+  EXPECT_NE(e.find("frame 'view_05' has no view of that name in input 'truth'"), std::string::npos) << e;
+}
+
+TEST_F(EvalNodes, RunWithoutCoverageHasNoMaskedValuesAndNoNaN) {
+  const RunResult res = rt.run(graph({4, 0}, {4, 0}, true, {{"uncovered", true}}));
+  ASSERT_TRUE(res.ok()) << res.find("report")->error;
+  const data::Metrics m = data::read_metrics(rt.output(res, "m_selective", "metrics"));
+  EXPECT_EQ(*m.get("coverage"), 0.0);
+  EXPECT_EQ(*m.get("masked_empty_frames"), 3.0);
+  EXPECT_FALSE(m.get("psnr_masked").has_value());
+  EXPECT_FALSE(m.get("ssim_masked").has_value());
+  EXPECT_TRUE(m.get("psnr").has_value());
+  EXPECT_TRUE(m.find_table("per_frame")->rows.at(0).at(4).is_null());
+  const auto j = eval::sorted_json::parse(read_file(rt.output(res, "report", "report").file("report.json")));
+  EXPECT_TRUE(j["methods"]["Selective"]["psnr_masked"].is_null());
+  EXPECT_NEAR(j["methods"]["FPLAN"]["psnr_masked"].get<double>(), offset_db(12), 1e-9);
 }
