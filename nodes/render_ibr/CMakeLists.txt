@@ -8,6 +8,7 @@ add_library(ibrflow_render_ibr STATIC
   patches.cpp
   renderer.cpp
   shaders.cpp
+  sources.cpp
   ulr.cpp
   views.cpp
 )

@@ -1,17 +1,14 @@
 #include "ibrflow/render_ibr/nodes.h"
 
-#include "ibrflow/data/labels.h"
 #include "ibrflow/data/renders.h"
-#include "ibrflow/data/superpixels.h"
 #include "ibrflow/gl/render_thread.h"
 #include "ibrflow/render_ibr/renderer.h"
+#include "ibrflow/render_ibr/sources.h"
 
 #include <spdlog/spdlog.h>
-#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cctype>
-#include <map>
 #include <numeric>
 #include <string>
 
@@ -24,13 +21,6 @@ std::string type_id(RenderMethod m) {
   std::string s(render_ibr::to_string(m));
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return "ibr.render." + s;
-}
-
-template <class T>
-std::map<std::string, std::size_t> index_by_name(const std::vector<T>& v) {
-  std::map<std::string, std::size_t> m;
-  for (std::size_t i = 0; i < v.size(); ++i) m.emplace(v[i].name, i);
-  return m;
 }
 
 render_ibr::RenderOptions options_of(const NodeContext& ctx, RenderMethod method) {
@@ -53,48 +43,24 @@ render_ibr::RenderOptions options_of(const NodeContext& ctx, RenderMethod method
   return o;
 }
 
-// The training views with their segmentation, geometry and labels, matched by
-// camera name; errors name the port and view.
-std::vector<render_ibr::SourceInput> read_sources(NodeContext& ctx, const data::Scene& scene,
-                                                  RenderMethod method) {
-  const Artifact& sp = ctx.input("superpixels");
-  const auto samples = data::read_depth_samples(ctx.input("depth_samples"));
-  const auto planes = data::read_planes(ctx.input("planes"));
-  std::vector<data::LabelView> labels;
+// The training views with their segmentation, geometry and labels.
+std::vector<render_ibr::SourceInput> read_sources(NodeContext& ctx, RenderMethod method) {
+  render_ibr::SourceArtifacts in;
+  in.scene = &ctx.input("scene");
+  in.superpixels = &ctx.input("superpixels");
+  in.depth_samples = &ctx.input("depth_samples");
+  in.planes = &ctx.input("planes");
   if (method == RenderMethod::Selective) {
     if (!ctx.has_input("labels"))
       throw NodeError("input 'labels' is required by " + type_id(method) +
                       ": link the labelling node's labels output");
-    labels = data::read_labels(ctx.input("labels"));
+    in.labels = &ctx.input("labels");
   }
-  const auto cams = index_by_name(scene.cameras);
-  const auto by_samples = index_by_name(samples), by_planes = index_by_name(planes),
-             by_labels = index_by_name(labels);
-  const int n = data::superpixel_view_count(sp);
-  std::vector<render_ibr::SourceInput> out(static_cast<std::size_t>(n));
-  auto find = [](const auto& map, const std::string& name, const char* port) {
-    const auto it = map.find(name);
-    if (it == map.end())
-      throw NodeError("view '" + name + "' of input 'superpixels' is missing from input '" + port + "'");
-    return it->second;
-  };
-  tbb::parallel_for(0, n, [&](int i) {
-    ctx.check_cancel();
-    data::SuperpixelView v = data::read_superpixel_view(sp, i);
-    const data::Camera& cam = scene.cameras[find(cams, v.name, "scene")];
-    auto& s = out[static_cast<std::size_t>(i)];
-    try {
-      s.view = warp::make_source_view(cam, v, samples[find(by_samples, v.name, "depth_samples")],
-                                      planes[find(by_planes, v.name, "planes")]);
-    } catch (const std::invalid_argument& e) {
-      throw NodeError("view '" + v.name + "': " + e.what());
-    }
-    s.image = data::read_scene_image(ctx.input("scene"), cam);
-    s.superpixels = v.labels;
-    if (method == RenderMethod::Selective)
-      s.labels = labels[find(by_labels, v.name, "labels")].labels;
-  });
-  return out;
+  try {
+    return render_ibr::read_sources(in, [&] { ctx.check_cancel(); });
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
 }
 
 double percentile(std::vector<double> v, double q) {
@@ -137,7 +103,7 @@ void run_render(NodeContext& ctx, RenderMethod method) {
   const int warmup = ctx.param<int>("warmup");
   const data::Scene scene = data::read_scene(ctx.input("scene"));
   const data::Scene novel = data::read_scene(ctx.input("cameras"));
-  std::vector<render_ibr::SourceInput> sources = read_sources(ctx, scene, method);
+  std::vector<render_ibr::SourceInput> sources = read_sources(ctx, method);
   ctx.progress(0.05, "read " + std::to_string(sources.size()) + " source views");
 
   gl::RenderThread& rt = gl::RenderThread::shared();

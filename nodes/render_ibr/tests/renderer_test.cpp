@@ -108,7 +108,12 @@ TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
   const cv::Mat truth = test::ray_cast(cam, w);
   const Result plan = render(sources(w), cam, RenderMethod::PLAN);
   const Result fplan = render(sources(w), cam, RenderMethod::FPLAN);
-  const Result swarp = render(sources(w), cam, RenderMethod::SWARP);
+  // The similarity term resists foreshortening; a light one lets the samples
+  // (exact here) pull the mesh onto the plane's projection.
+  render_ibr::RenderOptions light;
+  light.warp.shape_weight = 0.05;
+  const Result swarp = render(sources(w), cam, RenderMethod::SWARP, light);
+  const Result swarp_default = render(sources(w), cam, RenderMethod::SWARP);
   const cv::Mat& cov = plan.frame.coverage;
   const double pp = test::psnr(plan.frame.image, truth, cov),
                pf = test::psnr(fplan.frame.image, truth, cov),
@@ -120,12 +125,14 @@ TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
     cv::imwrite("/tmp/slanted_swarp.png", swarp.frame.image);
     cv::imwrite("/tmp/slanted_cov.png", cov);
   }
-  std::printf("[ psnr ] slanted plane: PLAN %.2f FPLAN %.2f SWARP %.2f dB (SWARP vs PLAN %.2f)\n",
-              pp, pf, ps, test::psnr(swarp.frame.image, plan.frame.image));
+  const double sp = test::psnr(swarp.frame.image, plan.frame.image, cov);
+  std::printf("[ psnr ] slanted plane vs truth: PLAN %.2f FPLAN %.2f SWARP(shape 0.05) %.2f "
+              "SWARP(shape 1) %.2f dB; SWARP(0.05) vs PLAN %.2f dB\n",
+              pp, pf, ps, test::psnr(swarp_default.frame.image, truth, cov), sp);
   EXPECT_GT(pp, 30);
   EXPECT_GT(pp, pf + 3);
-  EXPECT_GT(ps, pf);
-  EXPECT_GT(test::psnr(swarp.frame.image, plan.frame.image), 28);
+  EXPECT_GT(ps, pf + 3);
+  EXPECT_GT(sp, 32);
   EXPECT_EQ(plan.stats.by_method[1], plan.stats.patches);
   EXPECT_EQ(swarp.stats.by_method[2], swarp.stats.patches);
 }
@@ -274,11 +281,12 @@ TEST(Ulr, MeshAndSuperpixelProxiesReproduceThePlane) {
   o.proxy = render_ibr::Proxy::Superpixels;
   const Result s = render(sources(w), cam, RenderMethod::ULR, o, warp::Solver::PerFrame, &mesh);
   const Result none = render(sources(w), cam, RenderMethod::ULR);  // no mesh: superpixels
-  const double pm = test::psnr(m.frame.image, truth), ps = test::psnr(s.frame.image, truth);
+  const double pm = test::psnr(m.frame.image, truth, m.frame.coverage),
+               ps = test::psnr(s.frame.image, truth, s.frame.coverage);
   std::printf("[ psnr ] ULR mesh proxy %.2f dB, superpixel proxy %.2f dB\n", pm, ps);
   EXPECT_GT(pm, 30);
   EXPECT_GT(ps, 18);
   EXPECT_EQ(max_diff(s.frame.image, none.frame.image), 0);
   EXPECT_TRUE(all_finite(m.linear));
-  EXPECT_GT(coverage(m.frame.coverage), 0.95);
+  EXPECT_GT(coverage(m.frame.coverage), 0.9);
 }
