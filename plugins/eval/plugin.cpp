@@ -1,0 +1,6 @@
+// The evaluation plugin (eval.so): render metrics against held-out photos
+// and ground truth, and the benchmark report (issue 5).
+#include "ibrflow/eval/nodes.h"
+#include "ibrflow/plugin.h"
+
+IBRFLOW_PLUGIN("eval") { ibrflow::register_eval_nodes(registry); }
