@@ -70,6 +70,34 @@ float near_plane_of(const std::vector<SourceInput>& sources) {
   return static_cast<float>(std::max(n, 1e-6));
 }
 
+// Per pixel, up to 4 other superpixels with a pixel within `radius`: the
+// ones whose crack-filling ring covers it (-1 pads). Precomputed so the
+// fragment shader tests ring membership with one fetch instead of a disc of
+// them; a pixel near more than 4 others (rare at a few px) keeps the first.
+cv::Mat ring_ids(const cv::Mat& ids, double radius) {
+  cv::Mat out(ids.size(), CV_32SC4, cv::Scalar::all(-1));
+  const int r = static_cast<int>(std::ceil(radius));
+  const double r2 = radius * radius;
+  for (int y = 0; y < ids.rows; ++y)
+    for (int x = 0; x < ids.cols; ++x) {
+      const int own = ids.at<std::int32_t>(y, x);
+      cv::Vec4i& near = out.at<cv::Vec4i>(y, x);
+      int count = 0;
+      for (int dy = -r; dy <= r && count < 4; ++dy)
+        for (int dx = -r; dx <= r && count < 4; ++dx) {
+          const int qx = x + dx, qy = y + dy;
+          if (dx * dx + dy * dy > r2 || qx < 0 || qy < 0 || qx >= ids.cols || qy >= ids.rows)
+            continue;
+          const int q = ids.at<std::int32_t>(qy, qx);
+          if (q == own || q < 0) continue;
+          bool seen = false;
+          for (int k = 0; k < count; ++k) seen = seen || near[k] == q;
+          if (!seen) near[count++] = q;
+        }
+    }
+  return out;
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -82,7 +110,7 @@ struct Renderer::Impl {
   std::array<std::optional<std::vector<std::vector<warp::SwarpSystem>>>, 2> swarp;
 
   gl::Program layer, blend, resolve;
-  gl::Object images, ids, empty_vao, vao, vbo;
+  gl::Object images, ids, near_ids, empty_vao, vao, vbo;
   // Per novel size.
   int width = 0, height = 0;
   gl::Object layer_colour, layer_depth, depth_test, layer_fbo;
@@ -116,6 +144,12 @@ void Renderer::Impl::upload_sources() {
   // sRGB storage: sampling decodes to linear, so blending is linear.
   glTextureStorage3D(id, levels, GL_SRGB8_ALPHA8, src_w, src_h, n);
   ids = make_texture_array(src_w, src_h, n, GL_R32I, GL_NEAREST);
+  near_ids = make_texture_array(src_w, src_h, n, GL_RGBA32I, GL_NEAREST);
+  std::vector<cv::Mat> rings(static_cast<std::size_t>(n));
+  tbb::parallel_for(0, n, [&](int i) {
+    rings[static_cast<std::size_t>(i)] =
+        ring_ids(sources[static_cast<std::size_t>(i)].superpixels, options.warp.expand_px);
+  });
   std::vector<std::uint8_t> rgba(static_cast<std::size_t>(src_w) * static_cast<std::size_t>(src_h) * 4);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
   for (int i = 0; i < n; ++i) {
@@ -134,6 +168,8 @@ void Renderer::Impl::upload_sources() {
                         rgba.data());
     const cv::Mat idm = s.superpixels.isContinuous() ? s.superpixels : s.superpixels.clone();
     glTextureSubImage3D(ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RED_INTEGER, GL_INT, idm.data);
+    glTextureSubImage3D(near_ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA_INTEGER, GL_INT,
+                        rings[static_cast<std::size_t>(i)].data);
   }
   glGenerateTextureMipmap(images.id());
   set_sampling(images.id(), GL_LINEAR);
@@ -192,6 +228,7 @@ void Renderer::Impl::set_layer_uniforms(int view) const {
   const float size[2] = {static_cast<float>(src_w), static_cast<float>(src_h)};
   layer.set("u_images", 0);
   layer.set("u_ids", 1);
+  layer.set("u_near_ids", 2);
   layer.set("u_view", view);
   layer.set_vec2("u_source_size", size);
   layer.set("u_expand", static_cast<float>(options.warp.expand_px));
@@ -210,6 +247,7 @@ void Renderer::Impl::draw_layers(const data::Camera& novel, const std::vector<in
   set_camera(layer, novel, near_plane);
   glBindTextureUnit(0, images.id());
   glBindTextureUnit(1, ids.id());
+  glBindTextureUnit(2, near_ids.id());
   glBindVertexArray(vao.id());
   const float zero[4] = {0, 0, 0, 0};
   const float far_depth = 0;  // reversed Z
@@ -349,6 +387,7 @@ FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp
       set_camera(m.layer, novel, m.near_plane);
       glBindTextureUnit(0, m.images.id());
       glBindTextureUnit(1, m.ids.id());
+      glBindTextureUnit(2, m.near_ids.id());
       glBindVertexArray(m.vao.id());
       for (std::size_t l = 0; l < st.views.size(); ++l) {
         m.set_layer_uniforms(st.views[l]);

@@ -64,6 +64,7 @@ void main() {
 const char* const kLayerFragment = R"(
 uniform sampler2DArray u_images;   // linear colour (sRGB decoded)
 uniform isampler2DArray u_ids;     // superpixel ids
+uniform isampler2DArray u_near_ids;  // up to 4 other superpixels within u_expand px (-1 pads)
 uniform int u_view;                // layer of the source view in both arrays
 uniform vec2 u_source_size;
 uniform float u_expand;            // px
@@ -75,19 +76,6 @@ flat in float v_weight;
 flat in int v_superpixel;
 layout(location = 0) out vec4 o_colour;  // rgb linear, a = weight
 layout(location = 1) out float o_depth;  // novel camera Z
-
-bool near_superpixel(ivec2 px) {
-  int r = int(ceil(u_expand));
-  float r2 = u_expand * u_expand;
-  ivec2 hi = ivec2(u_source_size) - 1;
-  for (int dy = -r; dy <= r; ++dy)
-    for (int dx = -r; dx <= r; ++dx) {
-      if (float(dx * dx + dy * dy) > r2) continue;
-      ivec2 q = clamp(px + ivec2(dx, dy), ivec2(0), hi);
-      if (texelFetch(u_ids, ivec3(q, u_view), 0).r == v_superpixel) return true;
-    }
-  return false;
-}
 
 void main() {
   float h = v_source.z;
@@ -101,7 +89,8 @@ void main() {
   float w = v_weight;
   float push = 1.0;
   if (texelFetch(u_ids, ivec3(px, u_view), 0).r != v_superpixel) {
-    if (u_expand <= 0.0 || !near_superpixel(px)) discard;
+    ivec4 near = texelFetch(u_near_ids, ivec3(px, u_view), 0);
+    if (u_expand <= 0.0 || !any(equal(near, ivec4(v_superpixel)))) discard;
     w *= u_ring_weight;
     push = 1.0 + u_ring_push;
   }

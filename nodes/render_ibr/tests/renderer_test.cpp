@@ -290,3 +290,49 @@ TEST(Ulr, MeshAndSuperpixelProxiesReproduceThePlane) {
   EXPECT_TRUE(all_finite(m.linear));
   EXPECT_GT(coverage(m.frame.coverage), 0.9);
 }
+
+// Uncovered pixels with covered ones within 3 px on both sides (row or
+// column): cracks, as opposed to the uncovered border of the view.
+int cracks(const cv::Mat& cov) {
+  auto covered = [&](int x, int y) {
+    return x >= 0 && y >= 0 && x < cov.cols && y < cov.rows && cov.at<std::uint8_t>(y, x);
+  };
+  int n = 0;
+  for (int y = 0; y < cov.rows; ++y)
+    for (int x = 0; x < cov.cols; ++x) {
+      if (covered(x, y)) continue;
+      bool l = false, r = false, u = false, d = false;
+      for (int k = 1; k <= 3; ++k) {
+        l = l || covered(x - k, y);
+        r = r || covered(x + k, y);
+        u = u || covered(x, y - k);
+        d = d || covered(x, y + k);
+      }
+      n += (l && r) || (u && d);
+    }
+  return n;
+}
+
+TEST(Renderer, RingsFillTheCracksBetweenFrontoParallelSuperpixels) {
+  // FPLAN on a slanted plane steps in depth at every superpixel border, so a
+  // novel view off the source's line sees cracks; the rings cover them.
+  const auto w = test::slanted_plane(50);
+  // The depth steps across vertical borders open when the camera moves
+  // towards the near side.
+  const data::Camera cam = test::camera_at("novel", {-1.2, 0.0, 0.0}, 5);
+  auto one = [&] {
+    std::vector<render_ibr::SourceInput> s;
+    s.push_back(test::make_source(test::camera_at("cam0", {-0.6, 0, 0}), w));
+    return s;
+  };
+  render_ibr::RenderOptions o;
+  o.hole_fill = false;
+  o.warp.expand_px = 0;
+  const Result bare = render(one(), cam, RenderMethod::FPLAN, o);
+  o.warp.expand_px = 2;
+  const Result ringed = render(one(), cam, RenderMethod::FPLAN, o);
+  const int a = cracks(bare.frame.coverage), b = cracks(ringed.frame.coverage);
+  std::printf("[ cover ] FPLAN crack pixels: %d without rings, %d with 2 px rings\n", a, b);
+  EXPECT_GT(a, 20);
+  EXPECT_LT(b, a / 4);
+}
