@@ -1,0 +1,17 @@
+// The Bayesian labelling node:
+//   ibr.select.bayes  scene, superpixels, depth_samples, planes [, truth] -> labels
+#pragma once
+
+#include "ibrflow/registry.h"
+#include "ibrflow/select_bayes/bayes.h"
+
+namespace ibrflow {
+
+void register_select_bayes_nodes(Registry& registry);
+
+namespace select_bayes {
+// The node's params as BayesParams; throws NodeError naming a bad value.
+BayesParams params_from_json(const json& params);
+}  // namespace select_bayes
+
+}  // namespace ibrflow
