@@ -22,6 +22,7 @@ struct DrawVertex {
   float source[3];
   float weight;
   std::int32_t superpixel;
+  std::int32_t method;  // warp::Method, for the label overlay
 };
 
 struct ViewPatches {

@@ -59,7 +59,8 @@ void triangulate(const warp::Patch& p, float weight, std::vector<DrawVertex>& ou
     out.push_back({{v.target[0], v.target[1], v.target[2]},
                    {v.source[0], v.source[1], v.source[2]},
                    weight,
-                   p.superpixel});
+                   p.superpixel,
+                   static_cast<std::int32_t>(p.method)});
   };
   out.reserve(out.size() + static_cast<std::size_t>(6 * (g - 1) * (g - 1)));
   for (int r = 0; r + 1 < g; ++r)

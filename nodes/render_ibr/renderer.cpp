@@ -98,6 +98,11 @@ cv::Mat ring_ids(const cv::Mat& ids, double radius) {
   return out;
 }
 
+// The sRGB transfer function undone, for colours given to linear shaders.
+float srgb_to_linear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
 }  // namespace
 
 struct Renderer::Impl {
@@ -234,6 +239,13 @@ void Renderer::Impl::set_layer_uniforms(int view) const {
   layer.set("u_expand", static_cast<float>(options.warp.expand_px));
   layer.set("u_ring_weight", static_cast<float>(options.ring_weight));
   layer.set("u_ring_push", static_cast<float>(options.ring_depth_push));
+  layer.set("u_overlay", options.label_overlay ? 1 : 0);
+  float colours[3 * warp::kMethods];
+  for (int k = 0; k < warp::kMethods; ++k) {
+    const cv::Vec3b bgr = data::label_colour(k);
+    for (int c = 0; c < 3; ++c) colours[3 * k + c] = srgb_to_linear(bgr[2 - c] / 255.0f);
+  }
+  glProgramUniform3fv(layer.id(), layer.location("u_method_colour[0]"), warp::kMethods, colours);
 }
 
 void Renderer::Impl::draw_layers(const data::Camera& novel, const std::vector<int>& views,
@@ -331,6 +343,9 @@ Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& option
   glEnableVertexArrayAttrib(vao, 3);
   glVertexArrayAttribIFormat(vao, 3, 1, GL_INT, static_cast<GLuint>(offsetof(DrawVertex, superpixel)));
   glVertexArrayAttribBinding(vao, 3, 0);
+  glEnableVertexArrayAttrib(vao, 4);
+  glVertexArrayAttribIFormat(vao, 4, 1, GL_INT, static_cast<GLuint>(offsetof(DrawVertex, method)));
+  glVertexArrayAttribBinding(vao, 4, 0);
   if (!m.sources.empty()) m.upload_sources();
   gl::check("creating the IBR renderer");
 }
@@ -465,6 +480,8 @@ cv::Mat Renderer::read_linear() const {
 }
 
 const RenderOptions& Renderer::options() const { return impl_->options; }
+void Renderer::set_hole_fill(bool on) { impl_->options.hole_fill = on; }
+void Renderer::set_label_overlay(bool on) { impl_->options.label_overlay = on; }
 int Renderer::source_count() const { return static_cast<int>(impl_->sources.size()); }
 const data::Camera& Renderer::source_camera(int i) const {
   return impl_->cameras.at(static_cast<std::size_t>(i));

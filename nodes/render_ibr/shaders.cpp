@@ -45,11 +45,14 @@ layout(location = 0) in vec3 a_target;
 layout(location = 1) in vec3 a_source;
 layout(location = 2) in float a_weight;
 layout(location = 3) in int a_superpixel;
+layout(location = 4) in int a_method;
 out vec3 v_source;
 out float v_z;
 flat out float v_weight;
 flat out int v_superpixel;
+flat out int v_method;
 void main() {
+  v_method = a_method;
   v_source = a_source;
   v_z = a_target.z;
   v_weight = a_weight;
@@ -70,10 +73,13 @@ uniform vec2 u_source_size;
 uniform float u_expand;            // px
 uniform float u_ring_weight;
 uniform float u_ring_push;
+uniform int u_overlay;             // 1: tint by the warp method (Fig. 3.9 colours)
+uniform vec3 u_method_colour[3];   // linear RGB of FPLAN, PLAN, SWARP
 in vec3 v_source;
 in float v_z;
 flat in float v_weight;
 flat in int v_superpixel;
+flat in int v_method;
 layout(location = 0) out vec4 o_colour;  // rgb linear, a = weight
 layout(location = 1) out float o_depth;  // novel camera Z
 
@@ -94,7 +100,9 @@ void main() {
     w *= u_ring_weight;
     push = 1.0 + u_ring_push;
   }
-  o_colour = vec4(textureGrad(u_images, vec3(tc, float(u_view)), gx, gy).rgb, w);
+  vec3 rgb = textureGrad(u_images, vec3(tc, float(u_view)), gx, gy).rgb;
+  if (u_overlay != 0) rgb = mix(rgb, u_method_colour[clamp(v_method, 0, 2)], 0.6);
+  o_colour = vec4(rgb, w);
   o_depth = v_z * push;
   gl_FragDepth = gl_FragCoord.z / push;
 }

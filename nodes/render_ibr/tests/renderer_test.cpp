@@ -336,3 +336,21 @@ TEST(Renderer, RingsFillTheCracksBetweenFrontoParallelSuperpixels) {
   EXPECT_GT(a, 20);
   EXPECT_LT(b, a / 4);
 }
+
+TEST(Renderer, LabelOverlayTintsEachSuperpixelWithItsMethodColour) {
+  const auto w = test::slanted_plane(40);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.1, -0.2}, 5);
+  render_ibr::RenderOptions o;
+  o.label_overlay = true;
+  const Result plain = render(sources(w, 2), cam, RenderMethod::Selective);
+  const Result swarp = render(sources(w, 2), cam, RenderMethod::Selective, o);
+  const Result fplan = render(sources(w, 0), cam, RenderMethod::Selective, o);
+  const cv::Mat mask = plain.frame.coverage;
+  const cv::Scalar p = cv::mean(plain.frame.image, mask), s = cv::mean(swarp.frame.image, mask),
+                   f = cv::mean(fplan.frame.image, mask);
+  // BGR: SWARP is blue, FPLAN dark red.
+  EXPECT_GT(s[0] - s[2], p[0] - p[2] + 40) << s << " vs " << p;
+  EXPECT_GT(f[2] - f[0], p[2] - p[0] + 20) << f << " vs " << p;
+  // Geometry is untouched: the same pixels are covered.
+  EXPECT_EQ(max_diff(plain.frame.coverage, swarp.frame.coverage), 0);
+}

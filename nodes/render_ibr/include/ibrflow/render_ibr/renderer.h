@@ -52,6 +52,9 @@ struct RenderOptions {
   bool hole_fill = true;
   bool use_probability = true;     // Selective: weight x label probability (Eq. 3.18)
   Proxy proxy = Proxy::Mesh;       // ULR; Superpixels when there is no mesh
+  // Tint every superpixel with its warp method's colour (thesis Fig. 3.9:
+  // dark red FPLAN, red PLAN, blue SWARP): the viewer's label overlay.
+  bool label_overlay = false;
 };
 
 // Throws std::invalid_argument naming the option and value.
@@ -112,6 +115,9 @@ class Renderer {
   cv::Mat read_linear() const;
 
   const RenderOptions& options() const;
+  // Switches that do not invalidate prepared SWARP systems, for viewers.
+  void set_hole_fill(bool on);
+  void set_label_overlay(bool on);
   int source_count() const;
   const data::Camera& source_camera(int i) const;
   bool has_mesh() const;
