@@ -19,6 +19,8 @@ BayesParams params_from_json(const json& j) {
   p.sigma_geom = j.at("sigma_geom").get<double>();
   p.sigma_photo_planar = j.at("sigma_photo_planar").get<double>();
   p.sigma_photo_swarp = j.at("sigma_photo_swarp").get<double>();
+  p.visibility = j.at("visibility").get<std::string>() == "same_surface" ? Visibility::SameSurface
+                                                                         : Visibility::Occlusion;
   p.visibility_tolerance = j.at("visibility_tolerance").get<double>();
   p.min_visible = j.at("min_visible").get<double>();
   p.pixel_stride = j.at("pixel_stride").get<int>();
@@ -172,9 +174,12 @@ NodeType bayes_node() {
       .param_float("sigma_photo_swarp", d.sigma_photo_swarp, kTiny, kHuge, "MSE (8-bit^2)",
                    "sigma2 for SWARP; larger than the planar one so that planar methods win when "
                    "both render well (3.4.2.4)")
+      .param_enum("visibility", "occlusion", {"occlusion", "same_surface"},
+                  "depth test against a view's own reconstructed depth: occlusion = hidden only by "
+                  "a surface nearer by more than the tolerance; same_surface = within the "
+                  "tolerance on either side")
       .param_float("visibility_tolerance", d.visibility_tolerance, 0.0, 100.0, "fraction of depth",
-                   "a point is visible in a view when its depth there is within this relative "
-                   "difference of the view's own reconstructed depth")
+                   "relative depth difference the visibility test allows")
       .param_float("min_visible", d.min_visible, 0.0, 1.0, "fraction",
                    "share of a superpixel's real samples (or, without any, of its pixels) that must "
                    "be visible for a view to score it; at least one always")

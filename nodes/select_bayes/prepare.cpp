@@ -13,6 +13,9 @@
 namespace ibrflow::select_bayes {
 
 std::string_view to_string(Prior p) { return p == Prior::Beta ? "beta" : "uniform"; }
+std::string_view to_string(Visibility v) {
+  return v == Visibility::SameSurface ? "same_surface" : "occlusion";
+}
 
 namespace {
 
@@ -151,12 +154,13 @@ PreparedView prepare_view(const ViewInput& in, const BayesParams& p) {
 }
 
 bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth,
-                double tolerance) {
+                double tolerance, Visibility test) {
   const data::Camera& c = target.camera();
   if (!positive(depth) || !px.allFinite()) return false;
   if (!(px.x() >= 0 && px.y() >= 0 && px.x() < c.width && px.y() < c.height)) return false;
   const double ref = target.reference_depth.at<double>(static_cast<int>(px.y()), static_cast<int>(px.x()));
   if (!(ref > 0)) return true;  // no reconstruction there: no evidence of occlusion
+  if (test == Visibility::Occlusion) return depth <= (1 + tolerance) * ref;
   return std::abs(depth - ref) <= tolerance * ref;
 }
 

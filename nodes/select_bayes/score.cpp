@@ -29,14 +29,14 @@ struct SampleImage {
 // The real samples of s that are visible in the target, projected.
 std::vector<SampleImage> visible_samples(std::span<const data::DepthSample> real,
                                          const data::Camera& src, const PreparedView& dst,
-                                         const warp::RelativePose& pose, double tolerance) {
+                                         const warp::RelativePose& pose, const BayesParams& p) {
   std::vector<SampleImage> out;
   for (const auto& d : real) {
     const Eigen::Vector3d xj((d.xy.x() - src.cx) / src.fx, (d.xy.y() - src.cy) / src.fy, 1.0);
     const Eigen::Vector3d xt = pose.R * (d.depth * xj) + pose.t;
     if (!(xt.z() > 0)) continue;
     const Eigen::Vector2d xi = dst.camera().project_camera(xt);
-    if (visible_in(dst, xi, xt.z(), tolerance)) out.push_back({d.xy, xi});
+    if (visible_in(dst, xi, xt.z(), p.visibility_tolerance, p.visibility)) out.push_back({d.xy, xi});
   }
   return out;
 }
@@ -51,7 +51,7 @@ bool pixels_visible(const warp::SuperpixelMap& m, std::span<const int> pixels, i
   int seen = 0;
   for (int id : pixels) {
     const auto q = m.map(pixel_centre(id, width));
-    if (q && visible_in(dst, q->head<2>(), q->z(), p.visibility_tolerance)) ++seen;
+    if (q && visible_in(dst, q->head<2>(), q->z(), p.visibility_tolerance, p.visibility)) ++seen;
   }
   return enough(seen, static_cast<int>(pixels.size()), p.min_visible);
 }
@@ -150,7 +150,7 @@ SuperpixelScore score_superpixel(std::span<const PreparedView> views, int j, int
       if (sc.possible[std::size_t(l)])
         maps[std::size_t(l)] = warp::map_superpixel(src.source, s, static_cast<warp::Method>(l), dst.camera(), system);
 
-    const std::vector<SampleImage> seen = visible_samples(real, src.camera(), dst, pose, p.visibility_tolerance);
+    const std::vector<SampleImage> seen = visible_samples(real, src.camera(), dst, pose, p);
     bool scored = false;
     if (!real.empty()) {
       scored = enough(static_cast<int>(seen.size()), static_cast<int>(real.size()), p.min_visible);

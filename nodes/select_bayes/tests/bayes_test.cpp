@@ -47,10 +47,20 @@ TEST(Bayes, ReferenceDepthAndTheDepthTest) {
   const auto X = hit(c, slanted(30), 40.5, 30.5);
   ASSERT_TRUE(X);
   EXPECT_NEAR(v.reference_depth.at<double>(30, 40), X->z(), 1e-9);  // PLAN depth, not the median
-  EXPECT_TRUE(visible_in(v, {40.5, 30.5}, X->z() * 1.04, 0.05));
-  EXPECT_FALSE(visible_in(v, {40.5, 30.5}, X->z() * 1.2, 0.05));    // behind the surface: occluded
-  EXPECT_FALSE(visible_in(v, {-0.5, 30.5}, X->z(), 0.05));          // outside
-  EXPECT_FALSE(visible_in(v, {40.5, 30.5}, -1.0, 0.05));            // behind the camera
+  for (Visibility test : {Visibility::Occlusion, Visibility::SameSurface}) {
+    EXPECT_TRUE(visible_in(v, {40.5, 30.5}, X->z() * 1.04, 0.05, test));
+    EXPECT_TRUE(visible_in(v, {40.5, 30.5}, X->z() * 0.96, 0.05, test));
+    EXPECT_FALSE(visible_in(v, {40.5, 30.5}, X->z() * 1.2, 0.05, test));  // behind the surface: occluded
+    EXPECT_FALSE(visible_in(v, {-0.5, 30.5}, X->z(), 0.05, test));        // outside
+    EXPECT_FALSE(visible_in(v, {40.5, 30.5}, -1.0, 0.05, test));          // behind the camera
+  }
+  // In front of the view's own surface: not hidden, but not the same surface either.
+  EXPECT_TRUE(visible_in(v, {40.5, 30.5}, X->z() * 0.5, 0.05, Visibility::Occlusion));
+  EXPECT_FALSE(visible_in(v, {40.5, 30.5}, X->z() * 0.5, 0.05, Visibility::SameSurface));
+  // No reference depth: no evidence of occlusion.
+  PreparedView empty = v;
+  empty.reference_depth.setTo(0);
+  EXPECT_TRUE(visible_in(empty, {40.5, 30.5}, 100.0, 0.05, Visibility::SameSurface));
 }
 
 TEST(Bayes, TexturedFrontoParallelWallIsRenderedByAPlane) {
@@ -130,6 +140,18 @@ TEST(Bayes, SuperpixelsOccludedInEveryNeighbourFallBack) {
   // View 1 is still scored, but only in view 0: the one neighbour whose depth is right.
   EXPECT_GT(scored(labels[1]), 0);
   for (const auto& l : labels[1].labels) EXPECT_LE(l.views, 1);
+}
+
+TEST(Bayes, SameSurfaceTestAlsoRejectsANeighbourWhoseDepthIsTooFar) {
+  // Neighbours whose own depth is twice the true one: the one-sided test keeps
+  // them (nothing is in front), the two-sided one does not.
+  auto in = make_views(kRow, wall());
+  for (std::size_t i = 1; i < in.size(); ++i)
+    for (auto& p : in[i].planes.planes) p.d *= 2, p.median_depth *= 2;
+  BayesParams same;
+  same.visibility = Visibility::SameSurface;
+  EXPECT_EQ(scored(label(in, same)[0]), 0);
+  EXPECT_GT(scored(label(in, {})[0]), 24);
 }
 
 TEST(Bayes, SuperpixelWithoutDepthGetsNoLabel) {

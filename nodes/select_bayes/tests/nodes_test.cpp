@@ -119,6 +119,7 @@ TEST_F(BayesNode, EveryParamIsDocumentedAndMatchesTheDefaults) {
   EXPECT_EQ(p.sigma_geom, d.sigma_geom);
   EXPECT_EQ(p.sigma_photo_planar, d.sigma_photo_planar);
   EXPECT_EQ(p.sigma_photo_swarp, d.sigma_photo_swarp);
+  EXPECT_EQ(p.visibility, d.visibility);
   EXPECT_EQ(p.visibility_tolerance, d.visibility_tolerance);
   EXPECT_EQ(p.min_visible, d.min_visible);
   EXPECT_EQ(p.pixel_stride, d.pixel_stride);

@@ -14,12 +14,19 @@
 //   every view i gets a reference depth map from its own superpixels (PLAN
 //   depth where the plane is valid, else the FPLAN median depth, 0 where it
 //   has neither). A point of s is visible in i when it projects inside i, in
-//   front, and its depth in i is within `visibility_tolerance` (relative) of
-//   the reference depth at that pixel; where i has no reference depth there is
-//   no evidence of occlusion and the point counts as visible. s is scored in
-//   i when at least one and at least `min_visible` of its real samples are
-//   visible; without real samples, the same fraction of its (strided) pixels
-//   mapped by FPLAN must pass the test.
+//   front, and passes the depth test against the reference depth at that
+//   pixel (tolerance `visibility_tolerance`, relative to the reference):
+//   `occlusion` (default) - not behind it by more than the tolerance, i.e.
+//   only a surface clearly in front of the point hides it (the renderers'
+//   z-test); `same_surface` - within the tolerance on either side. Where i has
+//   no reference depth there is no evidence of occlusion and the point counts
+//   as visible. s is scored in i when at least one and at least `min_visible`
+//   of its real samples are visible; without real samples, the same fraction
+//   of its (strided) pixels mapped by FPLAN (SWARP when FPLAN cannot) must
+//   pass. `occlusion` is the default because the two-sided test also rejects
+//   the views whose reconstruction is merely coarser there (synthesized or
+//   fronto-parallel depth on slanted ground): on the synthetic street it left
+//   23 % of the superpixels unscored against 9 % with the one-sided test.
 // * Geometric term (Eq. 3.14, a geometric mean: ALGORITHMS.md §5.5): the mean
 //   over the real samples visible in i of log N_sigma_geom(|x_{j->i} - x_i|),
 //   x_i the projection of the sample's 3-D point, x_{j->i} its image under
@@ -69,6 +76,8 @@ namespace ibrflow::select_bayes {
 
 enum class Prior { Uniform, Beta };
 std::string_view to_string(Prior p);  // "uniform", "beta"
+enum class Visibility { Occlusion, SameSurface };
+std::string_view to_string(Visibility v);  // "occlusion", "same_surface"
 
 // SuperpixelLabel::flags bits.
 enum LabelFlags : int {
@@ -83,7 +92,8 @@ struct BayesParams {
   double sigma_geom = 1.0;             // px, sigma of Eq. 3.14
   double sigma_photo_planar = 300.0;   // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
   double sigma_photo_swarp = 600.0;    // MSE units, sigma2 for SWARP (larger: planar wins ties)
-  double visibility_tolerance = 0.05;  // relative depth difference still "the same surface"
+  Visibility visibility = Visibility::Occlusion;
+  double visibility_tolerance = 0.05;  // relative depth difference of the depth test
   double min_visible = 0.5;            // fraction of samples (or pixels) visible to score a view
   int pixel_stride = 1;                // every n-th pixel of a superpixel in the MSE
   double min_mapped = 0.25;            // fraction of the strided pixels that must land in i
@@ -131,7 +141,7 @@ cv::Mat reference_depth(const data::Camera& cam, const cv::Mat& segmentation,
 
 // The depth test above: a point at target pixel px with camera depth `depth`.
 bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth,
-                double tolerance);
+                double tolerance, Visibility test = Visibility::Occlusion);
 
 // Neighbour views of j (indices into cams), nearest first; `count` 0 = all.
 std::vector<int> neighbour_views(std::span<const data::Camera> cams, int j, int count);
