@@ -7,7 +7,7 @@ if(PkgConfig_FOUND)
   pkg_check_modules(IMGUI QUIET IMPORTED_TARGET imgui)
   pkg_check_modules(STB QUIET IMPORTED_TARGET stb)
 endif()
-if(glfw3_FOUND AND IMGUI_FOUND AND STB_FOUND AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/app/CMakeLists.txt)
+if(glfw3_FOUND AND IMGUI_FOUND AND STB_FOUND)
   add_subdirectory(app)
 else()
   message(WARNING "ibrflow-editor: GLFW, Dear ImGui or stb not found (libglfw3-dev, libimgui-dev); "

@@ -1,0 +1,156 @@
+// The editor's UI state and the actions the menus, the canvas, the keyboard
+// and the script runner share: one code path for every edit.
+#pragma once
+
+#include "ibrflow/editor/document.h"
+#include "ibrflow/editor/files.h"
+#include "ibrflow/editor/run_controller.h"
+
+#include <imgui.h>
+
+#include <array>
+#include <functional>
+#include <map>
+#include <memory>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ibrflow::editor {
+
+class Preview;
+
+struct AppOptions {
+  fs::path cache_dir;
+  int jobs = 0;
+  bool interactive = true;  // prompts, recent files, autosave recovery
+};
+
+// Pan/zoom and the per-frame geometry the canvas computed (screen pixels).
+struct CanvasView {
+  ImVec2 pan{40, 40};  // canvas units
+  float zoom = 1.0f;
+  ImVec2 origin{0, 0};  // screen position of the canvas child window
+  ImVec2 size{0, 0};
+  std::map<std::string, Vec2> auto_pos;  // nodes the file gives no position
+  struct NodeRect {
+    ImVec2 min, max, title_max;
+  };
+  std::map<std::string, NodeRect> rects;  // drawn this frame
+  bool fit_request = true;                // frame every node on the next draw
+};
+
+// A pin under interaction: node, port, is it an output.
+struct PinRef {
+  std::string node, port;
+  bool output = false;
+  bool operator==(const PinRef&) const = default;
+};
+
+class App {
+ public:
+  App(const Registry& reg, AppOptions opt);
+  ~App();
+
+  // Draws the whole UI for one frame (between ImGui::NewFrame and Render).
+  void frame();
+  bool quit_requested() const { return quit_; }
+  // True while something changes without input (a run): the loop polls then.
+  bool animating() const;
+
+  // Actions (also used by scripts). Failures are notified, not thrown,
+  // except where the script needs the error (the *_or_throw variants).
+  void new_graph();
+  void open(const fs::path& file);
+  void open_or_throw(const fs::path& file);
+  bool save();                  // false: no file yet (asks for one) or failed
+  void save_as_or_throw(const fs::path& file);
+  void run(std::vector<std::string> targets = {});
+  void cancel_run() { runs_->cancel(); }
+  void request_quit();  // asks first when there are unsaved changes
+  void force_quit() { quit_ = true; }
+  // Frees GL objects; call before the context goes. The app draws no more frames.
+  void release_gl();
+  void delete_selection();
+  void copy_selection();
+  void paste(Vec2 offset = {30, 30});
+  void duplicate_selection();
+  void undo();
+  void redo();
+  void select_all();
+  void preview(const PinRef& pin);
+  void open_palette(Vec2 canvas_pos);
+  void notify(std::string text, bool error = false);
+  // Runs an edit; its error becomes a notice.
+  void guarded(const std::function<void()>& fn);
+
+  Document& doc() { return doc_; }
+  RunController& runs() { return *runs_; }
+  const Registry& registry() const { return reg_; }
+  CanvasView& view() { return view_; }
+  std::map<std::string, NodeView>& node_states() { return states_; }
+  // Where a node is drawn: its saved position, else an automatic one.
+  Vec2 node_pos(const std::string& id) const;
+  // Title-bar rectangles in framebuffer pixels, for screenshot checks.
+  std::map<std::string, std::array<float, 4>> title_rects() const;
+
+  // Canvas interaction state (canvas.cpp).
+  struct Drag {
+    enum class Kind { None, Nodes, Link, Box, Pan } kind = Kind::None;
+    ImVec2 start;
+    PinRef from;
+    std::map<std::string, Vec2> start_pos;
+    bool moved = false;
+  } drag;
+  std::optional<PinRef> hovered_pin;
+  std::optional<LinkCheck> hover_check;  // for the link being dragged over hovered_pin
+  std::string clipboard;
+
+  // Palette state (palette.cpp).
+  bool palette_open = false;
+  bool palette_focus = false;
+  Vec2 palette_pos;
+  std::string palette_filter;
+
+ private:
+  void draw_menu();
+  void draw_prompts();
+  void draw_status();
+  void after_edit_checks();
+  void guard_unsaved(std::function<void()> then);
+  void run_pending();
+  void cancel_button();
+  void apply_load(const fs::path& file, const fs::path& source);
+
+  const Registry& reg_;
+  AppOptions opt_;
+  Document doc_;
+  std::unique_ptr<RunController> runs_;
+  std::unique_ptr<Preview> preview_;
+  std::unique_ptr<RecentFiles> recent_;
+  AutosaveTimer autosave_;
+  CanvasView view_;
+  std::map<std::string, NodeView> states_;
+  std::uint64_t states_gen_ = ~0ull, probed_rev_ = ~0ull;
+  double last_edit_time_ = 0;
+  bool quit_ = false;
+
+  std::string notice_;
+  bool notice_error_ = false;
+  double notice_until_ = 0;
+
+  // Modal prompts.
+  std::function<void()> pending_;  // runs after "discard" or a successful save
+  bool ask_unsaved_ = false, ask_path_ = false, ask_recover_ = false;
+  bool path_for_open_ = false;
+  std::string path_buf_;
+  fs::path recover_file_, recover_autosave_;
+};
+
+// Panels, each in its own file.
+void draw_canvas(App& app);
+void draw_palette(App& app);
+void draw_inspector(App& app);
+
+}  // namespace ibrflow::editor

@@ -1,0 +1,509 @@
+// The node canvas, drawn with ImGui draw lists: nodes with typed, colour-coded
+// pins, links as Bezier curves, pan/zoom, box select, drag to move or link.
+#include "app.h"
+#include "theme.h"
+
+#include <GLFW/glfw3.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace ibrflow::editor {
+namespace {
+
+constexpr float kNodeW = 220, kTitleH = 22, kRowH = 20, kStateH = 20, kPinR = 5.5f;
+
+struct Geometry {
+  const App& app;
+  const CanvasView& v;
+  ImVec2 to_screen(Vec2 p) const {
+    return {v.origin.x + (static_cast<float>(p.x) + v.pan.x) * v.zoom,
+            v.origin.y + (static_cast<float>(p.y) + v.pan.y) * v.zoom};
+  }
+  Vec2 to_canvas(ImVec2 s) const {
+    return {(s.x - v.origin.x) / v.zoom - v.pan.x, (s.y - v.origin.y) / v.zoom - v.pan.y};
+  }
+};
+
+int rows_of(const NodeType* t) {
+  if (!t) return 1;
+  return std::max<int>({1, static_cast<int>(t->inputs.size()), static_cast<int>(t->outputs.size())});
+}
+
+float node_height(const NodeType* t) { return kTitleH + static_cast<float>(rows_of(t)) * kRowH + kStateH + 4; }
+
+ImVec2 pin_pos(const Geometry& g, Vec2 node, int index, bool output) {
+  const ImVec2 o = g.to_screen(node);
+  return {o.x + (output ? kNodeW : 0) * g.v.zoom,
+          o.y + (kTitleH + (static_cast<float>(index) + 0.5f) * kRowH) * g.v.zoom};
+}
+
+int port_index(const std::vector<PortSpec>& ports, const std::string& name) {
+  for (std::size_t i = 0; i < ports.size(); ++i)
+    if (ports[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+float dist2(ImVec2 a, ImVec2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
+
+// llvmpipe's cost grows with triangles, not pixels (about 2 us each on two
+// cores), so curves get as many segments as their length on screen needs.
+void draw_link_curve(ImDrawList* dl, ImVec2 a, ImVec2 b, ImU32 col, float zoom, float thick = 2.0f) {
+  const float dx = std::max(40.0f * zoom, std::abs(b.x - a.x) * 0.5f);
+  const float len = std::abs(b.x - a.x) + std::abs(b.y - a.y) + dx;
+  const int segments = std::clamp(static_cast<int>(len / 24.0f), 4, 32);
+  dl->AddBezierCubic(a, ImVec2(a.x + dx, a.y), ImVec2(b.x - dx, b.y), b, col, std::max(1.0f, thick * zoom), segments);
+}
+
+// Below this zoom pin names and rounded corners are too small to read or see:
+// they are left out, which also keeps the triangle count (llvmpipe's cost) down.
+constexpr float kDetailZoom = 0.6f;
+
+// Nodes the file gives no position: columns by depth from the sources.
+void layout_missing(App& app) {
+  const Graph& g = app.doc().graph();
+  bool missing = false;
+  for (const auto& n : g.nodes)
+    if (!app.doc().position(n.id) && !app.view().auto_pos.count(n.id)) missing = true;
+  if (!missing) return;
+  std::map<std::string, int> depth;
+  for (std::size_t pass = 0; pass < g.nodes.size(); ++pass)
+    for (const auto& l : g.links) depth[l.to.node] = std::max(depth[l.to.node], depth[l.from.node] + 1);
+  std::map<int, int> used;
+  for (const auto& n : g.nodes) {
+    const int d = std::min(depth[n.id], static_cast<int>(g.nodes.size()));
+    if (!app.doc().position(n.id) && !app.view().auto_pos.count(n.id))
+      app.view().auto_pos[n.id] = {d * 270.0, used[d] * 170.0};
+    ++used[d];
+  }
+}
+
+void fit_view(App& app) {
+  CanvasView& v = app.view();
+  const Graph& g = app.doc().graph();
+  v.fit_request = false;
+  if (g.nodes.empty()) {
+    v.pan = {40, 40};
+    v.zoom = 1;
+    return;
+  }
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  for (const auto& n : g.nodes) {
+    const Vec2 p = app.node_pos(n.id);
+    x0 = std::min(x0, p.x);
+    y0 = std::min(y0, p.y);
+    x1 = std::max(x1, p.x + kNodeW);
+    y1 = std::max(y1, p.y + node_height(app.registry().find(n.type)));
+  }
+  const double margin = 40;
+  const double zx = v.size.x / (x1 - x0 + 2 * margin), zy = v.size.y / (y1 - y0 + 2 * margin);
+  v.zoom = static_cast<float>(std::clamp(std::min(zx, zy), 0.25, 1.0));
+  v.pan = {static_cast<float>(-x0 + (v.size.x / v.zoom - (x1 - x0)) * 0.5),
+           static_cast<float>(-y0 + (v.size.y / v.zoom - (y1 - y0)) * 0.5)};
+}
+
+std::string state_text(const NodeView& s) {
+  char buf[64];
+  switch (s.state) {
+    case ViewState::Running:
+      std::snprintf(buf, sizeof buf, "running %3.0f%% ", 100.0 * s.progress);
+      return buf + s.message;
+    case ViewState::Done:
+      std::snprintf(buf, sizeof buf, "done in %.2f s", s.wall_s);
+      return buf;
+    case ViewState::Failed: return "failed: " + s.message;
+    case ViewState::Skipped: return "skipped: " + s.message;
+    default: return std::string(to_string(s.state));
+  }
+}
+
+struct Hit {
+  std::optional<PinRef> pin;
+  std::string node;
+};
+
+class CanvasPass {
+ public:
+  explicit CanvasPass(App& app) : app_(app), g_{app, app.view()} {}
+
+  void draw() {
+    ImDrawList* dl = ImGui::GetWindowDrawList();
+    CanvasView& v = app_.view();
+    v.origin = ImGui::GetCursorScreenPos();
+    v.size = ImGui::GetContentRegionAvail();
+    layout_missing(app_);
+    if (v.fit_request && v.size.x > 50) fit_view(app_);
+    ImGui::InvisibleButton("canvas_bg", v.size,
+                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
+                               ImGuiButtonFlags_MouseButtonMiddle);
+    hovered_ = ImGui::IsItemHovered();
+    dl->PushClipRect(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), true);
+    draw_grid(dl);
+    v.rects.clear();
+    for (const auto& n : app_.doc().graph().nodes) measure(n);
+    const Hit hit = hit_test(ImGui::GetIO().MousePos);
+    app_.hovered_pin = hit.pin;
+    draw_links(dl);
+    for (const auto& n : app_.doc().graph().nodes) draw_node(dl, n, hit);
+    interact(dl, hit);
+    dl->PopClipRect();
+    node_menu();
+  }
+
+ private:
+  void draw_grid(ImDrawList* dl) {
+    const CanvasView& v = app_.view();
+    dl->AddRectFilled(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), theme::kCanvasBg);
+    // Zoomed out, the grid coarsens: a line every few pixels is noise, and
+    // each line crossing a tile makes llvmpipe shade that tile the slow way.
+    float step = 64.0f * v.zoom;
+    while (step < 48.0f) step *= 2;
+    for (float x = std::fmod(v.pan.x * v.zoom, step); x < v.size.x; x += step)
+      dl->AddLine(ImVec2(v.origin.x + x, v.origin.y), ImVec2(v.origin.x + x, v.origin.y + v.size.y), theme::kGrid);
+    for (float y = std::fmod(v.pan.y * v.zoom, step); y < v.size.y; y += step)
+      dl->AddLine(ImVec2(v.origin.x, v.origin.y + y), ImVec2(v.origin.x + v.size.x, v.origin.y + y), theme::kGrid);
+  }
+
+  void measure(const GraphNode& n) {
+    const NodeType* t = app_.registry().find(n.type);
+    const ImVec2 a = g_.to_screen(app_.node_pos(n.id));
+    const float z = app_.view().zoom;
+    app_.view().rects[n.id] = {a, ImVec2(a.x + kNodeW * z, a.y + node_height(t) * z),
+                               ImVec2(a.x + kNodeW * z, a.y + kTitleH * z)};
+  }
+
+  Hit hit_test(ImVec2 m) const {
+    Hit h;
+    const float r2 = (kPinR + 4) * (kPinR + 4) * std::max(1.0f, app_.view().zoom);
+    for (const auto& n : app_.doc().graph().nodes) {
+      const NodeType* t = app_.registry().find(n.type);
+      const auto& rect = app_.view().rects.at(n.id);
+      if (m.x >= rect.min.x && m.x <= rect.max.x && m.y >= rect.min.y && m.y <= rect.max.y) h.node = n.id;
+      if (!t) continue;
+      const Vec2 p = app_.node_pos(n.id);
+      for (std::size_t i = 0; i < t->inputs.size(); ++i)
+        if (dist2(m, pin_pos(g_, p, static_cast<int>(i), false)) < r2) h.pin = PinRef{n.id, t->inputs[i].name, false};
+      for (std::size_t i = 0; i < t->outputs.size(); ++i)
+        if (dist2(m, pin_pos(g_, p, static_cast<int>(i), true)) < r2) h.pin = PinRef{n.id, t->outputs[i].name, true};
+    }
+    return h;
+  }
+
+  std::optional<ImVec2> pin_screen(const std::string& node, const std::string& port, bool output) const {
+    const GraphNode* n = app_.doc().graph().find_node(node);
+    const NodeType* t = n ? app_.registry().find(n->type) : nullptr;
+    if (!t) return std::nullopt;
+    const int i = port_index(output ? t->outputs : t->inputs, port);
+    if (i < 0) return std::nullopt;
+    return pin_pos(g_, app_.node_pos(node), i, output);
+  }
+
+  std::optional<DataType> pin_type(const PinRef& p) const {
+    const GraphNode* n = app_.doc().graph().find_node(p.node);
+    const NodeType* t = n ? app_.registry().find(n->type) : nullptr;
+    const PortSpec* s = t ? (p.output ? t->find_output(p.port) : t->find_input(p.port)) : nullptr;
+    if (!s) return std::nullopt;
+    return s->type;
+  }
+
+  void draw_links(ImDrawList* dl) {
+    for (const auto& l : app_.doc().graph().links) {
+      auto a = pin_screen(l.from.node, l.from.port, true);
+      auto b = pin_screen(l.to.node, l.to.port, false);
+      if (!a || !b) continue;
+      const auto ty = pin_type({l.from.node, l.from.port, true});
+      draw_link_curve(dl, *a, *b, ty ? theme::type_colour(*ty) : theme::kBad, app_.view().zoom);
+    }
+  }
+
+  void draw_node(ImDrawList* dl, const GraphNode& n, const Hit& hit) {
+    const NodeType* t = app_.registry().find(n.type);
+    const auto& r = app_.view().rects.at(n.id);
+    const float z = app_.view().zoom;
+    const float fs = ImGui::GetFontSize() * z;
+    ImFont* font = ImGui::GetFont();
+    const bool selected = app_.doc().selection().count(n.id) != 0;
+    const float round = z >= kDetailZoom ? 6 * z : 0.0f;
+    dl->AddRectFilled(r.min, r.max, theme::kNodeBg, round);
+    dl->AddRectFilled(r.min, r.title_max, t ? theme::category_colour(t->category) : theme::kBad, round,
+                      ImDrawFlags_RoundCornersTop);
+    const ImVec4 clip(r.min.x, r.min.y, r.max.x - 4 * z, r.max.y);
+    const std::string title =
+        z >= kDetailZoom ? n.id + "  " + (t && !t->label.empty() ? t->label : n.type) : n.id;
+    dl->AddText(font, fs, ImVec2(r.min.x + 6 * z, r.min.y + (kTitleH * z - fs) * 0.5f), theme::kTitleText,
+                title.c_str(), nullptr, 0, &clip);
+    dl->AddRect(r.min, r.max, selected ? theme::kSelected : (hit.node == n.id ? theme::kHover : theme::kBorder),
+                round, 0, selected ? 2.5f : 1.0f);
+    if (t) draw_pins(dl, n, *t, font, fs, clip);
+    draw_state(dl, n, r, font, fs, clip);
+  }
+
+  void draw_pins(ImDrawList* dl, const GraphNode& n, const NodeType& t, ImFont* font, float fs, const ImVec4& clip) {
+    const Vec2 p = app_.node_pos(n.id);
+    const float z = app_.view().zoom;
+    auto pin = [&](const PortSpec& s, int i, bool out) {
+      const ImVec2 c = pin_pos(g_, p, i, out);
+      const bool hov = app_.hovered_pin && *app_.hovered_pin == PinRef{n.id, s.name, out};
+      const ImU32 col = theme::type_colour(s.type);
+      const int seg = z >= kDetailZoom ? 12 : 6;
+      if (s.multi) dl->AddRectFilled(ImVec2(c.x - kPinR * z, c.y - kPinR * z), ImVec2(c.x + kPinR * z, c.y + kPinR * z), col);
+      else dl->AddCircleFilled(c, kPinR * z * (hov ? 1.4f : 1.0f), col, seg);
+      if (!out && s.required) dl->AddCircle(c, (kPinR + 2) * z, theme::kTitleText, seg, 1.0f);
+      if (z < kDetailZoom) return;
+      const std::string label = s.name;
+      const ImVec2 ts = font->CalcTextSizeA(fs, FLT_MAX, 0, label.c_str());
+      const ImVec2 tp = out ? ImVec2(c.x - ts.x - 10 * z, c.y - fs * 0.5f) : ImVec2(c.x + 10 * z, c.y - fs * 0.5f);
+      dl->AddText(font, fs, tp, theme::kPortText, label.c_str(), nullptr, 0, &clip);
+    };
+    for (std::size_t i = 0; i < t.inputs.size(); ++i) pin(t.inputs[i], static_cast<int>(i), false);
+    for (std::size_t i = 0; i < t.outputs.size(); ++i) pin(t.outputs[i], static_cast<int>(i), true);
+  }
+
+  void draw_state(ImDrawList* dl, const GraphNode& n, const CanvasView::NodeRect& r, ImFont* font, float fs,
+                  const ImVec4& clip) {
+    const float z = app_.view().zoom;
+    auto it = app_.node_states().find(n.id);
+    const NodeView s = it == app_.node_states().end() ? NodeView{} : it->second;
+    const float y = r.max.y - (kStateH + 2) * z;
+    if (s.state == ViewState::Running) {
+      const float w = (r.max.x - r.min.x - 12 * z) * static_cast<float>(std::clamp(s.progress, 0.0, 1.0));
+      dl->AddRectFilled(ImVec2(r.min.x + 6 * z, y + 2 * z), ImVec2(r.min.x + 6 * z + w, y + (kStateH - 2) * z),
+                        theme::kProgress, 3 * z);
+    }
+    const std::string text = state_text(s);
+    if (z < kDetailZoom) {  // a colour bar says the state; the tooltip has the words
+      dl->AddRectFilled(ImVec2(r.min.x + 6 * z, y + 6 * z), ImVec2(r.max.x - 6 * z, y + 12 * z),
+                        theme::state_colour(s.state));
+    } else {
+      dl->AddText(font, fs * 0.92f, ImVec2(r.min.x + 8 * z, y + 3 * z), theme::state_colour(s.state), text.c_str(),
+                  nullptr, 0, &clip);
+    }
+    const ImVec2 m = ImGui::GetIO().MousePos;
+    if (hovered_ && m.x >= r.min.x && m.x <= r.max.x && m.y >= y && m.y <= r.max.y &&
+        (!s.message.empty() || z < kDetailZoom))
+      ImGui::SetTooltip("%s", text.c_str());
+  }
+
+  void interact(ImDrawList* dl, const Hit& hit) {
+    ImGuiIO& io = ImGui::GetIO();
+    CanvasView& v = app_.view();
+    App::Drag& d = app_.drag;
+    const ImVec2 m = io.MousePos;
+    if (hovered_ && io.MouseWheel != 0) zoom_at(m, io.MouseWheel);
+    if (hovered_ && ImGui::IsMouseClicked(ImGuiMouseButton_Left)) press_left(hit, m);
+    if ((hovered_ || ImGui::IsItemActive()) &&
+        (ImGui::IsMouseDragging(ImGuiMouseButton_Right) || ImGui::IsMouseDragging(ImGuiMouseButton_Middle))) {
+      v.pan.x += io.MouseDelta.x / v.zoom;
+      v.pan.y += io.MouseDelta.y / v.zoom;
+      d.moved = true;
+    }
+    if (hovered_ && ImGui::IsMouseReleased(ImGuiMouseButton_Right)) {
+      if (!d.moved) {
+        if (!hit.node.empty()) {
+          menu_node_ = hit.node;
+          if (!app_.doc().selection().count(hit.node)) app_.doc().select({hit.node});
+          ImGui::OpenPopup("node_menu");
+        } else {
+          app_.open_palette(g_.to_canvas(m));
+        }
+      }
+      d.moved = false;
+    }
+    if (d.kind == App::Drag::Kind::Nodes && ImGui::IsMouseDown(ImGuiMouseButton_Left)) {
+      const Vec2 delta{(m.x - d.start.x) / v.zoom, (m.y - d.start.y) / v.zoom};
+      if (d.moved || std::abs(delta.x) + std::abs(delta.y) > 2 / v.zoom) {
+        std::map<std::string, Vec2> pos;
+        for (const auto& [id, p] : d.start_pos) pos[id] = {p.x + delta.x, p.y + delta.y};
+        app_.doc().set_positions(pos, true);
+        d.moved = true;
+      }
+    }
+    if (d.kind == App::Drag::Kind::Link) drag_link(dl, hit, m);
+    if (d.kind == App::Drag::Kind::Box) {
+      dl->AddRectFilled(d.start, m, theme::kBoxFill);
+      dl->AddRect(d.start, m, theme::kSelected);
+    }
+    if (ImGui::IsMouseReleased(ImGuiMouseButton_Left) && d.kind != App::Drag::Kind::None) release_left(hit, m);
+    if (!hit.pin || d.kind != App::Drag::Kind::None) return;
+    if (auto ty = pin_type(*hit.pin)) {
+      const NodeType* t = app_.registry().find(app_.doc().graph().find_node(hit.pin->node)->type);
+      const PortSpec* s = hit.pin->output ? t->find_output(hit.pin->port) : t->find_input(hit.pin->port);
+      ImGui::SetTooltip("%s.%s : %s%s\n%s%s", hit.pin->node.c_str(), s->name.c_str(),
+                        std::string(to_string(*ty)).c_str(), s->multi ? " (several links)" : "",
+                        s->doc.c_str(), hit.pin->output ? "\nclick: preview this output" : "");
+    }
+  }
+
+  void zoom_at(ImVec2 m, float wheel) {
+    CanvasView& v = app_.view();
+    const Vec2 c = g_.to_canvas(m);
+    v.zoom = std::clamp(v.zoom * std::pow(1.12f, wheel), 0.2f, 2.5f);
+    v.pan = {(m.x - v.origin.x) / v.zoom - static_cast<float>(c.x), (m.y - v.origin.y) / v.zoom - static_cast<float>(c.y)};
+  }
+
+  void press_left(const Hit& hit, ImVec2 m) {
+    App::Drag& d = app_.drag;
+    d = App::Drag{};
+    d.start = m;
+    Document& doc = app_.doc();
+    if (hit.pin) {
+      d.kind = App::Drag::Kind::Link;
+      d.from = *hit.pin;
+      // Dragging from a linked single input picks its link up.
+      if (!hit.pin->output) {
+        const NodeType* t = app_.registry().find(doc.graph().find_node(hit.pin->node)->type);
+        const PortSpec* s = t ? t->find_input(hit.pin->port) : nullptr;
+        for (const auto& l : doc.graph().links)
+          if (s && !s->multi && l.to == Endpoint{hit.pin->node, hit.pin->port}) {
+            d.from = PinRef{l.from.node, l.from.port, true};
+            doc.disconnect(l);
+            break;
+          }
+      }
+      return;
+    }
+    if (!hit.node.empty()) {
+      const bool ctrl = ImGui::GetIO().KeyCtrl || ImGui::GetIO().KeyShift;
+      std::set<std::string> sel = doc.selection();
+      if (ctrl) {
+        if (sel.count(hit.node)) sel.erase(hit.node);
+        else sel.insert(hit.node);
+        doc.select(sel);
+      } else if (!sel.count(hit.node)) {
+        doc.select({hit.node});
+      }
+      d.kind = App::Drag::Kind::Nodes;
+      for (const auto& id : doc.selection()) d.start_pos[id] = app_.node_pos(id);
+      return;
+    }
+    d.kind = App::Drag::Kind::Box;
+  }
+
+  std::optional<Link> link_for(const PinRef& a, const PinRef& b) const {
+    if (a.output == b.output) return std::nullopt;
+    const PinRef& out = a.output ? a : b;
+    const PinRef& in = a.output ? b : a;
+    return Link{{out.node, out.port}, {in.node, in.port}};
+  }
+
+  void drag_link(ImDrawList* dl, const Hit& hit, ImVec2 m) {
+    App::Drag& d = app_.drag;
+    auto from = pin_screen(d.from.node, d.from.port, d.from.output);
+    if (!from) return;
+    ImU32 col = theme::kDragLink;
+    std::optional<Link> l = hit.pin ? link_for(d.from, *hit.pin) : std::nullopt;
+    if (l) {
+      if (check_key_ != to_string(*l) + "#" + std::to_string(app_.doc().revision())) {
+        check_key_ = to_string(*l) + "#" + std::to_string(app_.doc().revision());
+        app_.hover_check = app_.doc().check_link(*l);
+      }
+      col = app_.hover_check->ok ? theme::kGood : theme::kBad;
+      if (!app_.hover_check->ok) ImGui::SetTooltip("refused: %s", app_.hover_check->reason.c_str());
+      else if (app_.hover_check->replaces)
+        ImGui::SetTooltip("replaces %s", to_string(*app_.hover_check->replaces).c_str());
+    }
+    if (d.from.output) draw_link_curve(dl, *from, m, col, app_.view().zoom);
+    else draw_link_curve(dl, m, *from, col, app_.view().zoom);
+  }
+
+  void release_left(const Hit& hit, ImVec2 m) {
+    App::Drag d = std::exchange(app_.drag, App::Drag{});
+    Document& doc = app_.doc();
+    switch (d.kind) {
+      case App::Drag::Kind::Nodes: doc.close_merge(); break;
+      case App::Drag::Kind::Link: {
+        if (hit.pin && *hit.pin == d.from && d.from.output && dist2(m, d.start) < 16) {
+          app_.preview(d.from);
+          break;
+        }
+        if (!hit.pin) break;
+        auto l = link_for(d.from, *hit.pin);
+        if (!l) {
+          app_.notify("a link goes from an output to an input", true);
+          break;
+        }
+        try {
+          doc.connect(*l);
+        } catch (const std::exception& e) {
+          app_.notify(e.what(), true);
+        }
+        break;
+      }
+      case App::Drag::Kind::Box: {
+        const bool add = ImGui::GetIO().KeyCtrl || ImGui::GetIO().KeyShift;
+        const ImVec2 a(std::min(d.start.x, m.x), std::min(d.start.y, m.y));
+        const ImVec2 b(std::max(d.start.x, m.x), std::max(d.start.y, m.y));
+        std::set<std::string> sel;
+        if (dist2(a, b) > 9)
+          for (const auto& [id, r] : app_.view().rects)
+            if (r.max.x >= a.x && r.min.x <= b.x && r.max.y >= a.y && r.min.y <= b.y) sel.insert(id);
+        doc.select(sel, add);
+        break;
+      }
+      default: break;
+    }
+  }
+
+  void node_menu() {
+    if (!ImGui::BeginPopup("node_menu")) return;
+    ImGui::TextDisabled("%s", menu_node_.c_str());
+    if (ImGui::MenuItem("Run to here", "F6", false, !app_.runs().busy())) app_.run({menu_node_});
+    if (ImGui::MenuItem("Duplicate", "Ctrl+D")) app_.duplicate_selection();
+    if (ImGui::MenuItem("Copy", "Ctrl+C")) app_.copy_selection();
+    if (ImGui::MenuItem("Delete", "Del")) app_.delete_selection();
+    const GraphNode* n = app_.doc().graph().find_node(menu_node_);
+    std::vector<Link> links;
+    for (const auto& l : app_.doc().graph().links)
+      if (l.from.node == menu_node_ || l.to.node == menu_node_) links.push_back(l);
+    if (n && !links.empty() && ImGui::BeginMenu("Disconnect")) {
+      for (const auto& l : links)
+        if (ImGui::MenuItem(to_string(l).c_str())) app_.doc().disconnect(l);
+      ImGui::EndMenu();
+    }
+    ImGui::EndPopup();
+  }
+
+  App& app_;
+  Geometry g_;
+  bool hovered_ = false;
+  static inline std::string menu_node_;
+  static inline std::string check_key_;
+};
+
+void handle_keys(App& app) {
+  ImGuiIO& io = ImGui::GetIO();
+  if (io.WantTextInput) return;
+  const bool ctrl = io.KeyCtrl;
+  auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
+  if (ctrl && pressed(GLFW_KEY_Z)) io.KeyShift ? app.redo() : app.undo();
+  else if (ctrl && pressed(GLFW_KEY_Y)) app.redo();
+  else if (ctrl && pressed(GLFW_KEY_C)) app.copy_selection();
+  else if (ctrl && pressed(GLFW_KEY_X)) {
+    app.copy_selection();
+    app.delete_selection();
+  } else if (ctrl && pressed(GLFW_KEY_V)) app.paste();
+  else if (ctrl && pressed(GLFW_KEY_D)) app.duplicate_selection();
+  else if (ctrl && pressed(GLFW_KEY_A)) app.select_all();
+  else if (ctrl && pressed(GLFW_KEY_S)) app.save();
+  else if (ctrl && pressed(GLFW_KEY_N)) app.new_graph();
+  else if (ctrl && pressed(GLFW_KEY_Q)) app.request_quit();
+  else if (pressed(GLFW_KEY_DELETE) || pressed(GLFW_KEY_BACKSPACE)) app.delete_selection();
+  else if (pressed(GLFW_KEY_SPACE)) {
+    const CanvasView& v = app.view();
+    app.open_palette({(io.MousePos.x - v.origin.x) / v.zoom - v.pan.x, (io.MousePos.y - v.origin.y) / v.zoom - v.pan.y});
+  } else if (pressed(GLFW_KEY_F)) app.view().fit_request = true;
+  else if (pressed(GLFW_KEY_F5) && !app.runs().busy()) app.run();
+  else if (pressed(GLFW_KEY_F6) && !app.runs().busy() && app.doc().selection().size() == 1)
+    app.run({*app.doc().selection().begin()});
+  else if (pressed(GLFW_KEY_ESCAPE) && app.runs().busy()) app.cancel_run();
+}
+
+}  // namespace
+
+void draw_canvas(App& app) {
+  CanvasPass(app).draw();
+  if (ImGui::IsWindowFocused(ImGuiFocusedFlags_RootAndChildWindows) && !app.palette_open) handle_keys(app);
+}
+
+}  // namespace ibrflow::editor

@@ -1,0 +1,71 @@
+// Scripted mode (`--script FILE`): one action per line, run through the same
+// App actions as the UI, with frames drawn in between, so CI can build, run,
+// save and screenshot a graph under Xvfb.
+//
+//   # comment                           ${VAR} is replaced by the environment variable
+//   new | open FILE | save [FILE] | quit
+//   header ID DOC                       graph id and doc
+//   input NAME KIND DEFAULT_JSON [DOC]  add a graph input
+//   add TYPE ID X Y                     add a node at canvas position X, Y
+//   delete ID... | select ID... | move ID DX DY
+//   link FROM.OUT [->] TO.IN | unlink FROM.OUT [->] TO.IN
+//   expect_refused FROM.OUT [->] TO.IN [TEXT]   the link is refused (reason contains TEXT)
+//   set NODE.PARAM JSON | reset NODE.PARAM | bind NODE.PARAM INPUT
+//   copy | paste DX DY | duplicate | undo | redo
+//   run [NODE] | wait [SECONDS] | cancel   wait fails if a node failed
+//   expect_state NODE STATE             stale, cached, running, done, failed, ...
+//   expect_nodes N                      the graph has N nodes
+//   preview NODE.PORT | frames N | fit | screenshot FILE.png
+// A failing action stops the script: "FILE:LINE: message", exit code 1.
+#pragma once
+
+#include "app.h"
+
+#include <chrono>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace ibrflow::editor {
+
+struct ScriptLine {
+  int line = 0;
+  std::vector<std::string> words;
+};
+
+// Splits lines into words (double quotes group, backslash escapes inside
+// them) and expands ${VAR}; throws std::runtime_error naming the line.
+std::vector<ScriptLine> parse_script(const std::string& text, const std::string& source);
+
+class ScriptRunner {
+ public:
+  ScriptRunner(App& app, std::vector<ScriptLine> lines, std::string source);
+  // Runs actions until one needs frames drawn (wait, screenshot, frames);
+  // call once per frame before drawing. False once the script has ended.
+  bool step();
+  bool failed() const { return !error_.empty(); }
+  const std::string& error() const { return error_; }
+  // A screenshot to take after this frame is drawn (then cleared).
+  std::optional<std::filesystem::path> take_screenshot();
+
+ private:
+  // Returns false when the action must be resumed on the next frame.
+  bool exec(const ScriptLine& l);
+  bool exec_run(const ScriptLine& l, const std::string& cmd);
+  bool wait_run(const ScriptLine& l);
+  void fail(const ScriptLine& l, const std::string& message);
+
+  App& app_;
+  std::vector<ScriptLine> lines_;
+  std::string source_;
+  std::size_t pc_ = 0;
+  int frames_left_ = -1;  // for frames / screenshot
+  std::optional<std::chrono::steady_clock::time_point> deadline_;
+  std::optional<std::filesystem::path> screenshot_;
+  std::string error_;
+  bool done_ = false;
+  bool shot_requested_ = false;
+};
+
+}  // namespace ibrflow::editor

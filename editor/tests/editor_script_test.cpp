@@ -1,0 +1,193 @@
+// The editor binary under Xvfb: the scripted build of the selective graph from
+// an empty canvas, screenshot mode, script errors, and the frame-time report.
+// Skipped (with a message) where xvfb-run is not installed.
+#include "ibrflow/fsutil.h"
+#include "ibrflow/graph.h"
+#include "ibrflow/registry.h"
+#include "ibrflow/validate.h"
+#include "ibrflow_test/temp_dir.h"
+
+#include <gtest/gtest.h>
+#include <stb_image.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <map>
+
+namespace ibrflow::editor {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSource = IBRFLOW_SOURCE_DIR;
+const fs::path kEditor = IBRFLOW_EDITOR_BIN;
+const fs::path kArtifacts = IBRFLOW_EDITOR_ARTIFACTS;
+
+struct Proc {
+  int code = -1;
+  std::string output;  // stdout + stderr
+};
+
+std::string quote(const fs::path& p) { return "'" + p.string() + "'"; }
+
+Proc sh(const std::string& cmd) {
+  Proc r;
+  FILE* f = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (!f) return r;
+  std::array<char, 4096> buf{};
+  while (std::size_t n = std::fread(buf.data(), 1, buf.size(), f)) r.output.append(buf.data(), n);
+  const int st = ::pclose(f);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+  return r;
+}
+
+bool have_xvfb() { return sh("command -v xvfb-run").code == 0; }
+
+class EditorBinary : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth): editor window tests skipped";
+    fs::create_directories(kArtifacts);
+  }
+  // The editor under a virtual X server, with its own config and cache folders.
+  Proc editor(const std::string& args, const std::string& env = "") const {
+    return sh("cd " + quote(tmp_.path()) + " && env XDG_CONFIG_HOME=" + quote(tmp_ / "config") + " " + env +
+              " xvfb-run -a -s '-screen 0 1600x900x24' " + quote(kEditor) + " --cache " + quote(tmp_ / "cache") + " " + args);
+  }
+  test::TempDir tmp_;
+};
+
+json without_ui(const fs::path& f) {
+  json j = json::parse(read_file(f));
+  j.erase("ui");
+  return j;
+}
+
+struct Image {
+  int w = 0, h = 0;
+  std::vector<unsigned char> rgb;
+  std::array<int, 3> at(int x, int y) const {
+    const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 3;
+    return {rgb[i], rgb[i + 1], rgb[i + 2]};
+  }
+};
+
+Image load_png(const fs::path& f) {
+  Image im;
+  int n = 0;
+  unsigned char* p = stbi_load(f.string().c_str(), &im.w, &im.h, &n, 3);
+  if (!p) throw std::runtime_error("cannot decode " + f.string());
+  im.rgb.assign(p, p + static_cast<std::size_t>(im.w) * static_cast<std::size_t>(im.h) * 3);
+  stbi_image_free(p);
+  return im;
+}
+
+double variance(const Image& im) {
+  double s = 0, s2 = 0;
+  for (unsigned char c : im.rgb) {
+    s += c;
+    s2 += static_cast<double>(c) * c;
+  }
+  const double n = static_cast<double>(im.rgb.size());
+  return s2 / n - (s / n) * (s / n);
+}
+
+// Pixels of the rectangle that differ clearly from its most common colour:
+// on a title bar, the letters of the title.
+int text_pixels(const Image& im, const json& rect) {
+  const int x0 = std::max(0, static_cast<int>(rect[0].get<double>()) + 2);
+  const int y0 = std::max(0, static_cast<int>(rect[1].get<double>()) + 2);
+  const int x1 = std::min(im.w, static_cast<int>(rect[2].get<double>()) - 2);
+  const int y1 = std::min(im.h, static_cast<int>(rect[3].get<double>()) - 2);
+  std::map<std::array<int, 3>, int> counts;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) ++counts[im.at(x, y)];
+  if (counts.empty()) return 0;
+  const auto bg = std::max_element(counts.begin(), counts.end(),
+                                   [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  int n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const auto c = im.at(x, y);
+      if (std::abs(c[0] - bg[0]) + std::abs(c[1] - bg[1]) + std::abs(c[2] - bg[2]) > 120) ++n;
+    }
+  return n;
+}
+
+void expect_screenshot_shows_nodes(const fs::path& png, std::size_t nodes) {
+  const Image im = load_png(png);
+  EXPECT_EQ(im.w, 1600);
+  EXPECT_EQ(im.h, 900);
+  EXPECT_GT(variance(im), 50.0) << "screenshot is blank";
+  fs::path layout = png;
+  layout += ".layout.json";
+  const json l = json::parse(read_file(layout));
+  ASSERT_EQ(l["nodes"].size(), nodes);
+  for (const auto& [id, n] : l["nodes"].items())
+    EXPECT_GT(text_pixels(im, n["title"]), 40) << "node '" << id << "' has no visible title text";
+}
+
+TEST_F(EditorBinary, ScriptBuildsTheSelectiveGraphFromAnEmptyCanvasRunsAndSavesIt) {
+  const fs::path script = kSource / "editor" / "tests" / "scripts" / "selective_preprocess.script";
+  const Proc r = editor("--script " + quote(script), "OUT=" + quote(kArtifacts));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const fs::path saved = kArtifacts / "selective_preprocess.json";
+  const fs::path shipped = kSource / "graphs" / "selective_preprocess.json";
+  EXPECT_EQ(without_ui(saved).dump(2), without_ui(shipped).dump(2));
+
+  Registry reg;
+  reg.load_plugins({IBRFLOW_PLUGIN_DIR}, false);
+  Graph g = load_graph_file(saved);
+  const Validation v = validate_graph(g, reg);
+  EXPECT_TRUE(v.ok()) << v.summary();
+  EXPECT_TRUE(fs::exists(tmp_ / "cache" / "ibr.geometry.planes")) << "the run used the given cache";
+  expect_screenshot_shows_nodes(kArtifacts / "selective_preprocess.png", 5);
+}
+
+TEST_F(EditorBinary, ScreenshotModeOpensAGraphDrawsAndExits) {
+  const fs::path out = kArtifacts / "demo_screenshot.png";
+  const Proc r = editor(quote(kSource / "graphs" / "selective_preprocess.json") + " --screenshot " + quote(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  expect_screenshot_shows_nodes(out, 5);
+}
+
+TEST_F(EditorBinary, AFailingScriptActionNamesItsLineAndExitsOne) {
+  write_file_atomic(tmp_ / "bad.script",
+                    "add ibr.scene.synthetic street 0 0\n"
+                    "add ibr.geometry.planes planes 300 0\n"
+                    "link street.scene -> planes.superpixels\n"
+                    "save never.json\n");
+  const Proc r = editor("--script bad.script");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.output.find("bad.script:3:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("incompatible types"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(tmp_ / "never.json"));
+}
+
+TEST_F(EditorBinary, UnknownGraphFileExitsTwo) {
+  const Proc r = editor("missing.json --screenshot x.png");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
+}
+
+// A 50-node graph of test nodes; the figure itself is read by hand (see the
+// README), this only checks that the report is printed.
+TEST_F(EditorBinary, FrameTimeReportOnAFiftyNodeGraph) {
+  json nodes = json::object(), links = json::array(), ui = json::object();
+  for (int i = 0; i < 50; ++i) {
+    const std::string id = "n" + std::to_string(i);
+    nodes[id] = i == 0 ? json{{"type", "test.const"}, {"version", 1}} : json{{"type", "test.add"}, {"version", 2}};
+    if (i > 0) links.push_back("n" + std::to_string(i - 1) + ".out -> " + id + ".a");
+    ui[id] = {{"pos", {(i % 10) * 260, (i / 10) * 160}}};
+  }
+  write_file_atomic(tmp_ / "fifty.json",
+                    json{{"ibrflow_graph", 1}, {"nodes", nodes}, {"links", links}, {"ui", ui}}.dump(2));
+  const Proc r = editor("fifty.json --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " --frames 40 --report-frame-time");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("frame time: median"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("50 nodes"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace ibrflow::editor
