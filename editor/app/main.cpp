@@ -3,6 +3,7 @@
 #include "script.h"
 #include "window.h"
 
+#include "ibrflow/cache.h"
 #include "ibrflow/fsutil.h"
 
 #include <CLI/CLI.hpp>
@@ -17,18 +18,6 @@ namespace {
 using namespace ibrflow;
 using namespace ibrflow::editor;
 
-// The CLI's cache folder, so the editor and `ibrflow run` share results.
-fs::path default_cache_dir() {
-  auto env = [](const char* n) -> std::string {
-    const char* v = std::getenv(n);
-    return v ? v : "";
-  };
-  if (auto c = env("IBRFLOW_CACHE"); !c.empty()) return c;
-  if (auto x = env("XDG_CACHE_HOME"); !x.empty() && fs::path(x).is_absolute()) return fs::path(x) / "ibrflow";
-  if (auto h = env("HOME"); !h.empty()) return fs::path(h) / ".cache" / "ibrflow";
-  throw std::runtime_error("no cache folder: HOME is not set; pass --cache DIR or set IBRFLOW_CACHE");
-}
-
 int run_main(int argc, char** argv) {
   CLI::App cli{"ibrflow-editor: assemble, tune and run ibrflow graphs visually", "ibrflow-editor"};
   fs::path graph, script_file, screenshot, cache;
@@ -38,7 +27,7 @@ int run_main(int argc, char** argv) {
   cli.add_option("GRAPH", graph, "graph file to open (.json)");
   cli.add_option("--plugin-dir,--plugins", plugin_dirs, "load plugins from DIR first (repeatable); "
                  "then the folder installed with this binary and IBRFLOW_PLUGIN_PATH")->type_name("DIR");
-  cli.add_option("--cache", cache, "cache folder (default: as `ibrflow run`)");
+  cli.add_option("--cache", cache, "cache folder (default: as `ibrflow run`, shared with it)");
   cli.add_option("--jobs", jobs, "nodes run in parallel (0: all cores)");
   cli.add_option("--script", script_file, "run the actions of FILE (see editor/app/script.h), then exit");
   cli.add_option("--screenshot", screenshot, "draw a few frames, write the window as PNG and exit");
