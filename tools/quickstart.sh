@@ -11,8 +11,9 @@ case "$mode" in
   demo)
     cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
     cmake --build "$build"
-    # The default graph: selective-IBR preprocessing on the embedded synthetic street.
-    "$build/bin/ibrflow" run graphs/selective_preprocess.json --out out/demo
+    # The default graph: selective IBR on the embedded synthetic street (preprocessing,
+    # Bayesian labels, held-out renders, metrics).
+    "$build/bin/ibrflow" run graphs/selective_ibr.json --out out/demo
     echo "quickstart: outputs are in $(pwd)/out/demo/<node>/<port>/ (run report: out/demo/run_report.json)"
     ;;
   test)

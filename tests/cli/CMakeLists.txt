@@ -14,3 +14,15 @@ target_compile_definitions(ibrflow_cli_tests PRIVATE
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin plugin_image)
 gtest_discover_tests(ibrflow_cli_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 60)
+
+# The shipped selective-IBR graph end to end (slower: its own binary and timeout).
+add_executable(ibrflow_selective_graph_tests cli_harness.cpp selective_graph_test.cpp)
+target_link_libraries(ibrflow_selective_graph_tests PRIVATE GTest::gtest_main GTest::gmock
+  nlohmann_json::nlohmann_json)
+target_compile_definitions(ibrflow_selective_graph_tests PRIVATE
+  IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
+  IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
+  IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(ibrflow_selective_graph_tests ibrflow testnodes_plugin plugin_selective
+  plugin_synthetic plugin_eval)
+gtest_discover_tests(ibrflow_selective_graph_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 400)

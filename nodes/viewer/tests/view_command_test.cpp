@@ -1,0 +1,83 @@
+// `ibrflow view` end to end under a virtual display: the shipped selective
+// graph is computed into a fresh cache, a few scripted frames are drawn in a
+// real GLFW window and the screenshot must show a rendered street.
+#include "ibrflow_test/temp_dir.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+
+namespace {
+
+struct Result {
+  int code = -1;
+  std::string out;
+};
+
+Result shell(const std::string& cmd) {
+  Result r;
+  FILE* p = popen((cmd + " 2>&1").c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), static_cast<int>(buf.size()), p)) r.out += buf.data();
+  const int st = pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+std::string display_prefix() {
+  if (std::getenv("DISPLAY")) return "";
+  if (shell("command -v xvfb-run").code == 0) return "xvfb-run -a -s '-screen 0 640x480x24' ";
+  return {};
+}
+
+bool can_show() { return std::getenv("DISPLAY") || shell("command -v xvfb-run").code == 0; }
+
+const std::string kBin = IBRFLOW_CLI_BIN;
+const std::string kGraph = std::string(IBRFLOW_SOURCE_DIR) + "/graphs/selective_ibr.json";
+
+}  // namespace
+
+TEST(ViewCommand, ScriptedFramesWriteANonBlankScreenshot) {
+  if (!can_show()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: cannot open a window";
+  ibrflow::test::TempDir t;
+  const std::string png = (t / "view.png").string();
+  const Result r = shell(display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "cache").string() +
+                         " --set superpixels=300 --frames 4 --method Selective --screenshot " + png);
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("Selective per_frame: 4 frames"), std::string::npos) << r.out;
+  const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
+  ASSERT_FALSE(img.empty()) << "no screenshot at " << png;
+  EXPECT_EQ(img.cols, 320);
+  EXPECT_EQ(img.rows, 240);
+  cv::Scalar mean, dev;
+  cv::meanStdDev(img, mean, dev);
+  EXPECT_GT(dev[0] + dev[1] + dev[2], 30.0) << "the screenshot is (nearly) flat";
+  // Most pixels come from the street, not the black clear colour.
+  cv::Mat grey;
+  cv::extractChannel(img, grey, 1);
+  EXPECT_GT(cv::countNonZero(grey > 8), static_cast<int>(0.6 * static_cast<double>(img.total())));
+}
+
+TEST(ViewCommand, BadArgumentsAreNamed) {
+  const Result r = shell(kBin + " view " + kGraph + " --frames x");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("--frames needs a non-negative integer, got 'x'"), std::string::npos) << r.out;
+  const Result m = shell(kBin + " view");
+  EXPECT_EQ(m.code, 1);
+  EXPECT_NE(m.out.find("no GRAPH given"), std::string::npos) << m.out;
+  const Result s = shell(kBin + " view " + kGraph + " --screenshot a.png");
+  EXPECT_NE(s.out.find("--screenshot needs --frames"), std::string::npos) << s.out;
+}
+
+TEST(ViewCommand, UnknownRenderNodeIsNamed) {
+  ibrflow::test::TempDir t;
+  const Result r = shell(kBin + " view " + kGraph + " --cache " + (t / "c").string() + " --node nope --frames 1");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("has no node 'nope'"), std::string::npos) << r.out;
+}

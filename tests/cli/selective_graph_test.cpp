@@ -1,0 +1,67 @@
+// The shipped selective-IBR graph, headless through the CLI on the embedded
+// synthetic street: held-out renders, label images and the proportions table
+// are exported, the labels follow the materials as in the thesis (planes on
+// facades, warps on vegetation and the car), and the renders match the
+// held-out photos.
+#include "cli_harness.h"
+
+#include <fstream>
+
+namespace ibrflow::clitest {
+namespace {
+
+const fs::path kGraph = fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / "selective_ibr.json";
+
+// materials.csv: material,superpixels,FPLAN %,PLAN %,SWARP %,none %
+std::map<std::string, std::vector<double>> read_materials(const fs::path& file) {
+  std::map<std::string, std::vector<double>> out;
+  std::ifstream in(file);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    std::vector<double> v;
+    std::stringstream s(line);
+    std::string name, cell;
+    std::getline(s, name, ',');
+    while (std::getline(s, cell, ',')) v.push_back(std::stod(cell));
+    out[name] = v;
+  }
+  return out;
+}
+
+TEST_F(CliTest, SelectiveGraphExportsRendersLabelImagesAndProportions) {
+  const json r = run_json(quote(kGraph), "--out sel");
+  EXPECT_EQ(r.at("ok"), true);
+  const fs::path out = dir() / "sel";
+  // Label images (Fig. 3.9) and the Table 3.1 proportions.
+  const json labels = json::parse(read_text(out / "labels/labels/labels.json"));
+  ASSERT_EQ(labels.at("views").size(), 12u);
+  for (const auto& v : labels.at("views"))
+    EXPECT_TRUE(fs::exists(out / "labels/labels" / v.at("image").get<std::string>()));
+  EXPECT_TRUE(fs::exists(out / "labels/labels/proportions.csv"));
+  const json& p = labels.at("proportions");
+  const double planar = p.at("FPLAN").at("mean").get<double>() + p.at("PLAN").at("mean").get<double>();
+  EXPECT_GT(planar, 50.0) << "the cheap methods should win most superpixels";
+  EXPECT_GT(p.at("SWARP").at("mean").get<double>(), 5.0);
+
+  const auto m = read_materials(out / "labels/labels/materials.csv");
+  ASSERT_TRUE(m.count("facade") && m.count("vegetation") && m.count("car_window"));
+  auto planar_of = [&](const std::string& k) { return m.at(k)[1] + m.at(k)[2]; };
+  EXPECT_GT(planar_of("facade"), m.at("facade")[3]) << "facades: mostly planar";
+  EXPECT_GT(m.at("vegetation")[3], planar_of("vegetation")) << "vegetation: mostly SWARP";
+  EXPECT_GT(m.at("car_window")[3], planar_of("car_window")) << "car windows: mostly SWARP";
+
+  // Held-out renders with frame times, scored against the photos.
+  const json renders = json::parse(read_text(out / "render/renders/renders.json"));
+  EXPECT_EQ(renders.at("method"), "Selective");
+  ASSERT_EQ(renders.at("frames").size(), 4u);
+  for (const auto& f : renders.at("frames"))
+    EXPECT_TRUE(fs::exists(out / "render/renders" / f.at("image").get<std::string>()));
+  EXPECT_GT(renders.at("timing").at("frame_ms_median").get<double>(), 0.0);
+  const json metrics = json::parse(read_text(out / "metrics/metrics/metrics.json"));
+  EXPECT_GT(metrics.at("values").at("psnr").get<double>(), 20.0);
+  EXPECT_GT(metrics.at("values").at("coverage").get<double>(), 0.9);
+}
+
+}  // namespace
+}  // namespace ibrflow::clitest
