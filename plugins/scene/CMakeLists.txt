@@ -1,2 +1,3 @@
-ibrflow_add_plugin(plugin_scene SOURCES plugin.cpp LINK ibrflow_scene_import ibrflow_scene_colmap_nodes)
+ibrflow_add_plugin(plugin_scene SOURCES plugin.cpp LINK ibrflow_scene_import ibrflow_scene_colmap_nodes
+  ibrflow_scene_split)
 set_target_properties(plugin_scene PROPERTIES OUTPUT_NAME scene)

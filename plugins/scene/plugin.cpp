@@ -1,11 +1,13 @@
-// The scene plugin (scene.so): scene import and COLMAP nodes and the
+// The scene plugin (scene.so): scene import, COLMAP and split nodes and the
 // `ibrflow scene` command. One register_* call per scene node family.
 #include "ibrflow/plugin.h"
 #include "ibrflow/scene_colmap/nodes.h"
 #include "ibrflow/scene_import/nodes.h"
+#include "ibrflow/scene_split/nodes.h"
 
 IBRFLOW_PLUGIN("scene") {
   ibrflow::register_scene_import_nodes(registry);
   ibrflow::scene_colmap::register_scene_colmap_nodes(registry);
+  ibrflow::register_scene_split_nodes(registry);
   ibrflow::register_scene_command(registry);
 }

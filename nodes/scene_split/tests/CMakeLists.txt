@@ -1,0 +1,3 @@
+add_executable(ibrflow_scene_split_tests split_test.cpp)
+target_link_libraries(ibrflow_scene_split_tests PRIVATE ibrflow_scene_split ibrflow_testutil opencv_core)
+gtest_discover_tests(ibrflow_scene_split_tests TEST_PREFIX "scene_split." DISCOVERY_TIMEOUT 30)
