@@ -108,8 +108,20 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     Context ctx(g, n, t, resolve_params(g, n, t), staging, inputs, cancel, on_progress);
     t.run(ctx);
     ctx.check_cancel();
+    // Every output says what made it and at what cost, so reports downstream
+    // (benchmarks) can attribute time without the run report.
+    const json producer = {
+        {"node", n.id},
+        {"type", t.id},
+        {"version", t.version},
+        {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+        {"cpu_s", thread_cpu_seconds() - c0},
+        {"peak_rss_mb", peak_rss_mb()}};
     for (auto& [port, w] : ctx.writers())
-      if (!w.finished()) w.finish();
+      if (!w.finished()) {
+        w.meta()["producer"] = producer;
+        w.finish();
+      }
     ctx.close_log();
     fs::remove_all(staging / "scratch");
     r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

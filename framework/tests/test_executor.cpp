@@ -278,3 +278,18 @@ TEST_F(Executor_, ReportHasStatsPerNode) {
     EXPECT_GT(n.at("peak_rss_mb").get<double>(), 0);
   }
 }
+
+TEST_F(Executor_, EveryOutputRecordsItsProducerAndCost) {
+  Graph g = test::graph_from(kGraph);
+  auto r = run(g);
+  ASSERT_TRUE(r.ok());
+  const Artifact a = Artifact::open(r.find("s2")->outputs.at("out"));
+  const json& p = a.meta().at("producer");
+  EXPECT_EQ(p.at("node"), "s2");
+  EXPECT_EQ(p.at("type"), "test.add");
+  EXPECT_EQ(p.at("version"), 2);
+  EXPECT_GE(p.at("wall_s").get<double>(), 0.0);
+  EXPECT_GE(p.at("cpu_s").get<double>(), 0.0);
+  EXPECT_GT(p.at("peak_rss_mb").get<double>(), 0.0);
+  EXPECT_FALSE(a.verify().has_value());
+}
