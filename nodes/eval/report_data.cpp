@@ -139,6 +139,20 @@ sorted_json speedups(const std::vector<RunSummary>& runs) {
   return s;
 }
 
+void add_preprocess(ReportData& d, const Artifact& a, int training_views) {
+  if (!a.meta().contains("producer") || !a.meta()["producer"].is_object()) return;
+  const json& p = a.meta()["producer"];
+  auto num = [&](const char* k) { return p.contains(k) && p[k].is_number() ? p[k].get<double>() : 0.0; };
+  const std::string type = p.contains("type") && p["type"].is_string() ? p["type"].get<std::string>() : "?";
+  const double views = training_views > 0 ? training_views : 1;
+  d.preprocess[type] = {{"node", p.value("node", std::string())},
+                        {"seconds", num("wall_s")},
+                        {"cpu_seconds", num("cpu_s")},
+                        {"seconds_per_view", num("wall_s") / views},
+                        {"peak_rss_mb", num("peak_rss_mb")}};
+  d.producers_peak_rss_mb = std::max(d.producers_peak_rss_mb, num("peak_rss_mb"));
+}
+
 sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   sorted_json methods = sorted_json::object(), pareto = sorted_json::array();
   for (const auto& r : d.runs) {
@@ -157,7 +171,9 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   }
   sorted_json j = {{"ibrflow_report", 1},       {"scene", d.scene},       {"views", d.views},
                    {"views_held_out", d.views.size()}, {"methods", methods}, {"pareto", pareto},
-                   {"speedup", speedups(d.runs)}, {"peak_rss_mb", peak_rss_mb}};
+                   {"speedup", speedups(d.runs)},
+                   {"peak_rss_mb", std::max(peak_rss_mb, d.producers_peak_rss_mb)},
+                   {"preprocess", d.preprocess}};
   if (d.labels) {
     j["label_proportions"] = d.labels->summary;
     sorted_json per_view = sorted_json::array();

@@ -207,6 +207,19 @@ std::string strips(const ReportData& d, const HtmlImages& im) {
   return s;
 }
 
+std::string preprocess_table(const ReportData& d) {
+  std::string s = "<table><thead><tr><th>node type</th><th>node</th><th>s per view</th><th>s</th>"
+                  "<th>peak RSS MB</th></tr></thead><tbody>";
+  for (const auto& [type, p] : d.preprocess.items()) {
+    char b[160];
+    std::snprintf(b, sizeof b, "<td>%.3f</td><td>%.2f</td><td>%.0f</td>", p.value("seconds_per_view", 0.0),
+                  p.value("seconds", 0.0), p.value("peak_rss_mb", 0.0));
+    s += "<tr><td>" + html_escape(type) + "</td><td>" + html_escape(p.value("node", std::string())) + "</td>" + b +
+         "</tr>";
+  }
+  return s + "</tbody></table>";
+}
+
 }  // namespace
 
 std::string report_html(const ReportData& d, const HtmlImages& im) {
@@ -217,6 +230,7 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.labels) s += "<h2>Label proportions</h2>" + label_table(*d.labels) + "\n";
   s += "<h2>Frame rates and speed-up</h2>" + frame_rate_table(d) + "\n";
   s += "<h2>Quality</h2>" + quality_table(d) + "\n";
+  if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

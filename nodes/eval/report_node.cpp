@@ -33,6 +33,14 @@ std::string strip_uri(const cv::Mat& image, int width) {
   return png_data_uri(image::resize_image(image, image::resized_size(image.size(), image::ResizeMode::Width, 1, width)));
 }
 
+// Renders and metrics are not preprocessing, but their producers' peak RSS
+// counts towards the pipeline's.
+void add_preprocess_peak(ReportData& d, const Artifact& a) {
+  if (a.meta().contains("producer") && a.meta()["producer"].contains("peak_rss_mb") &&
+      a.meta()["producer"]["peak_rss_mb"].is_number())
+    d.producers_peak_rss_mb = std::max(d.producers_peak_rss_mb, a.meta()["producer"]["peak_rss_mb"].get<double>());
+}
+
 std::string link_name(const char* port, std::size_t i) {
   return "input '" + std::string(port) + "' #" + std::to_string(i + 1);
 }
@@ -128,6 +136,15 @@ void run_report(NodeContext& ctx) {
     }
   }
 
+  // Preprocessing time per node type, per training view.
+  int training_views = 0;
+  if (ctx.has_input("scene")) training_views = static_cast<int>(data::read_scene(ctx.input("scene")).cameras.size());
+  else if (d.labels) training_views = static_cast<int>(d.labels->views.size());
+  for (const char* port : {"scene", "superpixels", "depth_samples", "planes", "labels"})
+    for (const Artifact* a : ctx.inputs(port)) add_preprocess(d, *a, training_views);
+  for (const Artifact* a : metrics) add_preprocess_peak(d, *a);
+  for (const Artifact* a : renders) add_preprocess_peak(d, *a);
+
   ArtifactWriter& out = ctx.output("report");
   out.write_text("report.json", report_json(d, process_peak_rss_mb()).dump(2) + "\n");
   out.write_text("report.csv", report_csv(d));
@@ -146,8 +163,9 @@ NodeType report_node() {
       .category("eval")
       .doc("Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
            "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
-           "front, label proportions, peak_rss_mb of this process as a lower bound of the pipeline's "
-           "peak), report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
+           "front, label proportions, preprocess.<type>.seconds_per_view from the linked preprocessing "
+           "outputs, peak_rss_mb (the highest of this process and every linked producer)), "
+           "report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
            "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
            "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
            "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
@@ -157,6 +175,12 @@ NodeType report_node() {
                    "optional: the renders of each run, in the metrics' order, for the strips", false)
       .input("labels", DataType::Labels, "optional: the Bayesian labels, for the proportions and label maps", false)
       .input("reference", DataType::Scene, "optional: the held-out views, for the ground truth in the strips", false)
+      .input("scene", DataType::Scene,
+             "optional: the training scene (view count and its producer's time, for preprocess.*)", false)
+      .input("superpixels", DataType::Superpixels, "optional: for the segmentation's time per view", false)
+      .multi_input("depth_samples", DataType::DepthSamples,
+                   "optional: depth samples and synthesis outputs, for their times per view", false)
+      .input("planes", DataType::Planes, "optional: for the plane fitting's time per view", false)
       .output("report", DataType::Report, "report.json, report.csv, report.html")
       .param_string("scene_name", "",
                     "scene name in the report; empty takes the reference scene's source, else the metrics'")

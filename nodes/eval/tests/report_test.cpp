@@ -2,6 +2,7 @@
 #include "ibrflow/eval/report.h"
 
 #include "ibrflow/node.h"
+#include "ibrflow_test/temp_dir.h"
 
 #include <gtest/gtest.h>
 
@@ -111,4 +112,29 @@ TEST(Report, JsonCsvAndHtmlOfConstructedData) {
   EXPECT_EQ(html.find("street <1>"), std::string::npos);
   EXPECT_NE(html.find("ground truth (no image)"), std::string::npos);
   EXPECT_EQ(html.find("<img"), std::string::npos);
+}
+
+TEST(Report, PreprocessTimesComeFromProducerRecordsPerTrainingView) {
+  ibrflow::test::TempDir t;
+  ibrflow::ArtifactWriter w(t / "planes", ibrflow::DataType::Planes);
+  w.write_text("x.txt", "x");
+  w.meta()["producer"] = {{"node", "planes"}, {"type", "ibr.geometry.planes"}, {"wall_s", 2.0},
+                          {"cpu_s", 3.0}, {"peak_rss_mb", 512.0}};
+  const ibrflow::Artifact a = w.finish();
+  ibrflow::ArtifactWriter bare(t / "bare", ibrflow::DataType::Planes);
+  bare.write_text("x.txt", "x");
+  const ibrflow::Artifact b = bare.finish();
+  ReportData d;
+  add_preprocess(d, a, 4);
+  add_preprocess(d, b, 4);  // no producer record: skipped
+  ASSERT_EQ(d.preprocess.size(), 1u);
+  EXPECT_DOUBLE_EQ(d.preprocess["ibr.geometry.planes"]["seconds_per_view"].get<double>(), 0.5);
+  EXPECT_EQ(d.preprocess["ibr.geometry.planes"]["node"], "planes");
+  EXPECT_DOUBLE_EQ(d.producers_peak_rss_mb, 512.0);
+  const auto j = report_json(d, 100.0);
+  EXPECT_DOUBLE_EQ(j["peak_rss_mb"].get<double>(), 512.0);
+  EXPECT_DOUBLE_EQ(j["preprocess"]["ibr.geometry.planes"]["seconds"].get<double>(), 2.0);
+  ReportData z;
+  add_preprocess(z, a, 0);  // unknown view count: per view = total, not a division by zero
+  EXPECT_DOUBLE_EQ(z.preprocess["ibr.geometry.planes"]["seconds_per_view"].get<double>(), 2.0);
 }

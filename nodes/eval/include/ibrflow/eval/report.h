@@ -63,7 +63,16 @@ struct ReportData {
   std::vector<std::string> views;  // held-out views, in reference order
   std::vector<RunSummary> runs;
   std::optional<LabelSummary> labels;
+  // Preprocessing cost per node type from the producer records of the linked
+  // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
+  // "peak_rss_mb"}}; views = the training views.
+  sorted_json preprocess = sorted_json::object();
+  double producers_peak_rss_mb = 0;  // highest peak RSS any linked producer recorded
 };
+
+// Adds the producer record of one artifact (its meta "producer", written by
+// the executor) to d.preprocess; artifacts without one are skipped.
+void add_preprocess(ReportData& d, const Artifact& a, int training_views);
 
 // Frame-rate ratios from median frame times, each present only when both runs
 // are: selective_over_swarp (SWARP ms / Selective ms = Selective FPS over
