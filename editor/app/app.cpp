@@ -183,7 +183,20 @@ void App::run(std::vector<std::string> targets) {
     return;
   }
   std::string why;
-  if (!runs_->start(doc_.graph(), std::move(targets), &why)) notify(why, true);
+  if (!start_run(doc_.graph(), std::move(targets), &why)) notify(why, true);
+}
+
+bool App::start_run(const Graph& g, std::vector<std::string> targets, std::string* why) {
+  const bool whole = targets.empty();
+  if (!runs_->start(g, std::move(targets), why)) return false;
+  // A whole run reports every node: a cache probe of this revision queued
+  // behind it would only repeat that (and, for a run with --set overrides,
+  // relabel its results stale). A partial run leaves others to the probe.
+  if (whole) {
+    probed_rev_ = doc_.revision();
+    last_edit_time_ = 0;
+  }
+  return true;
 }
 
 void App::delete_selection() {

@@ -189,6 +189,12 @@ void node_panel(App& app, const GraphNode& n) {
   ImGui::TextDisabled("%s", t->doc.c_str());
   ImGui::PopTextWrapPos();
   node_state(app, n);
+  bool exported = app.doc().exported(n.id);
+  if (ImGui::Checkbox("export its outputs", &exported))
+    app.guarded([&] { app.doc().set_exported(n.id, exported); });
+  if (ImGui::IsItemHovered())
+    ImGui::SetTooltip("listed in the graph's \"exports\": `ibrflow run` copies its outputs to the output folder\n"
+                      "besides those of the sinks");
   ImGui::Separator();
   if (t->params.empty()) ImGui::TextDisabled("no params");
   else if (ImGui::BeginTable("params", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {

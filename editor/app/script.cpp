@@ -162,9 +162,20 @@ bool ScriptRunner::exec_run(const ScriptLine& l, const std::string& cmd) {
   if (cmd == "run") {
     const Validation v = doc.validate();
     if (!v.ok()) throw std::runtime_error("the graph does not validate:\n" + v.summary());
-    std::vector<std::string> targets(l.words.begin() + 1, l.words.end());
+    // --set changes only the graph this run gets: a test runs a smaller
+    // scene and still saves the document it built.
+    Graph g = doc.graph();
+    std::vector<std::string> targets;
+    for (std::size_t i = 1; i < l.words.size(); ++i) {
+      if (l.words[i] != "--set") {
+        targets.push_back(l.words[i]);
+        continue;
+      }
+      if (++i == l.words.size()) throw std::runtime_error("usage: run [--set NODE.PARAM=VALUE | INPUT=VALUE]... [NODE]...");
+      apply_override(g, app_.registry(), l.words[i]);
+    }
     std::string why;
-    if (!app_.runs().start(doc.graph(), targets, &why)) throw std::runtime_error(why);
+    if (!app_.start_run(g, targets, &why)) throw std::runtime_error(why);
     return true;
   }
   if (cmd == "wait") return wait_run(l);
@@ -240,6 +251,9 @@ bool ScriptRunner::exec(const ScriptLine& l) {
     need(2, "bind NODE.PARAM INPUT");
     const auto [n, p] = dotted(w[1]);
     doc.bind_param(n, p, w[2]);
+  } else if (cmd == "export" || cmd == "unexport") {
+    need(1, "export NODE... | unexport NODE...");
+    for (std::size_t i = 1; i < w.size(); ++i) doc.set_exported(w[i], cmd == "export");
   } else if (cmd == "copy") {
     app_.clipboard = doc.copy(doc.selection());
   } else if (cmd == "paste") {

@@ -11,8 +11,10 @@
 //   link FROM.OUT [->] TO.IN | unlink FROM.OUT [->] TO.IN
 //   expect_refused FROM.OUT [->] TO.IN [TEXT]   the link is refused (reason contains TEXT)
 //   set NODE.PARAM JSON | reset NODE.PARAM | bind NODE.PARAM INPUT
+//   export NODE... | unexport NODE...   the graph's "exports" list
 //   copy | paste DX DY | duplicate | undo | redo
-//   run [NODE] | wait [SECONDS] | cancel   wait fails if a node failed
+//   run [--set NODE.PARAM=V | INPUT=V]... [NODE]...   --set: this run only, not the document
+//   wait [SECONDS] | cancel             wait fails if a node failed
 //   expect_state NODE STATE             stale, cached, running, done, failed, ...
 //   expect_nodes N                      the graph has N nodes
 //   preview NODE.PORT | frames N | fit | screenshot FILE.png

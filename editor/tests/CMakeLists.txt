@@ -26,9 +26,13 @@ if(TARGET ibrflow-editor)
     IBRFLOW_EDITOR_ARTIFACTS="${PROJECT_BINARY_DIR}/test-artifacts/editor"
     IBRFLOW_PLUGIN_DIR="${IBRFLOW_PLUGIN_OUTPUT_DIR}"
     IBRFLOW_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/ibrflow/test-plugins")
-  # The selective and synthetic plugins come from the full build (not listed, so
-  # that a half-built plugin elsewhere does not stop the editor from building).
   add_dependencies(ibrflow_editor_binary_tests ibrflow-editor testnodes_plugin)
+  # The plugins the scripted graph and its validation load.
+  foreach(plugin plugin_selective plugin_synthetic plugin_eval plugin_image)
+    if(TARGET ${plugin})
+      add_dependencies(ibrflow_editor_binary_tests ${plugin})
+    endif()
+  endforeach()
   gtest_discover_tests(ibrflow_editor_binary_tests TEST_PREFIX "editor." PROPERTIES TIMEOUT 120
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()

@@ -231,7 +231,7 @@ TEST_F(DocumentTest, SaveLoadRoundTripsByteForByte) {
 }
 
 TEST_F(DocumentTest, ShippedGraphsRoundTripThroughTheSerializer) {
-  for (const char* name : {"demo.json", "selective_preprocess.json"}) {
+  for (const char* name : {"demo.json", "selective_preprocess.json", "selective_ibr.json"}) {
     const fs::path f = fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / name;
     const std::string text = read_file(f);
     Document d(reg_);
@@ -240,6 +240,32 @@ TEST_F(DocumentTest, ShippedGraphsRoundTripThroughTheSerializer) {
     ASSERT_TRUE(d.dirty());
     EXPECT_EQ(d.serialize(), text) << name;
   }
+}
+
+TEST_F(DocumentTest, ExportsAreEditedInFileOrderUndoneAndDroppedWithTheirNode) {
+  Document d(reg_);
+  d.add_node("test.const", {}, "a");
+  d.add_node("test.add", {}, "b");
+  d.set_exported("b", true);
+  d.set_exported("a", true);
+  EXPECT_EQ(d.graph().exports, (std::vector<std::string>{"b", "a"})) << "appended, not sorted";
+  const auto rev = d.revision();
+  d.set_exported("a", true);
+  EXPECT_EQ(d.revision(), rev) << "exporting an exported node is no edit";
+  EXPECT_TRUE(d.exported("a"));
+  EXPECT_EQ(d.undo_label(), "export a");
+  d.undo();
+  EXPECT_FALSE(d.exported("a"));
+  d.redo();
+  d.remove_nodes({"b"});
+  EXPECT_EQ(d.graph().exports, (std::vector<std::string>{"a"}));
+  EXPECT_TRUE(d.validate().ok()) << d.validate().summary();
+  d.set_exported("a", false);
+  EXPECT_TRUE(d.graph().exports.empty());
+  EXPECT_THAT(error_of<EditError>([&] { d.set_exported("zz", true); }), HasSubstr("zz"));
+  d.set_exported("a", true);
+  d.save(tmp_ / "e.json");
+  EXPECT_EQ(load_graph_file(tmp_ / "e.json").exports, (std::vector<std::string>{"a"}));
 }
 
 TEST_F(DocumentTest, LoadingGarbageThrowsAndKeepsTheDocument) {

@@ -58,8 +58,11 @@ class EditorBinary : public ::testing::Test {
   test::TempDir tmp_;
 };
 
-json without_ui(const fs::path& f) {
-  json j = json::parse(read_file(f));
+// The graph as data: object keys unordered (the editor writes nodes in the
+// order they were added, the shipped file alphabetically), arrays (links,
+// exports) in order, positions left out.
+nlohmann::json without_ui(const fs::path& f) {
+  nlohmann::json j = nlohmann::json::parse(read_file(f));
   j.erase("ui");
   return j;
 }
@@ -129,20 +132,21 @@ void expect_screenshot_shows_nodes(const fs::path& png, std::size_t nodes) {
 }
 
 TEST_F(EditorBinary, ScriptBuildsTheSelectiveGraphFromAnEmptyCanvasRunsAndSavesIt) {
-  const fs::path script = kSource / "editor" / "tests" / "scripts" / "selective_preprocess.script";
+  const fs::path script = kSource / "editor" / "tests" / "scripts" / "selective_ibr.script";
   const Proc r = editor("--script " + quote(script), "OUT=" + quote(kArtifacts));
   ASSERT_EQ(r.code, 0) << r.output;
-  const fs::path saved = kArtifacts / "selective_preprocess.json";
-  const fs::path shipped = kSource / "graphs" / "selective_preprocess.json";
+  const fs::path saved = kArtifacts / "selective_ibr.json";
+  const fs::path shipped = kSource / "graphs" / "selective_ibr.json";
   EXPECT_EQ(without_ui(saved).dump(2), without_ui(shipped).dump(2));
+  EXPECT_EQ(load_graph_file(saved).exports, (std::vector<std::string>{"labels", "render"}));
 
   Registry reg;
   reg.load_plugins({IBRFLOW_PLUGIN_DIR}, false);
   Graph g = load_graph_file(saved);
   const Validation v = validate_graph(g, reg);
   EXPECT_TRUE(v.ok()) << v.summary();
-  EXPECT_TRUE(fs::exists(tmp_ / "cache" / "ibr.geometry.planes")) << "the run used the given cache";
-  expect_screenshot_shows_nodes(kArtifacts / "selective_preprocess.png", 5);
+  EXPECT_TRUE(fs::exists(tmp_ / "cache" / "ibr.eval.metrics")) << "the run used the given cache";
+  expect_screenshot_shows_nodes(kArtifacts / "selective_ibr.png", 8);
 }
 
 TEST_F(EditorBinary, ScreenshotModeOpensAGraphDrawsAndExits) {

@@ -203,6 +203,7 @@ void Document::remove_nodes(const std::set<std::string>& ids) {
          std::erase_if(g.links, [&](const Link& l) {
            return ids.count(l.from.node) != 0 || ids.count(l.to.node) != 0;
          });
+         std::erase_if(g.exports, [&](const std::string& e) { return ids.count(e) != 0; });
          for (const auto& id : ids)
            if (g.ui.is_object()) g.ui.erase(id);
        });
@@ -339,6 +340,20 @@ void Document::set_header(const std::string& id, const std::string& doc) {
     g.id = id;
     g.doc = doc;
   });
+}
+
+void Document::set_exported(const std::string& node, bool on) {
+  node_or_throw(node);
+  if (exported(node) == on) return;  // nothing to undo
+  edit((on ? "export " : "unexport ") + node, [&](Graph& g) {
+    if (on) g.exports.push_back(node);
+    else std::erase(g.exports, node);
+  });
+}
+
+bool Document::exported(const std::string& node) const {
+  const auto& e = state_.graph.exports;
+  return std::find(e.begin(), e.end(), node) != e.end();
 }
 
 std::string Document::copy(const std::set<std::string>& ids) const {

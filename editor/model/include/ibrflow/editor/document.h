@@ -100,6 +100,11 @@ class Document {
   void set_input_value(const std::string& name, const json& value, bool merge = false);
   void remove_input(const std::string& name);  // refused while a param uses it
   void set_header(const std::string& id, const std::string& doc);
+  // The graph's "exports": nodes whose outputs `ibrflow run` exports besides
+  // the sinks. Turning one on appends it (file order is kept); deleting a
+  // node drops it from the list.
+  void set_exported(const std::string& node, bool exported);
+  bool exported(const std::string& node) const;
 
   // Clipboard: JSON text of the nodes, the links among them and their ui.
   std::string copy(const std::set<std::string>& ids) const;
