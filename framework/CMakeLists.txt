@@ -13,6 +13,7 @@ add_library(ibrflow_core SHARED
   src/params.cpp
   src/registry.cpp
   src/run_stats.cpp
+  src/sweep.cpp
   src/validate.cpp
 )
 add_library(ibrflow::core ALIAS ibrflow_core)

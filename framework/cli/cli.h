@@ -56,10 +56,23 @@ struct RunCmdOptions {
   bool force_unlock = false;
 };
 
+struct SweepCmdOptions {
+  fs::path graph;
+  std::vector<std::string> sets;
+  std::vector<std::string> sweeps;   // NAME=node.param=v1,v2,... or NAME=v1,v2,...
+  std::vector<std::string> targets;
+  fs::path out;    // empty: ./out/<graph id or file stem>-sweep
+  fs::path cache;  // empty: default_cache_dir()
+  int jobs = 0;
+  bool json = false;
+  bool force_unlock = false;
+};
+
 int cmd_nodes(const Registry& reg, const NodesOptions& o);
 int cmd_describe(const Registry& reg, const DescribeOptions& o);
 int cmd_validate(const Registry& reg, const ValidateOptions& o);
 int cmd_run(const Registry& reg, const RunCmdOptions& o);
+int cmd_sweep(const Registry& reg, const SweepCmdOptions& o);
 
 // A graph file after --set overrides and validation. A file that is not a
 // graph at all yields one diagnostic holding the GraphParseError message.

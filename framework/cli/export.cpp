@@ -4,7 +4,11 @@
 #include "ibrflow/cache.h"
 #include "ibrflow/fsutil.h"
 
+#include <spdlog/spdlog.h>
+
 #include <fcntl.h>
+
+#include <algorithm>
 
 #include <cerrno>
 #include <cstdio>
@@ -76,6 +80,38 @@ std::vector<Exported> export_outputs(const fs::path& out, const std::vector<cons
     }
   }
   return done;
+}
+
+std::vector<std::string> export_targets(const Graph& g, const std::vector<std::string>& to) {
+  if (!to.empty()) return to;
+  std::vector<std::string> out;
+  for (const auto& n : g.nodes) {
+    bool feeds = false;
+    for (const auto& l : g.links) feeds = feeds || l.from.node == n.id;
+    const bool listed = std::find(g.exports.begin(), g.exports.end(), n.id) != g.exports.end();
+    if (!feeds || listed) out.push_back(n.id);
+  }
+  return out;
+}
+
+json export_run(const fs::path& out, const Graph& g, const std::vector<std::string>& to,
+                const RunResult& res, std::vector<Exported>& exported) {
+  std::vector<const NodeStats*> finished;
+  for (const auto& id : export_targets(g, to))
+    if (const NodeStats* s = res.find(id);
+        s && (s->state == NodeState::Done || s->state == NodeState::Cached))
+      finished.push_back(s);
+  exported = export_outputs(out, finished);
+
+  json report = res.to_json(g);
+  json ex = json::object();
+  for (const auto& e : exported) {
+    ex[e.node][e.port] = e.dir.string();
+    spdlog::debug("exported {}.{} to {}", e.node, e.port, e.dir.string());
+  }
+  report["out"] = out.string();
+  report["exported"] = ex;
+  return report;
 }
 
 }  // namespace ibrflow::cli

@@ -16,7 +16,8 @@ constexpr const char* kFooter = R"(Exit codes:
   0  success
   1  usage or I/O error (bad option or --set, unknown target, unreadable file)
   2  invalid graph (every diagnostic is printed)
-  3  one or more nodes failed (the others still ran and were cached)
+  3  one or more nodes failed (the others still ran and were cached); for
+     sweep: one or more configurations failed (the others still ran)
   4  cancelled (Ctrl-C or SIGTERM; a second Ctrl-C exits at once)
   5  the cache is locked by another live run (see --force-unlock)
 
@@ -93,7 +94,8 @@ int run_main(int argc, char** argv) {
   std::string footer = kFooter;
   if (pre.word) {
     const std::string word = argv[pre.word];
-    if (word != "nodes" && word != "describe" && word != "validate" && word != "run") {
+    if (word != "nodes" && word != "describe" && word != "validate" && word != "run" &&
+        word != "sweep") {
       setup_logging(pre.verbose);
       const Registry reg = load_registry(pre.plugin_dirs, pre.verbose);
       if (const CommandSpec* c = reg.find_command(word))
@@ -148,6 +150,28 @@ int run_main(int argc, char** argv) {
                 "take the cache even if another run seems to hold it");
   run->add_option("--report", run_o.report, "also write the run report to FILE")->type_name("FILE");
 
+  SweepCmdOptions sweep_o;
+  auto* sweep = app.add_subcommand(
+      "sweep", "run a graph once per combination of swept param values, one cache for all; "
+               "export each and tabulate their metrics");
+  add_graph_options(sweep, sweep_o.graph, sweep_o.sets, sweep_o.json);
+  sweep->add_option("--sweep", sweep_o.sweeps,
+                    "vary a param: NAME=node.param=v1,v2,... (or NAME=input=...); NAME=v1,v2,... "
+                    "replaces the values of the graph's sweep NAME (repeatable)")
+      ->type_name("SPEC");
+  sweep->add_option("--to", sweep_o.targets,
+                    "run only what NODE needs (repeatable; default: every sink and the graph's exports)")
+      ->type_name("NODE");
+  sweep->add_option("--out", sweep_o.out,
+                    "sweep folder (default ./out/<graph id or file stem>-sweep)")
+      ->type_name("DIR");
+  sweep->add_option("--cache", sweep_o.cache, "cache folder (default as for run)")->type_name("DIR");
+  sweep->add_option("--jobs,-j", sweep_o.jobs, "nodes and threads at once (default: all cores)")
+      ->check(CLI::Range(0, 4096))
+      ->type_name("N");
+  sweep->add_flag("--force-unlock", sweep_o.force_unlock,
+                  "take the cache even if another run seems to hold it");
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -159,6 +183,7 @@ int run_main(int argc, char** argv) {
   if (*nodes) return cmd_nodes(reg, nodes_o);
   if (*describe) return cmd_describe(reg, desc_o);
   if (*validate) return cmd_validate(reg, val_o);
+  if (*sweep) return cmd_sweep(reg, sweep_o);
   return cmd_run(reg, run_o);
 }
 

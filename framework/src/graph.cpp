@@ -42,6 +42,29 @@ void expect(bool ok, const std::string& src, const std::string& what) {
   if (!ok) fail(src, what);
 }
 
+std::vector<GraphSweep> parse_sweeps(const json& j, const std::string& src) {
+  expect(j.is_object(), src,
+         "'sweeps' must be an object {\"<name>\": {\"param\": \"node.param\", \"values\": [...]}}");
+  std::vector<GraphSweep> out;
+  for (const auto& [name, v] : j.items()) {
+    const std::string where = "sweep '" + name + "'";
+    expect(valid_node_id(name), src, where + ": names may hold only letters, digits, '_' and '-'");
+    expect(v.is_object(), src, where + " must be an object with 'param' and 'values'");
+    for (const auto& [k, x] : v.items())
+      expect(k == "param" || k == "values", src, where + ": unknown field '" + k + "'");
+    expect(v.contains("param") && v["param"].is_string() && !v["param"].get<std::string>().empty(),
+           src, where + ": 'param' must be \"node.param\" or a graph input name");
+    expect(v.contains("values") && v["values"].is_array(), src,
+           where + ": 'values' must be an array");
+    GraphSweep s;
+    s.name = name;
+    s.param = v["param"].get<std::string>();
+    s.values.assign(v["values"].begin(), v["values"].end());
+    out.push_back(std::move(s));
+  }
+  return out;
+}
+
 }  // namespace
 
 GraphNode* Graph::find_node(const std::string& id) {
@@ -102,7 +125,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   expect(j.is_object(), src, "a graph file must hold a JSON object");
   for (const auto& [k, v] : j.items())
     expect(k == "ibrflow_graph" || k == "id" || k == "doc" || k == "inputs" || k == "nodes" ||
-               k == "links" || k == "exports" || k == "ui",
+               k == "links" || k == "exports" || k == "sweeps" || k == "ui",
            src, "unknown top-level field '" + k + "'");
   expect(j.contains("ibrflow_graph") && j["ibrflow_graph"].is_number_integer(), src,
          "missing or non-integer 'ibrflow_graph' schema version");
@@ -184,6 +207,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
       g.exports.push_back(v.get<std::string>());
     }
   }
+  if (j.contains("sweeps")) g.sweeps = parse_sweeps(j["sweeps"], src);
   if (j.contains("ui")) {
     expect(j["ui"].is_object(), src, "'ui' must be an object");
     g.ui = j["ui"];
@@ -232,6 +256,16 @@ json graph_to_json(const Graph& g) {
   for (const auto& l : g.links) links.push_back(to_string(l));
   j["links"] = links;
   if (!g.exports.empty()) j["exports"] = g.exports;
+  if (!g.sweeps.empty()) {
+    json sw = json::object();
+    for (const auto& s : g.sweeps) {
+      json o = json::object();
+      o["param"] = s.param;
+      o["values"] = s.values;
+      sw[s.name] = o;
+    }
+    j["sweeps"] = sw;
+  }
   if (!g.ui.empty()) j["ui"] = g.ui;
   return j;
 }

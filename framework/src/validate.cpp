@@ -55,6 +55,21 @@ void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& o
   }
 }
 
+// Names that sweep.csv uses for its own columns.
+bool reserved_sweep_name(const std::string& n) { return n == "index" || n == "ok" || n == "wall_s"; }
+
+void check_sweeps(const Graph& g, const Registry& reg, Validation& out) {
+  std::map<std::string, std::string> by_param;
+  for (const auto& s : g.sweeps) {
+    auto err = [&](std::string m) { out.diagnostics.push_back({Diagnostic::Level::Error, "", m}); };
+    if (reserved_sweep_name(s.name))
+      err("sweep '" + s.name + "': the name is taken by a sweep.csv column (index, ok, wall_s)");
+    for (auto& m : check_sweep(g, reg, s)) err(std::move(m));
+    const auto [it, fresh] = by_param.emplace(s.param, s.name);
+    if (!fresh) err("sweeps '" + it->second + "' and '" + s.name + "' both set '" + s.param + "'");
+  }
+}
+
 }  // namespace
 
 Validation validate_graph(Graph& g, const Registry& reg) {
@@ -139,6 +154,7 @@ Validation validate_graph(Graph& g, const Registry& reg) {
 
   for (const auto& e : g.exports)
     if (!g.find_node(e)) err("", "exports: no node '" + e + "' in the graph");
+  check_sweeps(g, reg, out);
 
   // Cycles: DFS with colours; report the nodes on the first cycle found.
   std::map<std::string, int> colour;
@@ -184,44 +200,137 @@ json resolve_params(const Graph& g, const GraphNode& n, const NodeType& t) {
   return p;
 }
 
+namespace {
+
+// What the left side of an assignment names: a graph input, or a node param.
+struct Target {
+  const GraphInput* input = nullptr;
+  const GraphNode* node = nullptr;
+  const ParamSpec* spec = nullptr;
+};
+
+// Throws std::invalid_argument naming the unknown input, node or param.
+Target locate(const Graph& g, const Registry& reg, const std::string& target) {
+  const auto dot = target.find('.');
+  if (dot == std::string::npos) {
+    if (const GraphInput* in = g.find_input(target)) return {in, nullptr, nullptr};
+    std::string known;
+    for (const auto& in : g.inputs) known += (known.empty() ? "" : ", ") + in.name;
+    throw std::invalid_argument("unknown graph input '" + target + "' (inputs: " +
+                                (known.empty() ? "none" : known) + ")");
+  }
+  const std::string node = target.substr(0, dot), param = target.substr(dot + 1);
+  const GraphNode* n = g.find_node(node);
+  if (!n) throw std::invalid_argument("unknown node '" + node + "'");
+  const NodeType* t = reg.find(n->type);
+  if (!t) throw std::invalid_argument("node '" + node + "' has unknown type '" + n->type + "'");
+  const ParamSpec* s = t->find_param(param);
+  if (!s) throw std::invalid_argument("node '" + node + "' (" + n->type + ") has no param '" + param + "'");
+  return {nullptr, n, s};
+}
+
+bool takes_text(ParamKind k) {
+  return k == ParamKind::String || k == ParamKind::Path || k == ParamKind::Enum;
+}
+
+// The value for `t` from command-line text: JSON, else the text; always the
+// text for string-like targets, so `--set name=1` sets the string "1".
+json value_from_text(const Target& t, const std::string& text) {
+  json value;
+  try {
+    value = json::parse(text);
+  } catch (const json::exception&) {
+    return text;  // bare words are strings: --set scene=/data/castle
+  }
+  if (takes_text(t.spec ? t.spec->kind : t.input->kind) && !value.is_string()) return text;
+  return value;
+}
+
+// A graph input's value is checked against every param that takes it.
+std::optional<std::string> check_input_value(const Graph& g, const Registry& reg,
+                                             const GraphInput& in, const json& value) {
+  for (const auto& n : g.nodes) {
+    const NodeType* t = reg.find(n.type);
+    if (!t) continue;
+    for (const auto& [name, v] : n.params.items()) {
+      if (!is_input_ref(v) || v["input"].get<std::string>() != in.name) continue;
+      if (const ParamSpec* spec = t->find_param(name))
+        if (auto e = check_param(*spec, value))
+          return "graph input '" + in.name + "' feeds node '" + n.id + "': " + *e;
+    }
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> check_target_value(const Graph& g, const Registry& reg, const Target& t,
+                                              const json& value) {
+  if (t.input) return check_input_value(g, reg, *t.input, value);
+  return check_param(*t.spec, value);
+}
+
+void assign(Graph& g, const Target& t, const std::string& target, const json& value) {
+  if (t.input) {
+    for (auto& in : g.inputs)
+      if (in.name == target) in.default_value = value;
+    return;
+  }
+  g.find_node(t.node->id)->params[t.spec->name] = value;
+}
+
+}  // namespace
+
+json param_value_from_text(const Graph& g, const Registry& reg, const std::string& target,
+                           const std::string& text) {
+  return value_from_text(locate(g, reg, target), text);
+}
+
+std::optional<std::string> check_param_value(const Graph& g, const Registry& reg,
+                                             const std::string& target, const json& value) {
+  try {
+    return check_target_value(g, reg, locate(g, reg, target), value);
+  } catch (const std::invalid_argument& e) {
+    return std::string(e.what());
+  }
+}
+
+void set_param_value(Graph& g, const Registry& reg, const std::string& target, const json& value) {
+  const Target t = locate(g, reg, target);
+  if (auto e = check_target_value(g, reg, t, value)) throw std::invalid_argument(*e);
+  assign(g, t, target, value);
+}
+
+std::vector<std::string> check_sweep(const Graph& g, const Registry& reg, const GraphSweep& s) {
+  const std::string where = "sweep '" + s.name + "': ";
+  std::vector<std::string> out;
+  if (s.values.empty()) out.push_back(where + "no values for '" + s.param + "'");
+  Target t;
+  try {
+    t = locate(g, reg, s.param);
+  } catch (const std::invalid_argument& e) {
+    out.push_back(where + "'" + s.param + "': " + e.what());
+    return out;
+  }
+  for (const auto& v : s.values)
+    if (auto e = check_target_value(g, reg, t, v))
+      out.push_back(where + "value " + v.dump() + " for '" + s.param + "': " + *e);
+  return out;
+}
+
 void apply_override(Graph& g, const Registry& reg, const std::string& a) {
   const auto eq = a.find('=');
   if (eq == std::string::npos || eq == 0)
     throw std::invalid_argument("--set '" + a + "': expected node.param=value or input=value");
   const std::string lhs = a.substr(0, eq), rhs = a.substr(eq + 1);
-  json value;
   try {
-    value = json::parse(rhs);
-  } catch (const json::exception&) {
-    value = rhs;  // bare words are strings: --set scene=/data/castle
+    const Target t = locate(g, reg, lhs);
+    const json value = value_from_text(t, rhs);
+    // A graph input is checked by validate_graph against the params it feeds.
+    if (t.spec)
+      if (auto e = check_param(*t.spec, value)) throw std::invalid_argument(*e);
+    assign(g, t, lhs, value);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument("--set '" + a + "': " + e.what());
   }
-  const auto dot = lhs.find('.');
-  if (dot == std::string::npos) {
-    for (auto& in : g.inputs)
-      if (in.name == lhs) {
-        if ((in.kind == ParamKind::String || in.kind == ParamKind::Path || in.kind == ParamKind::Enum) &&
-            !value.is_string())
-          value = rhs;
-        in.default_value = value;
-        return;
-      }
-    std::string known;
-    for (const auto& in : g.inputs) known += (known.empty() ? "" : ", ") + in.name;
-    throw std::invalid_argument("--set '" + a + "': unknown graph input '" + lhs + "' (inputs: " +
-                                (known.empty() ? "none" : known) + ")");
-  }
-  const std::string node = lhs.substr(0, dot), param = lhs.substr(dot + 1);
-  GraphNode* n = g.find_node(node);
-  if (!n) throw std::invalid_argument("--set '" + a + "': unknown node '" + node + "'");
-  const NodeType* t = reg.find(n->type);
-  if (!t) throw std::invalid_argument("--set '" + a + "': node '" + node + "' has unknown type '" + n->type + "'");
-  const ParamSpec* s = t->find_param(param);
-  if (!s) throw std::invalid_argument("--set '" + a + "': node '" + node + "' (" + n->type + ") has no param '" + param + "'");
-  if ((s->kind == ParamKind::String || s->kind == ParamKind::Path || s->kind == ParamKind::Enum) &&
-      !value.is_string())
-    value = rhs;
-  if (auto e = check_param(*s, value)) throw std::invalid_argument("--set '" + a + "': " + *e);
-  n->params[param] = value;
 }
 
 }  // namespace ibrflow

@@ -6,6 +6,7 @@ add_executable(ibrflow_cli_tests
   run_test.cpp
   interrupt_test.cpp
   shipped_graph_test.cpp
+  sweep_test.cpp
 )
 target_link_libraries(ibrflow_cli_tests PRIVATE GTest::gtest_main GTest::gmock nlohmann_json::nlohmann_json)
 target_compile_definitions(ibrflow_cli_tests PRIVATE

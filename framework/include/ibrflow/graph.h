@@ -9,6 +9,7 @@
 //              "params": {"sigma": 2.0, "source": {"input": "scene"}}}
 //   },
 //   "links": ["gen.image -> blur.image"],
+//   "sweeps": {"blur_sigma": {"param": "blur.sigma", "values": [1, 2, 4]}},
 //   "ui": {"blur": {"pos": [120, 40]}}
 // }
 // Params hold only what the file sets; defaults come from the node type.
@@ -52,6 +53,14 @@ struct Link {
   bool operator==(const Link&) const = default;
 };
 
+// One knob `ibrflow sweep` turns: a node param ("node.param") or a graph
+// input ("name"), and the values it takes, one configuration each.
+struct GraphSweep {
+  std::string name;
+  std::string param;
+  std::vector<json> values;
+};
+
 struct Graph {
   std::string id;
   std::string doc;
@@ -61,6 +70,7 @@ struct Graph {
   // Nodes whose outputs `ibrflow run` exports besides the sinks (intermediate
   // results a user wants to see, like Meshroom's Publish).
   std::vector<std::string> exports;
+  std::vector<GraphSweep> sweeps;  // file order
   json ui = json::object();      // layout, opaque to the runtime
   std::filesystem::path base_dir;  // folder relative paths resolve against
 
