@@ -2,6 +2,7 @@
 # (Unit tests live next to their code: framework/tests, nodes/*/tests.)
 add_subdirectory(testutil)
 add_subdirectory(testnodes)
+add_subdirectory(extremes)
 foreach(dir cli plugin_example fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
