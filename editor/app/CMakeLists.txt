@@ -5,12 +5,16 @@ add_executable(ibrflow-editor
   main.cpp
   app.cpp
   canvas.cpp
+  ibr_view.cpp
   inspector.cpp
   palette.cpp
   preview.cpp
   script.cpp
   window.cpp
 )
+# The embedded IBR viewer draws with the selective renderers and the
+# viewer's fly camera (nodes may not know the editor; the editor uses them).
 target_link_libraries(ibrflow-editor PRIVATE ibrflow_editor_model ibrflow_editor_preview
+  ibrflow_render_ibr ibrflow_viewer
   PkgConfig::IMGUI PkgConfig::STB glfw OpenGL::OpenGL CLI11::CLI11 spdlog::spdlog ${CMAKE_DL_LIBS})
 install(TARGETS ibrflow-editor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,5 +1,6 @@
 #include "app.h"
 
+#include "ibr_view.h"
 #include "preview.h"
 
 #include <imgui_stdlib.h>
@@ -21,7 +22,8 @@ App::App(const Registry& reg, AppOptions opt)
       opt_(std::move(opt)),
       doc_(reg),
       runs_(std::make_unique<RunController>(reg, opt_.cache_dir, opt_.jobs)),
-      preview_(std::make_unique<Preview>()) {
+      preview_(std::make_unique<Preview>()),
+      ibr_view_(std::make_unique<IbrView>()) {
   if (opt_.interactive) {
     try {
       recent_ = std::make_unique<RecentFiles>(config_dir() / "recent.json");
@@ -36,7 +38,10 @@ App::App(const Registry& reg, AppOptions opt)
 
 App::~App() = default;
 
-void App::release_gl() { preview_.reset(); }
+void App::release_gl() {
+  preview_.reset();
+  ibr_view_.reset();
+}
 
 void App::notify(std::string text, bool error) {
   notice_ = std::move(text);
@@ -53,7 +58,7 @@ void App::guarded(const std::function<void()>& fn) {
 }
 
 bool App::animating() const {
-  if (runs_->busy()) return true;
+  if (runs_->busy() || ibr_view_->busy()) return true;
   return doc_.revision() != probed_rev_;
 }
 
@@ -68,6 +73,13 @@ std::map<std::string, std::array<float, 4>> App::title_rects() const {
   std::map<std::string, std::array<float, 4>> out;
   for (const auto& [id, r] : view_.rects)
     out[id] = {r.min.x * scale.x, r.min.y * scale.y, r.max.x * scale.x, r.title_max.y * scale.y};
+  return out;
+}
+
+std::map<std::string, std::array<float, 4>> App::panel_rects() const {
+  const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+  auto out = ibr_view_->rects();
+  for (auto& [id, r] : out) r = {r[0] * scale.x, r[1] * scale.y, r[2] * scale.x, r[3] * scale.y};
   return out;
 }
 
@@ -88,6 +100,7 @@ void App::new_graph() {
     view_.auto_pos.clear();
     view_.fit_request = true;
     preview_->clear();
+    ibr_view_->close();
   });
 }
 
@@ -104,6 +117,7 @@ void App::apply_load(const fs::path& file, const fs::path& source) {
   view_.auto_pos.clear();
   view_.fit_request = true;
   preview_->clear();
+  ibr_view_->close();
   if (recent_ && !file.empty()) {
     recent_->add(file);
     try {
@@ -244,6 +258,20 @@ void App::preview(const PinRef& pin) {
   preview_->show(it->second.outputs.at(pin.port), pin.node + "." + pin.port);
 }
 
+bool App::is_render_node_type(const std::string& type) { return type.rfind("ibr.render.", 0) == 0; }
+
+void App::view_ibr_or_throw(const std::string& node, const std::string& method) {
+  const GraphNode* n = doc_.graph().find_node(node);
+  if (!n) throw std::runtime_error("no node '" + node + "' in the graph");
+  if (!is_render_node_type(n->type))
+    throw std::runtime_error("node '" + node + "' (" + n->type + ") is no ibr.render.* node: nothing to view");
+  ibr_view_->open(node, linked_input_artifacts(doc_.graph(), runs_->states(), node), method);
+}
+
+void App::view_ibr(const std::string& node, const std::string& method) {
+  guarded([&] { view_ibr_or_throw(node, method); });
+}
+
 void App::open_palette(Vec2 canvas_pos) {
   palette_open = true;
   palette_focus = true;
@@ -312,6 +340,8 @@ void App::frame() {
   ImGui::EndChild();
   draw_status();
   ImGui::End();
+  // The viewer floats over the canvas's right half until the user moves it.
+  ibr_view_->draw(view_.origin.x + std::max(10.0f, view_.size.x - 580.0f), view_.origin.y + 10.0f);
   draw_palette(*this);
   draw_prompts();
 }

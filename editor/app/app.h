@@ -20,6 +20,7 @@
 namespace ibrflow::editor {
 
 class Preview;
+class IbrView;
 
 struct AppOptions {
   fs::path cache_dir;
@@ -83,6 +84,12 @@ class App {
   void redo();
   void select_all();
   void preview(const PinRef& pin);
+  // Opens the IBR viewer panel on an ibr.render.* node that has its inputs'
+  // results (method: see IbrView::open). The _or_throw variant is for scripts.
+  void view_ibr(const std::string& node, const std::string& method = "");
+  void view_ibr_or_throw(const std::string& node, const std::string& method = "");
+  IbrView& ibr_view() { return *ibr_view_; }
+  static bool is_render_node_type(const std::string& type);
   void open_palette(Vec2 canvas_pos);
   void notify(std::string text, bool error = false);
   // Runs an edit; its error becomes a notice.
@@ -97,6 +104,8 @@ class App {
   Vec2 node_pos(const std::string& id) const;
   // Title-bar rectangles in framebuffer pixels, for screenshot checks.
   std::map<std::string, std::array<float, 4>> title_rects() const;
+  // Open panels (the IBR view and its image) in framebuffer pixels.
+  std::map<std::string, std::array<float, 4>> panel_rects() const;
 
   // Canvas interaction state (canvas.cpp).
   struct Drag {
@@ -131,6 +140,7 @@ class App {
   Document doc_;
   std::unique_ptr<RunController> runs_;
   std::unique_ptr<Preview> preview_;
+  std::unique_ptr<IbrView> ibr_view_;
   std::unique_ptr<RecentFiles> recent_;
   AutosaveTimer autosave_;
   CanvasView view_;

@@ -199,6 +199,16 @@ class CanvasPass {
     return pin_pos(g_, app_.node_pos(node), i, output);
   }
 
+  const char* pin_hint(const PinRef& p) const {
+    if (!p.output) return "";
+    return is_render_node(p.node) ? "\nclick: preview this output and view the scene" : "\nclick: preview this output";
+  }
+
+  bool is_render_node(const std::string& id) const {
+    const GraphNode* n = app_.doc().graph().find_node(id);
+    return n && App::is_render_node_type(n->type);
+  }
+
   std::optional<DataType> pin_type(const PinRef& p) const {
     const GraphNode* n = app_.doc().graph().find_node(p.node);
     const NodeType* t = n ? app_.registry().find(n->type) : nullptr;
@@ -331,7 +341,7 @@ class CanvasPass {
       const PortSpec* s = hit.pin->output ? t->find_output(hit.pin->port) : t->find_input(hit.pin->port);
       ImGui::SetTooltip("%s.%s : %s%s\n%s%s", hit.pin->node.c_str(), s->name.c_str(),
                         std::string(to_string(*ty)).c_str(), s->multi ? " (several links)" : "",
-                        s->doc.c_str(), hit.pin->output ? "\nclick: preview this output" : "");
+                        s->doc.c_str(), pin_hint(*hit.pin));
     }
   }
 
@@ -415,6 +425,7 @@ class CanvasPass {
       case App::Drag::Kind::Link: {
         if (hit.pin && *hit.pin == d.from && d.from.output && dist2(m, d.start) < 16) {
           app_.preview(d.from);
+          if (is_render_node(d.from.node)) app_.view_ibr(d.from.node);
           break;
         }
         if (!hit.pin) break;
@@ -449,6 +460,7 @@ class CanvasPass {
     if (!ImGui::BeginPopup("node_menu")) return;
     ImGui::TextDisabled("%s", menu_node_.c_str());
     if (ImGui::MenuItem("Run to here", "F6", false, !app_.runs().busy())) app_.run({menu_node_});
+    if (is_render_node(menu_node_) && ImGui::MenuItem("View")) app_.view_ibr(menu_node_);
     if (ImGui::MenuItem("Duplicate", "Ctrl+D")) app_.duplicate_selection();
     if (ImGui::MenuItem("Copy", "Ctrl+C")) app_.copy_selection();
     if (ImGui::MenuItem("Delete", "Del")) app_.delete_selection();

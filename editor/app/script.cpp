@@ -1,5 +1,6 @@
 #include "script.h"
 
+#include "ibr_view.h"
 #include "preview.h"
 
 #include <cstdlib>
@@ -157,6 +158,20 @@ bool ScriptRunner::wait_run(const ScriptLine& l) {
   return true;
 }
 
+// Opens (or switches) the IBR view, then waits for its first frame.
+bool ScriptRunner::view_frame(const std::vector<std::string>& w) {
+  IbrView& v = app_.ibr_view();
+  if (!deadline_) {
+    view_frames_ = v.node() == w[1] ? v.frames_rendered() : 0;
+    app_.view_ibr_or_throw(w[1], w.size() > 2 ? w[2] : "");
+    deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+  }
+  if (!v.error().empty()) throw std::runtime_error("view " + w[1] + ": " + v.error());
+  if (!v.loading() && !v.busy() && v.frames_rendered() > view_frames_) return true;
+  if (std::chrono::steady_clock::now() > *deadline_) throw std::runtime_error("view " + w[1] + ": no frame in 120 s");
+  return false;
+}
+
 bool ScriptRunner::exec_run(const ScriptLine& l, const std::string& cmd) {
   Document& doc = app_.doc();
   if (cmd == "run") {
@@ -279,6 +294,9 @@ bool ScriptRunner::exec(const ScriptLine& l) {
       frames_left_ = 2;
     }
     return --frames_left_ <= 0;
+  } else if (cmd == "view") {
+    need(1, "view NODE [METHOD]");
+    return view_frame(w);
   } else if (cmd == "fit") {
     app_.view().fit_request = true;
   } else if (cmd == "frames") {

@@ -18,6 +18,7 @@
 //   expect_state NODE STATE             stale, cached, running, done, failed, ...
 //   expect_nodes N                      the graph has N nodes
 //   preview NODE.PORT | frames N | fit | screenshot FILE.png
+//   view NODE [METHOD]                  IBR view panel of an ibr.render.* node; waits for its frame
 // A failing action stops the script: "FILE:LINE: message", exit code 1.
 #pragma once
 
@@ -56,6 +57,7 @@ class ScriptRunner {
   bool exec(const ScriptLine& l);
   bool exec_run(const ScriptLine& l, const std::string& cmd);
   bool wait_run(const ScriptLine& l);
+  bool view_frame(const std::vector<std::string>& w);
   void fail(const ScriptLine& l, const std::string& message);
 
   App& app_;
@@ -63,6 +65,7 @@ class ScriptRunner {
   std::string source_;
   std::size_t pc_ = 0;
   int frames_left_ = -1;  // for frames / screenshot
+  int view_frames_ = 0;   // IBR view frames before a view action
   std::optional<std::chrono::steady_clock::time_point> deadline_;
   std::optional<std::filesystem::path> screenshot_;
   std::string error_;

@@ -86,7 +86,10 @@ void write_screenshot(const App& app, const std::filesystem::path& file, int w, 
   for (const auto& [id, r] : app.title_rects()) nodes[id] = {{"title", {r[0], r[1], r[2], r[3]}}};
   std::filesystem::path layout = file;
   layout += ".layout.json";
-  write_file_atomic(layout, json{{"width", w}, {"height", h}, {"nodes", nodes}}.dump(2) + "\n", false);
+  json panels = json::object();
+  for (const auto& [id, r] : app.panel_rects()) panels[id] = {r[0], r[1], r[2], r[3]};
+  write_file_atomic(layout, json{{"width", w}, {"height", h}, {"nodes", nodes}, {"panels", panels}}.dump(2) + "\n",
+                    false);
 }
 
 int run_window(App& app, const LoopOptions& o) {

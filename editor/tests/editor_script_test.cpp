@@ -55,6 +55,15 @@ class EditorBinary : public ::testing::Test {
     return sh("cd " + quote(tmp_.path()) + " && env XDG_CONFIG_HOME=" + quote(tmp_ / "config") + " " + env +
               " xvfb-run -a -s '-screen 0 1600x900x24' " + quote(kEditor) + " --cache " + quote(tmp_ / "cache") + " " + args);
   }
+  // The script exits 1 with "FILE:LINE:" and the message.
+  void expect_script_fails(const std::string& name, const std::string& text, const std::string& where,
+                           const std::string& message) const {
+    write_file_atomic(tmp_ / name, text);
+    const Proc r = editor("--script " + name);
+    EXPECT_EQ(r.code, 1) << r.output;
+    EXPECT_NE(r.output.find(where), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find(message), std::string::npos) << r.output;
+  }
   test::TempDir tmp_;
 };
 
@@ -131,6 +140,36 @@ void expect_screenshot_shows_nodes(const fs::path& png, std::size_t nodes) {
     EXPECT_GT(text_pixels(im, n["title"]), 40) << "node '" << id << "' has no visible title text";
 }
 
+// The IBR view panel's image: a rendered street, not an empty (black) frame
+// or the canvas behind it.
+void expect_screenshot_shows_ibr_view(const fs::path& png) {
+  const Image im = load_png(png);
+  fs::path layout = png;
+  layout += ".layout.json";
+  const json l = json::parse(read_file(layout));
+  ASSERT_TRUE(l["panels"].contains("ibr_view")) << l.dump(2);
+  ASSERT_TRUE(l["panels"].contains("ibr_view_image")) << l.dump(2);
+  const json& r = l["panels"]["ibr_view_image"];
+  const int x0 = std::max(0, static_cast<int>(r[0].get<double>())), y0 = std::max(0, static_cast<int>(r[1].get<double>()));
+  const int x1 = std::min(im.w, static_cast<int>(r[2].get<double>())), y1 = std::min(im.h, static_cast<int>(r[3].get<double>()));
+  ASSERT_GT(x1 - x0, 100);
+  ASSERT_GT(y1 - y0, 75);
+  double s = 0, s2 = 0;
+  long lit = 0, n = 0;
+  for (int y = y0; y < y1; ++y)
+    for (int x = x0; x < x1; ++x) {
+      const auto c = im.at(x, y);
+      const double g = (c[0] + c[1] + c[2]) / 3.0;
+      s += g;
+      s2 += g * g;
+      lit += g > 20;
+      ++n;
+    }
+  const double mean = s / static_cast<double>(n);
+  EXPECT_GT(s2 / static_cast<double>(n) - mean * mean, 200.0) << "the IBR view's image is flat";
+  EXPECT_GT(static_cast<double>(lit), 0.8 * static_cast<double>(n)) << "the IBR view covers too little of its image";
+}
+
 TEST_F(EditorBinary, ScriptBuildsTheSelectiveGraphFromAnEmptyCanvasRunsAndSavesIt) {
   const fs::path script = kSource / "editor" / "tests" / "scripts" / "selective_ibr.script";
   const Proc r = editor("--script " + quote(script), "OUT=" + quote(kArtifacts));
@@ -147,6 +186,8 @@ TEST_F(EditorBinary, ScriptBuildsTheSelectiveGraphFromAnEmptyCanvasRunsAndSavesI
   EXPECT_TRUE(v.ok()) << v.summary();
   EXPECT_TRUE(fs::exists(tmp_ / "cache" / "ibr.eval.metrics")) << "the run used the given cache";
   expect_screenshot_shows_nodes(kArtifacts / "selective_ibr.png", 8);
+  expect_screenshot_shows_ibr_view(kArtifacts / "selective_ibr_view.png");
+  EXPECT_FALSE(json::parse(read_file(kArtifacts / "selective_ibr.png.layout.json"))["panels"].contains("ibr_view"));
 }
 
 TEST_F(EditorBinary, ScreenshotModeOpensAGraphDrawsAndExits) {
@@ -157,16 +198,20 @@ TEST_F(EditorBinary, ScreenshotModeOpensAGraphDrawsAndExits) {
 }
 
 TEST_F(EditorBinary, AFailingScriptActionNamesItsLineAndExitsOne) {
-  write_file_atomic(tmp_ / "bad.script",
-                    "add ibr.scene.synthetic street 0 0\n"
-                    "add ibr.geometry.planes planes 300 0\n"
-                    "link street.scene -> planes.superpixels\n"
-                    "save never.json\n");
-  const Proc r = editor("--script bad.script");
-  EXPECT_EQ(r.code, 1);
-  EXPECT_NE(r.output.find("bad.script:3:"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("incompatible types"), std::string::npos) << r.output;
+  expect_script_fails("bad.script",
+                      "add ibr.scene.synthetic street 0 0\n"
+                      "add ibr.geometry.planes planes 300 0\n"
+                      "link street.scene -> planes.superpixels\n"
+                      "save never.json\n",
+                      "bad.script:3:", "incompatible types");
   EXPECT_FALSE(fs::exists(tmp_ / "never.json"));
+  // Viewing a render node before its inputs ran names the input without a result.
+  expect_script_fails("view.script",
+                      "add ibr.scene.synthetic street 0 0\n"
+                      "add ibr.render.selective render 300 0\n"
+                      "link street.scene -> render.scene\n"
+                      "view render\n",
+                      "view.script:4:", "input 'scene' (from 'street.scene') has no result yet");
 }
 
 TEST_F(EditorBinary, UnknownGraphFileExitsTwo) {

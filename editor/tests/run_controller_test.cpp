@@ -98,5 +98,22 @@ TEST_F(RunControllerTest, AnInvalidGraphIsReportedNotRun) {
   EXPECT_NE(rc.last_error().find("required input 'a'"), std::string::npos) << rc.last_error();
 }
 
+TEST_F(RunControllerTest, LinkedInputArtifactsComeFromTheUpstreamResultsOrNameWhatIsMissing) {
+  RunController rc(reg_, tmp_ / "cache", 2);
+  try {
+    linked_input_artifacts(doc_.graph(), rc.states(), "b");
+    ADD_FAILURE() << "no run yet, no artifacts";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'a' (from 'a.out') has no result yet"), std::string::npos) << e.what();
+  }
+  ASSERT_TRUE(rc.start(doc_.graph(), {}));
+  ASSERT_TRUE(rc.wait(10s));
+  const auto in = linked_input_artifacts(doc_.graph(), rc.states(), "b");
+  ASSERT_EQ(in.size(), 1u) << "the unlinked input 'b' is left out";
+  EXPECT_EQ(in.at("a"), rc.states().at("a").outputs.at("out"));
+  EXPECT_TRUE(linked_input_artifacts(doc_.graph(), rc.states(), "a").empty());
+  EXPECT_THROW(linked_input_artifacts(doc_.graph(), rc.states(), "zz"), std::runtime_error);
+}
+
 }  // namespace
 }  // namespace ibrflow::editor

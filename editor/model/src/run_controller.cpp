@@ -217,4 +217,22 @@ void RunController::do_refresh(const Job& j) {
   ++generation_;
 }
 
+std::map<std::string, fs::path> linked_input_artifacts(const Graph& g,
+                                                       const std::map<std::string, NodeView>& states,
+                                                       const std::string& node) {
+  if (!g.find_node(node)) throw std::runtime_error("no node '" + node + "' in the graph");
+  std::map<std::string, fs::path> out;
+  for (const auto& l : g.links) {
+    if (l.to.node != node || out.count(l.to.port)) continue;
+    const fs::path* dir = nullptr;
+    if (const auto s = states.find(l.from.node); s != states.end())
+      if (const auto o = s->second.outputs.find(l.from.port); o != s->second.outputs.end()) dir = &o->second;
+    if (!dir)
+      throw std::runtime_error("node '" + node + "': input '" + l.to.port + "' (from '" + l.from.node + "." +
+                               l.from.port + "') has no result yet: run the graph first");
+    out[l.to.port] = *dir;
+  }
+  return out;
+}
+
 }  // namespace ibrflow::editor

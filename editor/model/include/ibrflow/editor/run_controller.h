@@ -37,6 +37,14 @@ struct NodeView {
   std::map<std::string, fs::path> outputs;  // port -> artifact folder (Done / Cached)
 };
 
+// The artifact folders feeding `node`'s inputs, by input port, from the
+// results in `states` (a multi input takes its first link). Throws
+// std::runtime_error naming the node, the input and the output feeding it
+// when that output has no result yet; unlinked inputs are left out.
+std::map<std::string, fs::path> linked_input_artifacts(const Graph& g,
+                                                       const std::map<std::string, NodeView>& states,
+                                                       const std::string& node);
+
 class RunController {
  public:
   RunController(const Registry& reg, fs::path cache_dir, int jobs = 0);
