@@ -132,6 +132,11 @@ void run_render(NodeContext& ctx, RenderMethod method) {
     if (render_ibr::uses_solver(method)) r->prepare(solver);
   });
 
+  // Render nodes of one graph run side by side on the executor, but their
+  // frame times are only comparable when each is timed alone: they share the
+  // GL thread (llvmpipe: the CPU cores) and the TBB pool of the patch builds.
+  static std::mutex timing_alone;
+  const std::lock_guard<std::mutex> alone(timing_alone);
   std::vector<data::RenderedFrame> frames;
   std::vector<double> frame_ms, cpu_ms, gpu_ms;
   long patches = 0, skipped = 0;

@@ -5,6 +5,7 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -78,7 +79,8 @@ SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method meth
     m.grid_ = swarp->grid();
     m.box_ = swarp->box();
     m.rest_ = swarp->rest();
-    m.valid_ = swarp->valid() && swarp->solve(view.camera, target, m.warped_, m.depth_);
+    m.valid_ = swarp->valid() &&
+               swarp->solve(view.camera, target, m.warped_, m.depth_, m.inverse_depth_);
     return m;
   }
   m.grid_ = 2;
@@ -103,7 +105,7 @@ std::optional<Eigen::Vector3d> SuperpixelMap::map(const Eigen::Vector2d& source_
     Eigen::Vector2d p = Eigen::Vector2d::Zero();
     for (std::size_t a = 0; a < 3; ++a)
       p += loc->beta[static_cast<Eigen::Index>(a)] * warped_[static_cast<std::size_t>(loc->v[a])];
-    return Eigen::Vector3d(p.x(), p.y(), depth_);
+    return Eigen::Vector3d(p.x(), p.y(), depth_at(p));
   }
   const Eigen::Vector3d ray = detail::pixel_ray(*source_, source_px);
   const auto lambda = detail::ray_plane_depth(ray, {n_, d_});
@@ -115,6 +117,12 @@ std::optional<Eigen::Vector3d> SuperpixelMap::map(const Eigen::Vector2d& source_
   return Eigen::Vector3d(px.x(), px.y(), xt.z());
 }
 
+double SuperpixelMap::depth_at(const Eigen::Vector2d& px) const {
+  const double inv = inverse_depth_.dot(Eigen::Vector3d(px.x(), px.y(), 1.0));
+  // solve() checked the fit on the mesh; points beyond it are clamped the same way.
+  return std::clamp(std::isfinite(inv) && inv > 0 ? 1.0 / inv : depth_, 0.5 * depth_, 2.0 * depth_);
+}
+
 Patch SuperpixelMap::patch() const {
   Patch p;
   p.superpixel = superpixel_;
@@ -124,7 +132,7 @@ Patch SuperpixelMap::patch() const {
   if (method_ == Method::SWARP) {
     p.vertices.resize(rest_.size());
     for (std::size_t k = 0; k < rest_.size(); ++k) {
-      p.vertices[k].target = to_float(depth_ * detail::pixel_ray(target_, warped_[k]));
+      p.vertices[k].target = to_float(depth_at(warped_[k]) * detail::pixel_ray(target_, warped_[k]));
       p.vertices[k].source = to_float(Eigen::Vector3d(rest_[k].x(), rest_[k].y(), 1.0));
     }
     return p;

@@ -1,8 +1,12 @@
 // SWARP least squares (ALGORITHMS.md 2.2): E = E_p + lambda_s E_s + Tikhonov.
 #include "detail.h"
 
+#include <Eigen/SVD>
+
 #include <algorithm>
 #include <cmath>
+#include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -59,6 +63,8 @@ void check_options(const WarpOptions& o) {
     bad("regularization = " + std::to_string(o.regularization) + ", must be finite and > 0");
   if (!(o.expand_px >= 0) || !std::isfinite(o.expand_px))
     bad("expand_px = " + std::to_string(o.expand_px) + ", must be finite and >= 0");
+  if (!(o.outlier_mad >= 0) || !std::isfinite(o.outlier_mad))
+    bad("outlier_mad = " + std::to_string(o.outlier_mad) + ", must be finite and >= 0");
 }
 
 void check_camera(const data::Camera& c) {
@@ -75,6 +81,45 @@ double median(std::vector<double> v) {
   std::nth_element(v.begin(), mid, v.end());
   if (v.size() % 2 == 1) return *mid;
   return 0.5 * (*mid + *std::max_element(v.begin(), mid));
+}
+
+}  // namespace
+
+namespace {
+
+// 1 for the samples the warp uses: within `mad_factor` robust deviations of
+// the superpixel's depth model (plane depth at the sample's pixel when the
+// plane is valid, else the median depth).
+std::vector<char> inlier_samples(const SuperpixelGeometry& sp, const data::Camera& source,
+                                 double mad_factor) {
+  const std::size_t n = sp.samples.size();
+  std::vector<char> keep(n, 1);
+  if (!(mad_factor > 0) || n < 4) return keep;
+  const bool planar = (sp.plane.flags & data::kPlaneValid) && std::abs(sp.plane.d) > 0;
+  std::vector<double> z;
+  for (const auto& s : sp.samples) z.push_back(s.depth);
+  std::vector<double> sorted = z;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<long>(n / 2), sorted.end());
+  const double median = sorted[n / 2];
+  std::vector<double> res(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    double model = median;
+    if (planar) {
+      const Eigen::Vector3d ray = detail::pixel_ray(source, sp.samples[k].xy);
+      const double den = sp.plane.n.dot(ray);
+      const double t = std::abs(den) > 1e-12 ? -sp.plane.d / den : -1;
+      if (t > 0 && std::isfinite(t)) model = t;
+    }
+    res[k] = std::isfinite(z[k]) ? std::abs(z[k] - model) : std::numeric_limits<double>::infinity();
+  }
+  std::vector<double> r = res;
+  std::nth_element(r.begin(), r.begin() + static_cast<long>(n / 2), r.end());
+  // Floor: exact samples (MAD 0) must not make every rounding error an outlier.
+  const double scale = std::max(1.4826 * r[n / 2], 1e-3 * std::abs(median));
+  std::size_t kept = 0;
+  for (std::size_t k = 0; k < n; ++k) kept += (keep[k] = res[k] <= mad_factor * scale);
+  if (kept < 3) std::fill(keep.begin(), keep.end(), 1);
+  return keep;
 }
 
 }  // namespace
@@ -113,7 +158,10 @@ SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& sourc
         }
     }
 
-  for (const data::DepthSample& s : sp.samples) {
+  const std::vector<char> keep = inlier_samples(sp, source, o.outlier_mad);
+  for (std::size_t k = 0; k < sp.samples.size(); ++k) {
+    if (!keep[k]) continue;
+    const data::DepthSample& s = sp.samples[k];
     double w = s.weight;
     if (s.flags & data::kSampleSynthetic) w *= o.synthetic_weight;
     if (!s.xy.allFinite() || !std::isfinite(s.depth) || !(s.depth > 0) || !std::isfinite(w) ||
@@ -166,6 +214,13 @@ Eigen::MatrixXd SwarpSystem::assemble(const std::vector<char>& use, double pull)
 
 bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
                         std::vector<Eigen::Vector2d>& warped, double& depth) const {
+  Eigen::Vector3d inverse_depth;
+  return solve(source, target, warped, depth, inverse_depth);
+}
+
+bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
+                        std::vector<Eigen::Vector2d>& warped, double& depth,
+                        Eigen::Vector3d& inverse_depth) const {
   if (!valid_) return false;
   const RelativePose pose = relative_pose(source, target);
   const std::size_t count = constraints_.size();
@@ -173,6 +228,8 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
   std::vector<Eigen::Vector2d> y(count);
   std::vector<double> depths;
   depths.reserve(count);
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();  // inverse-depth fit, normal equations
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
   double total = 0;
   Eigen::Vector2d shift = Eigen::Vector2d::Zero();
   for (std::size_t k = 0; k < count; ++k) {
@@ -183,12 +240,14 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
     if (!y[k].allFinite()) continue;
     front[k] = 1;
     depths.push_back(xt.z());
+    const Eigen::Vector3d row(y[k].x(), y[k].y(), 1.0);
+    A += c.weight * row * row.transpose();
+    b += c.weight * row / xt.z();
     total += c.weight;
     shift += c.weight * (y[k] - c.xy);
   }
   if (depths.empty() || 2 * depths.size() < count) return false;
   shift /= total;
-
   const int n = 2 * grid_ * grid_;
   const double pull = options_.regularization * total;
   Eigen::VectorXd rhs = Eigen::VectorXd::Zero(n);
@@ -212,10 +271,32 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
     x = f.solve(rhs);
   }
   if (!x.allFinite()) return false;
+  const std::size_t used = depths.size();
   depth = median(std::move(depths));
   if (!std::isfinite(depth) || !(depth > 0)) return false;
   warped.resize(static_cast<std::size_t>(grid_ * grid_));
   for (int v = 0; v < grid_ * grid_; ++v) warped[static_cast<std::size_t>(v)] = x.segment<2>(2 * v);
+  inverse_depth = Eigen::Vector3d(0, 0, 1.0 / depth);
+  if (used >= 3) {
+    // Pixel coordinates are ~1e3 and the constant 1: scale the columns so the
+    // conditioning test means something.
+    const double s = std::max(1.0, std::max(target.width, target.height) * 1.0);
+    const Eigen::Vector3d D(1.0 / s, 1.0 / s, 1.0);
+    const Eigen::Matrix3d As = D.asDiagonal() * A * D.asDiagonal();
+    const Eigen::JacobiSVD<Eigen::Matrix3d> svd(As, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const auto sv = svd.singularValues();
+    if (sv(0) > 0 && sv(2) > 1e-9 * sv(0)) {
+      const Eigen::Vector3d fit = D.asDiagonal() * svd.solve(D.asDiagonal() * b);
+      // Kept only when it stays in front and near the median over the mesh;
+      // extrapolating a noisy fit to the box corners must not fling them.
+      bool ok = fit.allFinite();
+      for (const auto& w : warped) {
+        const double inv = fit.dot(Eigen::Vector3d(w.x(), w.y(), 1.0));
+        ok = ok && inv > 0.5 / depth && inv < 2.0 / depth;
+      }
+      if (ok) inverse_depth = fit;
+    }
+  }
   return true;
 }
 

@@ -338,3 +338,50 @@ TEST(Swarp, BadOptionsAreNamed) {
   o.expand_px = std::nan("");
   EXPECT_NE(message(o).find("expand_px"), std::string::npos);
 }
+
+TEST(Swarp, DepthOutliersAreLeftOutOfTheWarp) {
+  const data::Camera src = source_camera(), dst = target_camera(src);
+  const TruePlane plane = plane_through(src, {70, 48}, 4, 15, {1, 1, 0});
+  SuperpixelGeometry g = plane_superpixel(src, kBox, plane, 5);
+  // Two MVS outliers at 1.5x the depth (the synthetic MVS's outlier model).
+  g.samples[3].depth *= 1.5;
+  g.samples[17].depth *= 1.5;
+  WarpOptions light;
+  light.shape_weight = 0.01;
+  const SuperpixelGeometry clean = plane_superpixel(src, kBox, plane, 5);
+  const double robust = max_sample_error(g, src, dst, plane, light);
+  WarpOptions all = light;
+  all.outlier_mad = 0;
+  const double plain = max_sample_error(g, src, dst, plane, all);
+  EXPECT_LT(robust, 0.1) << "the warp follows the inliers";
+  EXPECT_GT(plain, 4 * robust) << "without the filter the outliers bend it";
+  EXPECT_NEAR(max_sample_error(clean, src, dst, plane, light), max_sample_error(clean, src, dst, plane, all),
+              1e-9)
+      << "exact samples are all kept";
+  WarpOptions bad;
+  bad.outlier_mad = -1;
+  EXPECT_THROW(SwarpSystem(g, src, bad, Solver::PerFrame), std::invalid_argument);
+}
+
+TEST(Swarp, DepthFollowsASlantedPlaneAcrossTheMesh) {
+  const data::Camera src = source_camera(), dst = target_camera(src);
+  const TruePlane plane = plane_through(src, {70, 48}, 4, 50, {0, 1, 0});
+  const SuperpixelGeometry g = plane_superpixel(src, kBox, plane, 5);
+  const SourceView view = one_superpixel_view(src, g);
+  const SwarpSystem sys(g, src, {}, Solver::PerFrame);
+  const SuperpixelMap m = map_superpixel(view, 0, Method::SWARP, dst, &sys);
+  ASSERT_TRUE(m.valid());
+  double lo = 1e300, hi = 0;
+  for (const auto& s : g.samples) {
+    const auto q = m.map(s.xy);
+    ASSERT_TRUE(q);
+    const double truth = true_map(src, dst, plane, s.xy).z();
+    EXPECT_NEAR(q->z(), truth, 0.01 * truth);
+    lo = std::min(lo, q->z());
+    hi = std::max(hi, q->z());
+  }
+  EXPECT_GT(hi - lo, 0.05) << "a 50-degree plane is not drawn at one depth";
+  const Patch p = m.patch();
+  ASSERT_EQ(p.vertices.size(), 16u);
+  for (const auto& v : p.vertices) EXPECT_GT(v.target[2], 0.0f);
+}

@@ -50,6 +50,13 @@ struct WarpOptions {
   // (1e-3 already moves a 5 % zoom by ~0.03 px on a 24 px box).
   double regularization = 1e-6;
   double expand_px = 2.0;        // box grown by this for crack filling (the "extra pixels")
+  // MVS outliers pull a least-squares warp off the surface (PLAN has RANSAC,
+  // SWARP has nothing else): samples whose depth is further than this many
+  // robust standard deviations (1.4826 MAD) from the superpixel's own depth
+  // model (its plane where valid, else the median depth) are left out, never
+  // fewer than 3 kept; 0 keeps every sample. Source-side only, so the
+  // prefactored matrix still does not depend on the target camera.
+  double outlier_mad = 3.0;
 };
 
 // One superpixel of a source view: what every method needs.
@@ -123,6 +130,13 @@ class SwarpSystem {
   // than half of its samples are in front of the target camera.
   bool solve(const data::Camera& source, const data::Camera& target,
              std::vector<Eigen::Vector2d>& warped, double& depth) const;
+  // The same, also fitting the inverse target depth of the samples as an
+  // affine function of their target pixels (1/z = a x + b y + c, exact for
+  // a plane), so the warped mesh carries a depth per vertex; a fronto-parallel
+  // (0, 0, 1/depth) when fewer than 3 samples or the fit is ill-conditioned.
+  bool solve(const data::Camera& source, const data::Camera& target,
+             std::vector<Eigen::Vector2d>& warped, double& depth,
+             Eigen::Vector3d& inverse_depth) const;
   // Rest grid vertices (source pixels), row-major.
   const std::vector<Eigen::Vector2d>& rest() const { return rest_; }
   // The grown box the rest grid spans (continuous source pixels).
@@ -195,6 +209,10 @@ class SuperpixelMap {
   int grid_ = 0;
   std::vector<Eigen::Vector2d> rest_, warped_;
   double depth_ = 0;
+  // Inverse target depth as an affine function of target pixels, 1/z =
+  // a x + b y + c (exact for a plane): per-vertex depth for the z-test.
+  Eigen::Vector3d inverse_depth_ = Eigen::Vector3d::Zero();
+  double depth_at(const Eigen::Vector2d& target_px) const;
 };
 
 // `swarp` is the superpixel's prepared system (required for Method::SWARP:
