@@ -5,6 +5,7 @@
 // held-out photos.
 #include "cli_harness.h"
 
+#include <algorithm>
 #include <fstream>
 
 namespace ibrflow::clitest {
@@ -61,6 +62,35 @@ TEST_F(CliTest, SelectiveGraphExportsRendersLabelImagesAndProportions) {
   const json metrics = json::parse(read_text(out / "metrics/metrics/metrics.json"));
   EXPECT_GT(metrics.at("values").at("psnr").get<double>(), 20.0);
   EXPECT_GT(metrics.at("values").at("coverage").get<double>(), 0.9);
+}
+
+TEST_F(CliTest, BenchmarkGraphReportsEveryMethodAndHeldOutView) {
+  const fs::path graph = fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / "benchmark.json";
+  const json r = run_json(quote(graph),
+                          "--out bench --set width=128 --set height=96 --set views=16 "
+                          "--set superpixels=200 --set timing_frames=2");
+  EXPECT_EQ(r.at("ok"), true);
+  const fs::path rep = dir() / "bench/report/report";
+  const json j = json::parse(read_text(rep / "report.json"));
+  EXPECT_EQ(j.at("views_held_out"), 2);  // views 4 and 12 of 16
+  for (const char* m : {"FPLAN", "PLAN", "SWARP", "SWARP_prefactored", "ULR", "Selective"}) {
+    ASSERT_TRUE(j.at("methods").contains(m)) << m;
+    const json& v = j.at("methods").at(m);
+    for (const char* k : {"psnr", "ssim", "coverage", "frame_ms_median", "frame_ms_p95"})
+      EXPECT_TRUE(v.at(k).is_number()) << m << "." << k;
+    EXPECT_EQ(v.at("frames").size(), 2u) << m;
+  }
+  for (const char* t : {"ibr.segment.slic", "ibr.depth.samples", "ibr.depth.synthesis", "ibr.geometry.planes",
+                        "ibr.select.bayes"})
+    EXPECT_GT(j.at("preprocess").at(t).at("seconds_per_view").get<double>(), 0.0) << t;
+  EXPECT_GT(j.at("peak_rss_mb").get<double>(), 0.0);
+  EXPECT_TRUE(j.at("speedup").contains("selective_over_swarp"));
+  const std::string csv = read_text(rep / "report.csv");
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 7) << csv;  // header + 6 runs
+  const std::string html = read_text(rep / "report.html");
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_EQ(html.find("http://"), std::string::npos);
+  for (const auto& v : j.at("views")) EXPECT_NE(html.find(v.get<std::string>()), std::string::npos);
 }
 
 }  // namespace
