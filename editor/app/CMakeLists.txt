@@ -5,6 +5,7 @@ add_executable(ibrflow-editor
   main.cpp
   app.cpp
   canvas.cpp
+  canvas_cache.cpp
   ibr_view.cpp
   inspector.cpp
   palette.cpp

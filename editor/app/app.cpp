@@ -1,5 +1,6 @@
 #include "app.h"
 
+#include "canvas_cache.h"
 #include "ibr_view.h"
 #include "preview.h"
 
@@ -23,7 +24,8 @@ App::App(const Registry& reg, AppOptions opt)
       doc_(reg),
       runs_(std::make_unique<RunController>(reg, opt_.cache_dir, opt_.jobs)),
       preview_(std::make_unique<Preview>()),
-      ibr_view_(std::make_unique<IbrView>()) {
+      ibr_view_(std::make_unique<IbrView>()),
+      canvas_cache_(opt_.canvas_cache ? std::make_unique<CanvasCache>() : nullptr) {
   if (opt_.interactive) {
     try {
       recent_ = std::make_unique<RecentFiles>(config_dir() / "recent.json");
@@ -41,7 +43,10 @@ App::~App() = default;
 void App::release_gl() {
   preview_.reset();
   ibr_view_.reset();
+  canvas_cache_.reset();
 }
+
+long App::canvas_redraws() const { return canvas_cache_ ? canvas_cache_->redraws() : -1; }
 
 void App::notify(std::string text, bool error) {
   notice_ = std::move(text);
@@ -79,6 +84,7 @@ std::map<std::string, std::array<float, 4>> App::title_rects() const {
 std::map<std::string, std::array<float, 4>> App::panel_rects() const {
   const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
   auto out = ibr_view_->rects();
+  out["canvas"] = {view_.origin.x, view_.origin.y, view_.origin.x + view_.size.x, view_.origin.y + view_.size.y};
   for (auto& [id, r] : out) r = {r[0] * scale.x, r[1] * scale.y, r[2] * scale.x, r[3] * scale.y};
   return out;
 }

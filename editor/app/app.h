@@ -21,11 +21,13 @@ namespace ibrflow::editor {
 
 class Preview;
 class IbrView;
+class CanvasCache;
 
 struct AppOptions {
   fs::path cache_dir;
   int jobs = 0;
   bool interactive = true;  // prompts, recent files, autosave recovery
+  bool canvas_cache = true;  // draw the canvas into a texture, redraw on change
 };
 
 // Pan/zoom and the per-frame geometry the canvas computed (screen pixels).
@@ -96,15 +98,21 @@ class App {
   void guarded(const std::function<void()>& fn);
 
   Document& doc() { return doc_; }
+  const Document& doc() const { return doc_; }
   RunController& runs() { return *runs_; }
   const Registry& registry() const { return reg_; }
   CanvasView& view() { return view_; }
   std::map<std::string, NodeView>& node_states() { return states_; }
+  // Changes whenever node_states() does.
+  std::uint64_t states_generation() const { return states_gen_; }
+  // nullptr when the canvas is drawn directly every frame.
+  CanvasCache* canvas_cache() { return canvas_cache_.get(); }
+  long canvas_redraws() const;
   // Where a node is drawn: its saved position, else an automatic one.
   Vec2 node_pos(const std::string& id) const;
   // Title-bar rectangles in framebuffer pixels, for screenshot checks.
   std::map<std::string, std::array<float, 4>> title_rects() const;
-  // Open panels (the IBR view and its image) in framebuffer pixels.
+  // The canvas and the open panels (IBR view and its image) in framebuffer pixels.
   std::map<std::string, std::array<float, 4>> panel_rects() const;
 
   // Canvas interaction state (canvas.cpp).
@@ -141,6 +149,7 @@ class App {
   std::unique_ptr<RunController> runs_;
   std::unique_ptr<Preview> preview_;
   std::unique_ptr<IbrView> ibr_view_;
+  std::unique_ptr<CanvasCache> canvas_cache_;
   std::unique_ptr<RecentFiles> recent_;
   AutosaveTimer autosave_;
   CanvasView view_;

@@ -1,6 +1,7 @@
 // The node canvas, drawn with ImGui draw lists: nodes with typed, colour-coded
 // pins, links as Bezier curves, pan/zoom, box select, drag to move or link.
 #include "app.h"
+#include "canvas_cache.h"
 #include "theme.h"
 
 #include <GLFW/glfw3.h>
@@ -138,20 +139,50 @@ class CanvasPass {
                            ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
                                ImGuiButtonFlags_MouseButtonMiddle);
     hovered_ = ImGui::IsItemHovered();
-    dl->PushClipRect(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), true);
-    draw_grid(dl);
     v.rects.clear();
     for (const auto& n : app_.doc().graph().nodes) measure(n);
     const Hit hit = hit_test(ImGui::GetIO().MousePos);
     app_.hovered_pin = hit.pin;
-    draw_links(dl);
-    for (const auto& n : app_.doc().graph().nodes) draw_node(dl, n, hit);
+    if (CanvasCache* cache = app_.canvas_cache()) {
+      if (ImDrawList* fresh = cache->begin(v.origin, v.size, cache_key(hit))) {
+        draw_static(fresh, hit);
+        cache->end();
+      }
+      cache->show(dl);
+      dl->PushClipRect(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), true);
+    } else {
+      dl->PushClipRect(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), true);
+      draw_static(dl, hit);
+    }
+    state_tooltips();
     interact(dl, hit);
     dl->PopClipRect();
     node_menu();
   }
 
  private:
+  // Grid, links and nodes: everything but what follows the mouse.
+  void draw_static(ImDrawList* dl, const Hit& hit) {
+    draw_grid(dl);
+    draw_links(dl);
+    for (const auto& n : app_.doc().graph().nodes) draw_node(dl, n, hit);
+  }
+
+  // What the static canvas shows depends on: the graph, the view, the hovered
+  // node and pin, the selection, the run states and the automatic layout.
+  std::string cache_key(const Hit& hit) const {
+    const CanvasView& v = app_.view();
+    char nums[256];
+    std::snprintf(nums, sizeof nums, "%llu %llu %a %a %a %a %a %a %a %zu|",
+                  static_cast<unsigned long long>(app_.doc().revision()),
+                  static_cast<unsigned long long>(app_.states_generation()), v.pan.x, v.pan.y, v.zoom, v.origin.x,
+                  v.origin.y, v.size.x, v.size.y, v.auto_pos.size());
+    std::string key = nums + hit.node + "|";
+    if (hit.pin) key += hit.pin->node + "." + hit.pin->port + (hit.pin->output ? ">" : "<");
+    for (const auto& id : app_.doc().selection()) key += "|" + id;
+    return key;
+  }
+
   void draw_grid(ImDrawList* dl) {
     const CanvasView& v = app_.view();
     dl->AddRectFilled(v.origin, ImVec2(v.origin.x + v.size.x, v.origin.y + v.size.y), theme::kCanvasBg);
@@ -289,10 +320,20 @@ class CanvasPass {
       dl->AddText(font, fs * 0.92f, ImVec2(r.min.x + 8 * z, y + 3 * z), theme::state_colour(s.state), text.c_str(),
                   nullptr, 0, &clip);
     }
+  }
+
+  // The state line's full text (an error, or the state when zoomed out).
+  void state_tooltips() const {
+    if (!hovered_) return;
+    const float z = app_.view().zoom;
     const ImVec2 m = ImGui::GetIO().MousePos;
-    if (hovered_ && m.x >= r.min.x && m.x <= r.max.x && m.y >= y && m.y <= r.max.y &&
-        (!s.message.empty() || z < kDetailZoom))
-      ImGui::SetTooltip("%s", text.c_str());
+    for (const auto& [id, r] : app_.view().rects) {
+      const float y = r.max.y - (kStateH + 2) * z;
+      if (m.x < r.min.x || m.x > r.max.x || m.y < y || m.y > r.max.y) continue;
+      auto it = app_.node_states().find(id);
+      const NodeView s = it == app_.node_states().end() ? NodeView{} : it->second;
+      if (!s.message.empty() || z < kDetailZoom) ImGui::SetTooltip("%s", state_text(s).c_str());
+    }
   }
 
   void interact(ImDrawList* dl, const Hit& hit) {

@@ -23,7 +23,7 @@ int run_main(int argc, char** argv) {
   fs::path graph, script_file, screenshot, cache;
   std::vector<fs::path> plugin_dirs;
   int frames = 0, jobs = 0, width = 1600, height = 900;
-  bool report = false, verbose = false;
+  bool report = false, verbose = false, no_canvas_cache = false;
   cli.add_option("GRAPH", graph, "graph file to open (.json)");
   cli.add_option("--plugin-dir,--plugins", plugin_dirs, "load plugins from DIR first (repeatable); "
                  "then the folder installed with this binary and IBRFLOW_PLUGIN_PATH")->type_name("DIR");
@@ -35,6 +35,8 @@ int run_main(int argc, char** argv) {
   cli.add_flag("--report-frame-time", report, "print the median frame time (with --frames)");
   cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
   cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
+  cli.add_flag("--no-canvas-cache", no_canvas_cache, "draw the canvas every frame instead of from a texture "
+               "redrawn on change (for comparisons)");
   cli.add_flag("-v,--verbose", verbose, "log plugin loading");
   CLI11_PARSE(cli, argc, argv);
 
@@ -56,6 +58,7 @@ int run_main(int argc, char** argv) {
   ao.cache_dir = cache.empty() ? default_cache_dir() : cache;
   ao.jobs = jobs;
   ao.interactive = !batch;
+  ao.canvas_cache = !no_canvas_cache;
   App app(reg, ao);
   if (!graph.empty()) {
     if (batch) {

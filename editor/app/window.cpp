@@ -54,14 +54,17 @@ double cpu_seconds() {
 // ms: each frame from NewFrame to glFinish (wall); ui_ms: building the UI;
 // cpu_ms: CPU time of every thread (llvmpipe's too) per frame, which a busy
 // machine inflates less than wall time.
-void report(std::vector<double> ms, const std::vector<double>& ui_ms, double cpu_ms, std::size_t nodes, int vertices) {
+void report(std::vector<double> ms, const std::vector<double>& ui_ms, double cpu_ms, const App& app, int vertices) {
   if (ms.empty()) return;
   std::sort(ms.begin(), ms.end());
   const auto q = [&](double f) { return ms[static_cast<std::size_t>(f * static_cast<double>(ms.size() - 1))]; };
+  const long redraws = app.canvas_redraws();
+  const std::string canvas = redraws < 0 ? std::string("canvas drawn every frame")
+                                         : "canvas cached, redrawn " + std::to_string(redraws) + " times";
   std::printf("frame time: median %.3f ms (UI build %.3f ms, rest GL), p90 %.3f ms, max %.3f ms, CPU %.3f ms/frame "
-              "over %zu frames; %zu nodes, %d vertices; GL_RENDERER %s\n",
-              q(0.5), median(ui_ms), q(0.9), ms.back(), cpu_ms, ms.size(), nodes, vertices,
-              reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+              "over %zu frames; %zu nodes, %d vertices, %s; GL_RENDERER %s\n",
+              q(0.5), median(ui_ms), q(0.9), ms.back(), cpu_ms, ms.size(), app.doc().graph().nodes.size(), vertices,
+              canvas.c_str(), reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
   std::fflush(stdout);
 }
 
@@ -173,7 +176,9 @@ int run_window(App& app, const LoopOptions& o) {
     std::fprintf(stderr, "ibrflow-editor: %s\n", o.script->error().c_str());
     code = 1;
   }
-  if (o.report_frame_time) report(frame_ms, ui_ms, frame_ms.empty() ? 0.0 : 1e3 * (cpu_seconds() - cpu0) / static_cast<double>(frame_ms.size()), app.doc().graph().nodes.size(), vertices);
+  if (o.report_frame_time)
+    report(frame_ms, ui_ms, frame_ms.empty() ? 0.0 : 1e3 * (cpu_seconds() - cpu0) / static_cast<double>(frame_ms.size()),
+           app, vertices);
   app.cancel_run();
   app.release_gl();
   ImGui_ImplOpenGL3_Shutdown();

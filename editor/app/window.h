@@ -24,8 +24,8 @@ struct LoopOptions {
 int run_window(App& app, const LoopOptions& o);
 
 // Writes the framebuffer just rendered as PNG, plus "<file>.layout.json" with
-// every node's title-bar rectangle and the open panels (IBR view and its
-// image) in the image's pixels (for tests).
+// every node's title-bar rectangle, the canvas and the open panels (IBR view
+// and its image) in the image's pixels (for tests).
 void write_screenshot(const App& app, const std::filesystem::path& file, int fb_width, int fb_height);
 
 }  // namespace ibrflow::editor

@@ -220,9 +220,8 @@ TEST_F(EditorBinary, UnknownGraphFileExitsTwo) {
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
 }
 
-// A 50-node graph of test nodes; the figure itself is read by hand (see the
-// README), this only checks that the report is printed.
-TEST_F(EditorBinary, FrameTimeReportOnAFiftyNodeGraph) {
+// A chain of 50 test nodes in rows of ten.
+void write_fifty_node_graph(const fs::path& file) {
   json nodes = json::object(), links = json::array(), ui = json::object();
   for (int i = 0; i < 50; ++i) {
     const std::string id = "n" + std::to_string(i);
@@ -230,12 +229,76 @@ TEST_F(EditorBinary, FrameTimeReportOnAFiftyNodeGraph) {
     if (i > 0) links.push_back("n" + std::to_string(i - 1) + ".out -> " + id + ".a");
     ui[id] = {{"pos", {(i % 10) * 260, (i / 10) * 160}}};
   }
-  write_file_atomic(tmp_ / "fifty.json",
-                    json{{"ibrflow_graph", 1}, {"nodes", nodes}, {"links", links}, {"ui", ui}}.dump(2));
+  write_file_atomic(file, json{{"ibrflow_graph", 1}, {"nodes", nodes}, {"links", links}, {"ui", ui}}.dump(2));
+}
+
+// The figure itself is read by hand (see the README), this only checks that
+// the report is printed and that the idle canvas is not redrawn.
+TEST_F(EditorBinary, FrameTimeReportOnAFiftyNodeGraph) {
+  write_fifty_node_graph(tmp_ / "fifty.json");
   const Proc r = editor("fifty.json --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " --frames 40 --report-frame-time");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frame time: median"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("50 nodes"), std::string::npos) << r.output;
+  // The first frames lay the window out (sizes settle); after that nothing changes.
+  const auto at = r.output.find("canvas cached, redrawn ");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LE(std::stoi(r.output.substr(at + 23)), 4) << r.output;
+}
+
+// The canvas area of two screenshots agrees (the status bar may say
+// "running..." while a cache probe runs in one of them).
+void expect_same_canvas(const fs::path& a, const fs::path& b) {
+  const Image cached = load_png(a), direct = load_png(b);
+  ASSERT_EQ(cached.rgb.size(), direct.rgb.size());
+  // The canvas only: the status bar says "running..." while a cache probe runs.
+  const json c = json::parse(read_file(fs::path(a) += ".layout.json"))["panels"]["canvas"];
+  ASSERT_EQ(c.size(), 4u);
+  long differ = 0;
+  int x0 = cached.w, y0 = cached.h, x1 = -1, y1 = -1;
+  for (int y = static_cast<int>(c[1].get<double>()); y < static_cast<int>(c[3].get<double>()); ++y)
+    for (int x = static_cast<int>(c[0].get<double>()); x < static_cast<int>(c[2].get<double>()); ++x) {
+      const auto p = cached.at(x, y), q = direct.at(x, y);
+      if (std::abs(p[0] - q[0]) + std::abs(p[1] - q[1]) + std::abs(p[2] - q[2]) <= 8) continue;
+      ++differ;
+      x0 = std::min(x0, x), y0 = std::min(y0, y), x1 = std::max(x1, x), y1 = std::max(y1, y);
+    }
+  if (differ >= 50) {
+    fs::copy_file(a, kArtifacts / ("cached_" + a.filename().string()), fs::copy_options::overwrite_existing);
+    fs::copy_file(b, kArtifacts / ("direct_" + b.filename().string()), fs::copy_options::overwrite_existing);
+  }
+  EXPECT_LT(differ, 50) << "the cached canvas is stale or drawn elsewhere: " << differ << " pixels differ in ["
+                        << x0 << ", " << y0 << "] - [" << x1 << ", " << y1 << "] of " << a.filename()
+                        << " (kept in test-artifacts/editor as cached_* and direct_*)";
+  EXPECT_GT((c[2].get<double>() - c[0].get<double>()) * (c[3].get<double>() - c[1].get<double>()), 500.0 * 500.0);
+  EXPECT_GT(variance(cached), 50.0) << "screenshot is blank";
+}
+
+// The cached canvas shows what drawing it directly shows, also after edits
+// that must invalidate it (a move, a selection, undo).
+TEST_F(EditorBinary, CachedCanvasMatchesTheCanvasDrawnEveryFrameAfterEdits) {
+  write_fifty_node_graph(tmp_ / "fifty.json");
+  write_file_atomic(tmp_ / "edits.script",
+                    "frames 3\n"
+                    "move n3 40 30\n"
+                    "frames 2\n"
+                    "move n12 -30 50\n"
+                    "frames 2\n"
+                    "undo\n"
+                    "screenshot ${OUT}/edited.png\n"
+                    "select n5 n7\n"
+                    "screenshot ${OUT}/selected.png\n"
+                    "quit\n");
+  const std::string plugins = " --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR);
+  fs::create_directories(tmp_ / "cached");
+  fs::create_directories(tmp_ / "direct");
+  const Proc a = editor("fifty.json --script edits.script" + plugins, "OUT=" + quote(tmp_ / "cached"));
+  ASSERT_EQ(a.code, 0) << a.output;
+  const Proc b = editor("fifty.json --script edits.script --no-canvas-cache" + plugins, "OUT=" + quote(tmp_ / "direct"));
+  ASSERT_EQ(b.code, 0) << b.output;
+  // Each shot follows one kind of change only (an edit, then a selection).
+  for (const char* shot : {"edited.png", "selected.png"})
+    expect_same_canvas(tmp_ / "cached" / shot, tmp_ / "direct" / shot);
 }
 
 }  // namespace
