@@ -63,6 +63,8 @@ void check_options(const WarpOptions& o) {
     bad("regularization = " + std::to_string(o.regularization) + ", must be finite and > 0");
   if (!(o.expand_px >= 0) || !std::isfinite(o.expand_px))
     bad("expand_px = " + std::to_string(o.expand_px) + ", must be finite and >= 0");
+  if (!(o.max_area_ratio > 1) || !std::isfinite(o.max_area_ratio))
+    bad("max_area_ratio = " + std::to_string(o.max_area_ratio) + ", must be finite and > 1");
   if (!(o.outlier_mad >= 0) || !std::isfinite(o.outlier_mad))
     bad("outlier_mad = " + std::to_string(o.outlier_mad) + ", must be finite and >= 0");
 }
@@ -123,6 +125,41 @@ std::vector<char> inlier_samples(const SuperpixelGeometry& sp, const data::Camer
 }
 
 }  // namespace
+
+// A warp that folds a cell over, or scales the superpixel's area far beyond
+// what moving its median depth between the cameras explains, comes from
+// samples that do not constrain it (a few, nearly collinear, or wrong); it
+// would draw huge triangles across the frame, so it is refused.
+bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose,
+                            const data::Camera& source, const data::Camera& target) const {
+  const int g = grid_;
+  auto at = [&](int v) { return Eigen::Vector2d(x(2 * v), x(2 * v + 1)); };
+  auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
+  double area = 0, rest_area = 0;
+  for (int i = 0; i + 1 < g; ++i)
+    for (int j = 0; j + 1 < g; ++j) {
+      const int v = i * g + j;
+      for (const std::array<int, 3> t : {std::array<int, 3>{v, v + 1, v + g}, std::array<int, 3>{v + 1, v + g + 1, v + g}}) {
+        const double r = cross(rest_[static_cast<std::size_t>(t[1])] - rest_[static_cast<std::size_t>(t[0])],
+                               rest_[static_cast<std::size_t>(t[2])] - rest_[static_cast<std::size_t>(t[0])]);
+        const double w = cross(at(t[1]) - at(t[0]), at(t[2]) - at(t[0]));
+        if (r * w <= 0) return false;  // folded or collapsed
+        area += std::abs(w);
+        rest_area += std::abs(r);
+      }
+    }
+  std::vector<double> zs;
+  for (const Constraint& c : constraints_) zs.push_back(c.depth);
+  const double z = median(std::move(zs));
+  const Eigen::Vector3d centre = z * detail::pixel_ray(source, {box_.x + box_.width / 2, box_.y + box_.height / 2});
+  const Eigen::Vector3d xt = pose.R * centre + pose.t;
+  if (!detail::in_front(xt) || !(rest_area > 0)) return false;
+  // Area scales with the square of the focal-length-over-depth ratio.
+  const double expected = std::pow((target.fx * z) / (source.fx * xt.z()), 2) *
+                          (target.fy / target.fx) / (source.fy / source.fx);
+  const double ratio = area / (rest_area * expected);
+  return std::isfinite(ratio) && ratio < options_.max_area_ratio && ratio > 1.0 / options_.max_area_ratio;
+}
 
 SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& source,
                          const WarpOptions& o, Solver solver)
@@ -271,6 +308,7 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
     x = f.solve(rhs);
   }
   if (!x.allFinite()) return false;
+  if (!plausible(x, pose, source, target)) return false;
   const std::size_t used = depths.size();
   depth = median(std::move(depths));
   if (!std::isfinite(depth) || !(depth > 0)) return false;

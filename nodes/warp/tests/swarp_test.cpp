@@ -9,6 +9,10 @@
 namespace ibrflow::warp {
 struct SwarpAccess {
   static const Eigen::MatrixXd& normal(const SwarpSystem& s) { return s.normal_; }
+  static bool plausible(const SwarpSystem& s, const Eigen::VectorXd& x, const data::Camera& src,
+                        const data::Camera& dst) {
+    return s.plausible(x, relative_pose(src, dst), src, dst);
+  }
 };
 }  // namespace ibrflow::warp
 
@@ -384,4 +388,32 @@ TEST(Swarp, DepthFollowsASlantedPlaneAcrossTheMesh) {
   const Patch p = m.patch();
   ASSERT_EQ(p.vertices.size(), 16u);
   for (const auto& v : p.vertices) EXPECT_GT(v.target[2], 0.0f);
+}
+
+TEST(Swarp, FoldedOrExplodedWarpsAreRefused) {
+  const data::Camera src = source_camera();
+  const TruePlane plane = plane_through(src, {70, 48}, 4, 0);
+  const SwarpSystem sys(plane_superpixel(src, kBox, plane, 4), src, {}, Solver::PerFrame);
+  const auto& rest = sys.rest();
+  Eigen::VectorXd x(2 * static_cast<Eigen::Index>(rest.size()));
+  for (std::size_t v = 0; v < rest.size(); ++v) x.segment<2>(2 * static_cast<Eigen::Index>(v)) = rest[v];
+  // The source camera itself: the rest mesh is the right warp.
+  EXPECT_TRUE(SwarpAccess::plausible(sys, x, src, src));
+  Eigen::VectorXd folded = x;
+  folded.segment<2>(0).swap(folded.segment<2>(2));  // vertices 0 and 1 swap places
+  EXPECT_FALSE(SwarpAccess::plausible(sys, folded, src, src));
+  const Eigen::Vector2d c = x.segment<2>(0);
+  Eigen::VectorXd huge = x;
+  for (Eigen::Index v = 0; v < huge.size() / 2; ++v)
+    huge.segment<2>(2 * v) = c + 3.0 * (x.segment<2>(2 * v) - c);  // 9x the area
+  EXPECT_FALSE(SwarpAccess::plausible(sys, huge, src, src));
+  // The same 9x is what a 3x longer focal length gives: accepted there.
+  data::Camera zoom = src;
+  zoom.fx *= 3;
+  zoom.fy *= 3;
+  EXPECT_TRUE(SwarpAccess::plausible(sys, huge, src, zoom));
+  WarpOptions bad;
+  bad.max_area_ratio = 1.0;
+  EXPECT_THROW(SwarpSystem(plane_superpixel(src, kBox, plane, 4), src, bad, Solver::PerFrame),
+               std::invalid_argument);
 }

@@ -57,6 +57,10 @@ struct WarpOptions {
   // fewer than 3 kept; 0 keeps every sample. Source-side only, so the
   // prefactored matrix still does not depend on the target camera.
   double outlier_mad = 3.0;
+  // A warp whose area, relative to what the depth change between the views
+  // predicts, grows or shrinks by more than this, or that folds a cell, is
+  // refused (the superpixel is then not drawn from that view).
+  double max_area_ratio = 4.0;
 };
 
 // One superpixel of a source view: what every method needs.
@@ -147,6 +151,8 @@ class SwarpSystem {
 
  private:
   friend struct SwarpAccess;  // tests
+  bool plausible(const Eigen::VectorXd& x, const RelativePose& pose, const data::Camera& source,
+                 const data::Camera& target) const;
   bool valid_ = false;
   int grid_ = 0;
   Solver solver_ = Solver::Prefactored;
