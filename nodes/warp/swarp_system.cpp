@@ -148,9 +148,7 @@ bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose,
         rest_area += std::abs(r);
       }
     }
-  std::vector<double> zs;
-  for (const Constraint& c : constraints_) zs.push_back(c.depth);
-  const double z = median(std::move(zs));
+  const double z = source_median_depth_;
   const Eigen::Vector3d centre = z * detail::pixel_ray(source, {box_.x + box_.width / 2, box_.y + box_.height / 2});
   const Eigen::Vector3d xt = pose.R * centre + pose.t;
   if (!detail::in_front(xt) || !(rest_area > 0)) return false;
@@ -209,6 +207,11 @@ SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& sourc
     constraints_.push_back({s.xy, s.depth, w, loc->v, loc->beta});
   }
   valid_ = !constraints_.empty();
+  if (valid_) {
+    std::vector<double> zs;
+    for (const Constraint& c : constraints_) zs.push_back(c.depth);
+    source_median_depth_ = median(std::move(zs));
+  }
   if (!valid_ || solver_ != Solver::Prefactored) return;
   double total = 0;
   for (const Constraint& c : constraints_) total += c.weight;

@@ -166,6 +166,7 @@ class SwarpSystem {
     Eigen::Vector3d beta = Eigen::Vector3d::Zero();
   };
   std::vector<Constraint> constraints_;
+  double source_median_depth_ = 0;  // of the constraints; fixed, so not redone per solve
   // One row pair of E_s per triangle and vertex rotation: vertex a in the
   // rest frame of edge (b, c), a = b + u (c - b) + v R90 (c - b).
   struct ShapeRow {
