@@ -112,7 +112,8 @@ fs::path Cache::make_staging(const std::string& type, const std::string& key) co
 }
 
 std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std::string& type,
-                                              const std::string& key, const json& info) const {
+                                              const std::string& key, const json& info,
+                                              bool replace) const {
   json e = info;
   e["ibrflow_entry"] = kEntrySchema;
   e["node_type"] = type;
@@ -129,6 +130,10 @@ std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std
     if (::rename(staging.c_str(), dst.c_str()) == 0) break;
     if (errno != ENOTEMPTY && errno != EEXIST)
       throw std::runtime_error("cannot commit cache entry '" + dst.string() + "': " + std::strerror(errno));
+    if (replace) {
+      discard(root_, dst);
+      continue;
+    }
     // Another run committed the same key: keep a valid one, replace a bad one.
     if (lookup(type, key)) {
       std::error_code ec;

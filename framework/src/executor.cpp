@@ -294,7 +294,8 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
       std::lock_guard lk(mu);
       emit(RunEvent::Kind::Progress, *s, f, m);
     };
-    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress);
+    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress,
+                         forced.count(id) > 0);
     std::lock_guard lk(mu);
     s->state = r.state;
     s->error = r.error;

@@ -97,7 +97,8 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
                  const Cache& cache,
                  const std::map<std::string, std::vector<const Artifact*>>& inputs,
                  const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress) {
+                 const std::function<void(double, const std::string&)>& on_progress,
+                 bool replace) {
   NodeRun r;
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = thread_cpu_seconds();
@@ -130,7 +131,7 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     r.rss_growth_mb = r.peak_rss_mb - m0;
     const json info = {{"node", n.id},
                        {"stats", {{"wall_s", r.wall_s}, {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}}}};
-    r.outputs = cache.commit(staging, t.id, key, info);
+    r.outputs = cache.commit(staging, t.id, key, info, replace);
     r.state = NodeState::Done;
   } catch (const Cancelled&) {
     r.state = NodeState::Cancelled;

@@ -22,6 +22,7 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
                  const Cache& cache,
                  const std::map<std::string, std::vector<const Artifact*>>& inputs,
                  const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress);
+                 const std::function<void(double, const std::string&)>& on_progress,
+                 bool replace = false);
 
 }  // namespace ibrflow

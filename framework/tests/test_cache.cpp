@@ -14,12 +14,13 @@ using namespace ibrflow;
 namespace {
 
 // Commits an entry with one Value output holding `text`.
-std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std::string& text) {
+std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std::string& text,
+                                    bool replace = false) {
   const auto staging = c.make_staging("t.node", key);
   ArtifactWriter w(staging / "outputs" / "out", DataType::Value);
   w.write_text("value.json", text);
   w.finish();
-  return c.commit(staging, "t.node", key, json::object());
+  return c.commit(staging, "t.node", key, json::object(), replace);
 }
 
 double now() {
@@ -91,6 +92,24 @@ TEST(Cache, CommitOfAnExistingKeyKeepsTheValidEntry) {
   int staged = 0;
   for (const auto& e : std::filesystem::directory_iterator(t / "cache" / ".staging")) (void)e, ++staged;
   EXPECT_EQ(staged, 0);
+}
+
+// A forced recompute must win over the entry it was forced past; keeping the
+// old one made `--force` silently return stale outputs.
+TEST(Cache, ReplacingCommitSupersedesTheExistingEntry) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  put(c, "k", "first");
+  auto forced = put(c, "k", "second", true);
+  EXPECT_EQ(read_file(forced.at("out").file("value.json")), "second");
+  auto hit = c.lookup("t.node", "k");
+  ASSERT_TRUE(hit);
+  EXPECT_EQ(read_file(hit->at("out").file("value.json")), "second");
+  for (const char* aside : {".staging", ".trash"}) {
+    if (std::filesystem::exists(t / "cache" / aside)) {
+      EXPECT_TRUE(std::filesystem::is_empty(t / "cache" / aside)) << aside;
+    }
+  }
 }
 
 TEST(Cache, StagingOfDeadRunsIsCleaned) {

@@ -152,6 +152,23 @@ TEST_F(Executor_, TargetsAndForce) {
   EXPECT_EQ(computed(r), (std::set<std::string>{"b", "s1", "s2"}));
 }
 
+TEST_F(Executor_, AForcedRecomputeReplacesTheCachedEntry) {
+  Graph g = test::graph_from(kGraph);
+  ASSERT_TRUE(run(g).ok());
+  const auto meta = [&] {
+    const auto hit = cache.lookup("test.add", ex.keys(g).at("s1"));
+    return hit ? hit->at("out").meta().at("producer").dump() : std::string("not cached");
+  };
+  const std::string before = meta();
+  RunOptions f;
+  f.force = {"s1"};
+  const auto r = run(g, f);
+  ASSERT_TRUE(r.ok());
+  const std::string after = meta();
+  EXPECT_NE(after, before) << "the forced result was dropped for the old entry";
+  EXPECT_EQ(Artifact::open(r.find("s1")->outputs.at("out")).meta().at("producer").dump(), after);
+}
+
 TEST_F(Executor_, NodesOutsideTheTargetsAreNotKeyedOrRun) {
   // "f" names a missing file, but --to s3 does not need it.
   Graph g = test::graph_from(R"({"ibrflow_graph": 1,

@@ -43,10 +43,13 @@ class Cache {
 
   // A fresh staging folder for computing an entry.
   fs::path make_staging(const std::string& type, const std::string& key) const;
-  // Writes entry.json into `staging` and renames it into place. If another
-  // run committed the same key meanwhile, keeps that one. Returns the outputs.
+  // Writes entry.json into `staging` and renames it into place. If an entry
+  // of the same key exists (another run committed it meanwhile), keeps that
+  // one, unless `replace` (a forced recompute: the user distrusts the old
+  // one), which moves it aside first. Returns the outputs.
   std::map<std::string, Artifact> commit(const fs::path& staging, const std::string& type,
-                                         const std::string& key, const json& entry_info) const;
+                                         const std::string& key, const json& entry_info,
+                                         bool replace = false) const;
   // Removes leftover staging folders of dead runs.
   void clean_staging() const;
 
