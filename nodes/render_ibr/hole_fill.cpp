@@ -12,7 +12,11 @@ namespace ibrflow::render_ibr::detail {
 namespace {
 
 // Jacobi sweeps per level; the coarser level already gives the smooth part.
-constexpr int kSweeps = 4;
+// The two finest levels are mostly constrained texels, so full-screen
+// sweeps there cost the most and change the least: one and two.
+int sweeps(std::size_t level) {
+  return level == 0 ? 1 : level == 1 ? 2 : 4;
+}
 
 std::string fs(const char* body) { return std::string(shaders::kVersion) + body; }
 
@@ -35,9 +39,9 @@ void HoleFiller::resize(int width, int height) {
   while (true) {
     Level l;
     // Level 0's constraint is the input itself; only coarser ones need one.
-    if (!levels_.empty()) l.constraint = make_target(w, h, GL_RGBA32F);
-    l.a = make_target(w, h, GL_RGBA32F, GL_LINEAR);
-    l.b = make_target(w, h, GL_RGBA32F, GL_LINEAR);
+    if (!levels_.empty()) l.constraint = make_target(w, h, GL_RGBA16F);
+    l.a = make_target(w, h, GL_RGBA16F, GL_LINEAR);
+    l.b = make_target(w, h, GL_RGBA16F, GL_LINEAR);
     levels_.push_back(std::move(l));
     if (w == 1 && h == 1) break;
     w = std::max(1, (w + 1) / 2);
@@ -77,7 +81,7 @@ void HoleFiller::run(GLuint input, int width, int height, GLuint empty_vao) {
     jacobi_.set("u_solution", 1);
     const Target* src = &l.a;
     const Target* dst = &l.b;
-    for (int s = 0; s < kSweeps; ++s) {
+    for (int s = 0; s < sweeps(j); ++s) {
       dst->bind();
       glBindTextureUnit(0, constraint(j));
       glBindTextureUnit(1, src->texture.id());

@@ -230,7 +230,9 @@ std::string doc_of(RenderMethod m) {
 
 NodeType render_node(RenderMethod method) {
   const render_ibr::RenderOptions d;
-  NodeTypeBuilder b(type_id(method), 1);
+  // 2: half-float hole filling with fewer fine sweeps; SWARP's fold guard
+  // and depth outlier filter. Renders differ from version 1's.
+  NodeTypeBuilder b(type_id(method), 2);
   b.label(std::string(render_ibr::to_string(method)) + " renderer")
       .category("render")
       .doc(doc_of(method))

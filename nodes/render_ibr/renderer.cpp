@@ -28,8 +28,8 @@ double ms(Clock::time_point a, Clock::time_point b) {
   return std::chrono::duration<double, std::milli>(b - a).count();
 }
 
-std::string stage(const char* body, bool camera = true) {
-  return std::string(shaders::kVersion) + (camera ? shaders::kCamera : "") + body;
+std::string stage(const char* body, bool camera = true, const std::string& defines = {}) {
+  return std::string(shaders::kVersion) + defines + (camera ? shaders::kCamera : "") + body;
 }
 
 void check_source(const SourceInput& s, int i, int width, int height) {
@@ -70,11 +70,12 @@ float near_plane_of(const std::vector<SourceInput>& sources) {
   return static_cast<float>(std::max(n, 1e-6));
 }
 
-// Per pixel, up to 4 other superpixels with a pixel within `radius`: the
-// ones whose crack-filling ring covers it (-1 pads). Precomputed so the
-// fragment shader tests ring membership with one fetch instead of a disc of
-// them; a pixel near more than 4 others (rare at a few px) keeps the first.
-cv::Mat ring_ids(const cv::Mat& ids, double radius) {
+// Per pixel, its own superpixel id and up to 3 others with a pixel within
+// `radius`: the ones whose crack-filling ring covers it (-1 pads).
+// Precomputed so the fragment shader tests ownership and ring membership
+// with one fetch (the layer shader is most of a software-rasterised frame);
+// a pixel near more than 3 others (rare at a few px) keeps the first.
+cv::Mat pixel_ids(const cv::Mat& ids, double radius) {
   cv::Mat out(ids.size(), CV_32SC4, cv::Scalar::all(-1));
   const int r = static_cast<int>(std::ceil(radius));
   const double r2 = radius * radius;
@@ -82,7 +83,8 @@ cv::Mat ring_ids(const cv::Mat& ids, double radius) {
     for (int x = 0; x < ids.cols; ++x) {
       const int own = ids.at<std::int32_t>(y, x);
       cv::Vec4i& near = out.at<cv::Vec4i>(y, x);
-      int count = 0;
+      near[0] = own;
+      int count = 1;
       for (int dy = -r; dy <= r && count < 4; ++dy)
         for (int dx = -r; dx <= r && count < 4; ++dx) {
           const int qx = x + dx, qy = y + dy;
@@ -91,7 +93,7 @@ cv::Mat ring_ids(const cv::Mat& ids, double radius) {
           const int q = ids.at<std::int32_t>(qy, qx);
           if (q == own || q < 0) continue;
           bool seen = false;
-          for (int k = 0; k < count; ++k) seen = seen || near[k] == q;
+          for (int k = 1; k < count; ++k) seen = seen || near[k] == q;
           if (!seen) near[count++] = q;
         }
     }
@@ -115,7 +117,7 @@ struct Renderer::Impl {
   std::array<std::optional<std::vector<std::vector<warp::SwarpSystem>>>, 2> swarp;
 
   gl::Program layer, blend, resolve;
-  gl::Object images, ids, near_ids, empty_vao, vao, vbo;
+  gl::Object images, ids, empty_vao, vao, vbo;
   // Per novel size.
   int width = 0, height = 0;
   gl::Object layer_colour, layer_depth, depth_test, layer_fbo;
@@ -148,12 +150,11 @@ void Renderer::Impl::upload_sources() {
   images = gl::Object(gl::ObjectKind::Texture, id);
   // sRGB storage: sampling decodes to linear, so blending is linear.
   glTextureStorage3D(id, levels, GL_SRGB8_ALPHA8, src_w, src_h, n);
-  ids = make_texture_array(src_w, src_h, n, GL_R32I, GL_NEAREST);
-  near_ids = make_texture_array(src_w, src_h, n, GL_RGBA32I, GL_NEAREST);
-  std::vector<cv::Mat> rings(static_cast<std::size_t>(n));
+  ids = make_texture_array(src_w, src_h, n, GL_RGBA32I, GL_NEAREST);
+  std::vector<cv::Mat> packed(static_cast<std::size_t>(n));
   tbb::parallel_for(0, n, [&](int i) {
-    rings[static_cast<std::size_t>(i)] =
-        ring_ids(sources[static_cast<std::size_t>(i)].superpixels, options.warp.expand_px);
+    packed[static_cast<std::size_t>(i)] =
+        pixel_ids(sources[static_cast<std::size_t>(i)].superpixels, options.warp.expand_px);
   });
   std::vector<std::uint8_t> rgba(static_cast<std::size_t>(src_w) * static_cast<std::size_t>(src_h) * 4);
   glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -171,10 +172,8 @@ void Renderer::Impl::upload_sources() {
     }
     glTextureSubImage3D(images.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA, GL_UNSIGNED_BYTE,
                         rgba.data());
-    const cv::Mat idm = s.superpixels.isContinuous() ? s.superpixels : s.superpixels.clone();
-    glTextureSubImage3D(ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RED_INTEGER, GL_INT, idm.data);
-    glTextureSubImage3D(near_ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA_INTEGER, GL_INT,
-                        rings[static_cast<std::size_t>(i)].data);
+    glTextureSubImage3D(ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA_INTEGER, GL_INT,
+                        packed[static_cast<std::size_t>(i)].data);
   }
   glGenerateTextureMipmap(images.id());
   set_sampling(images.id(), GL_LINEAR);
@@ -233,7 +232,6 @@ void Renderer::Impl::set_layer_uniforms(int view) const {
   const float size[2] = {static_cast<float>(src_w), static_cast<float>(src_h)};
   layer.set("u_images", 0);
   layer.set("u_ids", 1);
-  layer.set("u_near_ids", 2);
   layer.set("u_view", view);
   layer.set_vec2("u_source_size", size);
   layer.set("u_expand", static_cast<float>(options.warp.expand_px));
@@ -259,7 +257,6 @@ void Renderer::Impl::draw_layers(const data::Camera& novel, const std::vector<in
   set_camera(layer, novel, near_plane);
   glBindTextureUnit(0, images.id());
   glBindTextureUnit(1, ids.id());
-  glBindTextureUnit(2, near_ids.id());
   glBindVertexArray(vao.id());
   const float zero[4] = {0, 0, 0, 0};
   const float far_depth = 0;  // reversed Z
@@ -319,7 +316,9 @@ Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& option
   m.layer = gl::Program("ibr layer", {{gl::Stage::Vertex, stage(shaders::kLayerVertex)},
                                       {gl::Stage::Fragment, stage(shaders::kLayerFragment, false)}});
   m.blend = gl::Program("ibr blend", {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
-                                      {gl::Stage::Fragment, stage(shaders::kBlendFragment)}});
+                                      {gl::Stage::Fragment, stage(shaders::kBlendFragment, true,
+                                                                    "#define LAYERS " +
+                                                                        std::to_string(options.views) + "\n")}});
   m.resolve = gl::Program("ibr resolve",
                           {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
                            {gl::Stage::Fragment, stage(shaders::kResolveFragment, false)}});
@@ -402,7 +401,6 @@ FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp
       set_camera(m.layer, novel, m.near_plane);
       glBindTextureUnit(0, m.images.id());
       glBindTextureUnit(1, m.ids.id());
-      glBindTextureUnit(2, m.near_ids.id());
       glBindVertexArray(m.vao.id());
       for (std::size_t l = 0; l < st.views.size(); ++l) {
         m.set_layer_uniforms(st.views[l]);

@@ -66,8 +66,7 @@ void main() {
 // and pushed back so a neighbour's own pixels win the depth test.
 const char* const kLayerFragment = R"(
 uniform sampler2DArray u_images;   // linear colour (sRGB decoded)
-uniform isampler2DArray u_ids;     // superpixel ids
-uniform isampler2DArray u_near_ids;  // up to 4 other superpixels within u_expand px (-1 pads)
+uniform isampler2DArray u_ids;     // r: the pixel's superpixel; gba: up to 3 others within u_expand px (-1 pads)
 uniform int u_view;                // layer of the source view in both arrays
 uniform vec2 u_source_size;
 uniform float u_expand;            // px
@@ -94,9 +93,9 @@ void main() {
   ivec2 px = ivec2(floor(uv));
   float w = v_weight;
   float push = 1.0;
-  if (texelFetch(u_ids, ivec3(px, u_view), 0).r != v_superpixel) {
-    ivec4 near = texelFetch(u_near_ids, ivec3(px, u_view), 0);
-    if (u_expand <= 0.0 || !any(equal(near, ivec4(v_superpixel)))) discard;
+  ivec4 ids = texelFetch(u_ids, ivec3(px, u_view), 0);
+  if (ids.r != v_superpixel) {
+    if (u_expand <= 0.0 || !any(equal(ids.gba, ivec3(v_superpixel)))) discard;
     w *= u_ring_weight;
     push = 1.0 + u_ring_push;
   }
@@ -121,28 +120,29 @@ void main() {
 const char* const kBlendFragment = R"(
 uniform sampler2DArray u_colour;
 uniform sampler2DArray u_depth;
-uniform int u_layers;
+uniform int u_layers;        // <= LAYERS, the compile-time count (loops unroll)
 uniform vec3 u_centre[16];
 uniform float u_epsilon;
 layout(location = 0) out vec4 o_colour;  // rgb linear, a = coverage
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
-  vec4 c[16];
-  float z[16];
+  vec4 c[LAYERS];
+  float z[LAYERS];
   float zmin = 3.0e38;
-  for (int l = 0; l < u_layers; ++l) {
-    c[l] = texelFetch(u_colour, ivec3(px, l), 0);
+  for (int l = 0; l < LAYERS; ++l) {
+    c[l] = l < u_layers ? texelFetch(u_colour, ivec3(px, l), 0) : vec4(0.0);
     z[l] = texelFetch(u_depth, ivec3(px, l), 0).r;
     if (c[l].a > 0.0 && z[l] > 0.0) zmin = min(zmin, z[l]);
   }
   if (zmin >= 3.0e38) { o_colour = vec4(0.0); return; }
   vec3 front = world_point(gl_FragCoord.xy, zmin);
   float worst = 0.0;
-  for (int l = 0; l < u_layers; ++l) worst = max(worst, ulr_penalty(front, u_centre[l]));
+  for (int l = 0; l < LAYERS; ++l)
+    if (l < u_layers) worst = max(worst, ulr_penalty(front, u_centre[l]));
   float thresh = worst * 1.0000001;
   vec3 sum = vec3(0.0);
   float wsum = 0.0;
-  for (int l = 0; l < u_layers; ++l) {
+  for (int l = 0; l < LAYERS; ++l) {
     if (!(c[l].a > 0.0 && z[l] > 0.0 && z[l] <= zmin * (1.0 + u_epsilon))) continue;
     float pen = ulr_penalty(world_point(gl_FragCoord.xy, z[l]), u_centre[l]);
     // The worst view keeps a trace of weight (as SIBR), so a pixel only it

@@ -66,7 +66,7 @@ TEST_F(RenderNodes, EveryParamIsDocumented) {
     const NodeType* t = rt.registry().find(id);
     ASSERT_NE(t, nullptr) << id;
     test::expect_documented(*t);
-    EXPECT_EQ(t->version, 1);
+    EXPECT_EQ(t->version, 2);
     EXPECT_EQ(t->find_input("labels") != nullptr, std::string(id) == "ibr.render.selective") << id;
     EXPECT_EQ(t->find_param("solver") != nullptr,
               std::string(id) == "ibr.render.swarp" || std::string(id) == "ibr.render.selective");
