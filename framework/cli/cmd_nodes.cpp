@@ -40,6 +40,7 @@ json type_json(const NodeType& t) {
   for (const auto& p : t.params) params.push_back(param_json(p));
   return {{"id", t.id},         {"version", t.version}, {"label", t.label},
           {"category", t.category}, {"plugin", t.plugin}, {"doc", t.doc},
+          {"exclusive", t.exclusive},
           {"inputs", ins},      {"outputs", outs},      {"params", params}};
 }
 
@@ -84,6 +85,7 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
   if (full) {
     if (!t.label.empty()) o << "    label: " << t.label << "\n";
     if (!t.category.empty()) o << "    category: " << t.category << "\n";
+    if (t.exclusive) o << "    exclusive: runs with no other node at once\n";
     o << "    plugin: " << t.plugin << "\n";
   }
   print_ports(o, "inputs", t.inputs, true);

@@ -253,12 +253,34 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
   oneapi::tbb::task_group tg;
   std::function<void(const std::string&)> launch;
 
+  // Ready nodes start in readiness order; an exclusive one waits for the
+  // running ones to finish and holds back the rest until it is done. The
+  // gate is here, not a lock in the node, because a blocked task would still
+  // hold one of the run's threads.
+  std::deque<std::string> ready;
+  int running = 0;
+  bool exclusive_running = false;
+  auto dispatch = [&] {
+    // Called with mu held.
+    while (!ready.empty() && !exclusive_running) {
+      const std::string id = ready.front();
+      const bool exclusive = plan.types.at(id)->exclusive;
+      if (exclusive && running > 0) break;
+      ready.pop_front();
+      ++running;
+      exclusive_running = exclusive;
+      tg.run([&, id] { launch(id); });
+    }
+  };
   auto finish_node = [&](const std::string& id) {
     // Called with mu held: release or skip dependents.
+    --running;
+    if (plan.types.at(id)->exclusive) exclusive_running = false;
     for (const auto& d : plan.downstream.count(id) ? plan.downstream.at(id) : std::vector<std::string>{}) {
       if (!to_compute.count(d)) continue;
-      if (--waiting[d] == 0) tg.run([&, d] { launch(d); });
+      if (--waiting[d] == 0) ready.push_back(d);
     }
+    dispatch();
   };
 
   launch = [&](const std::string& id) {
@@ -315,7 +337,11 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     std::vector<std::string> roots;
     for (const auto& id : to_compute)
       if (waiting[id].load() == 0) roots.push_back(id);
-    for (const auto& id : roots) tg.run([&, id] { launch(id); });
+    {
+      std::lock_guard lk(mu);
+      ready.assign(roots.begin(), roots.end());
+      dispatch();
+    }
     tg.wait();
   }
 

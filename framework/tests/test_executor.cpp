@@ -245,6 +245,32 @@ TEST_F(Executor_, IndependentBranchesRunConcurrently) {
   EXPECT_EQ(most, 2);
 }
 
+TEST_F(Executor_, AnExclusiveNodeRunsAloneAndTheOthersStillInParallel) {
+  Graph g = test::graph_from(R"({"ibrflow_graph": 1,
+    "nodes": {"w1": {"type": "test.wait", "params": {"seconds": 0.1}},
+              "w2": {"type": "test.wait", "params": {"seconds": 0.1}},
+              "x": {"type": "test.wait_alone", "params": {"seconds": 0.1}},
+              "w3": {"type": "test.wait", "params": {"seconds": 0.1}},
+              "w4": {"type": "test.wait", "params": {"seconds": 0.1}}},
+    "links": ["w1.out -> x.in"]})");
+  std::mutex m;
+  std::set<std::string> running;
+  std::size_t most = 0, beside_x = 0;
+  RunOptions o;
+  o.jobs = 4;
+  const auto r = ex.run(g, o, [&](const RunEvent& e) {
+    std::lock_guard lk(m);
+    if (e.kind == RunEvent::Kind::Started) running.insert(e.stats->node);
+    if (e.kind != RunEvent::Kind::Started && e.kind != RunEvent::Kind::Finished) return;
+    most = std::max(most, running.size());
+    if (running.count("x")) beside_x = std::max(beside_x, running.size() - 1);
+    if (e.kind == RunEvent::Kind::Finished) running.erase(e.stats->node);
+  });
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(beside_x, 0u) << "a node ran beside the exclusive one";
+  EXPECT_GE(most, 2u) << "the non-exclusive nodes no longer run in parallel";
+}
+
 TEST_F(Executor_, MultiInputsArriveInLinkOrder) {
   Graph g = test::graph_from(R"({"ibrflow_graph": 1,
     "nodes": {"x": {"type": "test.const", "params": {"value": 3}},

@@ -30,6 +30,7 @@ render_ibr::RenderOptions options_of(const NodeContext& ctx, RenderMethod method
   o.ring_weight = ctx.param<double>("ring_weight");
   o.synthetic_blend = ctx.param<double>("synthetic_blend");
   o.depth_epsilon = ctx.param<double>("depth_epsilon");
+  o.front_trust = ctx.param<double>("front_trust");
   o.hole_fill = ctx.param<bool>("hole_fill");
   if (render_ibr::uses_solver(method)) {
     o.warp.grid = ctx.param<int>("grid");
@@ -79,7 +80,8 @@ double mean(const std::vector<double>& v) {
 json options_json(const render_ibr::RenderOptions& o, RenderMethod m) {
   json j = {{"views", o.views},           {"expand_px", o.warp.expand_px},
             {"ring_weight", o.ring_weight}, {"synthetic_blend", o.synthetic_blend},
-            {"depth_epsilon", o.depth_epsilon}, {"hole_fill", o.hole_fill}};
+            {"depth_epsilon", o.depth_epsilon}, {"front_trust", o.front_trust},
+            {"hole_fill", o.hole_fill}};
   if (render_ibr::uses_solver(m)) {
     j["grid"] = o.warp.grid;
     j["shape_weight"] = o.warp.shape_weight;
@@ -132,9 +134,10 @@ void run_render(NodeContext& ctx, RenderMethod method) {
     if (render_ibr::uses_solver(method)) r->prepare(solver);
   });
 
-  // Render nodes of one graph run side by side on the executor, but their
-  // frame times are only comparable when each is timed alone: they share the
-  // GL thread (llvmpipe: the CPU cores) and the TBB pool of the patch builds.
+  // Frame times only compare when each renderer is timed alone: renderers
+  // share the GL thread (llvmpipe: the CPU cores) and the TBB pool of the
+  // patch builds. The node is exclusive, so its run starts nothing beside
+  // it; this lock covers two runs in one process (the editor).
   static std::mutex timing_alone;
   const std::lock_guard<std::mutex> alone(timing_alone);
   std::vector<data::RenderedFrame> frames;
@@ -235,6 +238,7 @@ NodeType render_node(RenderMethod method) {
   NodeTypeBuilder b(type_id(method), 2);
   b.label(std::string(render_ibr::to_string(method)) + " renderer")
       .category("render")
+      .exclusive()
       .doc(doc_of(method))
       .input("scene", DataType::Scene, "the training scene: source cameras, images, optional mesh")
       .input("cameras", DataType::Scene, "cameras to render (e.g. the held-out views); images ignored")
@@ -254,6 +258,11 @@ NodeType render_node(RenderMethod method) {
       .param_float("depth_epsilon", d.depth_epsilon, 0.0, 100.0, "fraction of depth",
                    "soft z-test: layers within this relative depth of the front-most are blended "
                    "(ULR: tolerance of the occlusion test)")
+      .param_float("front_trust", d.front_trust, 0.0, 1.0, "fraction of weight",
+                   "a layer defines the front of the soft z-test only if its blend weight is at "
+                   "least this fraction of the pixel's largest, so rings, synthetic-only "
+                   "superpixels and less probable labels never hide better supported surfaces "
+                   "(0: the plain front-most layer; ULR ignores it)")
       .param_bool("hole_fill", d.hole_fill, "fill uncovered pixels by a GPU membrane (Poisson) solve");
   if (render_ibr::uses_solver(method)) {
     b.param_enum("solver", "per_frame", {"per_frame", "prefactored"},

@@ -288,6 +288,7 @@ void Renderer::Impl::draw_blend(const data::Camera& novel, const std::vector<int
   glProgramUniform3fv(blend.id(), blend.location("u_centre"), kMaxViews, centres.data());
   blend.set("u_layers", static_cast<int>(views.size()));
   blend.set("u_epsilon", static_cast<float>(options.depth_epsilon));
+  blend.set("u_trust", static_cast<float>(options.front_trust));
   blend.set("u_colour", 0);
   blend.set("u_depth", 1);
   glBindTextureUnit(0, layer_colour.id());

@@ -114,7 +114,8 @@ void main() {
 }
 )";
 
-// Per pixel over the view layers: soft z-test against the front-most layer,
+// Per pixel over the view layers: soft z-test against the front-most of the
+// layers whose weight is within u_trust of the largest there,
 // ULR best-k angle weights (1 - p / p_k, p_k the worst of the chosen views at
 // the front-most point) times each layer's own weight.
 const char* const kBlendFragment = R"(
@@ -123,17 +124,21 @@ uniform sampler2DArray u_depth;
 uniform int u_layers;        // <= LAYERS, the compile-time count (loops unroll)
 uniform vec3 u_centre[16];
 uniform float u_epsilon;
+uniform float u_trust;       // front_trust
 layout(location = 0) out vec4 o_colour;  // rgb linear, a = coverage
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   vec4 c[LAYERS];
   float z[LAYERS];
   float zmin = 3.0e38;
+  float amax = 0.0;
   for (int l = 0; l < LAYERS; ++l) {
     c[l] = l < u_layers ? texelFetch(u_colour, ivec3(px, l), 0) : vec4(0.0);
     z[l] = texelFetch(u_depth, ivec3(px, l), 0).r;
-    if (c[l].a > 0.0 && z[l] > 0.0) zmin = min(zmin, z[l]);
+    if (z[l] > 0.0) amax = max(amax, c[l].a);
   }
+  for (int l = 0; l < LAYERS; ++l)
+    if (c[l].a > 0.0 && c[l].a >= u_trust * amax && z[l] > 0.0) zmin = min(zmin, z[l]);
   if (zmin >= 3.0e38) { o_colour = vec4(0.0); return; }
   vec3 front = world_point(gl_FragCoord.xy, zmin);
   float worst = 0.0;

@@ -56,6 +56,8 @@ void check_options(const RenderOptions& o) {
           "synthetic_blend", o.synthetic_blend, "0..1");
   require(std::isfinite(o.depth_epsilon) && o.depth_epsilon >= 0 && o.depth_epsilon <= 100,
           "depth_epsilon", o.depth_epsilon, "0..100");
+  require(std::isfinite(o.front_trust) && o.front_trust >= 0 && o.front_trust <= 1, "front_trust",
+          o.front_trust, "0..1");
 }
 
 std::vector<int> choose_views(const std::vector<data::Camera>& sources, const data::Camera& novel,

@@ -85,23 +85,27 @@ void register_all(Registry& r) {
               throw NodeError(ctx.param<std::string>("message"));
             })
             .build());
-  r.add(NodeTypeBuilder("test.wait", 1)
-            .doc("Waits, checking for cancellation every millisecond.")
-            .input("in", DataType::Value, "passed through", false)
-            .output("out", DataType::Value, "the input value, or 0")
-            .param_float("seconds", 0.05, 0, 3600, "s", "how long to wait")
-            .run([](NodeContext& ctx) {
-              ++run_count();
-              const auto end = std::chrono::steady_clock::now() +
-                               std::chrono::duration<double>(ctx.param<double>("seconds"));
-              ctx.output("out").write_text("partial.txt", "half");
-              while (std::chrono::steady_clock::now() < end) {
-                ctx.check_cancel();
-                std::this_thread::sleep_for(std::chrono::milliseconds(1));
-              }
-              write_value(ctx, ctx.has_input("in") ? value_of(ctx.input("in")) : 0.0);
-            })
-            .build());
+  const auto wait = [](NodeContext& ctx) {
+    ++run_count();
+    const auto end = std::chrono::steady_clock::now() +
+                     std::chrono::duration<double>(ctx.param<double>("seconds"));
+    ctx.output("out").write_text("partial.txt", "half");
+    while (std::chrono::steady_clock::now() < end) {
+      ctx.check_cancel();
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    write_value(ctx, ctx.has_input("in") ? value_of(ctx.input("in")) : 0.0);
+  };
+  for (const bool alone : {false, true}) {
+    NodeTypeBuilder b(alone ? "test.wait_alone" : "test.wait", 1);
+    b.doc(alone ? "test.wait, run with no other node at once." : "Waits, checking for cancellation every millisecond.")
+        .input("in", DataType::Value, "passed through", false)
+        .output("out", DataType::Value, "the input value, or 0")
+        .param_float("seconds", 0.05, 0, 3600, "s", "how long to wait")
+        .run(wait);
+    if (alone) b.exclusive();
+    r.add(b.build());
+  }
   r.add(NodeTypeBuilder("test.file", 1)
             .doc("Size of an input file.")
             .output("out", DataType::Value, "size in bytes")

@@ -15,6 +15,7 @@ namespace ibrflow::testnodes {
 // test.sum     (in: multi value)                         -> out: value (sum, in link order list)
 // test.fail    (in: value optional; param message)       -> throws NodeError(message)
 // test.wait    (in: value optional; param seconds)       -> waits, checking cancellation every 1 ms
+// test.wait_alone (as test.wait, exclusive: runs with no other node at once)
 // test.file    (param path: input file)                  -> out: value (file size)
 void register_all(Registry& r);
 

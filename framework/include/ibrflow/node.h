@@ -100,6 +100,10 @@ struct NodeType {
   std::vector<ParamSpec> params;
   RunFn run;
   UpgradeFn upgrade;
+  // Runs with no other node of the run at once: nodes that time themselves
+  // (benchmarks), so their figures do not depend on what ran beside them
+  // and their own parallel loops get every core.
+  bool exclusive = false;
   std::string plugin;  // filled in by the registry
 
   const PortSpec* find_input(const std::string& n) const;
@@ -138,6 +142,7 @@ class NodeTypeBuilder {
   // the whole folder is hashed into the cache key.
   NodeTypeBuilder& hash_folder();
   NodeTypeBuilder& upgrade(UpgradeFn f);
+  NodeTypeBuilder& exclusive();
   NodeTypeBuilder& run(RunFn f);
   NodeType build();
 

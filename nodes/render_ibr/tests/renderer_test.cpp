@@ -131,7 +131,9 @@ TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
               pp, pf, ps, test::psnr(swarp_default.frame.image, truth, cov), sp);
   EXPECT_GT(pp, 30);
   EXPECT_GT(pp, pf + 3);
-  EXPECT_GT(ps, pf + 3);
+  // Since the front of the z-test ignores crack-filling rings FPLAN's
+  // error is the slant alone (29.3 dB); the warp follows it.
+  EXPECT_GT(ps, pf + 1);
   EXPECT_GT(sp, 32);
   EXPECT_EQ(plan.stats.by_method[1], plan.stats.patches);
   EXPECT_EQ(swarp.stats.by_method[2], swarp.stats.patches);
@@ -151,6 +153,32 @@ TEST(Renderer, SelectiveWithOneLabelEqualsThatMethod) {
   const Result none = render(sources(w, -1), cam, RenderMethod::Selective);
   EXPECT_EQ(none.stats.patches, 0);
   EXPECT_EQ(coverage(none.frame.coverage), 0.0);
+}
+
+TEST(Renderer, ALessTrustedNearerLayerDoesNotHideTheWall) {
+  const auto w = test::fronto_wall();
+  const data::Camera cam = test::camera_at("novel", {0.0, 0.05, 0});
+  auto src = sources(w, 0);
+  // View 2 (the nearest) is red, its depths 40 % too near and its labels
+  // unsure: it must not become the visible surface over three sure views.
+  src[2].image.setTo(cv::Scalar(0, 0, 255));
+  for (auto& sp : src[2].view.superpixels) sp.plane.median_depth *= 0.6;
+  for (auto& l : src[2].labels) l.probability = 0.3;
+  auto src2 = src;
+  const Result trusted = render(std::move(src), cam, RenderMethod::Selective);
+  render_ibr::RenderOptions o;
+  o.front_trust = 0;
+  const Result plain = render(std::move(src2), cam, RenderMethod::Selective, o);
+  const auto redness = [](const Result& r) {
+    const cv::Scalar m = cv::mean(r.frame.image, r.frame.coverage);
+    return m[2] - m[1];
+  };
+  std::printf("[ red ] front_trust 1: %.1f, 0: %.1f\n", redness(trusted), redness(plain));
+  EXPECT_GT(redness(plain), 100);  // the near red layer in front, the wall dropped
+  EXPECT_LT(redness(trusted), redness(plain) - 50);
+  render_ibr::RenderOptions bad;
+  bad.front_trust = 1.5;
+  EXPECT_THROW(render(sources(w, 0), cam, RenderMethod::Selective, bad), std::invalid_argument);
 }
 
 TEST(Renderer, SelectiveProbabilityWeightsBlending) {

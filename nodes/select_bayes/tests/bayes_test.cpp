@@ -74,7 +74,9 @@ TEST(Bayes, TexturedFrontoParallelWallIsRenderedByAPlane) {
       ++total;
       planar += l.label == 0 || l.label == 1;
       EXPECT_NE(l.label, 2) << v.name;
-      EXPECT_GT(posterior(l, 0) + posterior(l, 1), 0.85) << v.name;
+      // Two planar labels in an exact three-way tie would hold 2/3; the
+      // smaller planar sigma2 (the cheap methods win ties) must lift it.
+      EXPECT_GT(posterior(l, 0) + posterior(l, 1), 0.7) << v.name;
     }
   EXPECT_GT(total, 100);
   EXPECT_EQ(planar, total);

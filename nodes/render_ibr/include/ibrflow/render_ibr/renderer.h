@@ -49,6 +49,11 @@ struct RenderOptions {
   double ring_depth_push = 0.01;   // ring fragments pushed back by this fraction of depth
   double synthetic_blend = 0.3;    // weight of superpixels whose depth is synthetic only
   double depth_epsilon = 0.05;     // soft z-test: layers within this fraction of the front-most
+  // Only layers whose blend weight is at least this fraction of the pixel's
+  // largest define the front of the soft z-test, so a crack-filling ring,
+  // a synthetic-only superpixel or (Selective) a less probable label never
+  // hides a better supported surface behind it; 0: plain front-most.
+  double front_trust = 1.0;
   bool hole_fill = true;
   bool use_probability = true;     // Selective: weight x label probability (Eq. 3.18)
   Proxy proxy = Proxy::Mesh;       // ULR; Superpixels when there is no mesh

@@ -89,9 +89,9 @@ enum LabelFlags : int {
 
 struct BayesParams {
   int neighbours = 4;                  // views scored per superpixel, 0 = all in front
-  double sigma_geom = 1.0;             // px, sigma of Eq. 3.14
-  double sigma_photo_planar = 300.0;   // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
-  double sigma_photo_swarp = 600.0;    // MSE units, sigma2 for SWARP (larger: planar wins ties)
+  double sigma_geom = 4.0;             // px, sigma of Eq. 3.14
+  double sigma_photo_planar = 250.0;   // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
+  double sigma_photo_swarp = 300.0;    // MSE units, sigma2 for SWARP (larger: planar wins ties)
   Visibility visibility = Visibility::Occlusion;
   double visibility_tolerance = 0.05;  // relative depth difference of the depth test
   double min_visible = 0.5;            // fraction of samples (or pixels) visible to score a view
