@@ -36,9 +36,24 @@ struct Segmented {
   int region_size = 0;
 };
 
+// SLIC's time grows with the pixels (8000 x 6000 takes minutes per view on
+// two cores), so an oversized capture is refused before any image is read.
+void check_sizes(const data::Scene& scene, double max_megapixels) {
+  for (const auto& c : scene.cameras) {
+    const double mp = static_cast<double>(c.width) * static_cast<double>(c.height) / 1e6;
+    if (mp > max_megapixels)
+      throw NodeError("view '" + c.name + "' is " + std::to_string(c.width) + "x" +
+                      std::to_string(c.height) + " (" + fmt::format("{:.1f}", mp) +
+                      " MPixel), over the limit of " + fmt::format("{:g}", max_megapixels) +
+                      " MPixel set by 'max_megapixels'; downscale the views first "
+                      "(ibr.image.resize) or raise the limit");
+  }
+}
+
 void run_slic(NodeContext& ctx) {
   const Artifact& in = ctx.input("scene");
   const data::Scene scene = data::read_scene(in);
+  check_sizes(scene, ctx.param<double>("max_megapixels"));
   const SlicParams p = params_of(ctx);
   data::SuperpixelWriter out(ctx.output("superpixels"));
   const int views = static_cast<int>(scene.cameras.size());
@@ -105,6 +120,9 @@ NodeType slic_node() {
                  "disconnected)")
       .param_bool("blur", true, "3x3 Gaussian blur before segmenting (features use the unblurred image)")
       .param_int("hist_bins", 20, 1, 256, "bins", "histogram bins per Lab channel")
+      .param_float("max_megapixels", 40.0, 0.0, 1000.0, "MPixel",
+                   "views larger than this are refused before segmenting (SLIC time grows "
+                   "with the pixels)")
       .run(run_slic)
       .build();
 }

@@ -112,6 +112,15 @@ TEST_F(SlicNode, SceneWithoutViews) {
   EXPECT_EQ(data::superpixel_view_count(rt.output(r, "slic", "superpixels")), 0);
 }
 
+TEST_F(SlicNode, ViewsOverThePixelLimitAreRefusedNamingViewSizeAndParam) {
+  const RunResult r = rt.run(graph("test.scene", {{"max_megapixels", 0.007}}));
+  ASSERT_FALSE(r.ok());
+  const std::string& e = r.find("slic")->error;
+  EXPECT_NE(e.find("'view1' is 128x64"), std::string::npos) << e;
+  EXPECT_NE(e.find("'max_megapixels'"), std::string::npos) << e;
+  EXPECT_TRUE(rt.run(graph("test.scene", {{"max_megapixels", 0.009}})).ok());
+}
+
 TEST_F(SlicNode, BadParamIsRefusedBeforeRunning) {
   try {
     const RunResult r = rt.run(graph("test.scene", {{"algorithm", "watershed"}}));
