@@ -1,6 +1,6 @@
 # ibrflow::data: readers and writers of the on-disk artifact forms that nodes
-# share (ImageSet, Metrics, Value, Scene, .npy arrays). Static and hidden, so every plugin that
-# links it exports nothing but its entry point.
+# share (ImageSet, Metrics, Value, Scene, synthetic ground truth, .npy arrays).
+# Static and hidden, so every plugin that links it exports nothing but its entry point.
 add_library(ibrflow_data STATIC
   src/artifact_json.cpp
   src/image_set.cpp
@@ -11,6 +11,7 @@ add_library(ibrflow_data STATIC
   src/renders.cpp
   src/scene.cpp
   src/superpixels.cpp
+  src/truth.cpp
 )
 add_library(ibrflow::data ALIAS ibrflow_data)
 target_include_directories(ibrflow_data PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

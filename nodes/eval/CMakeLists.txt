@@ -12,11 +12,11 @@ add_library(ibrflow_eval_nodes STATIC
   report_node.cpp
 )
 target_include_directories(ibrflow_eval_nodes PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-# Truth (material and depth maps) is read with the synthetic family's reader,
-# the one writer of that form; the image family gives PSNR/SSIM and resizing.
+# Truth (material and depth maps) is read by ibrflow::data, so evaluation does
+# not link the GL renderer; the image family gives PSNR/SSIM and resizing.
 target_link_libraries(ibrflow_eval_nodes
   PUBLIC ibrflow::core ibrflow::data opencv_core
-  PRIVATE ibrflow_image_nodes ibrflow_synthetic_nodes opencv_imgproc opencv_imgcodecs opencv_quality)
+  PRIVATE ibrflow_image_nodes opencv_imgproc opencv_imgcodecs opencv_quality)
 set_target_properties(ibrflow_eval_nodes PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
 

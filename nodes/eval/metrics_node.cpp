@@ -6,7 +6,7 @@
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/data/renders.h"
 #include "ibrflow/data/scene.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/data/truth.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
@@ -42,7 +42,7 @@ const data::Camera& reference_camera(const data::Scene& ref, const std::string& 
                   "); render the held-out scene's cameras");
 }
 
-const synthetic::TruthView& truth_view(const std::vector<synthetic::TruthView>& truth, const std::string& frame,
+const data::TruthView& truth_view(const std::vector<data::TruthView>& truth, const std::string& frame,
                                        cv::Size size) {
   for (const auto& t : truth)
     if (t.name == frame) {
@@ -70,7 +70,7 @@ void put_optional(data::Metrics& m, const std::string& name, const std::optional
 struct FrameInputs {
   const data::RenderedFrame& frame;
   const cv::Mat& reference;
-  const synthetic::TruthView* truth;  // null without truth
+  const data::TruthView* truth;  // null without truth
 };
 
 // Computes a frame's row and adds it to the totals; std::invalid_argument
@@ -147,9 +147,11 @@ void run_metrics(NodeContext& ctx) {
   if (r.frames.empty()) throw NodeError("input 'renders' (" + r.method + ") has no frames");
   const Artifact& ref_art = ctx.input("reference");
   const data::Scene ref = data::read_scene(ref_art);
-  std::vector<synthetic::TruthView> truth;
+  std::vector<data::TruthView> truth;
   const bool with_truth = ctx.has_input("truth");
-  if (with_truth) truth = synthetic::read_truth(ctx.input("truth"));
+  // Normals are not scored; without them 5 of the 17 truth bytes per pixel are read.
+  if (with_truth)
+    truth = data::read_truth(ctx.input("truth"), {.depth = true, .normal = false, .material = true}).views;
   const double heat_max = ctx.param<double>("heat_max");
 
   ArtifactWriter& out = ctx.output("metrics");
@@ -165,7 +167,7 @@ void run_metrics(NodeContext& ctx) {
       throw NodeError("input 'renders' frame '" + f.name + "' is " + std::to_string(f.image.cols) + "x" +
                       std::to_string(f.image.rows) + " but its image in input 'reference' is " +
                       std::to_string(reference.cols) + "x" + std::to_string(reference.rows));
-    const synthetic::TruthView* tv = with_truth ? &truth_view(truth, f.name, f.image.size()) : nullptr;
+    const data::TruthView* tv = with_truth ? &truth_view(truth, f.name, f.image.size()) : nullptr;
     const std::string heat = frame_file(i, "error.png");
     try {
       rows.rows.push_back(measure_frame({f, reference, tv}, heat, totals));

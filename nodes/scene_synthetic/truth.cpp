@@ -2,12 +2,10 @@
 
 #include "ibrflow/data/image_set.h"  // DataError
 #include "ibrflow/data/npy.h"
-#include "ibrflow/fsutil.h"
 
 #include <opencv2/imgcodecs.hpp>
 
 #include <cstdio>
-#include <cstring>
 
 namespace ibrflow::synthetic {
 namespace {
@@ -16,17 +14,6 @@ std::string file_name(int index, const char* what) {
   char b[48];
   std::snprintf(b, sizeof b, "%04d.%s", index, what);
   return b;
-}
-
-cv::Mat npy_mat(const data::NpyArray& a, int channels, int w, int h, const std::string& where) {
-  const bool shape_ok = channels == 1 ? a.shape == std::vector<std::size_t>{std::size_t(h), std::size_t(w)}
-                                      : a.shape == std::vector<std::size_t>{std::size_t(h), std::size_t(w), std::size_t(channels)};
-  if (a.dtype != "<f4" || !shape_ok)
-    throw data::DataError(where + ": expected float32 [" + std::to_string(h) + ", " + std::to_string(w) +
-                          (channels > 1 ? ", " + std::to_string(channels) : "") + "]");
-  cv::Mat m(h, w, CV_32FC(channels));
-  std::memcpy(m.data, a.bytes.data(), a.bytes.size());
-  return m;
 }
 
 }  // namespace
@@ -71,36 +58,6 @@ void TruthWriter::finish(const std::string& units) {
   out_.meta()["count"] = views_.size();
   out_.meta()["width"] = width_;
   out_.meta()["height"] = height_;
-}
-
-std::vector<TruthView> read_truth(const Artifact& a) {
-  const std::string where = "truth '" + a.dir().string() + "'";
-  std::vector<TruthView> out;
-  try {
-    const json j = json::parse(read_file(a.file("depth.json")));
-    if (j.value("ibrflow_depth", 0) != 1) throw data::DataError(where + ": depth.json has no 'ibrflow_depth': 1");
-    for (const auto& v : j.at("views")) {
-      TruthView t;
-      t.name = v.at("name").get<std::string>();
-      t.split = v.at("split").get<std::string>();
-      t.index = v.at("index").get<int>();
-      t.split_index = v.at("split_index").get<int>();
-      t.camera = data::camera_from_json(v.at("camera"), where);
-      const auto& f = v.at("files");
-      const int w = t.camera.width, h = t.camera.height;
-      const std::string d = f.at("depth").get<std::string>(), n = f.at("normal").get<std::string>(),
-                        m = f.at("material").get<std::string>();
-      t.depth = npy_mat(data::read_npy(a.file(d)), 1, w, h, where + ": " + d);
-      t.normal = npy_mat(data::read_npy(a.file(n)), 3, w, h, where + ": " + n);
-      t.material = cv::imread(a.file(m).string(), cv::IMREAD_UNCHANGED);
-      if (t.material.type() != CV_8U || t.material.cols != w || t.material.rows != h)
-        throw data::DataError(where + ": " + m + " is not an 8-bit " + std::to_string(w) + "x" + std::to_string(h) + " image");
-      out.push_back(std::move(t));
-    }
-  } catch (const json::exception& e) {
-    throw data::DataError(where + ": malformed depth.json: " + e.what());
-  }
-  return out;
 }
 
 }  // namespace ibrflow::synthetic

@@ -1,9 +1,6 @@
 #include "ibrflow/select_bayes/report.h"
 
-#include "ibrflow/fsutil.h"
 #include "ibrflow/select_bayes/bayes.h"
-
-#include <opencv2/imgcodecs.hpp>
 
 #include <cmath>
 #include <cstdio>
@@ -74,24 +71,13 @@ json proportions_json(const std::vector<data::LabelView>& views) {
 }
 
 MaterialTruth read_material_truth(const Artifact& truth) {
-  const std::string where = "input 'truth' (" + truth.dir().string() + ")";
   MaterialTruth out;
   try {
-    const json j = json::parse(read_file(truth.file("depth.json")));
-    for (const auto& m : j.at("materials")) out.names[m.at("id").get<int>()] = m.at("name").get<std::string>();
-    for (const auto& v : j.at("views")) {
-      const std::string name = v.at("name").get<std::string>();
-      const std::string file = v.at("files").at("material").get<std::string>();
-      cv::Mat m = cv::imread(truth.file(file).string(), cv::IMREAD_UNCHANGED);
-      if (m.empty() || m.type() != CV_8U)
-        throw std::invalid_argument(where + ": " + file + " (view '" + name +
-                                    "') is missing or not an 8-bit one-channel image");
-      out.by_view[name] = std::move(m);
-    }
-  } catch (const json::exception& e) {
-    throw std::invalid_argument(where + ": depth.json has no materials/views table: " + e.what());
-  } catch (const std::runtime_error& e) {
-    throw std::invalid_argument(where + ": " + e.what());
+    data::Truth t = data::read_truth(truth, data::TruthParts::materials_only());
+    out.names = std::move(t.materials);
+    for (auto& v : t.views) out.by_view[v.name] = std::move(v.material);
+  } catch (const std::runtime_error& e) {  // DataError, or the manifest's own
+    throw std::invalid_argument("input 'truth': " + std::string(e.what()));
   }
   return out;
 }

@@ -3,7 +3,8 @@
 // errors, and the shared street-1 model when it is there.
 #include "ibrflow/assets/nodes.h"
 #include "ibrflow/data/scene.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/data/truth.h"
+#include "ibrflow/synthetic/model.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
@@ -108,7 +109,7 @@ TEST(Node, RunsOnAWrittenStreetWithACar) {
   for (const auto& c : scene.cameras) train_names.insert(c.name);
   for (const auto& c : held.cameras) EXPECT_FALSE(train_names.count(c.name)) << c.name;
 
-  const auto truth = synthetic::read_truth(rt.output(r, "street", "truth"));
+  const auto truth = data::read_truth(rt.output(r, "street", "truth")).views;
   ASSERT_EQ(truth.size(), 10u);
   std::array<long, synthetic::kMaterialCount> pixels{};
   for (const auto& t : truth) {
@@ -190,7 +191,7 @@ TEST(Node, Street1WithACarRendersAndReportsCoverage) {
     EXPECT_GT(sd[0], 5.0) << c.name << " looks blank";
   }
   long car_px = 0, surface_px = 0, total = 0;
-  for (const auto& t : synthetic::read_truth(rt.output(r, "street", "truth"))) {
+  for (const auto& t : data::read_truth(rt.output(r, "street", "truth")).views) {
     for (int y = 0; y < t.material.rows; ++y)
       for (int x = 0; x < t.material.cols; ++x) {
         const int m = t.material.at<std::uint8_t>(y, x);

@@ -3,7 +3,8 @@
 
 #include "ibrflow/data/npy.h"
 #include "ibrflow/synthetic/nodes.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/data/truth.h"
+#include "ibrflow/synthetic/model.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
@@ -69,7 +70,11 @@ TEST(Node, RunsThroughTheExecutorAndItsOutputsReadBack) {
   EXPECT_EQ(held.cameras[0].name, "view_02");
   EXPECT_EQ(held.cameras[1].name, "view_06");
 
-  const std::vector<TruthView> truth = read_truth(rt.output(r, "street", "truth"));
+  const data::Truth all = data::read_truth(rt.output(r, "street", "truth"));
+  // The writer's material table must reach readers that cannot link this library.
+  ASSERT_EQ(all.materials.size(), static_cast<std::size_t>(kMaterialCount));
+  for (const auto& [id, name] : all.materials) EXPECT_EQ(name, material_name(id)) << id;
+  const std::vector<data::TruthView>& truth = all.views;
   ASSERT_EQ(truth.size(), 10u);
   for (const auto& t : truth) {
     const data::Scene& s = t.split == "heldout" ? held : scene;

@@ -6,10 +6,12 @@
 #include "ibrflow/planes/nodes.h"
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow/select_bayes/nodes.h"
+#include "ibrflow/select_bayes/report.h"
 #include "ibrflow/synthetic/nodes.h"
 
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
+#include "ibrflow_test/temp_dir.h"
 #include "plane_scene.h"
 #include "preprocess_source.h"
 
@@ -230,4 +232,38 @@ TEST_F(BayesNode, TruthWithoutTheViewNamesIt) {
   const std::string& e = r.find("bayes")->error;
   EXPECT_NE(e.find("view_"), std::string::npos) << e;
   EXPECT_NE(e.find("truth"), std::string::npos) << e;
+}
+
+TEST(MaterialTruth, BrokenTruthIsAnErrorNamingInputTruthTheFileAndTheView) {
+  ibrflow::test::TempDir t;
+  data::Camera cam;
+  cam.name = "view_00", cam.width = 8, cam.height = 6;
+  const json index = {
+      {"ibrflow_depth", 1},
+      {"materials", json::array({{{"id", 0}, {"name", "none"}}})},
+      {"views", json::array({{{"name", "view_00"}, {"split", "train"}, {"index", 0}, {"split_index", 0},
+                              {"files", {{"depth", "0000.depth.npy"}, {"normal", "0000.normal.npy"},
+                                         {"material", "0000.material.png"}}},
+                              {"camera", data::camera_to_json(cam)}}})}};
+  // depth.json lists a material map the artifact does not hold.
+  ArtifactWriter broken(t / "broken", DataType::DepthMaps);
+  broken.write_json("depth.json", index);
+  const Artifact a = broken.finish();
+  try {
+    select_bayes::read_material_truth(a);
+    ADD_FAILURE() << "expected an error";
+  } catch (const std::invalid_argument& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("input 'truth'"), std::string::npos) << m;
+    EXPECT_NE(m.find("0000.material.png"), std::string::npos) << m;
+    EXPECT_NE(m.find("view 'view_00'"), std::string::npos) << m;
+  }
+  // Only the material maps are read: the absent float arrays do not matter.
+  ArtifactWriter good(t / "good", DataType::DepthMaps);
+  good.write_json("depth.json", index);
+  ASSERT_TRUE(cv::imwrite(good.path("0000.material.png").string(), cv::Mat(6, 8, CV_8U, cv::Scalar(0))));
+  const select_bayes::MaterialTruth mt = select_bayes::read_material_truth(good.finish());
+  EXPECT_EQ(mt.names.at(0), "none");
+  ASSERT_EQ(mt.by_view.count("view_00"), 1u);
+  EXPECT_EQ(mt.by_view.at("view_00").size(), cv::Size(8, 6));
 }

@@ -1,15 +1,7 @@
-// The ground truth of a synthetic scene as a DepthMaps artifact, for every
-// view of the path (training and held-out), named by the path index NNNN:
-//   NNNN.depth.npy      float32 [H, W]     camera-space Z, scene units; 0 = no surface
-//   NNNN.normal.npy     float32 [H, W, 3]  world-space unit normal (x, y, z) turned
-//                                          towards the camera; 0 = no surface
-//   NNNN.material.png   8-bit [H, W]       material id (model.h, table in depth.json)
-//   depth.json          {"ibrflow_depth": 1, "count", "width", "height", "units",
-//                        "depth", "normal_frame": "world", "materials": [{id, name}],
-//                        "views": [{name, split: "train"|"heldout", index (along the
-//                        path), split_index (camera index in its scene), files:
-//                        {depth, normal, material}, camera: as in scene.json
-//                        (data::camera_to_json, image empty)}]}
+// Writes the ground truth of a synthetic scene as a DepthMaps artifact: per
+// view NNNN.depth.npy, NNNN.normal.npy, NNNN.material.png and one depth.json.
+// The format is documented, and read, in ibrflow/data/truth.h, so that
+// consumers of the truth need not link this GL-based library.
 #pragma once
 
 #include "ibrflow/artifact.h"
@@ -34,16 +26,5 @@ class TruthWriter {
   json views_ = json::array();
   int width_ = 0, height_ = 0;
 };
-
-struct TruthView {
-  std::string name, split;
-  int index = 0, split_index = 0;
-  data::Camera camera;
-  cv::Mat depth, normal, material;  // CV_32F, CV_32FC3, CV_8U
-};
-
-// Reads depth.json and, for each view, its three files; throws
-// data::DataError naming the file on bad data.
-std::vector<TruthView> read_truth(const Artifact& a);
 
 }  // namespace ibrflow::synthetic

@@ -7,6 +7,7 @@
 
 #include "ibrflow/artifact.h"
 #include "ibrflow/data/labels.h"
+#include "ibrflow/data/truth.h"
 
 #include <opencv2/core.hpp>
 
@@ -30,13 +31,14 @@ LabelCounts count_labels(const data::LabelView& v);
 // std is the population standard deviation over views (0 for one view).
 json proportions_json(const std::vector<data::LabelView>& views);
 
-// Ground-truth material ids of a synthetic scene (truth.h of scene_synthetic:
-// depth.json + NNNN.material.png), by camera name.
+// Ground-truth material ids of a synthetic scene (ibrflow/data/truth.h), by
+// camera name, as the labelling node looks them up for each view it labels.
 struct MaterialTruth {
-  std::map<int, std::string> names;          // id -> name
+  data::MaterialTable names;                 // id -> name
   std::map<std::string, cv::Mat> by_view;    // camera name -> CV_8U material ids
 };
-// Throws std::invalid_argument naming the artifact folder and file.
+// Reads only the material maps; throws std::invalid_argument naming input
+// 'truth', the artifact folder, the file and the view.
 MaterialTruth read_material_truth(const Artifact& truth);
 
 // Majority material id of every superpixel (ties to the lower id).
