@@ -114,10 +114,10 @@ void main() {
 }
 )";
 
-// Per pixel over the view layers: soft z-test against the front-most of the
-// layers whose weight is within u_trust of the largest there,
-// ULR best-k angle weights (1 - p / p_k, p_k the worst of the chosen views at
-// the front-most point) times each layer's own weight.
+// Per pixel over the view layers: a soft z-test against the front, the
+// nearest of the layers whose weight is at least u_trust x the pixel's
+// largest; then ULR best-k angle weights (1 - p / p_k, p_k the worst of the
+// chosen views at the front) times each layer's own weight.
 const char* const kBlendFragment = R"(
 uniform sampler2DArray u_colour;
 uniform sampler2DArray u_depth;
