@@ -332,20 +332,11 @@ Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& option
   glNamedBufferData(b, sizeof(DrawVertex), nullptr, GL_STREAM_DRAW);
   const GLuint vao = m.vao.id();
   glVertexArrayVertexBuffer(vao, 0, b, 0, sizeof(DrawVertex));
-  auto attrib = [&](GLuint loc, GLint n, std::size_t offset) {
-    glEnableVertexArrayAttrib(vao, loc);
-    glVertexArrayAttribFormat(vao, loc, n, GL_FLOAT, GL_FALSE, static_cast<GLuint>(offset));
-    glVertexArrayAttribBinding(vao, loc, 0);
-  };
-  attrib(0, 3, offsetof(DrawVertex, target));
-  attrib(1, 3, offsetof(DrawVertex, source));
-  attrib(2, 1, offsetof(DrawVertex, weight));
-  glEnableVertexArrayAttrib(vao, 3);
-  glVertexArrayAttribIFormat(vao, 3, 1, GL_INT, static_cast<GLuint>(offsetof(DrawVertex, superpixel)));
-  glVertexArrayAttribBinding(vao, 3, 0);
-  glEnableVertexArrayAttrib(vao, 4);
-  glVertexArrayAttribIFormat(vao, 4, 1, GL_INT, static_cast<GLuint>(offsetof(DrawVertex, method)));
-  glVertexArrayAttribBinding(vao, 4, 0);
+  gl::vertex_attrib(vao, 0, 3, GL_FLOAT, offsetof(DrawVertex, target));
+  gl::vertex_attrib(vao, 1, 3, GL_FLOAT, offsetof(DrawVertex, source));
+  gl::vertex_attrib(vao, 2, 1, GL_FLOAT, offsetof(DrawVertex, weight));
+  gl::vertex_attrib(vao, 3, 1, GL_INT, offsetof(DrawVertex, superpixel));
+  gl::vertex_attrib(vao, 4, 1, GL_INT, offsetof(DrawVertex, method));
   if (!m.sources.empty()) m.upload_sources();
   gl::check("creating the IBR renderer");
 }

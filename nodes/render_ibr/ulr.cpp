@@ -56,9 +56,7 @@ struct UlrPass::Impl {
     mesh_vao = gl::make_vertex_array();
     glVertexArrayVertexBuffer(mesh_vao.id(), 0, mesh_vbo.id(), 0, 3 * sizeof(float));
     glVertexArrayElementBuffer(mesh_vao.id(), mesh_ebo.id());
-    glEnableVertexArrayAttrib(mesh_vao.id(), 0);
-    glVertexArrayAttribFormat(mesh_vao.id(), 0, 3, GL_FLOAT, GL_FALSE, 0);
-    glVertexArrayAttribBinding(mesh_vao.id(), 0, 0);
+    gl::vertex_attrib(mesh_vao.id(), 0, 3, GL_FLOAT, 0);
     mesh_count = static_cast<GLsizei>(idx.size());
   }
 

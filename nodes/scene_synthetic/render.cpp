@@ -74,15 +74,10 @@ struct Renderer::Gpu {
     const GLuint vao = d.vao.id();
     glVertexArrayVertexBuffer(vao, 0, d.vbo.id(), 0, sizeof(Vertex));
     glVertexArrayElementBuffer(vao, d.ebo.id());
-    auto attrib = [&](GLuint loc, GLint n, std::size_t offset) {
-      glEnableVertexArrayAttrib(vao, loc);
-      glVertexArrayAttribFormat(vao, loc, n, GL_FLOAT, GL_FALSE, static_cast<GLuint>(offset));
-      glVertexArrayAttribBinding(vao, loc, 0);
-    };
-    attrib(0, 3, offsetof(Vertex, position));
-    attrib(1, 3, offsetof(Vertex, normal));
-    attrib(2, 2, offsetof(Vertex, uv));
-    attrib(3, 3, offsetof(Vertex, colour));
+    gl::vertex_attrib(vao, 0, 3, GL_FLOAT, offsetof(Vertex, position));
+    gl::vertex_attrib(vao, 1, 3, GL_FLOAT, offsetof(Vertex, normal));
+    gl::vertex_attrib(vao, 2, 2, GL_FLOAT, offsetof(Vertex, uv));
+    gl::vertex_attrib(vao, 3, 3, GL_FLOAT, offsetof(Vertex, colour));
     d.count = static_cast<GLsizei>(p.indices.size());
     d.texture = p.texture >= 0 ? textures[static_cast<std::size_t>(p.texture)].id() : white.id();
     d.material = p.material;

@@ -37,6 +37,20 @@ Object make_vertex_array() {
   return Object(ObjectKind::VertexArray, id);
 }
 
+void vertex_attrib(GLuint vao, GLuint location, GLint components, GLenum type, std::size_t offset) {
+  glEnableVertexArrayAttrib(vao, location);
+  const auto rel = static_cast<GLuint>(offset);
+  switch (type) {
+    case GL_BYTE: case GL_UNSIGNED_BYTE: case GL_SHORT: case GL_UNSIGNED_SHORT:
+    case GL_INT: case GL_UNSIGNED_INT:
+      glVertexArrayAttribIFormat(vao, location, components, type, rel);
+      break;
+    default:
+      glVertexArrayAttribFormat(vao, location, components, type, GL_FALSE, rel);
+  }
+  glVertexArrayAttribBinding(vao, location, 0);
+}
+
 Object make_texture(const TextureSpec& s, const void* data) {
   GLint max = 0;
   glGetIntegerv(GL_MAX_TEXTURE_SIZE, &max);

@@ -42,6 +42,10 @@ class Object {
 // Immutable storage holding `bytes` of `data` (nullptr: uninitialised).
 Object make_buffer(const void* data, std::size_t bytes, GLbitfield flags = 0);
 Object make_vertex_array();
+// Attribute `location` of `vao` reads `components` values of `type` at
+// `offset` in vertex buffer binding 0; integer types reach the shader as
+// integers (ivec), not converted to float.
+void vertex_attrib(GLuint vao, GLuint location, GLint components, GLenum type, std::size_t offset);
 
 struct TextureSpec {
   int width = 0, height = 0;
