@@ -4,10 +4,12 @@ add_library(ibrflow_core SHARED
   src/artifact.cpp
   src/cache.cpp
   src/data_types.cpp
+  src/elf_check.cpp
   src/executor.cpp
   src/fsutil.cpp
   src/graph.cpp
   src/hash.cpp
+  src/json_io.cpp
   src/node.cpp
   src/node_context.cpp
   src/params.cpp

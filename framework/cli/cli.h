@@ -26,10 +26,31 @@ enum Exit : int {
 };
 
 // Thrown by commands to stop with one line of explanation and an exit code.
+// `diagnostics` (validation problems) go into the --json failure object;
+// `printed` means stderr already has the explanation.
 struct CliError : std::runtime_error {
-  CliError(int code, const std::string& what) : std::runtime_error(what), code(code) {}
+  CliError(int code, const std::string& what, json diagnostics = json::array(), bool printed = false)
+      : std::runtime_error(what), code(code), diagnostics(std::move(diagnostics)), printed(printed) {}
   int code;
+  json diagnostics;
+  bool printed;
 };
+
+// What `run --json` / `sweep --json` print on stdout when they stop early:
+// {"ok": false, "exit": 2, "error": "...", "diagnostics": [...]}.
+void print_json_failure(const CliError& e);
+// Runs a --json command: if it stops with a CliError, stdout still gets the
+// failure object before the error goes on to main.
+template <class F> int json_failure_on_stop(bool json, F&& run) {
+  try {
+    return run();
+  } catch (const CliError& e) {
+    if (json) print_json_failure(e);
+    throw;
+  }
+}
+// The diagnostics as --json prints them.
+json diagnostics_json(const std::vector<Diagnostic>& diags);
 
 struct NodesOptions {
   bool json = false;

@@ -1,6 +1,7 @@
 // `ibrflow nodes` and `ibrflow describe`: what the loaded plugins offer.
 #include "cli.h"
 
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <map>
@@ -67,13 +68,23 @@ std::string range_text(const ParamSpec& p) {
          (p.max ? num(*p.max) : std::string("inf")) + "]";
 }
 
+// Column width for the longest of `names`, plus two spaces: a fixed width
+// ran long names into the next column ("ground_raycastbool").
+template <class T, class F> int column(const std::vector<T>& items, F name, std::size_t at_least) {
+  std::size_t w = at_least;
+  for (const auto& x : items) w = std::max(w, std::string_view(name(x)).size());
+  return static_cast<int>(w + 2);
+}
+
 void print_ports(std::ostream& o, const char* title, const std::vector<PortSpec>& ports,
                  bool input) {
   if (ports.empty()) return;
   o << "    " << title << ":\n";
+  const int nw = column(ports, [](const PortSpec& p) { return p.name; }, 12);
+  const int tw = column(ports, [](const PortSpec& p) { return to_string(p.type); }, 10);
   for (const auto& p : ports) {
-    o << "      " << std::left << std::setw(14) << p.name << std::setw(12) << to_string(p.type);
-    if (input) o << std::setw(9) << (p.required ? "required" : "optional") << (p.multi ? "multi  " : "");
+    o << "      " << std::left << std::setw(nw) << p.name << std::setw(tw) << to_string(p.type);
+    if (input) o << std::setw(10) << (p.required ? "required" : "optional") << (p.multi ? "multi  " : "");
     o << p.doc << "\n";
   }
 }
@@ -92,8 +103,10 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
   print_ports(o, "outputs", t.outputs, false);
   if (t.params.empty()) return;
   o << "    params:\n";
+  const int nw = column(t.params, [](const ParamSpec& p) { return p.name; }, 12);
+  const int kw = column(t.params, [](const ParamSpec& p) { return to_string(p.kind); }, 6);
   for (const auto& p : t.params) {
-    o << "      " << std::left << std::setw(14) << p.name << std::setw(8) << to_string(p.kind)
+    o << "      " << std::left << std::setw(nw) << p.name << std::setw(kw) << to_string(p.kind)
       << "default " << p.default_value.dump();
     if (auto r = range_text(p); !r.empty()) o << "  range " << r;
     if (!p.unit.empty()) o << "  unit " << p.unit;

@@ -13,13 +13,16 @@
 
 namespace ibrflow::cli {
 
-int cmd_run(const Registry& reg, const RunCmdOptions& o) {
-  std::optional<Graph> loaded = load_for_run(reg, o.graph, o.sets, o.targets);
-  if (!loaded) return kInvalid;
-  const Graph& g = *loaded;
+namespace {
+
+int run_graph(const Registry& reg, const RunCmdOptions& o) {
+  const Graph g = load_for_run(reg, o.graph, o.sets, o.targets);
   check_nodes_exist(g, {o.force.begin(), o.force.end()}, "--force");
 
   const fs::path out = o.out.empty() ? default_out_dir(g, o.graph, "out") : fs::absolute(o.out);
+  // Before anything runs: an hour of work must not end in "cannot export".
+  prepare_out_dir(out, "export");
+  if (!o.report.empty()) check_writable_file(o.report, "run report");
   const std::unique_ptr<Cache> cache = open_cache(o.cache);
 
   Progress progress(::isatty(STDERR_FILENO) == 1);
@@ -47,6 +50,12 @@ int cmd_run(const Registry& reg, const RunCmdOptions& o) {
                 " and run_report.json)");
   if (res.cancelled || token.cancelled()) return kCancelled;
   return res.ok() ? kOk : kFailed;
+}
+
+}  // namespace
+
+int cmd_run(const Registry& reg, const RunCmdOptions& o) {
+  return json_failure_on_stop(o.json, [&] { return run_graph(reg, o); });
 }
 
 }  // namespace ibrflow::cli

@@ -200,10 +200,10 @@ void write_tables(const fs::path& out, json& doc, const Graph& g, const std::vec
 
 }  // namespace
 
-int cmd_sweep(const Registry& reg, const SweepCmdOptions& o) {
-  std::optional<Graph> loaded = load_for_run(reg, o.graph, o.sets, o.targets);
-  if (!loaded) return kInvalid;
-  Graph& g = *loaded;
+namespace {
+
+int sweep_graph(const Registry& reg, const SweepCmdOptions& o) {
+  Graph g = load_for_run(reg, o.graph, o.sets, o.targets);
   for (const auto& s : o.sweeps) merge_sweep_option(g, reg, s);
   if (g.sweeps.empty())
     throw CliError(kUsage, o.graph.string() + ": nothing to sweep: the graph has no \"sweeps\" and "
@@ -218,9 +218,7 @@ int cmd_sweep(const Registry& reg, const SweepCmdOptions& o) {
 
   fs::path out = o.out.empty() ? default_out_dir(g, o.graph, "out") : fs::absolute(o.out);
   if (o.out.empty()) out += "-sweep";
-  std::error_code ec;
-  fs::create_directories(out, ec);
-  if (ec) throw CliError(kUsage, "cannot create sweep folder '" + out.string() + "': " + ec.message());
+  prepare_out_dir(out, "sweep");
   const std::unique_ptr<Cache> cache = open_cache(o.cache);
 
   Progress progress(::isatty(STDERR_FILENO) == 1);
@@ -257,6 +255,12 @@ int cmd_sweep(const Registry& reg, const SweepCmdOptions& o) {
   progress.note("table: " + (out / "sweep.csv").string() + " (and sweep.json, one folder per configuration)");
   if (cancelled) return kCancelled;
   return failed ? kFailed : kOk;
+}
+
+}  // namespace
+
+int cmd_sweep(const Registry& reg, const SweepCmdOptions& o) {
+  return json_failure_on_stop(o.json, [&] { return sweep_graph(reg, o); });
 }
 
 }  // namespace ibrflow::cli

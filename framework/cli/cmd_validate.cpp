@@ -1,9 +1,8 @@
 // `ibrflow validate`, and the graph loading that `run` shares with it.
 #include "cli.h"
 
-#include <cerrno>
-#include <cstring>
-#include <fstream>
+#include "ibrflow/fsutil.h"
+
 #include <iostream>
 
 namespace ibrflow::cli {
@@ -19,11 +18,9 @@ LoadedGraph load_graph(const Registry& reg, const fs::path& file,
                        const std::vector<std::string>& sets) {
   // load_graph_file reports an unreadable file as a parse error; checking
   // first keeps "cannot read" (exit 1) apart from "not a graph" (exit 2).
-  std::error_code ec;
-  if (fs::is_directory(file, ec))
-    throw CliError(kUsage, "cannot read graph file '" + file.string() + "': it is a folder");
-  if (!std::ifstream(file))
-    throw CliError(kUsage, "cannot read graph file '" + file.string() + "': " + std::strerror(errno));
+  // Checked without opening: a FIFO would block, /dev/zero would never end.
+  if (const std::string why = regular_file_problem(file, kMaxGraphFileBytes); !why.empty())
+    throw CliError(kUsage, "cannot read graph file '" + file.string() + "': " + why);
 
   LoadedGraph out;
   try {
@@ -58,14 +55,24 @@ void print_diagnostics(const fs::path& file, const std::vector<Diagnostic>& diag
   }
 }
 
+json diagnostics_json(const std::vector<Diagnostic>& diags) {
+  json out = json::array();
+  for (const auto& d : diags)
+    out.push_back({{"level", level_name(d.level)}, {"node", d.node}, {"message", d.message}});
+  return out;
+}
+
+void print_json_failure(const CliError& e) {
+  std::cout << json{{"ok", false}, {"exit", e.code}, {"error", e.what()},
+                    {"diagnostics", e.diagnostics}}.dump(2)
+            << "\n" << std::flush;
+}
+
 int cmd_validate(const Registry& reg, const ValidateOptions& opt) {
   const LoadedGraph lg = load_graph(reg, opt.graph, opt.sets);
   if (opt.json) {
-    json diags = json::array();
-    for (const auto& d : lg.diagnostics)
-      diags.push_back({{"level", level_name(d.level)}, {"node", d.node}, {"message", d.message}});
     std::cout << json{{"file", opt.graph.string()}, {"graph", lg.graph.id}, {"ok", lg.ok},
-                      {"diagnostics", diags}}.dump(2)
+                      {"diagnostics", diagnostics_json(lg.diagnostics)}}.dump(2)
               << "\n";
   } else {
     print_diagnostics(opt.graph, lg.diagnostics);

@@ -3,10 +3,12 @@
 #include "cli.h"
 #include "ibrflow/cache.h"
 #include "ibrflow/fsutil.h"
+#include "ibrflow/json_io.h"
 
 #include <spdlog/spdlog.h>
 
 #include <fcntl.h>
+#include <unistd.h>
 
 #include <algorithm>
 
@@ -14,26 +16,81 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <fstream>
+#include <iterator>
+#include <sstream>
 
 namespace ibrflow::cli {
 namespace {
 
-// Temp folders are ".<unique_name(kTempName)>" = ".export-<pid>-<n>-<random>".
+// Temp folders are ".<unique_name(kTempName)>" = ".export-<pid>-<n>-<random>",
+// holding owner.json (who made it) and data/ (what is renamed into place).
+// The name alone proves nothing: a user's own ".export-notes" must survive.
 constexpr const char* kTempName = "export";
+constexpr const char* kOwnerFile = "owner.json";
 
 [[noreturn]] void fail(const fs::path& what, const std::string& why) {
   throw CliError(kUsage, "cannot export to '" + what.string() + "': " + why);
 }
 
-// Temp folders of exports that were killed half-way; the pid in the name is their owner.
+std::string boot_id() {
+  try {
+    std::string s = read_file("/proc/sys/kernel/random/boot_id", 4096);
+    while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
+    return s;
+  } catch (const std::exception&) {
+    return {};
+  }
+}
+
+// Start time of a process in clock ticks since boot (/proc/<pid>/stat field
+// 22), so a reused pid is told apart from the process that made a folder.
+long long start_ticks(long pid) {
+  std::ifstream in("/proc/" + std::to_string(pid) + "/stat");
+  std::string stat((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto paren = stat.rfind(')');  // the command name may hold spaces
+  if (paren == std::string::npos) return -1;
+  std::istringstream rest(stat.substr(paren + 1));
+  std::string field;
+  for (int i = 3; i <= 22 && rest >> field; ++i)
+    if (i == 22) return std::strtoll(field.c_str(), nullptr, 10);
+  return -1;
+}
+
+json owner_record() {
+  const long pid = ::getpid();
+  return {{"ibrflow_export_temp", 1}, {"pid", pid}, {"host", host_name()},
+          {"boot_id", boot_id()}, {"start_ticks", start_ticks(pid)}};
+}
+
+// True only for a temp folder this program made (its owner.json says so)
+// whose maker is gone: same host, and another boot, a dead pid or a pid now
+// held by a younger process.
+bool abandoned(const fs::path& dir) {
+  std::error_code ec;
+  if (fs::symlink_status(dir, ec).type() != fs::file_type::directory || ec) return false;
+  if (fs::symlink_status(dir / kOwnerFile, ec).type() != fs::file_type::regular || ec) return false;
+  try {
+    const json o = parse_json(read_file(dir / kOwnerFile, 4096), (dir / kOwnerFile).string());
+    if (o.value("ibrflow_export_temp", 0) != 1 || o.value("host", "") != host_name()) return false;
+    const long pid = o.at("pid").get<long>();
+    if (o.value("boot_id", "") != boot_id()) return true;
+    if (!process_alive(pid)) return true;
+    return pid != ::getpid() && start_ticks(pid) != o.at("start_ticks").get<long long>();
+  } catch (const std::exception&) {
+    return false;  // not ours beyond doubt
+  }
+}
+
 void remove_abandoned(const fs::path& out) {
   std::error_code ec;
   const std::string prefix = "." + std::string(kTempName) + "-";
-  for (const auto& e : fs::directory_iterator(out, ec)) {
-    const std::string name = e.path().filename().string();
-    if (name.rfind(prefix, 0) != 0) continue;
-    const long pid = std::strtol(name.c_str() + prefix.size(), nullptr, 10);
-    if (!process_alive(pid)) fs::remove_all(e.path(), ec);
+  for (fs::directory_iterator it(out, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && abandoned(it->path())) {
+      std::error_code rm;
+      fs::remove_all(it->path(), rm);
+    }
   }
 }
 
@@ -68,13 +125,21 @@ std::vector<Exported> export_outputs(const fs::path& out, const std::vector<cons
       const fs::path dst = out / s->node / port;
       const fs::path tmp = out / ("." + unique_name(kTempName));
       try {
-        fs::copy(src, tmp, fs::copy_options::recursive);
+        fs::create_directory(tmp);
+        write_file_atomic(tmp / kOwnerFile, owner_record().dump() + "\n", false);
+        fs::copy(src, tmp / "data", fs::copy_options::recursive);
         fs::create_directories(dst.parent_path());
-      } catch (const fs::filesystem_error& e) {
+      } catch (const std::exception& e) {
         fs::remove_all(tmp, ec);
-        fail(dst, e.code().message());
+        const auto* fe = dynamic_cast<const fs::filesystem_error*>(&e);
+        fail(dst, fe ? fe->code().message() : std::string(e.what()));
       }
-      swap_into_place(tmp, dst);
+      try {
+        swap_into_place(tmp / "data", dst);
+      } catch (...) {
+        fs::remove_all(tmp, ec);
+        throw;
+      }
       fs::remove_all(tmp, ec);
       done.push_back({s->node, port, dst});
     }

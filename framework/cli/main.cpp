@@ -193,7 +193,7 @@ int main(int argc, char** argv) {
   try {
     return run_main(argc, argv);
   } catch (const CliError& e) {
-    std::cerr << "ibrflow: " << e.what() << "\n";
+    if (!e.printed) std::cerr << "ibrflow: " << e.what() << "\n";
     return e.code;
   } catch (const std::exception& e) {
     std::cerr << "ibrflow: " << e.what() << "\n";

@@ -4,7 +4,12 @@
 
 #include <spdlog/spdlog.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <map>
 
 namespace ibrflow::cli {
@@ -19,12 +24,14 @@ void check_nodes_exist(const Graph& g, const std::vector<std::string>& ids, cons
   }
 }
 
-std::optional<Graph> load_for_run(const Registry& reg, const fs::path& file,
+Graph load_for_run(const Registry& reg, const fs::path& file,
                                   const std::vector<std::string>& sets,
                                   const std::vector<std::string>& targets) {
   LoadedGraph lg = load_graph(reg, file, sets);
   print_diagnostics(file, lg.diagnostics);
-  if (!lg.ok) return std::nullopt;
+  if (!lg.ok)
+    throw CliError(kInvalid, file.string() + ": the graph does not validate",
+                   diagnostics_json(lg.diagnostics), true);
   check_nodes_exist(lg.graph, targets, "--to");
   return std::move(lg.graph);
 }
@@ -92,6 +99,43 @@ std::string summary_line(const Graph& g, const RunResult& r) {
   char t[32];
   std::snprintf(t, sizeof t, " in %.2f s", r.wall_s);
   return line + t;
+}
+
+namespace {
+
+std::string probe_write(const fs::path& dir) {
+  const fs::path probe = dir / ("." + unique_name("write-test"));
+  const int fd = ::open(probe.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+  if (fd < 0) return std::string("not writable: ") + std::strerror(errno);
+  ::close(fd);
+  ::unlink(probe.c_str());
+  return {};
+}
+
+}  // namespace
+
+void prepare_out_dir(const fs::path& dir, const std::string& what) {
+  auto fail = [&](const std::string& why) {
+    throw CliError(kUsage, "cannot use " + what + " folder '" + dir.string() + "': " + why);
+  };
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec && !fs::is_directory(dir)) fail(ec.message());
+  if (!fs::is_directory(dir, ec)) fail("it is a " + file_type_name(dir) + ", not a folder");
+  if (const std::string why = probe_write(dir); !why.empty()) fail(why);
+}
+
+void check_writable_file(const fs::path& file, const std::string& what) {
+  auto fail = [&](const std::string& why) {
+    throw CliError(kUsage, "cannot write " + what + " '" + file.string() + "': " + why);
+  };
+  std::error_code ec;
+  if (fs::exists(file, ec) && !fs::is_regular_file(file, ec))
+    fail("it is a " + file_type_name(fs::canonical(file, ec)) +
+         ", not a regular file (ibrflow replaces only regular files)");
+  const fs::path dir = fs::absolute(file).parent_path();
+  if (!fs::is_directory(dir, ec)) fail("folder '" + dir.string() + "' does not exist");
+  if (const std::string why = probe_write(dir); !why.empty()) fail("folder '" + dir.string() + "' is " + why);
 }
 
 void write_text_or_fail(const fs::path& file, const std::string& text, const std::string& what) {

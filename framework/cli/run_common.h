@@ -15,9 +15,10 @@
 
 namespace ibrflow::cli {
 
-// The graph after --set and validation with its diagnostics printed, or
-// nullopt when it does not validate; unknown --to nodes are usage errors.
-std::optional<Graph> load_for_run(const Registry& reg, const fs::path& file,
+// The graph after --set and validation with its diagnostics printed; throws
+// CliError(kInvalid) with the diagnostics when it does not validate; unknown
+// --to nodes are usage errors.
+Graph load_for_run(const Registry& reg, const fs::path& file,
                                   const std::vector<std::string>& sets,
                                   const std::vector<std::string>& targets);
 
@@ -39,6 +40,14 @@ RunResult execute(const Registry& reg, Cache& cache, const Graph& g, const RunOp
 std::string plural(std::size_t n, const std::string& what);
 // "graph 'g': 5 nodes: 3 done, 2 cached in 0.02 s"
 std::string summary_line(const Graph& g, const RunResult& r);
+
+// Makes `dir` (an export or sweep folder) and proves it writable by creating
+// a file in it, so an unusable --out stops the command before anything runs;
+// throws CliError(kUsage) naming `what` and the folder.
+void prepare_out_dir(const fs::path& dir, const std::string& what);
+// The same for a file that will be written later (--report): an existing
+// target must be a regular file (or a link to one), its folder writable.
+void check_writable_file(const fs::path& file, const std::string& what);
 
 // Writes atomically; throws CliError(kUsage) naming `what` and the file.
 void write_text_or_fail(const fs::path& file, const std::string& text, const std::string& what);

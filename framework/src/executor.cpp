@@ -101,10 +101,30 @@ Plan make_plan(const Graph& g, const Registry& reg) {
   return p;
 }
 
+// An input file's content, and that of the files it names (by their names
+// relative to it, so a project hashes alike wherever it lives); a missing
+// reference counts as missing, so creating it later changes the key.
+std::string hash_input(const fs::path& path, const ParamSpec::References& refs, const StopFn& stop) {
+  std::error_code ec;
+  if (!refs || fs::is_directory(path, ec)) return sha256_tree(path, stop);
+  Sha256 h;
+  h.update(sha256_file(path, stop));
+  for (const fs::path& r : refs(path)) {
+    // A named FIFO or device is refused here (sha256_file names it), before
+    // a mesh loader could block on it.
+    std::error_code re;
+    const bool present = fs::exists(r, re);
+    h.update("\nref " + r.lexically_relative(path.parent_path()).generic_string() + "=" +
+             (present ? sha256_file(r, stop) : std::string("missing")));
+  }
+  return h.hex();
+}
+
 // Keys of the nodes in `only` (every node when null); ancestors come first in
 // topological order, so their keys are ready when a node needs them.
 std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
-                                                const std::set<std::string>* only = nullptr) {
+                                                const std::set<std::string>* only = nullptr,
+                                                const StopFn& stop = {}) {
   std::map<std::string, std::string> keys;
   for (const GraphNode* n : p.order) {
     if (only && !only->count(n->id)) continue;
@@ -131,15 +151,11 @@ std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
         text = files.empty() || files.front().empty() ? "none" : "content:";
         for (const auto& rel : files) {
           if (rel.empty()) continue;
-          fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : g.base_dir / rel;
-          if (s->hash_folder && !fs::is_directory(path)) {
-            if (!fs::exists(path))
-              throw GraphInvalid("node '" + n->id + "': param '" + s->name + "': input '" +
-                                 path.string() + "' does not exist");
-            path = path.parent_path();
-          }
+          const fs::path path = fs::path(rel).is_absolute() ? fs::path(rel) : g.base_dir / rel;
           try {
-            text += sha256_tree(path) + ";";
+            text += hash_input(path, s->references, stop) + ";";
+          } catch (const Cancelled&) {
+            throw;
           } catch (const std::exception& e) {
             throw GraphInvalid("node '" + n->id + "': param '" + s->name + "': " + e.what());
           }
@@ -195,7 +211,18 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     if (auto it = plan.downstream.find(id); it != plan.downstream.end())
       for (const auto& d : it->second) down.push_back(d);
   }
-  const auto keys = compute_keys(g, plan, &needed);
+  CancelToken own_cancel;
+  CancelToken& cancel = opt.cancel ? *opt.cancel : own_cancel;
+  std::map<std::string, std::string> keys;
+  try {
+    // Hashing inputs can take long (a big capture): Ctrl-C must stop it.
+    keys = compute_keys(g, plan, &needed, [&] { return cancel.cancelled(); });
+  } catch (const Cancelled&) {
+    RunResult res;
+    res.cancelled = true;
+    res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    return res;
+  }
 
   Lease lease(cache_.root(), opt.force_unlock);
   cache_.clean_staging();
@@ -236,8 +263,6 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
   for (const auto& [id, s] : stats)
     if (s.cache_hit) emit(RunEvent::Kind::Finished, s);
 
-  CancelToken own_cancel;
-  CancelToken& cancel = opt.cancel ? *opt.cancel : own_cancel;
   std::map<std::string, std::atomic<int>> waiting;
   for (const auto& id : to_compute) {
     int deps = 0;

@@ -1,6 +1,7 @@
 #include "ibrflow/graph.h"
 
 #include "ibrflow/fsutil.h"
+#include "ibrflow/json_io.h"
 
 #include <cctype>
 
@@ -9,19 +10,6 @@ namespace {
 
 [[noreturn]] void fail(const std::string& src, const std::string& what) {
   throw GraphParseError(src + ": " + what);
-}
-
-std::pair<std::size_t, std::size_t> line_col(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, col = 1;
-  for (std::size_t i = 0; i < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      col = 1;
-    } else {
-      ++col;
-    }
-  }
-  return {line, col};
 }
 
 bool valid_node_id(const std::string& id) {
@@ -47,11 +35,11 @@ std::vector<GraphSweep> parse_sweeps(const json& j, const std::string& src) {
          "'sweeps' must be an object {\"<name>\": {\"param\": \"node.param\", \"values\": [...]}}");
   std::vector<GraphSweep> out;
   for (const auto& [name, v] : j.items()) {
-    const std::string where = "sweep '" + name + "'";
+    const std::string where = "sweep '" + printable(name) + "'";
     expect(valid_node_id(name), src, where + ": names may hold only letters, digits, '_' and '-'");
     expect(v.is_object(), src, where + " must be an object with 'param' and 'values'");
     for (const auto& [k, x] : v.items())
-      expect(k == "param" || k == "values", src, where + ": unknown field '" + k + "'");
+      expect(k == "param" || k == "values", src, where + ": unknown field '" + printable(k) + "'");
     expect(v.contains("param") && v["param"].is_string() && !v["param"].get<std::string>().empty(),
            src, where + ": 'param' must be \"node.param\" or a graph input name");
     expect(v.contains("values") && v["values"].is_array(), src,
@@ -111,25 +99,23 @@ std::optional<Link> parse_link(const std::string& s) {
 Graph parse_graph(const std::string& text, const std::string& src) {
   json j;
   try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    const auto [line, col] = line_col(text, e.byte == 0 ? 0 : e.byte - 1);
-    std::string msg = e.what();
-    const auto p = msg.find("parse error");
-    fail(src, "malformed JSON at line " + std::to_string(line) + ", column " + std::to_string(col) +
-                  ": " + (p == std::string::npos ? msg : msg.substr(p)));
-  } catch (const json::exception& e) {
-    // e.g. a number too large for a double: not a syntax error, still bad JSON.
-    fail(src, std::string("invalid JSON: ") + e.what());
+    j = parse_json(text, src);
+  } catch (const JsonError& e) {
+    throw GraphParseError(e.what());
   }
   expect(j.is_object(), src, "a graph file must hold a JSON object");
   for (const auto& [k, v] : j.items())
     expect(k == "ibrflow_graph" || k == "id" || k == "doc" || k == "inputs" || k == "nodes" ||
                k == "links" || k == "exports" || k == "sweeps" || k == "ui",
-           src, "unknown top-level field '" + k + "'");
+           src, "unknown top-level field '" + printable(k) + "'");
   expect(j.contains("ibrflow_graph") && j["ibrflow_graph"].is_number_integer(), src,
          "missing or non-integer 'ibrflow_graph' schema version");
-  const int schema = j["ibrflow_graph"].get<int>();
+  // Read as the JSON number it is: get<int>() would wrap 4294967297 to 1.
+  const json& sv = j["ibrflow_graph"];
+  expect(!sv.is_number_unsigned() || sv.get<std::uint64_t>() <= std::uint64_t(kGraphSchema), src,
+         "graph schema " + sv.dump() + " is newer than this ibrflow reads (" +
+             std::to_string(kGraphSchema) + ")");
+  const long long schema = sv.get<long long>();
   expect(schema <= kGraphSchema, src,
          "graph schema " + std::to_string(schema) + " is newer than this ibrflow reads (" +
              std::to_string(kGraphSchema) + ")");
@@ -138,7 +124,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   Graph g;
   auto str = [&](const json& o, const char* k, const std::string& where) {
     if (!o.contains(k)) return std::string();
-    expect(o[k].is_string(), src, where + ": '" + k + "' must be a string");
+    expect(o[k].is_string(), src, where + ": '" + printable(k) + "' must be a string");
     return o[k].get<std::string>();
   };
   g.id = str(j, "id", "graph");
@@ -147,17 +133,17 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   if (j.contains("inputs")) {
     expect(j["inputs"].is_object(), src, "'inputs' must be an object");
     for (const auto& [name, v] : j["inputs"].items()) {
-      const std::string where = "graph input '" + name + "'";
+      const std::string where = "graph input '" + printable(name) + "'";
       expect(valid_node_id(name), src, where + ": invalid name");
       expect(v.is_object(), src, where + " must be an object");
       for (const auto& [k, x] : v.items())
         expect(k == "kind" || k == "default" || k == "doc", src,
-               where + ": unknown field '" + k + "'");
+               where + ": unknown field '" + printable(k) + "'");
       GraphInput in;
       in.name = name;
       const std::string kind = str(v, "kind", where);
       auto pk = kind_from_string(kind.empty() ? "string" : kind);
-      expect(pk.has_value(), src, where + ": unknown kind '" + kind + "'");
+      expect(pk.has_value(), src, where + ": unknown kind '" + printable(kind) + "'");
       in.kind = *pk;
       in.default_value = v.value("default", json());
       in.doc = str(v, "doc", where);
@@ -167,12 +153,12 @@ Graph parse_graph(const std::string& text, const std::string& src) {
 
   expect(j.contains("nodes") && j["nodes"].is_object(), src, "missing 'nodes' object");
   for (const auto& [id, v] : j["nodes"].items()) {
-    const std::string where = "node '" + id + "'";
+    const std::string where = "node '" + printable(id) + "'";
     expect(valid_node_id(id), src, where + ": ids may hold only letters, digits, '_' and '-'");
     expect(v.is_object(), src, where + " must be an object");
     for (const auto& [k, x] : v.items())
       expect(k == "type" || k == "version" || k == "params", src,
-             where + ": unknown field '" + k + "'");
+             where + ": unknown field '" + printable(k) + "'");
     GraphNode n;
     n.id = id;
     n.type = str(v, "type", where);
@@ -195,7 +181,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
     for (const auto& v : j["links"]) {
       expect(v.is_string(), src, "link " + v.dump() + " must be a string \"a.out -> b.in\"");
       auto l = parse_link(v.get<std::string>());
-      expect(l.has_value(), src, "malformed link \"" + v.get<std::string>() +
+      expect(l.has_value(), src, "malformed link \"" + printable(v.get<std::string>()) +
                                      "\" (expected \"node.output -> node.input\")");
       g.links.push_back(*l);
     }
@@ -218,7 +204,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
 Graph load_graph_file(const std::filesystem::path& file) {
   std::string text;
   try {
-    text = read_file(file);
+    text = read_file(file, kMaxGraphFileBytes);
   } catch (const std::exception& e) {
     throw GraphParseError(e.what());
   }

@@ -1,8 +1,11 @@
 #include "ibrflow/hash.h"
 
+#include "ibrflow/fsutil.h"
+#include "ibrflow/node.h"  // Cancelled
+
 #include <algorithm>
+#include <limits>
 #include <cstdio>
-#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -101,31 +104,38 @@ std::string Sha256::hex() {
 
 std::string sha256_hex(std::string_view s) { return Sha256().update(s).hex(); }
 
-std::string sha256_file(const std::filesystem::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  if (!in) throw std::runtime_error("cannot read '" + p.string() + "'");
+std::string sha256_file(const std::filesystem::path& p, const StopFn& stop) {
+  // No size cap: hashing streams, and inputs of many GB are legitimate.
+  RegularFile in(p, std::numeric_limits<std::uintmax_t>::max());
   Sha256 h;
   std::vector<char> buf(1 << 16);
-  while (in) {
-    in.read(buf.data(), static_cast<std::streamsize>(buf.size()));
-    h.update(buf.data(), static_cast<std::size_t>(in.gcount()));
+  for (std::size_t n; (n = in.read(buf.data(), buf.size())) > 0;) {
+    h.update(buf.data(), n);
+    // Every 64 KiB: a Ctrl-C during a multi-GB input stops at once.
+    if (stop && stop()) throw Cancelled();
   }
-  if (in.bad()) throw std::runtime_error("error reading '" + p.string() + "'");
   return h.hex();
 }
 
-std::string sha256_tree(const std::filesystem::path& p) {
+std::string sha256_tree(const std::filesystem::path& p, const StopFn& stop) {
   namespace fs = std::filesystem;
-  if (!fs::exists(p)) throw std::runtime_error("input '" + p.string() + "' does not exist");
-  if (!fs::is_directory(p)) return sha256_file(p);
+  std::error_code ec;
+  const fs::file_status st = fs::status(p, ec);
+  if (!fs::exists(st)) throw std::runtime_error("input '" + p.string() + "' does not exist");
+  if (!fs::is_directory(st)) return sha256_file(p, stop);
   std::vector<fs::path> files;
-  for (const auto& e : fs::recursive_directory_iterator(p))
-    if (e.is_regular_file()) files.push_back(fs::relative(e.path(), p));
+  fs::recursive_directory_iterator it(p, fs::directory_options::skip_permission_denied, ec), end;
+  for (; !ec && it != end; it.increment(ec)) {
+    std::error_code fe;
+    if (it->is_regular_file(fe) && !fe) files.push_back(fs::relative(it->path(), p));
+    if (stop && stop()) throw Cancelled();
+  }
+  if (ec) throw std::runtime_error("cannot list '" + p.string() + "': " + ec.message());
   std::sort(files.begin(), files.end());
   Sha256 h;
   for (const auto& f : files) {
     const std::string rel = f.generic_string();
-    h.update(rel).update("\0", 1).update(sha256_file(p / f)).update("\n", 1);
+    h.update(rel).update("\0", 1).update(sha256_file(p / f, stop)).update("\n", 1);
   }
   return h.hex();
 }

@@ -136,8 +136,9 @@ NodeTypeBuilder& NodeTypeBuilder::param_path_list(std::string name, std::string 
   t_.params.push_back(std::move(s));
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::hash_folder() {
-  if (!t_.params.empty()) t_.params.back().hash_folder = true;
+NodeTypeBuilder& NodeTypeBuilder::references(
+    std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f) {
+  if (!t_.params.empty()) t_.params.back().references = std::move(f);
   return *this;
 }
 NodeTypeBuilder& NodeTypeBuilder::no_invalidate() {

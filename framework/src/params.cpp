@@ -1,6 +1,7 @@
 #include "ibrflow/params.h"
 
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <sstream>
 
@@ -33,6 +34,11 @@ std::optional<std::string> check_number(const ParamSpec& s, const json& v, bool 
   if (integer ? !v.is_number_integer() : !v.is_number())
     return "param '" + s.name + "' must be " + (integer ? "an integer" : "a number") +
            ", got " + v.dump();
+  // Beyond 2^53 integers stop being exact doubles, and nodes read ints
+  // narrower still: a huge value must be refused, never wrapped.
+  if (integer && (v.is_number_unsigned() ? v.get<std::uint64_t>() > (std::uint64_t(1) << 53)
+                                         : (v.get<long long>() > (1LL << 53) || v.get<long long>() < -(1LL << 53))))
+    return "param '" + s.name + "' = " + v.dump() + " is out of range " + range_text(s);
   const double x = v.get<double>();
   if (!std::isfinite(x)) return "param '" + s.name + "' must be finite, got " + v.dump();
   if ((s.min && x < *s.min) || (s.max && x > *s.max))

@@ -1,5 +1,7 @@
 #include "ibrflow/validate.h"
 
+#include "ibrflow/fsutil.h"
+
 #include <functional>
 #include <map>
 #include <set>
@@ -35,7 +37,7 @@ void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& o
     if (!spec) {
       std::string known;
       for (const auto& p : t.params) known += (known.empty() ? "" : ", ") + p.name;
-      err("unknown param '" + name + "' for type '" + t.id + "' (known: " +
+      err("unknown param '" + printable(name) + "' for type '" + t.id + "' (known: " +
           (known.empty() ? "none" : known) + ")");
       continue;
     }
@@ -43,7 +45,7 @@ void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& o
       const std::string in = v["input"].get<std::string>();
       const GraphInput* gi = g.find_input(in);
       if (!gi) {
-        err("param '" + name + "' refers to unknown graph input '" + in + "'");
+        err("param '" + name + "' refers to unknown graph input '" + printable(in) + "'");
         continue;
       }
       if (!gi->default_value.is_null())
@@ -79,10 +81,14 @@ Validation validate_graph(Graph& g, const Registry& reg) {
   };
 
   std::map<std::string, const NodeType*> types;  // known nodes only
+  // The file parser refuses duplicate keys; graphs built in code are checked here.
+  std::set<std::string> ids;
+  for (const auto& n : g.nodes)
+    if (!ids.insert(n.id).second) err(n.id, "duplicate node id '" + printable(n.id) + "'");
   for (auto& n : g.nodes) {
     const NodeType* t = reg.find(n.type);
     if (!t) {
-      err(n.id, "unknown node type '" + n.type + "' (kept as a placeholder; " +
+      err(n.id, "unknown node type '" + printable(n.type) + "' (kept as a placeholder; " +
                     reg.describe_sources() + ")");
       continue;
     }
@@ -122,21 +128,25 @@ Validation validate_graph(Graph& g, const Registry& reg) {
 
   // Links: endpoints exist, types match, one link per non-multi input.
   std::map<std::pair<std::string, std::string>, int> fan_in;
+  std::set<std::pair<std::string, std::string>> linked;
   std::map<std::string, std::set<std::string>> edges;
   for (const auto& l : g.links) {
-    const std::string ls = "link '" + to_string(l) + "'";
+    const std::string ls = "link '" + printable(to_string(l)) + "'";
     const GraphNode* a = g.find_node(l.from.node);
     const GraphNode* b = g.find_node(l.to.node);
     if (!a) err("", ls + ": unknown node '" + l.from.node + "'");
     if (!b) err("", ls + ": unknown node '" + l.to.node + "'");
     if (!a || !b) continue;
     edges[a->id].insert(b->id);
+    // A link from a placeholder still links the input: only the placeholder
+    // is wrong, not the node it feeds.
+    linked.insert({b->id, l.to.port});
     auto ta = types.find(a->id), tb = types.find(b->id);
     if (ta == types.end() || tb == types.end()) continue;  // placeholder: already reported
     const PortSpec* out_port = ta->second->find_output(l.from.port);
     const PortSpec* in_port = tb->second->find_input(l.to.port);
-    if (!out_port) err(a->id, ls + ": unknown output port '" + l.from.port + "' of type '" + a->type + "'");
-    if (!in_port) err(b->id, ls + ": unknown input port '" + l.to.port + "' of type '" + b->type + "'");
+    if (!out_port) err(a->id, ls + ": unknown output port '" + printable(l.from.port) + "' of type '" + a->type + "'");
+    if (!in_port) err(b->id, ls + ": unknown input port '" + printable(l.to.port) + "' of type '" + b->type + "'");
     if (!out_port || !in_port) continue;
     if (out_port->type != in_port->type)
       err(b->id, ls + ": incompatible types, output '" + l.from.port + "' is " +
@@ -148,7 +158,7 @@ Validation validate_graph(Graph& g, const Registry& reg) {
 
   for (const auto& [id, t] : types)
     for (const auto& p : t->inputs)
-      if (p.required && !fan_in.count({id, p.name}))
+      if (p.required && !linked.count({id, p.name}))
         err(id, "required input '" + p.name + "' (" + std::string(to_string(p.type)) +
                     ") is not linked");
 
@@ -324,9 +334,9 @@ void apply_override(Graph& g, const Registry& reg, const std::string& a) {
   try {
     const Target t = locate(g, reg, lhs);
     const json value = value_from_text(t, rhs);
-    // A graph input is checked by validate_graph against the params it feeds.
-    if (t.spec)
-      if (auto e = check_param(*t.spec, value)) throw std::invalid_argument(*e);
+    // A bad value is a usage error (exit 1) whether it names a param or a
+    // graph input, so an input is checked here against the params it feeds.
+    if (auto e = check_target_value(g, reg, t, value)) throw std::invalid_argument(*e);
     assign(g, t, lhs, value);
   } catch (const std::invalid_argument& e) {
     throw std::invalid_argument("--set '" + a + "': " + e.what());

@@ -18,3 +18,9 @@ target_compile_definitions(framework_tests PRIVATE
   IBRFLOW_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/ibrflow/test-plugins")
 add_dependencies(framework_tests ${_bad_plugins} testnodes_plugin)
 gtest_discover_tests(framework_tests TEST_PREFIX "framework." DISCOVERY_TIMEOUT 30)
+
+# Hardening regressions (ctest -L hardening): one test per item of the issue.
+add_executable(framework_hardening_tests test_hardening.cpp test_util.cpp)
+target_link_libraries(framework_hardening_tests PRIVATE ibrflow::core ibrflow_testnodes ibrflow_testutil)
+gtest_discover_tests(framework_hardening_tests TEST_PREFIX "hardening.framework." DISCOVERY_TIMEOUT 30
+  PROPERTIES LABELS hardening TIMEOUT 60)

@@ -107,11 +107,15 @@ TEST_F(Executor_, InputFilesAreKeyedByContentNotPath) {
   }
 }
 
-TEST_F(Executor_, FolderAndPathListParamsHashTheirFiles) {
+TEST_F(Executor_, PathListParamsAndReferencedFilesAreHashed) {
+  // What the file names, as a mesh param's references() would list it.
+  auto refs = [](const std::filesystem::path& f) {
+    return std::vector<std::filesystem::path>{f.parent_path() / (f.stem().string() + ".png")};
+  };
   reg.add(NodeTypeBuilder("test.assets", 1)
               .output("out", DataType::Value, "")
-              .param_path("mesh", "", "").hash_folder()
-              .param_path_list("extra", "", "").hash_folder()
+              .param_path("mesh", "", "").references(refs)
+              .param_path_list("extra", "", "").references(refs)
               .run([](NodeContext& ctx) { ctx.output("out").write_json("value.json", json{{"value", 0}}); })
               .build());
   for (const char* d : {"scene", "car"}) std::filesystem::create_directories(tmp / d);
@@ -121,10 +125,12 @@ TEST_F(Executor_, FolderAndPathListParamsHashTheirFiles) {
   const char* t = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.assets",
       "params": {"mesh": "scene/m.obj", "extra": "car/c.obj; "}}}})";
   const auto k0 = ex.keys(test::graph_from(t, tmp.path())).at("a");
-  write_file_atomic(tmp / "scene" / "m.png", "texture2");  // a sibling changed
+  write_file_atomic(tmp / "scene" / "unrelated.txt", "not named by m.obj");
+  EXPECT_EQ(ex.keys(test::graph_from(t, tmp.path())).at("a"), k0);
+  write_file_atomic(tmp / "scene" / "m.png", "texture2");  // a named file changed
   const auto k1 = ex.keys(test::graph_from(t, tmp.path())).at("a");
   EXPECT_NE(k0, k1);
-  write_file_atomic(tmp / "car" / "c.png", "paint");  // a listed file's sibling
+  write_file_atomic(tmp / "car" / "c.png", "paint");  // a listed file's named file appeared
   EXPECT_NE(ex.keys(test::graph_from(t, tmp.path())).at("a"), k1);
   const char* missing = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.assets",
       "params": {"extra": "car/c.obj;car/none.obj"}}}})";

@@ -76,7 +76,7 @@ TEST(Registry, NotASharedLibraryIsRefusedWithReason) {
   Registry r;
   const auto& st = r.load_plugin(t / "junk.so");
   EXPECT_EQ(st.state, PluginState::LoadError);
-  EXPECT_TRUE(has(st.error, "dlopen failed")) << st.error;
+  EXPECT_TRUE(has(st.error, "not an ELF shared library")) << st.error;
 }
 
 TEST(Registry, PluginRegisteringADuplicateAddsNothing) {

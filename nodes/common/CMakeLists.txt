@@ -5,6 +5,7 @@ add_library(ibrflow_data STATIC
   src/artifact_json.cpp
   src/image_set.cpp
   src/labels.cpp
+  src/mesh_refs.cpp
   src/metrics.cpp
   src/npy.cpp
   src/ply.cpp

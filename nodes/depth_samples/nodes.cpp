@@ -47,6 +47,15 @@ void run_samples(NodeContext& ctx) {
   check_views(scene, sp);
   const DepthSampleParams p = params_of(ctx);
   const bool mesh = p.use_mesh && scene.mesh && !scene.mesh->faces.empty();
+  // Without points or a mesh every superpixel would be "no depth": the chain
+  // would run for minutes and render black frames. Say so instead.
+  if (scene.points.empty() && !mesh)
+    throw NodeError("input 'scene' has no 3D points" +
+                    std::string(scene.mesh && p.use_mesh ? " and an empty mesh" : p.use_mesh ? " and no mesh" : "") +
+                    " (" + std::to_string(scene.cameras.size()) +
+                    " cameras): depth samples come from reconstructed points. A NeRF capture or a "
+                    "cameras-only model has none; reconstruct it first (ibr.scene.colmap) or give a scene "
+                    "with points or a mesh (use_mesh)");
   const auto lists = points_per_view(scene, p.visibility);
   const int views = static_cast<int>(scene.cameras.size());
   std::vector<data::DepthSampleView> out;

@@ -1,6 +1,7 @@
 // Mesh files -> SceneModel (Assimp + OpenCV), ground ray casts, camera path.
 #include "ibrflow/assets/assets.h"
 
+#include "ibrflow/fsutil.h"
 #include "ibrflow/node.h"
 #include "ibrflow/synthetic/rng.h"
 
@@ -40,6 +41,8 @@ std::string lower(std::string s) {
 
 // Rows flipped: OBJ/glTF v = 0 is the bottom of the image, Texture rows start at v = 0.
 synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma) {
+  if (const std::string why = regular_file_problem(file); !why.empty())
+    throw NodeError("material '" + material + "': its texture '" + file.string() + "' " + why);
   cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
   if (img.empty())
     throw NodeError("material '" + material + "': cannot read its texture " + file.string());

@@ -1,6 +1,7 @@
 #include "ibrflow/assets/nodes.h"
 
 #include "ibrflow/assets/assets.h"
+#include "ibrflow/data/mesh_refs.h"
 #include "ibrflow/synthetic/generate.h"
 #include "ibrflow/synthetic/truth.h"
 
@@ -68,11 +69,11 @@ NodeType assets_node() {
       .output("truth", DataType::DepthMaps,
               "every view: NNNN.depth.npy (float32 camera Z, 0 = none), NNNN.normal.npy, "
               "NNNN.material.png; depth.json as for ibr.scene.synthetic")
-      .param_path("scene_mesh", "", "the scene mesh file (OBJ + MTL, PLY, glTF); its folder (materials, textures) is part of the cache key")
-      .hash_folder()
+      .param_path("scene_mesh", "", "the scene mesh file (OBJ + MTL, PLY, glTF); the materials and textures it names are part of the cache key")
+      .references(data::mesh_references)
       .param_enum("up_axis", "y", {"y", "z"}, "the files' up axis (TORCS/OBJ exports: y)")
       .param_path_list("cars", "", "';'-separated car mesh files, absolute or relative to the graph file like other paths; may be empty")
-      .hash_folder()
+      .references(data::mesh_references)
       .param_float("car_spacing", 6.0, 0.0, 1000.0, "scene units", "distance between car centres along the path")
       .param_float("car_offset", 7.0, -1000.0, 1000.0, "scene units",
                    "distance of the row of cars from the path, towards look_dir")

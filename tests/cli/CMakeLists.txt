@@ -27,3 +27,16 @@ target_compile_definitions(ibrflow_selective_graph_tests PRIVATE
 add_dependencies(ibrflow_selective_graph_tests ibrflow testnodes_plugin plugin_selective
   plugin_synthetic plugin_eval)
 gtest_discover_tests(ibrflow_selective_graph_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 400)
+
+# Hardening regressions end to end (ctest -L hardening), one test per item.
+add_executable(ibrflow_cli_hardening_tests cli_harness.cpp hardening_test.cpp)
+target_link_libraries(ibrflow_cli_hardening_tests PRIVATE GTest::gtest_main GTest::gmock
+  nlohmann_json::nlohmann_json opencv_core opencv_imgcodecs)
+target_compile_definitions(ibrflow_cli_hardening_tests PRIVATE
+  IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
+  IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
+  IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(ibrflow_cli_hardening_tests ibrflow testnodes_plugin plugin_scene plugin_selective
+  plugin_synthetic plugin_eval plugin_image)
+gtest_discover_tests(ibrflow_cli_hardening_tests TEST_PREFIX "hardening.cli." PROPERTIES LABELS hardening
+  TIMEOUT 180)

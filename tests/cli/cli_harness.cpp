@@ -1,11 +1,14 @@
 #include "cli_harness.h"
 
+#include <fcntl.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 namespace ibrflow::clitest {
 
@@ -55,6 +58,45 @@ void CliTest::SetUp() {
 
 void CliTest::TearDown() {
   if (!HasFailure()) fs::remove_all(dir_);
+}
+
+pid_t CliTest::spawn(const std::vector<std::string>& args, const fs::path& err) const {
+  std::vector<std::string> argv = {IBRFLOW_CLI_BIN, "--plugin-dir", IBRFLOW_TEST_PLUGIN_DIR};
+  argv.insert(argv.end(), args.begin(), args.end());
+  std::vector<char*> cargv;
+  for (auto& a : argv) cargv.push_back(a.data());
+  cargv.push_back(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    if (::chdir(dir().c_str()) != 0) ::_exit(127);
+    const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    const int null = ::open("/dev/null", O_WRONLY);
+    ::dup2(fd, STDERR_FILENO);
+    ::dup2(null, STDOUT_FILENO);
+    ::signal(SIGINT, SIG_DFL);
+    ::unsetenv("IBRFLOW_PLUGIN_PATH");
+    ::execv(cargv[0], cargv.data());
+    ::_exit(127);
+  }
+  return pid;
+}
+
+int CliTest::wait_exit(pid_t pid, std::chrono::milliseconds limit) {
+  const auto end = std::chrono::steady_clock::now() + limit;
+  int st = 0;
+  while (std::chrono::steady_clock::now() < end) {
+    if (::waitpid(pid, &st, WNOHANG) == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  ::kill(pid, SIGKILL);
+  ::waitpid(pid, &st, 0);
+  return -1;
+}
+
+std::string CliTest::host() {
+  char buf[256] = {};
+  ::gethostname(buf, sizeof buf - 1);
+  return buf;
 }
 
 fs::path CliTest::write(const std::string& name, const std::string& text) const {

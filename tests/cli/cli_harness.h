@@ -5,6 +5,9 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <sys/types.h>
+
+#include <chrono>
 #include <filesystem>
 #include <set>
 #include <string>
@@ -37,6 +40,14 @@ class CliTest : public ::testing::Test {
   Result cli_shell(const std::string& command) const;
   // `run GRAPH --cache <dir>/cache --json ...`, expecting exit `code`; returns the report.
   json run_json(const std::string& graph, const std::string& extra = "", int code = 0) const;
+
+  // `ibrflow --plugin-dir <test plugins> args...` started with fork/exec
+  // rather than through a shell (a shell's background job would inherit an
+  // ignored SIGINT, which ibrflow rightly keeps ignoring); stderr to `err`.
+  pid_t spawn(const std::vector<std::string>& args, const fs::path& err) const;
+  // Exit code, or -1 if it did not end within `limit` (it is then killed).
+  static int wait_exit(pid_t pid, std::chrono::milliseconds limit);
+  static std::string host();
 
   fs::path write(const std::string& name, const std::string& text) const;
   const fs::path& dir() const { return dir_; }

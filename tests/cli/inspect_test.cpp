@@ -70,7 +70,7 @@ TEST_F(Inspect, GarbagePluginShowsLoadErrorWithReason) {
   const json* bad = find_by(j["plugins"], "name", "garbage");
   ASSERT_NE(bad, nullptr) << j["plugins"].dump(2);
   EXPECT_EQ(bad->at("state"), "load_error");
-  EXPECT_THAT(bad->at("error").get<std::string>(), HasSubstr("dlopen failed"));
+  EXPECT_THAT(bad->at("error").get<std::string>(), HasSubstr("not an ELF shared library"));
   EXPECT_NE(find_by(j["plugins"], "name", "testnodes"), nullptr);  // the others still load
   bool searched = false;
   for (const auto& d : j["searched"]) searched = searched || d.get<std::string>().find("junk") != std::string::npos;
@@ -78,7 +78,7 @@ TEST_F(Inspect, GarbagePluginShowsLoadErrorWithReason) {
 
   const Result text = cli(args);
   EXPECT_EQ(text.code, 0);
-  EXPECT_THAT(text.out, HasSubstr("plugin garbage: load error: dlopen failed"));
+  EXPECT_THAT(text.out, HasSubstr("plugin garbage: load error: not an ELF shared library"));
   EXPECT_THAT(text.out, HasSubstr("plugin testnodes: loaded"));
 }
 

@@ -17,53 +17,11 @@ using Clock = std::chrono::steady_clock;
 
 class Interrupt : public CliTest {
  protected:
-  // Started with fork/exec rather than through a shell: a shell's background
-  // job would inherit an ignored SIGINT, which ibrflow rightly keeps ignoring.
-  pid_t spawn(const std::vector<std::string>& args, const fs::path& err) const {
-    std::vector<std::string> argv = {IBRFLOW_CLI_BIN, "--plugin-dir", IBRFLOW_TEST_PLUGIN_DIR};
-    argv.insert(argv.end(), args.begin(), args.end());
-    std::vector<char*> cargv;
-    for (auto& a : argv) cargv.push_back(a.data());
-    cargv.push_back(nullptr);
-    const pid_t pid = ::fork();
-    if (pid == 0) {
-      if (::chdir(dir().c_str()) != 0) ::_exit(127);
-      const int fd = ::open(err.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-      const int null = ::open("/dev/null", O_WRONLY);
-      ::dup2(fd, STDERR_FILENO);
-      ::dup2(null, STDOUT_FILENO);
-      ::signal(SIGINT, SIG_DFL);
-      ::unsetenv("IBRFLOW_PLUGIN_PATH");
-      ::execv(cargv[0], cargv.data());
-      ::_exit(127);
-    }
-    return pid;
-  }
-
-  // Exit code, or -1 if it did not end within `limit`.
-  static int wait_exit(pid_t pid, std::chrono::milliseconds limit) {
-    const auto end = Clock::now() + limit;
-    int st = 0;
-    while (Clock::now() < end) {
-      if (::waitpid(pid, &st, WNOHANG) == pid) return WIFEXITED(st) ? WEXITSTATUS(st) : 128 + WTERMSIG(st);
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    ::kill(pid, SIGKILL);
-    ::waitpid(pid, &st, 0);
-    return -1;
-  }
-
   void write_lease(long pid, const std::string& host, double age_s) const {
     const double now =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     fs::create_directories(cache());
     write("cache/lease.json", json{{"pid", pid}, {"host", host}, {"heartbeat", now - age_s}}.dump() + "\n");
-  }
-
-  static std::string host() {
-    char buf[256] = {};
-    ::gethostname(buf, sizeof buf - 1);
-    return buf;
   }
 };
 

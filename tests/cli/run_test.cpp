@@ -150,7 +150,13 @@ TEST_F(Run, InvalidGraphExits2WithDiagnostics) {
   const Result r = cli("run bad.json --json --cache " + quote(cache()));
   EXPECT_EQ(r.code, 2);
   EXPECT_THAT(r.err, HasSubstr("node 's': required input 'a'"));
-  EXPECT_TRUE(r.out.empty()) << "no report for a run that never started";
+  // No run report for a run that never started, but --json still gets one
+  // JSON object saying why (scripts parse stdout whatever the exit code).
+  const json j = r.out_json();
+  EXPECT_FALSE(j.contains("ibrflow_run_report")) << r.out;
+  EXPECT_EQ(j.value("ok", true), false);
+  EXPECT_EQ(j.value("exit", 0), 2);
+  EXPECT_THAT(j.at("diagnostics").dump(), HasSubstr("required input 'a'"));
 }
 
 TEST_F(Run, MissingGraphInputOrInputFileExits1) {

@@ -105,15 +105,19 @@ TEST_F(Extremes, PlainWorldRendersCloseToTheTruth) {
   }
 }
 
-TEST_F(Extremes, EmptyPointCloudLabelsNothingAndRendersNothing) {
-  const RunResult r = run_ok("empty_points");
-  EXPECT_EQ(expect_finite_samples(rt.output(r, "samples", "depth_samples")), 0u);
-  EXPECT_EQ(expect_finite_samples(rt.output(r, "syn", "depth_samples")), 0u);
-  EXPECT_EQ(expect_finite_planes(rt.output(r, "planes", "planes")), 0);
-  EXPECT_EQ(expect_finite_labels(rt.output(r, "bayes", "labels")), 0);
+// No points and no mesh: nothing downstream could have depth, so the samples
+// node refuses the scene by name instead of rendering black frames.
+TEST_F(Extremes, EmptyPointCloudIsRefusedBeforeAnythingIsRendered) {
+  const RunResult r = rt.run(world_graph(rt, "empty_points"));
+  ASSERT_FALSE(r.ok());
+  const NodeStats* s = r.find("samples");
+  ASSERT_NE(s, nullptr);
+  EXPECT_EQ(s->state, NodeState::Failed);
+  EXPECT_NE(s->error.find("no 3D points"), std::string::npos) << s->error;
   for (const std::string& m : kRenderers) {
-    EXPECT_EQ(coverage.at(m), 0.0) << m;
-    EXPECT_GE(metric(r, m, "psnr"), 0) << m;  // black frame vs the photo: finite
+    const NodeStats* n = r.find(m);
+    ASSERT_NE(n, nullptr) << m;
+    EXPECT_EQ(n->state, NodeState::Skipped) << m;
   }
 }
 

@@ -115,7 +115,7 @@ void Document::clear() {
 void Document::load_file(const fs::path& file) {
   std::string text;
   try {
-    text = read_file(file);
+    text = read_file(file, kMaxGraphFileBytes);
   } catch (const std::exception& e) {
     throw GraphParseError(e.what());
   }

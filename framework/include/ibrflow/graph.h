@@ -18,6 +18,7 @@
 
 #include "ibrflow/params.h"
 
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -26,6 +27,9 @@
 namespace ibrflow {
 
 inline constexpr int kGraphSchema = 1;
+// Graph files are text a person edits; anything larger is not one (and
+// /dev/zero named as a graph must not be read until memory runs out).
+inline constexpr std::uintmax_t kMaxGraphFileBytes = std::uintmax_t(64) << 20;
 
 struct GraphInput {
   std::string name;

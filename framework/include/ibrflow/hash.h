@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <string_view>
 
@@ -25,11 +26,17 @@ class Sha256 {
   std::uint64_t total_ = 0;
 };
 
+// Asked between blocks of a long hash; true stops it with ibrflow::Cancelled.
+using StopFn = std::function<bool()>;
+
 std::string sha256_hex(std::string_view s);
-// Hash of a file's bytes; throws std::runtime_error naming the file.
-std::string sha256_file(const std::filesystem::path& p);
+// Hash of a regular file's bytes; throws std::runtime_error naming the file
+// (missing, a FIFO, a device...), never blocks on or streams from one.
+std::string sha256_file(const std::filesystem::path& p, const StopFn& stop = {});
 // Hash of a file, or of a folder's relative file names and contents (sorted),
-// so the same data hashes the same wherever it lives.
-std::string sha256_tree(const std::filesystem::path& p);
+// so the same data hashes the same wherever it lives. In a folder, entries
+// that are not regular files (FIFOs, devices, broken links) are not data and
+// are left out.
+std::string sha256_tree(const std::filesystem::path& p, const StopFn& stop = {});
 
 }  // namespace ibrflow

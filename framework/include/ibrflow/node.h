@@ -138,9 +138,10 @@ class NodeTypeBuilder {
   NodeTypeBuilder& param_path_list(std::string name, std::string def, std::string doc);
   // Marks the last param as not affecting results (left out of the cache key).
   NodeTypeBuilder& no_invalidate();
-  // Marks the last (path or path-list) param as needing its file's folder:
-  // the whole folder is hashed into the cache key.
-  NodeTypeBuilder& hash_folder();
+  // The last (path or path-list) param's files name other files (materials,
+  // textures) that `f` lists; their content is part of the cache key.
+  NodeTypeBuilder& references(
+      std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f);
   NodeTypeBuilder& upgrade(UpgradeFn f);
   NodeTypeBuilder& exclusive();
   NodeTypeBuilder& run(RunFn f);

@@ -3,6 +3,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -28,9 +30,12 @@ struct ParamSpec {
   // the cache key, never the path string, so a project can move between
   // machines without recomputing.
   bool path_is_input = true;
-  // Path (or path-list) params whose file needs its neighbours (an OBJ with
-  // its MTL and textures): the whole folder of the file is hashed.
-  bool hash_folder = false;
+  // Path (or path-list) params whose file names other files (an OBJ its
+  // MTL, the MTL its textures): returns them, resolved, so their content goes
+  // into the cache key too. Only what the file names, never its whole folder
+  // (a mesh in /tmp or /etc must not hash every neighbour).
+  using References = std::function<std::vector<std::filesystem::path>(const std::filesystem::path& file)>;
+  References references;
   // String params holding ';'-separated input files (resolved like path
   // params): each file's content goes into the cache key.
   bool path_list = false;

@@ -151,12 +151,13 @@ TEST_F(SamplesNode, MeshAddsFrontSurfaceSamples) {
   EXPECT_EQ(rt.output(off, "samples", "depth_samples").meta().at("mesh_used"), false);
 }
 
-TEST_F(SamplesNode, EmptyPointCloudGivesZeroSamples) {
+// No points and no mesh: nothing downstream could get depth (a NeRF capture
+// ran the photo benchmark for minutes to black frames), so it is refused.
+TEST_F(SamplesNode, EmptyPointCloudWithoutMeshIsRefusedByName) {
   const RunResult r = rt.run(graph("test.no_points", json::object()));
-  ASSERT_TRUE(r.ok()) << error(r, "samples");
-  const Artifact a = rt.output(r, "samples", "depth_samples");
-  for (const auto& v : data::read_depth_samples(a)) EXPECT_TRUE(v.samples.empty());
-  EXPECT_EQ(a.meta().at("fraction_with_3_samples"), 0.0);
+  EXPECT_FALSE(r.ok());
+  EXPECT_NE(error(r, "samples").find("input 'scene' has no 3D points"), std::string::npos)
+      << error(r, "samples");
 }
 
 TEST_F(SamplesNode, SuperpixelsOfAnotherSceneAreRefused) {
