@@ -57,6 +57,7 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/framework/cmake)
 include(IbrflowPlugin)
+include(IbrflowNodeFamily)
 
 add_subdirectory(framework)
 add_subdirectory(nodes)

@@ -1,8 +1,13 @@
-# One folder per plugin (a shared library loaded at run time). plugins/example is
-# the out-of-tree template: it is built by a test against the installed package, not here.
-file(GLOB _node_dirs LIST_DIRECTORIES true RELATIVE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/*)
-foreach(dir IN LISTS _node_dirs)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt AND NOT dir STREQUAL "example")
-    add_subdirectory(${dir})
-  endif()
-endforeach()
+# The plugin list: one line per plugin (a shared library loaded at run time),
+# naming the node families it registers. A new family links here and gets one
+# register call in its plugin's plugin.cpp. plugins/example is the out-of-tree
+# template: it is built by a test against the installed package, not here.
+ibrflow_add_plugin(plugin_image     OUTPUT_NAME image     SOURCES image/plugin.cpp     LINK ibrflow_image_nodes)
+ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.cpp     LINK ibrflow_scene_import ibrflow_scene_colmap_nodes ibrflow_scene_split)
+ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_synthetic_nodes ibrflow_assets_nodes)
+ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr ibrflow_viewer)
+ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval_nodes)
+
+# Every plugin above: what the CLI needs to run any shipped graph, what tests
+# that run the binary depend on, and what `tools/quickstart.sh demo` builds.
+add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval)

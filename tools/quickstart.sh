@@ -10,7 +10,9 @@ tools/setup.sh
 case "$mode" in
   demo)
     cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Release
-    cmake --build "$build"
+    # Only what the demo runs (the CLI and its plugins), not the tests,
+    # benchmarks and editor: the test mode builds those.
+    cmake --build "$build" --target ibrflow ibrflow_plugins
     # The default graph: selective IBR on the embedded synthetic street (preprocessing,
     # Bayesian labels, held-out renders, metrics).
     "$build/bin/ibrflow" run graphs/selective_ibr.json --out out/demo

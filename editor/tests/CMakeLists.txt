@@ -28,11 +28,7 @@ if(TARGET ibrflow-editor)
     IBRFLOW_TEST_PLUGIN_DIR="${PROJECT_BINARY_DIR}/lib/ibrflow/test-plugins")
   add_dependencies(ibrflow_editor_binary_tests ibrflow-editor testnodes_plugin)
   # The plugins the scripted graph and its validation load.
-  foreach(plugin plugin_selective plugin_synthetic plugin_eval plugin_image)
-    if(TARGET ${plugin})
-      add_dependencies(ibrflow_editor_binary_tests ${plugin})
-    endif()
-  endforeach()
+  add_dependencies(ibrflow_editor_binary_tests ibrflow_plugins)
   gtest_discover_tests(ibrflow_editor_binary_tests TEST_PREFIX "editor." PROPERTIES TIMEOUT 120
     SKIP_REGULAR_EXPRESSION "\\[  SKIPPED \\]")
 endif()

@@ -13,7 +13,7 @@ target_compile_definitions(ibrflow_cli_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
   IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin plugin_image)
+add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin ibrflow_plugins)
 gtest_discover_tests(ibrflow_cli_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 60)
 
 # The shipped selective-IBR graph end to end (slower: its own binary and timeout).
@@ -24,8 +24,7 @@ target_compile_definitions(ibrflow_selective_graph_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
   IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ibrflow_selective_graph_tests ibrflow testnodes_plugin plugin_selective
-  plugin_synthetic plugin_eval)
+add_dependencies(ibrflow_selective_graph_tests ibrflow testnodes_plugin ibrflow_plugins)
 gtest_discover_tests(ibrflow_selective_graph_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 400)
 
 # Hardening regressions end to end (ctest -L hardening), one test per item.
@@ -36,7 +35,6 @@ target_compile_definitions(ibrflow_cli_hardening_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
   IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ibrflow_cli_hardening_tests ibrflow testnodes_plugin plugin_scene plugin_selective
-  plugin_synthetic plugin_eval plugin_image)
+add_dependencies(ibrflow_cli_hardening_tests ibrflow testnodes_plugin ibrflow_plugins)
 gtest_discover_tests(ibrflow_cli_hardening_tests TEST_PREFIX "hardening.cli." PROPERTIES LABELS hardening
   TIMEOUT 180)

@@ -15,5 +15,5 @@ target_link_libraries(ibrflow_graphs_tests PRIVATE ibrflow::data ibrflow_testuti
 target_compile_definitions(ibrflow_graphs_tests PRIVATE
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   IBRFLOW_PLUGIN_DIR="${IBRFLOW_PLUGIN_OUTPUT_DIR}")
-add_dependencies(ibrflow_graphs_tests plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval)
+add_dependencies(ibrflow_graphs_tests ibrflow_plugins)
 gtest_discover_tests(ibrflow_graphs_tests TEST_PREFIX "graphs." DISCOVERY_TIMEOUT 30)

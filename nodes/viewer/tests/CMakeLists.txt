@@ -8,6 +8,6 @@ target_link_libraries(ibrflow_view_command_tests PRIVATE ibrflow_testutil opencv
 target_compile_definitions(ibrflow_view_command_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
   IBRFLOW_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(ibrflow_view_command_tests ibrflow plugin_selective plugin_synthetic plugin_eval)
+add_dependencies(ibrflow_view_command_tests ibrflow ibrflow_plugins)
 gtest_discover_tests(ibrflow_view_command_tests TEST_PREFIX "viewer." PROPERTIES TIMEOUT 300
   DISCOVERY_TIMEOUT 30)

@@ -1,2 +1,0 @@
-ibrflow_add_plugin(plugin_image SOURCES plugin.cpp LINK ibrflow_image_nodes)
-set_target_properties(plugin_image PROPERTIES OUTPUT_NAME image)

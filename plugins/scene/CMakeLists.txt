@@ -1,3 +1,0 @@
-ibrflow_add_plugin(plugin_scene SOURCES plugin.cpp LINK ibrflow_scene_import ibrflow_scene_colmap_nodes
-  ibrflow_scene_split)
-set_target_properties(plugin_scene PROPERTIES OUTPUT_NAME scene)

@@ -1,4 +1,0 @@
-ibrflow_add_plugin(plugin_selective SOURCES plugin.cpp
-  LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes
-  ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr ibrflow_viewer)
-set_target_properties(plugin_selective PROPERTIES OUTPUT_NAME selective)

@@ -1,2 +1,0 @@
-ibrflow_add_plugin(plugin_synthetic SOURCES plugin.cpp LINK ibrflow_synthetic_nodes ibrflow_assets_nodes)
-set_target_properties(plugin_synthetic PROPERTIES OUTPUT_NAME synthetic)
