@@ -5,9 +5,20 @@
 ibrflow_add_plugin(plugin_image     OUTPUT_NAME image     SOURCES image/plugin.cpp     LINK ibrflow_image_nodes)
 ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.cpp     LINK ibrflow_scene_import ibrflow_scene_colmap_nodes ibrflow_scene_split)
 ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_synthetic_nodes ibrflow_assets_nodes)
-ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr ibrflow_viewer)
+ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr)
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval_nodes)
+ibrflow_add_plugin(plugin_view      OUTPUT_NAME view      SOURCES view/plugin.cpp      LINK ibrflow_viewer)
 
 # Every plugin above: what the CLI needs to run any shipped graph, what tests
 # that run the binary depend on, and what `tools/quickstart.sh demo` builds.
-add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval)
+add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval plugin_view)
+
+if(IBRFLOW_BUILD_TESTS)
+  # Batch plugins load on a machine without a window system: only view.so
+  # (and the editor) may need GLFW.
+  find_program(IBRFLOW_READELF readelf REQUIRED)
+  add_test(NAME plugins.batch_plugins_need_no_glfw
+    COMMAND sh -c "for p in \"$@\"; do if ${IBRFLOW_READELF} -d \"$p\" | grep -i 'NEEDED.*glfw'; then echo \"$p needs GLFW\"; exit 1; fi; done"
+            sh $<TARGET_FILE:plugin_image> $<TARGET_FILE:plugin_scene> $<TARGET_FILE:plugin_synthetic>
+            $<TARGET_FILE:plugin_selective> $<TARGET_FILE:plugin_eval>)
+endif()

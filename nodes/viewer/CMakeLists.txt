@@ -1,5 +1,6 @@
 # `ibrflow view`: the interactive window around the render_ibr renderers.
-# Registered as a plugin command by plugins/selective.
+# Registered as a plugin command by plugins/view (view.so), the only plugin
+# that needs a window system.
 find_package(glfw3 REQUIRED)
 ibrflow_add_node_family(ibrflow_viewer
   SOURCES command.cpp fly_camera.cpp graph_sources.cpp window.cpp

@@ -1,6 +1,6 @@
 // The selective-IBR plugin (selective.so), thesis chapter 3: one register
-// call per node family, in pipeline order; add new families here. Also the
-// `ibrflow view` command around the same renderers.
+// call per node family, in pipeline order; add new families here. Headless:
+// the `ibrflow view` window is view.so's.
 #include "ibrflow/depth_samples/nodes.h"
 #include "ibrflow/depth_synthesis/nodes.h"
 #include "ibrflow/planes/nodes.h"
@@ -8,7 +8,6 @@
 #include "ibrflow/render_ibr/nodes.h"
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow/select_bayes/nodes.h"
-#include "ibrflow/viewer/viewer.h"
 
 IBRFLOW_PLUGIN("selective") {
   ibrflow::register_segment_slic_nodes(registry);
@@ -17,5 +16,4 @@ IBRFLOW_PLUGIN("selective") {
   ibrflow::register_planes_nodes(registry);
   ibrflow::register_select_bayes_nodes(registry);
   ibrflow::register_render_ibr_nodes(registry);
-  ibrflow::register_viewer_command(registry);
 }
