@@ -133,7 +133,11 @@ class App {
   Vec2 palette_pos;
   std::string palette_filter;
 
+  // Inspector state (inspector.cpp): advanced params shown for every node.
+  bool& show_advanced_params() { return show_advanced_params_; }
+
  private:
+  bool show_advanced_params_ = false;
   void draw_menu();
   void draw_prompts();
   void draw_status();

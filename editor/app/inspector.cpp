@@ -7,6 +7,7 @@
 
 #include <imgui_stdlib.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -36,6 +37,7 @@ std::optional<Edit> text_widget(const char* id, const std::string& current) {
 }
 
 double drag_speed(const ParamSpec& s, double v) {
+  if (s.step > 0) return s.step;
   if (s.min && s.max && std::isfinite(*s.max - *s.min)) return std::max(1e-6, (*s.max - *s.min) / 500.0);
   return std::max(1e-4, std::abs(v) * 0.01);
 }
@@ -50,7 +52,8 @@ std::optional<Edit> value_widget(const char* id, const ParamSpec& s, const json&
       long long x = v.is_number() ? v.get<long long>() : 0;
       const long long l = static_cast<long long>(std::max(lo, -9e18)), h = static_cast<long long>(std::min(hi, 9e18));
       const std::string ifmt = "%lld" + (s.unit.empty() ? std::string() : " " + s.unit);
-      if (ImGui::DragScalar(id, ImGuiDataType_S64, &x, 0.2f, &l, &h, ifmt.c_str(), ImGuiSliderFlags_AlwaysClamp))
+      const float speed = s.step > 0 ? static_cast<float>(s.step) : 0.2f;
+      if (ImGui::DragScalar(id, ImGuiDataType_S64, &x, speed, &l, &h, ifmt.c_str(), ImGuiSliderFlags_AlwaysClamp))
         return Edit{x, true};
       break;
     }
@@ -110,23 +113,56 @@ std::string range_text(const ParamSpec& s) {
 
 bool is_ref(const json& v) { return v.is_object() && v.contains("input"); }
 
-void param_row(App& app, const GraphNode& n, const ParamSpec& s) {
+// "only when prior is "beta"", for a param whose enabled_if does not hold.
+std::string enabled_text(const ParamSpec& s) {
+  std::string t = "only when " + s.enabled_if_param + " is";
+  for (std::size_t i = 0; i < s.enabled_if_values.size(); ++i)
+    t += (i ? " or " : " ") + s.enabled_if_values[i].dump();
+  return t;
+}
+
+// The node's values as far as the editor knows them: set values over the
+// defaults, graph inputs by their own values.
+json current_params(const Document& doc, const GraphNode& n, const NodeType& t) {
+  json p = t.default_params();
+  for (const auto& [k, v] : n.params.items()) {
+    if (!is_ref(v)) {
+      p[k] = v;
+    } else if (const GraphInput* in = doc.graph().find_input(v["input"].get<std::string>());
+               in && !in->default_value.is_null()) {
+      p[k] = in->default_value;
+    }
+  }
+  return p;
+}
+
+void param_row(App& app, const GraphNode& n, const ParamSpec& s, bool enabled) {
   Document& doc = app.doc();
   ImGui::PushID(s.name.c_str());
   ImGui::TableNextRow();
   ImGui::TableNextColumn();
   const bool set = n.params.contains(s.name);
-  ImGui::TextColored(set ? ImVec4(1, 1, 1, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1), "%s", s.name.c_str());
+  const std::string& shown = s.label.empty() ? s.name : s.label;
+  ImGui::TextColored(set ? ImVec4(1, 1, 1, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1), "%s", shown.c_str());
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("%s\n%s (%s)\ndefault %s%s", s.doc.c_str(), std::string(to_string(s.kind)).c_str(),
-                      range_text(s).c_str(), s.default_value.dump().c_str(),
-                      s.invalidates ? "" : "\ndoes not change results (not in the cache key)");
+    ImGui::SetTooltip("%s%s\n%s (%s)\ndefault %s%s%s", s.label.empty() ? "" : (s.name + ": ").c_str(),
+                      s.doc.c_str(), std::string(to_string(s.kind)).c_str(), range_text(s).c_str(),
+                      s.default_value.dump().c_str(),
+                      s.invalidates ? "" : "\ndoes not change results (not in the cache key)",
+                      s.enabled_if_param.empty() ? "" : ("\n" + enabled_text(s)).c_str());
   ImGui::TableNextColumn();
   const json cur = set ? n.params[s.name] : s.default_value;
+  // Still editable in spirit (the value is kept and keyed), but greyed out so
+  // the user sees it does nothing now.
+  if (!enabled) ImGui::BeginDisabled();
   if (is_ref(cur)) {
     ImGui::TextColored(ImVec4(0.6f, 0.8f, 1, 1), "= input '%s'", cur["input"].get<std::string>().c_str());
   } else if (auto e = value_widget("##v", s, cur)) {
     app.guarded([&] { doc.set_param(n.id, s.name, e->value, e->continuous); });
+  }
+  if (!enabled) {
+    ImGui::EndDisabled();
+    if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("%s", enabled_text(s).c_str());
   }
   if (ImGui::IsItemDeactivatedAfterEdit()) doc.close_merge();
   ImGui::TableNextColumn();
@@ -145,6 +181,35 @@ void param_row(App& app, const GraphNode& n, const ParamSpec& s) {
     ImGui::EndPopup();
   }
   ImGui::PopID();
+}
+
+bool has_advanced(const NodeType& t) {
+  for (const auto& s : t.params)
+    if (s.advanced) return true;
+  return false;
+}
+
+// Ungrouped params first, then each group under its name, in declaration
+// order; advanced ones only on request (or when set away from the default).
+void param_rows(App& app, const GraphNode& n, const NodeType& t) {
+  const json values = current_params(app.doc(), n, t);
+  std::vector<std::string> groups = {""};
+  for (const auto& s : t.params)
+    if (std::find(groups.begin(), groups.end(), s.group) == groups.end()) groups.push_back(s.group);
+  for (const auto& g : groups) {
+    bool header = g.empty();
+    for (const auto& s : t.params) {
+      if (s.group != g) continue;
+      if (s.advanced && !app.show_advanced_params() && !n.params.contains(s.name)) continue;
+      if (!header) {
+        ImGui::TableNextRow();
+        ImGui::TableNextColumn();
+        ImGui::TextDisabled("%s", g.c_str());
+        header = true;
+      }
+      param_row(app, n, s, param_enabled(s, values));
+    }
+  }
 }
 
 void node_state(App& app, const GraphNode& n) {
@@ -201,9 +266,10 @@ void node_panel(App& app, const GraphNode& n) {
     ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthFixed, 120);
     ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
     ImGui::TableSetupColumn("act", ImGuiTableColumnFlags_WidthFixed, 44);
-    for (const auto& s : t->params) param_row(app, n, s);
+    param_rows(app, n, *t);
     ImGui::EndTable();
   }
+  if (has_advanced(*t)) ImGui::Checkbox("show advanced params", &app.show_advanced_params());
 }
 
 void inputs_panel(App& app) {

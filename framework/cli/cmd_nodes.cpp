@@ -30,6 +30,12 @@ json param_json(const ParamSpec& p) {
   if (!p.choices.empty()) j["choices"] = p.choices;
   if (p.kind == ParamKind::Path) j["path_is_input"] = p.path_is_input;
   j["invalidates"] = p.invalidates;
+  if (!p.label.empty()) j["label"] = p.label;
+  if (p.step > 0) j["step"] = p.step;
+  if (!p.group.empty()) j["group"] = p.group;
+  if (p.advanced) j["advanced"] = true;
+  if (!p.enabled_if_param.empty())
+    j["enabled_if"] = {{"param", p.enabled_if_param}, {"values", p.enabled_if_values}};
   j["doc"] = p.doc;
   return j;
 }
@@ -116,6 +122,13 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
       o << "}";
     }
     if (!p.invalidates) o << "  (not in cache key)";
+    if (p.advanced) o << "  (advanced)";
+    if (!p.enabled_if_param.empty()) {
+      o << "  (when " << p.enabled_if_param << " is";
+      for (std::size_t i = 0; i < p.enabled_if_values.size(); ++i)
+        o << (i ? " or " : " ") << p.enabled_if_values[i].dump();
+      o << ")";
+    }
     if (!p.doc.empty()) o << "  " << p.doc;
     o << "\n";
   }

@@ -141,6 +141,10 @@ NodeTypeBuilder& NodeTypeBuilder::references(
   if (!t_.params.empty()) t_.params.back().references = std::move(f);
   return *this;
 }
+NodeTypeBuilder& NodeTypeBuilder::param(ParamSpec s) {
+  t_.params.push_back(std::move(s));
+  return *this;
+}
 NodeTypeBuilder& NodeTypeBuilder::no_invalidate() {
   if (!t_.params.empty()) t_.params.back().invalidates = false;
   return *this;

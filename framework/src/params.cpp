@@ -81,6 +81,15 @@ std::optional<std::string> check_param(const ParamSpec& s, const json& v) {
   return "param '" + s.name + "' has an unknown kind";
 }
 
+bool param_enabled(const ParamSpec& spec, const json& params) {
+  if (spec.enabled_if_param.empty()) return true;
+  if (!params.is_object() || !params.contains(spec.enabled_if_param)) return true;
+  const json& v = params[spec.enabled_if_param];
+  for (const auto& want : spec.enabled_if_values)
+    if (v == want) return true;
+  return false;
+}
+
 std::string canonical_param(const ParamSpec& s, const json& v) {
   // %.17g round-trips doubles, so 0.1 and 0.10000000000000001 hash alike
   // while any real change of value changes the key.

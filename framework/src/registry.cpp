@@ -37,6 +37,10 @@ std::string check_descriptor(const NodeType& t) {
     if (auto e = check_param(p, p.default_value))
       return "node type '" + t.id + "': default of " + *e;
   }
+  for (const auto& p : t.params)
+    if (!p.enabled_if_param.empty() && !t.find_param(p.enabled_if_param))
+      return "node type '" + t.id + "': param '" + p.name + "' is enabled_if unknown param '" +
+             p.enabled_if_param + "'";
   return {};
 }
 

@@ -1,4 +1,6 @@
 #include "ibrflow/node.h"
+#include "ibrflow/param_table.h"
+#include "ibrflow/registry.h"
 
 #include <gtest/gtest.h>
 
@@ -43,4 +45,84 @@ TEST(Params, CanonicalFormIgnoresSpellingNotValue) {
   EXPECT_EQ(canonical_param(f, 2), canonical_param(f, 2.0));
   EXPECT_EQ(canonical_param(f, 0.1), canonical_param(f, json::parse("0.10000000000000001")));
   EXPECT_NE(canonical_param(f, 0.1), canonical_param(f, 0.1000000001));
+}
+
+namespace {
+enum class Mode { Fast, Exact };
+struct Inner {
+  double weight = 0.25;
+};
+struct Options {
+  int count = 3;
+  double sigma = 1.5;
+  std::uint64_t seed = 7;
+  bool fill = true;
+  std::string name = "a";
+  Mode mode = Mode::Exact;
+  Inner inner;
+};
+const ParamTable<Options>& options_table() {
+  static const auto t = ParamTable<Options>()
+                            .number("count", &Options::count, 1, 100, "items", "how many")
+                            .label("Count")
+                            .step(1)
+                            .number("sigma", &Options::sigma, 0.0, 10.0, "px", "blur")
+                            .group("filter")
+                            .number("seed", &Options::seed, 0, 4294967295.0, "", "seed")
+                            .advanced()
+                            .flag("fill", &Options::fill, "fill holes")
+                            .text("name", &Options::name, "a name")
+                            .choice("mode", &Options::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}},
+                                    "speed or accuracy")
+                            .number("weight", [](Options& o) -> double& { return o.inner.weight; }, 0.0,
+                                    1.0, "", "nested")
+                            .enabled_if("mode", {"exact"});
+  return t;
+}
+}  // namespace
+
+// Params named once: the table's defaults are the struct's, reading is
+// generated, and a changed struct default changes the descriptor with it.
+TEST(ParamTable, DefaultsComeFromTheStructAndReadingIsGenerated) {
+  const NodeType t = NodeTypeBuilder("t.opts", 1).params(options_table()).run([](NodeContext&) {}).build();
+  ASSERT_EQ(t.params.size(), 7u);
+  EXPECT_EQ(t.default_params(), options_table().write(Options{}));
+  EXPECT_EQ(t.find_param("count")->kind, ParamKind::Int);
+  EXPECT_EQ(t.find_param("count")->label, "Count");
+  EXPECT_EQ(t.find_param("count")->step, 1.0);
+  EXPECT_EQ(t.find_param("sigma")->group, "filter");
+  EXPECT_TRUE(t.find_param("seed")->advanced);
+  EXPECT_EQ(t.find_param("mode")->default_value, "exact");
+  EXPECT_EQ(t.find_param("mode")->choices, (std::vector<std::string>{"fast", "exact"}));
+  for (const auto& p : t.params) EXPECT_FALSE(check_param(p, p.default_value)) << p.name;
+
+  json j = t.default_params();
+  j["count"] = 42, j["sigma"] = 0.5, j["seed"] = 4294967295ull, j["fill"] = false, j["name"] = "b",
+  j["mode"] = "fast", j["weight"] = 0.75;
+  const Options o = options_table().read(j);
+  EXPECT_EQ(o.count, 42);
+  EXPECT_EQ(o.sigma, 0.5);
+  EXPECT_EQ(o.seed, 4294967295ull);
+  EXPECT_FALSE(o.fill);
+  EXPECT_EQ(o.name, "b");
+  EXPECT_EQ(o.mode, Mode::Fast);
+  EXPECT_EQ(o.inner.weight, 0.75);
+  EXPECT_EQ(options_table().write(o), j);
+  j["mode"] = "slow";
+  EXPECT_THROW(options_table().read(j), std::invalid_argument);
+}
+
+TEST(ParamTable, EnabledIfFollowsTheOtherParam) {
+  const ParamSpec& w = options_table().specs().back();
+  EXPECT_TRUE(param_enabled(w, options_table().write(Options{})));
+  Options fast;
+  fast.mode = Mode::Fast;
+  EXPECT_FALSE(param_enabled(w, options_table().write(fast)));
+  EXPECT_TRUE(param_enabled(options_table().specs().front(), json::object()));
+  // A condition on a param the type does not have is a descriptor error.
+  Registry r;
+  ParamSpec bad = w;
+  bad.enabled_if_param = "nope";
+  EXPECT_THROW(r.add(NodeTypeBuilder("t.bad", 1).param(bad).run([](NodeContext&) {}).build()),
+               std::runtime_error);
 }

@@ -7,21 +7,39 @@
 namespace ibrflow {
 namespace depth_synthesis {
 
-SynthesisParams params_from_json(const json& j) {
-  SynthesisParams p;
-  p.min_samples = j.at("min_samples").get<int>();
-  p.min_fraction = j.at("min_fraction").get<double>();
-  p.candidates = j.at("candidates").get<int>();
-  p.sources = j.at("sources").get<int>();
-  p.max_chi2 = j.at("max_chi2").get<double>();
-  p.max_path_cost = j.at("max_path_cost").get<double>();
-  p.depth_ratio = j.at("depth_ratio").get<double>();
-  p.samples_per_target = j.at("samples_per_target").get<int>();
-  p.synthetic_weight = j.at("synthetic_weight").get<double>();
-  p.passes = j.at("passes").get<int>();
-  p.seed = j.at("seed").get<std::uint64_t>();
-  return p;
+const ParamTable<SynthesisParams>& param_table() {
+  using P = SynthesisParams;
+  static const auto t =
+      ParamTable<P>()
+          .number("min_samples", &P::min_samples, 1, 100000, "samples",
+                  "real samples a superpixel needs to have depth (with min_fraction)")
+          .number("min_fraction", &P::min_fraction, 0.0, 1.0, "fraction of pixels",
+                  "real samples a superpixel needs per pixel to have depth; the larger of this "
+                  "and min_samples applies")
+          .number("candidates", &P::candidates, 1, 100000, "superpixels",
+                  "most similar superpixels with depth (by histogram) a target may borrow from")
+          .number("sources", &P::sources, 1, 1000, "superpixels",
+                  "graph-nearest candidates whose depths are interpolated")
+          .number("max_chi2", &P::max_chi2, 0.0, 6.0, "chi-squared",
+                  "histogram distance above which a superpixel is never a candidate (3 Lab "
+                  "channels, each summing to 1: 0 = identical, 6 = disjoint)")
+          .number("max_path_cost", &P::max_path_cost, 0.0, 1e9, "chi-squared",
+                  "graph distance beyond which candidates are not reached: targets with none "
+                  "nearer (sky) stay without depth")
+          .number("depth_ratio", &P::depth_ratio, 1.0, 1e6, "ratio",
+                  "when the sources' farthest/nearest median depth exceeds this, only the "
+                  "graph-nearest source is used (they straddle an occlusion)")
+          .number("samples_per_target", &P::samples_per_target, 1, 10000, "samples",
+                  "synthetic samples per filled superpixel (stratified over its pixels)")
+          .number("synthetic_weight", &P::synthetic_weight, 1e-6, 1.0, "weight",
+                  "weight of synthetic samples; real ones keep theirs")
+          .number("passes", &P::passes, 1, 100, "passes",
+                  "rounds; a later round may borrow from superpixels filled by an earlier one")
+          .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the sample positions");
+  return t;
 }
+
+SynthesisParams params_from_json(const json& j) { return param_table().read(j); }
 
 json stats_to_json(const SynthesisStats& s) {
   const double n = s.superpixels > 0 ? s.superpixels : 1;
@@ -41,7 +59,6 @@ json stats_to_json(const SynthesisStats& s) {
 namespace {
 
 NodeType synthesis_node() {
-  const depth_synthesis::SynthesisParams d;
   return NodeTypeBuilder("ibr.depth.synthesis", 1)
       .label("Depth synthesis")
       .category("geometry")
@@ -60,31 +77,7 @@ NodeType synthesis_node() {
       .input("depth_samples", DataType::DepthSamples, "real depth samples per superpixel")
       .output("depth_samples", DataType::DepthSamples,
               "the real samples followed by the synthetic ones (flag synthetic, lower weight)")
-      .param_int("min_samples", d.min_samples, 1, 100000, "samples",
-                 "real samples a superpixel needs to have depth (with min_fraction)")
-      .param_float("min_fraction", d.min_fraction, 0.0, 1.0, "fraction of pixels",
-                   "real samples a superpixel needs per pixel to have depth; the larger of this "
-                   "and min_samples applies")
-      .param_int("candidates", d.candidates, 1, 100000, "superpixels",
-                 "most similar superpixels with depth (by histogram) a target may borrow from")
-      .param_int("sources", d.sources, 1, 1000, "superpixels",
-                 "graph-nearest candidates whose depths are interpolated")
-      .param_float("max_chi2", d.max_chi2, 0.0, 6.0, "chi-squared",
-                   "histogram distance above which a superpixel is never a candidate (3 Lab "
-                   "channels, each summing to 1: 0 = identical, 6 = disjoint)")
-      .param_float("max_path_cost", d.max_path_cost, 0.0, 1e9, "chi-squared",
-                   "graph distance beyond which candidates are not reached: targets with none "
-                   "nearer (sky) stay without depth")
-      .param_float("depth_ratio", d.depth_ratio, 1.0, 1e6, "ratio",
-                   "when the sources' farthest/nearest median depth exceeds this, only the "
-                   "graph-nearest source is used (they straddle an occlusion)")
-      .param_int("samples_per_target", d.samples_per_target, 1, 10000, "samples",
-                 "synthetic samples per filled superpixel (stratified over its pixels)")
-      .param_float("synthetic_weight", d.synthetic_weight, 1e-6, 1.0, "weight",
-                   "weight of synthetic samples; real ones keep theirs")
-      .param_int("passes", d.passes, 1, 100, "passes",
-                 "rounds; a later round may borrow from superpixels filled by an earlier one")
-      .param_int("seed", 1, 0, 4294967295.0, "", "random seed of the sample positions")
+      .params(depth_synthesis::param_table())
       .run([](NodeContext& ctx) {
         const depth_synthesis::SynthesisParams p = depth_synthesis::params_from_json(ctx.params());
         const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);

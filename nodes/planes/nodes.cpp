@@ -7,16 +7,28 @@
 namespace ibrflow {
 namespace planes {
 
-PlaneParams params_from_json(const json& j) {
-  PlaneParams p;
-  p.sphere_radius_factor = j.at("sphere_radius_factor").get<double>();
-  p.ransac_iterations = j.at("ransac_iterations").get<int>();
-  p.sigma = j.at("sigma").get<double>();
-  p.max_singular_ratio = j.at("max_singular_ratio").get<double>();
-  p.max_grazing_deg = j.at("max_grazing_deg").get<double>();
-  p.seed = j.at("seed").get<std::uint64_t>();
-  return p;
+const ParamTable<PlaneParams>& param_table() {
+  using P = PlaneParams;
+  static const auto t =
+      ParamTable<P>()
+          .number("sphere_radius_factor", &P::sphere_radius_factor, 0.0, 100.0, "x superpixel extent",
+                  "sphere radius over the superpixel's extent at the median depth; keeps "
+                  "planes tilted up to acos(1/factor) whole; 0 disables the filter")
+          .number("ransac_iterations", &P::ransac_iterations, 1, 1000000, "minimal sets",
+                  "random 3-sample sets tried; every set when there are fewer")
+          .number("sigma", &P::sigma, 0.0, 1e6, "fraction of depth",
+                  "tau of Eq. 3.6 and the inlier distance, times the median depth")
+          .number("max_singular_ratio", &P::max_singular_ratio, 0.0, 1.0, "ratio",
+                  "planes whose smallest/middle singular value ratio is larger are unstable")
+          .number("max_grazing_deg", &P::max_grazing_deg, 0.0, 90.0, "deg",
+                  "planes whose normal is further than this from the viewing ray through the "
+                  "superpixel centroid are rejected")
+          .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the RANSAC sets")
+          .advanced();
+  return t;
 }
+
+PlaneParams params_from_json(const json& j) { return param_table().read(j); }
 
 json stats_to_json(const PlaneStats& s) {
   const double n = s.superpixels > 0 ? s.superpixels : 1;
@@ -34,7 +46,6 @@ json stats_to_json(const PlaneStats& s) {
 namespace {
 
 NodeType planes_node() {
-  const planes::PlaneParams d;
   return NodeTypeBuilder("ibr.geometry.planes", 1)
       .label("Superpixel planes")
       .category("geometry")
@@ -52,20 +63,7 @@ NodeType planes_node() {
              "depth samples per superpixel, real and synthetic (weights are confidences)")
       .output("planes", DataType::Planes,
               "per superpixel: plane, median depth, inliers, stability s3/s2, flags")
-      .param_float("sphere_radius_factor", d.sphere_radius_factor, 0.0, 100.0,
-                   "x superpixel extent",
-                   "sphere radius over the superpixel's extent at the median depth; keeps "
-                   "planes tilted up to acos(1/factor) whole; 0 disables the filter")
-      .param_int("ransac_iterations", d.ransac_iterations, 1, 1000000, "minimal sets",
-                 "random 3-sample sets tried; every set when there are fewer")
-      .param_float("sigma", d.sigma, 0.0, 1e6, "fraction of depth",
-                   "tau of Eq. 3.6 and the inlier distance, times the median depth")
-      .param_float("max_singular_ratio", d.max_singular_ratio, 0.0, 1.0, "ratio",
-                   "planes whose smallest/middle singular value ratio is larger are unstable")
-      .param_float("max_grazing_deg", d.max_grazing_deg, 0.0, 90.0, "deg",
-                   "planes whose normal is further than this from the viewing ray through the "
-                   "superpixel centroid are rejected")
-      .param_int("seed", 1, 0, 4294967295.0, "", "random seed of the RANSAC sets")
+      .params(planes::param_table())
       .run([](NodeContext& ctx) {
         const planes::PlaneParams p = planes::params_from_json(ctx.params());
         const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);

@@ -13,34 +13,87 @@
 namespace ibrflow {
 namespace select_bayes {
 
+namespace {
+constexpr double kTiny = 1e-12, kHuge = 1e12;
+}  // namespace
+
+const ParamTable<BayesParams>& param_table() {
+  using P = BayesParams;
+  static const auto t =
+      ParamTable<P>()
+          .number("neighbours", &P::neighbours, 0, 10000, "views",
+                  "views a superpixel is scored in: the nearest by camera centre that look the same "
+                  "way (positive viewing-direction dot); 0 = all of them")
+          .number("sigma_geom", &P::sigma_geom, kTiny, kHuge, "px",
+                  "sigma of the Gaussian on the re-projection error of a real sample (Eq. 3.14)")
+          .group("likelihood")
+          .number("sigma_photo_planar", &P::sigma_photo_planar, kTiny, kHuge, "MSE (8-bit^2)",
+                  "sigma2 of the Gaussian on the colour MSE for FPLAN and PLAN (Eq. 3.15)")
+          .group("likelihood")
+          .number("sigma_photo_swarp", &P::sigma_photo_swarp, kTiny, kHuge, "MSE (8-bit^2)",
+                  "sigma2 for SWARP; larger than the planar one so that planar methods win when "
+                  "both render well (3.4.2.4)")
+          .group("likelihood")
+          .choice("visibility", &P::visibility,
+                  {{"occlusion", Visibility::Occlusion}, {"same_surface", Visibility::SameSurface}},
+                  "depth test against a view's own reconstructed depth: occlusion = hidden only by "
+                  "a surface nearer by more than the tolerance; same_surface = within the "
+                  "tolerance on either side")
+          .group("visibility")
+          .number("visibility_tolerance", &P::visibility_tolerance, 0.0, 100.0, "fraction of depth",
+                  "relative depth difference the visibility test allows")
+          .group("visibility")
+          .number("min_visible", &P::min_visible, 0.0, 1.0, "fraction",
+                  "share of a superpixel's real samples (or, without any, of its pixels) that must "
+                  "be visible for a view to score it; at least one always")
+          .group("visibility")
+          .number("pixel_stride", &P::pixel_stride, 1, 1024, "pixels",
+                  "every n-th pixel of a superpixel enters the photometric MSE")
+          .advanced()
+          .number("min_mapped", &P::min_mapped, 0.0, 1.0, "fraction",
+                  "share of the pixels a method must map inside a view; below it the method gets "
+                  "the worst MSE there")
+          .advanced()
+          .choice("prior", &P::prior, {{"uniform", Prior::Uniform}, {"beta", Prior::Beta}},
+                  "label prior: uniform (Eq. 3.17, as the thesis' experiments) or the Beta "
+                  "planarity prior on PLAN (Eq. 3.16, PCA of the real samples)")
+          .group("prior")
+          .number("beta_alpha1", [](P& p) -> double& { return p.beta.alpha1; }, 1.0, 1000.0, "shape",
+                  "alpha of the Beta density on w2/w1 (> 1 penalises line-like samples)")
+          .group("prior").enabled_if("prior", {"beta"})
+          .number("beta_beta1", [](P& p) -> double& { return p.beta.beta1; }, 1.0, 1000.0, "shape",
+                  "beta of the Beta density on w2/w1")
+          .group("prior").enabled_if("prior", {"beta"})
+          .number("beta_alpha2", [](P& p) -> double& { return p.beta.alpha2; }, 1.0, 1000.0, "shape",
+                  "alpha of the Beta density on w3/w2")
+          .group("prior").enabled_if("prior", {"beta"})
+          .number("beta_beta2", [](P& p) -> double& { return p.beta.beta2; }, 1.0, 1000.0, "shape",
+                  "beta of the Beta density on w3/w2 (> 1 favours flat samples)")
+          .group("prior").enabled_if("prior", {"beta"})
+          .choice("solver", &P::solver,
+                  {{"prefactored", warp::Solver::Prefactored}, {"per_frame", warp::Solver::PerFrame}},
+                  "SWARP least squares: factor once per superpixel, or per target camera as the paper")
+          .group("SWARP")
+          .number("grid", [](P& p) -> int& { return p.warp.grid; }, 2, 64, "vertices per side",
+                  "SWARP mesh resolution")
+          .group("SWARP")
+          .number("shape_weight", [](P& p) -> double& { return p.warp.shape_weight; }, 0.0, 1e6, "weight",
+                  "SWARP shape-preserving term weight lambda_s")
+          .group("SWARP")
+          .number("synthetic_weight", [](P& p) -> double& { return p.warp.synthetic_weight; }, 0.0, 1.0,
+                  "weight", "SWARP weight of synthetic depth samples relative to real ones")
+          .group("SWARP");
+  return t;
+}
+
 BayesParams params_from_json(const json& j) {
-  BayesParams p;
-  p.neighbours = j.at("neighbours").get<int>();
-  p.sigma_geom = j.at("sigma_geom").get<double>();
-  p.sigma_photo_planar = j.at("sigma_photo_planar").get<double>();
-  p.sigma_photo_swarp = j.at("sigma_photo_swarp").get<double>();
-  p.visibility = j.at("visibility").get<std::string>() == "same_surface" ? Visibility::SameSurface
-                                                                         : Visibility::Occlusion;
-  p.visibility_tolerance = j.at("visibility_tolerance").get<double>();
-  p.min_visible = j.at("min_visible").get<double>();
-  p.pixel_stride = j.at("pixel_stride").get<int>();
-  p.min_mapped = j.at("min_mapped").get<double>();
-  p.prior = j.at("prior").get<std::string>() == "beta" ? Prior::Beta : Prior::Uniform;
-  p.beta = {j.at("beta_alpha1").get<double>(), j.at("beta_beta1").get<double>(),
-            j.at("beta_alpha2").get<double>(), j.at("beta_beta2").get<double>()};
-  const std::string solver = j.at("solver").get<std::string>();
-  const auto s = warp::solver_from_string(solver);
-  if (!s) throw NodeError("param 'solver': unknown solver '" + solver + "'");
-  p.solver = *s;
-  p.warp.grid = j.at("grid").get<int>();
-  p.warp.shape_weight = j.at("shape_weight").get<double>();
-  p.warp.synthetic_weight = j.at("synthetic_weight").get<double>();
   try {
-    check_params(p);
+    const BayesParams p = param_table().read(j);
+    check_params(p);  // what the declared ranges cannot express
+    return p;
   } catch (const std::invalid_argument& e) {
     throw NodeError(e.what());
   }
-  return p;
 }
 
 }  // namespace select_bayes
@@ -137,10 +190,7 @@ void run_bayes(NodeContext& ctx) {
                  seconds_since(start));
 }
 
-constexpr double kTiny = 1e-12, kHuge = 1e12;
-
 NodeType bayes_node() {
-  const select_bayes::BayesParams d;
   return NodeTypeBuilder("ibr.select.bayes", 1)
       .label("Bayesian labelling")
       .category("selection")
@@ -164,46 +214,7 @@ NodeType bayes_node() {
              false)
       .output("labels", DataType::Labels,
               "per superpixel: label, probability, log posteriors, views scored, flags; label images")
-      .param_int("neighbours", d.neighbours, 0, 10000, "views",
-                 "views a superpixel is scored in: the nearest by camera centre that look the same "
-                 "way (positive viewing-direction dot); 0 = all of them")
-      .param_float("sigma_geom", d.sigma_geom, kTiny, kHuge, "px",
-                   "sigma of the Gaussian on the re-projection error of a real sample (Eq. 3.14)")
-      .param_float("sigma_photo_planar", d.sigma_photo_planar, kTiny, kHuge, "MSE (8-bit^2)",
-                   "sigma2 of the Gaussian on the colour MSE for FPLAN and PLAN (Eq. 3.15)")
-      .param_float("sigma_photo_swarp", d.sigma_photo_swarp, kTiny, kHuge, "MSE (8-bit^2)",
-                   "sigma2 for SWARP; larger than the planar one so that planar methods win when "
-                   "both render well (3.4.2.4)")
-      .param_enum("visibility", "occlusion", {"occlusion", "same_surface"},
-                  "depth test against a view's own reconstructed depth: occlusion = hidden only by "
-                  "a surface nearer by more than the tolerance; same_surface = within the "
-                  "tolerance on either side")
-      .param_float("visibility_tolerance", d.visibility_tolerance, 0.0, 100.0, "fraction of depth",
-                   "relative depth difference the visibility test allows")
-      .param_float("min_visible", d.min_visible, 0.0, 1.0, "fraction",
-                   "share of a superpixel's real samples (or, without any, of its pixels) that must "
-                   "be visible for a view to score it; at least one always")
-      .param_int("pixel_stride", d.pixel_stride, 1, 1024, "pixels",
-                 "every n-th pixel of a superpixel enters the photometric MSE")
-      .param_float("min_mapped", d.min_mapped, 0.0, 1.0, "fraction",
-                   "share of the pixels a method must map inside a view; below it the method gets "
-                   "the worst MSE there")
-      .param_enum("prior", "uniform", {"uniform", "beta"},
-                  "label prior: uniform (Eq. 3.17, as the thesis' experiments) or the Beta "
-                  "planarity prior on PLAN (Eq. 3.16, PCA of the real samples)")
-      .param_float("beta_alpha1", d.beta.alpha1, 1.0, 1000.0, "shape",
-                   "alpha of the Beta density on w2/w1 (> 1 penalises line-like samples)")
-      .param_float("beta_beta1", d.beta.beta1, 1.0, 1000.0, "shape", "beta of the Beta density on w2/w1")
-      .param_float("beta_alpha2", d.beta.alpha2, 1.0, 1000.0, "shape", "alpha of the Beta density on w3/w2")
-      .param_float("beta_beta2", d.beta.beta2, 1.0, 1000.0, "shape",
-                   "beta of the Beta density on w3/w2 (> 1 favours flat samples)")
-      .param_enum("solver", "prefactored", {"prefactored", "per_frame"},
-                  "SWARP least squares: factor once per superpixel, or per target camera as the paper")
-      .param_int("grid", d.warp.grid, 2, 64, "vertices per side", "SWARP mesh resolution")
-      .param_float("shape_weight", d.warp.shape_weight, 0.0, 1e6, "weight",
-                   "SWARP shape-preserving term weight lambda_s")
-      .param_float("synthetic_weight", d.warp.synthetic_weight, 0.0, 1.0, "weight",
-                   "SWARP weight of synthetic depth samples relative to real ones")
+      .params(select_bayes::param_table())
       .run(run_bayes)
       .build();
 }

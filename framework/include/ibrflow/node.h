@@ -138,6 +138,13 @@ class NodeTypeBuilder {
   NodeTypeBuilder& param_path_list(std::string name, std::string def, std::string doc);
   // Marks the last param as not affecting results (left out of the cache key).
   NodeTypeBuilder& no_invalidate();
+  // A param declared elsewhere (a ParamTable binding it to an options struct).
+  NodeTypeBuilder& param(ParamSpec s);
+  // Every param of a table (ibrflow/param_table.h), in its order.
+  template <class Table> NodeTypeBuilder& params(const Table& table) {
+    for (const ParamSpec& s : table.specs()) param(s);
+    return *this;
+  }
   // The last (path or path-list) param's files name other files (materials,
   // textures) that `f` lists; their content is part of the cache key.
   NodeTypeBuilder& references(

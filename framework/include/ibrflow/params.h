@@ -42,7 +42,23 @@ struct ParamSpec {
   // False for params that do not change results (e.g. verbosity, thread
   // count): they are left out of the cache key.
   bool invalidates = true;
+  // Presentation, as Meshroom's descriptors have it: a label for people
+  // (empty: the name), the step of a slider or spin box (0: the widget's
+  // own), a group the inspector folds together, and advanced params shown
+  // only on request.
+  std::string label;
+  double step = 0;
+  std::string group;
+  bool advanced = false;
+  // Meaningful only when param `enabled_if_param` has one of
+  // `enabled_if_values` (the Beta prior's shapes when prior = beta); the value
+  // is still validated and keyed, a UI greys it out otherwise.
+  std::string enabled_if_param;
+  std::vector<json> enabled_if_values;
 };
+
+// Whether `spec` applies given the node's resolved `params` (enabled_if).
+bool param_enabled(const ParamSpec& spec, const json& params);
 
 // Checks `value` against `spec`; returns an error message naming the
 // parameter, or nullopt when valid. Ints are accepted for Float params.

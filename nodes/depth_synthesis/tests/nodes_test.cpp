@@ -40,7 +40,8 @@ TEST_F(SynthesisNode, EveryParamIsDocumented) {
   const NodeType* t = rt.registry().find("ibr.depth.synthesis");
   ASSERT_NE(t, nullptr);
   test::expect_documented(*t);
-  // The descriptor's defaults are the algorithm's.
+  // The descriptor's defaults are the algorithm's, by construction (params named once).
+  EXPECT_EQ(depth_synthesis::param_table().write(depth_synthesis::SynthesisParams{}), t->default_params());
   const auto p = depth_synthesis::params_from_json(t->default_params());
   const depth_synthesis::SynthesisParams d;
   EXPECT_EQ(p.candidates, d.candidates);

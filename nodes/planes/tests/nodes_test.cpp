@@ -54,12 +54,10 @@ TEST_F(PlanesNode, EveryParamIsDocumented) {
   const NodeType* t = rt.registry().find("ibr.geometry.planes");
   ASSERT_NE(t, nullptr);
   test::expect_documented(*t);
-  const auto p = planes::params_from_json(t->default_params());
-  const planes::PlaneParams d;
-  EXPECT_EQ(p.sigma, d.sigma);
-  EXPECT_EQ(p.max_grazing_deg, d.max_grazing_deg);
-  EXPECT_EQ(p.max_singular_ratio, d.max_singular_ratio);
-  EXPECT_EQ(p.sphere_radius_factor, d.sphere_radius_factor);
+  // Declared once: the descriptor's defaults are the struct's, and reading
+  // them back gives the struct.
+  EXPECT_EQ(planes::param_table().write(planes::PlaneParams{}), t->default_params());
+  EXPECT_EQ(planes::param_table().write(planes::params_from_json(t->default_params())), t->default_params());
 }
 
 TEST_F(PlanesNode, RecoversThePlaneAndLeavesEmptySuperpixelsWithoutOne) {

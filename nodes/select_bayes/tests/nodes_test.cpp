@@ -115,6 +115,13 @@ TEST_F(BayesNode, EveryParamIsDocumentedAndMatchesTheDefaults) {
   const NodeType* t = rt.registry().find("ibr.select.bayes");
   ASSERT_NE(t, nullptr);
   ibrflow::test::expect_documented(*t);
+  EXPECT_EQ(select_bayes::param_table().write(select_bayes::BayesParams{}), t->default_params());
+  const ParamSpec* beta = t->find_param("beta_alpha1");
+  ASSERT_NE(beta, nullptr);
+  EXPECT_FALSE(param_enabled(*beta, t->default_params()));  // uniform prior: the shapes do nothing
+  json with_beta = t->default_params();
+  with_beta["prior"] = "beta";
+  EXPECT_TRUE(param_enabled(*beta, with_beta));
   const auto p = select_bayes::params_from_json(t->default_params());
   const select_bayes::BayesParams d;
   EXPECT_EQ(p.neighbours, d.neighbours);
