@@ -1,11 +1,18 @@
-# Fuzzing the graph loader for a bounded time (ctest label "fuzz").
+# Fuzzing the graph loader and the scene readers for a bounded time each
+# (ctest label "fuzz"): all seven together take about 7 x IBRFLOW_FUZZ_SECONDS
+# (under 3 minutes by default) plus one build of the instrumented sources
+# (fuzz.build, run first).
 find_program(IBRFLOW_CLANGXX clang++)
 if(IBRFLOW_CLANGXX)
-  set(IBRFLOW_FUZZ_SECONDS 60 CACHE STRING "How long CI fuzzes the graph loader")
-  add_test(NAME fuzz.graph_loader
-    COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR}
-            ${CMAKE_CURRENT_BINARY_DIR}/work ${IBRFLOW_FUZZ_SECONDS})
-  set_tests_properties(fuzz.graph_loader PROPERTIES LABELS fuzz TIMEOUT 900)
+  set(IBRFLOW_FUZZ_SECONDS 25 CACHE STRING "How long CI runs each fuzz target, in seconds")
+  set(work ${CMAKE_CURRENT_BINARY_DIR}/work)
+  add_test(NAME fuzz.build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR} ${work} 0 build)
+  set_tests_properties(fuzz.build PROPERTIES LABELS fuzz TIMEOUT 1800 FIXTURES_SETUP ibrflow_fuzz_build)
+  foreach(t graph_loader colmap_text colmap_binary bundler nerf ply image_check)
+    add_test(NAME fuzz.${t}
+      COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR} ${work} ${IBRFLOW_FUZZ_SECONDS} ${t})
+    set_tests_properties(fuzz.${t} PROPERTIES LABELS fuzz TIMEOUT 900 FIXTURES_REQUIRED ibrflow_fuzz_build)
+  endforeach()
 else()
-  message(STATUS "clang++ not found: fuzz target not built")
+  message(STATUS "clang++ not found: fuzz targets not built")
 endif()

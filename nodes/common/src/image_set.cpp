@@ -1,6 +1,7 @@
 #include "ibrflow/data/image_set.h"
 
 #include "artifact_json.h"
+#include "ibrflow/fsutil.h"
 
 #include <opencv2/imgcodecs.hpp>
 
@@ -196,8 +197,10 @@ cv::Mat ImageSetReader::load(std::size_t i) const {
   const std::string where = describe(a_.dir()) + ": file '" + rel + "' (image '" + info_.names[i] + "')";
   if (!a_.has_file(rel)) throw DataError(where + ": missing file (not in the manifest)");
   const fs::path p = a_.dir() / rel;
-  std::error_code ec;
-  if (!fs::is_regular_file(p, ec)) throw DataError(where + ": missing file");
+  // Checked before imread, which would block on a FIFO and read a device
+  // without end.
+  if (const std::string problem = regular_file_problem(p); !problem.empty())
+    throw DataError(where + (problem.rfind("does not exist", 0) == 0 ? ": missing file" : ": it " + problem));
   cv::Mat m;
   try {
     m = cv::imread(p.string(), cv::IMREAD_UNCHANGED);

@@ -292,7 +292,12 @@ Scene read_scene(const Artifact& a) {
 }
 
 cv::Mat read_scene_image(const Artifact& a, const Camera& cam) {
-  cv::Mat m = cv::imread(a.file(cam.image).string(), cv::IMREAD_COLOR);
+  const std::filesystem::path file = a.file(cam.image);
+  // imread would block on a FIFO and read a device without end, and says
+  // only "cannot read" when the name is a folder.
+  if (const std::string p = regular_file_problem(file); !p.empty())
+    throw DataError("scene '" + a.dir().string() + "': cannot read " + printable(cam.image) + ": it " + p);
+  cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
   if (m.empty()) throw DataError("scene '" + a.dir().string() + "': cannot read " + cam.image);
   if (m.cols != cam.width || m.rows != cam.height)
     throw DataError("scene '" + a.dir().string() + "': " + cam.image + " is " + std::to_string(m.cols) +

@@ -6,6 +6,7 @@
 #include "raw.h"
 #include "util.h"
 
+#include <limits>
 #include <map>
 
 namespace ibrflow::scene_import {
@@ -27,8 +28,10 @@ Eigen::Vector3d row3(TextFile& f, const char* what) {
 fs::path find_list(const fs::path& bundle_out) {
   const fs::path dir = bundle_out.parent_path();
   std::error_code ec;
+  // One that exists but is no regular file (a FIFO, a folder) is taken, so
+  // that reading it says what it is.
   for (const fs::path& p : {dir / "list.txt", dir.parent_path() / "list.txt"})
-    if (fs::is_regular_file(p, ec)) return p;
+    if (fs::exists(p, ec)) return p;
   throw DataError("no list.txt beside '" + bundle_out.string() + "' or in its parent folder");
 }
 
@@ -60,8 +63,8 @@ BundlerModel read_bundler(const fs::path& bundle_out, const fs::path& list_txt) 
     if (!f.next_data(line)) f.fail("file ends before the camera and point counts");
   }
   Tokens counts(line, f);
-  const long long nc = counts.integer("number of cameras"), np = counts.integer("number of points");
-  if (nc < 0 || np < 0) f.fail("negative camera or point count");
+  const long long nc = counts.integer_in("number of cameras", 0, kMaxId);
+  const long long np = counts.integer_in("number of points", 0, std::numeric_limits<long long>::max());
   for (long long i = 0; i < nc; ++i) {
     if (!f.next_data(line)) f.fail("file ends in camera " + std::to_string(i) + " of " + std::to_string(nc));
     BundlerCamera c;
@@ -86,8 +89,7 @@ BundlerModel read_bundler(const fs::path& bundle_out, const fs::path& list_txt) 
     }
     if (!f.next_data(line)) f.fail("file ends before the view list of point " + std::to_string(i));
     Tokens t(line, f);
-    const long long n = t.integer("view list length");
-    if (n < 0) t.fail("negative view list length");
+    const long long n = t.integer_in("view list length", 0, kMaxId);
     for (long long k = 0; k < n; ++k) {
       BundlerView v;
       const long long cam = t.integer("view camera index");
@@ -95,7 +97,7 @@ BundlerModel read_bundler(const fs::path& bundle_out, const fs::path& list_txt) 
         t.fail("point " + std::to_string(i) + " refers to unknown camera " + std::to_string(cam) + " (there are " +
                std::to_string(nc) + ")");
       v.camera = static_cast<int>(cam);
-      v.key = static_cast<int>(t.integer("view key"));
+      v.key = static_cast<int>(t.integer_in("view key", std::numeric_limits<int>::min(), kMaxId));
       v.x = t.real("view x");
       v.y = t.real("view y");
       p.views.push_back(v);
@@ -136,6 +138,7 @@ namespace detail {
 
 RawScene read_bundler_scene(const fs::path& bundle_out, const ImportOptions& opt) {
   const BundlerModel m = read_bundler(bundle_out);
+  check_images_dir(opt.images_dir);
   RawScene raw;
   raw.format = Format::Bundler;
   const fs::path base = m.list_file.parent_path();

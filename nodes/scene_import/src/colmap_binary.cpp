@@ -11,6 +11,7 @@
 
 #include <bit>
 #include <cmath>
+#include <limits>
 #include <set>
 
 static_assert(std::endian::native == std::endian::little, "COLMAP binary I/O assumes a little-endian host");
@@ -35,7 +36,8 @@ void read_cameras(ColmapModel& m) {
     r.record(i + 1);
     ColmapCamera c;
     c.line = i + 1;
-    c.id = r.get<std::int32_t>("camera id");
+    // COLMAP's ids are uint32; ours are int, so the top half is refused.
+    c.id = static_cast<int>(r.get_in<std::uint32_t>("camera id", 0, kMaxId));
     if (!ids.insert(c.id).second) throw DataError(r.context() + ": duplicate camera id " + std::to_string(c.id));
     const int model = r.get<std::int32_t>("model id");
     const CameraModelInfo* info = colmap_camera_model(model);
@@ -43,9 +45,10 @@ void read_cameras(ColmapModel& m) {
     c.model = std::string(info->name);
     c.width = r.get<std::uint64_t>("width");
     c.height = r.get<std::uint64_t>("height");
-    if (c.width == 0 || c.height == 0 || c.width > (1u << 30) || c.height > (1u << 30))
+    if (c.width == 0 || c.height == 0 || c.width > kMaxImageSide || c.height > kMaxImageSide)
       throw DataError(r.context() + ": camera " + std::to_string(c.id) + " has an implausible size " +
-                      std::to_string(c.width) + "x" + std::to_string(c.height));
+                      std::to_string(c.width) + "x" + std::to_string(c.height) + " (width and height must be in " +
+                      range_text(1, kMaxImageSide) + ")");
     for (int k = 0; k < info->num_params; ++k) c.params.push_back(r.real("camera parameter"));
     m.cameras.push_back(std::move(c));
   }
@@ -60,12 +63,12 @@ void read_images(ColmapModel& m) {
     r.record(i + 1);
     ColmapImage im;
     im.line = i + 1;
-    im.id = r.get<std::int32_t>("image id");
+    im.id = static_cast<int>(r.get_in<std::uint32_t>("image id", 0, kMaxId));
     r.record(i + 1, "image " + std::to_string(im.id));
     if (!ids.insert(im.id).second) throw DataError(r.context() + ": duplicate image id");
     for (auto& q : im.q) q = r.real("quaternion component");
     for (int k = 0; k < 3; ++k) im.t[k] = r.real("translation component");
-    im.camera_id = r.get<std::int32_t>("camera id");
+    im.camera_id = static_cast<int>(r.get_in<std::uint32_t>("camera id", 0, kMaxId));
     im.name = r.cstring("name");
     if (im.name.empty()) throw DataError(r.context() + ": empty image name");
     im.points2d.resize(r.count(24, "POINTS2D count"));
@@ -73,6 +76,11 @@ void read_images(ColmapModel& m) {
       p.x = r.real("POINTS2D x");
       p.y = r.real("POINTS2D y");
       p.point3d_id = r.get<std::int64_t>("POINT3D_ID");
+      if (p.point3d_id < -1) {  // -1: not triangulated; COLMAP's invalid id (2^64-1) reads as -1 too
+        r.record(i + 1, "image " + std::to_string(im.id));
+        throw DataError(r.context() + ": POINT3D_ID " + std::to_string(p.point3d_id) + " is outside -1.." +
+                        std::to_string(std::numeric_limits<std::int64_t>::max()));
+      }
     }
     m.images.push_back(std::move(im));
   }
@@ -88,7 +96,8 @@ void read_points(ColmapModel& m) {
     r.record(i + 1);
     ColmapPoint3D p;
     p.line = i + 1;
-    p.id = r.get<std::uint64_t>("point id");
+    // As int64 everywhere else (POINTS2D hold them signed).
+    p.id = r.get_in<std::uint64_t>("point id", 0, std::numeric_limits<std::int64_t>::max());
     if (!ids.insert(p.id).second) {
       r.record(i + 1, "point " + std::to_string(p.id));
       throw DataError(r.context() + ": duplicate point id");
@@ -98,13 +107,19 @@ void read_points(ColmapModel& m) {
     p.error = r.get<double>("error");
     p.track.resize(r.count(8, "track length"));
     for (auto& e : p.track) {
-      e.image_id = r.get<std::int32_t>("track image id");
-      e.point2d_idx = r.get<std::int32_t>("track POINT2D_IDX");
+      e.image_id = static_cast<int>(r.get_in<std::uint32_t>("track image id", 0, kMaxId));
+      e.point2d_idx = static_cast<int>(r.get_in<std::uint32_t>("track POINT2D_IDX", 0, kMaxId));
     }
     // Checked after the fact so the common case builds no message.
     if (!p.X.allFinite() || !std::isfinite(p.error)) {
       r.record(i + 1, "point " + std::to_string(p.id));
       throw DataError(r.context() + ": " + (p.X.allFinite() ? "error" : "coordinate") + " is not finite");
+    }
+    if (Eigen::Index k; p.X.cwiseAbs().maxCoeff(&k) > kMaxMagnitude || std::abs(p.error) > kMaxMagnitude) {
+      r.record(i + 1, "point " + std::to_string(p.id));
+      const bool x = std::abs(p.X[k]) > kMaxMagnitude;
+      throw DataError(r.context() + ": " + (x ? "coordinate " + num17(p.X[k]) : "error " + num17(p.error)) +
+                      " is out of range (|value| <= " + num17(kMaxMagnitude) + ")");
     }
     m.points.push_back(std::move(p));
   }

@@ -1,6 +1,7 @@
 // A COLMAP model (either form) becomes a raw scene: lenses from camera
 // models, views sorted by name, points sorted by id with their tracks
 // resolved to pixels, plus dense outputs found beside the model.
+#include "ibrflow/fsutil.h"
 #include "ibrflow/scene_import/colmap.h"
 #include "ibrflow/scene_import/mesh_io.h"
 #include "raw.h"
@@ -91,12 +92,14 @@ void add_dense(RawScene& raw, const fs::path& model) {
   for (const auto& d : dense_dirs(model)) {
     const fs::path fused = d / "fused.ply";
     fs::path mesh;
+    // exists(), not is_regular_file(): a FIFO or folder of that name is
+    // reported by the reader rather than silently left out.
     for (const char* n : {"meshed-poisson.ply", "meshed-delaunay.ply"})
-      if (fs::is_regular_file(d / n, ec)) {
+      if (fs::exists(d / n, ec)) {
         mesh = d / n;
         break;
       }
-    const bool has_fused = fs::is_regular_file(fused, ec);
+    const bool has_fused = fs::exists(fused, ec);
     if (!has_fused && mesh.empty()) continue;
     json dense = json::object();
     if (has_fused) {
@@ -116,14 +119,20 @@ void add_dense(RawScene& raw, const fs::path& model) {
   }
 }
 
-fs::path images_dir(const fs::path& model, const ImportOptions& opt) {
+fs::path images_dir(const fs::path& model, const ColmapModel& m, const ImportOptions& opt) {
   if (!opt.images_dir.empty()) return opt.images_dir;
   std::error_code ec;
   const std::vector<fs::path> c{model / "images", model.parent_path() / "images",
                                 model.parent_path().parent_path() / "images"};
   for (const auto& d : c)
     if (fs::is_directory(d, ec)) return d;
-  return c[1];
+  // Said here, by folder: per image it would name a file in a folder that
+  // was only one guess of three (sparse/images/... for a sparse/0 model).
+  std::string looked;
+  for (std::size_t i = 0; i < c.size(); ++i)
+    looked += (i == 0 ? "'" : i + 1 == c.size() ? " and '" : ", '") + printable(c[i].lexically_normal().string()) + "'";
+  throw DataError(printable(m.images_file.string()) + ": no images folder for its " + std::to_string(m.images.size()) +
+                  " images: looked for " + looked + " (give the folder with the images option)");
 }
 
 }  // namespace
@@ -154,7 +163,9 @@ void ColmapModel::set_files(const fs::path& dir, bool binary_form) {
 
 namespace detail {
 
-RawScene read_colmap(const fs::path& model, bool binary, const ImportOptions& opt) {
+RawScene read_colmap(const fs::path& model_path, bool binary, const ImportOptions& opt) {
+  // "sparse/0/" names the same folder as "sparse/0"; its parent must not be "sparse/0".
+  const fs::path model = model_path.filename().empty() ? model_path.parent_path() : model_path;
   const ColmapModel m = binary ? read_colmap_binary(model) : read_colmap_text(model);
   RawScene raw;
   raw.format = binary ? Format::ColmapBinary : Format::ColmapText;
@@ -170,7 +181,8 @@ RawScene read_colmap(const fs::path& model, bool binary, const ImportOptions& op
   std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
     return std::tie(m.images[a].name, m.images[a].id) < std::tie(m.images[b].name, m.images[b].id);
   });
-  const fs::path dir = images_dir(model, opt);
+  check_images_dir(opt.images_dir);
+  const fs::path dir = m.images.empty() ? fs::path() : images_dir(model, m, opt);
   std::map<int, std::size_t> view_of_image;
   for (std::size_t i : order) {
     const ColmapImage& im = m.images[i];

@@ -5,6 +5,7 @@
 #include "util.h"
 
 #include <cmath>
+#include <limits>
 #include <set>
 
 namespace ibrflow::scene_import {
@@ -21,13 +22,16 @@ void read_cameras(ColmapModel& m, const fs::path& file) {
     Tokens t(line, f);
     ColmapCamera c;
     c.line = f.line_no();
-    c.id = static_cast<int>(t.integer("CAMERA_ID"));
+    c.id = static_cast<int>(t.integer_in("CAMERA_ID", 0, kMaxId));
     if (!ids.insert(c.id).second) f.fail("duplicate camera id " + std::to_string(c.id));
     c.model = std::string(t.word("MODEL"));
     const CameraModelInfo* info = colmap_camera_model(c.model);
     if (!info) f.fail("unknown camera model '" + c.model + "'");
     const long long w = t.integer("WIDTH"), h = t.integer("HEIGHT");
     if (w <= 0 || h <= 0) f.fail("camera " + std::to_string(c.id) + " has an empty size " + std::to_string(w) + "x" + std::to_string(h));
+    if (w > kMaxImageSide || h > kMaxImageSide)
+      f.fail("camera " + std::to_string(c.id) + " size " + std::to_string(w) + "x" + std::to_string(h) +
+             ": WIDTH and HEIGHT must be in " + range_text(1, kMaxImageSide));
     c.width = static_cast<std::uint64_t>(w);
     c.height = static_cast<std::uint64_t>(h);
     while (!t.done()) c.params.push_back(t.real("camera parameter"));
@@ -46,11 +50,11 @@ void read_images(ColmapModel& m, const fs::path& file) {
     Tokens t(line, f);
     ColmapImage im;
     im.line = f.line_no();
-    im.id = static_cast<int>(t.integer("IMAGE_ID"));
+    im.id = static_cast<int>(t.integer_in("IMAGE_ID", 0, kMaxId));
     if (!ids.insert(im.id).second) f.fail("duplicate image id " + std::to_string(im.id));
     for (auto& q : im.q) q = t.real("quaternion component");
     for (int k = 0; k < 3; ++k) im.t[k] = t.real("translation component");
-    im.camera_id = static_cast<int>(t.integer("CAMERA_ID"));
+    im.camera_id = static_cast<int>(t.integer_in("CAMERA_ID", 0, kMaxId));
     // COLMAP writes the name verbatim, spaces and all, as the last field.
     im.name = std::string(t.rest());
     if (im.name.empty()) f.fail("image " + std::to_string(im.id) + " has no NAME");
@@ -63,7 +67,7 @@ void read_images(ColmapModel& m, const fs::path& file) {
         q.x = p.real("POINTS2D x");
         q.y = p.real("POINTS2D y");
         if (p.done()) p.fail("POINTS2D entry " + std::to_string(im.points2d.size()) + " lacks its POINT3D_ID (expected X Y POINT3D_ID triples)");
-        q.point3d_id = p.integer("POINT3D_ID");
+        q.point3d_id = p.integer_in("POINT3D_ID", -1, std::numeric_limits<std::int64_t>::max());  // -1: none
         im.points2d.push_back(q);
       }
     }
@@ -79,22 +83,19 @@ void read_points(ColmapModel& m, const fs::path& file) {
     Tokens t(line, f);
     ColmapPoint3D p;
     p.line = f.line_no();
-    const long long id = t.integer("POINT3D_ID");
-    if (id < 0) f.fail("negative POINT3D_ID " + std::to_string(id));
+    const long long id = t.integer_in("POINT3D_ID", 0, std::numeric_limits<std::int64_t>::max());
     p.id = static_cast<std::uint64_t>(id);
     if (!ids.insert(p.id).second) f.fail("duplicate point id " + std::to_string(id));
     for (int k = 0; k < 3; ++k) p.X[k] = t.real("point coordinate");
     for (auto& c : p.rgb) {
-      const long long v = t.integer("colour component");
-      if (v < 0 || v > 255) f.fail("colour component " + std::to_string(v) + " is outside 0..255");
-      c = static_cast<std::uint8_t>(v);
+      c = static_cast<std::uint8_t>(t.integer_in("colour component", 0, 255));
     }
     p.error = t.real("ERROR");
     while (!t.done()) {
       ColmapTrackElement e;
-      e.image_id = static_cast<int>(t.integer("TRACK image id"));
+      e.image_id = static_cast<int>(t.integer_in("TRACK image id", 0, kMaxId));
       if (t.done()) t.fail("TRACK entry " + std::to_string(p.track.size()) + " lacks its POINT2D_IDX (expected IMAGE_ID POINT2D_IDX pairs)");
-      e.point2d_idx = static_cast<int>(t.integer("TRACK POINT2D_IDX"));
+      e.point2d_idx = static_cast<int>(t.integer_in("TRACK POINT2D_IDX", 0, kMaxId));
       p.track.push_back(e);
     }
     m.points.push_back(std::move(p));

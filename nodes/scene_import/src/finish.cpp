@@ -3,8 +3,6 @@
 #include "raw.h"
 #include "util.h"
 
-#include <opencv2/imgcodecs.hpp>
-
 #include <Eigen/LU>
 #include <Eigen/SVD>
 
@@ -113,11 +111,9 @@ Imported finish(RawScene raw, const ImportOptions& opt) {
     cv::Size size;
     cv::Mat img;
     if (opt.load_images) {
-      std::error_code ec;
-      if (!fs::is_regular_file(v.image, ec)) throw DataError(v.where + ": image '" + v.image.string() + "' not found");
-      // Orientation tags are ignored: COLMAP and Bundler calibrated the stored pixels.
-      img = cv::imread(v.image.string(), cv::IMREAD_COLOR | cv::IMREAD_IGNORE_ORIENTATION);
-      if (img.empty()) throw DataError(v.where + ": cannot read image '" + v.image.string() + "'");
+      // Checked (regular file, whole PNG/JPEG) and decoded by OpenCV,
+      // orientation tags ignored: COLMAP and Bundler calibrated the stored pixels.
+      img = read_image(v.image, v.where);
       size = img.size();
     } else {
       size = image_size(v.image, v.where);

@@ -1,6 +1,7 @@
 // Format detection and the import entry point.
 #include "ibrflow/scene_import/import.h"
 
+#include "ibrflow/fsutil.h"
 #include "raw.h"
 #include "util.h"
 
@@ -34,11 +35,17 @@ bool is_file(const fs::path& p) {
 
 bool wants(Format want, Format f) { return want == Format::Auto || want == f; }
 
-// Every format this folder holds, in order of preference.
-std::vector<Found> found_in(const fs::path& dir, Format want) {
+// Every format this folder holds, in order of preference. `odd` collects
+// candidates that exist but are not regular files, for the message when
+// nothing is found.
+std::vector<Found> found_in(const fs::path& dir, Format want, std::vector<std::string>* odd = nullptr) {
   std::vector<Found> r;
   auto add = [&](Format f, const fs::path& target, const fs::path& file) {
-    if (wants(want, f) && is_file(file)) r.push_back({f, target, file, {}});
+    if (!wants(want, f)) return;
+    std::error_code ec;
+    if (is_file(file)) r.push_back({f, target, file, {}});
+    else if (odd && fs::exists(file, ec))
+      odd->push_back("'" + printable(file.string()) + "' is " + kind_of(file) + ", not a regular file");
   };
   add(Format::ColmapBinary, dir, dir / "cameras.bin");
   add(Format::ColmapText, dir, dir / "cameras.txt");
@@ -75,9 +82,14 @@ Found locate(const fs::path& path, Format want) {
       if (is_file(d / "bundle.out")) return {f, d / "bundle.out", path, {}};
     throw DataError("'" + path.string() + "': no bundle.out beside it or in bundle/");
   }
-  if (!fs::is_directory(path, ec)) throw DataError("'" + path.string() + "': no such file or folder");
+  if (!fs::is_directory(path, ec)) {
+    if (!fs::exists(path, ec)) throw DataError("'" + printable(path.string()) + "': no such file or folder");
+    throw DataError("'" + printable(path.string()) + "' is " + kind_of(path) +
+                    ": give a scene folder or one of its files (a regular file)");
+  }
+  std::vector<std::string> odd;
   for (const fs::path& d : {path, path / "sparse" / "0", path / "sparse", path / "bundle"}) {
-    auto all = found_in(d, want);
+    auto all = found_in(d, want, &odd);
     if (all.empty()) continue;
     Found f = all.front();
     for (std::size_t i = 1; i < all.size(); ++i)
@@ -86,9 +98,11 @@ Found locate(const fs::path& path, Format want) {
     return f;
   }
   const std::string what = want == Format::Auto ? std::string("supported scene") : std::string(to_string(want)) + " scene";
-  throw DataError("no " + what + " in '" + path.string() +
+  std::string also;
+  for (const auto& o : odd) also += "; " + o;
+  throw DataError("no " + what + " in '" + printable(path.string()) +
                   "': looked for cameras.bin/cameras.txt (in ., sparse/0, sparse), bundle.out (in ., bundle) "
-                  "and transforms.json / transforms_train.json");
+                  "and transforms.json / transforms_train.json" + also);
 }
 
 std::string relative_name(const fs::path& file, const fs::path& path) {

@@ -1,6 +1,7 @@
 #include "ibrflow/scene_import/mesh_io.h"
 
 #include "ibrflow/data/image_set.h"  // DataError
+#include "ibrflow/fsutil.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -15,9 +16,11 @@ namespace ibrflow::scene_import {
 namespace {
 
 const aiScene* load(Assimp::Importer& imp, const std::filesystem::path& file, unsigned flags) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec))
-    throw data::DataError("'" + file.string() + "': file not found");
+  // Assimp opens the file itself, so it is checked here: a FIFO would block
+  // it, a device would stream forever.
+  std::string problem = regular_file_problem(file);
+  if (problem.rfind("does not exist", 0) == 0) problem = "file not found" + problem.substr(14);
+  if (!problem.empty()) throw data::DataError("'" + printable(file.string()) + "': " + problem);
   const aiScene* s = imp.ReadFile(file.string(), flags);
   if (!s) throw data::DataError("'" + file.string() + "': " + imp.GetErrorString());
   return s;

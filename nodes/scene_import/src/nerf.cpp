@@ -3,6 +3,7 @@
 // transform_matrix is camera->world in OpenGL's camera convention (looking
 // down -Z, +Y up), so camera axes Y and Z flip on the way to ours.
 #include "ibrflow/fsutil.h"
+#include "ibrflow/json_io.h"
 #include "ibrflow/scene_import/export.h"
 #include "raw.h"
 #include "util.h"
@@ -23,14 +24,24 @@ struct Intrinsics {
   bool fisheye = false;
 
   void read(const json& o, const std::string& where) {
-    auto get = [&](const char* key, std::optional<double>& v) {
-      if (!o.contains(key)) return;
+    auto number = [&](const char* key, std::optional<double>& v) {
+      if (!o.contains(key)) return false;
       if (!o[key].is_number()) throw DataError(where + ": '" + key + "' is not a number");
-      const double x = o[key].get<double>();
-      if (!std::isfinite(x)) throw DataError(where + ": '" + key + "' is not finite");
-      v = x;
+      v = o[key].get<double>();
+      if (!std::isfinite(*v)) throw DataError(where + ": '" + key + "' is not finite");
+      return true;
     };
-    get("fl_x", fl_x), get("fl_y", fl_y), get("cx", cx), get("cy", cy), get("w", w), get("h", h);
+    auto get = [&](const char* key, std::optional<double>& v) {
+      if (number(key, v) && std::abs(*v) > kMaxMagnitude)
+        throw DataError(where + ": '" + key + "' " + num17(*v) + " is out of range (|value| <= " + num17(kMaxMagnitude) + ")");
+    };
+    // Sizes become int pixels: out of range they would wrap or round to 0.
+    auto size = [&](const char* key, std::optional<double>& v) {
+      if (number(key, v) && !(*v >= 0.5 && *v < kMaxImageSide + 0.5))
+        throw DataError(where + ": '" + key + "' " + num17(*v) + " is outside " + range_text(1, kMaxImageSide) +
+                        " (image " + (key[0] == 'w' ? "width" : "height") + " in pixels)");
+    };
+    get("fl_x", fl_x), get("fl_y", fl_y), get("cx", cx), get("cy", cy), size("w", w), size("h", h);
     get("camera_angle_x", angle_x), get("camera_angle_y", angle_y);
     get("k1", k1), get("k2", k2), get("k3", k3), get("k4", k4), get("p1", p1), get("p2", p2);
     if (o.contains("is_fisheye")) fisheye = o["is_fisheye"].is_boolean() && o["is_fisheye"].get<bool>();
@@ -100,6 +111,9 @@ Eigen::Matrix4d matrix_of(const json& m, const std::string& where) {
     }
   }
   if (!M.allFinite()) throw DataError(where + ": 'transform_matrix' is not finite");
+  if (M.cwiseAbs().maxCoeff() > kMaxMagnitude)
+    throw DataError(where + ": 'transform_matrix' holds " + num17(M.cwiseAbs().maxCoeff()) +
+                    ", out of range (|value| <= " + num17(kMaxMagnitude) + ")");
   return M;
 }
 
@@ -112,10 +126,16 @@ namespace detail {
 RawScene read_nerf(const fs::path& file, const ImportOptions& opt) {
   json j;
   try {
-    j = json::parse(read_whole(file));
+    // Bounded: regular files only, nesting and size capped, duplicate keys refused.
+    j = read_json_file(file);
   } catch (const json::exception& e) {
-    throw DataError(file.string() + ": malformed JSON: " + e.what());
+    throw DataError(printable(file.string()) + ": malformed JSON: " + e.what());
+  } catch (const DataError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    throw DataError(printable(e.what()));
   }
+  check_images_dir(opt.images_dir);
   if (!j.is_object() || !j.contains("frames") || !j["frames"].is_array())
     throw DataError(file.string() + ": no 'frames' array");
   Intrinsics global;

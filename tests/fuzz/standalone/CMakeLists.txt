@@ -13,3 +13,41 @@ target_include_directories(fuzz_graph_loader PRIVATE ${src}/include)
 target_compile_options(fuzz_graph_loader PRIVATE -g -O1 -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined)
 target_link_options(fuzz_graph_loader PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(fuzz_graph_loader PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog ${CMAKE_DL_LIBS})
+
+# The scene readers' fuzzers: the readers and what they call (framework,
+# scene form, importers) instrumented, in one library they share.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(TBB 2021.8 REQUIRED CONFIG)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
+find_package(assimp 5.2 REQUIRED CONFIG)
+set(root ${CMAKE_CURRENT_SOURCE_DIR}/../../..)
+set(sanitize -fsanitize=fuzzer,address,undefined)
+add_library(fuzz_scene_readers STATIC
+  ${src}/src/artifact.cpp ${src}/src/data_types.cpp ${src}/src/fsutil.cpp ${src}/src/hash.cpp
+  ${src}/src/json_io.cpp ${src}/src/params.cpp
+  ${root}/nodes/common/src/artifact_json.cpp ${root}/nodes/common/src/npy.cpp ${root}/nodes/common/src/ply.cpp
+  ${root}/nodes/common/src/scene.cpp
+  ${root}/nodes/scene_import/src/bundler.cpp ${root}/nodes/scene_import/src/colmap_binary.cpp
+  ${root}/nodes/scene_import/src/colmap_scene.cpp ${root}/nodes/scene_import/src/colmap_text.cpp
+  ${root}/nodes/scene_import/src/export.cpp ${root}/nodes/scene_import/src/finish.cpp
+  ${root}/nodes/scene_import/src/import.cpp ${root}/nodes/scene_import/src/lens.cpp
+  ${root}/nodes/scene_import/src/mesh_io.cpp ${root}/nodes/scene_import/src/nerf.cpp
+  ${root}/nodes/scene_import/src/util.cpp)
+target_include_directories(fuzz_scene_readers PUBLIC ${src}/include ${root}/nodes/common/include
+  ${root}/nodes/common/src ${root}/nodes/scene_import/include ${root}/nodes/scene_import/src)
+# -fsanitize=fuzzer-no-link: instrumented for coverage, main() left to the targets.
+target_compile_options(fuzz_scene_readers PUBLIC -g -O1 -fno-sanitize-recover=undefined
+  PRIVATE -fsanitize=fuzzer-no-link,address,undefined)
+target_link_libraries(fuzz_scene_readers PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog Eigen3::Eigen
+  TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d assimp::assimp ${CMAKE_DL_LIBS})
+foreach(t colmap_text colmap_binary bundler nerf ply image_check)
+  set(file ${t})
+  if(t MATCHES "^colmap_")
+    set(file colmap)
+  endif()
+  add_executable(fuzz_${t} ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz_${file}.cpp)
+  target_compile_options(fuzz_${t} PRIVATE ${sanitize})
+  target_link_options(fuzz_${t} PRIVATE ${sanitize})
+  target_link_libraries(fuzz_${t} PRIVATE fuzz_scene_readers)
+endforeach()
+target_compile_definitions(fuzz_colmap_binary PRIVATE FUZZ_COLMAP_BINARY=1)

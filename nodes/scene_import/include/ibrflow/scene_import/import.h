@@ -14,6 +14,13 @@
 //            to the json's folder, with .png/.jpg appended when it has none.
 // Point a node at the project folder rather than the model folder: the
 // folder's content is the node's cache key, so images then count too.
+//
+// Bad input is refused, naming the file, line/record and field: every file
+// read must be a regular file (a FIFO or device is never opened to block or
+// stream); ids and indices must be in 0..2^31-1 (point ids 0..2^63-1),
+// image sides in 1..2^20, every other number finite with |v| <= 1e12; PNG
+// and JPEG images must be whole (IEND / EOI present), checked also when
+// only their headers are read.
 #pragma once
 
 #include "ibrflow/data/scene.h"
