@@ -8,21 +8,31 @@
 #include <spdlog/spdlog.h>
 
 namespace ibrflow {
+
+const ParamTable<depth_samples::DepthSampleParams>& depth_samples::param_table() {
+  using P = DepthSampleParams;
+  static const auto t =
+      ParamTable<P>()
+          .choice("visibility", &P::visibility,
+                  {{"track", Visibility::Track}, {"project_all", Visibility::ProjectAll}},
+                  "track: a point is used only in the views of its track; project_all: every "
+                  "point in every view with no occlusion test, which gives foreground "
+                  "superpixels the depth of background points behind them (ghosting)")
+          .flag("use_mesh", &P::use_mesh, "add samples of the scene's mesh when it has one")
+          .number("mesh_step", &P::mesh_step, 1, 1024, "px", "spacing of the mesh sample grid")
+          .enabled_if("use_mesh", {true})
+          .number("mesh_weight", &P::mesh_weight, 0.0, 1.0, "weight", "weight of mesh samples; points get 1")
+          .enabled_if("use_mesh", {true})
+          .number("min_depth", &P::min_depth, 1e-9, 1e6, "scene units",
+                  "samples nearer than this are dropped; also the mesh's near clip plane");
+  return t;
+}
+
 namespace {
 
 using namespace ibrflow::depth_samples;
 
-DepthSampleParams params_of(const NodeContext& ctx) {
-  DepthSampleParams p;
-  const auto vis = visibility_from_string(ctx.param<std::string>("visibility"));
-  if (!vis) throw NodeError("unknown visibility '" + ctx.param<std::string>("visibility") + "'");
-  p.visibility = *vis;
-  p.use_mesh = ctx.param<bool>("use_mesh");
-  p.mesh_step = ctx.param<int>("mesh_step");
-  p.mesh_weight = ctx.param<double>("mesh_weight");
-  p.min_depth = ctx.param<double>("min_depth");
-  return p;
-}
+DepthSampleParams params_of(const NodeContext& ctx) { return depth_samples::param_table().read(ctx.params()); }
 
 // The superpixels must be of this scene: same views, in order, same sizes.
 void check_views(const data::Scene& scene, const Artifact& sp) {
@@ -111,15 +121,7 @@ NodeType samples_node() {
       .input("superpixels", DataType::Superpixels, "segmentation of the same scene's views")
       .output("depth_samples", DataType::DepthSamples,
               "per-view samples: superpixel, x, y (px), depth (camera Z), weight, flags")
-      .param_enum("visibility", "track", {"track", "project_all"},
-                  "track: a point is used only in the views of its track; project_all: every "
-                  "point in every view with no occlusion test, which gives foreground "
-                  "superpixels the depth of background points behind them (ghosting)")
-      .param_bool("use_mesh", true, "add samples of the scene's mesh when it has one")
-      .param_int("mesh_step", 4, 1, 1024, "px", "spacing of the mesh sample grid")
-      .param_float("mesh_weight", 1.0, 0.0, 1.0, "weight", "weight of mesh samples; points get 1")
-      .param_float("min_depth", 1e-4, 1e-9, 1e6, "scene units",
-                   "samples nearer than this are dropped; also the mesh's near clip plane")
+      .params(depth_samples::param_table())
       .run(run_samples)
       .build();
 }

@@ -6,6 +6,18 @@
 #include <spdlog/spdlog.h>
 
 namespace ibrflow {
+
+const ParamTable<scene_split::SplitOptions>& scene_split::param_table() {
+  using P = SplitOptions;
+  static const auto t = ParamTable<P>()
+                            .number("every", &P::every, 2, 100000, "views", "hold out every k-th view")
+                            .number("offset", &P::offset, 0, 99999, "views",
+                                    "index of the first held-out view (< every)")
+                            .number("min_track", &P::min_track, 1, 1000, "views",
+                                    "training observations a point needs to stay");
+  return t;
+}
+
 namespace {
 
 std::vector<cv::Mat> images_of(const Artifact& a, const data::Scene& s, NodeContext& ctx) {
@@ -18,7 +30,6 @@ std::vector<cv::Mat> images_of(const Artifact& a, const data::Scene& s, NodeCont
 }
 
 NodeType split_node() {
-  const scene_split::SplitOptions d;
   return NodeTypeBuilder("ibr.scene.split", 1)
       .label("Hold out views")
       .category("scene")
@@ -29,15 +40,9 @@ NodeType split_node() {
       .input("scene", DataType::Scene, "the whole capture")
       .output("training", DataType::Scene, "the views to build from, with their points and mesh")
       .output("heldout", DataType::Scene, "the held-out views: cameras and photos, no points")
-      .param_int("every", d.every, 2, 100000, "views", "hold out every k-th view")
-      .param_int("offset", d.offset, 0, 99999, "views", "index of the first held-out view (< every)")
-      .param_int("min_track", d.min_track, 1, 1000, "views",
-                 "training observations a point needs to stay")
+      .params(scene_split::param_table())
       .run([](NodeContext& ctx) {
-        scene_split::SplitOptions o;
-        o.every = ctx.param<int>("every");
-        o.offset = ctx.param<int>("offset");
-        o.min_track = ctx.param<int>("min_track");
+        const scene_split::SplitOptions o = scene_split::param_table().read(ctx.params());
         const Artifact& in = ctx.input("scene");
         const data::Scene scene = data::read_scene(in);
         scene_split::Split s;

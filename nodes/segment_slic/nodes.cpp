@@ -10,25 +10,47 @@
 #include <algorithm>
 
 namespace ibrflow {
+
+const ParamTable<slic::SlicParams>& slic::param_table() {
+  using P = SlicParams;
+  static const auto t =
+      ParamTable<P>()
+          .choice("algorithm", &P::algorithm,
+                  {{"slic", SlicAlgorithm::Slic}, {"slico", SlicAlgorithm::Slico}, {"mslic", SlicAlgorithm::Mslic}},
+                  "slic: fixed compactness 'ruler'; slico: compactness adapted per superpixel; "
+                  "mslic: manifold SLIC, content-sensitive sizes (falls back to slico on images "
+                  "under 3 grid steps across)")
+          .choice("mode", &P::by_size, {{"count", false}, {"size", true}},
+                  "count: grid step S = sqrt(pixels / count); size: S = region_size")
+          .number("count", &P::count, 1, 100'000'000, "superpixels",
+                  "target superpixels per image (mode = count); more than the pixels gives one "
+                  "per pixel")
+          .enabled_if("mode", {"count"})
+          .number("region_size", &P::region_size, 1, 100'000, "px",
+                  "grid step S (mode = size); clamped to the image's shorter side")
+          .enabled_if("mode", {"size"})
+          .number("ruler", &P::ruler, 0.01, 1000.0, "Lab units",
+                  "compactness m: colour distance that equals one grid step in space "
+                  "(slic, mslic)")
+          .enabled_if("algorithm", {"slic", "mslic"})
+          .number("iterations", &P::iterations, 1, 100, "iterations", "SLIC assignment/update rounds")
+          .number("min_size_percent", &P::min_size_percent, 0, 100, "%",
+                  "segments smaller than this share of the mean superpixel size are merged "
+                  "into a neighbour; 0 skips the connectivity pass (superpixels may then be "
+                  "disconnected)")
+          .advanced()
+          .flag("blur", &P::blur, "3x3 Gaussian blur before segmenting (features use the unblurred image)")
+          .advanced()
+          .number("hist_bins", &P::hist_bins, 1, 256, "bins", "histogram bins per Lab channel")
+          .advanced();
+  return t;
+}
+
 namespace {
 
 using namespace ibrflow::slic;
 
-SlicParams params_of(const NodeContext& ctx) {
-  SlicParams p;
-  const auto algo = slic_algorithm_from_string(ctx.param<std::string>("algorithm"));
-  if (!algo) throw NodeError("unknown SLIC algorithm '" + ctx.param<std::string>("algorithm") + "'");
-  p.algorithm = *algo;
-  p.by_size = ctx.param<std::string>("mode") == "size";
-  p.count = ctx.param<int>("count");
-  p.region_size = ctx.param<int>("region_size");
-  p.ruler = ctx.param<double>("ruler");
-  p.iterations = ctx.param<int>("iterations");
-  p.min_size_percent = ctx.param<int>("min_size_percent");
-  p.blur = ctx.param<bool>("blur");
-  p.hist_bins = ctx.param<int>("hist_bins");
-  return p;
-}
+SlicParams params_of(const NodeContext& ctx) { return slic::param_table().read(ctx.params()); }
 
 struct Segmented {
   data::SuperpixelView view;
@@ -99,27 +121,7 @@ NodeType slic_node() {
       .input("scene", DataType::Scene, "calibrated views whose images are segmented")
       .output("superpixels", DataType::Superpixels,
               "label map + features per view; meta: superpixels_per_view, region_size_px")
-      .param_enum("algorithm", "slico", {"slic", "slico", "mslic"},
-                  "slic: fixed compactness 'ruler'; slico: compactness adapted per superpixel; "
-                  "mslic: manifold SLIC, content-sensitive sizes (falls back to slico on images "
-                  "under 3 grid steps across)")
-      .param_enum("mode", "count", {"count", "size"},
-                  "count: grid step S = sqrt(pixels / count); size: S = region_size")
-      .param_int("count", 1500, 1, 100'000'000, "superpixels",
-                 "target superpixels per image (mode = count); more than the pixels gives one "
-                 "per pixel")
-      .param_int("region_size", 25, 1, 100'000, "px",
-                 "grid step S (mode = size); clamped to the image's shorter side")
-      .param_float("ruler", 10.0, 0.01, 1000.0, "Lab units",
-                   "compactness m: colour distance that equals one grid step in space "
-                   "(slic, mslic)")
-      .param_int("iterations", 10, 1, 100, "iterations", "SLIC assignment/update rounds")
-      .param_int("min_size_percent", 25, 0, 100, "%",
-                 "segments smaller than this share of the mean superpixel size are merged "
-                 "into a neighbour; 0 skips the connectivity pass (superpixels may then be "
-                 "disconnected)")
-      .param_bool("blur", true, "3x3 Gaussian blur before segmenting (features use the unblurred image)")
-      .param_int("hist_bins", 20, 1, 256, "bins", "histogram bins per Lab channel")
+      .params(slic::param_table())
       .param_float("max_megapixels", 40.0, 0.0, 1000.0, "MPixel",
                    "views larger than this are refused before segmenting (SLIC time grows "
                    "with the pixels)")

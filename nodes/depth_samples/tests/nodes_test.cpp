@@ -99,6 +99,8 @@ TEST_F(SamplesNode, EveryParamIsDocumented) {
       EXPECT_FALSE(p.unit.empty()) << p.name;
     }
   }
+  // Params named once: the descriptor's defaults are DepthSampleParams{}'s.
+  EXPECT_EQ(depth_samples::param_table().write(depth_samples::DepthSampleParams{}), t->default_params());
 }
 
 TEST_F(SamplesNode, PointSamplesMatchTheAlgorithm) {

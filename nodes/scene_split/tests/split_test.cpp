@@ -120,3 +120,12 @@ TEST(Split, NodeWritesBothScenesWithTheirPhotos) {
   const RunResult ok = rt.run(g);  // 6 views: the last one is held out
   EXPECT_TRUE(ok.ok());
 }
+
+// Params named once: the descriptor's defaults are SplitOptions{}'s.
+TEST(Split, DescriptorDefaultsAreTheOptionsStruct) {
+  test::Runtime rt;
+  register_scene_split_nodes(rt.registry());
+  const NodeType* t = rt.registry().find("ibr.scene.split");
+  ASSERT_NE(t, nullptr);
+  EXPECT_EQ(scene_split::param_table().write(SplitOptions{}), t->default_params());
+}

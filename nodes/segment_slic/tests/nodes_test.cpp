@@ -79,6 +79,14 @@ TEST_F(SlicNode, EveryParamIsDocumented) {
       EXPECT_FALSE(p.unit.empty()) << p.name << " needs a unit";
     }
   }
+  // Params named once: the descriptor's defaults are SlicParams{}'s.
+  json defaults = t->default_params();
+  defaults.erase("max_megapixels");  // a check of the node, not of the algorithm
+  EXPECT_EQ(slic::param_table().write(slic::SlicParams{}), defaults);
+  json by_size = t->default_params();
+  by_size["mode"] = "size";
+  EXPECT_FALSE(param_enabled(*t->find_param("count"), by_size));
+  EXPECT_TRUE(param_enabled(*t->find_param("region_size"), by_size));
 }
 
 TEST_F(SlicNode, MatchesTheAlgorithmPerView) {

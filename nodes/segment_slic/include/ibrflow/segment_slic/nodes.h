@@ -3,10 +3,17 @@
 //                      adjacency, Lab histograms, mean colour, centroid and bbox
 #pragma once
 
+#include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
+#include "ibrflow/segment_slic/slic.h"
 
 namespace ibrflow {
 
 void register_segment_slic_nodes(Registry& registry);
+
+namespace slic {
+// The node's params (max_megapixels aside), each bound once to its SlicParams field.
+const ParamTable<SlicParams>& param_table();
+}  // namespace slic
 
 }  // namespace ibrflow
