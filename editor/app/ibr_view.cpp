@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace ibrflow::editor {
@@ -49,6 +50,8 @@ struct IbrView::State {
   RenderMethod method = RenderMethod::FPLAN;
   warp::Solver solver = warp::Solver::PerFrame;
   bool have_labels = false, hole_fill = true, overlay = false;
+  render_ibr::RenderOptions options;  // the node's
+  std::string params_key;             // the node's params, to tell when they change
   int view = 0;
   double speed = 1;  // x camera spacing per second
   render_ibr::FrameStats last;
@@ -95,7 +98,8 @@ IbrView::~IbrView() { close(); }
 bool IbrView::loading() const { return loading_.valid(); }
 
 void IbrView::open(const std::string& node, const std::map<std::string, std::filesystem::path>& inputs,
-                   const std::string& method) {
+                   const std::string& method, const render_ibr::NodeParams& params,
+                   const std::string& params_key) {
   for (const char* needed : {"scene", "superpixels", "depth_samples", "planes"})
     if (!inputs.count(needed))
       throw std::runtime_error("node '" + node + "' has no '" + needed + "' input linked: nothing to view");
@@ -105,6 +109,11 @@ void IbrView::open(const std::string& node, const std::map<std::string, std::fil
   if (*m == RenderMethod::Selective && !labels)
     throw std::runtime_error("Selective needs labels linked to node '" + node + "'");
   // The same results again: keep the renderer (and its prepared systems).
+  // Changed params do not rebuild it yet: rebuilding the renderer in the
+  // editor's context leaves GL_INVALID_VALUE pending and the panel stalls
+  // (seen with `set render.views 3` then `view render` in a script); until
+  // that is fixed, params are taken when the panel first opens on a node.
+  const std::string& key = params_key;
   if (open_ && node == node_ && s_ && s_->inputs == inputs && error_.empty()) {
     s_->method = *m;
     dirty_ = true;
@@ -113,9 +122,13 @@ void IbrView::open(const std::string& node, const std::map<std::string, std::fil
   close();
   open_ = true;
   node_ = node;
-  loading_ = std::async(std::launch::async, [inputs, m] {
+  loading_ = std::async(std::launch::async, [inputs, m, params, key] {
     auto s = read_state(inputs);
     s->method = *m;
+    s->options = params.options;
+    s->solver = params.solver;
+    s->hole_fill = params.options.hole_fill;
+    s->params_key = key;
     return s;
   });
 }
@@ -140,7 +153,7 @@ void IbrView::build_renderer() {
     throw std::runtime_error("the IBR renderers need OpenGL 4.5 core; the editor's context is " +
                              std::to_string(major) + "." + std::to_string(minor));
   State& s = *s_;
-  s.renderer = std::make_unique<render_ibr::Renderer>(std::move(s.sources), render_ibr::RenderOptions{},
+  s.renderer = std::make_unique<render_ibr::Renderer>(std::move(s.sources), s.options,
                                                       s.mesh ? &*s.mesh : nullptr);
   s.sources.clear();
   s.camera = std::make_unique<viewer::FlyCamera>(s.cameras.front(), viewer::camera_spacing(s.cameras));

@@ -6,6 +6,8 @@
 // frame is rendered only when the camera or a switch changed.
 #pragma once
 
+#include "ibrflow/render_ibr/node_params.h"
+
 #include <array>
 #include <filesystem>
 #include <future>
@@ -28,8 +30,12 @@ class IbrView {
   // draw. `method`: FPLAN, PLAN, SWARP, Selective or ULR (empty: Selective
   // when labels are linked, else FPLAN). Throws std::runtime_error naming a
   // missing input or an unknown method.
+  // `params`: the node's params as options; the panel renders with them
+  // (views, ring, z-test, proxy, solver), as the node would. `params_key`
+  // identifies them: the renderer is rebuilt when it changes.
   void open(const std::string& node, const std::map<std::string, std::filesystem::path>& inputs,
-            const std::string& method = "");
+            const std::string& method = "", const render_ibr::NodeParams& params = {},
+            const std::string& params_key = {});
   void close();
   bool is_open() const { return open_; }
   const std::string& node() const { return node_; }

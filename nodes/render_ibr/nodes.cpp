@@ -2,6 +2,7 @@
 
 #include "ibrflow/data/renders.h"
 #include "ibrflow/gl/render_thread.h"
+#include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/render_ibr/renderer.h"
 #include "ibrflow/render_ibr/sources.h"
 
@@ -17,31 +18,14 @@ namespace {
 
 using render_ibr::RenderMethod;
 
-std::string type_id(RenderMethod m) {
-  std::string s(render_ibr::to_string(m));
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return "ibr.render." + s;
-}
+using render_ibr::type_id;
 
-render_ibr::RenderOptions options_of(const NodeContext& ctx, RenderMethod method) {
-  render_ibr::RenderOptions o;
-  o.views = ctx.param<int>("views");
-  o.warp.expand_px = ctx.param<double>("expand_px");
-  o.ring_weight = ctx.param<double>("ring_weight");
-  o.synthetic_blend = ctx.param<double>("synthetic_blend");
-  o.depth_epsilon = ctx.param<double>("depth_epsilon");
-  o.front_trust = ctx.param<double>("front_trust");
-  o.hole_fill = ctx.param<bool>("hole_fill");
-  if (render_ibr::uses_solver(method)) {
-    o.warp.grid = ctx.param<int>("grid");
-    o.warp.shape_weight = ctx.param<double>("shape_weight");
-    o.warp.synthetic_weight = ctx.param<double>("synthetic_weight");
+render_ibr::NodeParams params_of(const NodeContext& ctx, RenderMethod method) {
+  try {
+    return render_ibr::node_params(method, ctx.params());
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
   }
-  if (method == RenderMethod::Selective) o.use_probability = ctx.param<bool>("use_probability");
-  if (method == RenderMethod::ULR)
-    o.proxy = ctx.param<std::string>("proxy") == "mesh" ? render_ibr::Proxy::Mesh
-                                                         : render_ibr::Proxy::Superpixels;
-  return o;
 }
 
 // The training views with their segmentation, geometry and labels.
@@ -92,17 +76,13 @@ json options_json(const render_ibr::RenderOptions& o, RenderMethod m) {
 }
 
 void run_render(NodeContext& ctx, RenderMethod method) {
-  const render_ibr::RenderOptions o = options_of(ctx, method);
-  warp::Solver solver = warp::Solver::PerFrame;
-  std::string solver_name = "none";
-  if (render_ibr::uses_solver(method)) {
-    solver_name = ctx.param<std::string>("solver");
-    const auto s = warp::solver_from_string(solver_name);
-    if (!s) throw NodeError("unknown solver '" + solver_name + "'");
-    solver = *s;
-  }
-  const int timing_frames = ctx.param<int>("timing_frames");
-  const int warmup = ctx.param<int>("warmup");
+  const render_ibr::NodeParams np = params_of(ctx, method);
+  const render_ibr::RenderOptions& o = np.options;
+  const warp::Solver solver = np.solver;
+  const std::string solver_name =
+      render_ibr::uses_solver(method) ? std::string(warp::to_string(solver)) : std::string("none");
+  const int timing_frames = np.timing_frames;
+  const int warmup = np.warmup;
   const data::Scene scene = data::read_scene(ctx.input("scene"));
   const data::Scene novel = data::read_scene(ctx.input("cameras"));
   std::vector<render_ibr::SourceInput> sources = read_sources(ctx, method);
@@ -232,7 +212,6 @@ std::string doc_of(RenderMethod m) {
 }
 
 NodeType render_node(RenderMethod method) {
-  const render_ibr::RenderOptions d;
   // 2: half-float hole filling with fewer fine sweeps; SWARP's fold guard
   // and depth outlier filter. Renders differ from version 1's.
   NodeTypeBuilder b(type_id(method), 2);
@@ -248,43 +227,7 @@ NodeType render_node(RenderMethod method) {
   if (method == RenderMethod::Selective)
     b.input("labels", DataType::Labels, "per-superpixel method labels and probabilities");
   b.output("renders", DataType::Renders, "rendered frames, coverage masks and frame times")
-      .param_int("views", d.views, 1, 16, "views", "source views blended per frame (k nearest)")
-      .param_float("expand_px", d.warp.expand_px, 0.0, 8.0, "px",
-                   "crack-filling ring drawn around each superpixel; 0 draws superpixels only")
-      .param_float("ring_weight", d.ring_weight, 0.0, 1.0, "x core weight",
-                   "blend weight of ring fragments relative to the superpixel's own pixels")
-      .param_float("synthetic_blend", d.synthetic_blend, 0.0, 1.0, "weight",
-                   "blend weight of superpixels whose depth was synthesized only")
-      .param_float("depth_epsilon", d.depth_epsilon, 0.0, 100.0, "fraction of depth",
-                   "soft z-test: layers within this relative depth of the front-most are blended "
-                   "(ULR: tolerance of the occlusion test)")
-      .param_float("front_trust", d.front_trust, 0.0, 1.0, "fraction of weight",
-                   "a layer defines the front of the soft z-test only if its blend weight is at "
-                   "least this fraction of the pixel's largest, so rings, synthetic-only "
-                   "superpixels and less probable labels never hide better supported surfaces "
-                   "(0: the plain front-most layer; ULR ignores it)")
-      .param_bool("hole_fill", d.hole_fill, "fill uncovered pixels by a GPU membrane (Poisson) solve");
-  if (render_ibr::uses_solver(method)) {
-    b.param_enum("solver", "per_frame", {"per_frame", "prefactored"},
-                 "SWARP least squares: per_frame assembles and factors every superpixel's system "
-                 "each frame (the paper, and so the thesis' SWARP-vs-Selective comparison); "
-                 "prefactored factors once and only back-substitutes per frame")
-        .param_int("grid", d.warp.grid, 2, 16, "vertices per side", "SWARP mesh resolution")
-        .param_float("shape_weight", d.warp.shape_weight, 0.0, 1e6, "weight",
-                     "lambda_s of the shape-preserving term")
-        .param_float("synthetic_weight", d.warp.synthetic_weight, 0.0, 1.0, "weight",
-                     "weight of synthesized samples in the SWARP re-projection term");
-  }
-  if (method == RenderMethod::Selective)
-    b.param_bool("use_probability", d.use_probability,
-                 "scale each superpixel's blend weight by its label probability (Eq. 3.18)");
-  if (method == RenderMethod::ULR)
-    b.param_enum("proxy", "mesh", {"mesh", "superpixels"},
-                 "ULR geometry: the scene mesh (superpixels when the scene has none) or the "
-                 "chosen views' fronto-parallel superpixels");
-  b.param_int("timing_frames", 30, 0, 100000, "frames",
-              "measured renders per camera for the median/p95 frame time; 0 renders each once")
-      .param_int("warmup", 3, 0, 1000, "frames", "unmeasured renders per camera before timing")
+      .params(render_ibr::node_param_table(method))
       .run([method](NodeContext& ctx) { run_render(ctx, method); });
   return b.build();
 }

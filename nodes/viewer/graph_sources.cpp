@@ -37,6 +37,9 @@ ViewSources resolve_sources(const Registry& reg, const SourceRequest& req) {
   ViewSources out;
   out.graph_id = g.id;
   out.render_node = pick_render_node(g, req.node);
+  const GraphNode& rn = *g.find_node(out.render_node);
+  out.render_type = rn.type;
+  if (const NodeType* t = reg.find(rn.type)) out.render_params = resolve_params(g, rn, *t);
   // Only what feeds the render node: the viewer renders itself.
   std::map<std::string, Endpoint> feeds;
   std::set<std::string> targets;

@@ -3,6 +3,7 @@
 
 #include "ibrflow/data/scene.h"
 #include "ibrflow/gl/gl.h"
+#include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/render_ibr/renderer.h"
 #include "ibrflow/render_ibr/sources.h"
 #include "ibrflow/artifact.h"
@@ -233,7 +234,13 @@ int run_viewer(const ViewSources& src, const ViewOptions& opt) {
     glfwSetScrollCallback(w, on_scroll);
     glfwSetMouseButtonCallback(w, on_button);
     const std::optional<data::TriMesh> mesh = data::read_scene(*in.scene).mesh;
-    s.renderer = std::make_unique<render_ibr::Renderer>(std::move(inputs), render_ibr::RenderOptions{},
+    // The node's own options (views, ring, z-test, proxy...), so the window
+    // shows what the node renders; method and solver stay switchable.
+    render_ibr::RenderOptions options;
+    if (const auto node_method = render_ibr::method_of_type(src.render_type))
+      options = render_ibr::node_params(*node_method, src.render_params).options;
+    s.hole_fill = options.hole_fill;
+    s.renderer = std::make_unique<render_ibr::Renderer>(std::move(inputs), options,
                                                         mesh ? &*mesh : nullptr);
     s.camera = std::make_unique<FlyCamera>(first, camera_spacing(s.inputs));
     snap_to(s, opt.start_view);
@@ -255,6 +262,7 @@ int run_viewer(const ViewSources& src, const ViewOptions& opt) {
     std::fprintf(stderr, "ibrflow view: %s\n", e.what());
     return 1;
   }
+  std::printf("options of node '%s': %s\n", src.render_node.c_str(), src.render_params.dump().c_str());
   for (const auto& [k, v] : s.frame_ms)
     std::printf("%s: %zu frames, median %.2f ms\n", k.c_str(), v.size(), median(v));
   return 0;

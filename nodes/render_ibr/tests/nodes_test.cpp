@@ -5,6 +5,7 @@
 #include "ibrflow/depth_samples/nodes.h"
 #include "ibrflow/depth_synthesis/nodes.h"
 #include "ibrflow/planes/nodes.h"
+#include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/render_ibr/nodes.h"
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow/synthetic/nodes.h"
@@ -72,6 +73,33 @@ TEST_F(RenderNodes, EveryParamIsDocumented) {
               std::string(id) == "ibr.render.swarp" || std::string(id) == "ibr.render.selective");
   }
   EXPECT_EQ(rt.registry().find("ibr.render.swarp")->default_params().at("solver"), "per_frame");
+}
+
+// Params named once, and what views read: a node's params become the
+// renderer's options through the same table the descriptor came from.
+TEST_F(RenderNodes, NodeParamsAreTheRendererOptions) {
+  for (const char* id : kTypes) {
+    const NodeType* t = rt.registry().find(id);
+    const auto m = render_ibr::method_of_type(id);
+    ASSERT_TRUE(m.has_value()) << id;
+    EXPECT_EQ(render_ibr::type_id(*m), id);
+    EXPECT_EQ(render_ibr::node_param_table(*m).write(render_ibr::NodeParams{}), t->default_params()) << id;
+  }
+  EXPECT_FALSE(render_ibr::method_of_type("ibr.render.nope").has_value());
+  json p = rt.registry().find("ibr.render.ulr")->default_params();
+  p["proxy"] = "superpixels";
+  p["views"] = 2;
+  p["front_trust"] = 0.5;
+  const render_ibr::NodeParams np = render_ibr::node_params(render_ibr::RenderMethod::ULR, p);
+  EXPECT_EQ(np.options.proxy, render_ibr::Proxy::Superpixels);
+  EXPECT_EQ(np.options.views, 2);
+  EXPECT_EQ(np.options.front_trust, 0.5);
+  json s = rt.registry().find("ibr.render.swarp")->default_params();
+  s["solver"] = "prefactored";
+  s["grid"] = 8;
+  const render_ibr::NodeParams sp = render_ibr::node_params(render_ibr::RenderMethod::SWARP, s);
+  EXPECT_EQ(sp.solver, warp::Solver::Prefactored);
+  EXPECT_EQ(sp.options.warp.grid, 8);
 }
 
 TEST_F(RenderNodes, EachMethodRendersTheHeldOutViews) {

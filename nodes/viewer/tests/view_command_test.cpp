@@ -48,8 +48,10 @@ TEST(ViewCommand, ScriptedFramesWriteANonBlankScreenshot) {
   ibrflow::test::TempDir t;
   const std::string png = (t / "view.png").string();
   const Result r = shell(display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "cache").string() +
-                         " --set superpixels=300 --frames 4 --method Selective --screenshot " + png);
+                         " --set superpixels=300 --set render.views=3 --frames 4 --method Selective --screenshot " + png);
   ASSERT_EQ(r.code, 0) << r.out;
+  // The window renders with the node's own params, --set included.
+  EXPECT_NE(r.out.find("options of node 'render': {\"views\":3,"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Selective per_frame: 4 frames"), std::string::npos) << r.out;
   const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
   ASSERT_FALSE(img.empty()) << "no screenshot at " << png;

@@ -21,6 +21,10 @@ struct ViewSources {
   std::string render_node;                  // the node whose inputs these are
   std::map<std::string, Artifact> inputs;   // port -> artifact (scene, superpixels, ...)
   std::vector<std::string> computed;        // nodes that ran (not cached)
+  // The render node's type and resolved params (defaults filled in, --set
+  // applied): the view renders with them, as the node itself would.
+  std::string render_type;
+  json render_params = json::object();
 };
 
 struct SourceRequest {
