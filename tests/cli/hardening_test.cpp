@@ -124,7 +124,7 @@ TEST_F(Hardening, Item05_DevicePathParamIsRefusedAndHashingStopsOnSigint) {
   {
     const int fd = ::open((dir() / "huge.bin").c_str(), O_WRONLY | O_CREAT, 0600);  // sparse
     ASSERT_GE(fd, 0);
-    ASSERT_EQ(::ftruncate(fd, off_t(256) << 30), 0);
+    ASSERT_EQ(::ftruncate(fd, off_t(64) << 30), 0);
     ::close(fd);
   }
   write("huge.json", file_graph("huge.bin"));
