@@ -6,6 +6,7 @@
 #include "ibrflow/image/filters.h"
 #include "ibrflow/image/pattern.h"
 #include "ibrflow/image/quality.h"
+#include "ibrflow/param_table.h"
 
 #include <functional>
 #include <string>
@@ -40,6 +41,20 @@ void map_images(NodeContext& ctx, const std::string& verb,
   out.finish();
 }
 
+// Params named once: each bound to its PatternSpec field.
+const ParamTable<PatternSpec>& pattern_params() {
+  using P = PatternSpec;
+  static const auto t =
+      ParamTable<P>()
+          .number("count", &P::count, 1, 256, "images", "number of views along the street")
+          .number("width", &P::width, 8, 8192, "px", "image width")
+          .number("height", &P::height, 8, 8192, "px", "image height; the field of view is fixed by it")
+          .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the street layout and textures")
+          .number("overlap", &P::overlap, 0.0, 0.95, "fraction",
+                  "share of a view's facade width seen again in the next view");
+  return t;
+}
+
 NodeType pattern_node() {
   return NodeTypeBuilder("ibr.image.pattern", 1)
       .label("Street test pattern")
@@ -49,19 +64,9 @@ NodeType pattern_node() {
            "camera sliding sideways, so consecutive images overlap like a photo sequence. "
            "The same params give byte-identical PNGs on every machine.")
       .output("images", DataType::ImageSet, "the views, 8-bit sRGB, 3 channels, left to right")
-      .param_int("count", 8, 1, 256, "images", "number of views along the street")
-      .param_int("width", 320, 8, 8192, "px", "image width")
-      .param_int("height", 240, 8, 8192, "px", "image height; the field of view is fixed by it")
-      .param_int("seed", 1, 0, 4294967295.0, "", "random seed of the street layout and textures")
-      .param_float("overlap", 0.75, 0.0, 0.95, "fraction",
-                   "share of a view's facade width seen again in the next view")
+      .params(pattern_params())
       .run([](NodeContext& ctx) {
-        PatternSpec s;
-        s.count = ctx.param<int>("count");
-        s.width = ctx.param<int>("width");
-        s.height = ctx.param<int>("height");
-        s.seed = static_cast<std::uint32_t>(ctx.param<long long>("seed"));
-        s.overlap = ctx.param<double>("overlap");
+        const PatternSpec s = pattern_params().read(ctx.params());
         const StreetScene scene(s);  // refuses sets over the pixel budget
         ArtifactWriter& w = ctx.output("images");
         data::ImageSetWriter out(w);

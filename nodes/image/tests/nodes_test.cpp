@@ -61,6 +61,18 @@ TEST_F(ImageNodes, EveryParamIsDocumented) {
   }
 }
 
+// Params named once: the pattern node's defaults are PatternSpec{}'s.
+TEST_F(ImageNodes, PatternDefaultsAreThePatternSpec) {
+  const json d = rt.registry().find("ibr.image.pattern")->default_params();
+  const image::PatternSpec s;
+  EXPECT_EQ(d.at("count"), s.count);
+  EXPECT_EQ(d.at("width"), s.width);
+  EXPECT_EQ(d.at("height"), s.height);
+  EXPECT_EQ(d.at("seed"), s.seed);
+  EXPECT_EQ(d.at("overlap"), s.overlap);
+  EXPECT_EQ(d.size(), 5u);
+}
+
 TEST_F(ImageNodes, PatternNodeMatchesTheAlgorithm) {
   const Graph g = graph({node("gen", "ibr.image.pattern", small_pattern)}, {});
   const RunResult r = rt.run(g);
