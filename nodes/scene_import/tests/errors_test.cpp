@@ -19,13 +19,8 @@ using ::testing::HasSubstr;
 
 namespace {
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+std::string read(const fs::path& p) { return test::read_text(p); }
+void write(const fs::path& p, const std::string& s) { test::write_text(p, s); }
 
 // Replaces line `n` (1-based) of a text file.
 void set_line(const fs::path& p, std::size_t n, const std::string& text) {

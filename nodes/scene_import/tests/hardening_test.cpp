@@ -36,13 +36,8 @@ using ::testing::Not;
 
 namespace {
 
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-void write(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+std::string read(const fs::path& p) { return test::read_text(p); }
+void write(const fs::path& p, const std::string& s) { test::write_text(p, s); }
 
 // Replaces field `k` (0-based, whitespace separated) of line `n` (1-based).
 void set_field(const fs::path& p, std::size_t n, std::size_t k, const std::string& value) {

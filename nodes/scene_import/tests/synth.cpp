@@ -6,7 +6,9 @@
 
 #include <Eigen/Geometry>
 
+#include <fstream>
 #include <random>
+#include <sstream>
 
 namespace ibrflow::test {
 
@@ -51,6 +53,15 @@ data::Scene make_scene(const SynthOptions& o) {
   }
   return s;
 }
+
+std::string read_text(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void write_text(const fs::path& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 void write_images(const data::Scene& s, const fs::path& dir) {
   fs::create_directories(dir);

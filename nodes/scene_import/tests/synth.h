@@ -33,6 +33,11 @@ data::Scene make_scene(const SynthOptions& o = {});
 // resampling errors show.
 void write_images(const data::Scene& s, const fs::path& dir);
 
+// A file's bytes ("" when it cannot be read), and a file written whole:
+// the tests that corrupt model files edit them as text.
+std::string read_text(const fs::path& p);
+void write_text(const fs::path& p, const std::string& s);
+
 // Max over every observation of |projection - stored pixel|.
 double max_reprojection_error(const data::Scene& s);
 
