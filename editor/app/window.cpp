@@ -9,6 +9,7 @@
 #include <backends/imgui_impl_opengl3.h>
 #include <stb_image_write.h>
 
+#include "ibrflow/data/stats.h"
 #include "ibrflow/fsutil.h"
 
 #include <sys/resource.h>
@@ -38,10 +39,7 @@ GLFWwindow* open_window(int w, int h) {
   return nullptr;
 }
 
-double median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  return v.empty() ? 0.0 : v[v.size() / 2];
-}
+double median(std::vector<double> v) { return data::upper_median(std::move(v)); }
 
 // ui_ms: building the UI (ImGui + our draw lists); ms: the whole frame to glFinish.
 double cpu_seconds() {

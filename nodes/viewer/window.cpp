@@ -2,6 +2,7 @@
 #include "ibrflow/viewer/viewer.h"
 
 #include "ibrflow/data/scene.h"
+#include "ibrflow/data/stats.h"
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/render_ibr/renderer.h"
@@ -124,11 +125,7 @@ void scripted_camera(State& s, int frame, int frames) {
   s.camera->snap(c);
 }
 
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
+double median(std::vector<double> v) { return data::upper_median(std::move(v)); }
 
 void write_screenshot(GLFWwindow* w, const std::filesystem::path& file) {
   int fw = 0, fh = 0;

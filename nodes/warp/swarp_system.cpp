@@ -1,6 +1,8 @@
 // SWARP least squares (ALGORITHMS.md 2.2): E = E_p + lambda_s E_s + Tikhonov.
 #include "detail.h"
 
+#include "ibrflow/data/stats.h"
+
 #include <Eigen/SVD>
 
 #include <algorithm>
@@ -78,12 +80,7 @@ void check_camera(const data::Camera& c) {
 
 const Eigen::Matrix2d kR90 = (Eigen::Matrix2d() << 0, -1, 1, 0).finished();
 
-double median(std::vector<double> v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  if (v.size() % 2 == 1) return *mid;
-  return 0.5 * (*mid + *std::max_element(v.begin(), mid));
-}
+using data::median;
 
 }  // namespace
 

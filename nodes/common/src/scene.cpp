@@ -2,6 +2,7 @@
 
 #include "ibrflow/data/image_set.h"  // DataError
 #include "ibrflow/data/npy.h"
+#include "ibrflow/data/stats.h"
 #include "ibrflow/fsutil.h"
 #include "ply.h"
 
@@ -56,24 +57,13 @@ void transform_scene(Scene& s, const Similarity& sim) {
   s.to_internal = s.to_internal.then(sim);
 }
 
-namespace {
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
-
-}  // namespace
-
 Similarity normalise_scene(Scene& s) {
   if (s.cameras.empty()) throw DataError("scene has no cameras");
   Eigen::Vector3d centre;
   for (int k = 0; k < 3; ++k) {
     std::vector<double> v;
     for (const auto& c : s.cameras) v.push_back(c.centre()[k]);
-    centre[k] = median(v);
+    centre[k] = upper_median(v);
   }
   std::vector<double> dist;
   if (!s.points.empty()) {
@@ -91,7 +81,7 @@ Similarity normalise_scene(Scene& s) {
   } else {
     for (const auto& c : s.cameras) dist.push_back((c.centre() - centre).norm());
   }
-  const double d = median(dist);
+  const double d = upper_median(dist);
   if (!(d > 1e-12) || !std::isfinite(d))
     throw DataError("scene extent is degenerate (median camera-to-point distance " +
                     std::to_string(d) + "); cannot normalise");
