@@ -37,7 +37,7 @@ if(IBRFLOW_WERROR)
 endif()
 
 # Packages with a CMake config are found in CONFIG mode: CGAL's Find modules
-# would otherwise shadow them (see BUILD-NOTES).
+# would otherwise shadow them (their configs name the imported targets we link).
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(TBB 2021.8 REQUIRED CONFIG)

@@ -56,7 +56,7 @@ data::DepthSampleView samples_for_view(const data::Scene& scene, int view,
     const int step = std::max(1, p.mesh_step);
     // The depth map is the view's own z-buffer, so each sample is the
     // front-most surface: a superpixel never gets the depth of a surface
-    // hidden behind it (ALGORITHMS.md §1.1).
+    // hidden behind it.
     for (int r = step / 2; r < mesh_depth.rows; r += step) {
       const double* d = mesh_depth.ptr<double>(r);
       for (int c = step / 2; c < mesh_depth.cols; c += step)

@@ -1,4 +1,5 @@
-// SWARP least squares (ALGORITHMS.md 2.2): E = E_p + lambda_s E_s + Tikhonov.
+// SWARP least squares (Chaurasia et al. 2013, shape-preserving warp):
+// E = E_p + lambda_s E_s + Tikhonov.
 #include "detail.h"
 
 #include "ibrflow/data/stats.h"

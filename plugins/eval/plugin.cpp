@@ -1,5 +1,5 @@
 // The evaluation plugin (eval.so): render metrics against held-out photos
-// and ground truth, and the benchmark report (issue 5).
+// and ground truth, and the benchmark report.
 #include "ibrflow/eval/nodes.h"
 #include "ibrflow/plugin.h"
 

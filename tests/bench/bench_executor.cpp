@@ -3,7 +3,7 @@
 //    planning, hashing, staging, manifest writing, commit and verification.
 //  - an unchanged 50-node graph fully cached: the cost of a re-run that
 //    computes nothing.
-// Goals (issue 2): < 1 ms per node; cached 50-node re-run < 100 ms.
+// Goals: < 1 ms per node; cached 50-node re-run < 100 ms.
 #include "ibrflow/executor.h"
 #include "ibrflow/fsutil.h"
 #include "testnodes.h"

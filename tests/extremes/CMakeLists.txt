@@ -1,4 +1,4 @@
-# Stability at the extremes (issue 5): degenerate and extreme inputs through
+# Stability at the extremes: degenerate and extreme inputs through
 # the real nodes. ctest -L extremes.
 add_executable(ibrflow_extremes_tests chain_test.cpp import_test.cpp size_test.cpp)
 target_link_libraries(ibrflow_extremes_tests PRIVATE ibrflow_segment_slic_nodes

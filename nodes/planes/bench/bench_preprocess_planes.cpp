@@ -1,7 +1,7 @@
 // Preprocessing speed of depth synthesis and plane fitting (Google
 // Benchmark): one iteration processes one synthetic 1-Mpixel view (1000 x
 // 1000) cut into a grid of ~1500 (or ~5000) superpixels, so the time per
-// iteration is the figure "seconds per 1-Mpixel view" (issue 4 goal: the
+// iteration is the figure "seconds per 1-Mpixel view" (goal: the
 // whole preprocessing <= 30 s per view on 2 cores).
 //
 // The view: colour drifts across the image with blocks of another hue (Lab

@@ -22,7 +22,7 @@ add_dependencies(ibrflow_scene_import_tests ibrflow plugin_scene)
 gtest_discover_tests(ibrflow_scene_import_tests TEST_PREFIX "scene_import." DISCOVERY_TIMEOUT 30
   PROPERTIES TIMEOUT 120)
 
-# Bad files refused by name (issue "Hardening": bounded numbers, FIFOs and
+# Bad files refused by name (bounded numbers, FIFOs and
 # devices, truncated images, PLY counts). FIFOs a reader would block on are
 # unblocked by the tests themselves; the timeout is the last guard.
 add_executable(ibrflow_scene_import_hardening_tests hardening_test.cpp synth.cpp)

@@ -1,5 +1,5 @@
 // Seconds per 1-Mpixel view of the selective-IBR preprocessing steps
-// (issue goal: all of preprocessing <= 30 s per view on 2 cores). Synthetic
+// (goal: all of preprocessing <= 30 s per view on 2 cores). Synthetic
 // inputs: a smooth random colour image, a random point cloud seen by the
 // view, and optionally a mesh of a few thousand triangles.
 #include "ibrflow/depth_samples/depth_samples.h"

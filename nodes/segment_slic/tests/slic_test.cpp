@@ -207,7 +207,7 @@ TEST(Slic, RegionSizeMode) {
 TEST(Slic, RegionSizeFromCount) {
   SlicParams p;
   p.count = 2400;
-  EXPECT_EQ(slic_region_size({1200, 800}, p), 20);  // ALGORITHMS.md §4.2 table
+  EXPECT_EQ(slic_region_size({1200, 800}, p), 20);  // S = sqrt(pixels / count)
   p.count = 1;
   EXPECT_EQ(slic_region_size({30, 7}, p), 7);
   p.count = 1'000'000;

@@ -2,7 +2,8 @@
 // every superpixel of one source view (2000 superpixels of 20 samples on
 // random planes, grid 4: 32 unknowns each) for one target camera. The
 // per_frame / prefactored ratio is what factoring once per source view
-// saves (ALGORITHMS.md 2.2); threads: 1 = a plain loop, 0 = TBB on all cores.
+// saves (the SWARP system matrix does not depend on the target camera);
+// threads: 1 = a plain loop, 0 = TBB on all cores.
 // Also: preparing the systems of a view, and the planar patches of a view.
 #include "ibrflow/warp/superpixel_warp.h"
 

@@ -1,4 +1,4 @@
-// Depth samples per superpixel (thesis §3.2, ALGORITHMS.md §1.1): the MVS
+// Depth samples per superpixel (thesis §3.2): the MVS
 // points each view sees, projected into it and assigned to the superpixel
 // under them, plus optional samples of the scene mesh's front-most surface.
 #pragma once

@@ -1,4 +1,4 @@
-// Depth synthesis (Chaurasia et al. 2013; thesis §3.3.1, ALGORITHMS.md §1):
+// Depth synthesis (Chaurasia et al. 2013; thesis §3.3.1):
 // superpixels with too few depth samples ("targets") borrow a fronto-parallel
 // depth from the superpixels with depth that are nearest in the image's
 // superpixel graph, where an edge costs the colour-histogram distance of its

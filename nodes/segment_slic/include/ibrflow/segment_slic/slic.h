@@ -1,4 +1,4 @@
-// SLIC oversegmentation of one view (thesis §3.2; ALGORITHMS.md §4) and the
+// SLIC oversegmentation of one view (thesis §3.2; Achanta et al. 2012) and the
 // per-superpixel features depth synthesis and labelling need: pixel count,
 // centroid, bounding box, mean Lab colour, 1-D Lab histograms and the
 // 4-neighbour adjacency graph.

@@ -27,7 +27,7 @@
 //   the views whose reconstruction is merely coarser there (synthesized or
 //   fronto-parallel depth on slanted ground): on the synthetic street it left
 //   23 % of the superpixels unscored against 9 % with the one-sided test.
-// * Geometric term (Eq. 3.14, a geometric mean: ALGORITHMS.md §5.5): the mean
+// * Geometric term (Eq. 3.14, a geometric mean): the mean
 //   over the real samples visible in i of log N_sigma_geom(|x_{j->i} - x_i|),
 //   x_i the projection of the sample's 3-D point, x_{j->i} its image under
 //   the label's map. A distance is capped at i's image diagonal, and a sample

@@ -1,6 +1,6 @@
 // The probability pieces of the Bayesian labelling (thesis §3.4.2), all in
 // the log domain: a product over tens of views and hundreds of samples
-// underflows long before it means anything (ALGORITHMS.md §5.5, §8).
+// underflows long before it means anything.
 //
 // -inf stands for "probability 0" (an impossible label); every function here
 // returns -inf rather than NaN for it and never exponentiates a sum.
