@@ -1,5 +1,6 @@
 #include "ibrflow/synthetic/nodes.h"
 
+#include "ibrflow/param_table.h"
 #include "ibrflow/synthetic/generate.h"
 
 #include <spdlog/spdlog.h>
@@ -8,6 +9,45 @@ namespace ibrflow {
 namespace {
 
 using namespace ibrflow::synthetic;
+
+struct SyntheticParams {
+  StreetSpec street;
+  MvsParams mvs;
+  bool mesh = true;
+};
+
+// Params named once: each bound to its StreetSpec / MvsParams field.
+const ParamTable<SyntheticParams>& synthetic_params() {
+  using P = SyntheticParams;
+  static const auto t =
+      ParamTable<P>()
+          .number("views", [](P& p) -> int& { return p.street.views; }, kMinViews, kMaxViews, "views",
+                  "number of views along the camera path")
+          .number("heldout_every", [](P& p) -> int& { return p.street.heldout_every; }, 2, kMaxViews, "views",
+                  "every k-th view is held out: view i when i % k == min(k / 2, (views - 1) / 2)")
+          .number("width", [](P& p) -> int& { return p.street.width; }, kMinSize, kMaxSize, "px", "image width")
+          .number("height", [](P& p) -> int& { return p.street.height; }, kMinSize, kMaxSize, "px",
+                  "image height; the field of view is 75 deg on the diagonal at any size")
+          .number("seed", [](P& p) -> std::uint32_t& { return p.street.seed; }, 0, 4294967295.0, "",
+                  "random seed of textures, leaves, car colour and camera jitter")
+          .number("mvs_ncc_threshold", [](P& p) -> double& { return p.mvs.ncc_threshold; }, -1.0, 1.0, "NCC",
+                  "a view is photo-consistent when the warped 7x7 patch NCC is at least this")
+          .group("MVS")
+          .number("mvs_noise", [](P& p) -> double& { return p.mvs.noise; }, 0.0, 1.0, "scene units (m)",
+                  "standard deviation of the Gaussian noise added to each MVS point, per axis")
+          .group("MVS")
+          .number("mvs_outliers", [](P& p) -> double& { return p.mvs.outlier_fraction; }, 0.0, 0.5, "fraction",
+                  "share of kept points moved along the reference ray to a wrong depth (x0.5-0.9 or x1.1-1.6)")
+          .group("MVS")
+          .number("mvs_samples", [](P& p) -> double& { return p.mvs.sample_density; }, 0.0001, 1.0,
+                  "fraction of pixels", "candidate surface samples per pixel of each training view (jittered grid)")
+          .group("MVS")
+          .number("mvs_min_views", [](P& p) -> int& { return p.mvs.min_views; }, 2, kMaxViews, "views",
+                  "training views (reference included) a point must be photo-consistent in")
+          .group("MVS")
+          .flag("mesh", &P::mesh, "store the ground-truth triangle mesh in the scene (Scene::mesh)");
+  return t;
+}
 
 NodeType synthetic_node() {
   return NodeTypeBuilder("ibr.scene.synthetic", 1)
@@ -32,40 +72,12 @@ NodeType synthetic_node() {
               "(float32 camera Z, 0 = none), NNNN.normal.npy (float32 HxWx3, world frame, towards "
               "the camera), NNNN.material.png (8-bit ids); depth.json lists views, splits, "
               "cameras and the material table")
-      .param_int("views", 16, kMinViews, kMaxViews, "views", "number of views along the camera path")
-      .param_int("heldout_every", 8, 2, kMaxViews, "views",
-                 "every k-th view is held out: view i when i % k == min(k / 2, (views - 1) / 2)")
-      .param_int("width", 512, kMinSize, kMaxSize, "px", "image width")
-      .param_int("height", 384, kMinSize, kMaxSize, "px",
-                 "image height; the field of view is 75 deg on the diagonal at any size")
-      .param_int("seed", 1, 0, 4294967295.0, "",
-                 "random seed of textures, leaves, car colour and camera jitter")
-      .param_float("mvs_ncc_threshold", 0.7, -1.0, 1.0, "NCC",
-                   "a view is photo-consistent when the warped 7x7 patch NCC is at least this")
-      .param_float("mvs_noise", 0.005, 0.0, 1.0, "scene units (m)",
-                   "standard deviation of the Gaussian noise added to each MVS point, per axis")
-      .param_float("mvs_outliers", 0.02, 0.0, 0.5, "fraction",
-                   "share of kept points moved along the reference ray to a wrong depth (x0.5-0.9 or x1.1-1.6)")
-      .param_float("mvs_samples", 0.01, 0.0001, 1.0, "fraction of pixels",
-                   "candidate surface samples per pixel of each training view (jittered grid)")
-      .param_int("mvs_min_views", 2, 2, kMaxViews, "views",
-                 "training views (reference included) a point must be photo-consistent in")
-      .param_bool("mesh", true, "store the ground-truth triangle mesh in the scene (Scene::mesh)")
+      .params(synthetic_params())
       .run([](NodeContext& ctx) {
-        StreetSpec s;
-        s.seed = static_cast<std::uint32_t>(ctx.param<long long>("seed"));
-        s.views = ctx.param<int>("views");
-        s.heldout_every = ctx.param<int>("heldout_every");
-        s.width = ctx.param<int>("width");
-        s.height = ctx.param<int>("height");
-        MvsParams m;
-        m.seed = s.seed;
-        m.ncc_threshold = ctx.param<double>("mvs_ncc_threshold");
-        m.noise = ctx.param<double>("mvs_noise");
-        m.outlier_fraction = ctx.param<double>("mvs_outliers");
-        m.sample_density = ctx.param<double>("mvs_samples");
-        m.min_views = ctx.param<int>("mvs_min_views");
-        const Generated g = generate(s, m, ctx.param<bool>("mesh"), [&](double f, const std::string& msg) {
+        SyntheticParams p = synthetic_params().read(ctx.params());
+        p.mvs.seed = p.street.seed;  // one seed for the street and its simulated MVS
+        const StreetSpec& s = p.street;
+        const Generated g = generate(s, p.mvs, p.mesh, [&](double f, const std::string& msg) {
           ctx.check_cancel();
           ctx.progress(f, msg);
         });

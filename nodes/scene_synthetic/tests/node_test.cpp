@@ -40,6 +40,21 @@ TEST(Node, EveryParamIsDocumentedWithRangeAndUnit) {
     }
   }
   for (const auto& o : t->outputs) EXPECT_FALSE(o.doc.empty()) << o.name;
+  // Params named once: the descriptor's defaults are the structs' own.
+  const json d = t->default_params();
+  const synthetic::StreetSpec street;
+  const synthetic::MvsParams mvs;
+  EXPECT_EQ(d.at("views"), street.views);
+  EXPECT_EQ(d.at("heldout_every"), street.heldout_every);
+  EXPECT_EQ(d.at("width"), street.width);
+  EXPECT_EQ(d.at("height"), street.height);
+  EXPECT_EQ(d.at("seed"), street.seed);
+  EXPECT_EQ(d.at("mvs_ncc_threshold"), mvs.ncc_threshold);
+  EXPECT_EQ(d.at("mvs_noise"), mvs.noise);
+  EXPECT_EQ(d.at("mvs_outliers"), mvs.outlier_fraction);
+  EXPECT_EQ(d.at("mvs_samples"), mvs.sample_density);
+  EXPECT_EQ(d.at("mvs_min_views"), mvs.min_views);
+  EXPECT_EQ(d.at("mesh"), true);
 }
 
 TEST(Node, RunsThroughTheExecutorAndItsOutputsReadBack) {
