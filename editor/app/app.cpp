@@ -272,19 +272,16 @@ void App::view_ibr_or_throw(const std::string& node, const std::string& method) 
   if (!is_render_node_type(n->type))
     throw std::runtime_error("node '" + node + "' (" + n->type + ") is no ibr.render.* node: nothing to view");
   render_ibr::NodeParams params;
-  json resolved;
   const NodeType* t = registry().find(n->type);
   const auto node_method = render_ibr::method_of_type(n->type);
   if (t && node_method) {
     try {
-      resolved = resolve_params(doc_.graph(), *n, *t);
-      params = render_ibr::node_params(*node_method, resolved);
+      params = render_ibr::node_params(*node_method, resolve_params(doc_.graph(), *n, *t));
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("node '" + node + "': " + e.what());
     }
   }
-  ibr_view_->open(node, linked_input_artifacts(doc_.graph(), runs_->states(), node), method, params,
-                  resolved.dump());
+  ibr_view_->open(node, linked_input_artifacts(doc_.graph(), runs_->states(), node), method, params);
 }
 
 void App::view_ibr(const std::string& node, const std::string& method) {

@@ -15,7 +15,6 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <stdexcept>
 
 namespace ibrflow::editor {
@@ -51,7 +50,6 @@ struct IbrView::State {
   warp::Solver solver = warp::Solver::PerFrame;
   bool have_labels = false, hole_fill = true, overlay = false;
   render_ibr::RenderOptions options;  // the node's
-  std::string params_key;             // the node's params, to tell when they change
   int view = 0;
   double speed = 1;  // x camera spacing per second
   render_ibr::FrameStats last;
@@ -98,8 +96,7 @@ IbrView::~IbrView() { close(); }
 bool IbrView::loading() const { return loading_.valid(); }
 
 void IbrView::open(const std::string& node, const std::map<std::string, std::filesystem::path>& inputs,
-                   const std::string& method, const render_ibr::NodeParams& params,
-                   const std::string& params_key) {
+                   const std::string& method, const render_ibr::NodeParams& params) {
   for (const char* needed : {"scene", "superpixels", "depth_samples", "planes"})
     if (!inputs.count(needed))
       throw std::runtime_error("node '" + node + "' has no '" + needed + "' input linked: nothing to view");
@@ -113,7 +110,6 @@ void IbrView::open(const std::string& node, const std::map<std::string, std::fil
   // editor's context leaves GL_INVALID_VALUE pending and the panel stalls
   // (seen with `set render.views 3` then `view render` in a script); until
   // that is fixed, params are taken when the panel first opens on a node.
-  const std::string& key = params_key;
   if (open_ && node == node_ && s_ && s_->inputs == inputs && error_.empty()) {
     s_->method = *m;
     dirty_ = true;
@@ -122,13 +118,12 @@ void IbrView::open(const std::string& node, const std::map<std::string, std::fil
   close();
   open_ = true;
   node_ = node;
-  loading_ = std::async(std::launch::async, [inputs, m, params, key] {
+  loading_ = std::async(std::launch::async, [inputs, m, params] {
     auto s = read_state(inputs);
     s->method = *m;
     s->options = params.options;
     s->solver = params.solver;
     s->hole_fill = params.options.hole_fill;
-    s->params_key = key;
     return s;
   });
 }

@@ -31,11 +31,9 @@ class IbrView {
   // when labels are linked, else FPLAN). Throws std::runtime_error naming a
   // missing input or an unknown method.
   // `params`: the node's params as options; the panel renders with them
-  // (views, ring, z-test, proxy, solver), as the node would. `params_key`
-  // identifies them: the renderer is rebuilt when it changes.
+  // (views, ring, z-test, proxy, solver), as the node would.
   void open(const std::string& node, const std::map<std::string, std::filesystem::path>& inputs,
-            const std::string& method = "", const render_ibr::NodeParams& params = {},
-            const std::string& params_key = {});
+            const std::string& method = "", const render_ibr::NodeParams& params = {});
   void close();
   bool is_open() const { return open_; }
   const std::string& node() const { return node_; }

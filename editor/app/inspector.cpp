@@ -121,19 +121,14 @@ std::string enabled_text(const ParamSpec& s) {
   return t;
 }
 
-// The node's values as far as the editor knows them: set values over the
-// defaults, graph inputs by their own values.
+// The node's values as a run would resolve them; the defaults while a bound
+// graph input has no value yet.
 json current_params(const Document& doc, const GraphNode& n, const NodeType& t) {
-  json p = t.default_params();
-  for (const auto& [k, v] : n.params.items()) {
-    if (!is_ref(v)) {
-      p[k] = v;
-    } else if (const GraphInput* in = doc.graph().find_input(v["input"].get<std::string>());
-               in && !in->default_value.is_null()) {
-      p[k] = in->default_value;
-    }
+  try {
+    return resolve_params(doc.graph(), n, t);
+  } catch (const std::invalid_argument&) {
+    return t.default_params();
   }
-  return p;
 }
 
 void param_row(App& app, const GraphNode& n, const ParamSpec& s, bool enabled) {

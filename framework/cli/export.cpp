@@ -129,10 +129,12 @@ std::vector<Exported> export_outputs(const fs::path& out, const std::vector<cons
         write_file_atomic(tmp / kOwnerFile, owner_record().dump() + "\n", false);
         fs::copy(src, tmp / "data", fs::copy_options::recursive);
         fs::create_directories(dst.parent_path());
-      } catch (const std::exception& e) {
+      } catch (const fs::filesystem_error& e) {
         fs::remove_all(tmp, ec);
-        const auto* fe = dynamic_cast<const fs::filesystem_error*>(&e);
-        fail(dst, fe ? fe->code().message() : std::string(e.what()));
+        fail(dst, e.code().message());
+      } catch (const std::runtime_error& e) {  // the owner record
+        fs::remove_all(tmp, ec);
+        fail(dst, e.what());
       }
       try {
         swap_into_place(tmp / "data", dst);

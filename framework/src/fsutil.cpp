@@ -111,6 +111,18 @@ std::size_t RegularFile::read(void* buf, std::size_t n) {
   }
 }
 
+std::size_t RegularFile::read_at(std::uintmax_t offset, void* buf, std::size_t n) {
+  std::size_t got = 0;
+  while (got < n) {
+    const ssize_t r = ::pread(fd_, static_cast<char*>(buf) + got, n - got, static_cast<off_t>(offset + got));
+    if (r < 0 && errno == EINTR) continue;
+    if (r < 0) throw std::runtime_error("error reading '" + file_.string() + "': " + std::strerror(errno));
+    if (r == 0) break;  // the end (or the file shrank while we read)
+    got += static_cast<std::size_t>(r);
+  }
+  return got;
+}
+
 std::string unique_name(const std::string& prefix) {
   static std::atomic<unsigned> counter{0};
   thread_local std::mt19937_64 rng{std::random_device{}()};

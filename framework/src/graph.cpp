@@ -110,16 +110,13 @@ Graph parse_graph(const std::string& text, const std::string& src) {
            src, "unknown top-level field '" + printable(k) + "'");
   expect(j.contains("ibrflow_graph") && j["ibrflow_graph"].is_number_integer(), src,
          "missing or non-integer 'ibrflow_graph' schema version");
-  // Read as the JSON number it is: get<int>() would wrap 4294967297 to 1.
+  // Compared as the JSON number it is: get<int>() would wrap 4294967297 to 1.
   const json& sv = j["ibrflow_graph"];
-  expect(!sv.is_number_unsigned() || sv.get<std::uint64_t>() <= std::uint64_t(kGraphSchema), src,
-         "graph schema " + sv.dump() + " is newer than this ibrflow reads (" +
-             std::to_string(kGraphSchema) + ")");
-  const long long schema = sv.get<long long>();
-  expect(schema <= kGraphSchema, src,
-         "graph schema " + std::to_string(schema) + " is newer than this ibrflow reads (" +
-             std::to_string(kGraphSchema) + ")");
-  expect(schema >= 1, src, "invalid graph schema version " + std::to_string(schema));
+  const bool newer = sv.is_number_unsigned() ? sv.get<std::uint64_t>() > std::uint64_t(kGraphSchema)
+                                             : sv.get<long long>() > kGraphSchema;
+  expect(!newer, src, "graph schema " + sv.dump() + " is newer than this ibrflow reads (" +
+                          std::to_string(kGraphSchema) + ")");
+  expect(sv.get<long long>() >= 1, src, "invalid graph schema version " + sv.dump());
 
   Graph g;
   auto str = [&](const json& o, const char* k, const std::string& where) {

@@ -4,8 +4,8 @@
 #include "ibrflow/node.h"  // Cancelled
 
 #include <algorithm>
-#include <limits>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <vector>
 

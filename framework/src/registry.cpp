@@ -98,6 +98,8 @@ const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
     plugins_.push_back(std::move(st));
     return plugins_.back();
   };
+  // A folder, FIFO or link loop named like a plugin is reported, never opened.
+  if (const std::string why = regular_file_problem(file); !why.empty()) return fail("not loaded: it " + why);
   // dlopen trusts the file: a truncated one kills the process with SIGBUS.
   if (const std::string why = detail::elf_problem(file); !why.empty()) return fail(why);
   void* h = ::dlopen(file.c_str(), RTLD_NOW | RTLD_LOCAL);
@@ -179,24 +181,12 @@ void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool
     searched_.push_back(dir);
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
-    // Every *.so gets a status, loaded or not: a folder, FIFO or link loop
-    // named like a plugin is reported, and stops nothing else.
+    // Every *.so gets a status, whatever it is: one bad entry stops nothing else.
     std::vector<fs::path> files;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
       if (it->path().extension() == ".so") files.push_back(it->path());
     std::sort(files.begin(), files.end());
-    for (const auto& f : files) {
-      if (const std::string why = regular_file_problem(f); !why.empty()) {
-        PluginStatus st;
-        st.file = f;
-        st.name = f.stem().string();
-        st.state = PluginState::LoadError;
-        st.error = "not loaded: it " + why;
-        plugins_.push_back(std::move(st));
-        continue;
-      }
-      load_plugin(f);
-    }
+    for (const auto& f : files) load_plugin(f);
   }
 }
 

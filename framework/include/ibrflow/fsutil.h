@@ -45,6 +45,9 @@ class RegularFile {
   std::uintmax_t size() const { return size_; }
   // Up to `n` bytes; 0 at the end. Throws on a read error.
   std::size_t read(void* buf, std::size_t n);
+  // Up to `n` bytes at `offset` (fewer only at the end of the file), without
+  // moving the position read() uses. Throws on a read error.
+  std::size_t read_at(std::uintmax_t offset, void* buf, std::size_t n);
 
  private:
   std::filesystem::path file_;

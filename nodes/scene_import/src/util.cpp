@@ -4,12 +4,7 @@
 
 #include <opencv2/imgcodecs.hpp>
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -126,7 +121,7 @@ std::uint32_t be32(const char* p) { return (be16(p) << 16) | be16(p + 2); }
 class ByteSource {
  public:
   explicit ByteSource(std::string_view whole) : whole_(whole), size_(whole.size()) {}
-  ByteSource(int fd, std::uint64_t size) : fd_(fd), size_(size) {}
+  explicit ByteSource(RegularFile& file) : file_(&file), size_(file.size()) {}
   std::uint64_t size() const { return size_; }
   // Up to `n` bytes at `off`, fewer at the end of the file; with `some`,
   // whatever the window holds there (at least one byte, unless at the end),
@@ -134,7 +129,7 @@ class ByteSource {
   std::string_view at(std::uint64_t off, std::size_t n, bool some = false) {
     if (off >= size_) return {};
     n = static_cast<std::size_t>(std::min<std::uint64_t>(n, size_ - off));
-    if (fd_ < 0) return whole_.substr(static_cast<std::size_t>(off), n);
+    if (!file_) return whole_.substr(static_cast<std::size_t>(off), n);
     const std::size_t need = some ? 1 : n;
     if (off < win_off_ || off + need > win_off_ + win_.size()) fill(off, n);
     if (off < win_off_ || off >= win_off_ + win_.size()) return {};  // the file shrank
@@ -146,19 +141,11 @@ class ByteSource {
  private:
   void fill(std::uint64_t off, std::size_t n) {
     win_.resize(static_cast<std::size_t>(std::min<std::uint64_t>(std::max(n, kWindow), size_ - off)));
-    std::size_t got = 0;
-    while (got < win_.size()) {
-      const ssize_t r = ::pread(fd_, win_.data() + got, win_.size() - got, static_cast<off_t>(off + got));
-      if (r < 0 && errno == EINTR) continue;
-      if (r < 0) throw DataError("error reading: " + std::string(std::strerror(errno)));
-      if (r == 0) break;  // shrank while we read: what is there
-      got += static_cast<std::size_t>(r);
-    }
-    win_.resize(got);
+    win_.resize(file_->read_at(off, win_.data(), win_.size()));  // shorter if the file shrank
     win_off_ = off;
   }
   std::string_view whole_;
-  int fd_ = -1;
+  RegularFile* file_ = nullptr;
   std::uint64_t size_ = 0;
   std::string win_;
   std::uint64_t win_off_ = 0;
@@ -311,24 +298,13 @@ std::string image_bytes_problem(std::string_view bytes) {
 cv::Size image_size(const fs::path& file, const std::string& where) {
   if (const std::string p = image_file_problem(file); !p.empty()) throw DataError(where + ": " + quoted_image(file) + " " + p);
   Probe pr;
-  {
-    // O_NONBLOCK and fstat: a FIFO or device swapped in after the check
-    // above is refused too, never waited on.
-    const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
-    if (fd < 0) throw DataError(where + ": cannot read " + quoted_image(file) + ": " + std::strerror(errno));
-    struct stat st {};
-    if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode) || static_cast<std::uintmax_t>(st.st_size) > kMaxImageBytes) {
-      ::close(fd);
-      throw DataError(where + ": " + quoted_image(file) + " is not a regular file of at most " + human_bytes(kMaxImageBytes));
-    }
-    try {
-      ByteSource s(fd, static_cast<std::uint64_t>(st.st_size));
-      pr = probe(s);
-    } catch (const DataError& e) {
-      ::close(fd);
-      throw DataError(where + ": " + quoted_image(file) + ": " + e.what());
-    }
-    ::close(fd);
+  try {
+    // RegularFile refuses a FIFO or device swapped in after the check above.
+    RegularFile f(file, kMaxImageBytes);
+    ByteSource s(f);
+    pr = probe(s);
+  } catch (const std::runtime_error& e) {
+    throw DataError(where + ": " + quoted_image(file) + ": " + printable(e.what()));
   }
   if (!pr.problem.empty()) throw DataError(where + ": " + quoted_image(file) + " " + pr.problem);
   if (pr.size && pr.size->width > 0 && pr.size->height > 0) return *pr.size;

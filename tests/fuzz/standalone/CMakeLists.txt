@@ -26,7 +26,7 @@ add_library(fuzz_scene_readers STATIC
   ${src}/src/artifact.cpp ${src}/src/data_types.cpp ${src}/src/fsutil.cpp ${src}/src/hash.cpp
   ${src}/src/json_io.cpp ${src}/src/params.cpp
   ${root}/nodes/common/src/artifact_json.cpp ${root}/nodes/common/src/npy.cpp ${root}/nodes/common/src/ply.cpp
-  ${root}/nodes/common/src/scene.cpp
+  ${root}/nodes/common/src/scene.cpp ${root}/nodes/common/src/stats.cpp
   ${root}/nodes/scene_import/src/bundler.cpp ${root}/nodes/scene_import/src/colmap_binary.cpp
   ${root}/nodes/scene_import/src/colmap_scene.cpp ${root}/nodes/scene_import/src/colmap_text.cpp
   ${root}/nodes/scene_import/src/export.cpp ${root}/nodes/scene_import/src/finish.cpp
