@@ -17,6 +17,7 @@ add_library(ibrflow_core SHARED
   src/run_stats.cpp
   src/sweep.cpp
   src/validate.cpp
+  src/view.cpp
 )
 add_library(ibrflow::core ALIAS ibrflow_core)
 set_target_properties(ibrflow_core PROPERTIES OUTPUT_NAME ibrflow EXPORT_NAME core

@@ -56,6 +56,7 @@ NodeTypeBuilder::NodeTypeBuilder(std::string id, int version) {
 NodeTypeBuilder& NodeTypeBuilder::label(std::string s) { t_.label = std::move(s); return *this; }
 NodeTypeBuilder& NodeTypeBuilder::category(std::string s) { t_.category = std::move(s); return *this; }
 NodeTypeBuilder& NodeTypeBuilder::exclusive() { t_.exclusive = true; return *this; }
+NodeTypeBuilder& NodeTypeBuilder::view(ViewFactory f) { t_.view = std::move(f); return *this; }
 NodeTypeBuilder& NodeTypeBuilder::doc(std::string s) { t_.doc = std::move(s); return *this; }
 
 NodeTypeBuilder& NodeTypeBuilder::input(std::string name, DataType t, std::string doc, bool req) {

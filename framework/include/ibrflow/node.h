@@ -4,6 +4,7 @@
 #include "ibrflow/artifact.h"
 #include "ibrflow/data_types.h"
 #include "ibrflow/params.h"
+#include "ibrflow/view.h"
 
 #include <atomic>
 #include <filesystem>
@@ -104,6 +105,8 @@ struct NodeType {
   // (benchmarks), so their figures do not depend on what ran beside them
   // and their own parallel loops get every core.
   bool exclusive = false;
+  // An interactive view of the node's results (ibrflow/view.h); empty: none.
+  ViewFactory view;
   std::string plugin;  // filled in by the registry
 
   const PortSpec* find_input(const std::string& n) const;
@@ -151,6 +154,7 @@ class NodeTypeBuilder {
       std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f);
   NodeTypeBuilder& upgrade(UpgradeFn f);
   NodeTypeBuilder& exclusive();
+  NodeTypeBuilder& view(ViewFactory f);
   NodeTypeBuilder& run(RunFn f);
   NodeType build();
 
