@@ -7,11 +7,14 @@ ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.c
 ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_synthetic_nodes ibrflow_assets_nodes)
 ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr)
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval_nodes)
-ibrflow_add_plugin(plugin_view      OUTPUT_NAME view      SOURCES view/plugin.cpp      LINK ibrflow_viewer)
 
 # Every plugin above: what the CLI needs to run any shipped graph, what tests
 # that run the binary depend on, and what `tools/quickstart.sh demo` builds.
-add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval plugin_view)
+# view.so (the `ibrflow view` window) is the framework's: framework/view.
+add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_eval)
+if(TARGET plugin_view)
+  add_dependencies(ibrflow_plugins plugin_view)
+endif()
 
 if(IBRFLOW_BUILD_TESTS)
   # Batch plugins load on a machine without a window system: only view.so

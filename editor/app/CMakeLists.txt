@@ -6,16 +6,15 @@ add_executable(ibrflow-editor
   app.cpp
   canvas.cpp
   canvas_cache.cpp
-  ibr_view.cpp
   inspector.cpp
   palette.cpp
   preview.cpp
   script.cpp
+  view_panel.cpp
   window.cpp
 )
-# The embedded IBR viewer draws with the selective renderers and the
-# viewer's fly camera (nodes may not know the editor; the editor uses them).
-target_link_libraries(ibrflow-editor PRIVATE ibrflow_editor_model ibrflow_editor_preview
-  ibrflow_render_ibr ibrflow_viewer
+# Only the framework and the data layer (ibrflow::data: artifact forms, stats):
+# node views come from the plugins, through the registry.
+target_link_libraries(ibrflow-editor PRIVATE ibrflow_editor_model ibrflow_editor_preview ibrflow::view ibrflow::data
   PkgConfig::IMGUI PkgConfig::STB glfw OpenGL::OpenGL CLI11::CLI11 spdlog::spdlog ${CMAKE_DL_LIBS})
 install(TARGETS ibrflow-editor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

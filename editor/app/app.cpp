@@ -1,7 +1,7 @@
 #include "app.h"
 
 #include "canvas_cache.h"
-#include "ibr_view.h"
+#include "view_panel.h"
 #include "preview.h"
 
 #include <imgui_stdlib.h>
@@ -24,7 +24,7 @@ App::App(const Registry& reg, AppOptions opt)
       doc_(reg),
       runs_(std::make_unique<RunController>(reg, opt_.cache_dir, opt_.jobs)),
       preview_(std::make_unique<Preview>()),
-      ibr_view_(std::make_unique<IbrView>()),
+      view_panel_(std::make_unique<ViewPanel>()),
       canvas_cache_(opt_.canvas_cache ? std::make_unique<CanvasCache>() : nullptr) {
   if (opt_.interactive) {
     try {
@@ -42,7 +42,7 @@ App::~App() = default;
 
 void App::release_gl() {
   preview_.reset();
-  ibr_view_.reset();
+  view_panel_.reset();
   canvas_cache_.reset();
 }
 
@@ -63,7 +63,7 @@ void App::guarded(const std::function<void()>& fn) {
 }
 
 bool App::animating() const {
-  if (runs_->busy() || ibr_view_->busy()) return true;
+  if (runs_->busy() || view_panel_->busy()) return true;
   return doc_.revision() != probed_rev_;
 }
 
@@ -83,7 +83,7 @@ std::map<std::string, std::array<float, 4>> App::title_rects() const {
 
 std::map<std::string, std::array<float, 4>> App::panel_rects() const {
   const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
-  auto out = ibr_view_->rects();
+  auto out = view_panel_->rects();
   out["canvas"] = {view_.origin.x, view_.origin.y, view_.origin.x + view_.size.x, view_.origin.y + view_.size.y};
   for (auto& [id, r] : out) r = {r[0] * scale.x, r[1] * scale.y, r[2] * scale.x, r[3] * scale.y};
   return out;
@@ -106,7 +106,7 @@ void App::new_graph() {
     view_.auto_pos.clear();
     view_.fit_request = true;
     preview_->clear();
-    ibr_view_->close();
+    view_panel_->close();
   });
 }
 
@@ -123,7 +123,7 @@ void App::apply_load(const fs::path& file, const fs::path& source) {
   view_.auto_pos.clear();
   view_.fit_request = true;
   preview_->clear();
-  ibr_view_->close();
+  view_panel_->close();
   if (recent_ && !file.empty()) {
     recent_->add(file);
     try {
@@ -264,28 +264,29 @@ void App::preview(const PinRef& pin) {
   preview_->show(it->second.outputs.at(pin.port), pin.node + "." + pin.port);
 }
 
-bool App::is_render_node_type(const std::string& type) { return type.rfind("ibr.render.", 0) == 0; }
-
-void App::view_ibr_or_throw(const std::string& node, const std::string& method) {
+bool App::has_view(const std::string& node) const {
   const GraphNode* n = doc_.graph().find_node(node);
-  if (!n) throw std::runtime_error("no node '" + node + "' in the graph");
-  if (!is_render_node_type(n->type))
-    throw std::runtime_error("node '" + node + "' (" + n->type + ") is no ibr.render.* node: nothing to view");
-  render_ibr::NodeParams params;
-  const NodeType* t = registry().find(n->type);
-  const auto node_method = render_ibr::method_of_type(n->type);
-  if (t && node_method) {
-    try {
-      params = render_ibr::node_params(*node_method, resolve_params(doc_.graph(), *n, *t));
-    } catch (const std::invalid_argument& e) {
-      throw std::runtime_error("node '" + node + "': " + e.what());
-    }
-  }
-  ibr_view_->open(node, linked_input_artifacts(doc_.graph(), runs_->states(), node), method, params);
+  const NodeType* t = n ? reg_.find(n->type) : nullptr;
+  return t && t->view;
 }
 
-void App::view_ibr(const std::string& node, const std::string& method) {
-  guarded([&] { view_ibr_or_throw(node, method); });
+void App::open_view_or_throw(const std::string& node, const std::string& mode) {
+  const GraphNode* n = doc_.graph().find_node(node);
+  if (!n) throw std::runtime_error("no node '" + node + "' in the graph");
+  const NodeType* t = reg_.find(n->type);
+  if (!t || !t->view) throw std::runtime_error("node '" + node + "' (" + n->type + ") has no interactive view");
+  ViewRequest r;
+  r.node = node;
+  r.type = n->type;
+  r.params = resolve_params(doc_.graph(), *n, *t);
+  fs::path path_file = doc_.file();
+  if (!path_file.empty()) path_file.replace_extension(".path.json");
+  view_panel_->open(t->view, std::move(r), linked_input_artifacts(doc_.graph(), runs_->states(), node), mode,
+                    path_file);
+}
+
+void App::open_view(const std::string& node, const std::string& mode) {
+  guarded([&] { open_view_or_throw(node, mode); });
 }
 
 void App::open_palette(Vec2 canvas_pos) {
@@ -357,7 +358,7 @@ void App::frame() {
   draw_status();
   ImGui::End();
   // The viewer floats over the canvas's right half until the user moves it.
-  ibr_view_->draw(view_.origin.x + std::max(10.0f, view_.size.x - 580.0f), view_.origin.y + 10.0f);
+  view_panel_->draw(view_.origin.x + std::max(10.0f, view_.size.x - 580.0f), view_.origin.y + 10.0f);
   draw_palette(*this);
   draw_prompts();
 }

@@ -20,7 +20,7 @@
 namespace ibrflow::editor {
 
 class Preview;
-class IbrView;
+class ViewPanel;
 class CanvasCache;
 
 struct AppOptions {
@@ -86,12 +86,13 @@ class App {
   void redo();
   void select_all();
   void preview(const PinRef& pin);
-  // Opens the IBR viewer panel on an ibr.render.* node that has its inputs'
-  // results (method: see IbrView::open). The _or_throw variant is for scripts.
-  void view_ibr(const std::string& node, const std::string& method = "");
-  void view_ibr_or_throw(const std::string& node, const std::string& method = "");
-  IbrView& ibr_view() { return *ibr_view_; }
-  static bool is_render_node_type(const std::string& type);
+  // Opens the view panel on a node whose type has a view (registered with
+  // its descriptor) and whose inputs have results; `mode`: one of the view's
+  // modes, empty for its own. The _or_throw variant is for scripts.
+  void open_view(const std::string& node, const std::string& mode = "");
+  void open_view_or_throw(const std::string& node, const std::string& mode = "");
+  ViewPanel& view_panel() { return *view_panel_; }
+  bool has_view(const std::string& node) const;
   void open_palette(Vec2 canvas_pos);
   void notify(std::string text, bool error = false);
   // Runs an edit; its error becomes a notice.
@@ -102,7 +103,7 @@ class App {
   RunController& runs() { return *runs_; }
   const Registry& registry() const { return reg_; }
   CanvasView& view() { return view_; }
-  std::map<std::string, NodeView>& node_states() { return states_; }
+  std::map<std::string, NodeRunState>& node_states() { return states_; }
   // Changes whenever node_states() does.
   std::uint64_t states_generation() const { return states_gen_; }
   // nullptr when the canvas is drawn directly every frame.
@@ -152,12 +153,12 @@ class App {
   Document doc_;
   std::unique_ptr<RunController> runs_;
   std::unique_ptr<Preview> preview_;
-  std::unique_ptr<IbrView> ibr_view_;
+  std::unique_ptr<ViewPanel> view_panel_;
   std::unique_ptr<CanvasCache> canvas_cache_;
   std::unique_ptr<RecentFiles> recent_;
   AutosaveTimer autosave_;
   CanvasView view_;
-  std::map<std::string, NodeView> states_;
+  std::map<std::string, NodeRunState> states_;
   std::uint64_t states_gen_ = ~0ull, probed_rev_ = ~0ull;
   double last_edit_time_ = 0;
   bool quit_ = false;

@@ -104,7 +104,7 @@ void fit_view(App& app) {
            static_cast<float>(-y0 + (v.size.y / v.zoom - (y1 - y0)) * 0.5)};
 }
 
-std::string state_text(const NodeView& s) {
+std::string state_text(const NodeRunState& s) {
   char buf[64];
   switch (s.state) {
     case ViewState::Running:
@@ -232,12 +232,7 @@ class CanvasPass {
 
   const char* pin_hint(const PinRef& p) const {
     if (!p.output) return "";
-    return is_render_node(p.node) ? "\nclick: preview this output and view the scene" : "\nclick: preview this output";
-  }
-
-  bool is_render_node(const std::string& id) const {
-    const GraphNode* n = app_.doc().graph().find_node(id);
-    return n && App::is_render_node_type(n->type);
+    return app_.has_view(p.node) ? "\nclick: preview this output and open the node's view" : "\nclick: preview this output";
   }
 
   std::optional<DataType> pin_type(const PinRef& p) const {
@@ -305,7 +300,7 @@ class CanvasPass {
                   const ImVec4& clip) {
     const float z = app_.view().zoom;
     auto it = app_.node_states().find(n.id);
-    const NodeView s = it == app_.node_states().end() ? NodeView{} : it->second;
+    const NodeRunState s = it == app_.node_states().end() ? NodeRunState{} : it->second;
     const float y = r.max.y - (kStateH + 2) * z;
     if (s.state == ViewState::Running) {
       const float w = (r.max.x - r.min.x - 12 * z) * static_cast<float>(std::clamp(s.progress, 0.0, 1.0));
@@ -331,7 +326,7 @@ class CanvasPass {
       const float y = r.max.y - (kStateH + 2) * z;
       if (m.x < r.min.x || m.x > r.max.x || m.y < y || m.y > r.max.y) continue;
       auto it = app_.node_states().find(id);
-      const NodeView s = it == app_.node_states().end() ? NodeView{} : it->second;
+      const NodeRunState s = it == app_.node_states().end() ? NodeRunState{} : it->second;
       if (!s.message.empty() || z < kDetailZoom) ImGui::SetTooltip("%s", state_text(s).c_str());
     }
   }
@@ -466,7 +461,7 @@ class CanvasPass {
       case App::Drag::Kind::Link: {
         if (hit.pin && *hit.pin == d.from && d.from.output && dist2(m, d.start) < 16) {
           app_.preview(d.from);
-          if (is_render_node(d.from.node)) app_.view_ibr(d.from.node);
+          if (app_.has_view(d.from.node)) app_.open_view(d.from.node);
           break;
         }
         if (!hit.pin) break;
@@ -501,7 +496,7 @@ class CanvasPass {
     if (!ImGui::BeginPopup("node_menu")) return;
     ImGui::TextDisabled("%s", menu_node_.c_str());
     if (ImGui::MenuItem("Run to here", "F6", false, !app_.runs().busy())) app_.run({menu_node_});
-    if (is_render_node(menu_node_) && ImGui::MenuItem("View")) app_.view_ibr(menu_node_);
+    if (app_.has_view(menu_node_) && ImGui::MenuItem("View")) app_.open_view(menu_node_);
     if (ImGui::MenuItem("Duplicate", "Ctrl+D")) app_.duplicate_selection();
     if (ImGui::MenuItem("Copy", "Ctrl+C")) app_.copy_selection();
     if (ImGui::MenuItem("Delete", "Del")) app_.delete_selection();

@@ -209,7 +209,7 @@ void param_rows(App& app, const GraphNode& n, const NodeType& t) {
 
 void node_state(App& app, const GraphNode& n) {
   auto it = app.node_states().find(n.id);
-  const NodeView s = it == app.node_states().end() ? NodeView{} : it->second;
+  const NodeRunState s = it == app.node_states().end() ? NodeRunState{} : it->second;
   ImGui::TextColored(ImGui::ColorConvertU32ToFloat4(theme::state_colour(s.state)), "%s",
                      std::string(to_string(s.state)).c_str());
   if (s.state == ViewState::Done) {

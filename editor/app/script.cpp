@@ -1,6 +1,6 @@
 #include "script.h"
 
-#include "ibr_view.h"
+#include "view_panel.h"
 #include "preview.h"
 
 #include <cstdlib>
@@ -158,12 +158,13 @@ bool ScriptRunner::wait_run(const ScriptLine& l) {
   return true;
 }
 
-// Opens (or switches) the IBR view, then waits for its first frame.
+// Opens (or switches) the node's view, then waits for its first frame.
 bool ScriptRunner::view_frame(const std::vector<std::string>& w) {
-  IbrView& v = app_.ibr_view();
+  ViewPanel& v = app_.view_panel();
   if (!deadline_) {
-    view_frames_ = v.node() == w[1] ? v.frames_rendered() : 0;
-    app_.view_ibr_or_throw(w[1], w.size() > 2 ? w[2] : "");
+    // Counted after opening: a rebuilt view starts again from 0 frames.
+    app_.open_view_or_throw(w[1], w.size() > 2 ? w[2] : "");
+    view_frames_ = v.frames_rendered();
     deadline_ = std::chrono::steady_clock::now() + std::chrono::seconds(120);
   }
   if (!v.error().empty()) throw std::runtime_error("view " + w[1] + ": " + v.error());
@@ -295,8 +296,11 @@ bool ScriptRunner::exec(const ScriptLine& l) {
     }
     return --frames_left_ <= 0;
   } else if (cmd == "view") {
-    need(1, "view NODE [METHOD]");
+    need(1, "view NODE [MODE]");
     return view_frame(w);
+  } else if (cmd == "view_save") {
+    need(1, "view_save FILE.png");
+    app_.view_panel().save_frame(w[1]);
   } else if (cmd == "fit") {
     app_.view().fit_request = true;
   } else if (cmd == "frames") {

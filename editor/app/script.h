@@ -18,7 +18,8 @@
 //   expect_state NODE STATE             stale, cached, running, done, failed, ...
 //   expect_nodes N                      the graph has N nodes
 //   preview NODE.PORT | frames N | fit | screenshot FILE.png
-//   view NODE [METHOD]                  IBR view panel of an ibr.render.* node; waits for its frame
+//   view NODE [MODE]                    the view panel of a node with a view; waits for its frame
+//   view_save FILE.png                  the view's last frame at its own size (not the panel's)
 // A failing action stops the script: "FILE:LINE: message", exit code 1.
 #pragma once
 

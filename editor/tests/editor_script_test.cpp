@@ -1,6 +1,9 @@
 // The editor binary under Xvfb: the scripted build of the selective graph from
 // an empty canvas, screenshot mode, script errors, and the frame-time report.
 // Skipped (with a message) where xvfb-run is not installed.
+#include "ibrflow/cache.h"
+#include "ibrflow/data/renders.h"
+#include "ibrflow/executor.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/graph.h"
 #include "ibrflow/registry.h"
@@ -11,6 +14,7 @@
 #include <stb_image.h>
 
 #include <array>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <map>
@@ -147,9 +151,9 @@ void expect_screenshot_shows_ibr_view(const fs::path& png) {
   fs::path layout = png;
   layout += ".layout.json";
   const json l = json::parse(read_file(layout));
-  ASSERT_TRUE(l["panels"].contains("ibr_view")) << l.dump(2);
-  ASSERT_TRUE(l["panels"].contains("ibr_view_image")) << l.dump(2);
-  const json& r = l["panels"]["ibr_view_image"];
+  ASSERT_TRUE(l["panels"].contains("view")) << l.dump(2);
+  ASSERT_TRUE(l["panels"].contains("view_image")) << l.dump(2);
+  const json& r = l["panels"]["view_image"];
   const int x0 = std::max(0, static_cast<int>(r[0].get<double>())), y0 = std::max(0, static_cast<int>(r[1].get<double>()));
   const int x1 = std::min(im.w, static_cast<int>(r[2].get<double>())), y1 = std::min(im.h, static_cast<int>(r[3].get<double>()));
   ASSERT_GT(x1 - x0, 100);
@@ -187,7 +191,52 @@ TEST_F(EditorBinary, ScriptBuildsTheSelectiveGraphFromAnEmptyCanvasRunsAndSavesI
   EXPECT_TRUE(fs::exists(tmp_ / "cache" / "ibr.eval.metrics")) << "the run used the given cache";
   expect_screenshot_shows_nodes(kArtifacts / "selective_ibr.png", 8);
   expect_screenshot_shows_ibr_view(kArtifacts / "selective_ibr_view.png");
-  EXPECT_FALSE(json::parse(read_file(kArtifacts / "selective_ibr.png.layout.json"))["panels"].contains("ibr_view"));
+  EXPECT_FALSE(json::parse(read_file(kArtifacts / "selective_ibr.png.layout.json"))["panels"].contains("view"));
+}
+
+// The editor's view of a render node whose params differ from the defaults
+// shows what that node renders: the view (from the plugin, through the
+// registry) and the node's own frame of one camera agree to >= 40 dB.
+TEST_F(EditorBinary, TheViewOfANodeRendersWithTheNodesOwnParams) {
+  const fs::path out = kArtifacts / "view_params";
+  const fs::path script = kSource / "editor" / "tests" / "scripts" / "view_params.script";
+  const Proc r = editor("--script " + quote(script), "OUT=" + quote(out) + " SRC=" + quote(kSource));
+  ASSERT_EQ(r.code, 0) << r.output;
+
+  // The node's own render, from the editor's cache: every node a cache hit.
+  Registry reg;
+  reg.load_plugins({IBRFLOW_PLUGIN_DIR}, false);
+  Graph g = load_graph_file(out / "view_params.json");
+  EXPECT_EQ(g.find_node("render")->params.value("views", 0), 3) << "the script sets non-default params";
+  Cache cache(tmp_ / "cache");
+  Executor ex(reg, cache);
+  RunOptions o;
+  o.targets = {"render"};
+  const RunResult res = ex.run(g, o);
+  const NodeStats* st = res.find("render");
+  ASSERT_TRUE(st && st->error.empty());
+  EXPECT_TRUE(st->cache_hit) << "the node's render is the one the editor's run made";
+  const data::RendersInfo node = data::read_renders(Artifact::open(st->outputs.at("renders")));
+  ASSERT_FALSE(node.frames.empty());
+  const cv::Mat& want = node.frames[0].image;  // BGR
+
+  int w = 0, h = 0, c = 0;
+  unsigned char* px = stbi_load((out / "view_frame.png").string().c_str(), &w, &h, &c, 3);
+  ASSERT_TRUE(px) << "no view frame at " << out / "view_frame.png";
+  ASSERT_EQ(w, want.cols);
+  ASSERT_EQ(h, want.rows);
+  double se = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int k = 0; k < 3; ++k) {
+        const double d = double(px[(y * w + x) * 3 + k]) - double(want.at<cv::Vec3b>(y, x)[2 - k]);
+        se += d * d;
+      }
+  stbi_image_free(px);
+  const double mse = se / (3.0 * w * h);
+  const double psnr = mse > 0 ? 10 * std::log10(255.0 * 255.0 / mse) : 99.0;
+  std::printf("view vs node render of camera 0: PSNR %.2f dB\n", psnr);
+  EXPECT_GE(psnr, 40.0);
 }
 
 TEST_F(EditorBinary, ScreenshotModeOpensAGraphDrawsAndExits) {

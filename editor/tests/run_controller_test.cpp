@@ -54,6 +54,42 @@ TEST_F(RunControllerTest, RunMarksNodesDoneThenARefreshSeesThemCached) {
   EXPECT_EQ(again.states().at("b").state, ViewState::Stale);
 }
 
+// A probe asked for before a run describes an older graph: it goes first, so
+// it cannot relabel the run's results stale afterwards.
+TEST_F(RunControllerTest, AProbeOfAnOlderGraphDoesNotOverwriteALaterRun) {
+  RunController rc(reg_, tmp_ / "cache", 2);
+  const Graph before = doc_.graph();
+  doc_.set_param("a", "value", 5.0);
+  for (int i = 0; i < 20; ++i) {
+    rc.refresh(before);
+    ASSERT_TRUE(rc.start(doc_.graph(), {}));
+    ASSERT_TRUE(rc.wait(10s));
+    const auto s = rc.states();
+    ASSERT_NE(s.at("b").state, ViewState::Stale) << "try " << i;
+    ASSERT_TRUE(s.at("b").outputs.count("out"));
+    EXPECT_DOUBLE_EQ(testnodes::read_value(s.at("b").outputs.at("out")), 5.0);
+  }
+}
+
+// A run of a cached graph needs only its last nodes; the ones before are
+// still reported cached, with their outputs.
+TEST_F(RunControllerTest, NodesTheRunDidNotNeedAreReportedCached) {
+  {
+    RunController first(reg_, tmp_ / "cache", 2);
+    ASSERT_TRUE(first.start(doc_.graph(), {}));
+    ASSERT_TRUE(first.wait(10s));
+  }
+  RunController rc(reg_, tmp_ / "cache", 2);
+  ASSERT_TRUE(rc.start(doc_.graph(), {}));
+  ASSERT_TRUE(rc.wait(10s));
+  const auto s = rc.states();
+  EXPECT_EQ(s.at("b").state, ViewState::Cached);
+  ASSERT_EQ(s.at("a").state, ViewState::Cached);
+  ASSERT_TRUE(s.at("a").outputs.count("out"));
+  EXPECT_DOUBLE_EQ(testnodes::read_value(s.at("a").outputs.at("out")), 2.0);
+  EXPECT_EQ(linked_input_artifacts(doc_.graph(), s, "b").count("a"), 1u);
+}
+
 TEST_F(RunControllerTest, RunUpToANodeRunsOnlyItsAncestors) {
   RunController rc(reg_, tmp_ / "cache", 2);
   ASSERT_TRUE(rc.start(doc_.graph(), {"a"}));

@@ -47,7 +47,7 @@ json type_json(const NodeType& t) {
   for (const auto& p : t.params) params.push_back(param_json(p));
   return {{"id", t.id},         {"version", t.version}, {"label", t.label},
           {"category", t.category}, {"plugin", t.plugin}, {"doc", t.doc},
-          {"exclusive", t.exclusive},
+          {"exclusive", t.exclusive}, {"view", static_cast<bool>(t.view)},
           {"inputs", ins},      {"outputs", outs},      {"params", params}};
 }
 
@@ -103,6 +103,7 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
     if (!t.label.empty()) o << "    label: " << t.label << "\n";
     if (!t.category.empty()) o << "    category: " << t.category << "\n";
     if (t.exclusive) o << "    exclusive: runs with no other node at once\n";
+    if (t.view) o << "    view: interactive (ibrflow view GRAPH --node ID, or the editor's View)\n";
     o << "    plugin: " << t.plugin << "\n";
   }
   print_ports(o, "inputs", t.inputs, true);

@@ -3,6 +3,6 @@
 # ibr.render.*. Registered by plugins/selective.
 ibrflow_add_node_family(ibrflow_render_ibr
   SOURCES gl_util.cpp hole_fill.cpp node_params.cpp nodes.cpp patches.cpp renderer.cpp shaders.cpp sources.cpp
-    ulr.cpp views.cpp
+    ulr.cpp view.cpp views.cpp
   PUBLIC ibrflow::core ibrflow::data ibrflow::gl ibrflow_warp opencv_core Eigen3::Eigen
   PRIVATE TBB::tbb)

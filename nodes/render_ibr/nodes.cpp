@@ -5,6 +5,7 @@
 #include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/render_ibr/renderer.h"
 #include "ibrflow/render_ibr/sources.h"
+#include "ibrflow/render_ibr/view.h"
 
 #include <spdlog/spdlog.h>
 
@@ -227,6 +228,7 @@ NodeType render_node(RenderMethod method) {
     b.input("labels", DataType::Labels, "per-superpixel method labels and probabilities");
   b.output("renders", DataType::Renders, "rendered frames, coverage masks and frame times")
       .params(render_ibr::node_param_table(method))
+      .view(render_ibr::make_render_view)
       .run([method](NodeContext& ctx) { run_render(ctx, method); });
   return b.build();
 }

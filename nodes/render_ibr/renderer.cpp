@@ -341,7 +341,14 @@ Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& option
   gl::check("creating the IBR renderer");
 }
 
-Renderer::~Renderer() = default;
+Renderer::~Renderer() {
+  // Nothing current may name an object about to go: a host that saves and
+  // restores GL state around its own drawing (Dear ImGui's backend) would
+  // otherwise restore a deleted program (GL_INVALID_VALUE, left pending).
+  glUseProgram(0);
+  glBindVertexArray(0);
+  glBindFramebuffer(GL_FRAMEBUFFER, 0);
+}
 
 void Renderer::prepare(warp::Solver solver) { impl_->systems(solver); }
 

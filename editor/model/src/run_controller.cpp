@@ -55,7 +55,7 @@ bool RunController::start(const Graph& g, std::vector<std::string> targets, std:
     if (why) *why = "a run is in progress; cancel it first";
     return false;
   }
-  pending_run_ = Job{true, g, std::move(targets)};
+  pending_run_ = Job{true, g, std::move(targets), ++asked_};
   token_ = std::make_unique<CancelToken>();
   last_error_.clear();
   ++generation_;
@@ -81,11 +81,11 @@ bool RunController::wait(std::chrono::milliseconds timeout) {
 
 void RunController::refresh(const Graph& g) {
   std::lock_guard lk(mu_);
-  pending_refresh_ = Job{false, g, {}};
+  pending_refresh_ = Job{false, g, {}, ++asked_};
   cv_.notify_all();
 }
 
-std::map<std::string, NodeView> RunController::states() const {
+std::map<std::string, NodeRunState> RunController::states() const {
   std::lock_guard lk(mu_);
   return states_;
 }
@@ -105,8 +105,10 @@ void RunController::worker() {
   for (;;) {
     cv_.wait(lk, [this] { return stop_ || pending_run_ || pending_refresh_; });
     if (stop_) return;
-    // A run goes first; a refresh asked for meanwhile follows it.
-    Job job = pending_run_ ? std::move(*pending_run_) : std::move(*pending_refresh_);
+    // Jobs go in the order they were asked for: a probe of an older graph
+    // that ran after a run would relabel the run's results stale.
+    const bool run = pending_run_ && (!pending_refresh_ || pending_run_->order < pending_refresh_->order);
+    Job job = run ? std::move(*pending_run_) : std::move(*pending_refresh_);
     if (job.run) pending_run_.reset();
     else pending_refresh_.reset();
     working_ = true;
@@ -125,7 +127,7 @@ void RunController::worker() {
   }
 }
 
-void RunController::set(const std::string& id, NodeView v) {
+void RunController::set(const std::string& id, NodeRunState v) {
   std::lock_guard lk(mu_);
   states_[id] = std::move(v);
   ++generation_;
@@ -134,11 +136,11 @@ void RunController::set(const std::string& id, NodeView v) {
 void RunController::on_event(const RunEvent& e) {
   const NodeStats& s = *e.stats;
   std::lock_guard lk(mu_);
-  NodeView& v = states_[s.node];
+  NodeRunState& v = states_[s.node];
   v.key = s.key;
   switch (e.kind) {
     case RunEvent::Kind::Started:
-      v = NodeView{ViewState::Running, 0, "", 0, s.key, {}};
+      v = NodeRunState{ViewState::Running, 0, "", 0, s.key, {}};
       break;
     case RunEvent::Kind::Progress:
       v.state = ViewState::Running;
@@ -168,7 +170,24 @@ void RunController::do_run(const Job& j) {
   o.cancel = token;
   Executor ex(reg_, cache_);
   try {
-    ex.run(j.graph, o, [this](const RunEvent& e) { on_event(e); });
+    const RunResult r = ex.run(j.graph, o, [this](const RunEvent& e) { on_event(e); });
+    // The run skips the ancestors of cached nodes (it does not need them),
+    // so they get no event; they are in the cache all the same, and their
+    // results must stay reachable (preview, a node's view of its inputs).
+    std::map<std::string, std::string> keys;
+    for (const auto& n : j.graph.nodes) {
+      if (r.find(n.id)) continue;
+      if (keys.empty()) keys = ex.keys(j.graph);
+      const auto k = keys.find(n.id);
+      if (k == keys.end()) continue;
+      if (auto hit = cache_.lookup(n.type, k->second)) {
+        NodeRunState v;
+        v.state = ViewState::Cached;
+        v.key = k->second;
+        for (const auto& [port, a] : *hit) v.outputs[port] = a.dir();
+        set(n.id, std::move(v));
+      }
+    }
   } catch (const std::exception& e) {
     // Invalid graph or locked cache: nothing ran.
     std::lock_guard lk(mu_);
@@ -188,11 +207,11 @@ void RunController::do_refresh(const Job& j) {
     }
   }
   const auto old = states();
-  std::map<std::string, NodeView> fresh;
+  std::map<std::string, NodeRunState> fresh;
   for (const auto& n : g.nodes) {
     auto k = keys.find(n.id);
     if (k == keys.end()) {
-      fresh[n.id] = NodeView{};
+      fresh[n.id] = NodeRunState{};
       continue;
     }
     if (auto o = old.find(n.id); o != old.end() && o->second.key == k->second &&
@@ -202,7 +221,7 @@ void RunController::do_refresh(const Job& j) {
       fresh[n.id] = o->second;
       continue;
     }
-    NodeView v;
+    NodeRunState v;
     v.key = k->second;
     if (auto hit = cache_.lookup(n.type, k->second)) {
       v.state = ViewState::Cached;
@@ -218,7 +237,7 @@ void RunController::do_refresh(const Job& j) {
 }
 
 std::map<std::string, fs::path> linked_input_artifacts(const Graph& g,
-                                                       const std::map<std::string, NodeView>& states,
+                                                       const std::map<std::string, NodeRunState>& states,
                                                        const std::string& node) {
   if (!g.find_node(node)) throw std::runtime_error("no node '" + node + "' in the graph");
   std::map<std::string, fs::path> out;

@@ -1,4 +1,5 @@
 // The renderers on constructed planes with ray-cast ground truth.
+#include "ibrflow/gl/gl.h"
 #include "ibrflow/gl/render_thread.h"
 #include "ibrflow/render_ibr/renderer.h"
 #include "plane_scene.h"
@@ -275,6 +276,32 @@ TEST(Renderer, RejectsMixedImageSizes) {
   });
   EXPECT_NE(msg.find("'big'"), std::string::npos) << msg;
   EXPECT_NE(msg.find("one size"), std::string::npos) << msg;
+}
+
+// A renderer torn down in a host's context leaves nothing current that names
+// its objects, so the host's next state restore raises no GL error and a new
+// renderer builds in the same context (the editor rebuilding its view).
+TEST(Renderer, DestroyedRendererLeavesNoDeletedObjectCurrent) {
+  const auto w = test::fronto_wall();
+  rt().run([&] {
+    {
+      Renderer r(sources(w), {});
+      r.render(test::camera_at("novel", {0.1, 0, 0}), RenderMethod::SWARP);
+    }
+    GLint program = -1, vao = -1, fbo = -1;
+    glGetIntegerv(GL_CURRENT_PROGRAM, &program);
+    glGetIntegerv(GL_VERTEX_ARRAY_BINDING, &vao);
+    glGetIntegerv(GL_DRAW_FRAMEBUFFER_BINDING, &fbo);
+    EXPECT_EQ(program, 0);
+    EXPECT_EQ(vao, 0);
+    EXPECT_EQ(fbo, 0);
+    glUseProgram(static_cast<GLuint>(program));  // what a state restore does
+    EXPECT_EQ(glGetError(), static_cast<GLenum>(GL_NO_ERROR));
+    render_ibr::RenderOptions o;
+    o.views = 3;
+    Renderer again(sources(w), o);
+    EXPECT_NO_THROW(again.render(test::camera_at("novel", {0.1, 0, 0}), RenderMethod::PLAN));
+  });
 }
 
 TEST(Renderer, RepeatedFramesAreIdenticalAndTimed) {

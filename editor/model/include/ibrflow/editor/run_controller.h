@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 enum class ViewState { Stale, Cached, Running, Done, Failed, Skipped, Cancelled };
 std::string_view to_string(ViewState s);
 
-struct NodeView {
+struct NodeRunState {
   ViewState state = ViewState::Stale;
   double progress = 0;       // Running: [0, 1]
   std::string message;       // Running: the node's progress message; else the error
@@ -42,7 +42,7 @@ struct NodeView {
 // std::runtime_error naming the node, the input and the output feeding it
 // when that output has no result yet; unlinked inputs are left out.
 std::map<std::string, fs::path> linked_input_artifacts(const Graph& g,
-                                                       const std::map<std::string, NodeView>& states,
+                                                       const std::map<std::string, NodeRunState>& states,
                                                        const std::string& node);
 
 class RunController {
@@ -65,7 +65,7 @@ class RunController {
   // is kept. While a job runs the latest request waits for it.
   void refresh(const Graph& g);
 
-  std::map<std::string, NodeView> states() const;
+  std::map<std::string, NodeRunState> states() const;
   // Graph-level problem of the last job (invalid graph, locked cache).
   std::string last_error() const;
   // Bumped on every change of states(), so the UI knows when to redraw.
@@ -77,12 +77,13 @@ class RunController {
     bool run = false;
     Graph graph;
     std::vector<std::string> targets;
+    std::uint64_t order = 0;  // when it was asked for
   };
   void worker();
   void do_run(const Job& j);
   void do_refresh(const Job& j);
   void on_event(const RunEvent& e);
-  void set(const std::string& id, NodeView v);
+  void set(const std::string& id, NodeRunState v);
 
   const Registry& reg_;
   Cache cache_;
@@ -92,9 +93,10 @@ class RunController {
   std::optional<Job> pending_run_, pending_refresh_;
   bool working_ = false, stop_ = false;
   std::unique_ptr<CancelToken> token_;
-  std::map<std::string, NodeView> states_;
+  std::map<std::string, NodeRunState> states_;
   std::string last_error_;
   std::uint64_t generation_ = 0;
+  std::uint64_t asked_ = 0;  // jobs asked for (Job::order)
   std::thread thread_;
 };
 

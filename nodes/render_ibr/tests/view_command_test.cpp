@@ -1,6 +1,7 @@
 // `ibrflow view` end to end under a virtual display: the shipped selective
-// graph is computed into a fresh cache, a few scripted frames are drawn in a
-// real GLFW window and the screenshot must show a rendered street.
+// graph is computed into a fresh cache, a few scripted frames of the render
+// node's view (found through the registry) are drawn in a real GLFW window
+// and the screenshot must show a rendered street.
 #include "ibrflow_test/temp_dir.h"
 
 #include <gtest/gtest.h>
@@ -48,11 +49,12 @@ TEST(ViewCommand, ScriptedFramesWriteANonBlankScreenshot) {
   ibrflow::test::TempDir t;
   const std::string png = (t / "view.png").string();
   const Result r = shell(display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "cache").string() +
-                         " --set superpixels=300 --set render.views=3 --frames 4 --method Selective --screenshot " + png);
+                         " --set superpixels=300 --set render.views=3 --frames 4 --mode Selective --switch holes=on --screenshot " + png);
   ASSERT_EQ(r.code, 0) << r.out;
   // The window renders with the node's own params, --set included.
-  EXPECT_NE(r.out.find("options of node 'render': {\"views\":3,"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("Selective per_frame: 4 frames"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("params of node 'render': {"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"views\":3"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("Selective: 4 frames"), std::string::npos) << r.out;
   const cv::Mat img = cv::imread(png, cv::IMREAD_COLOR);
   ASSERT_FALSE(img.empty()) << "no screenshot at " << png;
   EXPECT_EQ(img.cols, 320);
@@ -77,9 +79,26 @@ TEST(ViewCommand, BadArgumentsAreNamed) {
   EXPECT_NE(s.out.find("--screenshot needs --frames"), std::string::npos) << s.out;
 }
 
-TEST(ViewCommand, UnknownRenderNodeIsNamed) {
+TEST(ViewCommand, UnknownNodeOrNodeWithoutAViewIsNamed) {
   ibrflow::test::TempDir t;
   const Result r = shell(kBin + " view " + kGraph + " --cache " + (t / "c").string() + " --node nope --frames 1");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("has no node 'nope'"), std::string::npos) << r.out;
+  const Result s = shell(kBin + " view " + kGraph + " --cache " + (t / "c").string() + " --node street --frames 1");
+  EXPECT_EQ(s.code, 1);
+  EXPECT_NE(s.out.find("node 'street' (ibr.scene.synthetic) of graph"), std::string::npos) << s.out;
+  EXPECT_NE(s.out.find("has no interactive view"), std::string::npos) << s.out;
+}
+
+TEST(ViewCommand, UnknownModeAndSwitchAreNamed) {
+  if (!can_show()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: cannot open a window";
+  ibrflow::test::TempDir t;
+  const std::string base = display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "c").string() +
+                           " --set superpixels=300 --frames 1";
+  const Result m = shell(base + " --mode Nope");
+  EXPECT_EQ(m.code, 1);
+  EXPECT_NE(m.out.find("unknown mode 'Nope'"), std::string::npos) << m.out;
+  const Result s = shell(base + " --switch nope");
+  EXPECT_EQ(s.code, 1);
+  EXPECT_NE(s.out.find("unknown switch 'nope'"), std::string::npos) << s.out;
 }
