@@ -31,6 +31,7 @@ target_link_libraries(ibrflow_core
 
 add_subdirectory(cli)
 add_subdirectory(gl)
+add_subdirectory(view)
 if(IBRFLOW_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
