@@ -7,7 +7,7 @@ PACKAGES=(
   # toolchain
   g++ cmake ninja-build pkg-config git
   # libraries (see docs/ARCHITECTURE.md for who uses what)
-  libeigen3-dev libopencv-dev libopencv-contrib-dev libcgal-dev libopenmesh-dev
+  libeigen3-dev libopencv-dev libopencv-videoio-dev libopencv-contrib-dev libcgal-dev libopenmesh-dev
   libceres-dev libimgui-dev libglfw3-dev libtbb-dev nlohmann-json3-dev
   libassimp-dev libspdlog-dev libcli11-dev libegl-dev libgl1-mesa-dri libgl-dev
   libmaxflow-dev libstb-dev

@@ -8,8 +8,22 @@ namespace {
 
 using P = NodeParams;
 
-ParamTable<P> make_table(RenderMethod method) {
+bool is_selective(RenderMethod m) { return m == RenderMethod::Selective; }
+bool is_ulr(RenderMethod m) { return m == RenderMethod::ULR; }
+
+// One method's params, or (nullopt) the union of every method's without the
+// timing ones, each method-specific param enabled_if the `method` param of
+// ibr.render.path names a method it applies to.
+ParamTable<P> make_table(std::optional<RenderMethod> method) {
+  const auto applies = [&](bool (*pred)(RenderMethod)) { return !method || pred(*method); };
   ParamTable<P> t;
+  const auto only_for = [&](bool (*pred)(RenderMethod)) {
+    if (method) return;
+    std::vector<json> names;
+    for (RenderMethod m : kRenderMethods)
+      if (pred(m)) names.emplace_back(std::string(to_string(m)));
+    t.enabled_if("method", std::move(names));
+  };
   t.number("views", [](P& p) -> int& { return p.options.views; }, 1, 16, "views",
            "source views blended per frame (k nearest)")
       .number("expand_px", [](P& p) -> double& { return p.options.warp.expand_px; }, 0.0, 8.0, "px",
@@ -30,29 +44,39 @@ ParamTable<P> make_table(RenderMethod method) {
               "(0: the plain front-most layer; ULR ignores it)")
       .flag("hole_fill", [](P& p) -> bool& { return p.options.hole_fill; },
             "fill uncovered pixels by a GPU membrane (Poisson) solve");
-  if (uses_solver(method))
+  if (applies(uses_solver)) {
     t.choice("solver", &P::solver, {{"per_frame", warp::Solver::PerFrame}, {"prefactored", warp::Solver::Prefactored}},
              "SWARP least squares: per_frame assembles and factors every superpixel's system "
              "each frame (the paper, and so the thesis' SWARP-vs-Selective comparison); "
              "prefactored factors once and only back-substitutes per frame")
-        .group("SWARP")
-        .number("grid", [](P& p) -> int& { return p.options.warp.grid; }, 2, 16, "vertices per side",
-                "SWARP mesh resolution")
-        .group("SWARP")
-        .number("shape_weight", [](P& p) -> double& { return p.options.warp.shape_weight; }, 0.0, 1e6,
-                "weight", "lambda_s of the shape-preserving term")
-        .group("SWARP")
-        .number("synthetic_weight", [](P& p) -> double& { return p.options.warp.synthetic_weight; }, 0.0,
-                1.0, "weight", "weight of synthesized samples in the SWARP re-projection term")
         .group("SWARP");
-  if (method == RenderMethod::Selective)
+    only_for(uses_solver);
+    t.number("grid", [](P& p) -> int& { return p.options.warp.grid; }, 2, 16, "vertices per side",
+             "SWARP mesh resolution")
+        .group("SWARP");
+    only_for(uses_solver);
+    t.number("shape_weight", [](P& p) -> double& { return p.options.warp.shape_weight; }, 0.0, 1e6,
+             "weight", "lambda_s of the shape-preserving term")
+        .group("SWARP");
+    only_for(uses_solver);
+    t.number("synthetic_weight", [](P& p) -> double& { return p.options.warp.synthetic_weight; }, 0.0,
+             1.0, "weight", "weight of synthesized samples in the SWARP re-projection term")
+        .group("SWARP");
+    only_for(uses_solver);
+  }
+  if (applies(is_selective)) {
     t.flag("use_probability", [](P& p) -> bool& { return p.options.use_probability; },
            "scale each superpixel's blend weight by its label probability (Eq. 3.18)");
-  if (method == RenderMethod::ULR)
+    only_for(is_selective);
+  }
+  if (applies(is_ulr)) {
     t.choice("proxy", [](P& p) -> Proxy& { return p.options.proxy; },
              {{"mesh", Proxy::Mesh}, {"superpixels", Proxy::Superpixels}},
              "ULR geometry: the scene mesh (superpixels when the scene has none) or the "
              "chosen views' fronto-parallel superpixels");
+    only_for(is_ulr);
+  }
+  if (!method) return t;
   t.number("timing_frames", &P::timing_frames, 0, 100000, "frames",
            "measured renders per camera for the median/p95 frame time; 0 renders each once")
       .group("timing")
@@ -60,9 +84,6 @@ ParamTable<P> make_table(RenderMethod method) {
       .group("timing");
   return t;
 }
-
-constexpr std::array kMethods = {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP,
-                                 RenderMethod::Selective, RenderMethod::ULR};
 
 }  // namespace
 
@@ -73,16 +94,21 @@ std::string type_id(RenderMethod m) {
 }
 
 std::optional<RenderMethod> method_of_type(std::string_view type) {
-  for (RenderMethod m : kMethods)
+  for (RenderMethod m : kRenderMethods)
     if (type == type_id(m)) return m;
   return std::nullopt;
 }
 
 const ParamTable<NodeParams>& node_param_table(RenderMethod m) {
-  static const std::array<ParamTable<NodeParams>, kMethods.size()> tables = {
-      make_table(kMethods[0]), make_table(kMethods[1]), make_table(kMethods[2]), make_table(kMethods[3]),
-      make_table(kMethods[4])};
+  static const std::array<ParamTable<NodeParams>, kRenderMethods.size()> tables = {
+      make_table(kRenderMethods[0]), make_table(kRenderMethods[1]), make_table(kRenderMethods[2]), make_table(kRenderMethods[3]),
+      make_table(kRenderMethods[4])};
   return tables[static_cast<std::size_t>(m)];
+}
+
+const ParamTable<NodeParams>& path_param_table() {
+  static const ParamTable<NodeParams> table = make_table(std::nullopt);
+  return table;
 }
 
 NodeParams node_params(RenderMethod m, const json& params) {

@@ -45,6 +45,19 @@ Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
                              progress);
 }
 
+std::optional<StreetSpec> street_spec_of(const data::Scene& scene) {
+  const json& info = scene.extra.contains("synthetic") ? scene.extra.at("synthetic") : json();
+  if (!info.is_object() || info.value("generator", "") != "ibr.scene.synthetic" || scene.cameras.empty())
+    return std::nullopt;
+  StreetSpec s;  // texture_scale stays 0, as the node has it: picked from the size
+  s.seed = info.at("seed").get<std::uint32_t>();
+  s.views = info.at("views").get<int>();
+  s.heldout_every = info.at("heldout_every").get<int>();
+  s.width = scene.cameras.front().width;
+  s.height = scene.cameras.front().height;
+  return s;
+}
+
 Generated generate_from_model(SceneModel model, std::vector<PathView> path, const MvsParams& mp, bool with_mesh,
                               const std::string& node, const std::string& source, const json& info,
                               const std::function<void(double, const std::string&)>& progress) {

@@ -2,16 +2,10 @@
 // ibr.scene.synthetic -> slic -> depth samples -> synthesis -> planes -> render.
 #include "ibrflow/data/labels.h"
 #include "ibrflow/data/renders.h"
-#include "ibrflow/depth_samples/nodes.h"
-#include "ibrflow/depth_synthesis/nodes.h"
-#include "ibrflow/planes/nodes.h"
 #include "ibrflow/render_ibr/node_params.h"
-#include "ibrflow/render_ibr/nodes.h"
-#include "ibrflow/segment_slic/nodes.h"
-#include "ibrflow/synthetic/nodes.h"
 
-#include "ibrflow_test/runtime.h"
 #include "preprocess_source.h"
+#include "render_chain.h"
 
 #include <gtest/gtest.h>
 
@@ -26,34 +20,11 @@ const char* const kTypes[] = {"ibr.render.fplan", "ibr.render.plan", "ibr.render
 
 class RenderNodes : public ::testing::Test {
  protected:
-  void SetUp() override {
-    register_scene_synthetic_nodes(rt.registry());
-    register_segment_slic_nodes(rt.registry());
-    register_depth_samples_nodes(rt.registry());
-    register_depth_synthesis_nodes(rt.registry());
-    register_planes_nodes(rt.registry());
-    register_render_ibr_nodes(rt.registry());
-  }
+  void SetUp() override { test::register_render_chain(rt.registry()); }
 
   Graph chain(const std::string& type, json params) {
-    Graph g;
-    g.id = "test";
-    g.base_dir = rt.dir();
-    g.nodes = {node("scene", "ibr.scene.synthetic",
-                    {{"views", 10}, {"heldout_every", 5}, {"width", 128}, {"height", 96}}),
-               node("slic", "ibr.segment.slic", {{"count", 80}}),
-               node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
-               node("syn", "ibr.depth.synthesis"), node("planes", "ibr.geometry.planes"),
-               node("render", type, std::move(params))};
-    for (const char* l :
-         {"scene.scene -> slic.scene", "scene.scene -> samples.scene",
-          "slic.superpixels -> samples.superpixels", "scene.scene -> syn.scene",
-          "slic.superpixels -> syn.superpixels", "samples.depth_samples -> syn.depth_samples",
-          "scene.scene -> planes.scene", "slic.superpixels -> planes.superpixels",
-          "syn.depth_samples -> planes.depth_samples", "scene.scene -> render.scene",
-          "scene.heldout -> render.cameras", "slic.superpixels -> render.superpixels",
-          "syn.depth_samples -> render.depth_samples", "planes.planes -> render.planes"})
-      g.links.push_back(link(l));
+    Graph g = test::render_chain(rt.dir());
+    test::add_renderer(g, "render", type, std::move(params), "heldout");
     return g;
   }
 

@@ -6,6 +6,7 @@
 #include "ibrflow/param_table.h"
 #include "ibrflow/render_ibr/renderer.h"
 
+#include <array>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -19,6 +20,9 @@ struct NodeParams {
   int warmup = 3;          // unmeasured renders per camera before timing
 };
 
+inline constexpr std::array kRenderMethods = {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP,
+                                              RenderMethod::Selective, RenderMethod::ULR};
+
 // "ibr.render.fplan" ... "ibr.render.ulr".
 std::string type_id(RenderMethod m);
 // The method of a render node type id; nullopt for any other type.
@@ -26,6 +30,11 @@ std::optional<RenderMethod> method_of_type(std::string_view type);
 
 // Every param of the method's node type, in declaration order.
 const ParamTable<NodeParams>& node_param_table(RenderMethod m);
+// ibr.render.path's render params: every method's (each named once, as in
+// node_param_table), the method-specific ones enabled_if its `method` param
+// names their method; no timing params (a path frame is rendered once).
+// node_params(m, params) reads a method's options from its params.
+const ParamTable<NodeParams>& path_param_table();
 // A render node's resolved params as options; throws std::invalid_argument
 // naming a bad value.
 NodeParams node_params(RenderMethod m, const json& params);

@@ -8,6 +8,7 @@
 #include "ibrflow/synthetic/street.h"
 
 #include <functional>
+#include <optional>
 #include <string>
 
 namespace ibrflow::synthetic {
@@ -36,6 +37,12 @@ Generated generate(const StreetSpec& spec, const MvsParams& mvs, bool with_mesh,
 Generated generate_from_model(SceneModel model, std::vector<PathView> path, const MvsParams& mvs, bool with_mesh,
                               const std::string& node, const std::string& source, const json& info,
                               const std::function<void(double, const std::string&)>& progress = {});
+
+// The street a scene written by ibr.scene.synthetic shows, from its
+// extra.synthetic block (seed, views, heldout_every) and its cameras' size,
+// so that build_street gives the same model and its truth can be rendered at
+// any camera (fly-throughs); nullopt for scenes of any other origin.
+std::optional<StreetSpec> street_spec_of(const data::Scene& scene);
 
 // scene:   Scene folder form + mvs_points.npy (int32 [N, 3]: material, outlier
 //          0/1, reference view) + mesh_materials.npy (uint8 [F]) with the mesh

@@ -1,0 +1,161 @@
+#include "node_session.h"
+
+#include "ibrflow/render_ibr/sources.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace ibrflow::render_ibr::detail {
+namespace {
+
+json options_json(const RenderOptions& o, RenderMethod m) {
+  json j = {{"views", o.views},           {"expand_px", o.warp.expand_px},
+            {"ring_weight", o.ring_weight}, {"synthetic_blend", o.synthetic_blend},
+            {"depth_epsilon", o.depth_epsilon}, {"front_trust", o.front_trust},
+            {"hole_fill", o.hole_fill}};
+  if (uses_solver(m)) {
+    j["grid"] = o.warp.grid;
+    j["shape_weight"] = o.warp.shape_weight;
+    j["synthetic_weight"] = o.warp.synthetic_weight;
+  }
+  if (m == RenderMethod::Selective) j["use_probability"] = o.use_probability;
+  return j;
+}
+
+}  // namespace
+
+NodeParams params_of(const NodeContext& ctx, const ParamTable<NodeParams>& table) {
+  try {
+    NodeParams p = table.read(ctx.params());
+    check_options(p.options);
+    return p;
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
+}
+
+std::vector<SourceInput> read_node_sources(NodeContext& ctx, RenderMethod method) {
+  SourceArtifacts in;
+  in.scene = &ctx.input("scene");
+  in.superpixels = &ctx.input("superpixels");
+  in.depth_samples = &ctx.input("depth_samples");
+  in.planes = &ctx.input("planes");
+  if (method == RenderMethod::Selective) {
+    if (!ctx.has_input("labels"))
+      throw NodeError("input 'labels' is required by " + type_id(method) +
+                      ": link the labelling node's labels output");
+    in.labels = &ctx.input("labels");
+  }
+  try {
+    return read_sources(in, [&] { ctx.check_cancel(); });
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double pos = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(pos);
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (pos - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+double mean(const std::vector<double>& v) {
+  return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
+}
+
+NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params,
+                           const data::Scene& scene)
+    : rt_(gl::RenderThread::shared()) {
+  std::vector<SourceInput> sources = read_node_sources(ctx, method);
+  ctx.progress(0.05, "read " + std::to_string(sources.size()) + " source views");
+  const data::TriMesh* mesh = scene.mesh ? &*scene.mesh : nullptr;
+  try {
+    run([&] {
+      r_ = std::make_unique<Renderer>(std::move(sources), params.options, mesh);
+      if (uses_solver(method)) r_->prepare(params.solver);
+    });
+  } catch (...) {
+    if (r_) rt_.run([&] { r_.reset(); });  // the renderer dies on the render thread whatever happens
+    throw;
+  }
+}
+
+NodeRenderer::~NodeRenderer() {
+  if (r_) rt_.run([&] { r_.reset(); });
+}
+
+void NodeRenderer::run(const std::function<void()>& fn) {
+  try {
+    rt_.run(fn);
+  } catch (const gl::GlError& e) {
+    throw NodeError(std::string("OpenGL: ") + e.what());
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
+}
+
+std::mutex& NodeRenderer::timing_alone() {
+  static std::mutex m;
+  return m;
+}
+
+TimedFrame render_timed(NodeRenderer& nr, const data::Camera& camera, RenderMethod method, warp::Solver solver,
+                        int warmup, int repeats) {
+  TimedFrame out;
+  data::RenderedFrame& f = out.frame;
+  nr.run([&] {
+    Renderer& r = nr.renderer();
+    for (int w = 0; w < warmup; ++w) r.render(camera, method, solver);
+    for (int t = 0; t < std::max(1, repeats); ++t) {
+      out.last = r.render(camera, method, solver);
+      out.frame_ms.push_back(out.last.frame_ms);
+      out.cpu_ms.push_back(out.last.cpu_ms);
+      out.gpu_ms.push_back(out.last.gpu_ms);
+    }
+    Frame fr = r.read();
+    f.image = fr.image;
+    f.coverage = fr.coverage;
+    for (int v : out.last.views) f.source_views.push_back(r.source_camera(v).name);
+  });
+  f.name = camera.name;
+  f.camera = camera;
+  f.frame_ms = percentile(out.frame_ms, 0.5);
+  return out;
+}
+
+void RenderTally::add(const TimedFrame& f) {
+  frame_ms.insert(frame_ms.end(), f.frame_ms.begin(), f.frame_ms.end());
+  cpu_ms.insert(cpu_ms.end(), f.cpu_ms.begin(), f.cpu_ms.end());
+  gpu_ms.insert(gpu_ms.end(), f.gpu_ms.begin(), f.gpu_ms.end());
+  patches += f.last.patches;
+  skipped += f.last.skipped;
+  for (std::size_t k = 0; k < by_method.size(); ++k) by_method[k] += f.last.by_method[k];
+}
+
+data::RenderTiming RenderTally::timing(int warmup) const {
+  data::RenderTiming t;
+  t.frames = static_cast<int>(frame_ms.size());
+  t.warmup = warmup;
+  t.frame_ms_median = percentile(frame_ms, 0.5);
+  t.frame_ms_p95 = percentile(frame_ms, 0.95);
+  t.frame_ms_mean = mean(frame_ms);
+  t.cpu_ms_median = percentile(cpu_ms, 0.5);
+  t.gpu_ms_median = percentile(gpu_ms, 0.5);
+  return t;
+}
+
+json RenderTally::extra(NodeRenderer& nr, const RenderOptions& o, RenderMethod m) const {
+  json e = {{"renderer", nr.thread().info().gl_renderer},
+            {"options", options_json(o, m)},
+            {"patches", patches},
+            {"skipped", skipped},
+            {"patches_by_method", {{"FPLAN", by_method[0]}, {"PLAN", by_method[1]}, {"SWARP", by_method[2]}}}};
+  if (m == RenderMethod::ULR)
+    e["proxy"] = nr.renderer().has_mesh() && o.proxy == Proxy::Mesh ? "mesh" : "superpixels";
+  return e;
+}
+
+}  // namespace ibrflow::render_ibr::detail
