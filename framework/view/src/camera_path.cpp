@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
 namespace ibrflow::view {
@@ -17,9 +18,11 @@ using RowMajor3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 using Vec3 = Eigen::Vector3d;
 
 // Below this, R is taken as a rotation (numerical drift of composed
-// rotations); between it and kRepairTolerance a file's R is round-off of a
-// printed rotation and is re-orthonormalised; beyond, refused.
-constexpr double kRotationTolerance = 1e-6;
+// rotations; it admits every camera data::check_scene admits, whose
+// Frobenius test bounds the largest entry by 1e-6 sqrt(3)); between it and
+// kRepairTolerance a file's R is round-off of a printed rotation and is
+// re-orthonormalised; beyond, refused.
+constexpr double kRotationTolerance = 2e-6;
 constexpr double kRepairTolerance = 1e-3;
 
 RowMajor3 rotation_of(const ViewCamera& c) { return Eigen::Map<const RowMajor3>(c.R.data()); }

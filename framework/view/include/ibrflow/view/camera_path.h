@@ -32,7 +32,7 @@ struct CameraPath {
 
 // Throws std::invalid_argument "<source>: keyframes[i].<field>: <problem>"
 // for an empty path, times not finite, negative or not strictly increasing,
-// a bad size or focal length, or an R that is no rotation (tolerance 1e-6).
+// a bad size or focal length, or an R that is no rotation (tolerance 2e-6).
 void check_camera_path(const CameraPath& path, const std::string& source = "camera path");
 
 // The camera at `time` (clamped to the keys' span): centres on a centripetal
