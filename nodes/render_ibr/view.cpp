@@ -19,10 +19,18 @@ constexpr RenderMethod kModes[] = {RenderMethod::FPLAN, RenderMethod::PLAN, Rend
 class RenderView final : public NodeView {
  public:
   explicit RenderView(const ViewRequest& r) {
-    const auto method = method_of_type(r.type);
-    if (!method) throw std::runtime_error("node '" + r.node + "' (" + r.type + ") is not an ibr.render.* node");
+    // A render node's method is its type's; the path node names one.
+    auto method = method_of_type(r.type);
+    if (!method && r.type == "ibr.render.path" && r.params.contains("method") && r.params["method"].is_string())
+      method = render_method_from_string(r.params["method"].get<std::string>());
+    if (!method) throw std::runtime_error("node '" + r.node + "' (" + r.type + ") names no render method");
     try {
-      params_ = node_params(*method, r.params);
+      if (method_of_type(r.type)) {
+        params_ = node_params(*method, r.params);
+      } else {
+        params_ = path_param_table().read(r.params);
+        check_options(params_.options);
+      }
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("node '" + r.node + "': " + e.what());
     }
@@ -38,6 +46,8 @@ class RenderView final : public NodeView {
     const SourceArtifacts in{port("scene"), port("superpixels"), port("depth_samples"), port("planes"),
                              port("labels")};
     have_labels_ = in.labels != nullptr;
+    if (method_ == RenderMethod::Selective && !have_labels_)
+      throw std::runtime_error("node '" + r.node + "': Selective needs its 'labels' input linked");
     try {
       sources_ = read_sources(in);
     } catch (const std::invalid_argument& e) {

@@ -102,3 +102,16 @@ TEST(ViewCommand, UnknownModeAndSwitchAreNamed) {
   EXPECT_EQ(s.code, 1);
   EXPECT_NE(s.out.find("unknown switch 'nope'"), std::string::npos) << s.out;
 }
+
+// ibr.render.path registers the same view, in the method its params name.
+TEST(ViewCommand, ThePathNodeShowsItsMethodWithItsParams) {
+  if (!can_show()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: cannot open a window";
+  ibrflow::test::TempDir t;
+  const std::string graph = std::string(IBRFLOW_SOURCE_DIR) + "/graphs/fly_through.json";
+  const Result r = shell(display_prefix() + kBin + " view " + graph + " --cache " + (t / "c").string() +
+                         " --set superpixels=150 --set fly.method=PLAN --set fly.views=2 --frames 2");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("params of node 'fly': {"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"views\":2"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("PLAN: 2 frames"), std::string::npos) << r.out;
+}

@@ -1,5 +1,5 @@
-// The interactive view of the ibr.render.* nodes (ibrflow/view.h): the
-// node's own renderer with its params, in any mode (FPLAN, PLAN, SWARP,
+// The interactive view of the ibr.render.* nodes, ibr.render.path included
+// (ibrflow/view.h): the node's own renderer with its params, in any mode (FPLAN, PLAN, SWARP,
 // Selective when labels are linked, ULR), with switches for the SWARP solver,
 // hole filling and the label overlay (thesis Fig. 3.9).
 #pragma once
