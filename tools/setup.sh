@@ -15,6 +15,8 @@ PACKAGES=(
   colmap
   # tests, benchmarks, fuzzing, headless windows
   libbenchmark-dev libgtest-dev libgmock-dev clang libclang-rt-14-dev xvfb xauth
+  # the format check of .ci/run (tools/format.sh)
+  clang-format
   # shared compile cache for developers working in several build folders (optional)
   ccache
 )

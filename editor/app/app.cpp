@@ -332,15 +332,14 @@ void App::frame() {
   ImGui::PushStyleVar(ImGuiStyleVar_WindowRounding, 0.0f);
   ImGui::PushStyleVar(ImGuiStyleVar_WindowPadding, ImVec2(4, 4));
   ImGui::Begin("ibrflow-editor", nullptr,
-               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_MenuBar |
-                   ImGuiWindowFlags_NoBringToFrontOnFocus | ImGuiWindowFlags_NoSavedSettings);
+               ImGuiWindowFlags_NoDecoration | ImGuiWindowFlags_MenuBar | ImGuiWindowFlags_NoBringToFrontOnFocus |
+                   ImGuiWindowFlags_NoSavedSettings);
   ImGui::PopStyleVar(2);
   draw_menu();
   const float status_h = ImGui::GetFrameHeightWithSpacing();
   const ImVec2 avail = ImGui::GetContentRegionAvail();
   ImGui::BeginChild("canvas", ImVec2(avail.x - kInspectorWidth, avail.y - status_h), true,
-                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse |
-                        ImGuiWindowFlags_NoMove);
+                    ImGuiWindowFlags_NoScrollbar | ImGuiWindowFlags_NoScrollWithMouse | ImGuiWindowFlags_NoMove);
   draw_canvas(*this);
   ImGui::EndChild();
   ImGui::SameLine();
@@ -416,8 +415,8 @@ void App::draw_menu() {
 }
 
 void App::draw_status() {
-  std::string left = (doc_.file().empty() ? std::string("untitled") : doc_.file().string()) +
-                     (doc_.dirty() ? " *" : "");
+  std::string left =
+      (doc_.file().empty() ? std::string("untitled") : doc_.file().string()) + (doc_.dirty() ? " *" : "");
   if (runs_->busy()) left += "  |  running...";
   if (const std::string e = runs_->last_error(); !e.empty()) left += "  |  run error: " + e.substr(0, e.find('\n'));
   ImGui::TextUnformatted(left.c_str());

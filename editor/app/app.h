@@ -26,7 +26,7 @@ class CanvasCache;
 struct AppOptions {
   fs::path cache_dir;
   int jobs = 0;
-  bool interactive = true;  // prompts, recent files, autosave recovery
+  bool interactive = true;   // prompts, recent files, autosave recovery
   bool canvas_cache = true;  // draw the canvas into a texture, redraw on change
 };
 
@@ -67,7 +67,7 @@ class App {
   void new_graph();
   void open(const fs::path& file);
   void open_or_throw(const fs::path& file);
-  bool save();                  // false: no file yet (asks for one) or failed
+  bool save();  // false: no file yet (asks for one) or failed
   void save_as_or_throw(const fs::path& file);
   void run(std::vector<std::string> targets = {});
   // Runs `g` (the document's graph, or a variant of it) without validating

@@ -113,9 +113,12 @@ std::string state_text(const NodeRunState& s) {
     case ViewState::Done:
       std::snprintf(buf, sizeof buf, "done in %.2f s", s.wall_s);
       return buf;
-    case ViewState::Failed: return "failed: " + s.message;
-    case ViewState::Skipped: return "skipped: " + s.message;
-    default: return std::string(to_string(s.state));
+    case ViewState::Failed:
+      return "failed: " + s.message;
+    case ViewState::Skipped:
+      return "skipped: " + s.message;
+    default:
+      return std::string(to_string(s.state));
   }
 }
 
@@ -135,9 +138,9 @@ class CanvasPass {
     v.size = ImGui::GetContentRegionAvail();
     layout_missing(app_);
     if (v.fit_request && v.size.x > 50) fit_view(app_);
-    ImGui::InvisibleButton("canvas_bg", v.size,
-                           ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight |
-                               ImGuiButtonFlags_MouseButtonMiddle);
+    ImGui::InvisibleButton(
+        "canvas_bg", v.size,
+        ImGuiButtonFlags_MouseButtonLeft | ImGuiButtonFlags_MouseButtonRight | ImGuiButtonFlags_MouseButtonMiddle);
     hovered_ = ImGui::IsItemHovered();
     v.rects.clear();
     for (const auto& n : app_.doc().graph().nodes) measure(n);
@@ -232,7 +235,8 @@ class CanvasPass {
 
   const char* pin_hint(const PinRef& p) const {
     if (!p.output) return "";
-    return app_.has_view(p.node) ? "\nclick: preview this output and open the node's view" : "\nclick: preview this output";
+    return app_.has_view(p.node) ? "\nclick: preview this output and open the node's view"
+                                 : "\nclick: preview this output";
   }
 
   std::optional<DataType> pin_type(const PinRef& p) const {
@@ -265,12 +269,11 @@ class CanvasPass {
     dl->AddRectFilled(r.min, r.title_max, t ? theme::category_colour(t->category) : theme::kBad, round,
                       ImDrawFlags_RoundCornersTop);
     const ImVec4 clip(r.min.x, r.min.y, r.max.x - 4 * z, r.max.y);
-    const std::string title =
-        z >= kDetailZoom ? n.id + "  " + (t && !t->label.empty() ? t->label : n.type) : n.id;
+    const std::string title = z >= kDetailZoom ? n.id + "  " + (t && !t->label.empty() ? t->label : n.type) : n.id;
     dl->AddText(font, fs, ImVec2(r.min.x + 6 * z, r.min.y + (kTitleH * z - fs) * 0.5f), theme::kTitleText,
                 title.c_str(), nullptr, 0, &clip);
-    dl->AddRect(r.min, r.max, selected ? theme::kSelected : (hit.node == n.id ? theme::kHover : theme::kBorder),
-                round, 0, selected ? 2.5f : 1.0f);
+    dl->AddRect(r.min, r.max, selected ? theme::kSelected : (hit.node == n.id ? theme::kHover : theme::kBorder), round,
+                0, selected ? 2.5f : 1.0f);
     if (t) draw_pins(dl, n, *t, font, fs, clip);
     draw_state(dl, n, r, font, fs, clip);
   }
@@ -283,8 +286,10 @@ class CanvasPass {
       const bool hov = app_.hovered_pin && *app_.hovered_pin == PinRef{n.id, s.name, out};
       const ImU32 col = theme::type_colour(s.type);
       const int seg = z >= kDetailZoom ? 12 : 6;
-      if (s.multi) dl->AddRectFilled(ImVec2(c.x - kPinR * z, c.y - kPinR * z), ImVec2(c.x + kPinR * z, c.y + kPinR * z), col);
-      else dl->AddCircleFilled(c, kPinR * z * (hov ? 1.4f : 1.0f), col, seg);
+      if (s.multi)
+        dl->AddRectFilled(ImVec2(c.x - kPinR * z, c.y - kPinR * z), ImVec2(c.x + kPinR * z, c.y + kPinR * z), col);
+      else
+        dl->AddCircleFilled(c, kPinR * z * (hov ? 1.4f : 1.0f), col, seg);
       if (!out && s.required) dl->AddCircle(c, (kPinR + 2) * z, theme::kTitleText, seg, 1.0f);
       if (z < kDetailZoom) return;
       const std::string label = s.name;
@@ -376,8 +381,8 @@ class CanvasPass {
       const NodeType* t = app_.registry().find(app_.doc().graph().find_node(hit.pin->node)->type);
       const PortSpec* s = hit.pin->output ? t->find_output(hit.pin->port) : t->find_input(hit.pin->port);
       ImGui::SetTooltip("%s.%s : %s%s\n%s%s", hit.pin->node.c_str(), s->name.c_str(),
-                        std::string(to_string(*ty)).c_str(), s->multi ? " (several links)" : "",
-                        s->doc.c_str(), pin_hint(*hit.pin));
+                        std::string(to_string(*ty)).c_str(), s->multi ? " (several links)" : "", s->doc.c_str(),
+                        pin_hint(*hit.pin));
     }
   }
 
@@ -385,7 +390,8 @@ class CanvasPass {
     CanvasView& v = app_.view();
     const Vec2 c = g_.to_canvas(m);
     v.zoom = std::clamp(v.zoom * std::pow(1.12f, wheel), 0.2f, 2.5f);
-    v.pan = {(m.x - v.origin.x) / v.zoom - static_cast<float>(c.x), (m.y - v.origin.y) / v.zoom - static_cast<float>(c.y)};
+    v.pan = {(m.x - v.origin.x) / v.zoom - static_cast<float>(c.x),
+             (m.y - v.origin.y) / v.zoom - static_cast<float>(c.y)};
   }
 
   void press_left(const Hit& hit, ImVec2 m) {
@@ -413,8 +419,10 @@ class CanvasPass {
       const bool ctrl = ImGui::GetIO().KeyCtrl || ImGui::GetIO().KeyShift;
       std::set<std::string> sel = doc.selection();
       if (ctrl) {
-        if (sel.count(hit.node)) sel.erase(hit.node);
-        else sel.insert(hit.node);
+        if (sel.count(hit.node))
+          sel.erase(hit.node);
+        else
+          sel.insert(hit.node);
         doc.select(sel);
       } else if (!sel.count(hit.node)) {
         doc.select({hit.node});
@@ -445,19 +453,24 @@ class CanvasPass {
         app_.hover_check = app_.doc().check_link(*l);
       }
       col = app_.hover_check->ok ? theme::kGood : theme::kBad;
-      if (!app_.hover_check->ok) ImGui::SetTooltip("refused: %s", app_.hover_check->reason.c_str());
+      if (!app_.hover_check->ok)
+        ImGui::SetTooltip("refused: %s", app_.hover_check->reason.c_str());
       else if (app_.hover_check->replaces)
         ImGui::SetTooltip("replaces %s", to_string(*app_.hover_check->replaces).c_str());
     }
-    if (d.from.output) draw_link_curve(dl, *from, m, col, app_.view().zoom);
-    else draw_link_curve(dl, m, *from, col, app_.view().zoom);
+    if (d.from.output)
+      draw_link_curve(dl, *from, m, col, app_.view().zoom);
+    else
+      draw_link_curve(dl, m, *from, col, app_.view().zoom);
   }
 
   void release_left(const Hit& hit, ImVec2 m) {
     App::Drag d = std::exchange(app_.drag, App::Drag{});
     Document& doc = app_.doc();
     switch (d.kind) {
-      case App::Drag::Kind::Nodes: doc.close_merge(); break;
+      case App::Drag::Kind::Nodes:
+        doc.close_merge();
+        break;
       case App::Drag::Kind::Link: {
         if (hit.pin && *hit.pin == d.from && d.from.output && dist2(m, d.start) < 16) {
           app_.preview(d.from);
@@ -488,7 +501,8 @@ class CanvasPass {
         doc.select(sel, add);
         break;
       }
-      default: break;
+      default:
+        break;
     }
   }
 
@@ -524,27 +538,41 @@ void handle_keys(App& app) {
   if (io.WantTextInput) return;
   const bool ctrl = io.KeyCtrl;
   auto pressed = [](int key) { return ImGui::IsKeyPressed(key, false); };
-  if (ctrl && pressed(GLFW_KEY_Z)) io.KeyShift ? app.redo() : app.undo();
-  else if (ctrl && pressed(GLFW_KEY_Y)) app.redo();
-  else if (ctrl && pressed(GLFW_KEY_C)) app.copy_selection();
+  if (ctrl && pressed(GLFW_KEY_Z))
+    io.KeyShift ? app.redo() : app.undo();
+  else if (ctrl && pressed(GLFW_KEY_Y))
+    app.redo();
+  else if (ctrl && pressed(GLFW_KEY_C))
+    app.copy_selection();
   else if (ctrl && pressed(GLFW_KEY_X)) {
     app.copy_selection();
     app.delete_selection();
-  } else if (ctrl && pressed(GLFW_KEY_V)) app.paste();
-  else if (ctrl && pressed(GLFW_KEY_D)) app.duplicate_selection();
-  else if (ctrl && pressed(GLFW_KEY_A)) app.select_all();
-  else if (ctrl && pressed(GLFW_KEY_S)) app.save();
-  else if (ctrl && pressed(GLFW_KEY_N)) app.new_graph();
-  else if (ctrl && pressed(GLFW_KEY_Q)) app.request_quit();
-  else if (pressed(GLFW_KEY_DELETE) || pressed(GLFW_KEY_BACKSPACE)) app.delete_selection();
+  } else if (ctrl && pressed(GLFW_KEY_V))
+    app.paste();
+  else if (ctrl && pressed(GLFW_KEY_D))
+    app.duplicate_selection();
+  else if (ctrl && pressed(GLFW_KEY_A))
+    app.select_all();
+  else if (ctrl && pressed(GLFW_KEY_S))
+    app.save();
+  else if (ctrl && pressed(GLFW_KEY_N))
+    app.new_graph();
+  else if (ctrl && pressed(GLFW_KEY_Q))
+    app.request_quit();
+  else if (pressed(GLFW_KEY_DELETE) || pressed(GLFW_KEY_BACKSPACE))
+    app.delete_selection();
   else if (pressed(GLFW_KEY_SPACE)) {
     const CanvasView& v = app.view();
-    app.open_palette({(io.MousePos.x - v.origin.x) / v.zoom - v.pan.x, (io.MousePos.y - v.origin.y) / v.zoom - v.pan.y});
-  } else if (pressed(GLFW_KEY_F)) app.view().fit_request = true;
-  else if (pressed(GLFW_KEY_F5) && !app.runs().busy()) app.run();
+    app.open_palette(
+        {(io.MousePos.x - v.origin.x) / v.zoom - v.pan.x, (io.MousePos.y - v.origin.y) / v.zoom - v.pan.y});
+  } else if (pressed(GLFW_KEY_F))
+    app.view().fit_request = true;
+  else if (pressed(GLFW_KEY_F5) && !app.runs().busy())
+    app.run();
   else if (pressed(GLFW_KEY_F6) && !app.runs().busy() && app.doc().selection().size() == 1)
     app.run({*app.doc().selection().begin()});
-  else if (pressed(GLFW_KEY_ESCAPE) && app.runs().busy()) app.cancel_run();
+  else if (pressed(GLFW_KEY_ESCAPE) && app.runs().busy())
+    app.cancel_run();
 }
 
 }  // namespace

@@ -30,8 +30,10 @@ std::optional<Edit> text_widget(const char* id, const std::string& current) {
   ImGui::SetNextItemWidth(-1);
   ImGui::InputText(id, &text);
   const bool done = ImGui::IsItemDeactivatedAfterEdit();
-  if (ImGui::IsItemActive() && !done) editing[key] = text;
-  else editing.erase(key);
+  if (ImGui::IsItemActive() && !done)
+    editing[key] = text;
+  else
+    editing.erase(key);
   if (done && text != current) return Edit{text, false};
   return std::nullopt;
 }
@@ -59,8 +61,8 @@ std::optional<Edit> value_widget(const char* id, const ParamSpec& s, const json&
     }
     case ParamKind::Float: {
       double x = v.is_number() ? v.get<double>() : 0.0;
-      if (ImGui::DragScalar(id, ImGuiDataType_Double, &x, static_cast<float>(drag_speed(s, x)), &lo, &hi,
-                            fmt.c_str(), ImGuiSliderFlags_AlwaysClamp))
+      if (ImGui::DragScalar(id, ImGuiDataType_Double, &x, static_cast<float>(drag_speed(s, x)), &lo, &hi, fmt.c_str(),
+                            ImGuiSliderFlags_AlwaysClamp))
         return Edit{x, true};
       break;
     }
@@ -81,12 +83,14 @@ std::optional<Edit> value_widget(const char* id, const ParamSpec& s, const json&
       break;
     }
     case ParamKind::String:
-    case ParamKind::Path: return text_widget(id, v.is_string() ? v.get<std::string>() : "");
+    case ParamKind::Path:
+      return text_widget(id, v.is_string() ? v.get<std::string>() : "");
     case ParamKind::Vec2:
     case ParamKind::Vec3: {
       const int n = s.kind == ParamKind::Vec2 ? 2 : 3;
       double x[3] = {0, 0, 0};
-      for (int i = 0; i < n && v.is_array() && i < static_cast<int>(v.size()); ++i) x[i] = v[static_cast<std::size_t>(i)].get<double>();
+      for (int i = 0; i < n && v.is_array() && i < static_cast<int>(v.size()); ++i)
+        x[i] = v[static_cast<std::size_t>(i)].get<double>();
       if (ImGui::DragScalarN(id, ImGuiDataType_Double, x, n, static_cast<float>(drag_speed(s, x[0])), &lo, &hi,
                              fmt.c_str(), ImGuiSliderFlags_AlwaysClamp)) {
         json a = json::array();
@@ -116,8 +120,7 @@ bool is_ref(const json& v) { return v.is_object() && v.contains("input"); }
 // "only when prior is "beta"", for a param whose enabled_if does not hold.
 std::string enabled_text(const ParamSpec& s) {
   std::string t = "only when " + s.enabled_if_param + " is";
-  for (std::size_t i = 0; i < s.enabled_if_values.size(); ++i)
-    t += (i ? " or " : " ") + s.enabled_if_values[i].dump();
+  for (std::size_t i = 0; i < s.enabled_if_values.size(); ++i) t += (i ? " or " : " ") + s.enabled_if_values[i].dump();
   return t;
 }
 
@@ -140,9 +143,8 @@ void param_row(App& app, const GraphNode& n, const ParamSpec& s, bool enabled) {
   const std::string& shown = s.label.empty() ? s.name : s.label;
   ImGui::TextColored(set ? ImVec4(1, 1, 1, 1) : ImVec4(0.7f, 0.7f, 0.7f, 1), "%s", shown.c_str());
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("%s%s\n%s (%s)\ndefault %s%s%s", s.label.empty() ? "" : (s.name + ": ").c_str(),
-                      s.doc.c_str(), std::string(to_string(s.kind)).c_str(), range_text(s).c_str(),
-                      s.default_value.dump().c_str(),
+    ImGui::SetTooltip("%s%s\n%s (%s)\ndefault %s%s%s", s.label.empty() ? "" : (s.name + ": ").c_str(), s.doc.c_str(),
+                      std::string(to_string(s.kind)).c_str(), range_text(s).c_str(), s.default_value.dump().c_str(),
                       s.invalidates ? "" : "\ndoes not change results (not in the cache key)",
                       s.enabled_if_param.empty() ? "" : ("\n" + enabled_text(s)).c_str());
   ImGui::TableNextColumn();
@@ -163,7 +165,8 @@ void param_row(App& app, const GraphNode& n, const ParamSpec& s, bool enabled) {
   ImGui::TableNextColumn();
   if (!set) ImGui::BeginDisabled();
   if (ImGui::SmallButton("R")) app.guarded([&] { doc.reset_param(n.id, s.name); });
-  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled)) ImGui::SetTooltip("reset to the default %s", s.default_value.dump().c_str());
+  if (ImGui::IsItemHovered(ImGuiHoveredFlags_AllowWhenDisabled))
+    ImGui::SetTooltip("reset to the default %s", s.default_value.dump().c_str());
   if (!set) ImGui::EndDisabled();
   ImGui::SameLine();
   if (ImGui::SmallButton("in")) ImGui::OpenPopup("bind");
@@ -250,13 +253,14 @@ void node_panel(App& app, const GraphNode& n) {
   ImGui::PopTextWrapPos();
   node_state(app, n);
   bool exported = app.doc().exported(n.id);
-  if (ImGui::Checkbox("export its outputs", &exported))
-    app.guarded([&] { app.doc().set_exported(n.id, exported); });
+  if (ImGui::Checkbox("export its outputs", &exported)) app.guarded([&] { app.doc().set_exported(n.id, exported); });
   if (ImGui::IsItemHovered())
-    ImGui::SetTooltip("listed in the graph's \"exports\": `ibrflow run` copies its outputs to the output folder\n"
-                      "besides those of the sinks");
+    ImGui::SetTooltip(
+        "listed in the graph's \"exports\": `ibrflow run` copies its outputs to the output folder\n"
+        "besides those of the sinks");
   ImGui::Separator();
-  if (t->params.empty()) ImGui::TextDisabled("no params");
+  if (t->params.empty())
+    ImGui::TextDisabled("no params");
   else if (ImGui::BeginTable("params", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
     ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthFixed, 120);
     ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);

@@ -25,8 +25,10 @@ int run_main(int argc, char** argv) {
   int frames = 0, jobs = 0, width = 1600, height = 900;
   bool report = false, verbose = false, no_canvas_cache = false;
   cli.add_option("GRAPH", graph, "graph file to open (.json)");
-  cli.add_option("--plugin-dir,--plugins", plugin_dirs, "load plugins from DIR first (repeatable); "
-                 "then the folder installed with this binary and IBRFLOW_PLUGIN_PATH")->type_name("DIR");
+  cli.add_option("--plugin-dir,--plugins", plugin_dirs,
+                 "load plugins from DIR first (repeatable); "
+                 "then the folder installed with this binary and IBRFLOW_PLUGIN_PATH")
+      ->type_name("DIR");
   cli.add_option("--cache", cache, "cache folder (default: as `ibrflow run`, shared with it)");
   cli.add_option("--jobs", jobs, "nodes run in parallel (0: all cores)");
   cli.add_option("--script", script_file, "run the actions of FILE (see editor/app/script.h), then exit");
@@ -35,7 +37,8 @@ int run_main(int argc, char** argv) {
   cli.add_flag("--report-frame-time", report, "print the median frame time (with --frames)");
   cli.add_option("--width", width, "window width")->check(CLI::Range(320, 8192));
   cli.add_option("--height", height, "window height")->check(CLI::Range(240, 8192));
-  cli.add_flag("--no-canvas-cache", no_canvas_cache, "draw the canvas every frame instead of from a texture "
+  cli.add_flag("--no-canvas-cache", no_canvas_cache,
+               "draw the canvas every frame instead of from a texture "
                "redrawn on change (for comparisons)");
   cli.add_flag("-v,--verbose", verbose, "log plugin loading");
   CLI11_PARSE(cli, argc, argv);
@@ -50,8 +53,7 @@ int run_main(int argc, char** argv) {
   for (const auto& d : default_plugin_dirs()) dirs.push_back(d);
   reg.load_plugins(dirs);
   for (const auto& p : reg.plugins())
-    if (p.state == PluginState::LoadError)
-      spdlog::warn("plugin {} ({}): {}", p.name, p.file.string(), p.error);
+    if (p.state == PluginState::LoadError) spdlog::warn("plugin {} ({}): {}", p.name, p.file.string(), p.error);
 
   const bool batch = !script_file.empty() || !screenshot.empty() || frames > 0;
   AppOptions ao;

@@ -42,8 +42,8 @@ void draw_palette(App& app) {
     app.palette_focus = false;
   }
   ImGui::SetNextItemWidth(-1);
-  const bool enter =
-      ImGui::InputTextWithHint("##filter", "search node types", &app.palette_filter, ImGuiInputTextFlags_EnterReturnsTrue);
+  const bool enter = ImGui::InputTextWithHint("##filter", "search node types", &app.palette_filter,
+                                              ImGuiInputTextFlags_EnterReturnsTrue);
   std::vector<const NodeType*> shown;
   for (const NodeType* t : app.registry().types())
     if (matches(*t, app.palette_filter)) shown.push_back(t);
@@ -59,7 +59,8 @@ void draw_palette(App& app) {
     }
     const std::string label = "  " + (t->label.empty() ? t->id : t->label + "  (" + t->id + ")");
     if (ImGui::Selectable(label.c_str())) chosen = t;
-    if (ImGui::IsItemHovered()) ImGui::SetTooltip("%s v%d, plugin %s\n%s", t->id.c_str(), t->version, t->plugin.c_str(), t->doc.c_str());
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("%s v%d, plugin %s\n%s", t->id.c_str(), t->version, t->plugin.c_str(), t->doc.c_str());
   }
   if (shown.empty()) ImGui::TextDisabled("no node type matches (%zu loaded)", app.registry().types().size());
   ImGui::EndChild();

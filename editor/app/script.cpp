@@ -35,9 +35,12 @@ std::vector<std::string> split_words(const std::string& line, const std::string&
   for (std::size_t i = 0; i < line.size(); ++i) {
     const char c = line[i];
     if (quoted) {
-      if (c == '\\' && i + 1 < line.size()) cur += line[++i];
-      else if (c == '"') quoted = false;
-      else cur += c;
+      if (c == '\\' && i + 1 < line.size())
+        cur += line[++i];
+      else if (c == '"')
+        quoted = false;
+      else
+        cur += c;
     } else if (c == '"') {
       quoted = in_word = true;
     } else if (c == ' ' || c == '\t' || c == '\r') {
@@ -93,8 +96,8 @@ double number(const std::string& s) {
 }
 
 std::optional<ParamKind> kind_named(const std::string& s) {
-  for (auto k : {ParamKind::Int, ParamKind::Float, ParamKind::Bool, ParamKind::Enum, ParamKind::String,
-                 ParamKind::Path, ParamKind::Vec2, ParamKind::Vec3})
+  for (auto k : {ParamKind::Int, ParamKind::Float, ParamKind::Bool, ParamKind::Enum, ParamKind::String, ParamKind::Path,
+                 ParamKind::Vec2, ParamKind::Vec3})
     if (to_string(k) == s) return k;
   return std::nullopt;
 }
@@ -122,7 +125,9 @@ void ScriptRunner::fail(const ScriptLine& l, const std::string& message) {
   done_ = true;
 }
 
-std::optional<std::filesystem::path> ScriptRunner::take_screenshot() { return std::exchange(screenshot_, std::nullopt); }
+std::optional<std::filesystem::path> ScriptRunner::take_screenshot() {
+  return std::exchange(screenshot_, std::nullopt);
+}
 
 bool ScriptRunner::step() {
   while (!done_ && pc_ < lines_.size()) {
@@ -187,7 +192,8 @@ bool ScriptRunner::exec_run(const ScriptLine& l, const std::string& cmd) {
         targets.push_back(l.words[i]);
         continue;
       }
-      if (++i == l.words.size()) throw std::runtime_error("usage: run [--set NODE.PARAM=VALUE | INPUT=VALUE]... [NODE]...");
+      if (++i == l.words.size())
+        throw std::runtime_error("usage: run [--set NODE.PARAM=VALUE | INPUT=VALUE]... [NODE]...");
       apply_override(g, app_.registry(), l.words[i]);
     }
     std::string why;
@@ -217,7 +223,8 @@ bool ScriptRunner::exec(const ScriptLine& l) {
     if (w.size() < n + 1) throw std::runtime_error(std::string("usage: ") + usage);
   };
   Document& doc = app_.doc();
-  if (cmd == "new") doc.clear();
+  if (cmd == "new")
+    doc.clear();
   else if (cmd == "open") {
     need(1, "open FILE");
     app_.open_or_throw(w[1]);
@@ -284,13 +291,15 @@ bool ScriptRunner::exec(const ScriptLine& l) {
   } else if (cmd == "expect_nodes") {
     need(1, "expect_nodes N");
     if (static_cast<double>(doc.graph().nodes.size()) != number(w[1]))
-      throw std::runtime_error("the graph has " + std::to_string(doc.graph().nodes.size()) + " nodes, expected " + w[1]);
+      throw std::runtime_error("the graph has " + std::to_string(doc.graph().nodes.size()) + " nodes, expected " +
+                               w[1]);
   } else if (cmd == "preview") {
     need(1, "preview NODE.PORT");
     const auto [n, p] = dotted(w[1]);
     if (frames_left_ < 0) {
       const auto st = app_.runs().states();
-      if (!st.count(n) || !st.at(n).outputs.count(p)) throw std::runtime_error("'" + w[1] + "' has no result to preview");
+      if (!st.count(n) || !st.at(n).outputs.count(p))
+        throw std::runtime_error("'" + w[1] + "' has no result to preview");
       app_.preview({n, p, true});
       frames_left_ = 2;
     }

@@ -59,13 +59,19 @@ inline ImU32 category_colour(const std::string& category) {
 
 inline ImU32 state_colour(ViewState s) {
   switch (s) {
-    case ViewState::Stale: return IM_COL32(150, 150, 150, 255);
-    case ViewState::Cached: return IM_COL32(120, 170, 255, 255);
-    case ViewState::Running: return IM_COL32(255, 220, 120, 255);
-    case ViewState::Done: return IM_COL32(110, 220, 120, 255);
-    case ViewState::Failed: return IM_COL32(255, 100, 90, 255);
+    case ViewState::Stale:
+      return IM_COL32(150, 150, 150, 255);
+    case ViewState::Cached:
+      return IM_COL32(120, 170, 255, 255);
+    case ViewState::Running:
+      return IM_COL32(255, 220, 120, 255);
+    case ViewState::Done:
+      return IM_COL32(110, 220, 120, 255);
+    case ViewState::Failed:
+      return IM_COL32(255, 100, 90, 255);
     case ViewState::Skipped:
-    case ViewState::Cancelled: return IM_COL32(220, 160, 90, 255);
+    case ViewState::Cancelled:
+      return IM_COL32(220, 160, 90, 255);
   }
   return IM_COL32(255, 255, 255, 255);
 }

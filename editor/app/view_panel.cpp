@@ -16,8 +16,22 @@ namespace ibrflow::editor {
 namespace {
 
 // The keys that act once per press (the held ones are the controller's).
-constexpr int kPressKeys[] = {'N', 'P', view::key::PageDown, view::key::PageUp, view::key::Space, 'K',
-                              view::key::Backspace, '1', '2', '3', '4', '5', '6', '7', '8', '9'};
+constexpr int kPressKeys[] = {'N',
+                              'P',
+                              view::key::PageDown,
+                              view::key::PageUp,
+                              view::key::Space,
+                              'K',
+                              view::key::Backspace,
+                              '1',
+                              '2',
+                              '3',
+                              '4',
+                              '5',
+                              '6',
+                              '7',
+                              '8',
+                              '9'};
 
 }  // namespace
 

@@ -31,9 +31,8 @@ class ViewPanel {
   // its own. The same node, inputs and params again keep the view (and what
   // it prepared) and only switch the mode. `path_file`: where the recorded
   // camera path is saved (empty: the graph is not saved yet).
-  void open(const ViewFactory& factory, ViewRequest request,
-            const std::map<std::string, std::filesystem::path>& inputs, const std::string& mode = "",
-            std::filesystem::path path_file = {});
+  void open(const ViewFactory& factory, ViewRequest request, const std::map<std::string, std::filesystem::path>& inputs,
+            const std::string& mode = "", std::filesystem::path path_file = {});
   void close();
   bool is_open() const { return open_; }
   const std::string& node() const { return request_.node; }

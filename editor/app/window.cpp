@@ -24,7 +24,9 @@
 namespace ibrflow::editor {
 namespace {
 
-void on_glfw_error(int code, const char* what) { std::fprintf(stderr, "ibrflow-editor: GLFW error %d: %s\n", code, what); }
+void on_glfw_error(int code, const char* what) {
+  std::fprintf(stderr, "ibrflow-editor: GLFW error %d: %s\n", code, what);
+}
 
 GLFWwindow* open_window(int w, int h) {
   // 4.5 core first (as the renderers use); 3.3 core still draws the UI.
@@ -59,10 +61,11 @@ void report(std::vector<double> ms, const std::vector<double>& ui_ms, double cpu
   const long redraws = app.canvas_redraws();
   const std::string canvas = redraws < 0 ? std::string("canvas drawn every frame")
                                          : "canvas cached, redrawn " + std::to_string(redraws) + " times";
-  std::printf("frame time: median %.3f ms (UI build %.3f ms, rest GL), p90 %.3f ms, max %.3f ms, CPU %.3f ms/frame "
-              "over %zu frames; %zu nodes, %d vertices, %s; GL_RENDERER %s\n",
-              q(0.5), median(ui_ms), q(0.9), ms.back(), cpu_ms, ms.size(), app.doc().graph().nodes.size(), vertices,
-              canvas.c_str(), reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
+  std::printf(
+      "frame time: median %.3f ms (UI build %.3f ms, rest GL), p90 %.3f ms, max %.3f ms, CPU %.3f ms/frame "
+      "over %zu frames; %zu nodes, %d vertices, %s; GL_RENDERER %s\n",
+      q(0.5), median(ui_ms), q(0.9), ms.back(), cpu_ms, ms.size(), app.doc().graph().nodes.size(), vertices,
+      canvas.c_str(), reinterpret_cast<const char*>(glGetString(GL_RENDERER)));
   std::fflush(stdout);
 }
 
@@ -78,8 +81,10 @@ void write_screenshot(const App& app, const std::filesystem::path& file, int w, 
   for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x)
       for (int c = 0; c < 3; ++c)
-        rgb[(static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 3 + static_cast<std::size_t>(c)] =
-            px[(static_cast<std::size_t>(h - 1 - y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 4 + static_cast<std::size_t>(c)];
+        rgb[(static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 3 +
+            static_cast<std::size_t>(c)] =
+            px[(static_cast<std::size_t>(h - 1 - y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)) * 4 +
+               static_cast<std::size_t>(c)];
   if (file.has_parent_path()) std::filesystem::create_directories(file.parent_path());
   if (!stbi_write_png(file.string().c_str(), w, h, 3, rgb.data(), w * 3))
     throw std::runtime_error("cannot write screenshot '" + file.string() + "'");
@@ -96,8 +101,10 @@ void write_screenshot(const App& app, const std::filesystem::path& file, int w, 
 int run_window(App& app, const LoopOptions& o) {
   glfwSetErrorCallback(on_glfw_error);
   if (!glfwInit()) {
-    std::fprintf(stderr, "ibrflow-editor: cannot open a window (no display? DISPLAY=%s); "
-                         "run it under xvfb-run for headless use\n", std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "");
+    std::fprintf(stderr,
+                 "ibrflow-editor: cannot open a window (no display? DISPLAY=%s); "
+                 "run it under xvfb-run for headless use\n",
+                 std::getenv("DISPLAY") ? std::getenv("DISPLAY") : "");
     return 1;
   }
   GLFWwindow* win = open_window(o.width, o.height);
@@ -122,8 +129,10 @@ int run_window(App& app, const LoopOptions& o) {
   for (int frame = 1;; ++frame) {
     bool more = true;
     if (o.script) more = o.script->step();
-    if (o.interactive && !o.script && !app.animating()) glfwWaitEventsTimeout(0.5);
-    else glfwPollEvents();
+    if (o.interactive && !o.script && !app.animating())
+      glfwWaitEventsTimeout(0.5);
+    else
+      glfwPollEvents();
     const auto t0 = std::chrono::steady_clock::now();
     ImGui_ImplOpenGL3_NewFrame();
     ImGui_ImplGlfw_NewFrame();
@@ -175,8 +184,8 @@ int run_window(App& app, const LoopOptions& o) {
     code = 1;
   }
   if (o.report_frame_time)
-    report(frame_ms, ui_ms, frame_ms.empty() ? 0.0 : 1e3 * (cpu_seconds() - cpu0) / static_cast<double>(frame_ms.size()),
-           app, vertices);
+    report(frame_ms, ui_ms,
+           frame_ms.empty() ? 0.0 : 1e3 * (cpu_seconds() - cpu0) / static_cast<double>(frame_ms.size()), app, vertices);
   app.cancel_run();
   app.release_gl();
   ImGui_ImplOpenGL3_Shutdown();

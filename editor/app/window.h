@@ -12,8 +12,8 @@ namespace ibrflow::editor {
 
 struct LoopOptions {
   int width = 1600, height = 900;
-  int frames = 0;                  // stop after this many frames (0: until quit)
-  bool report_frame_time = false;  // print the median frame time at the end
+  int frames = 0;                                   // stop after this many frames (0: until quit)
+  bool report_frame_time = false;                   // print the median frame time at the end
   std::optional<std::filesystem::path> screenshot;  // after the last frame
   ScriptRunner* script = nullptr;
   bool interactive = true;  // wait for events when idle; vsync

@@ -12,8 +12,8 @@
 namespace ibrflow::editor {
 namespace {
 
-using ::testing::HasSubstr;
 using test::error_of;
+using ::testing::HasSubstr;
 
 class DocumentTest : public ::testing::Test {
  protected:

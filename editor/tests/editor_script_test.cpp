@@ -51,13 +51,15 @@ bool have_xvfb() { return sh("command -v xvfb-run").code == 0; }
 class EditorBinary : public ::testing::Test {
  protected:
   void SetUp() override {
-    if (!have_xvfb()) GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth): editor window tests skipped";
+    if (!have_xvfb())
+      GTEST_SKIP() << "xvfb-run is not installed (apt-get install xvfb xauth): editor window tests skipped";
     fs::create_directories(kArtifacts);
   }
   // The editor under a virtual X server, with its own config and cache folders.
   Proc editor(const std::string& args, const std::string& env = "") const {
     return sh("cd " + quote(tmp_.path()) + " && env XDG_CONFIG_HOME=" + quote(tmp_ / "config") + " " + env +
-              " xvfb-run -a -s '-screen 0 1600x900x24' " + quote(kEditor) + " --cache " + quote(tmp_ / "cache") + " " + args);
+              " xvfb-run -a -s '-screen 0 1600x900x24' " + quote(kEditor) + " --cache " + quote(tmp_ / "cache") + " " +
+              args);
   }
   // The script exits 1 with "FILE:LINE:" and the message.
   void expect_script_fails(const std::string& name, const std::string& text, const std::string& where,
@@ -120,8 +122,9 @@ int text_pixels(const Image& im, const json& rect) {
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) ++counts[im.at(x, y)];
   if (counts.empty()) return 0;
-  const auto bg = std::max_element(counts.begin(), counts.end(),
-                                   [](const auto& a, const auto& b) { return a.second < b.second; })->first;
+  const auto bg = std::max_element(counts.begin(), counts.end(), [](const auto& a, const auto& b) {
+                    return a.second < b.second;
+                  })->first;
   int n = 0;
   for (int y = y0; y < y1; ++y)
     for (int x = x0; x < x1; ++x) {
@@ -154,8 +157,10 @@ void expect_screenshot_shows_ibr_view(const fs::path& png) {
   ASSERT_TRUE(l["panels"].contains("view")) << l.dump(2);
   ASSERT_TRUE(l["panels"].contains("view_image")) << l.dump(2);
   const json& r = l["panels"]["view_image"];
-  const int x0 = std::max(0, static_cast<int>(r[0].get<double>())), y0 = std::max(0, static_cast<int>(r[1].get<double>()));
-  const int x1 = std::min(im.w, static_cast<int>(r[2].get<double>())), y1 = std::min(im.h, static_cast<int>(r[3].get<double>()));
+  const int x0 = std::max(0, static_cast<int>(r[0].get<double>())),
+            y0 = std::max(0, static_cast<int>(r[1].get<double>()));
+  const int x1 = std::min(im.w, static_cast<int>(r[2].get<double>())),
+            y1 = std::min(im.h, static_cast<int>(r[3].get<double>()));
   ASSERT_GT(x1 - x0, 100);
   ASSERT_GT(y1 - y0, 75);
   double s = 0, s2 = 0;
@@ -285,7 +290,8 @@ void write_fifty_node_graph(const fs::path& file) {
 // the report is printed and that the idle canvas is not redrawn.
 TEST_F(EditorBinary, FrameTimeReportOnAFiftyNodeGraph) {
   write_fifty_node_graph(tmp_ / "fifty.json");
-  const Proc r = editor("fifty.json --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " --frames 40 --report-frame-time");
+  const Proc r =
+      editor("fifty.json --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " --frames 40 --report-frame-time");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_NE(r.output.find("frame time: median"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("50 nodes"), std::string::npos) << r.output;
@@ -316,8 +322,8 @@ void expect_same_canvas(const fs::path& a, const fs::path& b) {
     fs::copy_file(a, kArtifacts / ("cached_" + a.filename().string()), fs::copy_options::overwrite_existing);
     fs::copy_file(b, kArtifacts / ("direct_" + b.filename().string()), fs::copy_options::overwrite_existing);
   }
-  EXPECT_LT(differ, 50) << "the cached canvas is stale or drawn elsewhere: " << differ << " pixels differ in ["
-                        << x0 << ", " << y0 << "] - [" << x1 << ", " << y1 << "] of " << a.filename()
+  EXPECT_LT(differ, 50) << "the cached canvas is stale or drawn elsewhere: " << differ << " pixels differ in [" << x0
+                        << ", " << y0 << "] - [" << x1 << ", " << y1 << "] of " << a.filename()
                         << " (kept in test-artifacts/editor as cached_* and direct_*)";
   EXPECT_GT((c[2].get<double>() - c[0].get<double>()) * (c[3].get<double>() - c[1].get<double>()), 500.0 * 500.0);
   EXPECT_GT(variance(cached), 50.0) << "screenshot is blank";
@@ -343,7 +349,8 @@ TEST_F(EditorBinary, CachedCanvasMatchesTheCanvasDrawnEveryFrameAfterEdits) {
   fs::create_directories(tmp_ / "direct");
   const Proc a = editor("fifty.json --script edits.script" + plugins, "OUT=" + quote(tmp_ / "cached"));
   ASSERT_EQ(a.code, 0) << a.output;
-  const Proc b = editor("fifty.json --script edits.script --no-canvas-cache" + plugins, "OUT=" + quote(tmp_ / "direct"));
+  const Proc b =
+      editor("fifty.json --script edits.script --no-canvas-cache" + plugins, "OUT=" + quote(tmp_ / "direct"));
   ASSERT_EQ(b.code, 0) << b.output;
   // Each shot follows one kind of change only (an edit, then a selection).
   for (const char* shot : {"edited.png", "selected.png"})

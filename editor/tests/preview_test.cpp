@@ -15,7 +15,8 @@ namespace ibrflow::editor {
 namespace {
 
 std::array<int, 4> pixel(const PreviewImage& im, int x, int y) {
-  const std::size_t i = (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4;
+  const std::size_t i =
+      (static_cast<std::size_t>(y) * static_cast<std::size_t>(im.width) + static_cast<std::size_t>(x)) * 4;
   return {im.rgba[i], im.rgba[i + 1], im.rgba[i + 2], im.rgba[i + 3]};
 }
 
@@ -26,8 +27,12 @@ TEST(EditorPreview, ImageSetGivesEveryImageInRgbaWithItsName) {
   cv::imwrite(w.path("0000.png").string(), red);
   cv::Mat grey16(6, 8, CV_16UC1, cv::Scalar(65535));
   cv::imwrite(w.path("0001.png").string(), grey16);
-  w.write_json("images.json", json{{"count", 2}, {"width", 8}, {"height", 6}, {"channels", 3},
-                                   {"encoding", "srgb8"}, {"names", {"left", "right"}},
+  w.write_json("images.json", json{{"count", 2},
+                                   {"width", 8},
+                                   {"height", 6},
+                                   {"channels", 3},
+                                   {"encoding", "srgb8"},
+                                   {"names", {"left", "right"}},
                                    {"files", {"0000.png", "0001.png"}}});
   w.finish();
   const PreviewData p = load_preview(t / "imgs");
@@ -73,8 +78,9 @@ TEST(EditorPreview, SuperpixelLabelsWithoutAnOverlayShowBoundaries) {
   for (int y = 0; y < 4; ++y)
     for (int x = 0; x < 6; ++x) ids[static_cast<std::size_t>(y * 6 + x)] = x < 3 ? 0 : 1;
   data::write_npy(w.path("0000.labels.npy"), {4, 6}, ids.data());
-  w.write_json("superpixels.json", json{{"views", {{{"name", "v0"}, {"width", 6}, {"height", 4}, {"count", 2},
-                                                    {"labels", "0000.labels.npy"}}}}});
+  w.write_json(
+      "superpixels.json",
+      json{{"views", {{{"name", "v0"}, {"width", 6}, {"height", 4}, {"count", 2}, {"labels", "0000.labels.npy"}}}}});
   w.finish();
   const PreviewData p = load_preview(t / "sp");
   ASSERT_EQ(p.images.size(), 1u);

@@ -115,8 +115,7 @@ TEST_F(RunControllerTest, CancelStopsARunningNodeAndTheUiIsNotBlocked) {
   const auto t0 = std::chrono::steady_clock::now();
   ASSERT_TRUE(rc.start(doc_.graph(), {"w"}));
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 1s) << "start() returns at once";
-  while (!rc.states().count("w") || rc.states().at("w").state != ViewState::Running)
-    std::this_thread::sleep_for(1ms);
+  while (!rc.states().count("w") || rc.states().at("w").state != ViewState::Running) std::this_thread::sleep_for(1ms);
   std::string why;
   EXPECT_FALSE(rc.start(doc_.graph(), {}, &why));
   EXPECT_NE(why.find("in progress"), std::string::npos);

@@ -41,7 +41,8 @@ struct CliError : std::runtime_error {
 void print_json_failure(const CliError& e);
 // Runs a --json command: if it stops with a CliError, stdout still gets the
 // failure object before the error goes on to main.
-template <class F> int json_failure_on_stop(bool json, F&& run) {
+template <class F>
+int json_failure_on_stop(bool json, F&& run) {
   try {
     return run();
   } catch (const CliError& e) {
@@ -80,7 +81,7 @@ struct RunCmdOptions {
 struct SweepCmdOptions {
   fs::path graph;
   std::vector<std::string> sets;
-  std::vector<std::string> sweeps;   // NAME=node.param=v1,v2,... or NAME=v1,v2,...
+  std::vector<std::string> sweeps;  // NAME=node.param=v1,v2,... or NAME=v1,v2,...
   std::vector<std::string> targets;
   fs::path out;    // empty: ./out/<graph id or file stem>-sweep
   fs::path cache;  // empty: default_cache_dir()
@@ -103,8 +104,7 @@ struct LoadedGraph {
   bool ok = false;
 };
 // Throws CliError(kUsage) for an unreadable file or a bad --set.
-LoadedGraph load_graph(const Registry& reg, const fs::path& file,
-                       const std::vector<std::string>& sets);
+LoadedGraph load_graph(const Registry& reg, const fs::path& file, const std::vector<std::string>& sets);
 // "file: error: node 'x': ..." lines on stderr.
 void print_diagnostics(const fs::path& file, const std::vector<Diagnostic>& diags);
 

@@ -22,10 +22,8 @@ json port_json(const PortSpec& p, bool input) {
 }
 
 json param_json(const ParamSpec& p) {
-  json j = {{"name", p.name}, {"kind", std::string(to_string(p.kind))},
-            {"default", p.default_value}};
-  if (p.min || p.max)
-    j["range"] = json::array({p.min ? json(*p.min) : json(), p.max ? json(*p.max) : json()});
+  json j = {{"name", p.name}, {"kind", std::string(to_string(p.kind))}, {"default", p.default_value}};
+  if (p.min || p.max) j["range"] = json::array({p.min ? json(*p.min) : json(), p.max ? json(*p.max) : json()});
   if (!p.unit.empty()) j["unit"] = p.unit;
   if (!p.choices.empty()) j["choices"] = p.choices;
   if (p.kind == ParamKind::Path) j["path_is_input"] = p.path_is_input;
@@ -34,8 +32,7 @@ json param_json(const ParamSpec& p) {
   if (p.step > 0) j["step"] = p.step;
   if (!p.group.empty()) j["group"] = p.group;
   if (p.advanced) j["advanced"] = true;
-  if (!p.enabled_if_param.empty())
-    j["enabled_if"] = {{"param", p.enabled_if_param}, {"values", p.enabled_if_values}};
+  if (!p.enabled_if_param.empty()) j["enabled_if"] = {{"param", p.enabled_if_param}, {"values", p.enabled_if_values}};
   j["doc"] = p.doc;
   return j;
 }
@@ -45,15 +42,14 @@ json type_json(const NodeType& t) {
   for (const auto& p : t.inputs) ins.push_back(port_json(p, true));
   for (const auto& p : t.outputs) outs.push_back(port_json(p, false));
   for (const auto& p : t.params) params.push_back(param_json(p));
-  return {{"id", t.id},         {"version", t.version}, {"label", t.label},
-          {"category", t.category}, {"plugin", t.plugin}, {"doc", t.doc},
-          {"exclusive", t.exclusive}, {"view", static_cast<bool>(t.view)},
+  return {{"id", t.id},         {"version", t.version}, {"label", t.label},         {"category", t.category},
+          {"plugin", t.plugin}, {"doc", t.doc},         {"exclusive", t.exclusive}, {"view", static_cast<bool>(t.view)},
           {"inputs", ins},      {"outputs", outs},      {"params", params}};
 }
 
 json plugin_json(const PluginStatus& p) {
-  json j = {{"name", p.name}, {"file", p.file.string()},
-            {"state", p.state == PluginState::Loaded ? "loaded" : "load_error"}};
+  json j = {
+      {"name", p.name}, {"file", p.file.string()}, {"state", p.state == PluginState::Loaded ? "loaded" : "load_error"}};
   if (p.state == PluginState::Loaded)
     j["node_types"] = p.node_types;
   else
@@ -70,24 +66,25 @@ std::string num(double x) {
 
 std::string range_text(const ParamSpec& p) {
   if (!p.min && !p.max) return "";
-  return "[" + (p.min ? num(*p.min) : std::string("-inf")) + ", " +
-         (p.max ? num(*p.max) : std::string("inf")) + "]";
+  return "[" + (p.min ? num(*p.min) : std::string("-inf")) + ", " + (p.max ? num(*p.max) : std::string("inf")) + "]";
 }
 
 // Column width for the longest of `names`, plus two spaces: a fixed width
 // ran long names into the next column ("ground_raycastbool").
-template <class T, class F> int column(const std::vector<T>& items, F name, std::size_t at_least) {
+template <class T, class F>
+int column(const std::vector<T>& items, F name, std::size_t at_least) {
   std::size_t w = at_least;
   for (const auto& x : items) w = std::max(w, std::string_view(name(x)).size());
   return static_cast<int>(w + 2);
 }
 
-void print_ports(std::ostream& o, const char* title, const std::vector<PortSpec>& ports,
-                 bool input) {
+void print_ports(std::ostream& o, const char* title, const std::vector<PortSpec>& ports, bool input) {
   if (ports.empty()) return;
   o << "    " << title << ":\n";
-  const int nw = column(ports, [](const PortSpec& p) { return p.name; }, 12);
-  const int tw = column(ports, [](const PortSpec& p) { return to_string(p.type); }, 10);
+  const int nw = column(
+      ports, [](const PortSpec& p) { return p.name; }, 12);
+  const int tw = column(
+      ports, [](const PortSpec& p) { return to_string(p.type); }, 10);
   for (const auto& p : ports) {
     o << "      " << std::left << std::setw(nw) << p.name << std::setw(tw) << to_string(p.type);
     if (input) o << std::setw(10) << (p.required ? "required" : "optional") << (p.multi ? "multi  " : "");
@@ -110,11 +107,13 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
   print_ports(o, "outputs", t.outputs, false);
   if (t.params.empty()) return;
   o << "    params:\n";
-  const int nw = column(t.params, [](const ParamSpec& p) { return p.name; }, 12);
-  const int kw = column(t.params, [](const ParamSpec& p) { return to_string(p.kind); }, 6);
+  const int nw = column(
+      t.params, [](const ParamSpec& p) { return p.name; }, 12);
+  const int kw = column(
+      t.params, [](const ParamSpec& p) { return to_string(p.kind); }, 6);
   for (const auto& p : t.params) {
-    o << "      " << std::left << std::setw(nw) << p.name << std::setw(kw) << to_string(p.kind)
-      << "default " << p.default_value.dump();
+    o << "      " << std::left << std::setw(nw) << p.name << std::setw(kw) << to_string(p.kind) << "default "
+      << p.default_value.dump();
     if (auto r = range_text(p); !r.empty()) o << "  range " << r;
     if (!p.unit.empty()) o << "  unit " << p.unit;
     if (!p.choices.empty()) {
@@ -143,8 +142,7 @@ int cmd_nodes(const Registry& reg, const NodesOptions& opt) {
     for (const auto& p : reg.plugins()) plugins.push_back(plugin_json(p));
     for (const auto& d : reg.searched_dirs()) searched.push_back(d.string());
     for (const NodeType* t : reg.types()) types.push_back(type_json(*t));
-    std::cout << json{{"plugins", plugins}, {"searched", searched}, {"node_types", types}}.dump(2)
-              << "\n";
+    std::cout << json{{"plugins", plugins}, {"searched", searched}, {"node_types", types}}.dump(2) << "\n";
     return kOk;
   }
   std::map<std::string, std::vector<const NodeType*>> by_plugin;
@@ -152,8 +150,7 @@ int cmd_nodes(const Registry& reg, const NodesOptions& opt) {
   auto& o = std::cout;
   for (const auto& p : reg.plugins()) {
     if (p.state != PluginState::Loaded) {
-      o << "plugin " << p.name << ": load error: " << p.error << "\n  file: " << p.file.string()
-        << "\n\n";
+      o << "plugin " << p.name << ": load error: " << p.error << "\n  file: " << p.file.string() << "\n\n";
       continue;
     }
     o << "plugin " << p.name << ": loaded, " << p.node_types.size() << " node type"

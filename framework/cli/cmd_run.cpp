@@ -46,8 +46,7 @@ int run_graph(const Registry& reg, const RunCmdOptions& o) {
   if (o.json) std::cout << text << std::flush;
 
   progress.note(summary_line(g, res));
-  progress.note("outputs: " + out.string() + " (" + plural(exported.size(), "port folder") +
-                " and run_report.json)");
+  progress.note("outputs: " + out.string() + " (" + plural(exported.size(), "port folder") + " and run_report.json)");
   if (res.cancelled || token.cancelled()) return kCancelled;
   return res.ok() ? kOk : kFailed;
 }

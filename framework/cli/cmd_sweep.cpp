@@ -32,8 +32,9 @@ GraphSweep* find_sweep(Graph& g, const std::string& name) {
 }
 
 bool valid_sweep_name(const std::string& n) {
-  return !n.empty() && n.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                           "0123456789_-") == std::string::npos;
+  return !n.empty() && n.find_first_not_of(
+                           "abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
+                           "0123456789_-") == std::string::npos;
 }
 
 // "NAME=node.param=v1,v2" adds or replaces a sweep; "NAME=v1,v2" gives a sweep
@@ -43,11 +44,11 @@ void merge_sweep_option(Graph& g, const Registry& reg, const std::string& spec) 
   const std::string where = "--sweep '" + spec + "': ";
   const auto eq = spec.find('=');
   if (eq == std::string::npos || eq == 0)
-    throw CliError(kUsage, where + "expected NAME=node.param=v1,v2,... or, for a sweep of the "
-                                   "graph file, NAME=v1,v2,...");
+    throw CliError(kUsage, where +
+                               "expected NAME=node.param=v1,v2,... or, for a sweep of the "
+                               "graph file, NAME=v1,v2,...");
   const std::string name = spec.substr(0, eq), rest = spec.substr(eq + 1);
-  if (!valid_sweep_name(name))
-    throw CliError(kUsage, where + "sweep names may hold only letters, digits, '_' and '-'");
+  if (!valid_sweep_name(name)) throw CliError(kUsage, where + "sweep names may hold only letters, digits, '_' and '-'");
   std::string param, text = rest;
   const auto eq2 = rest.find('=');
   if (eq2 != std::string::npos && rest.substr(0, eq2).find_first_of(",\"[{") == std::string::npos) {
@@ -57,8 +58,8 @@ void merge_sweep_option(Graph& g, const Registry& reg, const std::string& spec) 
   GraphSweep* s = find_sweep(g, name);
   if (param.empty()) {
     if (!s)
-      throw CliError(kUsage, where + "graph '" + g.id + "' has no sweep '" + name + "' (sweeps: " +
-                                 sweep_names(g) + "); name the param: " + name + "=node.param=" + rest);
+      throw CliError(kUsage, where + "graph '" + g.id + "' has no sweep '" + name + "' (sweeps: " + sweep_names(g) +
+                                 "); name the param: " + name + "=node.param=" + rest);
     param = s->param;
   }
   std::vector<json> values;
@@ -133,8 +134,7 @@ struct Context {
 // node error, an unreadable input) is recorded and the sweep goes on.
 json run_configuration(const Context& c, const SweepConfig& cfg, SweepRow& row) {
   const fs::path dir = c.out / config_dir_name(cfg.index);
-  json entry = {{"index", cfg.index}, {"values", cfg.values}, {"ok", false}, {"wall_s", 0.0},
-                {"dir", dir.string()}};
+  json entry = {{"index", cfg.index}, {"values", cfg.values}, {"ok", false}, {"wall_s", 0.0}, {"dir", dir.string()}};
   row.config = cfg;
   Graph g = c.base;
   std::string error;
@@ -206,8 +206,9 @@ int sweep_graph(const Registry& reg, const SweepCmdOptions& o) {
   Graph g = load_for_run(reg, o.graph, o.sets, o.targets);
   for (const auto& s : o.sweeps) merge_sweep_option(g, reg, s);
   if (g.sweeps.empty())
-    throw CliError(kUsage, o.graph.string() + ": nothing to sweep: the graph has no \"sweeps\" and "
-                                              "no --sweep NAME=node.param=v1,v2,... was given");
+    throw CliError(kUsage, o.graph.string() +
+                               ": nothing to sweep: the graph has no \"sweeps\" and "
+                               "no --sweep NAME=node.param=v1,v2,... was given");
   check_merged_sweeps(g, reg, o.graph);
   std::vector<SweepConfig> configs;
   try {
@@ -227,15 +228,14 @@ int sweep_graph(const Registry& reg, const SweepCmdOptions& o) {
   SignalWatch watch(token, progress);
   const Context ctx{reg, *cache, g, o, out, progress, token};
 
-  json doc = {{"ibrflow_sweep", 1},       {"graph", g.id},   {"file", fs::absolute(o.graph).string()},
+  json doc = {{"ibrflow_sweep", 1},       {"graph", g.id},      {"file", fs::absolute(o.graph).string()},
               {"sweeps", sweeps_json(g)}, {"cancelled", false}, {"configurations", json::array()}};
   std::vector<SweepRow> rows;
   std::size_t failed = 0;
   for (const auto& cfg : configs) {
     if (token.cancelled()) break;
-    progress.note("configuration " + std::to_string(cfg.index + 1) + "/" +
-                  std::to_string(configs.size()) + " (" + config_dir_name(cfg.index) +
-                  "): " + describe(cfg));
+    progress.note("configuration " + std::to_string(cfg.index + 1) + "/" + std::to_string(configs.size()) + " (" +
+                  config_dir_name(cfg.index) + "): " + describe(cfg));
     rows.emplace_back();
     json entry = run_configuration(ctx, cfg, rows.back());
     if (!entry["ok"].get<bool>()) {

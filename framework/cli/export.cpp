@@ -59,8 +59,11 @@ long long start_ticks(long pid) {
 
 json owner_record() {
   const long pid = ::getpid();
-  return {{"ibrflow_export_temp", 1}, {"pid", pid}, {"host", host_name()},
-          {"boot_id", boot_id()}, {"start_ticks", start_ticks(pid)}};
+  return {{"ibrflow_export_temp", 1},
+          {"pid", pid},
+          {"host", host_name()},
+          {"boot_id", boot_id()},
+          {"start_ticks", start_ticks(pid)}};
 }
 
 // True only for a temp folder this program made (its owner.json says so)
@@ -97,9 +100,7 @@ void remove_abandoned(const fs::path& out) {
 // Puts `fresh` at `dst`; an existing `dst` ends up at `fresh` for removal.
 void swap_into_place(const fs::path& fresh, const fs::path& dst) {
   if (::renameat2(AT_FDCWD, fresh.c_str(), AT_FDCWD, dst.c_str(), RENAME_NOREPLACE) == 0) return;
-  if (errno == EEXIST &&
-      ::renameat2(AT_FDCWD, fresh.c_str(), AT_FDCWD, dst.c_str(), RENAME_EXCHANGE) == 0)
-    return;
+  if (errno == EEXIST && ::renameat2(AT_FDCWD, fresh.c_str(), AT_FDCWD, dst.c_str(), RENAME_EXCHANGE) == 0) return;
   if (errno != EINVAL && errno != ENOSYS) fail(dst, std::strerror(errno));
   // Filesystems without renameat2 flags: the old folder disappears for an
   // instant, but the new one still only appears complete.
@@ -161,12 +162,11 @@ std::vector<std::string> export_targets(const Graph& g, const std::vector<std::s
   return out;
 }
 
-json export_run(const fs::path& out, const Graph& g, const std::vector<std::string>& to,
-                const RunResult& res, std::vector<Exported>& exported) {
+json export_run(const fs::path& out, const Graph& g, const std::vector<std::string>& to, const RunResult& res,
+                std::vector<Exported>& exported) {
   std::vector<const NodeStats*> finished;
   for (const auto& id : export_targets(g, to))
-    if (const NodeStats* s = res.find(id);
-        s && (s->state == NodeState::Done || s->state == NodeState::Cached))
+    if (const NodeStats* s = res.find(id); s && (s->state == NodeState::Done || s->state == NodeState::Cached))
       finished.push_back(s);
   exported = export_outputs(out, finished);
 

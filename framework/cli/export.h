@@ -20,8 +20,7 @@ struct Exported {
 // copied to a temp folder in <out> and renamed into place, replacing an older
 // export, so a reader never sees a half-copied folder. Throws CliError(kUsage)
 // naming the folder on failure.
-std::vector<Exported> export_outputs(const std::filesystem::path& out,
-                                     const std::vector<const NodeStats*>& nodes);
+std::vector<Exported> export_outputs(const std::filesystem::path& out, const std::vector<const NodeStats*>& nodes);
 
 // The nodes whose outputs the user asked for: `to`, else every sink and the
 // graph's "exports", in graph order.

@@ -63,11 +63,16 @@ PreScan prescan(int argc, char** argv) {
   PreScan p;
   for (int i = 1; i < argc && !p.word; ++i) {
     const std::string a = argv[i];
-    if (a == "--plugin-dir" && i + 1 < argc) p.plugin_dirs.emplace_back(argv[++i]);
-    else if (a.rfind("--plugin-dir=", 0) == 0) p.plugin_dirs.emplace_back(a.substr(13));
-    else if (a == "-v" || a == "--verbose") p.verbose = true;
-    else if (a == "-h" || a == "--help") p.help = true;
-    else if (!a.empty() && a[0] != '-') p.word = i;
+    if (a == "--plugin-dir" && i + 1 < argc)
+      p.plugin_dirs.emplace_back(argv[++i]);
+    else if (a.rfind("--plugin-dir=", 0) == 0)
+      p.plugin_dirs.emplace_back(a.substr(13));
+    else if (a == "-v" || a == "--verbose")
+      p.verbose = true;
+    else if (a == "-h" || a == "--help")
+      p.help = true;
+    else if (!a.empty() && a[0] != '-')
+      p.word = i;
   }
   return p;
 }
@@ -94,8 +99,7 @@ int run_main(int argc, char** argv) {
   std::string footer = kFooter;
   if (pre.word) {
     const std::string word = argv[pre.word];
-    if (word != "nodes" && word != "describe" && word != "validate" && word != "run" &&
-        word != "sweep") {
+    if (word != "nodes" && word != "describe" && word != "validate" && word != "run" && word != "sweep") {
       setup_logging(pre.verbose);
       const Registry reg = load_registry(pre.plugin_dirs, pre.verbose);
       if (const CommandSpec* c = reg.find_command(word))
@@ -114,8 +118,7 @@ int run_main(int argc, char** argv) {
 
   std::vector<fs::path> plugin_dirs;
   bool verbose = false;
-  app.add_option("--plugin-dir", plugin_dirs, "load plugins from DIR first (repeatable)")
-      ->type_name("DIR");
+  app.add_option("--plugin-dir", plugin_dirs, "load plugins from DIR first (repeatable)")->type_name("DIR");
   app.add_flag("-v,--verbose", verbose, "say what is loaded, looked up and written");
 
   NodesOptions nodes_o;
@@ -136,41 +139,38 @@ int run_main(int argc, char** argv) {
   add_graph_options(run, run_o.graph, run_o.sets, run_o.json);
   run->add_option("--to", run_o.targets, "run only what NODE needs (repeatable; default: every sink)")
       ->type_name("NODE");
-  run->add_option("--out", run_o.out, "export folder (default ./out/<graph id or file stem>)")
-      ->type_name("DIR");
+  run->add_option("--out", run_o.out, "export folder (default ./out/<graph id or file stem>)")->type_name("DIR");
   run->add_option("--cache", run_o.cache,
                   "cache folder (default $IBRFLOW_CACHE, $XDG_CACHE_HOME/ibrflow, ~/.cache/ibrflow)")
       ->type_name("DIR");
-  run->add_option("--force", run_o.force, "recompute NODE even if cached (repeatable)")
-      ->type_name("NODE");
+  run->add_option("--force", run_o.force, "recompute NODE even if cached (repeatable)")->type_name("NODE");
   run->add_option("--jobs,-j", run_o.jobs, "nodes and threads at once (default: all cores)")
       ->check(CLI::Range(0, 4096))
       ->type_name("N");
-  run->add_flag("--force-unlock", run_o.force_unlock,
-                "take the cache even if another run seems to hold it");
+  run->add_flag("--force-unlock", run_o.force_unlock, "take the cache even if another run seems to hold it");
   run->add_option("--report", run_o.report, "also write the run report to FILE")->type_name("FILE");
 
   SweepCmdOptions sweep_o;
-  auto* sweep = app.add_subcommand(
-      "sweep", "run a graph once per combination of swept param values, one cache for all; "
-               "export each and tabulate their metrics");
+  auto* sweep = app.add_subcommand("sweep",
+                                   "run a graph once per combination of swept param values, one cache for all; "
+                                   "export each and tabulate their metrics");
   add_graph_options(sweep, sweep_o.graph, sweep_o.sets, sweep_o.json);
-  sweep->add_option("--sweep", sweep_o.sweeps,
-                    "vary a param: NAME=node.param=v1,v2,... (or NAME=input=...); NAME=v1,v2,... "
-                    "replaces the values of the graph's sweep NAME (repeatable)")
+  sweep
+      ->add_option("--sweep", sweep_o.sweeps,
+                   "vary a param: NAME=node.param=v1,v2,... (or NAME=input=...); NAME=v1,v2,... "
+                   "replaces the values of the graph's sweep NAME (repeatable)")
       ->type_name("SPEC");
-  sweep->add_option("--to", sweep_o.targets,
-                    "run only what NODE needs (repeatable; default: every sink and the graph's exports)")
+  sweep
+      ->add_option("--to", sweep_o.targets,
+                   "run only what NODE needs (repeatable; default: every sink and the graph's exports)")
       ->type_name("NODE");
-  sweep->add_option("--out", sweep_o.out,
-                    "sweep folder (default ./out/<graph id or file stem>-sweep)")
+  sweep->add_option("--out", sweep_o.out, "sweep folder (default ./out/<graph id or file stem>-sweep)")
       ->type_name("DIR");
   sweep->add_option("--cache", sweep_o.cache, "cache folder (default as for run)")->type_name("DIR");
   sweep->add_option("--jobs,-j", sweep_o.jobs, "nodes and threads at once (default: all cores)")
       ->check(CLI::Range(0, 4096))
       ->type_name("N");
-  sweep->add_flag("--force-unlock", sweep_o.force_unlock,
-                  "take the cache even if another run seems to hold it");
+  sweep->add_flag("--force-unlock", sweep_o.force_unlock, "take the cache even if another run seems to hold it");
 
   try {
     app.parse(argc, argv);

@@ -54,11 +54,9 @@ int percent(double f) { return static_cast<int>(std::lround(f * 100)); }
 
 std::string finished_line(const NodeStats& s) {
   std::string line = pad(std::string(to_string(s.state)), 10) + pad(s.node, 16) + " " +
-                     pad(s.cache_hit ? "hit" : "miss", 5) + " wall " + fixed(s.wall_s, 2) +
-                     " s  cpu " + fixed(s.cpu_s, 2) + " s  peak " + fixed(s.peak_rss_mb, 1) +
-                     " MB";
-  if (!s.error.empty())
-    line += (s.state == NodeState::Failed ? "\n  error: " : "\n  reason: ") + s.error;
+                     pad(s.cache_hit ? "hit" : "miss", 5) + " wall " + fixed(s.wall_s, 2) + " s  cpu " +
+                     fixed(s.cpu_s, 2) + " s  peak " + fixed(s.peak_rss_mb, 1) + " MB";
+  if (!s.error.empty()) line += (s.state == NodeState::Failed ? "\n  error: " : "\n  reason: ") + s.error;
   return line;
 }
 
@@ -135,8 +133,7 @@ void Progress::on_event(const RunEvent& e) {
       const int step = static_cast<int>(std::floor(e.fraction * 10 + 1e-9));
       if (step <= r.step) break;
       r.step = step;
-      print(pad(std::to_string(percent(e.fraction)) + "%", 10) + s.node +
-            (e.message.empty() ? "" : "  " + e.message));
+      print(pad(std::to_string(percent(e.fraction)) + "%", 10) + s.node + (e.message.empty() ? "" : "  " + e.message));
       break;
     }
     case RunEvent::Kind::Finished:

@@ -8,7 +8,9 @@
 #include <mutex>
 #include <string>
 
-namespace spdlog { class logger; }
+namespace spdlog {
+class logger;
+}
 
 namespace ibrflow::cli {
 

@@ -19,27 +19,24 @@ void check_nodes_exist(const Graph& g, const std::vector<std::string>& ids, cons
     if (g.find_node(id)) continue;
     std::string known;
     for (const auto& n : g.nodes) known += (known.empty() ? "" : ", ") + n.id;
-    throw CliError(kUsage, std::string(option) + " '" + id + "': graph '" + g.id +
-                               "' has no node '" + id + "' (nodes: " + known + ")");
+    throw CliError(kUsage, std::string(option) + " '" + id + "': graph '" + g.id + "' has no node '" + id +
+                               "' (nodes: " + known + ")");
   }
 }
 
-Graph load_for_run(const Registry& reg, const fs::path& file,
-                                  const std::vector<std::string>& sets,
-                                  const std::vector<std::string>& targets) {
+Graph load_for_run(const Registry& reg, const fs::path& file, const std::vector<std::string>& sets,
+                   const std::vector<std::string>& targets) {
   LoadedGraph lg = load_graph(reg, file, sets);
   print_diagnostics(file, lg.diagnostics);
   if (!lg.ok)
-    throw CliError(kInvalid, file.string() + ": the graph does not validate",
-                   diagnostics_json(lg.diagnostics), true);
+    throw CliError(kInvalid, file.string() + ": the graph does not validate", diagnostics_json(lg.diagnostics), true);
   check_nodes_exist(lg.graph, targets, "--to");
   return std::move(lg.graph);
 }
 
 fs::path default_out_dir(const Graph& g, const fs::path& graph_file, const fs::path& parent) {
   // A graph id is free text; only one that is a plain folder name may pick the folder.
-  const bool id_is_name = !g.id.empty() && g.id != "." && g.id != ".." &&
-                          g.id.find('/') == std::string::npos;
+  const bool id_is_name = !g.id.empty() && g.id != "." && g.id != ".." && g.id.find('/') == std::string::npos;
   return fs::absolute(parent / (id_is_name ? fs::path(g.id) : graph_file.stem()));
 }
 
@@ -63,8 +60,8 @@ std::unique_ptr<Cache> open_cache(const fs::path& dir_or_empty) {
   return cache;
 }
 
-RunResult execute(const Registry& reg, Cache& cache, const Graph& g, const RunOptions& ro,
-                  Progress& progress, const fs::path& graph_file) {
+RunResult execute(const Registry& reg, Cache& cache, const Graph& g, const RunOptions& ro, Progress& progress,
+                  const fs::path& graph_file) {
   RunResult res;
   try {
     Executor ex(reg, cache);
@@ -90,8 +87,7 @@ std::string summary_line(const Graph& g, const RunResult& r) {
   for (const auto& s : r.nodes) ++n[s.state];
   std::string line = "graph '" + g.id + "': " + plural(r.nodes.size(), "node") + ":";
   bool first = true;
-  for (auto st : {NodeState::Done, NodeState::Cached, NodeState::Failed, NodeState::Skipped,
-                  NodeState::Cancelled}) {
+  for (auto st : {NodeState::Done, NodeState::Cached, NodeState::Failed, NodeState::Skipped, NodeState::Cancelled}) {
     if (!n[st]) continue;
     line += std::string(first ? " " : ", ") + std::to_string(n[st]) + " " + std::string(to_string(st));
     first = false;

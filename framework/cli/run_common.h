@@ -18,9 +18,8 @@ namespace ibrflow::cli {
 // The graph after --set and validation with its diagnostics printed; throws
 // CliError(kInvalid) with the diagnostics when it does not validate; unknown
 // --to nodes are usage errors.
-Graph load_for_run(const Registry& reg, const fs::path& file,
-                                  const std::vector<std::string>& sets,
-                                  const std::vector<std::string>& targets);
+Graph load_for_run(const Registry& reg, const fs::path& file, const std::vector<std::string>& sets,
+                   const std::vector<std::string>& targets);
 
 // Throws CliError(kUsage) naming the option, the unknown node and the nodes the graph has.
 void check_nodes_exist(const Graph& g, const std::vector<std::string>& ids, const char* option);
@@ -34,8 +33,8 @@ std::unique_ptr<Cache> open_cache(const fs::path& dir_or_empty);
 
 // Runs with progress; CacheLocked becomes CliError(kLocked) and GraphInvalid
 // (an input without a value, an unreadable input file) CliError(kUsage).
-RunResult execute(const Registry& reg, Cache& cache, const Graph& g, const RunOptions& ro,
-                  Progress& progress, const fs::path& graph_file);
+RunResult execute(const Registry& reg, Cache& cache, const Graph& g, const RunOptions& ro, Progress& progress,
+                  const fs::path& graph_file);
 
 std::string plural(std::size_t n, const std::string& what);
 // "graph 'g': 5 nodes: 3 done, 2 cached in 0.02 s"

@@ -56,8 +56,9 @@ void SignalWatch::watch() {
   while (!cv_.wait_for(lk, std::chrono::milliseconds(20), [this] { return stop_; })) {
     if (g_signals.load() == 0 || token_.cancelled()) continue;
     token_.cancel();
-    progress_.note("ibrflow: cancelling; running nodes stop at their next check "
-                   "(Ctrl-C again exits at once)");
+    progress_.note(
+        "ibrflow: cancelling; running nodes stop at their next check "
+        "(Ctrl-C again exits at once)");
   }
 }
 

@@ -31,8 +31,7 @@ Artifact Artifact::open(const fs::path& dir) {
 }
 
 fs::path Artifact::file(const std::string& rel) const {
-  if (!has_file(rel))
-    throw std::runtime_error("artifact '" + dir_.string() + "' has no file '" + rel + "'");
+  if (!has_file(rel)) throw std::runtime_error("artifact '" + dir_.string() + "' has no file '" + rel + "'");
   return dir_ / rel;
 }
 
@@ -55,8 +54,7 @@ ArtifactWriter::ArtifactWriter(fs::path dir, DataType type) : dir_(std::move(dir
 }
 
 fs::path ArtifactWriter::path(const std::string& rel) {
-  if (rel.empty() || rel == "manifest.json" || fs::path(rel).is_absolute() ||
-      rel.find("..") != std::string::npos)
+  if (rel.empty() || rel == "manifest.json" || fs::path(rel).is_absolute() || rel.find("..") != std::string::npos)
     throw std::invalid_argument("bad artifact file name '" + rel + "'");
   const fs::path p = dir_ / rel;
   fs::create_directories(p.parent_path());
@@ -67,20 +65,16 @@ void ArtifactWriter::write_text(const std::string& rel, const std::string& text)
   write_file_atomic(path(rel), text, false);
 }
 
-void ArtifactWriter::write_json(const std::string& rel, const json& j) {
-  write_text(rel, j.dump(2) + "\n");
-}
+void ArtifactWriter::write_json(const std::string& rel, const json& j) { write_text(rel, j.dump(2) + "\n"); }
 
 Artifact ArtifactWriter::finish() {
   json files = json::object();
   std::vector<fs::path> list;
   for (const auto& e : fs::recursive_directory_iterator(dir_))
-    if (e.is_regular_file() && e.path().filename() != "manifest.json")
-      list.push_back(fs::relative(e.path(), dir_));
+    if (e.is_regular_file() && e.path().filename() != "manifest.json") list.push_back(fs::relative(e.path(), dir_));
   std::sort(list.begin(), list.end());
   for (const auto& rel : list)
-    files[rel.generic_string()] = {{"bytes", fs::file_size(dir_ / rel)},
-                                   {"sha256", sha256_file(dir_ / rel)}};
+    files[rel.generic_string()] = {{"bytes", fs::file_size(dir_ / rel)}, {"sha256", sha256_file(dir_ / rel)}};
   json m = {{"ibrflow_artifact", kArtifactSchema},
             {"type", std::string(to_string(type_))},
             {"files", files},

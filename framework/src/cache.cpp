@@ -21,8 +21,7 @@ fs::path default_cache_dir() {
     return v ? v : "";
   };
   if (auto c = env("IBRFLOW_CACHE"); !c.empty()) return c;
-  if (auto x = env("XDG_CACHE_HOME"); !x.empty() && fs::path(x).is_absolute())
-    return fs::path(x) / "ibrflow";
+  if (auto x = env("XDG_CACHE_HOME"); !x.empty() && fs::path(x).is_absolute()) return fs::path(x) / "ibrflow";
   if (auto h = env("HOME"); !h.empty()) return fs::path(h) / ".cache" / "ibrflow";
   throw std::runtime_error("no cache folder: HOME is not set; pass --cache DIR or set IBRFLOW_CACHE");
 }
@@ -58,16 +57,11 @@ bool process_alive(long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
-Cache::Cache(fs::path root) : root_(fs::absolute(std::move(root))) {
-  fs::create_directories(root_ / ".staging");
-}
+Cache::Cache(fs::path root) : root_(fs::absolute(std::move(root))) { fs::create_directories(root_ / ".staging"); }
 
-fs::path Cache::entry_dir(const std::string& type, const std::string& key) const {
-  return root_ / type / key;
-}
+fs::path Cache::entry_dir(const std::string& type, const std::string& key) const { return root_ / type / key; }
 
-std::optional<std::map<std::string, Artifact>> Cache::lookup(const std::string& type,
-                                                             const std::string& key,
+std::optional<std::map<std::string, Artifact>> Cache::lookup(const std::string& type, const std::string& key,
                                                              std::string* why) const {
   const fs::path dir = entry_dir(type, key);
   auto bad = [&](const std::string& reason) -> std::optional<std::map<std::string, Artifact>> {
@@ -111,9 +105,8 @@ fs::path Cache::make_staging(const std::string& type, const std::string& key) co
   return p;
 }
 
-std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std::string& type,
-                                              const std::string& key, const json& info,
-                                              bool replace) const {
+std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std::string& type, const std::string& key,
+                                              const json& info, bool replace) const {
   json e = info;
   e["ibrflow_entry"] = kEntrySchema;
   e["node_type"] = type;
@@ -175,8 +168,7 @@ struct Lease::State {
 std::optional<LeaseInfo> Lease::read(const fs::path& cache_root) {
   try {
     const json j = json::parse(read_file(cache_root / "lease.json"));
-    return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(),
-                     j.at("heartbeat").get<double>()};
+    return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(), j.at("heartbeat").get<double>()};
   } catch (const std::exception&) {
     return std::nullopt;
   }
@@ -188,7 +180,8 @@ std::string lease_json() {
 }
 }  // namespace
 
-Lease::Lease(const fs::path& cache_root, bool force) : file_(cache_root / "lease.json"), state_(std::make_unique<State>()) {
+Lease::Lease(const fs::path& cache_root, bool force)
+    : file_(cache_root / "lease.json"), state_(std::make_unique<State>()) {
   fs::create_directories(cache_root);
   for (;;) {
     // Write the lease under a temp name, then link() it into place: link fails
@@ -199,16 +192,14 @@ Lease::Lease(const fs::path& cache_root, bool force) : file_(cache_root / "lease
     const int err = errno;
     ::unlink(tmp.c_str());
     if (rc == 0) break;
-    if (err != EEXIST)
-      throw std::runtime_error("cannot create '" + file_.string() + "': " + std::strerror(err));
+    if (err != EEXIST) throw std::runtime_error("cannot create '" + file_.string() + "': " + std::strerror(err));
     const auto cur = read(cache_root);
     const bool same_host = cur && cur->host == host_name();
     const double age = cur ? now_seconds() - cur->heartbeat : 1e9;
     const bool stale = !cur || age > kStaleAfterSeconds || (same_host && !process_alive(cur->pid));
     if (!stale && !force)
-      throw CacheLocked("cache '" + cache_root.string() + "' is in use by pid " +
-                        std::to_string(cur->pid) + " on host " + cur->host + " (heartbeat " +
-                        std::to_string(static_cast<int>(age)) +
+      throw CacheLocked("cache '" + cache_root.string() + "' is in use by pid " + std::to_string(cur->pid) +
+                        " on host " + cur->host + " (heartbeat " + std::to_string(static_cast<int>(age)) +
                         " s ago); wait for it or pass --force-unlock");
     const fs::path aside = cache_root / ("." + unique_name("stale-lease"));
     if (::rename(file_.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());

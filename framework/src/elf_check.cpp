@@ -45,16 +45,26 @@ constexpr unsigned char kData = ELFDATA2MSB;
 
 std::string machine_name(int m) {
   switch (m) {
-    case EM_X86_64: return "x86-64";
-    case EM_AARCH64: return "AArch64";
-    case EM_386: return "i386";
-    case EM_ARM: return "ARM";
-    case EM_RISCV: return "RISC-V";
-    case EM_PPC64: return "PowerPC64";
-    case EM_PPC: return "PowerPC";
-    case EM_S390: return "s390";
-    case EM_MIPS: return "MIPS";
-    default: return "machine " + std::to_string(m);
+    case EM_X86_64:
+      return "x86-64";
+    case EM_AARCH64:
+      return "AArch64";
+    case EM_386:
+      return "i386";
+    case EM_ARM:
+      return "ARM";
+    case EM_RISCV:
+      return "RISC-V";
+    case EM_PPC64:
+      return "PowerPC64";
+    case EM_PPC:
+      return "PowerPC";
+    case EM_S390:
+      return "s390";
+    case EM_MIPS:
+      return "MIPS";
+    default:
+      return "machine " + std::to_string(m);
   }
 }
 
@@ -70,30 +80,28 @@ std::string elf_problem(const std::filesystem::path& file) {
     if (f.read_at(0, ident, sizeof ident) < sizeof ident || std::memcmp(ident, ELFMAG, SELFMAG) != 0)
       return "not an ELF shared library";
     if (ident[EI_CLASS] != kClass)
-      return std::string("an ELF ") + (ident[EI_CLASS] == ELFCLASS32 ? "32" : "64") +
-             "-bit library; this ibrflow is " + (kClass == ELFCLASS32 ? "32" : "64") + "-bit";
+      return std::string("an ELF ") + (ident[EI_CLASS] == ELFCLASS32 ? "32" : "64") + "-bit library; this ibrflow is " +
+             (kClass == ELFCLASS32 ? "32" : "64") + "-bit";
     if (ident[EI_DATA] != kData) return "an ELF library of the other byte order";
     Ehdr eh{};
     if (f.read_at(0, &eh, sizeof eh) < sizeof eh)
       return "truncated: " + std::to_string(size) + " bytes, shorter than an ELF header";
     if (kMachine >= 0 && eh.e_machine != kMachine)
-      return "built for " + machine_name(eh.e_machine) + "; this ibrflow runs on " +
-             machine_name(kMachine);
+      return "built for " + machine_name(eh.e_machine) + "; this ibrflow runs on " + machine_name(kMachine);
     if (eh.e_type != ET_DYN) return "an ELF file that is not a shared library";
-    if (eh.e_phentsize != sizeof(Phdr) || eh.e_phnum == 0)
-      return "corrupt ELF header (program header table)";
+    if (eh.e_phentsize != sizeof(Phdr) || eh.e_phnum == 0) return "corrupt ELF header (program header table)";
     std::vector<Phdr> phs(eh.e_phnum);
     const std::size_t ph_bytes = phs.size() * sizeof(Phdr);
     if (f.read_at(eh.e_phoff, phs.data(), ph_bytes) < ph_bytes)
-      return "truncated: the program headers end at byte " +
-             std::to_string(std::uintmax_t(eh.e_phoff) + ph_bytes) + ", the file has " + std::to_string(size);
+      return "truncated: the program headers end at byte " + std::to_string(std::uintmax_t(eh.e_phoff) + ph_bytes) +
+             ", the file has " + std::to_string(size);
     for (std::size_t i = 0; i < phs.size(); ++i) {
       const Phdr& ph = phs[i];
       if (ph.p_type != PT_LOAD && ph.p_type != PT_DYNAMIC) continue;
       const std::uintmax_t end = std::uintmax_t(ph.p_offset) + ph.p_filesz;
       if (end < ph.p_offset || end > size)
-        return "truncated: segment " + std::to_string(i) + " ends at byte " + std::to_string(end) +
-               ", the file has " + std::to_string(size) + " (an interrupted copy?)";
+        return "truncated: segment " + std::to_string(i) + " ends at byte " + std::to_string(end) + ", the file has " +
+               std::to_string(size) + " (an interrupted copy?)";
     }
     return {};
   } catch (const std::runtime_error& e) {

@@ -19,13 +19,20 @@ namespace ibrflow {
 
 std::string_view to_string(NodeState s) {
   switch (s) {
-    case NodeState::Pending: return "pending";
-    case NodeState::Cached: return "cached";
-    case NodeState::Running: return "running";
-    case NodeState::Done: return "done";
-    case NodeState::Failed: return "failed";
-    case NodeState::Skipped: return "skipped";
-    case NodeState::Cancelled: return "cancelled";
+    case NodeState::Pending:
+      return "pending";
+    case NodeState::Cached:
+      return "cached";
+    case NodeState::Running:
+      return "running";
+    case NodeState::Done:
+      return "done";
+    case NodeState::Failed:
+      return "failed";
+    case NodeState::Skipped:
+      return "skipped";
+    case NodeState::Cancelled:
+      return "cancelled";
   }
   return "?";
 }
@@ -48,16 +55,21 @@ json RunResult::to_json(const Graph& g) const {
   for (const auto& n : nodes) {
     json outs = json::object();
     for (const auto& [p, d] : n.outputs) outs[p] = d.string();
-    json o = {{"node", n.node},           {"type", n.type},       {"key", n.key},
-              {"state", to_string(n.state)}, {"cache_hit", n.cache_hit}, {"wall_s", n.wall_s},
-              {"cpu_s", n.cpu_s},         {"peak_rss_mb", n.peak_rss_mb},
-              {"rss_growth_mb", n.rss_growth_mb}, {"outputs", outs}};
+    json o = {{"node", n.node},
+              {"type", n.type},
+              {"key", n.key},
+              {"state", to_string(n.state)},
+              {"cache_hit", n.cache_hit},
+              {"wall_s", n.wall_s},
+              {"cpu_s", n.cpu_s},
+              {"peak_rss_mb", n.peak_rss_mb},
+              {"rss_growth_mb", n.rss_growth_mb},
+              {"outputs", outs}};
     if (!n.error.empty()) o["error"] = n.error;
     nodes_j.push_back(o);
   }
-  return {{"ibrflow_run_report", 1}, {"graph", g.id},     {"ok", ok()},
-          {"cancelled", cancelled},  {"wall_s", wall_s}, {"peak_rss_mb", peak_rss_mb()},
-          {"nodes", nodes_j}};
+  return {{"ibrflow_run_report", 1},      {"graph", g.id},   {"ok", ok()}, {"cancelled", cancelled}, {"wall_s", wall_s},
+          {"peak_rss_mb", peak_rss_mb()}, {"nodes", nodes_j}};
 }
 
 namespace {
@@ -76,8 +88,7 @@ Plan make_plan(const Graph& g, const Registry& reg) {
     const NodeType* t = reg.find(n.type);
     if (!t)
       throw GraphInvalid("node '" + n.id + "' is a placeholder for unknown type '" + n.type +
-                         "': the graph cannot run until its plugin is loaded (" +
-                         reg.describe_sources() + ")");
+                         "': the graph cannot run until its plugin is loaded (" + reg.describe_sources() + ")");
     p.types[n.id] = t;
     indeg[n.id] = 0;
   }
@@ -123,8 +134,7 @@ std::string hash_input(const fs::path& path, const ParamSpec::References& refs, 
 // Keys of the nodes in `only` (every node when null); ancestors come first in
 // topological order, so their keys are ready when a node needs them.
 std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
-                                                const std::set<std::string>* only = nullptr,
-                                                const StopFn& stop = {}) {
+                                                const std::set<std::string>* only = nullptr, const StopFn& stop = {}) {
   std::map<std::string, std::string> keys;
   for (const GraphNode* n : p.order) {
     if (only && !only->count(n->id)) continue;
@@ -175,9 +185,7 @@ std::map<std::string, std::string> compute_keys(const Graph& g, const Plan& p,
 
 }  // namespace
 
-std::map<std::string, std::string> Executor::keys(const Graph& g) const {
-  return compute_keys(g, make_plan(g, reg_));
-}
+std::map<std::string, std::string> Executor::keys(const Graph& g) const { return compute_keys(g, make_plan(g, reg_)); }
 
 RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn& on_event) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -271,8 +279,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     waiting[id].store(deps);
   }
 
-  const int jobs = opt.jobs > 0 ? opt.jobs
-                                : static_cast<int>(oneapi::tbb::info::default_concurrency());
+  const int jobs = opt.jobs > 0 ? opt.jobs : static_cast<int>(oneapi::tbb::info::default_concurrency());
   oneapi::tbb::global_control limit(oneapi::tbb::global_control::max_allowed_parallelism,
                                     static_cast<std::size_t>(std::max(1, jobs)));
   oneapi::tbb::task_group tg;
@@ -341,8 +348,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
       std::lock_guard lk(mu);
       emit(RunEvent::Kind::Progress, *s, f, m);
     };
-    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress,
-                         forced.count(id) > 0);
+    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress, forced.count(id) > 0);
     std::lock_guard lk(mu);
     s->state = r.state;
     s->error = r.error;

@@ -28,10 +28,7 @@ std::string type_of(mode_t m) {
 }
 
 std::string article(const std::string& noun) {
-  return (noun[0] == 'a' || noun[0] == 'e' || noun[0] == 'i' || noun[0] == 'o' || noun[0] == 'u'
-              ? "an "
-              : "a ") +
-         noun;
+  return (noun[0] == 'a' || noun[0] == 'e' || noun[0] == 'i' || noun[0] == 'o' || noun[0] == 'u' ? "an " : "a ") + noun;
 }
 
 std::string errno_problem(int err) {
@@ -44,8 +41,8 @@ std::string errno_problem(int err) {
 std::string stat_problem(const struct stat& st, std::uintmax_t max_bytes) {
   if (!S_ISREG(st.st_mode)) return "is " + article(type_of(st.st_mode)) + ", not a regular file";
   if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
-    return "is " + human_bytes(static_cast<std::uintmax_t>(st.st_size)) + ", more than the " +
-           human_bytes(max_bytes) + " ibrflow reads";
+    return "is " + human_bytes(static_cast<std::uintmax_t>(st.st_size)) + ", more than the " + human_bytes(max_bytes) +
+           " ibrflow reads";
   return {};
 }
 
@@ -133,15 +130,13 @@ std::string unique_name(const std::string& prefix) {
 
 void write_file_atomic(const fs::path& file, const std::string& data, bool sync) {
   const fs::path target = write_target(file);
-  if (struct stat st {}; ::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
-    throw std::runtime_error("cannot write '" + file.string() + "': it is " +
-                             article(type_of(st.st_mode)) +
+  if (struct stat st{}; ::stat(target.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw std::runtime_error("cannot write '" + file.string() + "': it is " + article(type_of(st.st_mode)) +
                              ", not a regular file (ibrflow replaces only regular files)");
   const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
   const fs::path tmp = dir / ("." + target.filename().string() + "." + unique_name("tmp"));
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
-  if (fd < 0)
-    throw std::runtime_error("cannot write '" + file.string() + "': " + std::strerror(errno));
+  if (fd < 0) throw std::runtime_error("cannot write '" + file.string() + "': " + std::strerror(errno));
   std::size_t done = 0;
   while (done < data.size()) {
     const ssize_t n = ::write(fd, data.data() + done, data.size() - done);
@@ -203,8 +198,10 @@ std::string human_bytes(std::uintmax_t n) {
     ++u;
   }
   char buf[32];
-  if (u == 0) std::snprintf(buf, sizeof buf, "%ju B", n);
-  else std::snprintf(buf, sizeof buf, "%.1f %s", v, units[u]);
+  if (u == 0)
+    std::snprintf(buf, sizeof buf, "%ju B", n);
+  else
+    std::snprintf(buf, sizeof buf, "%.1f %s", v, units[u]);
   return buf;
 }
 

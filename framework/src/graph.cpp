@@ -8,9 +8,7 @@
 namespace ibrflow {
 namespace {
 
-[[noreturn]] void fail(const std::string& src, const std::string& what) {
-  throw GraphParseError(src + ": " + what);
-}
+[[noreturn]] void fail(const std::string& src, const std::string& what) { throw GraphParseError(src + ": " + what); }
 
 bool valid_node_id(const std::string& id) {
   if (id.empty()) return false;
@@ -20,8 +18,8 @@ bool valid_node_id(const std::string& id) {
 }
 
 std::optional<ParamKind> kind_from_string(const std::string& s) {
-  for (auto k : {ParamKind::Int, ParamKind::Float, ParamKind::Bool, ParamKind::Enum,
-                 ParamKind::String, ParamKind::Path, ParamKind::Vec2, ParamKind::Vec3})
+  for (auto k : {ParamKind::Int, ParamKind::Float, ParamKind::Bool, ParamKind::Enum, ParamKind::String, ParamKind::Path,
+                 ParamKind::Vec2, ParamKind::Vec3})
     if (to_string(k) == s) return k;
   return std::nullopt;
 }
@@ -31,8 +29,7 @@ void expect(bool ok, const std::string& src, const std::string& what) {
 }
 
 std::vector<GraphSweep> parse_sweeps(const json& j, const std::string& src) {
-  expect(j.is_object(), src,
-         "'sweeps' must be an object {\"<name>\": {\"param\": \"node.param\", \"values\": [...]}}");
+  expect(j.is_object(), src, "'sweeps' must be an object {\"<name>\": {\"param\": \"node.param\", \"values\": [...]}}");
   std::vector<GraphSweep> out;
   for (const auto& [name, v] : j.items()) {
     const std::string where = "sweep '" + printable(name) + "'";
@@ -40,10 +37,9 @@ std::vector<GraphSweep> parse_sweeps(const json& j, const std::string& src) {
     expect(v.is_object(), src, where + " must be an object with 'param' and 'values'");
     for (const auto& [k, x] : v.items())
       expect(k == "param" || k == "values", src, where + ": unknown field '" + printable(k) + "'");
-    expect(v.contains("param") && v["param"].is_string() && !v["param"].get<std::string>().empty(),
-           src, where + ": 'param' must be \"node.param\" or a graph input name");
-    expect(v.contains("values") && v["values"].is_array(), src,
-           where + ": 'values' must be an array");
+    expect(v.contains("param") && v["param"].is_string() && !v["param"].get<std::string>().empty(), src,
+           where + ": 'param' must be \"node.param\" or a graph input name");
+    expect(v.contains("values") && v["values"].is_array(), src, where + ": 'values' must be an array");
     GraphSweep s;
     s.name = name;
     s.param = v["param"].get<std::string>();
@@ -60,18 +56,14 @@ GraphNode* Graph::find_node(const std::string& id) {
     if (n.id == id) return &n;
   return nullptr;
 }
-const GraphNode* Graph::find_node(const std::string& id) const {
-  return const_cast<Graph*>(this)->find_node(id);
-}
+const GraphNode* Graph::find_node(const std::string& id) const { return const_cast<Graph*>(this)->find_node(id); }
 const GraphInput* Graph::find_input(const std::string& name) const {
   for (const auto& i : inputs)
     if (i.name == name) return &i;
   return nullptr;
 }
 
-std::string to_string(const Link& l) {
-  return l.from.node + "." + l.from.port + " -> " + l.to.node + "." + l.to.port;
-}
+std::string to_string(const Link& l) { return l.from.node + "." + l.from.port + " -> " + l.to.node + "." + l.to.port; }
 
 std::optional<Link> parse_link(const std::string& s) {
   const auto arrow = s.find("->");
@@ -86,8 +78,7 @@ std::optional<Link> parse_link(const std::string& s) {
     const auto dot = t.find('.');
     if (dot == std::string::npos || dot == 0 || dot + 1 == t.size()) return std::nullopt;
     Endpoint e{t.substr(0, dot), t.substr(dot + 1)};
-    if (!valid_node_id(e.node) || e.port.find_first_of(" .\t") != std::string::npos)
-      return std::nullopt;
+    if (!valid_node_id(e.node) || e.port.find_first_of(" .\t") != std::string::npos) return std::nullopt;
     return e;
   };
   auto a = endpoint(s.substr(0, arrow));
@@ -105,8 +96,8 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   }
   expect(j.is_object(), src, "a graph file must hold a JSON object");
   for (const auto& [k, v] : j.items())
-    expect(k == "ibrflow_graph" || k == "id" || k == "doc" || k == "inputs" || k == "nodes" ||
-               k == "links" || k == "exports" || k == "sweeps" || k == "ui",
+    expect(k == "ibrflow_graph" || k == "id" || k == "doc" || k == "inputs" || k == "nodes" || k == "links" ||
+               k == "exports" || k == "sweeps" || k == "ui",
            src, "unknown top-level field '" + printable(k) + "'");
   expect(j.contains("ibrflow_graph") && j["ibrflow_graph"].is_number_integer(), src,
          "missing or non-integer 'ibrflow_graph' schema version");
@@ -114,8 +105,8 @@ Graph parse_graph(const std::string& text, const std::string& src) {
   const json& sv = j["ibrflow_graph"];
   const bool newer = sv.is_number_unsigned() ? sv.get<std::uint64_t>() > std::uint64_t(kGraphSchema)
                                              : sv.get<long long>() > kGraphSchema;
-  expect(!newer, src, "graph schema " + sv.dump() + " is newer than this ibrflow reads (" +
-                          std::to_string(kGraphSchema) + ")");
+  expect(!newer, src,
+         "graph schema " + sv.dump() + " is newer than this ibrflow reads (" + std::to_string(kGraphSchema) + ")");
   expect(sv.get<long long>() >= 1, src, "invalid graph schema version " + sv.dump());
 
   Graph g;
@@ -134,8 +125,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
       expect(valid_node_id(name), src, where + ": invalid name");
       expect(v.is_object(), src, where + " must be an object");
       for (const auto& [k, x] : v.items())
-        expect(k == "kind" || k == "default" || k == "doc", src,
-               where + ": unknown field '" + printable(k) + "'");
+        expect(k == "kind" || k == "default" || k == "doc", src, where + ": unknown field '" + printable(k) + "'");
       GraphInput in;
       in.name = name;
       const std::string kind = str(v, "kind", where);
@@ -154,8 +144,7 @@ Graph parse_graph(const std::string& text, const std::string& src) {
     expect(valid_node_id(id), src, where + ": ids may hold only letters, digits, '_' and '-'");
     expect(v.is_object(), src, where + " must be an object");
     for (const auto& [k, x] : v.items())
-      expect(k == "type" || k == "version" || k == "params", src,
-             where + ": unknown field '" + printable(k) + "'");
+      expect(k == "type" || k == "version" || k == "params", src, where + ": unknown field '" + printable(k) + "'");
     GraphNode n;
     n.id = id;
     n.type = str(v, "type", where);
@@ -178,8 +167,8 @@ Graph parse_graph(const std::string& text, const std::string& src) {
     for (const auto& v : j["links"]) {
       expect(v.is_string(), src, "link " + v.dump() + " must be a string \"a.out -> b.in\"");
       auto l = parse_link(v.get<std::string>());
-      expect(l.has_value(), src, "malformed link \"" + printable(v.get<std::string>()) +
-                                     "\" (expected \"node.output -> node.input\")");
+      expect(l.has_value(), src,
+             "malformed link \"" + printable(v.get<std::string>()) + "\" (expected \"node.output -> node.input\")");
       g.links.push_back(*l);
     }
   }

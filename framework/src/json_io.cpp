@@ -147,13 +147,11 @@ json parse_json(std::string_view text, const std::string& where, const JsonLimit
   const auto p = msg.find("parse error");
   // A number too large for a double is well-formed text, still not valid JSON.
   const bool syntax = msg.find("out_of_range") == std::string::npos;
-  throw JsonError(where + (syntax ? ": malformed JSON at line " : ": invalid JSON at line ") +
-                  std::to_string(line) + ", column " + std::to_string(col) + ": " +
-                  (p == std::string::npos ? msg : msg.substr(p)));
+  throw JsonError(where + (syntax ? ": malformed JSON at line " : ": invalid JSON at line ") + std::to_string(line) +
+                  ", column " + std::to_string(col) + ": " + (p == std::string::npos ? msg : msg.substr(p)));
 }
 
-json read_json_file(const std::filesystem::path& file, const JsonLimits& limits,
-                    std::uintmax_t max_bytes) {
+json read_json_file(const std::filesystem::path& file, const JsonLimits& limits, std::uintmax_t max_bytes) {
   std::string text;
   try {
     text = read_file(file, max_bytes);

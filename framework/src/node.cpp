@@ -53,18 +53,32 @@ NodeTypeBuilder::NodeTypeBuilder(std::string id, int version) {
   t_.label = t_.id;
 }
 
-NodeTypeBuilder& NodeTypeBuilder::label(std::string s) { t_.label = std::move(s); return *this; }
-NodeTypeBuilder& NodeTypeBuilder::category(std::string s) { t_.category = std::move(s); return *this; }
-NodeTypeBuilder& NodeTypeBuilder::exclusive() { t_.exclusive = true; return *this; }
-NodeTypeBuilder& NodeTypeBuilder::view(ViewFactory f) { t_.view = std::move(f); return *this; }
-NodeTypeBuilder& NodeTypeBuilder::doc(std::string s) { t_.doc = std::move(s); return *this; }
+NodeTypeBuilder& NodeTypeBuilder::label(std::string s) {
+  t_.label = std::move(s);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::category(std::string s) {
+  t_.category = std::move(s);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::exclusive() {
+  t_.exclusive = true;
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::view(ViewFactory f) {
+  t_.view = std::move(f);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::doc(std::string s) {
+  t_.doc = std::move(s);
+  return *this;
+}
 
 NodeTypeBuilder& NodeTypeBuilder::input(std::string name, DataType t, std::string doc, bool req) {
   t_.inputs.push_back({std::move(name), t, req, false, std::move(doc)});
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::multi_input(std::string name, DataType t, std::string doc,
-                                              bool req) {
+NodeTypeBuilder& NodeTypeBuilder::multi_input(std::string name, DataType t, std::string doc, bool req) {
   t_.inputs.push_back({std::move(name), t, req, true, std::move(doc)});
   return *this;
 }
@@ -84,17 +98,15 @@ ParamSpec spec(std::string name, ParamKind k, json def, std::string doc) {
 }
 }  // namespace
 
-NodeTypeBuilder& NodeTypeBuilder::param_int(std::string name, long long def,
-                                            std::optional<double> min, std::optional<double> max,
-                                            std::string unit, std::string doc) {
+NodeTypeBuilder& NodeTypeBuilder::param_int(std::string name, long long def, std::optional<double> min,
+                                            std::optional<double> max, std::string unit, std::string doc) {
   auto s = spec(std::move(name), ParamKind::Int, def, std::move(doc));
   s.min = min, s.max = max, s.unit = std::move(unit);
   t_.params.push_back(std::move(s));
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::param_float(std::string name, double def,
-                                              std::optional<double> min, std::optional<double> max,
-                                              std::string unit, std::string doc) {
+NodeTypeBuilder& NodeTypeBuilder::param_float(std::string name, double def, std::optional<double> min,
+                                              std::optional<double> max, std::string unit, std::string doc) {
   auto s = spec(std::move(name), ParamKind::Float, def, std::move(doc));
   s.min = min, s.max = max, s.unit = std::move(unit);
   t_.params.push_back(std::move(s));
@@ -104,8 +116,8 @@ NodeTypeBuilder& NodeTypeBuilder::param_bool(std::string name, bool def, std::st
   t_.params.push_back(spec(std::move(name), ParamKind::Bool, def, std::move(doc)));
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::param_enum(std::string name, std::string def,
-                                             std::vector<std::string> choices, std::string doc) {
+NodeTypeBuilder& NodeTypeBuilder::param_enum(std::string name, std::string def, std::vector<std::string> choices,
+                                             std::string doc) {
   auto s = spec(std::move(name), ParamKind::Enum, def, std::move(doc));
   s.choices = std::move(choices);
   t_.params.push_back(std::move(s));
@@ -115,16 +127,14 @@ NodeTypeBuilder& NodeTypeBuilder::param_string(std::string name, std::string def
   t_.params.push_back(spec(std::move(name), ParamKind::String, def, std::move(doc)));
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::param_path(std::string name, std::string def, std::string doc,
-                                             bool is_input) {
+NodeTypeBuilder& NodeTypeBuilder::param_path(std::string name, std::string def, std::string doc, bool is_input) {
   auto s = spec(std::move(name), ParamKind::Path, def, std::move(doc));
   s.path_is_input = is_input;
   t_.params.push_back(std::move(s));
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::param_vec(std::string name, std::vector<double> def,
-                                            std::optional<double> min, std::optional<double> max,
-                                            std::string unit, std::string doc) {
+NodeTypeBuilder& NodeTypeBuilder::param_vec(std::string name, std::vector<double> def, std::optional<double> min,
+                                            std::optional<double> max, std::string unit, std::string doc) {
   const ParamKind k = def.size() == 2 ? ParamKind::Vec2 : ParamKind::Vec3;
   auto s = spec(std::move(name), k, json(def), std::move(doc));
   s.min = min, s.max = max, s.unit = std::move(unit);
@@ -150,8 +160,14 @@ NodeTypeBuilder& NodeTypeBuilder::no_invalidate() {
   if (!t_.params.empty()) t_.params.back().invalidates = false;
   return *this;
 }
-NodeTypeBuilder& NodeTypeBuilder::upgrade(UpgradeFn f) { t_.upgrade = std::move(f); return *this; }
-NodeTypeBuilder& NodeTypeBuilder::run(RunFn f) { t_.run = std::move(f); return *this; }
+NodeTypeBuilder& NodeTypeBuilder::upgrade(UpgradeFn f) {
+  t_.upgrade = std::move(f);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::run(RunFn f) {
+  t_.run = std::move(f);
+  return *this;
+}
 NodeType NodeTypeBuilder::build() { return std::move(t_); }
 
 }  // namespace ibrflow

@@ -28,13 +28,18 @@ class ConsoleWarnings final : public spdlog::sinks::base_sink<std::mutex> {
 class Context final : public NodeContext {
  public:
   Context(const Graph& g, const GraphNode& n, const NodeType& t, json params, fs::path staging,
-          const std::map<std::string, std::vector<const Artifact*>>& inputs,
-          const CancelToken& cancel, const std::function<void(double, const std::string&)>& prog)
-      : g_(g), n_(n), t_(t), params_(std::move(params)), inputs_(inputs), cancel_(cancel),
-        prog_(prog), scratch_(staging / "scratch") {
+          const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
+          const std::function<void(double, const std::string&)>& prog)
+      : g_(g),
+        n_(n),
+        t_(t),
+        params_(std::move(params)),
+        inputs_(inputs),
+        cancel_(cancel),
+        prog_(prog),
+        scratch_(staging / "scratch") {
     fs::create_directories(scratch_);
-    for (const auto& p : t.outputs)
-      writers_.emplace(p.name, ArtifactWriter(staging / "outputs" / p.name, p.type));
+    for (const auto& p : t.outputs) writers_.emplace(p.name, ArtifactWriter(staging / "outputs" / p.name, p.type));
     auto file = std::make_shared<spdlog::sinks::basic_file_sink_mt>((staging / "log.txt").string());
     std::vector<spdlog::sink_ptr> sinks{file, std::make_shared<ConsoleWarnings>()};
     log_ = std::make_shared<spdlog::logger>(n.id, sinks.begin(), sinks.end());
@@ -43,15 +48,13 @@ class Context final : public NodeContext {
 
   const std::string& node_id() const override { return n_.id; }
   std::vector<const Artifact*> inputs(const std::string& port) const override {
-    if (!t_.find_input(port))
-      throw NodeError("node '" + n_.id + "' (" + t_.id + ") has no input '" + port + "'");
+    if (!t_.find_input(port)) throw NodeError("node '" + n_.id + "' (" + t_.id + ") has no input '" + port + "'");
     auto it = inputs_.find(port);
     return it == inputs_.end() ? std::vector<const Artifact*>{} : it->second;
   }
   ArtifactWriter& output(const std::string& port) override {
     auto it = writers_.find(port);
-    if (it == writers_.end())
-      throw NodeError("node '" + n_.id + "' (" + t_.id + ") has no output '" + port + "'");
+    if (it == writers_.end()) throw NodeError("node '" + n_.id + "' (" + t_.id + ") has no output '" + port + "'");
     return it->second;
   }
   const json& params() const override { return params_; }
@@ -93,12 +96,9 @@ class Context final : public NodeContext {
 
 }  // namespace
 
-NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key,
-                 const Cache& cache,
-                 const std::map<std::string, std::vector<const Artifact*>>& inputs,
-                 const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress,
-                 bool replace) {
+NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key, const Cache& cache,
+                 const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
+                 const std::function<void(double, const std::string&)>& on_progress, bool replace) {
   NodeRun r;
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = thread_cpu_seconds();
@@ -111,13 +111,12 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     ctx.check_cancel();
     // Every output says what made it and at what cost, so reports downstream
     // (benchmarks) can attribute time without the run report.
-    const json producer = {
-        {"node", n.id},
-        {"type", t.id},
-        {"version", t.version},
-        {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-        {"cpu_s", thread_cpu_seconds() - c0},
-        {"peak_rss_mb", peak_rss_mb()}};
+    const json producer = {{"node", n.id},
+                           {"type", t.id},
+                           {"version", t.version},
+                           {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+                           {"cpu_s", thread_cpu_seconds() - c0},
+                           {"peak_rss_mb", peak_rss_mb()}};
     for (auto& [port, w] : ctx.writers())
       if (!w.finished()) {
         w.meta()["producer"] = producer;

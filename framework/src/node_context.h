@@ -18,11 +18,8 @@ struct NodeRun {
   std::map<std::string, Artifact> outputs;
 };
 
-NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key,
-                 const Cache& cache,
-                 const std::map<std::string, std::vector<const Artifact*>>& inputs,
-                 const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress,
-                 bool replace = false);
+NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key, const Cache& cache,
+                 const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
+                 const std::function<void(double, const std::string&)>& on_progress, bool replace = false);
 
 }  // namespace ibrflow

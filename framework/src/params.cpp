@@ -9,14 +9,22 @@ namespace ibrflow {
 
 std::string_view to_string(ParamKind k) {
   switch (k) {
-    case ParamKind::Int: return "int";
-    case ParamKind::Float: return "float";
-    case ParamKind::Bool: return "bool";
-    case ParamKind::Enum: return "enum";
-    case ParamKind::String: return "string";
-    case ParamKind::Path: return "path";
-    case ParamKind::Vec2: return "vec2";
-    case ParamKind::Vec3: return "vec3";
+    case ParamKind::Int:
+      return "int";
+    case ParamKind::Float:
+      return "float";
+    case ParamKind::Bool:
+      return "bool";
+    case ParamKind::Enum:
+      return "enum";
+    case ParamKind::String:
+      return "string";
+    case ParamKind::Path:
+      return "path";
+    case ParamKind::Vec2:
+      return "vec2";
+    case ParamKind::Vec3:
+      return "vec3";
   }
   return "?";
 }
@@ -32,8 +40,7 @@ std::string range_text(const ParamSpec& s) {
 
 std::optional<std::string> check_number(const ParamSpec& s, const json& v, bool integer) {
   if (integer ? !v.is_number_integer() : !v.is_number())
-    return "param '" + s.name + "' must be " + (integer ? "an integer" : "a number") +
-           ", got " + v.dump();
+    return "param '" + s.name + "' must be " + (integer ? "an integer" : "a number") + ", got " + v.dump();
   // Beyond 2^53 integers stop being exact doubles, and nodes read ints
   // narrower still: a huge value must be refused, never wrapped.
   if (integer && (v.is_number_unsigned() ? v.get<std::uint64_t>() > (std::uint64_t(1) << 53)
@@ -50,8 +57,10 @@ std::optional<std::string> check_number(const ParamSpec& s, const json& v, bool 
 
 std::optional<std::string> check_param(const ParamSpec& s, const json& v) {
   switch (s.kind) {
-    case ParamKind::Int: return check_number(s, v, true);
-    case ParamKind::Float: return check_number(s, v, false);
+    case ParamKind::Int:
+      return check_number(s, v, true);
+    case ParamKind::Float:
+      return check_number(s, v, false);
     case ParamKind::Bool:
       if (!v.is_boolean()) return "param '" + s.name + "' must be true or false, got " + v.dump();
       return std::nullopt;
@@ -71,8 +80,7 @@ std::optional<std::string> check_param(const ParamSpec& s, const json& v) {
     case ParamKind::Vec3: {
       const std::size_t n = s.kind == ParamKind::Vec2 ? 2 : 3;
       if (!v.is_array() || v.size() != n)
-        return "param '" + s.name + "' must be an array of " + std::to_string(n) +
-               " numbers, got " + v.dump();
+        return "param '" + s.name + "' must be an array of " + std::to_string(n) + " numbers, got " + v.dump();
       for (const auto& c : v)
         if (auto e = check_number(s, c, false)) return e;
       return std::nullopt;
@@ -100,14 +108,16 @@ std::string canonical_param(const ParamSpec& s, const json& v) {
     return std::string(b);
   };
   switch (s.kind) {
-    case ParamKind::Float: return num(v);
+    case ParamKind::Float:
+      return num(v);
     case ParamKind::Vec2:
     case ParamKind::Vec3: {
       std::string o = "[";
       for (const auto& c : v) o += num(c) + ",";
       return o + "]";
     }
-    default: return v.dump();
+    default:
+      return v.dump();
   }
 }
 

@@ -20,8 +20,8 @@ namespace {
 std::string check_descriptor(const NodeType& t) {
   if (t.id.empty()) return "node type with an empty id";
   for (char c : t.id)
-    if (!(std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) ||
-          c == '.' || c == '_' || c == '-'))
+    if (!(std::islower(static_cast<unsigned char>(c)) || std::isdigit(static_cast<unsigned char>(c)) || c == '.' ||
+          c == '_' || c == '-'))
       return "node type id '" + t.id + "' may hold only a-z, 0-9, '.', '_' and '-'";
   if (t.version < 1) return "node type '" + t.id + "' has version < 1";
   if (!t.run) return "node type '" + t.id + "' has no run function";
@@ -34,13 +34,12 @@ std::string check_descriptor(const NodeType& t) {
   for (const auto& p : t.params) {
     if (p.name.empty() || !names.insert(p.name).second)
       return "node type '" + t.id + "' has an empty or duplicate param '" + p.name + "'";
-    if (auto e = check_param(p, p.default_value))
-      return "node type '" + t.id + "': default of " + *e;
+    if (auto e = check_param(p, p.default_value)) return "node type '" + t.id + "': default of " + *e;
   }
   for (const auto& p : t.params)
     if (!p.enabled_if_param.empty() && !t.find_param(p.enabled_if_param))
-      return "node type '" + t.id + "': param '" + p.name + "' is enabled_if unknown param '" +
-             p.enabled_if_param + "'";
+      return "node type '" + t.id + "': param '" + p.name + "' is enabled_if unknown param '" + p.enabled_if_param +
+             "'";
   return {};
 }
 
@@ -49,8 +48,8 @@ std::string check_descriptor(const NodeType& t) {
 void Registry::add(NodeType t, const std::string& plugin) {
   if (auto e = check_descriptor(t); !e.empty()) throw std::runtime_error(e);
   if (auto it = types_.find(t.id); it != types_.end())
-    throw std::runtime_error("duplicate node type '" + t.id + "': registered by plugin '" +
-                             it->second.plugin + "' and again by '" + plugin + "'");
+    throw std::runtime_error("duplicate node type '" + t.id + "': registered by plugin '" + it->second.plugin +
+                             "' and again by '" + plugin + "'");
   t.plugin = plugin;
   std::string id = t.id;
   types_.emplace(std::move(id), std::move(t));
@@ -59,8 +58,8 @@ void Registry::add(NodeType t, const std::string& plugin) {
 void Registry::add_command(CommandSpec c, const std::string& plugin) {
   if (c.name.empty() || !c.run) throw std::runtime_error("command without a name or run function");
   if (auto it = commands_.find(c.name); it != commands_.end())
-    throw std::runtime_error("duplicate command '" + c.name + "': registered by plugin '" +
-                             it->second.plugin + "' and again by '" + plugin + "'");
+    throw std::runtime_error("duplicate command '" + c.name + "': registered by plugin '" + it->second.plugin +
+                             "' and again by '" + plugin + "'");
   c.plugin = plugin;
   std::string name = c.name;
   commands_.emplace(std::move(name), std::move(c));
@@ -140,14 +139,12 @@ const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
   for (auto& [id, t] : staged.types_)
     if (auto it = types_.find(id); it != types_.end()) {
       handles_.push_back(h);
-      return fail("duplicate node type '" + id + "': already registered by plugin '" +
-                  it->second.plugin + "'");
+      return fail("duplicate node type '" + id + "': already registered by plugin '" + it->second.plugin + "'");
     }
   for (auto& [name, c] : staged.commands_)
     if (auto it = commands_.find(name); it != commands_.end()) {
       handles_.push_back(h);
-      return fail("duplicate command '" + name + "': already registered by plugin '" +
-                  it->second.plugin + "'");
+      return fail("duplicate command '" + name + "': already registered by plugin '" + it->second.plugin + "'");
     }
   for (auto& [id, t] : staged.types_) {
     st.node_types.push_back(id);
@@ -195,8 +192,7 @@ std::string Registry::describe_sources() const {
   if (plugins_.empty()) s += "(none)";
   for (std::size_t i = 0; i < plugins_.size(); ++i) {
     const auto& p = plugins_[i];
-    s += (i ? ", " : "") + p.name +
-         (p.state == PluginState::Loaded ? "" : " (load error: " + p.error + ")");
+    s += (i ? ", " : "") + p.name + (p.state == PluginState::Loaded ? "" : " (load error: " + p.error + ")");
   }
   s += "; searched folders: ";
   if (searched_.empty()) s += "(none)";

@@ -12,8 +12,7 @@ namespace {
 
 std::string product_text(const std::vector<GraphSweep>& sweeps) {
   std::string s;
-  for (const auto& w : sweeps)
-    s += (s.empty() ? "" : " x ") + std::to_string(w.values.size()) + " (" + w.name + ")";
+  for (const auto& w : sweeps) s += (s.empty() ? "" : " x ") + std::to_string(w.values.size()) + " (" + w.name + ")";
   return s;
 }
 
@@ -75,17 +74,15 @@ std::vector<SweepConfig> sweep_configurations(const std::vector<GraphSweep>& swe
   std::size_t total = 1;
   bool over = false;
   for (const auto& s : sweeps) {
-    if (s.values.empty())
-      throw std::invalid_argument("sweep '" + s.name + "' has no values for '" + s.param + "'");
+    if (s.values.empty()) throw std::invalid_argument("sweep '" + s.name + "' has no values for '" + s.param + "'");
     // Checked before multiplying, so the product never overflows.
     over = over || total > SIZE_MAX / s.values.size();
     if (!over) total *= s.values.size();
   }
   if (over || total > max) {
     const std::string count = over ? "more than " + std::to_string(max) : std::to_string(total);
-    throw std::invalid_argument("the sweeps give " + count + " configurations (" +
-                                product_text(sweeps) + "); the limit is " + std::to_string(max) +
-                                ": sweep fewer values");
+    throw std::invalid_argument("the sweeps give " + count + " configurations (" + product_text(sweeps) +
+                                "); the limit is " + std::to_string(max) + ": sweep fewer values");
   }
   std::vector<SweepConfig> out(total);
   for (std::size_t i = 0; i < total; ++i) {
@@ -101,18 +98,16 @@ std::vector<SweepConfig> sweep_configurations(const std::vector<GraphSweep>& swe
   return out;
 }
 
-void apply_configuration(Graph& g, const Registry& reg, const std::vector<GraphSweep>& sweeps,
-                         const SweepConfig& c) {
+void apply_configuration(Graph& g, const Registry& reg, const std::vector<GraphSweep>& sweeps, const SweepConfig& c) {
   for (const auto& s : sweeps) {
     if (!c.values.contains(s.name))
-      throw std::invalid_argument("configuration " + std::to_string(c.index) + " has no value for sweep '" +
-                                  s.name + "'");
+      throw std::invalid_argument("configuration " + std::to_string(c.index) + " has no value for sweep '" + s.name +
+                                  "'");
     const json& v = c.values[s.name];
     try {
       set_param_value(g, reg, s.param, v);
     } catch (const std::invalid_argument& e) {
-      throw std::invalid_argument("sweep '" + s.name + "': value " + v.dump() + " for '" + s.param +
-                                  "': " + e.what());
+      throw std::invalid_argument("sweep '" + s.name + "': value " + v.dump() + " for '" + s.param + "': " + e.what());
     }
   }
 }

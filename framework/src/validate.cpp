@@ -37,8 +37,8 @@ void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& o
     if (!spec) {
       std::string known;
       for (const auto& p : t.params) known += (known.empty() ? "" : ", ") + p.name;
-      err("unknown param '" + printable(name) + "' for type '" + t.id + "' (known: " +
-          (known.empty() ? "none" : known) + ")");
+      err("unknown param '" + printable(name) + "' for type '" + t.id +
+          "' (known: " + (known.empty() ? "none" : known) + ")");
       continue;
     }
     if (is_input_ref(v)) {
@@ -49,8 +49,7 @@ void check_params(const Graph& g, GraphNode& n, const NodeType& t, Validation& o
         continue;
       }
       if (!gi->default_value.is_null())
-        if (auto e = check_param(*spec, gi->default_value))
-          err("graph input '" + in + "' feeds " + *e);
+        if (auto e = check_param(*spec, gi->default_value)) err("graph input '" + in + "' feeds " + *e);
       continue;
     }
     if (auto e = check_param(*spec, v)) err(*e);
@@ -88,14 +87,14 @@ Validation validate_graph(Graph& g, const Registry& reg) {
   for (auto& n : g.nodes) {
     const NodeType* t = reg.find(n.type);
     if (!t) {
-      err(n.id, "unknown node type '" + printable(n.type) + "' (kept as a placeholder; " +
-                    reg.describe_sources() + ")");
+      err(n.id,
+          "unknown node type '" + printable(n.type) + "' (kept as a placeholder; " + reg.describe_sources() + ")");
       continue;
     }
     if (n.version > t->version) {
       err(n.id, "saved with version " + std::to_string(n.version) + " of '" + n.type +
-                    "', newer than the loaded plugin '" + t->plugin + "' (version " +
-                    std::to_string(t->version) + "); update the plugin");
+                    "', newer than the loaded plugin '" + t->plugin + "' (version " + std::to_string(t->version) +
+                    "); update the plugin");
       continue;
     }
     if (n.version < t->version) {
@@ -104,15 +103,13 @@ Validation validate_graph(Graph& g, const Registry& reg) {
           t->upgrade(n.params, n.version);
           n.version = t->version;
         } catch (const std::exception& e) {
-          err(n.id, "upgrade of '" + n.type + "' from version " + std::to_string(n.version) +
-                        " failed: " + e.what());
+          err(n.id, "upgrade of '" + n.type + "' from version " + std::to_string(n.version) + " failed: " + e.what());
           continue;
         }
       } else {
         out.diagnostics.push_back({Diagnostic::Level::Warning, n.id,
-                                   "saved with version " + std::to_string(n.version) + " of '" +
-                                       n.type + "'; loaded as version " +
-                                       std::to_string(t->version) + " (no upgrade needed)"});
+                                   "saved with version " + std::to_string(n.version) + " of '" + n.type +
+                                       "'; loaded as version " + std::to_string(t->version) + " (no upgrade needed)"});
         n.version = t->version;
       }
     }
@@ -123,8 +120,7 @@ Validation validate_graph(Graph& g, const Registry& reg) {
   for (const auto& in : g.inputs)
     if (in.default_value.is_null())
       out.diagnostics.push_back({Diagnostic::Level::Warning, "",
-                                 "graph input '" + in.name + "' has no value; set it with --set " +
-                                     in.name + "=..."});
+                                 "graph input '" + in.name + "' has no value; set it with --set " + in.name + "=..."});
 
   // Links: endpoints exist, types match, one link per non-multi input.
   std::map<std::pair<std::string, std::string>, int> fan_in;
@@ -150,8 +146,8 @@ Validation validate_graph(Graph& g, const Registry& reg) {
     if (!out_port || !in_port) continue;
     if (out_port->type != in_port->type)
       err(b->id, ls + ": incompatible types, output '" + l.from.port + "' is " +
-                     std::string(to_string(out_port->type)) + " but input '" + l.to.port +
-                     "' takes " + std::string(to_string(in_port->type)));
+                     std::string(to_string(out_port->type)) + " but input '" + l.to.port + "' takes " +
+                     std::string(to_string(in_port->type)));
     if (++fan_in[{b->id, l.to.port}] == 2 && !in_port->multi)
       err(b->id, "input '" + l.to.port + "' has more than one link but takes one");
   }
@@ -159,8 +155,7 @@ Validation validate_graph(Graph& g, const Registry& reg) {
   for (const auto& [id, t] : types)
     for (const auto& p : t->inputs)
       if (p.required && !linked.count({id, p.name}))
-        err(id, "required input '" + p.name + "' (" + std::string(to_string(p.type)) +
-                    ") is not linked");
+        err(id, "required input '" + p.name + "' (" + std::string(to_string(p.type)) + ") is not linked");
 
   for (const auto& e : g.exports)
     if (!g.find_node(e)) err("", "exports: no node '" + e + "' in the graph");
@@ -226,8 +221,8 @@ Target locate(const Graph& g, const Registry& reg, const std::string& target) {
     if (const GraphInput* in = g.find_input(target)) return {in, nullptr, nullptr};
     std::string known;
     for (const auto& in : g.inputs) known += (known.empty() ? "" : ", ") + in.name;
-    throw std::invalid_argument("unknown graph input '" + target + "' (inputs: " +
-                                (known.empty() ? "none" : known) + ")");
+    throw std::invalid_argument("unknown graph input '" + target + "' (inputs: " + (known.empty() ? "none" : known) +
+                                ")");
   }
   const std::string node = target.substr(0, dot), param = target.substr(dot + 1);
   const GraphNode* n = g.find_node(node);
@@ -239,9 +234,7 @@ Target locate(const Graph& g, const Registry& reg, const std::string& target) {
   return {nullptr, n, s};
 }
 
-bool takes_text(ParamKind k) {
-  return k == ParamKind::String || k == ParamKind::Path || k == ParamKind::Enum;
-}
+bool takes_text(ParamKind k) { return k == ParamKind::String || k == ParamKind::Path || k == ParamKind::Enum; }
 
 // The value for `t` from command-line text: JSON, else the text; always the
 // text for string-like targets, so `--set name=1` sets the string "1".
@@ -257,23 +250,21 @@ json value_from_text(const Target& t, const std::string& text) {
 }
 
 // A graph input's value is checked against every param that takes it.
-std::optional<std::string> check_input_value(const Graph& g, const Registry& reg,
-                                             const GraphInput& in, const json& value) {
+std::optional<std::string> check_input_value(const Graph& g, const Registry& reg, const GraphInput& in,
+                                             const json& value) {
   for (const auto& n : g.nodes) {
     const NodeType* t = reg.find(n.type);
     if (!t) continue;
     for (const auto& [name, v] : n.params.items()) {
       if (!is_input_ref(v) || v["input"].get<std::string>() != in.name) continue;
       if (const ParamSpec* spec = t->find_param(name))
-        if (auto e = check_param(*spec, value))
-          return "graph input '" + in.name + "' feeds node '" + n.id + "': " + *e;
+        if (auto e = check_param(*spec, value)) return "graph input '" + in.name + "' feeds node '" + n.id + "': " + *e;
     }
   }
   return std::nullopt;
 }
 
-std::optional<std::string> check_target_value(const Graph& g, const Registry& reg, const Target& t,
-                                              const json& value) {
+std::optional<std::string> check_target_value(const Graph& g, const Registry& reg, const Target& t, const json& value) {
   if (t.input) return check_input_value(g, reg, *t.input, value);
   return check_param(*t.spec, value);
 }
@@ -289,13 +280,12 @@ void assign(Graph& g, const Target& t, const std::string& target, const json& va
 
 }  // namespace
 
-json param_value_from_text(const Graph& g, const Registry& reg, const std::string& target,
-                           const std::string& text) {
+json param_value_from_text(const Graph& g, const Registry& reg, const std::string& target, const std::string& text) {
   return value_from_text(locate(g, reg, target), text);
 }
 
-std::optional<std::string> check_param_value(const Graph& g, const Registry& reg,
-                                             const std::string& target, const json& value) {
+std::optional<std::string> check_param_value(const Graph& g, const Registry& reg, const std::string& target,
+                                             const json& value) {
   try {
     return check_target_value(g, reg, locate(g, reg, target), value);
   } catch (const std::invalid_argument& e) {

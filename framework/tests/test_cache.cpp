@@ -14,8 +14,7 @@ using namespace ibrflow;
 namespace {
 
 // Commits an entry with one Value output holding `text`.
-std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std::string& text,
-                                    bool replace = false) {
+std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std::string& text, bool replace = false) {
   const auto staging = c.make_staging("t.node", key);
   ArtifactWriter w(staging / "outputs" / "out", DataType::Value);
   w.write_text("value.json", text);
@@ -23,9 +22,7 @@ std::map<std::string, Artifact> put(Cache& c, const std::string& key, const std:
   return c.commit(staging, "t.node", key, json::object(), replace);
 }
 
-double now() {
-  return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
-}
+double now() { return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count(); }
 
 }  // namespace
 
@@ -147,12 +144,10 @@ TEST(Lease, LeaseOfACrashedRunIsTakenOver) {
   const pid_t child = ::fork();
   if (child == 0) ::_exit(0);
   ::waitpid(child, nullptr, 0);
-  write_file_atomic(t / "lease.json",
-                    json{{"pid", child}, {"host", host_name()}, {"heartbeat", now()}}.dump());
+  write_file_atomic(t / "lease.json", json{{"pid", child}, {"host", host_name()}, {"heartbeat", now()}}.dump());
   EXPECT_NO_THROW(Lease l(t.path()));
   // Another host's lease with an old heartbeat is stale too.
-  write_file_atomic(t / "lease.json",
-                    json{{"pid", 1}, {"host", "elsewhere"}, {"heartbeat", now() - 3600}}.dump());
+  write_file_atomic(t / "lease.json", json{{"pid", 1}, {"host", "elsewhere"}, {"heartbeat", now() - 3600}}.dump());
   EXPECT_NO_THROW(Lease l(t.path()));
   // ...but a fresh one from another host is respected.
   write_file_atomic(t / "lease.json", json{{"pid", 1}, {"host", "elsewhere"}, {"heartbeat", now()}}.dump());

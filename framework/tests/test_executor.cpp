@@ -98,7 +98,8 @@ TEST_F(Executor_, InputFilesAreKeyedByContentNotPath) {
   EXPECT_NE(ex.keys(test::graph_from(t, tmp / "p2")), k1);
   auto r = run(test::graph_from(t, tmp / "p2"));
   EXPECT_EQ(value(r, "f"), 6);
-  const char* missing = R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.file", "params": {"path": "nope.bin"}}}})";
+  const char* missing =
+      R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.file", "params": {"path": "nope.bin"}}}})";
   try {
     run(test::graph_from(missing, tmp / "p1"));
     FAIL();
@@ -114,9 +115,13 @@ TEST_F(Executor_, PathListParamsAndReferencedFilesAreHashed) {
   };
   reg.add(NodeTypeBuilder("test.assets", 1)
               .output("out", DataType::Value, "")
-              .param_path("mesh", "", "").references(refs)
-              .param_path_list("extra", "", "").references(refs)
-              .run([](NodeContext& ctx) { ctx.output("out").write_json("value.json", json{{"value", 0}}); })
+              .param_path("mesh", "", "")
+              .references(refs)
+              .param_path_list("extra", "", "")
+              .references(refs)
+              .run([](NodeContext& ctx) {
+                ctx.output("out").write_json("value.json", json{{"value", 0}});
+              })
               .build());
   for (const char* d : {"scene", "car"}) std::filesystem::create_directories(tmp / d);
   write_file_atomic(tmp / "scene" / "m.obj", "v 0 0 0");
@@ -180,7 +185,8 @@ TEST_F(Executor_, NodesOutsideTheTargetsAreNotKeyedOrRun) {
   Graph g = test::graph_from(R"({"ibrflow_graph": 1,
     "nodes": {"c": {"type": "test.const"}, "s3": {"type": "test.add", "version": 2},
               "f": {"type": "test.file", "params": {"path": "missing.bin"}}},
-    "links": ["c.out -> s3.a"]})", tmp.path());
+    "links": ["c.out -> s3.a"]})",
+                             tmp.path());
   RunOptions o;
   o.targets = {"s3"};
   auto r = run(g, o);
@@ -288,12 +294,14 @@ TEST_F(Executor_, MultiInputsArriveInLinkOrder) {
   const json v = json::parse(read_file(r.find("s")->outputs.at("out") / "value.json"));
   EXPECT_EQ(v.at("order"), json::parse("[3.0, 1.0, 2.0]"));
   std::swap(g.links[0], g.links[2]);
-  EXPECT_NE(ex.keys(g).at("s"), Executor(reg, cache).keys(test::graph_from(R"({"ibrflow_graph": 1,
+  EXPECT_NE(ex.keys(g).at("s"), Executor(reg, cache)
+                                    .keys(test::graph_from(R"({"ibrflow_graph": 1,
     "nodes": {"x": {"type": "test.const", "params": {"value": 3}},
               "y": {"type": "test.const", "params": {"value": 1}},
               "z": {"type": "test.const", "params": {"value": 2}},
               "s": {"type": "test.sum"}},
-    "links": ["x.out -> s.in", "y.out -> s.in", "z.out -> s.in"]})")).at("s"));
+    "links": ["x.out -> s.in", "y.out -> s.in", "z.out -> s.in"]})"))
+                                    .at("s"));
 }
 
 TEST_F(Executor_, CorruptEntryIsRecomputedNotUsed) {

@@ -31,10 +31,10 @@ namespace fs = std::filesystem;
 std::string error_of(const std::function<void()>& f) { return test::error_of<std::exception>(f); }
 
 // Runs f on a thread; fails (instead of hanging the suite) when it blocks.
-template <class F> void finishes_within_seconds(int s, F f, const char* what) {
+template <class F>
+void finishes_within_seconds(int s, F f, const char* what) {
   auto done = std::async(std::launch::async, f);
-  ASSERT_EQ(done.wait_for(std::chrono::seconds(s)), std::future_status::ready)
-      << what << " blocked";
+  ASSERT_EQ(done.wait_for(std::chrono::seconds(s)), std::future_status::ready) << what << " blocked";
   done.get();
 }
 
@@ -46,8 +46,10 @@ std::string deep(std::size_t levels, const std::string& inner = "1") {
 TEST(Hardening, Item01_DeeplyNestedJsonIsRefusedNotACrash) {
   for (const char* field : {"ui", "doc", "params", "links"}) {
     std::string text = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "t", )";
-    if (std::string(field) == "params") text += R"("params": {"x": )" + deep(100000) + "}}}";
-    else text += R"("type2": 0}}, ")" + std::string(field) + R"(": )" + deep(100000) + "}";
+    if (std::string(field) == "params")
+      text += R"("params": {"x": )" + deep(100000) + "}}}";
+    else
+      text += R"("type2": 0}}, ")" + std::string(field) + R"(": )" + deep(100000) + "}";
     const std::string e = error_of([&] { (void)parse_graph(text, "deep.json"); });
     EXPECT_NE(e.find("nested deeper than 256 levels"), std::string::npos) << field << ": " << e;
     EXPECT_NE(e.find("deep.json"), std::string::npos) << e;
@@ -63,8 +65,7 @@ TEST(Hardening, Item03_AtomicWriteRefusesNonRegularTargetsAndWritesThroughLinks)
   const std::string e = error_of([&] { write_file_atomic(fifo, "x"); });
   EXPECT_NE(e.find("is a FIFO, not a regular file"), std::string::npos) << e;
   EXPECT_EQ(file_type_name(fifo), "FIFO");
-  EXPECT_NE(error_of([&] { write_file_atomic("/dev/null", "x"); }).find("character device"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { write_file_atomic("/dev/null", "x"); }).find("character device"), std::string::npos);
   EXPECT_EQ(file_type_name("/dev/null"), "character device");
 
   write_file_atomic(t / "target.json", "old");
@@ -82,8 +83,7 @@ TEST(Hardening, Item03_AtomicWriteRefusesNonRegularTargetsAndWritesThroughLinks)
 
 // Item 5: a path param on /dev/zero was hashed forever; Ctrl-C did not stop hashing.
 TEST(Hardening, Item05_HashingRefusesDevicesAndStopsWhenCancelled) {
-  EXPECT_NE(error_of([] { (void)sha256_file("/dev/zero"); }).find("is a character device"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { (void)sha256_file("/dev/zero"); }).find("is a character device"), std::string::npos);
   test::TempDir t;
   const fs::path big = t / "big.bin";
   {
@@ -109,19 +109,20 @@ TEST(Hardening, Item06_FifoInputsAreRefusedWithoutBlocking) {
   test::TempDir t;
   const fs::path fifo = t / "in.json";
   ASSERT_EQ(::mkfifo(fifo.c_str(), 0600), 0);
-  finishes_within_seconds(10, [&] {
-    EXPECT_NE(error_of([&] { (void)read_file(fifo); }).find("is a FIFO, not a regular file"),
-              std::string::npos);
-    EXPECT_NE(error_of([&] { (void)sha256_file(fifo); }).find("FIFO"), std::string::npos);
-    EXPECT_NE(error_of([&] { (void)load_graph_file(fifo); }).find("FIFO"), std::string::npos);
-    EXPECT_NE(regular_file_problem(fifo).find("FIFO"), std::string::npos);
-  }, "reading a FIFO");
+  finishes_within_seconds(
+      10,
+      [&] {
+        EXPECT_NE(error_of([&] { (void)read_file(fifo); }).find("is a FIFO, not a regular file"), std::string::npos);
+        EXPECT_NE(error_of([&] { (void)sha256_file(fifo); }).find("FIFO"), std::string::npos);
+        EXPECT_NE(error_of([&] { (void)load_graph_file(fifo); }).find("FIFO"), std::string::npos);
+        EXPECT_NE(regular_file_problem(fifo).find("FIFO"), std::string::npos);
+      },
+      "reading a FIFO");
 }
 
 // Item 7: /dev/zero as a graph file grew without bound before "malformed JSON".
 TEST(Hardening, Item07_GraphFilesHaveASizeCapAndMustBeRegular) {
-  EXPECT_NE(error_of([] { (void)load_graph_file("/dev/zero"); }).find("character device"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { (void)load_graph_file("/dev/zero"); }).find("character device"), std::string::npos);
   test::TempDir t;
   const fs::path big = t / "big.json";
   {
@@ -158,7 +159,8 @@ TEST(Hardening, Item08_ReferencedFilesAreHashedNotTheFolder) {
   fs::create_symlink("loop", t / "scene" / "loop");
   const char* g = R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.mesh", "params": {"mesh": "scene/m.obj"}}}})";
   std::string k0;
-  finishes_within_seconds(10, [&] { k0 = ex.keys(test::graph_from(g, t.path())).at("a"); }, "keying");
+  finishes_within_seconds(
+      10, [&] { k0 = ex.keys(test::graph_from(g, t.path())).at("a"); }, "keying");
   EXPECT_GT(listed.load(), 0);
   write_file_atomic(t / "scene" / "other.png", "not named");
   EXPECT_EQ(ex.keys(test::graph_from(g, t.path())).at("a"), k0);
@@ -186,8 +188,7 @@ TEST(Hardening, Item10_DuplicateKeysAreRefused) {
       "a": {"type": "test.const"}, "a": {"type": "test.add"}}})";
   const std::string e = error_of([&] { (void)parse_graph(text, "dup.json"); });
   EXPECT_NE(e.find("duplicate key 'a' in nodes"), std::string::npos) << e;
-  EXPECT_NE(error_of([] { (void)parse_json(R"({"x": {"y": 1, "y": 2}})", "f"); }).find("in x"),
-            std::string::npos);
+  EXPECT_NE(error_of([] { (void)parse_json(R"({"x": {"y": 1, "y": 2}})", "f"); }).find("in x"), std::string::npos);
   // Graphs built in code (the editor) are checked by validation.
   Registry reg = test::test_registry();
   Graph g = test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const"}}})");
@@ -198,8 +199,8 @@ TEST(Hardening, Item10_DuplicateKeysAreRefused) {
 // Item 12: integers wrapped instead of being refused.
 TEST(Hardening, Item12_HugeIntegersAreRefusedNotWrapped) {
   for (const char* v : {"4294967297", "18446744073709551615", "-9223372036854775808"}) {
-    const std::string e = error_of(
-        [&] { (void)parse_graph(std::string(R"({"ibrflow_graph": )") + v + R"(, "nodes": {}})", "g.json"); });
+    const std::string e =
+        error_of([&] { (void)parse_graph(std::string(R"({"ibrflow_graph": )") + v + R"(, "nodes": {}})", "g.json"); });
     EXPECT_TRUE(e.find("newer than") != std::string::npos || e.find("invalid graph schema") != std::string::npos)
         << v << ": " << e;
   }
@@ -219,10 +220,12 @@ TEST(Hardening, Item14_PluginFilesAreCheckedBeforeDlopen) {
   EXPECT_NE(reg.load_plugin(t / "text.so").error.find("not an ELF shared library"), std::string::npos);
   // An x86-64 header claiming AArch64 (e_machine at byte 18).
   std::string elf(64, '\0');
-  elf.replace(0, 4, "\x7f" "ELF");
-  elf[4] = 2;  // 64-bit
-  elf[5] = 1;  // little endian
-  elf[16] = 3;  // ET_DYN
+  elf.replace(0, 4,
+              "\x7f"
+              "ELF");
+  elf[4] = 2;                        // 64-bit
+  elf[5] = 1;                        // little endian
+  elf[16] = 3;                       // ET_DYN
   elf[18] = static_cast<char>(183);  // EM_AARCH64
   write_file_atomic(t / "arm.so", elf);
   const PluginStatus& arm = reg.load_plugin(t / "arm.so");

@@ -62,21 +62,21 @@ struct Options {
   Inner inner;
 };
 const ParamTable<Options>& options_table() {
-  static const auto t = ParamTable<Options>()
-                            .number("count", &Options::count, 1, 100, "items", "how many")
-                            .label("Count")
-                            .step(1)
-                            .number("sigma", &Options::sigma, 0.0, 10.0, "px", "blur")
-                            .group("filter")
-                            .number("seed", &Options::seed, 0, 4294967295.0, "", "seed")
-                            .advanced()
-                            .flag("fill", &Options::fill, "fill holes")
-                            .text("name", &Options::name, "a name")
-                            .choice("mode", &Options::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}},
-                                    "speed or accuracy")
-                            .number("weight", [](Options& o) -> double& { return o.inner.weight; }, 0.0,
-                                    1.0, "", "nested")
-                            .enabled_if("mode", {"exact"});
+  static const auto t =
+      ParamTable<Options>()
+          .number("count", &Options::count, 1, 100, "items", "how many")
+          .label("Count")
+          .step(1)
+          .number("sigma", &Options::sigma, 0.0, 10.0, "px", "blur")
+          .group("filter")
+          .number("seed", &Options::seed, 0, 4294967295.0, "", "seed")
+          .advanced()
+          .flag("fill", &Options::fill, "fill holes")
+          .text("name", &Options::name, "a name")
+          .choice("mode", &Options::mode, {{"fast", Mode::Fast}, {"exact", Mode::Exact}}, "speed or accuracy")
+          .number(
+              "weight", [](Options& o) -> double& { return o.inner.weight; }, 0.0, 1.0, "", "nested")
+          .enabled_if("mode", {"exact"});
   return t;
 }
 }  // namespace
@@ -97,8 +97,8 @@ TEST(ParamTable, DefaultsComeFromTheStructAndReadingIsGenerated) {
   for (const auto& p : t.params) EXPECT_FALSE(check_param(p, p.default_value)) << p.name;
 
   json j = t.default_params();
-  j["count"] = 42, j["sigma"] = 0.5, j["seed"] = 4294967295ull, j["fill"] = false, j["name"] = "b",
-  j["mode"] = "fast", j["weight"] = 0.75;
+  j["count"] = 42, j["sigma"] = 0.5, j["seed"] = 4294967295ull, j["fill"] = false, j["name"] = "b", j["mode"] = "fast",
+  j["weight"] = 0.75;
   const Options o = options_table().read(j);
   EXPECT_EQ(o.count, 42);
   EXPECT_EQ(o.sigma, 0.5);
@@ -123,6 +123,5 @@ TEST(ParamTable, EnabledIfFollowsTheOtherParam) {
   Registry r;
   ParamSpec bad = w;
   bad.enabled_if_param = "nope";
-  EXPECT_THROW(r.add(NodeTypeBuilder("t.bad", 1).param(bad).run([](NodeContext&) {}).build()),
-               std::runtime_error);
+  EXPECT_THROW(r.add(NodeTypeBuilder("t.bad", 1).param(bad).run([](NodeContext&) {}).build()), std::runtime_error);
 }

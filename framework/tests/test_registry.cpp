@@ -36,12 +36,9 @@ TEST(Registry, MalformedDescriptorsAreRefused) {
   EXPECT_THROW(r.add(NodeTypeBuilder("x", 1).build()), std::runtime_error);  // no run()
   EXPECT_THROW(r.add(NodeTypeBuilder("x", 1).param_int("n", 50, 0, 10, "", "").run(run).build()),
                std::runtime_error);  // default out of range
-  EXPECT_THROW(r.add(NodeTypeBuilder("x", 1)
-                         .output("o", DataType::Value, "")
-                         .output("o", DataType::Value, "")
-                         .run(run)
-                         .build()),
-               std::runtime_error);
+  EXPECT_THROW(
+      r.add(NodeTypeBuilder("x", 1).output("o", DataType::Value, "").output("o", DataType::Value, "").run(run).build()),
+      std::runtime_error);
 }
 
 TEST(Registry, LoadsAGoodPlugin) {
@@ -70,9 +67,7 @@ TEST(Registry, MissingEntryPointIsRefusedWithReason) {
 
 TEST(Registry, NotASharedLibraryIsRefusedWithReason) {
   test::TempDir t;
-  {
-    std::ofstream(t / "junk.so") << "not an ELF file";
-  }
+  { std::ofstream(t / "junk.so") << "not an ELF file"; }
   Registry r;
   const auto& st = r.load_plugin(t / "junk.so");
   EXPECT_EQ(st.state, PluginState::LoadError);
@@ -113,9 +108,8 @@ TEST(Registry, LoadsFoldersAndEnvPathAndReportsEach) {
 
 TEST(Registry, CommandsAreRegisteredOnceEach) {
   Registry r;
-  r.add_command({"scene", "info PATH", "inspect a scene", [](const std::vector<std::string>& a) {
-                   return static_cast<int>(a.size());
-                 }, ""});
+  r.add_command({"scene", "info PATH", "inspect a scene",
+                 [](const std::vector<std::string>& a) { return static_cast<int>(a.size()); }, ""});
   ASSERT_NE(r.find_command("scene"), nullptr);
   EXPECT_EQ(r.find_command("scene")->run({"info", "x"}), 2);
   EXPECT_EQ(r.commands().size(), 1u);

@@ -29,13 +29,9 @@ std::string sweep_errors(const std::string& sweeps) {
   return v.summary();
 }
 
-bool has(const std::string& text, const std::string& part) {
-  return text.find(part) != std::string::npos;
-}
+bool has(const std::string& text, const std::string& part) { return text.find(part) != std::string::npos; }
 
-std::vector<GraphSweep> two_by_three() {
-  return {{"x", "s.bias", {0, 1}}, {"y", "v", {10, 20, 30}}};
-}
+std::vector<GraphSweep> two_by_three() { return {{"x", "s.bias", {0, 1}}, {"y", "v", {10, 20, 30}}}; }
 
 void write_artifact(const fs::path& dir, DataType t, const std::string& file, const std::string& text) {
   ArtifactWriter w(dir, t);
@@ -88,8 +84,8 @@ TEST(Sweeps, ValidGraphSweepsPass) {
 }
 
 TEST(Sweeps, ValidationNamesTheUnknownNodeParamAndInput) {
-  EXPECT_TRUE(has(sweep_errors(R"({"k": {"param": "zz.value", "values": [1]}})"),
-                  "sweep 'k': 'zz.value': unknown node 'zz'"));
+  EXPECT_TRUE(
+      has(sweep_errors(R"({"k": {"param": "zz.value", "values": [1]}})"), "sweep 'k': 'zz.value': unknown node 'zz'"));
   EXPECT_TRUE(has(sweep_errors(R"({"k": {"param": "s.nope", "values": [1]}})"),
                   "sweep 'k': 's.nope': node 's' (test.add) has no param 'nope'"));
   EXPECT_TRUE(has(sweep_errors(R"({"k": {"param": "w", "values": [1]}})"),
@@ -172,7 +168,8 @@ TEST(Sweeps, ValuesFromTextFollowSetRules) {
   EXPECT_EQ(split_sweep_values("a,,b"), (std::vector<std::string>{"a", "", "b"}));
   EXPECT_TRUE(split_sweep_values("").empty());
   Registry reg = test::test_registry();
-  Graph g = test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.fail"}, "a": {"type": "test.const"}}})");
+  Graph g =
+      test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"f": {"type": "test.fail"}, "a": {"type": "test.const"}}})");
   EXPECT_EQ(param_value_from_text(g, reg, "a.value", "2.5"), 2.5);
   EXPECT_EQ(param_value_from_text(g, reg, "f.message", "12"), "12") << "string params take the text";
   EXPECT_EQ(param_value_from_text(g, reg, "f.message", "\"hi\""), "hi");
@@ -181,18 +178,26 @@ TEST(Sweeps, ValuesFromTextFollowSetRules) {
 
 TEST(Sweeps, CollectNumbersByDataType) {
   test::TempDir t;
-  write_artifact(t / "m", DataType::Metrics, "metrics.json",
-                 R"({"values": {"psnr": 31.5, "n": 4, "flag": true, "name": "x"}, "tables": {"t": {"columns": ["a"], "rows": [[1]]}}})");
+  write_artifact(
+      t / "m", DataType::Metrics, "metrics.json",
+      R"({"values": {"psnr": 31.5, "n": 4, "flag": true, "name": "x"}, "tables": {"t": {"columns": ["a"], "rows": [[1]]}}})");
   write_artifact(t / "r", DataType::Report, "report.json",
                  R"({"methods": {"FPLAN": {"psnr": 20, "pareto": true, "timing": {"fps": 60}, "list": [1, 2]}},
                      "scene": "street", "peak_rss_mb": 12})");
   write_artifact(t / "v", DataType::Value, "value.json", R"({"value": 6.5})");
   write_artifact(t / "o", DataType::Value, "value.json", R"({"value": {"sum": 3, "order": [1, 2]}})");
   write_artifact(t / "i", DataType::ImageSet, "index.json", R"({"values": {"psnr": 1}})");
-  const json n = collect_numbers({{"met", "metrics", t / "m"}, {"rep", "report", t / "r"},
-                                  {"e", "out", t / "v"}, {"s", "out", t / "o"}, {"img", "images", t / "i"}});
-  EXPECT_EQ(n, (json{{"met.psnr", 31.5}, {"met.n", 4}, {"rep.methods.FPLAN.psnr", 20},
-                     {"rep.methods.FPLAN.timing.fps", 60}, {"e.out", 6.5}, {"s.out.sum", 3}}))
+  const json n = collect_numbers({{"met", "metrics", t / "m"},
+                                  {"rep", "report", t / "r"},
+                                  {"e", "out", t / "v"},
+                                  {"s", "out", t / "o"},
+                                  {"img", "images", t / "i"}});
+  EXPECT_EQ(n, (json{{"met.psnr", 31.5},
+                     {"met.n", 4},
+                     {"rep.methods.FPLAN.psnr", 20},
+                     {"rep.methods.FPLAN.timing.fps", 60},
+                     {"e.out", 6.5},
+                     {"s.out.sum", 3}}))
       << n.dump();
 
   write_artifact(t / "bad", DataType::Metrics, "metrics.json", "{not json");

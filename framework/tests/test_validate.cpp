@@ -57,7 +57,8 @@ TEST(Validate, StructuralErrorsNameTheField) {
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {}, "extra": 1})").find("'extra'"), std::string::npos);
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a.b": {"type": "x"}}})").find("'a.b'"), std::string::npos);
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a": {}}})").find("node 'a': missing 'type'"), std::string::npos);
-  EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "x", "version": 0}}})").find("'version'"), std::string::npos);
+  EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "x", "version": 0}}})").find("'version'"),
+            std::string::npos);
   EXPECT_NE(msg(R"({"ibrflow_graph": 1, "nodes": {}, "links": ["a.out b.in"]})").find("a.out b.in"), std::string::npos);
   // Found by the fuzzer: a number too large for a double is bad JSON too.
   EXPECT_NE(msg("{\"ibrflow_graph\": 1e999999, \"nodes\": {}}").find("invalid JSON"), std::string::npos);
@@ -82,7 +83,8 @@ TEST(Validate, UnknownParamWrongTypeOutOfRange) {
 }
 
 TEST(Validate, UnknownPortAndIncompatibleLink) {
-  auto s = errors_of(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const"}, "s": {"type": "test.add", "version": 2}},
+  auto s =
+      errors_of(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const"}, "s": {"type": "test.add", "version": 2}},
                           "links": ["a.output -> s.a"]})");
   EXPECT_NE(s.find("unknown output port 'output'"), std::string::npos) << s;
   s = errors_of(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const"}, "s": {"type": "test.add", "version": 2}},
@@ -98,15 +100,12 @@ TEST(Validate, UnknownPortAndIncompatibleLink) {
 
 TEST(Validate, IncompatibleTypesAreRefused) {
   Registry reg = test::test_registry();
-  reg.add(NodeTypeBuilder("test.img", 1)
-              .output("images", DataType::ImageSet, "")
-              .run([](NodeContext&) {})
-              .build());
-  Graph g = test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"i": {"type": "test.img"}, "s": {"type": "test.add", "version": 2}},
+  reg.add(NodeTypeBuilder("test.img", 1).output("images", DataType::ImageSet, "").run([](NodeContext&) {}).build());
+  Graph g = test::graph_from(
+      R"({"ibrflow_graph": 1, "nodes": {"i": {"type": "test.img"}, "s": {"type": "test.add", "version": 2}},
                                  "links": ["i.images -> s.a"]})");
   const auto s = validate_graph(g, reg).summary();
-  EXPECT_NE(s.find("incompatible types, output 'images' is images but input 'a' takes value"),
-            std::string::npos) << s;
+  EXPECT_NE(s.find("incompatible types, output 'images' is images but input 'a' takes value"), std::string::npos) << s;
 }
 
 TEST(Validate, CycleNamesItsNodes) {
@@ -155,7 +154,8 @@ TEST(Validate, GraphInputsFeedParamsAndAreChecked) {
   EXPECT_THROW(apply_override(g, reg, "zz.value=1"), std::invalid_argument);
   EXPECT_THROW(apply_override(g, reg, "a.nope=1"), std::invalid_argument);
   EXPECT_THROW(apply_override(g, reg, "nope=1"), std::invalid_argument);
-  Graph bad = test::graph_from(R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const", "params": {"value": {"input": "w"}}}}})");
+  Graph bad = test::graph_from(
+      R"({"ibrflow_graph": 1, "nodes": {"a": {"type": "test.const", "params": {"value": {"input": "w"}}}}})");
   EXPECT_NE(validate_graph(bad, reg).summary().find("unknown graph input 'w'"), std::string::npos);
 }
 

@@ -30,9 +30,8 @@ std::vector<std::vector<int>> points_per_view(const data::Scene& scene, Visibili
   return out;
 }
 
-data::DepthSampleView samples_for_view(const data::Scene& scene, int view,
-                                       const std::vector<int>& points, const cv::Mat& labels,
-                                       int superpixels, const DepthSampleParams& p,
+data::DepthSampleView samples_for_view(const data::Scene& scene, int view, const std::vector<int>& points,
+                                       const cv::Mat& labels, int superpixels, const DepthSampleParams& p,
                                        const cv::Mat& mesh_depth) {
   const data::Camera& cam = scene.cameras.at(static_cast<std::size_t>(view));
   CV_Assert(labels.type() == CV_32S && labels.cols == cam.width && labels.rows == cam.height);
@@ -61,8 +60,7 @@ data::DepthSampleView samples_for_view(const data::Scene& scene, int view,
       const double* d = mesh_depth.ptr<double>(r);
       for (int c = step / 2; c < mesh_depth.cols; c += step)
         if (d[c] > 0 && d[c] >= p.min_depth)
-          out.samples.push_back({labels.at<int>(r, c), {c + 0.5, r + 0.5}, d[c], p.mesh_weight,
-                                 data::kSampleFromMesh});
+          out.samples.push_back({labels.at<int>(r, c), {c + 0.5, r + 0.5}, d[c], p.mesh_weight, data::kSampleFromMesh});
     }
   }
   std::stable_sort(out.samples.begin(), out.samples.end(),

@@ -13,8 +13,7 @@ const ParamTable<depth_samples::DepthSampleParams>& depth_samples::param_table()
   using P = DepthSampleParams;
   static const auto t =
       ParamTable<P>()
-          .choice("visibility", &P::visibility,
-                  {{"track", Visibility::Track}, {"project_all", Visibility::ProjectAll}},
+          .choice("visibility", &P::visibility, {{"track", Visibility::Track}, {"project_all", Visibility::ProjectAll}},
                   "track: a point is used only in the views of its track; project_all: every "
                   "point in every view with no occlusion test, which gives foreground "
                   "superpixels the depth of background points behind them (ghosting)")
@@ -44,10 +43,9 @@ void check_views(const data::Scene& scene, const Artifact& sp) {
     const data::SuperpixelViewInfo v = data::superpixel_view_info(sp, i);
     const data::Camera& c = scene.cameras[static_cast<std::size_t>(i)];
     if (v.name != c.name || v.width != c.width || v.height != c.height)
-      throw NodeError("superpixel view " + std::to_string(i) + " is '" + v.name + "' " +
-                      std::to_string(v.width) + "x" + std::to_string(v.height) + " but scene camera " +
-                      std::to_string(i) + " is '" + c.name + "' " + std::to_string(c.width) + "x" +
-                      std::to_string(c.height) + "; segment the same scene");
+      throw NodeError("superpixel view " + std::to_string(i) + " is '" + v.name + "' " + std::to_string(v.width) + "x" +
+                      std::to_string(v.height) + " but scene camera " + std::to_string(i) + " is '" + c.name + "' " +
+                      std::to_string(c.width) + "x" + std::to_string(c.height) + "; segment the same scene");
   }
 }
 
@@ -61,7 +59,9 @@ void run_samples(NodeContext& ctx) {
   // would run for minutes and render black frames. Say so instead.
   if (scene.points.empty() && !mesh)
     throw NodeError("input 'scene' has no 3D points" +
-                    std::string(scene.mesh && p.use_mesh ? " and an empty mesh" : p.use_mesh ? " and no mesh" : "") +
+                    std::string(scene.mesh && p.use_mesh ? " and an empty mesh"
+                                : p.use_mesh             ? " and no mesh"
+                                                         : "") +
                     " (" + std::to_string(scene.cameras.size()) +
                     " cameras): depth samples come from reconstructed points. A NeRF capture or a "
                     "cameras-only model has none; reconstruct it first (ibr.scene.colmap) or give a scene "
@@ -77,15 +77,14 @@ void run_samples(NodeContext& ctx) {
       [&](int i) {
         const data::SuperpixelViewInfo info = data::superpixel_view_info(sp, i);
         const cv::Mat labels = data::read_superpixel_labels(sp, i);
-        const cv::Mat depth = mesh ? rasterize_depth(*scene.mesh, scene.cameras[static_cast<std::size_t>(i)],
-                                                     p.min_depth)
-                                   : cv::Mat();
+        const cv::Mat depth =
+            mesh ? rasterize_depth(*scene.mesh, scene.cameras[static_cast<std::size_t>(i)], p.min_depth) : cv::Mat();
         return samples_for_view(scene, i, lists[static_cast<std::size_t>(i)], labels, info.count, p, depth);
       },
       [&](int i, data::DepthSampleView v) {
         const SampleStats s = sample_stats(v);
-        ctx.log().info("view {} '{}': {} samples ({} from the mesh), {:.1f} % of {} superpixels with >= 3",
-                       i, v.name, s.samples, s.from_mesh, 100 * s.fraction_with_three(), s.superpixels);
+        ctx.log().info("view {} '{}': {} samples ({} from the mesh), {:.1f} % of {} superpixels with >= 3", i, v.name,
+                       s.samples, s.from_mesh, 100 * s.fraction_with_three(), s.superpixels);
         per_view.push_back(s.samples);
         from_mesh.push_back(s.from_mesh);
         frac.push_back(s.fraction_with_three());
@@ -102,21 +101,24 @@ void run_samples(NodeContext& ctx) {
   m["samples_per_view"] = per_view;
   m["mesh_samples_per_view"] = from_mesh;
   m["fraction_with_3_samples_per_view"] = frac;
-  m["fraction_with_3_samples"] = superpixels > 0 ? static_cast<double>(with_three) / static_cast<double>(superpixels) : 0.0;
-  m["mean_samples_per_superpixel"] = superpixels > 0 ? static_cast<double>(samples) / static_cast<double>(superpixels) : 0.0;
+  m["fraction_with_3_samples"] =
+      superpixels > 0 ? static_cast<double>(with_three) / static_cast<double>(superpixels) : 0.0;
+  m["mean_samples_per_superpixel"] =
+      superpixels > 0 ? static_cast<double>(samples) / static_cast<double>(superpixels) : 0.0;
 }
 
 NodeType samples_node() {
   return NodeTypeBuilder("ibr.depth.samples", 1)
       .label("Depth samples")
       .category("selective")
-      .doc("Projects the scene's MVS points into each view where they are visible (the "
-           "views of their track, as PMVS visibility in the thesis) and assigns each to the "
-           "superpixel under it (camera Z, weight 1). With a mesh, adds samples of its "
-           "front-most surface (CPU z-buffer of the view) on a regular grid, so no superpixel "
-           "takes the depth of a surface hidden behind it. Meta: samples per view, fraction "
-           "of superpixels with >= 3 samples (the rest need depth synthesis), mean samples "
-           "per superpixel.")
+      .doc(
+          "Projects the scene's MVS points into each view where they are visible (the "
+          "views of their track, as PMVS visibility in the thesis) and assigns each to the "
+          "superpixel under it (camera Z, weight 1). With a mesh, adds samples of its "
+          "front-most surface (CPU z-buffer of the view) on a regular grid, so no superpixel "
+          "takes the depth of a surface hidden behind it. Meta: samples per view, fraction "
+          "of superpixels with >= 3 samples (the rest need depth synthesis), mean samples "
+          "per superpixel.")
       .input("scene", DataType::Scene, "cameras, points with tracks and optional mesh")
       .input("superpixels", DataType::Superpixels, "segmentation of the same scene's views")
       .output("depth_samples", DataType::DepthSamples,

@@ -9,33 +9,32 @@ namespace depth_synthesis {
 
 const ParamTable<SynthesisParams>& param_table() {
   using P = SynthesisParams;
-  static const auto t =
-      ParamTable<P>()
-          .number("min_samples", &P::min_samples, 1, 100000, "samples",
-                  "real samples a superpixel needs to have depth (with min_fraction)")
-          .number("min_fraction", &P::min_fraction, 0.0, 1.0, "fraction of pixels",
-                  "real samples a superpixel needs per pixel to have depth; the larger of this "
-                  "and min_samples applies")
-          .number("candidates", &P::candidates, 1, 100000, "superpixels",
-                  "most similar superpixels with depth (by histogram) a target may borrow from")
-          .number("sources", &P::sources, 1, 1000, "superpixels",
-                  "graph-nearest candidates whose depths are interpolated")
-          .number("max_chi2", &P::max_chi2, 0.0, 6.0, "chi-squared",
-                  "histogram distance above which a superpixel is never a candidate (3 Lab "
-                  "channels, each summing to 1: 0 = identical, 6 = disjoint)")
-          .number("max_path_cost", &P::max_path_cost, 0.0, 1e9, "chi-squared",
-                  "graph distance beyond which candidates are not reached: targets with none "
-                  "nearer (sky) stay without depth")
-          .number("depth_ratio", &P::depth_ratio, 1.0, 1e6, "ratio",
-                  "when the sources' farthest/nearest median depth exceeds this, only the "
-                  "graph-nearest source is used (they straddle an occlusion)")
-          .number("samples_per_target", &P::samples_per_target, 1, 10000, "samples",
-                  "synthetic samples per filled superpixel (stratified over its pixels)")
-          .number("synthetic_weight", &P::synthetic_weight, 1e-6, 1.0, "weight",
-                  "weight of synthetic samples; real ones keep theirs")
-          .number("passes", &P::passes, 1, 100, "passes",
-                  "rounds; a later round may borrow from superpixels filled by an earlier one")
-          .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the sample positions");
+  static const auto t = ParamTable<P>()
+                            .number("min_samples", &P::min_samples, 1, 100000, "samples",
+                                    "real samples a superpixel needs to have depth (with min_fraction)")
+                            .number("min_fraction", &P::min_fraction, 0.0, 1.0, "fraction of pixels",
+                                    "real samples a superpixel needs per pixel to have depth; the larger of this "
+                                    "and min_samples applies")
+                            .number("candidates", &P::candidates, 1, 100000, "superpixels",
+                                    "most similar superpixels with depth (by histogram) a target may borrow from")
+                            .number("sources", &P::sources, 1, 1000, "superpixels",
+                                    "graph-nearest candidates whose depths are interpolated")
+                            .number("max_chi2", &P::max_chi2, 0.0, 6.0, "chi-squared",
+                                    "histogram distance above which a superpixel is never a candidate (3 Lab "
+                                    "channels, each summing to 1: 0 = identical, 6 = disjoint)")
+                            .number("max_path_cost", &P::max_path_cost, 0.0, 1e9, "chi-squared",
+                                    "graph distance beyond which candidates are not reached: targets with none "
+                                    "nearer (sky) stay without depth")
+                            .number("depth_ratio", &P::depth_ratio, 1.0, 1e6, "ratio",
+                                    "when the sources' farthest/nearest median depth exceeds this, only the "
+                                    "graph-nearest source is used (they straddle an occlusion)")
+                            .number("samples_per_target", &P::samples_per_target, 1, 10000, "samples",
+                                    "synthetic samples per filled superpixel (stratified over its pixels)")
+                            .number("synthetic_weight", &P::synthetic_weight, 1e-6, 1.0, "weight",
+                                    "weight of synthetic samples; real ones keep theirs")
+                            .number("passes", &P::passes, 1, 100, "passes",
+                                    "rounds; a later round may borrow from superpixels filled by an earlier one")
+                            .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the sample positions");
   return t;
 }
 
@@ -72,8 +71,7 @@ NodeType synthesis_node() {
           "that depth. Real samples are never changed. Meta: per view and in total, the "
           "superpixels with real depth, filled and left without depth.")
       .input("scene", DataType::Scene, "the calibrated scene the segmentation belongs to")
-      .input("superpixels", DataType::Superpixels,
-             "per-view segmentation with Lab histograms and adjacency")
+      .input("superpixels", DataType::Superpixels, "per-view segmentation with Lab histograms and adjacency")
       .input("depth_samples", DataType::DepthSamples, "real depth samples per superpixel")
       .output("depth_samples", DataType::DepthSamples,
               "the real samples followed by the synthetic ones (flag synthetic, lower weight)")
@@ -81,19 +79,17 @@ NodeType synthesis_node() {
       .run([](NodeContext& ctx) {
         const depth_synthesis::SynthesisParams p = depth_synthesis::params_from_json(ctx.params());
         const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
-        const auto r =
-            preprocess::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
-                ctx, in, "synthesized depth of",
-                [&](std::size_t i, const data::SuperpixelView& v,
-                    depth_synthesis::SynthesisStats& st) {
-                  return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);
-                });
+        const auto r = preprocess::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
+            ctx, in, "synthesized depth of",
+            [&](std::size_t i, const data::SuperpixelView& v, depth_synthesis::SynthesisStats& st) {
+              return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);
+            });
         ArtifactWriter& w = ctx.output("depth_samples");
         data::write_depth_samples(w, r.out);
         r.put_meta(w, "synthesis", in, depth_synthesis::stats_to_json);
         const auto total = r.total();
-        ctx.log().info("depth synthesis: {} superpixels, {} with depth, {} filled, {} left",
-                       total.superpixels, total.with_depth, total.filled, total.left);
+        ctx.log().info("depth synthesis: {} superpixels, {} with depth, {} filled, {} left", total.superpixels,
+                       total.with_depth, total.filled, total.left);
       })
       .build();
 }

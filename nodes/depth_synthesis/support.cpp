@@ -7,8 +7,7 @@
 
 namespace ibrflow::preprocess {
 
-PixelIndex::PixelIndex(const cv::Mat& labels, int count)
-    : width_(labels.cols), height_(labels.rows) {
+PixelIndex::PixelIndex(const cv::Mat& labels, int count) : width_(labels.cols), height_(labels.rows) {
   if (count < 0) throw std::invalid_argument("negative superpixel count");
   if (labels.empty()) {
     start_.assign(static_cast<std::size_t>(count) + 1, 0);
@@ -21,9 +20,8 @@ PixelIndex::PixelIndex(const cv::Mat& labels, int count)
     for (int x = 0; x < width_; ++x) {
       const int l = row[x];
       if (l < 0 || l >= count)
-        throw std::invalid_argument("label " + std::to_string(l) + " at pixel (" +
-                                    std::to_string(x) + ", " + std::to_string(y) +
-                                    ") is outside 0.." + std::to_string(count - 1));
+        throw std::invalid_argument("label " + std::to_string(l) + " at pixel (" + std::to_string(x) + ", " +
+                                    std::to_string(y) + ") is outside 0.." + std::to_string(count - 1));
       ++start_[static_cast<std::size_t>(l) + 1];
     }
   }
@@ -32,25 +30,22 @@ PixelIndex::PixelIndex(const cv::Mat& labels, int count)
   std::vector<int> fill(start_.begin(), start_.end() - 1);
   for (int y = 0; y < height_; ++y) {
     const int* row = labels.ptr<int>(y);
-    for (int x = 0; x < width_; ++x)
-      order_[static_cast<std::size_t>(fill[row[x]]++)] = y * width_ + x;
+    for (int x = 0; x < width_; ++x) order_[static_cast<std::size_t>(fill[row[x]]++)] = y * width_ + x;
   }
 }
 
 bool usable(const data::DepthSample& s) {
-  return std::isfinite(s.xy.x()) && std::isfinite(s.xy.y()) && std::isfinite(s.depth) &&
-         s.depth > 0 && std::isfinite(s.weight) && s.weight > 0;
+  return std::isfinite(s.xy.x()) && std::isfinite(s.xy.y()) && std::isfinite(s.depth) && s.depth > 0 &&
+         std::isfinite(s.weight) && s.weight > 0;
 }
 
-std::vector<std::vector<int>> samples_by_superpixel(const data::DepthSampleView& samples,
-                                                    int count) {
+std::vector<std::vector<int>> samples_by_superpixel(const data::DepthSampleView& samples, int count) {
   std::vector<std::vector<int>> out(static_cast<std::size_t>(std::max(count, 0)));
   for (std::size_t i = 0; i < samples.samples.size(); ++i) {
     const auto& s = samples.samples[i];
     if (s.superpixel < 0 || s.superpixel >= count)
-      throw std::invalid_argument("view '" + samples.name + "': sample " + std::to_string(i) +
-                                  " names superpixel " + std::to_string(s.superpixel) +
-                                  " but the segmentation has " + std::to_string(count));
+      throw std::invalid_argument("view '" + samples.name + "': sample " + std::to_string(i) + " names superpixel " +
+                                  std::to_string(s.superpixel) + " but the segmentation has " + std::to_string(count));
     if (usable(s)) out[static_cast<std::size_t>(s.superpixel)].push_back(static_cast<int>(i));
   }
   return out;

@@ -21,10 +21,8 @@ void SynthesisStats::add(const SynthesisStats& o) {
   filled += o.filled;
   left += o.left;
   samples_added += o.samples_added;
-  if (filled_per_pass.size() < o.filled_per_pass.size())
-    filled_per_pass.resize(o.filled_per_pass.size(), 0);
-  for (std::size_t i = 0; i < o.filled_per_pass.size(); ++i)
-    filled_per_pass[i] += o.filled_per_pass[i];
+  if (filled_per_pass.size() < o.filled_per_pass.size()) filled_per_pass.resize(o.filled_per_pass.size(), 0);
+  for (std::size_t i = 0; i < o.filled_per_pass.size(); ++i) filled_per_pass[i] += o.filled_per_pass[i];
 }
 
 double chi2_distance(std::span<const float> h, std::span<const float> g, double bound) {
@@ -71,16 +69,14 @@ Graph build_graph(const std::vector<data::Superpixel>& sps) {
     auto& a = adj[static_cast<std::size_t>(i)];
     std::sort(a.begin(), a.end());
     a.erase(std::unique(a.begin(), a.end()), a.end());
-    g.start[static_cast<std::size_t>(i) + 1] =
-        g.start[static_cast<std::size_t>(i)] + static_cast<int>(a.size());
+    g.start[static_cast<std::size_t>(i) + 1] = g.start[static_cast<std::size_t>(i)] + static_cast<int>(a.size());
   }
   g.to.reserve(static_cast<std::size_t>(g.start.back()));
   g.cost.reserve(static_cast<std::size_t>(g.start.back()));
   for (int i = 0; i < n; ++i)
     for (const int j : adj[static_cast<std::size_t>(i)]) {
       g.to.push_back(j);
-      g.cost.push_back(chi2_distance(sps[static_cast<std::size_t>(i)].hist,
-                                     sps[static_cast<std::size_t>(j)].hist));
+      g.cost.push_back(chi2_distance(sps[static_cast<std::size_t>(i)].hist, sps[static_cast<std::size_t>(j)].hist));
     }
   return g;
 }
@@ -113,8 +109,7 @@ struct Scratch {
 // full scan. Histograms that are not normalised fall back to the full scan.
 class CandidateIndex {
  public:
-  CandidateIndex(const std::vector<data::Superpixel>& sps, const std::vector<int>& with_depth)
-      : sps_(sps) {
+  CandidateIndex(const std::vector<data::Superpixel>& sps, const std::vector<int>& with_depth) : sps_(sps) {
     const std::size_t len = sps.empty() ? 0 : sps[0].hist.size();
     bins_ = len / 3;
     prunable_ = len > 3 && len % 3 == 0;
@@ -144,26 +139,21 @@ class CandidateIndex {
         return means_[3 * static_cast<std::size_t>(a)] < means_[3 * static_cast<std::size_t>(b)];
       });
     key_.reserve(order_.size());
-    for (const int i : order_)
-      key_.push_back(prunable_ ? means_[3 * static_cast<std::size_t>(i)] : 0.0);
+    for (const int i : order_) key_.push_back(prunable_ ? means_[3 * static_cast<std::size_t>(i)] : 0.0);
   }
 
   // The `cap` most similar superpixels to `t` with chi² ≤ max_chi2 as a
   // max-heap on (chi², id): ties go to the lower id whatever the scan order.
-  void nearest(int t, std::size_t cap, double max_chi2,
-               std::vector<std::pair<double, int>>& heap) const {
+  void nearest(int t, std::size_t cap, double max_chi2, std::vector<std::pair<double, int>>& heap) const {
     heap.clear();
     const auto& ht = sps_[static_cast<std::size_t>(t)].hist;
-    auto bound = [&] {
-      return heap.size() == cap ? std::min(max_chi2, heap.front().first) : max_chi2;
-    };
+    auto bound = [&] { return heap.size() == cap ? std::min(max_chi2, heap.front().first) : max_chi2; };
     auto offer = [&](int c) {
       const double b = bound();
       if (prunable_) {
         double lb = 0;
         for (std::size_t ch = 0; ch < 3; ++ch) {
-          const double dm = means_[3 * static_cast<std::size_t>(t) + ch] -
-                            means_[3 * static_cast<std::size_t>(c) + ch];
+          const double dm = means_[3 * static_cast<std::size_t>(t) + ch] - means_[3 * static_cast<std::size_t>(c) + ch];
           lb += lower_bound(dm);
         }
         if (lb > b) return;
@@ -190,10 +180,8 @@ class CandidateIndex {
     std::ptrdiff_t lo = hi - 1;
     const auto n = static_cast<std::ptrdiff_t>(key_.size());
     while (lo >= 0 || hi < n) {
-      const double dl = lo >= 0 ? m - key_[static_cast<std::size_t>(lo)]
-                                : std::numeric_limits<double>::infinity();
-      const double dh =
-          hi < n ? key_[static_cast<std::size_t>(hi)] - m : std::numeric_limits<double>::infinity();
+      const double dl = lo >= 0 ? m - key_[static_cast<std::size_t>(lo)] : std::numeric_limits<double>::infinity();
+      const double dh = hi < n ? key_[static_cast<std::size_t>(hi)] - m : std::numeric_limits<double>::infinity();
       const bool low = dl <= dh;
       const double dm = low ? dl : dh;
       if (lower_bound(dm) > bound()) break;
@@ -229,8 +217,7 @@ class Synthesizer {
 
   // The synthesized depth of `target` from the superpixels that have depth at
   // the start of the pass (`depth` > 0), or NaN when none qualifies.
-  double depth_of(int target, const CandidateIndex& index, const std::vector<double>& depth,
-                  Scratch& s) const {
+  double depth_of(int target, const CandidateIndex& index, const std::vector<double>& depth, Scratch& s) const {
     s.begin(n_);
     const std::size_t cap = static_cast<std::size_t>(std::max(p_.candidates, 0));
     if (cap == 0 || p_.sources <= 0) return std::nan("");
@@ -340,22 +327,20 @@ void check_view(const data::SuperpixelView& view) {
   const auto& sps = view.superpixels;
   for (std::size_t i = 0; i < sps.size(); ++i) {
     if (sps[i].id != static_cast<int>(i))
-      throw std::invalid_argument("view '" + view.name + "': superpixel at index " +
-                                  std::to_string(i) + " has id " + std::to_string(sps[i].id));
+      throw std::invalid_argument("view '" + view.name + "': superpixel at index " + std::to_string(i) + " has id " +
+                                  std::to_string(sps[i].id));
     if (sps[i].hist.size() != sps[0].hist.size())
-      throw std::invalid_argument("view '" + view.name + "': superpixel " + std::to_string(i) +
-                                  " has a histogram of " + std::to_string(sps[i].hist.size()) +
-                                  " bins, superpixel 0 has " + std::to_string(sps[0].hist.size()));
+      throw std::invalid_argument("view '" + view.name + "': superpixel " + std::to_string(i) + " has a histogram of " +
+                                  std::to_string(sps[i].hist.size()) + " bins, superpixel 0 has " +
+                                  std::to_string(sps[0].hist.size()));
   }
   if (!sps.empty() && view.labels.empty())
-    throw std::invalid_argument("view '" + view.name +
-                                "' has no label image; synthetic samples need pixel positions");
+    throw std::invalid_argument("view '" + view.name + "' has no label image; synthetic samples need pixel positions");
 }
 
 }  // namespace
 
-data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
-                                       const data::DepthSampleView& samples,
+data::DepthSampleView synthesize_depth(const data::SuperpixelView& view, const data::DepthSampleView& samples,
                                        const SynthesisParams& p, SynthesisStats* stats) {
   check_view(view);
   const int n = static_cast<int>(view.superpixels.size());
@@ -381,8 +366,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
       if (!(s.flags & data::kSampleSynthetic)) values.emplace_back(s.depth, s.weight);
     }
     const double need = std::max<double>(
-        p.min_samples,
-        std::ceil(p.min_fraction * static_cast<double>(pixels.pixels(static_cast<int>(i)).size())));
+        p.min_samples, std::ceil(p.min_fraction * static_cast<double>(pixels.pixels(static_cast<int>(i)).size())));
     if (!values.empty() && static_cast<double>(values.size()) >= need) {
       depth[i] = preprocess::weighted_median(values);
       ++st.with_depth;
@@ -427,8 +411,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
   std::vector<Eigen::Vector2d> pos;
   for (const int t : filled) {
     stratified_positions(pixels.pixels(t), pixels.width(), p.samples_per_target,
-                         preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(t)),
-                         pos);
+                         preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(t)), pos);
     for (const auto& xy : pos) {
       data::DepthSample s;
       s.superpixel = t;

@@ -16,9 +16,8 @@ ViewInputs read_view_inputs(NodeContext& ctx) {
   in.samples = data::read_depth_samples(ctx.input("depth_samples"));
   const int views = data::superpixel_view_count(*in.superpixels);
   if (views != static_cast<int>(in.samples.size()))
-    throw NodeError("input 'superpixels' has " + std::to_string(views) +
-                    " views but 'depth_samples' has " + std::to_string(in.samples.size()) +
-                    "; both must come from the same scene");
+    throw NodeError("input 'superpixels' has " + std::to_string(views) + " views but 'depth_samples' has " +
+                    std::to_string(in.samples.size()) + "; both must come from the same scene");
   std::map<std::string, int> by_name;
   for (std::size_t i = 0; i < in.scene.cameras.size(); ++i)
     by_name.emplace(in.scene.cameras[i].name, static_cast<int>(i));
@@ -41,17 +40,15 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
   const std::size_t n = in.size();
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
     ctx.check_cancel();
-    const data::SuperpixelView view =
-        data::read_superpixel_view(*in.superpixels, static_cast<int>(i));
+    const data::SuperpixelView view = data::read_superpixel_view(*in.superpixels, static_cast<int>(i));
     const auto& samples = in.samples[i];
     if (view.name != samples.name)
-      throw NodeError("view " + std::to_string(i) + " is '" + view.name +
-                      "' in input 'superpixels' but '" + samples.name + "' in 'depth_samples'");
+      throw NodeError("view " + std::to_string(i) + " is '" + view.name + "' in input 'superpixels' but '" +
+                      samples.name + "' in 'depth_samples'");
     const data::Camera& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
     if (!view.labels.empty() && (view.labels.cols != cam.width || view.labels.rows != cam.height))
-      throw NodeError("view '" + view.name + "': label image is " +
-                      std::to_string(view.labels.cols) + "x" + std::to_string(view.labels.rows) +
-                      " but the camera is " + std::to_string(cam.width) + "x" +
+      throw NodeError("view '" + view.name + "': label image is " + std::to_string(view.labels.cols) + "x" +
+                      std::to_string(view.labels.rows) + " but the camera is " + std::to_string(cam.width) + "x" +
                       std::to_string(cam.height) + "; segment the scene's own images");
     try {
       fn(static_cast<int>(i), view);

@@ -15,8 +15,8 @@ std::string base64(std::string_view bytes) {
   out.reserve((bytes.size() + 2) / 3 * 4);
   std::size_t i = 0;
   for (; i + 2 < bytes.size(); i += 3) {
-    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 |
-                       static_cast<unsigned char>(bytes[i + 1]) << 8 | static_cast<unsigned char>(bytes[i + 2]);
+    const unsigned v = static_cast<unsigned char>(bytes[i]) << 16 | static_cast<unsigned char>(bytes[i + 1]) << 8 |
+                       static_cast<unsigned char>(bytes[i + 2]);
     for (int s : {18, 12, 6, 0}) out += kAlphabet[(v >> s) & 63];
   }
   const std::size_t rest = bytes.size() - i;
@@ -34,10 +34,9 @@ std::string base64(std::string_view bytes) {
 std::string png_data_uri(const cv::Mat& image) {
   std::vector<uchar> png;
   if (image.empty() || !cv::imencode(".png", image, png))
-    throw std::runtime_error("cannot encode a " + std::to_string(image.cols) + "x" +
-                             std::to_string(image.rows) + " image as PNG");
-  return "data:image/png;base64," +
-         base64(std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+    throw std::runtime_error("cannot encode a " + std::to_string(image.cols) + "x" + std::to_string(image.rows) +
+                             " image as PNG");
+  return "data:image/png;base64," + base64(std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
 std::string html_escape(std::string_view s) {
@@ -45,12 +44,23 @@ std::string html_escape(std::string_view s) {
   out.reserve(s.size());
   for (char c : s) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

@@ -15,8 +15,8 @@ std::string size_text(const cv::Mat& m) { return std::to_string(m.cols) + "x" + 
 
 void expect_mask(const cv::Mat& image, const cv::Mat& mask) {
   if (mask.type() != CV_8U || mask.size() != image.size())
-    throw std::invalid_argument("mask must be an 8-bit " + size_text(image) + " image, not " +
-                                size_text(mask) + " of type " + std::to_string(mask.type()));
+    throw std::invalid_argument("mask must be an 8-bit " + size_text(image) + " image, not " + size_text(mask) +
+                                " of type " + std::to_string(mask.type()));
 }
 
 void expect_same(const cv::Mat& a, const cv::Mat& b, int type, const char* what) {

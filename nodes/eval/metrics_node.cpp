@@ -42,14 +42,13 @@ const data::Camera& reference_camera(const data::Scene& ref, const std::string& 
                   "); render the held-out scene's cameras");
 }
 
-const data::TruthView& truth_view(const std::vector<data::TruthView>& truth, const std::string& frame,
-                                       cv::Size size) {
+const data::TruthView& truth_view(const std::vector<data::TruthView>& truth, const std::string& frame, cv::Size size) {
   for (const auto& t : truth)
     if (t.name == frame) {
       if (t.material.size() != size)
         throw NodeError("input 'truth' view '" + frame + "' is " + std::to_string(t.material.cols) + "x" +
-                        std::to_string(t.material.rows) + " but the render is " + std::to_string(size.width) +
-                        "x" + std::to_string(size.height));
+                        std::to_string(t.material.rows) + " but the render is " + std::to_string(size.width) + "x" +
+                        std::to_string(size.height));
       return t;
     }
   throw NodeError("input 'renders' frame '" + frame + "' has no view of that name in input 'truth'");
@@ -90,8 +89,8 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
   if (mp) t.psnr_masked.push_back(mp->db);
   if (ms) t.ssim_masked.push_back(*ms);
   t.masked_empty += mp ? 0 : 1;
-  std::vector<json> row = {in.frame.name, p.db, p.capped, s, mp ? json(mp->db) : json(nullptr), optional_cell(ms),
-                           cov, in.frame.frame_ms};
+  std::vector<json> row = {in.frame.name,     p.db, p.capped,         s, mp ? json(mp->db) : json(nullptr),
+                           optional_cell(ms), cov,  in.frame.frame_ms};
   for (const auto& g : material_groups()) {
     std::optional<double> v;
     if (in.truth)
@@ -112,8 +111,8 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
 }
 
 std::vector<std::string> per_frame_columns() {
-  std::vector<std::string> c = {"name", "psnr", "psnr_capped", "ssim", "psnr_masked", "ssim_masked", "coverage",
-                                "frame_ms"};
+  std::vector<std::string> c = {"name",        "psnr",        "psnr_capped", "ssim",
+                                "psnr_masked", "ssim_masked", "coverage",    "frame_ms"};
   for (const auto& g : material_groups()) c.push_back("psnr_" + g.name);
   c.push_back("depth_abs_rel");
   c.push_back("error_map");
@@ -184,9 +183,14 @@ void run_metrics(NodeContext& ctx) {
   run.columns = {"name", "method", "solver", "frames"};
   run.rows.push_back({name, r.method, r.solver, static_cast<double>(r.frames.size())});
   data::write_metrics(out, m);
-  out.meta() = {{"name", name},           {"method", r.method},          {"solver", r.solver},
-                {"scene", ref.source},    {"frames", r.frames.size()},   {"truth", with_truth},
-                {"heat_max", heat_max},   {"psnr", m.get("psnr").value_or(0)}};
+  out.meta() = {{"name", name},
+                {"method", r.method},
+                {"solver", r.solver},
+                {"scene", ref.source},
+                {"frames", r.frames.size()},
+                {"truth", with_truth},
+                {"heat_max", heat_max},
+                {"psnr", m.get("psnr").value_or(0)}};
   ctx.log().info("{}: {} frames, PSNR {:.2f} dB, SSIM {:.4f}, coverage {:.3f}", name, r.frames.size(),
                  m.get("psnr").value_or(0), m.get("ssim").value_or(0), m.get("coverage").value_or(0));
 }
@@ -197,16 +201,17 @@ NodeType metrics_node() {
   return NodeTypeBuilder("ibr.eval.metrics", 1)
       .label("Render metrics")
       .category("eval")
-      .doc("Quality of one method run's renders against the held-out views (frames matched to "
-           "reference cameras by name): PSNR and SSIM (as ibr.eval.image_metrics) on the whole "
-           "frame and on the covered pixels only, mean coverage, frame times from the renders' "
-           "timing; with ground truth also the depth error (mean |d - t| / t and fractions within "
-           "1 % and 5 %, where both depths exist) and PSNR per material (facade, vegetation, car = "
-           "paint + window + tyre, ground; all pixels of the material). Values are means over frames "
-           "(depth error pooled over pixels); a masked value is left out when no frame has a "
-           "covered pixel (masked_empty_frames counts those); renders without a coverage mask "
-           "count as fully covered. Writes an "
-           "error heat map per frame (NNNN.error.png) and the tables per_frame and run.")
+      .doc(
+          "Quality of one method run's renders against the held-out views (frames matched to "
+          "reference cameras by name): PSNR and SSIM (as ibr.eval.image_metrics) on the whole "
+          "frame and on the covered pixels only, mean coverage, frame times from the renders' "
+          "timing; with ground truth also the depth error (mean |d - t| / t and fractions within "
+          "1 % and 5 %, where both depths exist) and PSNR per material (facade, vegetation, car = "
+          "paint + window + tyre, ground; all pixels of the material). Values are means over frames "
+          "(depth error pooled over pixels); a masked value is left out when no frame has a "
+          "covered pixel (masked_empty_frames counts those); renders without a coverage mask "
+          "count as fully covered. Writes an "
+          "error heat map per frame (NNNN.error.png) and the tables per_frame and run.")
       .input("renders", DataType::Renders, "frames rendered at the held-out cameras by one method")
       .input("reference", DataType::Scene, "the held-out views: cameras (by name) and their images")
       .input("truth", DataType::DepthMaps,

@@ -79,8 +79,7 @@ void make_names_unique(std::vector<RunSummary>& runs) {
 
 void mark_pareto_front(std::vector<RunSummary>& runs) {
   std::vector<ParetoPoint> pts;
-  for (const auto& r : runs)
-    pts.push_back({r.value("frame_ms_median").value_or(NAN), r.value("psnr").value_or(NAN)});
+  for (const auto& r : runs) pts.push_back({r.value("frame_ms_median").value_or(NAN), r.value("psnr").value_or(NAN)});
   const std::vector<bool> front = pareto_front(pts);
   for (std::size_t i = 0; i < runs.size(); ++i) runs[i].on_front = front[i];
 }
@@ -96,7 +95,8 @@ LabelSummary read_label_summary(const Artifact& a) {
       const json& p = v.at("proportions");
       if (!p.is_array() || p.size() != 3) throw NodeError(where + ": view '" + out.name + "' needs 3 proportions");
       double sum = 0;
-      for (int k = 0; k < 3; ++k) sum += out.percent[static_cast<std::size_t>(k)] = p[static_cast<std::size_t>(k)].get<double>();
+      for (int k = 0; k < 3; ++k)
+        sum += out.percent[static_cast<std::size_t>(k)] = p[static_cast<std::size_t>(k)].get<double>();
       // labels.json keeps FPLAN/PLAN/SWARP; the rest of a non-empty view had no depth.
       out.percent[3] = v.at("count").get<long long>() > 0 ? std::max(0.0, 100.0 - sum) : 0.0;
       out.image = a.file(v.at("image").get<std::string>());
@@ -133,8 +133,7 @@ sorted_json speedups(const std::vector<RunSummary>& runs) {
   sorted_json s = sorted_json::object();
   const RunSummary* sel = find_run(runs, "Selective");
   if (const auto v = time_ratio(find_run(runs, "SWARP"), sel)) s["selective_over_swarp"] = *v;
-  if (const auto v = time_ratio(find_run(runs, "SWARP_prefactored"), sel))
-    s["selective_over_swarp_prefactored"] = *v;
+  if (const auto v = time_ratio(find_run(runs, "SWARP_prefactored"), sel)) s["selective_over_swarp_prefactored"] = *v;
   if (const auto v = time_ratio(sel, find_run(runs, "FPLAN"))) s["selective_ms_over_fplan_ms"] = *v;
   return s;
 }
@@ -169,8 +168,12 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
     methods[r.name] = std::move(m);
     if (r.on_front) pareto.push_back(r.name);
   }
-  sorted_json j = {{"ibrflow_report", 1},       {"scene", d.scene},       {"views", d.views},
-                   {"views_held_out", d.views.size()}, {"methods", methods}, {"pareto", pareto},
+  sorted_json j = {{"ibrflow_report", 1},
+                   {"scene", d.scene},
+                   {"views", d.views},
+                   {"views_held_out", d.views.size()},
+                   {"methods", methods},
+                   {"pareto", pareto},
                    {"speedup", speedups(d.runs)},
                    {"peak_rss_mb", std::max(peak_rss_mb, d.producers_peak_rss_mb)},
                    {"preprocess", d.preprocess}};
@@ -178,8 +181,11 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
     j["label_proportions"] = d.labels->summary;
     sorted_json per_view = sorted_json::array();
     for (const auto& v : d.labels->views)
-      per_view.push_back({{"view", v.name}, {"FPLAN", v.percent[0]}, {"PLAN", v.percent[1]},
-                          {"SWARP", v.percent[2]}, {"none", v.percent[3]}});
+      per_view.push_back({{"view", v.name},
+                          {"FPLAN", v.percent[0]},
+                          {"PLAN", v.percent[1]},
+                          {"SWARP", v.percent[2]},
+                          {"none", v.percent[3]}});
     j["label_proportions_per_view"] = per_view;
   }
   return j;
@@ -187,8 +193,8 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
 
 namespace {
 
-const char* const kCsvValues[] = {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage",
-                                  "frame_ms_median", "frame_ms_p95"};
+const char* const kCsvValues[] = {"psnr",        "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median",
+                                  "frame_ms_p95"};
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;

@@ -38,8 +38,8 @@ const RunSummary* find_run(const std::vector<RunSummary>& runs, const std::strin
 
 std::string label_table(const LabelSummary& l) {
   const char* names[4] = {"FPLAN", "PLAN", "SWARP", "none"};
-  std::string s = "<table id=\"label-proportions\">" + header_row({"View", "FPLAN %", "PLAN %", "SWARP %", "none %"}) +
-                  "<tbody>";
+  std::string s =
+      "<table id=\"label-proportions\">" + header_row({"View", "FPLAN %", "PLAN %", "SWARP %", "none %"}) + "<tbody>";
   for (const auto& v : l.views) {
     s += "<tr><td>" + html_escape(v.name) + "</td>";
     for (double p : v.percent) s += cell(p, 4);
@@ -52,28 +52,28 @@ std::string label_table(const LabelSummary& l) {
                    format_number(l.summary[n]["std"].get<double>(), 3) + "</td>"
              : "<td>&ndash;</td>";
   }
-  return s + "</tr></tbody><caption>Percent of superpixels per label of the Bayesian selection "
-             "(thesis Table 3.1 form).</caption></table>";
+  return s +
+         "</tr></tbody><caption>Percent of superpixels per label of the Bayesian selection "
+         "(thesis Table 3.1 form).</caption></table>";
 }
 
 std::string frame_rate_table(const ReportData& d) {
   const std::vector<std::string> cols = {"Selective", "SWARP", "SWARP_prefactored", "FPLAN", "PLAN"};
   const sorted_json sp = speedups(d.runs);
   std::string s = "<table id=\"frame-rates\">" +
-                  header_row({"Scene", "Speedup", "Selective FPS", "SWARP FPS", "SWARP_prefactored FPS",
-                              "FPLAN FPS", "PLAN FPS", "Selective / FPLAN frame time"}) +
+                  header_row({"Scene", "Speedup", "Selective FPS", "SWARP FPS", "SWARP_prefactored FPS", "FPLAN FPS",
+                              "PLAN FPS", "Selective / FPLAN frame time"}) +
                   "<tbody><tr><td>" + html_escape(d.scene) + "</td>";
-  auto opt = [&](const char* k) {
-    return sp.contains(k) ? std::optional<double>(sp[k].get<double>()) : std::nullopt;
-  };
+  auto opt = [&](const char* k) { return sp.contains(k) ? std::optional<double>(sp[k].get<double>()) : std::nullopt; };
   s += cell(opt("selective_over_swarp"), 3);
   for (const auto& c : cols) {
     const RunSummary* r = find_run(d.runs, c);
     s += cell(r ? r->fps() : std::nullopt, 4);
   }
   s += cell(opt("selective_ms_over_fplan_ms"), 3);
-  return s + "</tr></tbody><caption>Frames per second from the median frame time (thesis Table 3.2 "
-             "form); the speed-up is Selective's FPS over SWARP's.</caption></table>";
+  return s +
+         "</tr></tbody><caption>Frames per second from the median frame time (thesis Table 3.2 "
+         "form); the speed-up is Selective's FPS over SWARP's.</caption></table>";
 }
 
 bool any_value(const std::vector<RunSummary>& runs, const std::string& key) {
@@ -81,8 +81,8 @@ bool any_value(const std::vector<RunSummary>& runs, const std::string& key) {
 }
 
 std::string quality_table(const ReportData& d) {
-  std::vector<std::string> cols = {"Method", "Solver", "PSNR dB", "SSIM", "PSNR masked", "SSIM masked",
-                                   "Coverage %", "ms median", "ms p95", "FPS"};
+  std::vector<std::string> cols = {"Method",      "Solver",     "PSNR dB",   "SSIM",   "PSNR masked",
+                                   "SSIM masked", "Coverage %", "ms median", "ms p95", "FPS"};
   std::vector<std::string> extra;
   for (const auto& g : material_groups())
     if (any_value(d.runs, "psnr_" + g.name)) extra.push_back("psnr_" + g.name);
@@ -100,8 +100,9 @@ std::string quality_table(const ReportData& d) {
     for (const auto& e : extra) s += cell(r.value(e));
     s += std::string("<td>") + (r.on_front ? "yes" : "") + "</td></tr>";
   }
-  return s + "</tbody><caption>Means over the held-out frames; masked values on covered pixels only, "
-             "per-material PSNR from the ground-truth material maps.</caption></table>";
+  return s +
+         "</tbody><caption>Means over the held-out frames; masked values on covered pixels only, "
+         "per-material PSNR from the ground-truth material maps.</caption></table>";
 }
 
 struct Range {
@@ -144,15 +145,15 @@ std::string scatter_svg(const std::vector<RunSummary>& runs) {
   auto px = [&](double x) { return L + (x - rx.lo) / (rx.hi - rx.lo) * (W - L - R); };
   auto py = [&](double y) { return H - B - (y - ry.lo) / (ry.hi - ry.lo) * (H - T - B); };
   s += "<line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(H - B) + "\" x2=\"" + num(W - R) + "\" y2=\"" +
-       num(H - B) + "\"/><line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(T) + "\" x2=\"" + num(L) +
-       "\" y2=\"" + num(H - B) + "\"/>";
+       num(H - B) + "\"/><line class=\"axis\" x1=\"" + num(L) + "\" y1=\"" + num(T) + "\" x2=\"" + num(L) + "\" y2=\"" +
+       num(H - B) + "\"/>";
   const int dx = tick_digits(rx), dy = tick_digits(ry);
   for (int k = 0; k <= 4; ++k) {
     const double x = rx.lo + (rx.hi - rx.lo) * k / 4, y = ry.lo + (ry.hi - ry.lo) * k / 4;
-    s += "<text x=\"" + num(px(x)) + "\" y=\"" + num(H - B + 15) + "\" text-anchor=\"middle\">" +
-         format_number(x, dx) + "</text>";
-    s += "<text x=\"" + num(L - 6) + "\" y=\"" + num(py(y) + 4) + "\" text-anchor=\"end\">" +
-         format_number(y, dy) + "</text>";
+    s += "<text x=\"" + num(px(x)) + "\" y=\"" + num(H - B + 15) + "\" text-anchor=\"middle\">" + format_number(x, dx) +
+         "</text>";
+    s += "<text x=\"" + num(L - 6) + "\" y=\"" + num(py(y) + 4) + "\" text-anchor=\"end\">" + format_number(y, dy) +
+         "</text>";
   }
   s += "<text x=\"" + num((L + W - R) / 2) + "\" y=\"" + num(H - 8) +
        "\" text-anchor=\"middle\">frame time, median (ms) &rarr; lower is faster</text>";
@@ -169,9 +170,9 @@ std::string scatter_svg(const std::vector<RunSummary>& runs) {
   }
   for (std::size_t k = 0; k < idx.size(); ++k) {
     const RunSummary& r = runs[idx[k]];
-    s += "<circle class=\"" + std::string(r.on_front ? "front" : "other") + "\" cx=\"" + num(px(xs[k])) +
-         "\" cy=\"" + num(py(ys[k])) + "\" r=\"5\"><title>" + html_escape(r.name) + ": " + format_number(xs[k], 4) +
-         " ms, " + format_number(ys[k], 4) + " dB</title></circle>";
+    s += "<circle class=\"" + std::string(r.on_front ? "front" : "other") + "\" cx=\"" + num(px(xs[k])) + "\" cy=\"" +
+         num(py(ys[k])) + "\" r=\"5\"><title>" + html_escape(r.name) + ": " + format_number(xs[k], 4) + " ms, " +
+         format_number(ys[k], 4) + " dB</title></circle>";
     // Names of points in the right half go to their left, so they stay inside the plot.
     const bool right = px(xs[k]) > W / 2;
     s += "<text x=\"" + num(px(xs[k]) + (right ? -7 : 7)) + "\" y=\"" + num(py(ys[k]) - 6) + "\" text-anchor=\"" +
@@ -208,8 +209,9 @@ std::string strips(const ReportData& d, const HtmlImages& im) {
 }
 
 std::string preprocess_table(const ReportData& d) {
-  std::string s = "<table><thead><tr><th>node type</th><th>node</th><th>s per view</th><th>s</th>"
-                  "<th>peak RSS MB</th></tr></thead><tbody>";
+  std::string s =
+      "<table><thead><tr><th>node type</th><th>node</th><th>s per view</th><th>s</th>"
+      "<th>peak RSS MB</th></tr></thead><tbody>";
   for (const auto& [type, p] : d.preprocess.items()) {
     char b[160];
     std::snprintf(b, sizeof b, "<td>%.3f</td><td>%.2f</td><td>%.0f</td>", p.value("seconds_per_view", 0.0),

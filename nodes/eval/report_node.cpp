@@ -30,7 +30,8 @@ double process_peak_rss_mb() {
 
 std::string strip_uri(const cv::Mat& image, int width) {
   if (image.cols <= width) return png_data_uri(image);
-  return png_data_uri(image::resize_image(image, image::resized_size(image.size(), image::ResizeMode::Width, 1, width)));
+  return png_data_uri(
+      image::resize_image(image, image::resized_size(image.size(), image::ResizeMode::Width, 1, width)));
 }
 
 // Renders and metrics are not preprocessing, but their producers' peak RSS
@@ -55,8 +56,8 @@ std::map<std::string, std::string> render_strips(const Artifact& a, const RunSum
                     name_before_dedup + "; link renders and metrics in the same order");
   std::map<std::string, std::string> out;
   for (const auto& frame : run.frames) {
-    const auto it = std::find_if(r.frames.begin(), r.frames.end(),
-                                 [&](const data::RenderedFrame& f) { return f.name == frame; });
+    const auto it =
+        std::find_if(r.frames.begin(), r.frames.end(), [&](const data::RenderedFrame& f) { return f.name == frame; });
     if (it == r.frames.end())
       throw NodeError(link_name("renders", i) + " has no frame '" + frame + "' that " + link_name("metrics", i) +
                       " measured; link the renders the metrics were computed from");
@@ -102,7 +103,8 @@ void run_report(NodeContext& ctx) {
                     std::to_string(metrics.size()) + "; link one renders per metrics run, in the same order");
   const int width = static_cast<int>(ctx.param<long long>("strip_width"));
   ReportData d;
-  for (std::size_t i = 0; i < metrics.size(); ++i) d.runs.push_back(summarize_metrics(*metrics[i], link_name("metrics", i)));
+  for (std::size_t i = 0; i < metrics.size(); ++i)
+    d.runs.push_back(summarize_metrics(*metrics[i], link_name("metrics", i)));
   std::vector<std::string> raw_names;
   for (const auto& r : d.runs) raw_names.push_back(r.name);
   make_names_unique(d.runs);
@@ -138,8 +140,10 @@ void run_report(NodeContext& ctx) {
 
   // Preprocessing time per node type, per training view.
   int training_views = 0;
-  if (ctx.has_input("scene")) training_views = static_cast<int>(data::read_scene(ctx.input("scene")).cameras.size());
-  else if (d.labels) training_views = static_cast<int>(d.labels->views.size());
+  if (ctx.has_input("scene"))
+    training_views = static_cast<int>(data::read_scene(ctx.input("scene")).cameras.size());
+  else if (d.labels)
+    training_views = static_cast<int>(d.labels->views.size());
   for (const char* port : {"scene", "superpixels", "depth_samples", "planes", "labels"})
     for (const Artifact* a : ctx.inputs(port)) add_preprocess(d, *a, training_views);
   for (const Artifact* a : metrics) add_preprocess_peak(d, *a);
@@ -161,15 +165,16 @@ NodeType report_node() {
   return NodeTypeBuilder("ibr.eval.report", 1)
       .label("Evaluation report")
       .category("eval")
-      .doc("Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
-           "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
-           "front, label proportions, preprocess.<type>.seconds_per_view from the linked preprocessing "
-           "outputs, peak_rss_mb (the highest of this process and every linked producer)), "
-           "report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
-           "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
-           "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
-           "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
-           "the method, SWARP with the prefactored solver being SWARP_prefactored; repeated names get #2, #3.")
+      .doc(
+          "Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
+          "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
+          "front, label proportions, preprocess.<type>.seconds_per_view from the linked preprocessing "
+          "outputs, peak_rss_mb (the highest of this process and every linked producer)), "
+          "report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
+          "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
+          "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
+          "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
+          "the method, SWARP with the prefactored solver being SWARP_prefactored; repeated names get #2, #3.")
       .multi_input("metrics", DataType::Metrics, "one ibr.eval.metrics output per method run")
       .multi_input("renders", DataType::Renders,
                    "optional: the renders of each run, in the metrics' order, for the strips", false)

@@ -35,9 +35,7 @@ cv::Size resized_size(cv::Size in, ResizeMode mode, double scale, int width) {
     if (width < 1) throw std::invalid_argument("resize width must be >= 1, got " + std::to_string(width));
     sx = sy = static_cast<double>(width) / in.width;  // in.width >= 1 checked above
   }
-  auto side = [](int n, double s) {
-    return static_cast<int>(std::max(1.0, std::min(1e9, std::round(n * s))));
-  };
+  auto side = [](int n, double s) { return static_cast<int>(std::max(1.0, std::min(1e9, std::round(n * s)))); };
   cv::Size out(side(in.width, sx), side(in.height, sy));
   if (mode == ResizeMode::Width) out.width = width;  // exact, whatever the rounding above
   return out;

@@ -17,10 +17,9 @@ namespace {
 using namespace ibrflow::image;
 
 std::string describe_set(const std::string& port, const data::ImageSetInfo& i) {
-  return "input '" + port + "' (" + std::to_string(i.count) + " images of " +
-         std::to_string(i.width) + "x" + std::to_string(i.height) + ", " +
-         std::to_string(i.channels) + " channels, " + std::string(data::to_string(i.encoding)) +
-         ")";
+  return "input '" + port + "' (" + std::to_string(i.count) + " images of " + std::to_string(i.width) + "x" +
+         std::to_string(i.height) + ", " + std::to_string(i.channels) + " channels, " +
+         std::string(data::to_string(i.encoding)) + ")";
 }
 
 void report(NodeContext& ctx, std::size_t done, std::size_t total, const std::string& what) {
@@ -29,8 +28,7 @@ void report(NodeContext& ctx, std::size_t done, std::size_t total, const std::st
 
 // Streams the "images" input through `fn` into the "images" output, one image
 // at a time, so memory stays at one image whatever the set size.
-void map_images(NodeContext& ctx, const std::string& verb,
-                const std::function<cv::Mat(const cv::Mat&)>& fn) {
+void map_images(NodeContext& ctx, const std::string& verb, const std::function<cv::Mat(const cv::Mat&)>& fn) {
   const data::ImageSetReader in(ctx.input("images"));
   data::ImageSetWriter out(ctx.output("images"));
   for (std::size_t i = 0; i < in.size(); ++i) {
@@ -59,10 +57,11 @@ NodeType pattern_node() {
   return NodeTypeBuilder("ibr.image.pattern", 1)
       .label("Street test pattern")
       .category("image")
-      .doc("Procedural test scene with no input files: a textured street (facades with window "
-           "grids, noise texture, ground gradient, lamp posts, distant skyline) seen from a "
-           "camera sliding sideways, so consecutive images overlap like a photo sequence. "
-           "The same params give byte-identical PNGs on every machine.")
+      .doc(
+          "Procedural test scene with no input files: a textured street (facades with window "
+          "grids, noise texture, ground gradient, lamp posts, distant skyline) seen from a "
+          "camera sliding sideways, so consecutive images overlap like a photo sequence. "
+          "The same params give byte-identical PNGs on every machine.")
       .output("images", DataType::ImageSet, "the views, 8-bit sRGB, 3 channels, left to right")
       .params(pattern_params())
       .run([](NodeContext& ctx) {
@@ -90,8 +89,9 @@ NodeType blur_node() {
   return NodeTypeBuilder("ibr.image.blur", 1)
       .label("Gaussian blur")
       .category("image")
-      .doc("Gaussian blur of every image (mirrored borders, kernel size from sigma); "
-           "sigma 0 copies the images unchanged.")
+      .doc(
+          "Gaussian blur of every image (mirrored borders, kernel size from sigma); "
+          "sigma 0 copies the images unchanged.")
       .input("images", DataType::ImageSet, "images to blur (8- or 16-bit)")
       .output("images", DataType::ImageSet, "blurred images, same size, format and names")
       .param_float("sigma", 2.0, 0.0, 100.0, "px", "standard deviation of the Gaussian")
@@ -106,8 +106,9 @@ NodeType resize_node() {
   return NodeTypeBuilder("ibr.image.resize", 1)
       .label("Resize")
       .category("image")
-      .doc("Resizes every image by a scale factor or to a target width (aspect ratio kept); "
-           "area averaging when shrinking, bilinear when enlarging.")
+      .doc(
+          "Resizes every image by a scale factor or to a target width (aspect ratio kept); "
+          "area averaging when shrinking, bilinear when enlarging.")
       .input("images", DataType::ImageSet, "images to resize")
       .output("images", DataType::ImageSet, "resized images, same format and names")
       .param_enum("mode", "scale", {"scale", "width"},
@@ -122,10 +123,9 @@ NodeType resize_node() {
           map_images(ctx, "resized", [](const cv::Mat& m) { return m; });
           return;
         }
-        const cv::Size out = resized_size({info.width, info.height}, *mode,
-                                          ctx.param<double>("scale"), ctx.param<int>("width"));
-        check_pixel_budget(info.count, out, "resizing " + describe_set("images", info),
-                           "lower 'scale' or 'width'");
+        const cv::Size out =
+            resized_size({info.width, info.height}, *mode, ctx.param<double>("scale"), ctx.param<int>("width"));
+        check_pixel_budget(info.count, out, "resizing " + describe_set("images", info), "lower 'scale' or 'width'");
         map_images(ctx, "resized", [&](const cv::Mat& m) { return resize_image(m, out); });
       })
       .build();
@@ -135,9 +135,10 @@ NodeType image_metrics_node() {
   return NodeTypeBuilder("ibr.eval.image_metrics", 1)
       .label("Image metrics")
       .category("eval")
-      .doc("PSNR (dB, peak 255 or 65535) and SSIM (11x11 Gaussian, sigma 1.5, mean of channels) "
-           "of each image against the reference at the same index, and their means over "
-           "images. Identical images get PSNR = 100 dB, flagged in 'psnr_capped'.")
+      .doc(
+          "PSNR (dB, peak 255 or 65535) and SSIM (11x11 Gaussian, sigma 1.5, mean of channels) "
+          "of each image against the reference at the same index, and their means over "
+          "images. Identical images get PSNR = 100 dB, flagged in 'psnr_capped'.")
       .input("images", DataType::ImageSet, "images to evaluate, e.g. renders")
       .input("reference", DataType::ImageSet, "ground truth: same count, size and format")
       .output("metrics", DataType::Metrics,
@@ -149,13 +150,17 @@ NodeType image_metrics_node() {
         const auto& ia = a.info();
         const auto& ib = b.info();
         std::string differ;
-        if (ia.count != ib.count) differ = "image count";
-        else if (ia.width != ib.width || ia.height != ib.height) differ = "image size";
-        else if (ia.channels != ib.channels) differ = "channel count";
-        else if (ia.encoding != ib.encoding) differ = "encoding";
+        if (ia.count != ib.count)
+          differ = "image count";
+        else if (ia.width != ib.width || ia.height != ib.height)
+          differ = "image size";
+        else if (ia.channels != ib.channels)
+          differ = "channel count";
+        else if (ia.encoding != ib.encoding)
+          differ = "encoding";
         if (!differ.empty())
-          throw NodeError(describe_set("images", ia) + " and " + describe_set("reference", ib) +
-                          " differ in " + differ + "; they must match image for image");
+          throw NodeError(describe_set("images", ia) + " and " + describe_set("reference", ib) + " differ in " +
+                          differ + "; they must match image for image");
         SetQuality q;
         for (std::size_t i = 0; i < a.size(); ++i) {
           ctx.check_cancel();

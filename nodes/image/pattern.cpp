@@ -28,8 +28,7 @@ void check_pattern_spec(const PatternSpec& s) {
     throw NodeError("image size " + std::to_string(s.width) + "x" + std::to_string(s.height) +
                     " is out of range: 'width' and 'height' must be in [8, 8192] px");
   if (!(s.overlap >= 0.0 && s.overlap <= 0.95))
-    throw NodeError("param 'overlap' = " + std::to_string(s.overlap) +
-                    " is out of range [0, 0.95]");
+    throw NodeError("param 'overlap' = " + std::to_string(s.overlap) + " is out of range [0, 0.95]");
   check_pixel_budget(s.count, {s.width, s.height}, "", "lower 'count', 'width' or 'height'");
 }
 
@@ -50,9 +49,7 @@ struct Rgb {
   double r, g, b;
 };
 Rgb operator*(Rgb c, double k) { return {c.r * k, c.g * k, c.b * k}; }
-Rgb mix(Rgb a, Rgb b, double t) {
-  return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t};
-}
+Rgb mix(Rgb a, Rgb b, double t) { return {a.r + (b.r - a.r) * t, a.g + (b.g - a.g) * t, a.b + (b.b - a.b) * t}; }
 
 std::uint64_t mix64(std::uint64_t z) {  // splitmix64 finaliser
   z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
@@ -61,8 +58,8 @@ std::uint64_t mix64(std::uint64_t z) {  // splitmix64 finaliser
 }
 
 double lattice(std::int64_t x, std::int64_t y, std::uint64_t salt) {
-  const std::uint64_t h = mix64(static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^
-                                mix64(static_cast<std::uint64_t>(y) + salt));
+  const std::uint64_t h =
+      mix64(static_cast<std::uint64_t>(x) * 0x9E3779B97F4A7C15ULL ^ mix64(static_cast<std::uint64_t>(y) + salt));
   return static_cast<double>(h >> 11) * 0x1.0p-53;
 }
 
@@ -94,8 +91,7 @@ std::mt19937 layer_rng(std::uint32_t seed, std::uint32_t layer) {
 using Building = StreetScene::Building;
 
 const Building* find_span(const std::vector<Building>& v, double x) {
-  auto it = std::upper_bound(v.begin(), v.end(), x,
-                             [](double a, const Building& b) { return a < b.x0; });
+  auto it = std::upper_bound(v.begin(), v.end(), x, [](double a, const Building& b) { return a < b.x0; });
   if (it == v.begin()) return nullptr;
   --it;
   return x < it->x1 ? &*it : nullptr;
@@ -190,7 +186,7 @@ struct SceneShader {
     const PatternSpec& p = s.spec_;
     const double f = p.height;
     const double cam = s.camera_x(view);
-    const double px = (u + 0.5 - 0.5 * p.width) / f;       // ray direction, x
+    const double px = (u + 0.5 - 0.5 * p.width) / f;           // ray direction, x
     const double py = (v + 0.5 - kHorizonRow * p.height) / f;  // ray direction, y (down)
     auto at = [&](double z) { return std::pair{cam + px * z, kCameraHeight - py * z}; };
 
@@ -230,7 +226,7 @@ StreetScene::StreetScene(const PatternSpec& s) : spec_(s) {
   };
 
   const Rgb palette[] = {{0.78, 0.7, 0.58}, {0.66, 0.42, 0.34}, {0.82, 0.8, 0.74},
-                         {0.55, 0.6, 0.64}, {0.74, 0.6, 0.42}, {0.6, 0.52, 0.48}};
+                         {0.55, 0.6, 0.64}, {0.74, 0.6, 0.42},  {0.6, 0.52, 0.48}};
   std::mt19937 g = layer_rng(s.seed, 1);
   double x, end;
   std::tie(x, end) = span(kFacadeZ);
@@ -276,13 +272,10 @@ double StreetScene::camera_x(int view) const { return view * step_; }
 
 cv::Mat StreetScene::render(int view) const {
   if (view < 0 || view >= spec_.count)
-    throw NodeError("view " + std::to_string(view) + " is out of range [0, " +
-                    std::to_string(spec_.count) + ")");
+    throw NodeError("view " + std::to_string(view) + " is out of range [0, " + std::to_string(spec_.count) + ")");
   cv::Mat out(spec_.height, spec_.width, CV_8UC3);
   SceneShader sh{*this, mix64(spec_.seed), view};
-  auto byte = [](double c) {
-    return static_cast<std::uint8_t>(std::clamp(c, 0.0, 1.0) * 255.0 + 0.5);
-  };
+  auto byte = [](double c) { return static_cast<std::uint8_t>(std::clamp(c, 0.0, 1.0) * 255.0 + 0.5); };
   // Rows are independent, so the result does not depend on the thread count.
   cv::parallel_for_(cv::Range(0, spec_.height), [&](const cv::Range& rows) {
     for (int v = rows.start; v < rows.end; ++v) {

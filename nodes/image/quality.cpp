@@ -19,11 +19,9 @@ namespace {
 void expect_comparable(const cv::Mat& a, const cv::Mat& b) {
   if (a.empty() || b.empty()) throw std::invalid_argument("cannot compare an empty image");
   if (a.size() != b.size())
-    throw std::invalid_argument("cannot compare images of " + std::to_string(a.cols) + "x" +
-                                std::to_string(a.rows) + " and " + std::to_string(b.cols) + "x" +
-                                std::to_string(b.rows));
-  if (a.type() != b.type())
-    throw std::invalid_argument("cannot compare images of different depth or channel count");
+    throw std::invalid_argument("cannot compare images of " + std::to_string(a.cols) + "x" + std::to_string(a.rows) +
+                                " and " + std::to_string(b.cols) + "x" + std::to_string(b.rows));
+  if (a.type() != b.type()) throw std::invalid_argument("cannot compare images of different depth or channel count");
   peak_value(a.depth());
 }
 

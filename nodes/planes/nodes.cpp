@@ -9,22 +9,21 @@ namespace planes {
 
 const ParamTable<PlaneParams>& param_table() {
   using P = PlaneParams;
-  static const auto t =
-      ParamTable<P>()
-          .number("sphere_radius_factor", &P::sphere_radius_factor, 0.0, 100.0, "x superpixel extent",
-                  "sphere radius over the superpixel's extent at the median depth; keeps "
-                  "planes tilted up to acos(1/factor) whole; 0 disables the filter")
-          .number("ransac_iterations", &P::ransac_iterations, 1, 1000000, "minimal sets",
-                  "random 3-sample sets tried; every set when there are fewer")
-          .number("sigma", &P::sigma, 0.0, 1e6, "fraction of depth",
-                  "tau of Eq. 3.6 and the inlier distance, times the median depth")
-          .number("max_singular_ratio", &P::max_singular_ratio, 0.0, 1.0, "ratio",
-                  "planes whose smallest/middle singular value ratio is larger are unstable")
-          .number("max_grazing_deg", &P::max_grazing_deg, 0.0, 90.0, "deg",
-                  "planes whose normal is further than this from the viewing ray through the "
-                  "superpixel centroid are rejected")
-          .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the RANSAC sets")
-          .advanced();
+  static const auto t = ParamTable<P>()
+                            .number("sphere_radius_factor", &P::sphere_radius_factor, 0.0, 100.0, "x superpixel extent",
+                                    "sphere radius over the superpixel's extent at the median depth; keeps "
+                                    "planes tilted up to acos(1/factor) whole; 0 disables the filter")
+                            .number("ransac_iterations", &P::ransac_iterations, 1, 1000000, "minimal sets",
+                                    "random 3-sample sets tried; every set when there are fewer")
+                            .number("sigma", &P::sigma, 0.0, 1e6, "fraction of depth",
+                                    "tau of Eq. 3.6 and the inlier distance, times the median depth")
+                            .number("max_singular_ratio", &P::max_singular_ratio, 0.0, 1.0, "ratio",
+                                    "planes whose smallest/middle singular value ratio is larger are unstable")
+                            .number("max_grazing_deg", &P::max_grazing_deg, 0.0, 90.0, "deg",
+                                    "planes whose normal is further than this from the viewing ray through the "
+                                    "superpixel centroid are rejected")
+                            .number("seed", &P::seed, 0, 4294967295.0, "", "random seed of the RANSAC sets")
+                            .advanced();
   return t;
 }
 
@@ -61,15 +60,13 @@ NodeType planes_node() {
       .input("superpixels", DataType::Superpixels, "per-view segmentation")
       .input("depth_samples", DataType::DepthSamples,
              "depth samples per superpixel, real and synthetic (weights are confidences)")
-      .output("planes", DataType::Planes,
-              "per superpixel: plane, median depth, inliers, stability s3/s2, flags")
+      .output("planes", DataType::Planes, "per superpixel: plane, median depth, inliers, stability s3/s2, flags")
       .params(planes::param_table())
       .run([](NodeContext& ctx) {
         const planes::PlaneParams p = planes::params_from_json(ctx.params());
         const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
         const auto r = preprocess::map_views<data::PlaneView, planes::PlaneStats>(
-            ctx, in, "fitted planes of",
-            [&](std::size_t i, const data::SuperpixelView& v, planes::PlaneStats& st) {
+            ctx, in, "fitted planes of", [&](std::size_t i, const data::SuperpixelView& v, planes::PlaneStats& st) {
               const auto& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
               return planes::estimate_planes(v, in.samples[i], cam, p, &st);
             });
@@ -77,8 +74,8 @@ NodeType planes_node() {
         data::write_planes(w, r.out);
         r.put_meta(w, "planes", in, planes::stats_to_json);
         const auto total = r.total();
-        ctx.log().info("planes: {} superpixels, {} valid, {} fronto-parallel only, {} none",
-                       total.superpixels, total.valid, total.fronto_only, total.none);
+        ctx.log().info("planes: {} superpixels, {} valid, {} fronto-parallel only, {} none", total.superpixels,
+                       total.valid, total.fronto_only, total.none);
       })
       .build();
 }

@@ -35,8 +35,7 @@ std::string_view to_string(Reject r) {
   return "?";
 }
 
-Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> points,
-                                          std::span<const double> weights) {
+Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> points, std::span<const double> weights) {
   Eigen::Vector3d mean = Eigen::Vector3d::Zero();
   double total = 0;
   for (std::size_t i = 0; i < points.size(); ++i)
@@ -73,10 +72,9 @@ Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> point
   return x;
 }
 
-std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points,
-                               std::span<const Eigen::Vector2d> pixels,
-                               std::span<const double> weights, const Footprint& fp,
-                               const Intrinsics& K, double radius_factor) {
+std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector2d> pixels,
+                               std::span<const double> weights, const Footprint& fp, const Intrinsics& K,
+                               double radius_factor) {
   const std::size_t n = points.size();
   std::vector<int> keep;
   keep.reserve(n);
@@ -94,15 +92,13 @@ std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points,
     expo[i] = -0.5 * r * r;
     if (weights[i] > 0) top = std::max(top, expo[i]);
   }
-  for (std::size_t i = 0; i < n; ++i)
-    w[i] = weights[i] > 0 ? weights[i] * std::exp(expo[i] - top) : 0.0;
+  for (std::size_t i = 0; i < n; ++i) w[i] = weights[i] > 0 ? weights[i] * std::exp(expo[i] - top) : 0.0;
   const Eigen::Vector3d c = weighted_geometric_median(points, w);
   if (!(c.z() > 0)) return keep;  // only when no weight is positive
   // The thesis' radius: the median's distance to its farthest pixel
   // unprojected at the median's depth, so it grows with the superpixel's
   // size and with depth. At least half a pixel's diagonal.
-  double reach =
-      0.5 * std::sqrt(2.0) * c.z() / std::max(std::min(std::abs(K.fx), std::abs(K.fy)), 1e-300);
+  double reach = 0.5 * std::sqrt(2.0) * c.z() / std::max(std::min(std::abs(K.fx), std::abs(K.fy)), 1e-300);
   for (const auto& h : fp.hull) reach = std::max(reach, (K.unproject(h, c.z()) - c).norm());
   const double radius = radius_factor * reach;
   for (std::size_t i = 0; i < n; ++i)
@@ -126,8 +122,7 @@ struct Hypothesis {
 
 // A plane through three points; false when they are (numerically) collinear
 // or coincide, which would leave the normal undefined.
-bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
-                   Hypothesis& h) {
+bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c, Hypothesis& h) {
   const Eigen::Vector3d u = b - a, v = c - a;
   const Eigen::Vector3d n = u.cross(v);
   const double len = n.norm();
@@ -139,8 +134,8 @@ bool plane_through(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
 
 // log of Eq. 3.6, Σ w_i exp(−r_i² / 2τ²), summed in the log domain so that a
 // tiny τ, which underflows every term, still ranks hypotheses.
-double log_score(const Hypothesis& h, std::span<const Eigen::Vector3d> pts,
-                 std::span<const double> logw, double inv_two_tau2) {
+double log_score(const Hypothesis& h, std::span<const Eigen::Vector3d> pts, std::span<const double> logw,
+                 double inv_two_tau2) {
   double m = -std::numeric_limits<double>::infinity(), s = 0;
   for (std::size_t i = 0; i < pts.size(); ++i) {
     const double r = h.n.dot(pts[i]) + h.d;
@@ -157,8 +152,8 @@ double log_score(const Hypothesis& h, std::span<const Eigen::Vector3d> pts,
 
 }  // namespace
 
-PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& fp,
-                   const Intrinsics& K, const PlaneParams& p, std::uint64_t seed) {
+PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& fp, const Intrinsics& K,
+                   const PlaneParams& p, std::uint64_t seed) {
   PlaneFit fit;
   std::vector<Eigen::Vector3d> pts;
   std::vector<Eigen::Vector2d> px;
@@ -210,8 +205,7 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
   const double inv_two_tau2 = std::isinf(tau) ? 0.0 : 1.0 / (2.0 * tau * tau);
 
   const std::size_t n = kp.size();
-  const double triples =
-      static_cast<double>(n) * static_cast<double>(n - 1) * static_cast<double>(n - 2) / 6.0;
+  const double triples = static_cast<double>(n) * static_cast<double>(n - 1) * static_cast<double>(n - 2) / 6.0;
   bool have = false;
   Hypothesis best{}, h{};
   double best_score = -std::numeric_limits<double>::infinity();

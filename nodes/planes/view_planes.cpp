@@ -18,8 +18,7 @@ void PlaneStats::add(const PlaneStats& o) {
   valid += o.valid;
   fronto_only += o.fronto_only;
   none += o.none;
-  for (std::size_t i = 0; i < rejects.size() && i < o.rejects.size(); ++i)
-    rejects[i] += o.rejects[i];
+  for (std::size_t i = 0; i < rejects.size() && i < o.rejects.size(); ++i) rejects[i] += o.rejects[i];
 }
 
 namespace {
@@ -31,8 +30,8 @@ Footprint box_footprint(const data::Superpixel& sp) {
   const double x0 = b.x + 0.5, y0 = b.y + 0.5;
   const double x1 = b.x + std::max(b.width, 1) - 0.5, y1 = b.y + std::max(b.height, 1) - 0.5;
   f.hull = {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
-  f.contour_distance = std::min({f.centroid.x() - b.x, b.x + b.width - f.centroid.x(),
-                                 f.centroid.y() - b.y, b.y + b.height - f.centroid.y()});
+  f.contour_distance = std::min(
+      {f.centroid.x() - b.x, b.x + b.width - f.centroid.x(), f.centroid.y() - b.y, b.y + b.height - f.centroid.y()});
   if (!(f.contour_distance > 0.5)) f.contour_distance = 0.5;
   return f;
 }
@@ -44,8 +43,7 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
   std::vector<Footprint> out(static_cast<std::size_t>(n));
   if (view.labels.empty()) {
     for (int i = 0; i < n; ++i)
-      out[static_cast<std::size_t>(i)] =
-          box_footprint(view.superpixels[static_cast<std::size_t>(i)]);
+      out[static_cast<std::size_t>(i)] = box_footprint(view.superpixels[static_cast<std::size_t>(i)]);
     return out;
   }
   const preprocess::PixelIndex index(view.labels, n);
@@ -58,9 +56,8 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
     for (const int p : index.pixels(i)) {
       const int x = p % W, y = p / W;
       const int* row = view.labels.ptr<int>(y);
-      const bool edge = x == 0 || y == 0 || x == W - 1 || y == H - 1 || row[x - 1] != i ||
-                        row[x + 1] != i || view.labels.ptr<int>(y - 1)[x] != i ||
-                        view.labels.ptr<int>(y + 1)[x] != i;
+      const bool edge = x == 0 || y == 0 || x == W - 1 || y == H - 1 || row[x - 1] != i || row[x + 1] != i ||
+                        view.labels.ptr<int>(y - 1)[x] != i || view.labels.ptr<int>(y + 1)[x] != i;
       if (!edge) continue;
       const Eigen::Vector2d c(x + 0.5, y + 0.5);
       boundary.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
@@ -75,9 +72,8 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
   return out;
 }
 
-data::PlaneView estimate_planes(const data::SuperpixelView& view,
-                                const data::DepthSampleView& samples, const data::Camera& cam,
-                                const PlaneParams& p, PlaneStats* stats) {
+data::PlaneView estimate_planes(const data::SuperpixelView& view, const data::DepthSampleView& samples,
+                                const data::Camera& cam, const PlaneParams& p, PlaneStats* stats) {
   const int n = static_cast<int>(view.superpixels.size());
   const auto groups = preprocess::samples_by_superpixel(samples, n);
   const auto fps = footprints(view);
@@ -93,8 +89,7 @@ data::PlaneView estimate_planes(const data::SuperpixelView& view,
       mine.clear();
       for (const int k : groups[ii]) mine.push_back(samples.samples[static_cast<std::size_t>(k)]);
       const PlaneFit f =
-          fit_plane(mine, fps[ii], K, p,
-                    preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
+          fit_plane(mine, fps[ii], K, p, preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
       out.planes[ii] = f.plane;
       why[ii] = f.reject;
     }

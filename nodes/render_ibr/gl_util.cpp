@@ -25,8 +25,7 @@ gl::Object make_texture_2d(int width, int height, GLenum internal_format, GLenum
   return o;
 }
 
-gl::Object make_texture_array(int width, int height, int layers, GLenum internal_format,
-                              GLenum filter) {
+gl::Object make_texture_array(int width, int height, int layers, GLenum internal_format, GLenum filter) {
   GLint max_layers = 0;
   glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
   if (layers < 1 || layers > max_layers)
@@ -50,8 +49,7 @@ gl::Object make_framebuffer() {
 void check_framebuffer(GLuint fbo, const char* what) {
   const GLenum st = glCheckNamedFramebufferStatus(fbo, GL_FRAMEBUFFER);
   if (st != GL_FRAMEBUFFER_COMPLETE)
-    throw gl::GlError(std::string(what) + ": framebuffer incomplete (status 0x" +
-                      std::to_string(st) + ")");
+    throw gl::GlError(std::string(what) + ": framebuffer incomplete (status 0x" + std::to_string(st) + ")");
 }
 
 Target make_target(int width, int height, GLenum internal_format, GLenum filter) {
@@ -83,15 +81,14 @@ std::array<float, 16> world_to_camera(const data::Camera& c) {
 }
 
 void set_camera(const gl::Program& p, const data::Camera& c, float near_plane) {
-  const float intr[4] = {static_cast<float>(c.fx), static_cast<float>(c.fy),
-                         static_cast<float>(c.cx), static_cast<float>(c.cy)};
+  const float intr[4] = {static_cast<float>(c.fx), static_cast<float>(c.fy), static_cast<float>(c.cx),
+                         static_cast<float>(c.cy)};
   const float size[2] = {static_cast<float>(c.width), static_cast<float>(c.height)};
   float c2w[9];
   for (int r = 0; r < 3; ++r)
     for (int k = 0; k < 3; ++k) c2w[r * 3 + k] = static_cast<float>(c.R(r, k));  // R^T column-major
   const Eigen::Vector3d e = c.centre();
-  const float eye[3] = {static_cast<float>(e.x()), static_cast<float>(e.y()),
-                        static_cast<float>(e.z())};
+  const float eye[3] = {static_cast<float>(e.x()), static_cast<float>(e.y()), static_cast<float>(e.z())};
   p.set_vec4("u_intrinsics", intr);
   p.set_vec2("u_size", size);
   p.set("u_near", near_plane);

@@ -14,9 +14,7 @@ namespace {
 // Jacobi sweeps per level; the coarser level already gives the smooth part.
 // The two finest levels are mostly constrained texels, so full-screen
 // sweeps there cost the most and change the least: one and two.
-int sweeps(std::size_t level) {
-  return level == 0 ? 1 : level == 1 ? 2 : 4;
-}
+int sweeps(std::size_t level) { return level == 0 ? 1 : level == 1 ? 2 : 4; }
 
 std::string fs(const char* body) { return std::string(shaders::kVersion) + body; }
 
@@ -28,8 +26,8 @@ HoleFiller::HoleFiller() {
                           {{gl::Stage::Vertex, v}, {gl::Stage::Fragment, fs(shaders::kRestrictFragment)}});
   interp_ = gl::Program("hole fill interpolate",
                         {{gl::Stage::Vertex, v}, {gl::Stage::Fragment, fs(shaders::kInterpFragment)}});
-  jacobi_ = gl::Program("hole fill jacobi",
-                        {{gl::Stage::Vertex, v}, {gl::Stage::Fragment, fs(shaders::kJacobiFragment)}});
+  jacobi_ =
+      gl::Program("hole fill jacobi", {{gl::Stage::Vertex, v}, {gl::Stage::Fragment, fs(shaders::kJacobiFragment)}});
 }
 
 void HoleFiller::resize(int width, int height) {

@@ -34,15 +34,14 @@ struct ViewPatches {
 // The patches of every superpixel of one source view in the novel camera,
 // each with its method (Selective: its label; none skips it), in parallel
 // over superpixels (TBB). `swarp` is the view's systems (SWARP/Selective).
-ViewPatches build_patches(const SourceInput& src, const std::vector<warp::SwarpSystem>* swarp,
-                          RenderMethod method, const data::Camera& novel, const RenderOptions& o);
+ViewPatches build_patches(const SourceInput& src, const std::vector<warp::SwarpSystem>* swarp, RenderMethod method,
+                          const data::Camera& novel, const RenderOptions& o);
 
 // The warp method of superpixel s under a render method; nullopt skips it.
 std::optional<warp::Method> method_of(const SourceInput& src, int s, RenderMethod method);
 
 // Blend weight of a superpixel (before the per-pixel angle weight); 0 skips it.
-double superpixel_weight(const SourceInput& src, int s, RenderMethod method,
-                         const RenderOptions& o);
+double superpixel_weight(const SourceInput& src, int s, RenderMethod method, const RenderOptions& o);
 
 // A single-level texture with a framebuffer drawing into it.
 struct Target {
@@ -55,8 +54,7 @@ void set_sampling(GLuint texture, GLenum filter);
 // `filter` GL_NEAREST or GL_LINEAR, edges clamped.
 Target make_target(int width, int height, GLenum internal_format, GLenum filter = GL_NEAREST);
 gl::Object make_texture_2d(int width, int height, GLenum internal_format, GLenum filter);
-gl::Object make_texture_array(int width, int height, int layers, GLenum internal_format,
-                              GLenum filter);
+gl::Object make_texture_array(int width, int height, int layers, GLenum internal_format, GLenum filter);
 gl::Object make_framebuffer();
 // Throws gl::GlError when the bound draw framebuffer is incomplete.
 void check_framebuffer(GLuint fbo, const char* what);
@@ -96,8 +94,8 @@ class UlrPass {
  public:
   // Uploads the cameras and each source view's own depth map of the proxy:
   // the mesh rendered into it, or its superpixels' fronto-parallel depths.
-  UlrPass(const std::vector<SourceInput>& sources, const data::TriMesh* mesh, Proxy proxy,
-          float near_plane, GLuint empty_vao);
+  UlrPass(const std::vector<SourceInput>& sources, const data::TriMesh* mesh, Proxy proxy, float near_plane,
+          GLuint empty_vao);
   ~UlrPass();
   bool uses_mesh() const;
   // Binds and clears the novel view's proxy target (attachment 1 = camera Z,

@@ -9,9 +9,12 @@ namespace ibrflow::render_ibr::detail {
 namespace {
 
 json options_json(const RenderOptions& o, RenderMethod m) {
-  json j = {{"views", o.views},           {"expand_px", o.warp.expand_px},
-            {"ring_weight", o.ring_weight}, {"synthetic_blend", o.synthetic_blend},
-            {"depth_epsilon", o.depth_epsilon}, {"front_trust", o.front_trust},
+  json j = {{"views", o.views},
+            {"expand_px", o.warp.expand_px},
+            {"ring_weight", o.ring_weight},
+            {"synthetic_blend", o.synthetic_blend},
+            {"depth_epsilon", o.depth_epsilon},
+            {"front_trust", o.front_trust},
             {"hole_fill", o.hole_fill}};
   if (uses_solver(m)) {
     j["grid"] = o.warp.grid;
@@ -42,8 +45,7 @@ std::vector<SourceInput> read_node_sources(NodeContext& ctx, RenderMethod method
   in.planes = &ctx.input("planes");
   if (method == RenderMethod::Selective) {
     if (!ctx.has_input("labels"))
-      throw NodeError("input 'labels' is required by " + type_id(method) +
-                      ": link the labelling node's labels output");
+      throw NodeError("input 'labels' is required by " + type_id(method) + ": link the labelling node's labels output");
     in.labels = &ctx.input("labels");
   }
   try {
@@ -66,8 +68,7 @@ double mean(const std::vector<double>& v) {
   return v.empty() ? 0 : std::accumulate(v.begin(), v.end(), 0.0) / static_cast<double>(v.size());
 }
 
-NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params,
-                           const data::Scene& scene)
+NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params, const data::Scene& scene)
     : rt_(gl::RenderThread::shared()) {
   std::vector<SourceInput> sources = read_node_sources(ctx, method);
   ctx.progress(0.05, "read " + std::to_string(sources.size()) + " source views");
@@ -153,8 +154,7 @@ json RenderTally::extra(NodeRenderer& nr, const RenderOptions& o, RenderMethod m
             {"patches", patches},
             {"skipped", skipped},
             {"patches_by_method", {{"FPLAN", by_method[0]}, {"PLAN", by_method[1]}, {"SWARP", by_method[2]}}}};
-  if (m == RenderMethod::ULR)
-    e["proxy"] = nr.renderer().has_mesh() && o.proxy == Proxy::Mesh ? "mesh" : "superpixels";
+  if (m == RenderMethod::ULR) e["proxy"] = nr.renderer().has_mesh() && o.proxy == Proxy::Mesh ? "mesh" : "superpixels";
   return e;
 }
 

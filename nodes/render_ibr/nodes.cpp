@@ -38,11 +38,11 @@ void run_render(NodeContext& ctx, RenderMethod method) {
                  "rendered " + cam.name);
   }
   const data::RenderTiming timing = tally.timing(np.warmup);
-  data::write_renders(ctx.output("renders"), std::string(render_ibr::to_string(method)), solver_name,
-                      frames, timing, tally.extra(nr, o, method));
-  ctx.log().info("{}: {} frames, median {:.2f} ms (cpu {:.2f}, gpu {:.2f}), p95 {:.2f} ms on {}",
-                 type_id(method), frames.size(), timing.frame_ms_median, timing.cpu_ms_median,
-                 timing.gpu_ms_median, timing.frame_ms_p95, nr.thread().info().gl_renderer);
+  data::write_renders(ctx.output("renders"), std::string(render_ibr::to_string(method)), solver_name, frames, timing,
+                      tally.extra(nr, o, method));
+  ctx.log().info("{}: {} frames, median {:.2f} ms (cpu {:.2f}, gpu {:.2f}), p95 {:.2f} ms on {}", type_id(method),
+                 frames.size(), timing.frame_ms_median, timing.cpu_ms_median, timing.gpu_ms_median, timing.frame_ms_p95,
+                 nr.thread().info().gl_renderer);
 }
 
 std::string doc_of(RenderMethod m) {
@@ -56,18 +56,22 @@ std::string doc_of(RenderMethod m) {
   switch (m) {
     case RenderMethod::FPLAN:
       return "FPLAN (Zitnick 2004, thesis 3.3.1): every superpixel as a fronto-parallel quad at "
-             "its median (or synthesized) depth." + common;
+             "its median (or synthesized) depth." +
+             common;
     case RenderMethod::PLAN:
       return "PLAN (thesis 3.3.2): every superpixel with a valid RANSAC plane as that plane's "
-             "quad; superpixels without one are not drawn." + common;
+             "quad; superpixels without one are not drawn." +
+             common;
     case RenderMethod::SWARP:
       return "SWARP (Chaurasia 2013, thesis 3.3.3): every superpixel's grid mesh warped by least "
              "squares on its depth samples' re-projections plus the shape-preserving term, solved "
-             "on the CPU per frame." + common;
+             "on the CPU per frame." +
+             common;
     case RenderMethod::Selective:
       return "Selective IBR (thesis 3.5): every superpixel with the method its Bayesian label "
              "chose (FPLAN, PLAN or SWARP; none is not drawn), its blend weight scaled by the "
-             "label probability (Eq. 3.18)." + common;
+             "label probability (Eq. 3.18)." +
+             common;
     case RenderMethod::ULR:
       return "ULR (Buehler 2001, SIBR ulr_v3 per pixel): the proxy (the scene mesh, or the k "
              "nearest views' fronto-parallel superpixels: the synthesized depth) is rendered into "

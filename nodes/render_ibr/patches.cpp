@@ -12,11 +12,16 @@ namespace ibrflow::render_ibr::detail {
 
 std::optional<warp::Method> method_of(const SourceInput& src, int s, RenderMethod method) {
   switch (method) {
-    case RenderMethod::FPLAN: return warp::Method::FPLAN;
-    case RenderMethod::PLAN: return warp::Method::PLAN;
-    case RenderMethod::SWARP: return warp::Method::SWARP;
-    case RenderMethod::ULR: return warp::Method::FPLAN;  // the superpixel proxy
-    case RenderMethod::Selective: break;
+    case RenderMethod::FPLAN:
+      return warp::Method::FPLAN;
+    case RenderMethod::PLAN:
+      return warp::Method::PLAN;
+    case RenderMethod::SWARP:
+      return warp::Method::SWARP;
+    case RenderMethod::ULR:
+      return warp::Method::FPLAN;  // the superpixel proxy
+    case RenderMethod::Selective:
+      break;
   }
   if (s < 0 || s >= static_cast<int>(src.labels.size())) return std::nullopt;
   const int label = src.labels[static_cast<std::size_t>(s)].label;
@@ -24,8 +29,7 @@ std::optional<warp::Method> method_of(const SourceInput& src, int s, RenderMetho
   return static_cast<warp::Method>(label);
 }
 
-double superpixel_weight(const SourceInput& src, int s, RenderMethod method,
-                         const RenderOptions& o) {
+double superpixel_weight(const SourceInput& src, int s, RenderMethod method, const RenderOptions& o) {
   double w = 1;
   const auto& sp = src.view.superpixels[static_cast<std::size_t>(s)];
   // Hallucinated depth is the least trusted: where a real surface from
@@ -42,8 +46,7 @@ namespace {
 
 bool finite(const warp::PatchVertex& v) {
   for (int i = 0; i < 3; ++i)
-    if (!std::isfinite(v.target[static_cast<std::size_t>(i)]) ||
-        !std::isfinite(v.source[static_cast<std::size_t>(i)]))
+    if (!std::isfinite(v.target[static_cast<std::size_t>(i)]) || !std::isfinite(v.source[static_cast<std::size_t>(i)]))
       return false;
   return true;
 }
@@ -72,8 +75,8 @@ void triangulate(const warp::Patch& p, float weight, std::vector<DrawVertex>& ou
 
 }  // namespace
 
-ViewPatches build_patches(const SourceInput& src, const std::vector<warp::SwarpSystem>* swarp,
-                          RenderMethod method, const data::Camera& novel, const RenderOptions& o) {
+ViewPatches build_patches(const SourceInput& src, const std::vector<warp::SwarpSystem>* swarp, RenderMethod method,
+                          const data::Camera& novel, const RenderOptions& o) {
   const int n = static_cast<int>(src.view.superpixels.size());
   // One vector per superpixel keeps the draw order (and so depth-test ties)
   // the same whatever the thread schedule.

@@ -62,10 +62,10 @@ PathFrames path_frames(const NodeContext& ctx, const data::Scene& scene, double 
     for (std::size_t k = 1; k < out.path.keys.size(); ++k) {
       const ViewCamera& c = out.path.keys[k].camera;
       if (c.width != first.width || c.height != first.height)
-        throw std::invalid_argument(out.source + ": keyframes[" + std::to_string(k) + "].width: " +
-                                    std::to_string(c.width) + "x" + std::to_string(c.height) + " differs from " +
-                                    std::to_string(first.width) + "x" + std::to_string(first.height) +
-                                    " of keyframes[0] (a video has one frame size)");
+        throw std::invalid_argument(out.source + ": keyframes[" + std::to_string(k) +
+                                    "].width: " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                                    " differs from " + std::to_string(first.width) + "x" +
+                                    std::to_string(first.height) + " of keyframes[0] (a video has one frame size)");
     }
     out.times = view::frame_times(out.path, fps);
   } catch (const std::invalid_argument& e) {
@@ -109,8 +109,12 @@ json write_video(ArtifactWriter& out, const std::vector<data::RenderedFrame>& fr
   for (const auto& f : frames) writer.write(f.image);
   writer.release();
   fs::rename(temp, final_path);
-  json info = {{"file", "path.mp4"},   {"frames", frames.size()}, {"fps", fps},
-               {"codec", codec},       {"width", size.width},     {"height", size.height},
+  json info = {{"file", "path.mp4"},
+               {"frames", frames.size()},
+               {"fps", fps},
+               {"codec", codec},
+               {"width", size.width},
+               {"height", size.height},
                {"duration_s", static_cast<double>(frames.size()) / fps}};
   out.write_json("report.json", info);
   out.meta()["video"] = info;
@@ -199,10 +203,10 @@ void run_path(NodeContext& ctx) {
     t.rows.push_back({frames[i].name, pf.times[i], frames[i].frame_ms, psnr ? json((*psnr)[i]) : json()});
   ctx.output("report").meta()["truth"] = psnr ? "synthetic street rebuilt from the scene's spec" : "none";
   data::write_metrics(ctx.output("report"), m);
-  ctx.log().info("{} along {} ({} keys, {:.2f} s): {} frames at {} fps, median {:.2f} ms, {} {}x{}{}",
-                 type_id(method), pf.source, pf.path.keys.size(), pf.path.duration(), frames.size(), fps,
-                 timing.frame_ms_median, video.at("codec").get<std::string>(), video.at("width").get<int>(),
-                 video.at("height").get<int>(), psnr ? fmt::format(", PSNR {:.2f} dB", mean(*psnr)) : "");
+  ctx.log().info("{} along {} ({} keys, {:.2f} s): {} frames at {} fps, median {:.2f} ms, {} {}x{}{}", type_id(method),
+                 pf.source, pf.path.keys.size(), pf.path.duration(), frames.size(), fps, timing.frame_ms_median,
+                 video.at("codec").get<std::string>(), video.at("width").get<int>(), video.at("height").get<int>(),
+                 psnr ? fmt::format(", PSNR {:.2f} dB", mean(*psnr)) : "");
 }
 
 }  // namespace
@@ -214,13 +218,14 @@ NodeType path_node() {
       .label("Camera path video")
       .category("render")
       .exclusive()
-      .doc("Renders a method along a camera path (ibrflow/view/camera_path.h: keyframes in time; "
-           "centres on a centripetal Catmull-Rom spline, rotations by slerp) at a frame rate, and "
-           "writes the frames, an MP4 (H.264, else MPEG-4) and per-frame render times. Without a path "
-           "file the path visits the training cameras in order, one second apart. On synthetic street "
-           "scenes each frame is also scored (PSNR) against the ground truth drawn at its camera by the "
-           "street's own renderer. Frames are rendered once each (after 3 unmeasured renders of the "
-           "first), timed as the render nodes time them (whole render with glFinish, readback excluded).")
+      .doc(
+          "Renders a method along a camera path (ibrflow/view/camera_path.h: keyframes in time; "
+          "centres on a centripetal Catmull-Rom spline, rotations by slerp) at a frame rate, and "
+          "writes the frames, an MP4 (H.264, else MPEG-4) and per-frame render times. Without a path "
+          "file the path visits the training cameras in order, one second apart. On synthetic street "
+          "scenes each frame is also scored (PSNR) against the ground truth drawn at its camera by the "
+          "street's own renderer. Frames are rendered once each (after 3 unmeasured renders of the "
+          "first), timed as the render nodes time them (whole render with glFinish, readback excluded).")
       .input("scene", DataType::Scene, "the training scene: source cameras, images, optional mesh")
       .input("superpixels", DataType::Superpixels, "segmentation of the training views")
       .input("depth_samples", DataType::DepthSamples, "real and synthesized depth samples")

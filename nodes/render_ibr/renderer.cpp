@@ -24,9 +24,7 @@ using namespace detail;
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double ms(Clock::time_point a, Clock::time_point b) {
-  return std::chrono::duration<double, std::milli>(b - a).count();
-}
+double ms(Clock::time_point a, Clock::time_point b) { return std::chrono::duration<double, std::milli>(b - a).count(); }
 
 std::string stage(const char* body, bool camera = true, const std::string& defines = {}) {
   return std::string(shaders::kVersion) + defines + (camera ? shaders::kCamera : "") + body;
@@ -35,23 +33,20 @@ std::string stage(const char* body, bool camera = true, const std::string& defin
 void check_source(const SourceInput& s, int i, int width, int height) {
   const auto& c = s.view.camera;
   const std::string who = "source view " + std::to_string(i) + " '" + c.name + "'";
-  if (s.image.empty() || s.image.type() != CV_8UC3)
-    throw std::invalid_argument(who + ": image must be 8-bit BGR");
+  if (s.image.empty() || s.image.type() != CV_8UC3) throw std::invalid_argument(who + ": image must be 8-bit BGR");
   if (s.image.cols != c.width || s.image.rows != c.height)
     throw std::invalid_argument(who + ": image is " + std::to_string(s.image.cols) + "x" +
-                                std::to_string(s.image.rows) + " but the camera is " +
-                                std::to_string(c.width) + "x" + std::to_string(c.height));
+                                std::to_string(s.image.rows) + " but the camera is " + std::to_string(c.width) + "x" +
+                                std::to_string(c.height));
   if (s.superpixels.type() != CV_32S || s.superpixels.size() != s.image.size())
     throw std::invalid_argument(who + ": superpixel ids must be int32 of the image's size");
   if (c.width != width || c.height != height)
-    throw std::invalid_argument(who + " is " + std::to_string(c.width) + "x" +
-                                std::to_string(c.height) + " but view 0 is " +
-                                std::to_string(width) + "x" + std::to_string(height) +
+    throw std::invalid_argument(who + " is " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                                " but view 0 is " + std::to_string(width) + "x" + std::to_string(height) +
                                 "; all source images must share one size");
   if (!s.labels.empty() && s.labels.size() != s.view.superpixels.size())
-    throw std::invalid_argument(who + " has " + std::to_string(s.labels.size()) +
-                                " labels for " + std::to_string(s.view.superpixels.size()) +
-                                " superpixels");
+    throw std::invalid_argument(who + " has " + std::to_string(s.labels.size()) + " labels for " +
+                                std::to_string(s.view.superpixels.size()) + " superpixels");
   if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.cx) || !std::isfinite(c.cy))
     throw std::invalid_argument(who + ": focal lengths must be positive and finite");
 }
@@ -88,8 +83,7 @@ cv::Mat pixel_ids(const cv::Mat& ids, double radius) {
       for (int dy = -r; dy <= r && count < 4; ++dy)
         for (int dx = -r; dx <= r && count < 4; ++dx) {
           const int qx = x + dx, qy = y + dy;
-          if (dx * dx + dy * dy > r2 || qx < 0 || qy < 0 || qx >= ids.cols || qy >= ids.rows)
-            continue;
+          if (dx * dx + dy * dy > r2 || qx < 0 || qy < 0 || qx >= ids.cols || qy >= ids.rows) continue;
           const int q = ids.at<std::int32_t>(qy, qx);
           if (q == own || q < 0) continue;
           bool seen = false;
@@ -101,9 +95,7 @@ cv::Mat pixel_ids(const cv::Mat& ids, double radius) {
 }
 
 // The sRGB transfer function undone, for colours given to linear shaders.
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
+float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 }  // namespace
 
@@ -143,8 +135,7 @@ void Renderer::Impl::upload_sources() {
   GLint max_layers = 0;
   glGetIntegerv(GL_MAX_ARRAY_TEXTURE_LAYERS, &max_layers);
   if (n > max_layers)
-    throw gl::GlError(std::to_string(n) + " source views; this GL's texture arrays hold " +
-                      std::to_string(max_layers));
+    throw gl::GlError(std::to_string(n) + " source views; this GL's texture arrays hold " + std::to_string(max_layers));
   GLuint id = 0;
   glCreateTextures(GL_TEXTURE_2D_ARRAY, 1, &id);
   images = gl::Object(gl::ObjectKind::Texture, id);
@@ -170,8 +161,7 @@ void Renderer::Impl::upload_sources() {
         rgba[k++] = 255;
       }
     }
-    glTextureSubImage3D(images.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA, GL_UNSIGNED_BYTE,
-                        rgba.data());
+    glTextureSubImage3D(images.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA, GL_UNSIGNED_BYTE, rgba.data());
     glTextureSubImage3D(ids.id(), 0, 0, 0, i, src_w, src_h, 1, GL_RGBA_INTEGER, GL_INT,
                         packed[static_cast<std::size_t>(i)].data);
   }
@@ -204,16 +194,14 @@ const std::vector<std::vector<warp::SwarpSystem>>& Renderer::Impl::systems(warp:
   auto& slot = swarp[s == warp::Solver::PerFrame ? 0 : 1];
   if (!slot) {
     std::vector<std::vector<warp::SwarpSystem>> all(sources.size());
-    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t i) {
-      all[i] = warp::prepare_swarp(sources[i].view, options.warp, s);
-    });
+    tbb::parallel_for(std::size_t{0}, sources.size(),
+                      [&](std::size_t i) { all[i] = warp::prepare_swarp(sources[i].view, options.warp, s); });
     slot = std::move(all);
   }
   return *slot;
 }
 
-std::vector<std::pair<GLint, GLsizei>> Renderer::Impl::upload(
-    const std::vector<ViewPatches>& patches) {
+std::vector<std::pair<GLint, GLsizei>> Renderer::Impl::upload(const std::vector<ViewPatches>& patches) {
   std::size_t total = 0;
   for (const auto& p : patches) total += p.vertices.size();
   std::vector<DrawVertex> all;
@@ -297,8 +285,7 @@ void Renderer::Impl::draw_blend(const data::Camera& novel, const std::vector<int
   gl::check("blending the view layers");
 }
 
-Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& options,
-                   const data::TriMesh* mesh)
+Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& options, const data::TriMesh* mesh)
     : impl_(std::make_unique<Impl>()) {
   check_options(options);
   Impl& m = *impl_;
@@ -316,13 +303,12 @@ Renderer::Renderer(std::vector<SourceInput> sources, const RenderOptions& option
   m.near_plane = near_plane_of(m.sources);
   m.layer = gl::Program("ibr layer", {{gl::Stage::Vertex, stage(shaders::kLayerVertex)},
                                       {gl::Stage::Fragment, stage(shaders::kLayerFragment, false)}});
-  m.blend = gl::Program("ibr blend", {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
-                                      {gl::Stage::Fragment, stage(shaders::kBlendFragment, true,
-                                                                    "#define LAYERS " +
-                                                                        std::to_string(options.views) + "\n")}});
-  m.resolve = gl::Program("ibr resolve",
-                          {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
-                           {gl::Stage::Fragment, stage(shaders::kResolveFragment, false)}});
+  m.blend = gl::Program(
+      "ibr blend", {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
+                    {gl::Stage::Fragment,
+                     stage(shaders::kBlendFragment, true, "#define LAYERS " + std::to_string(options.views) + "\n")}});
+  m.resolve = gl::Program("ibr resolve", {{gl::Stage::Vertex, stage(shaders::kFullscreenVertex, false)},
+                                          {gl::Stage::Fragment, stage(shaders::kResolveFragment, false)}});
   m.filler = std::make_unique<HoleFiller>();
   m.empty_vao = gl::make_vertex_array();
   m.vao = gl::make_vertex_array();
@@ -355,17 +341,16 @@ void Renderer::prepare(warp::Solver solver) { impl_->systems(solver); }
 FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp::Solver solver) {
   Impl& m = *impl_;
   if (novel.width < 1 || novel.height < 1 || !(novel.fx > 0) || !(novel.fy > 0))
-    throw std::invalid_argument("novel camera '" + novel.name + "' has size " +
-                                std::to_string(novel.width) + "x" + std::to_string(novel.height) +
-                                " and focal lengths " + std::to_string(novel.fx) + ", " +
+    throw std::invalid_argument("novel camera '" + novel.name + "' has size " + std::to_string(novel.width) + "x" +
+                                std::to_string(novel.height) + " and focal lengths " + std::to_string(novel.fx) + ", " +
                                 std::to_string(novel.fy) + "; both must be positive");
   FrameStats st;
   const auto t0 = Clock::now();
   st.views = choose_views(m.cameras, novel, m.options.views);
   const bool ulr = method == RenderMethod::ULR;
   if (ulr && !m.ulr && !m.sources.empty())
-    m.ulr = std::make_unique<UlrPass>(m.sources, m.mesh ? &*m.mesh : nullptr, m.options.proxy,
-                                      m.near_plane, m.empty_vao.id());
+    m.ulr = std::make_unique<UlrPass>(m.sources, m.mesh ? &*m.mesh : nullptr, m.options.proxy, m.near_plane,
+                                      m.empty_vao.id());
   const bool patches_needed = !st.views.empty() && (!ulr || (m.ulr && !m.ulr->uses_mesh()));
   std::vector<ViewPatches> patches(patches_needed ? st.views.size() : 0);
   if (patches_needed) {
@@ -447,8 +432,7 @@ Frame Renderer::read() const {
   if (!m.rendered) throw std::logic_error("Renderer::read before the first render");
   std::vector<std::uint8_t> px(static_cast<std::size_t>(m.width) * static_cast<std::size_t>(m.height) * 4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTextureImage(m.output.texture.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE,
-                    static_cast<GLsizei>(px.size()), px.data());
+  glGetTextureImage(m.output.texture.id(), 0, GL_RGBA, GL_UNSIGNED_BYTE, static_cast<GLsizei>(px.size()), px.data());
   gl::check("reading back an IBR frame");
   Frame f;
   f.image.create(m.height, m.width, CV_8UC3);
@@ -470,8 +454,7 @@ cv::Mat Renderer::read_linear() const {
   if (!m.rendered) throw std::logic_error("Renderer::read_linear before the first render");
   cv::Mat out(m.height, m.width, CV_32FC4);
   glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glGetTextureImage(m.final_linear, 0, GL_RGBA, GL_FLOAT,
-                    static_cast<GLsizei>(out.total() * out.elemSize()), out.data);
+  glGetTextureImage(m.final_linear, 0, GL_RGBA, GL_FLOAT, static_cast<GLsizei>(out.total() * out.elemSize()), out.data);
   gl::check("reading back a linear IBR frame");
   return out;
 }
@@ -480,9 +463,7 @@ const RenderOptions& Renderer::options() const { return impl_->options; }
 void Renderer::set_hole_fill(bool on) { impl_->options.hole_fill = on; }
 void Renderer::set_label_overlay(bool on) { impl_->options.label_overlay = on; }
 int Renderer::source_count() const { return static_cast<int>(impl_->sources.size()); }
-const data::Camera& Renderer::source_camera(int i) const {
-  return impl_->cameras.at(static_cast<std::size_t>(i));
-}
+const data::Camera& Renderer::source_camera(int i) const { return impl_->cameras.at(static_cast<std::size_t>(i)); }
 bool Renderer::has_mesh() const { return impl_->mesh.has_value(); }
 
 }  // namespace ibrflow::render_ibr

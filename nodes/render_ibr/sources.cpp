@@ -20,19 +20,16 @@ std::map<std::string, std::size_t> index_by_name(const std::vector<T>& v) {
   return m;
 }
 
-std::size_t find(const std::map<std::string, std::size_t>& map, const std::string& name,
-                 const char* port) {
+std::size_t find(const std::map<std::string, std::size_t>& map, const std::string& name, const char* port) {
   const auto it = map.find(name);
   if (it == map.end())
-    throw std::invalid_argument("view '" + name + "' of input 'superpixels' is missing from input '" +
-                                port + "'");
+    throw std::invalid_argument("view '" + name + "' of input 'superpixels' is missing from input '" + port + "'");
   return it->second;
 }
 
 }  // namespace
 
-std::vector<SourceInput> read_sources(const SourceArtifacts& in,
-                                      const std::function<void()>& on_view) {
+std::vector<SourceInput> read_sources(const SourceArtifacts& in, const std::function<void()>& on_view) {
   if (!in.scene || !in.superpixels || !in.depth_samples || !in.planes)
     throw std::invalid_argument("read_sources needs scene, superpixels, depth_samples and planes");
   const data::Scene scene = data::read_scene(*in.scene);

@@ -115,8 +115,7 @@ struct UlrPass::Impl {
           out[x] = 0;
           if (id[x] < 0 || id[x] >= n) continue;
           const auto& p = s.view.superpixels[static_cast<std::size_t>(id[x])].plane;
-          if ((p.flags & data::kFrontoValid) && p.median_depth > 0)
-            out[x] = static_cast<float>(p.median_depth);
+          if ((p.flags & data::kFrontoValid) && p.median_depth > 0) out[x] = static_cast<float>(p.median_depth);
         }
       }
       glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
@@ -126,8 +125,8 @@ struct UlrPass::Impl {
   }
 };
 
-UlrPass::UlrPass(const std::vector<SourceInput>& sources, const data::TriMesh* mesh, Proxy proxy,
-                 float near_plane, GLuint empty_vao)
+UlrPass::UlrPass(const std::vector<SourceInput>& sources, const data::TriMesh* mesh, Proxy proxy, float near_plane,
+                 GLuint empty_vao)
     : impl_(std::make_unique<Impl>()) {
   Impl& m = *impl_;
   m.use_mesh = proxy == Proxy::Mesh && mesh && !mesh->faces.empty();
@@ -197,8 +196,7 @@ void UlrPass::begin_proxy(int width, int height) {
 
 void UlrPass::draw_mesh_proxy(const data::Camera& novel) { impl_->draw_mesh(novel); }
 
-void UlrPass::blend(const data::Camera& novel, GLuint images, const Target& out,
-                    const RenderOptions& o) {
+void UlrPass::blend(const data::Camera& novel, GLuint images, const Target& out, const RenderOptions& o) {
   Impl& m = *impl_;
   out.bind();
   glDisable(GL_DEPTH_TEST);

@@ -43,8 +43,7 @@ class RenderView final : public NodeView {
     for (const char* needed : {"scene", "superpixels", "depth_samples", "planes"})
       if (!port(needed))
         throw std::runtime_error("node '" + r.node + "' has no '" + needed + "' input linked: nothing to view");
-    const SourceArtifacts in{port("scene"), port("superpixels"), port("depth_samples"), port("planes"),
-                             port("labels")};
+    const SourceArtifacts in{port("scene"), port("superpixels"), port("depth_samples"), port("planes"), port("labels")};
     have_labels_ = in.labels != nullptr;
     if (method_ == RenderMethod::Selective && !have_labels_)
       throw std::runtime_error("node '" + r.node + "': Selective needs its 'labels' input linked");
@@ -85,10 +84,14 @@ class RenderView final : public NodeView {
             {"labels", "tint superpixels by their warp method (dark red FPLAN, red PLAN, blue SWARP)", overlay_, 'L'}};
   }
   void set_switch(const std::string& name, bool on) override {
-    if (name == "prefactored") params_.solver = on ? warp::Solver::Prefactored : warp::Solver::PerFrame;
-    else if (name == "holes") hole_fill_ = on;
-    else if (name == "labels") overlay_ = on;
-    else throw std::invalid_argument("unknown switch '" + name + "' (prefactored, holes, labels)");
+    if (name == "prefactored")
+      params_.solver = on ? warp::Solver::Prefactored : warp::Solver::PerFrame;
+    else if (name == "holes")
+      hole_fill_ = on;
+    else if (name == "labels")
+      overlay_ = on;
+    else
+      throw std::invalid_argument("unknown switch '" + name + "' (prefactored, holes, labels)");
   }
 
   std::vector<ViewCamera> anchors() const override { return anchors_; }
@@ -105,10 +108,10 @@ class RenderView final : public NodeView {
     f.height = renderer_->height();
     f.ms = st.frame_ms;
     char line[160];
-    std::snprintf(line, sizeof line, "%s%s  %.1f ms (CPU %.1f, GPU %.1f)  %ld patches", mode().c_str(),
-                  uses_solver(method_) ? (params_.solver == warp::Solver::Prefactored ? " prefactored" : " per_frame")
-                                       : "",
-                  st.frame_ms, st.cpu_ms, st.gpu_ms, st.patches);
+    std::snprintf(
+        line, sizeof line, "%s%s  %.1f ms (CPU %.1f, GPU %.1f)  %ld patches", mode().c_str(),
+        uses_solver(method_) ? (params_.solver == warp::Solver::Prefactored ? " prefactored" : " per_frame") : "",
+        st.frame_ms, st.cpu_ms, st.gpu_ms, st.patches);
     f.status = line;
     return f;
   }
@@ -136,8 +139,6 @@ class RenderView final : public NodeView {
 
 }  // namespace
 
-std::unique_ptr<NodeView> make_render_view(const ViewRequest& request) {
-  return std::make_unique<RenderView>(request);
-}
+std::unique_ptr<NodeView> make_render_view(const ViewRequest& request) { return std::make_unique<RenderView>(request); }
 
 }  // namespace ibrflow::render_ibr

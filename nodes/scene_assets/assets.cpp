@@ -26,9 +26,7 @@ using synthetic::SceneModel;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDarkLuma = 0.25;  // car faces darker than this are glass
 
-Vector3d up_frame(const aiVector3D& v, bool y_up) {
-  return y_up ? Vector3d(v.x, -v.z, v.y) : Vector3d(v.x, v.y, v.z);
-}
+Vector3d up_frame(const aiVector3D& v, bool y_up) { return y_up ? Vector3d(v.x, -v.z, v.y) : Vector3d(v.x, v.y, v.z); }
 std::array<float, 3> f3(const Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
 }
@@ -44,8 +42,7 @@ synthetic::Texture read_texture(const std::filesystem::path& file, const std::st
   if (const std::string why = regular_file_problem(file); !why.empty())
     throw NodeError("material '" + material + "': its texture '" + file.string() + "' " + why);
   cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
-  if (img.empty())
-    throw NodeError("material '" + material + "': cannot read its texture " + file.string());
+  if (img.empty()) throw NodeError("material '" + material + "': cannot read its texture " + file.string());
   cv::cvtColor(img, luma, cv::COLOR_BGR2GRAY);
   cv::Mat rgba;
   cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
@@ -104,8 +101,8 @@ SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up) {
       luma = &tex_luma[tfile];
     }
     // Kd tints only untextured materials: TORCS exports Kd 0.4 beside full textures.
-    const std::array<float, 3> colour = textured ? std::array<float, 3>{1, 1, 1}
-                                                 : std::array<float, 3>{kd.r, kd.g, kd.b};
+    const std::array<float, 3> colour =
+        textured ? std::array<float, 3>{1, 1, 1} : std::array<float, 3>{kd.r, kd.g, kd.b};
     // Two parts per mesh, split per face: scene by normal (facade / ground),
     // cars by darkness (paint / window), since TORCS cars map body and
     // windows into one texture.
@@ -221,8 +218,10 @@ double ground_at(const PathSpec& p, const SceneModel& scene, double x, double y)
   const auto z = ground_height(scene, x, y);
   if (!z) {
     char buf[160];
-    std::snprintf(buf, sizeof buf, "no ground under (%.2f, %.2f): move the path or set ground_raycast false and "
-                  "ground_height", x, y);
+    std::snprintf(buf, sizeof buf,
+                  "no ground under (%.2f, %.2f): move the path or set ground_raycast false and "
+                  "ground_height",
+                  x, y);
     throw NodeError(buf);
   }
   return *z;

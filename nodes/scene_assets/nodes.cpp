@@ -53,15 +53,17 @@ NodeType assets_node() {
   return NodeTypeBuilder("ibr.scene.assets", 1)
       .label("Scene from assets")
       .category("scene")
-      .doc("Ground-truth scene from asset files: a textured scene mesh (OBJ/PLY/glTF, via Assimp; "
-           "textures from its MTL, relative to the model) with car meshes placed on its ground, "
-           "photographed along a straight camera path. Rendered and MVS-simulated exactly as "
-           "ibr.scene.synthetic (same outputs and MVS knobs). Material ids: scene faces facing up "
-           "(within 45 deg) 2 ground, other scene faces 1 facade; car faces of materials named "
-           "glass/window or dark in their texture (luma at the face < min(0.25, half the mesh's median)) 5 car window, other car "
-           "faces 4 car paint. "
-           "Positions are in the Z-up world frame (up_axis y rotates files (x,y,z) -> (x,-z,y)). "
-           "Defaults frame a stretch of ../shared/data/street-1 with houses on one side.")
+      .doc(
+          "Ground-truth scene from asset files: a textured scene mesh (OBJ/PLY/glTF, via Assimp; "
+          "textures from its MTL, relative to the model) with car meshes placed on its ground, "
+          "photographed along a straight camera path. Rendered and MVS-simulated exactly as "
+          "ibr.scene.synthetic (same outputs and MVS knobs). Material ids: scene faces facing up "
+          "(within 45 deg) 2 ground, other scene faces 1 facade; car faces of materials named "
+          "glass/window or dark in their texture (luma at the face < min(0.25, half the mesh's median)) 5 car window, "
+          "other car "
+          "faces 4 car paint. "
+          "Positions are in the Z-up world frame (up_axis y rotates files (x,y,z) -> (x,-z,y)). "
+          "Defaults frame a stretch of ../shared/data/street-1 with houses on one side.")
       .output("scene", DataType::Scene,
               "training views, MVS points with tracks, the ground-truth mesh when 'mesh' is set; "
               "mvs_points.npy (int32 [N,3]: material, outlier, reference view), mesh_materials.npy")
@@ -69,10 +71,14 @@ NodeType assets_node() {
       .output("truth", DataType::DepthMaps,
               "every view: NNNN.depth.npy (float32 camera Z, 0 = none), NNNN.normal.npy, "
               "NNNN.material.png; depth.json as for ibr.scene.synthetic")
-      .param_path("scene_mesh", "", "the scene mesh file (OBJ + MTL, PLY, glTF); the materials and textures it names are part of the cache key")
+      .param_path(
+          "scene_mesh", "",
+          "the scene mesh file (OBJ + MTL, PLY, glTF); the materials and textures it names are part of the cache key")
       .references(data::mesh_references)
       .param_enum("up_axis", "y", {"y", "z"}, "the files' up axis (TORCS/OBJ exports: y)")
-      .param_path_list("cars", "", "';'-separated car mesh files, absolute or relative to the graph file like other paths; may be empty")
+      .param_path_list(
+          "cars", "",
+          "';'-separated car mesh files, absolute or relative to the graph file like other paths; may be empty")
       .references(data::mesh_references)
       .param_float("car_spacing", 6.0, 0.0, 1000.0, "scene units", "distance between car centres along the path")
       .param_float("car_offset", 7.0, -1000.0, 1000.0, "scene units",
@@ -148,19 +154,20 @@ NodeType assets_node() {
                      {"heldout_every", p.heldout_every},
                      {"frame", "Z up (files rotated from up_axis)"},
                      {"materials", material_table()}};
-        const Generated g = generate_from_model(
-            std::move(model), path, m, ctx.param<bool>("mesh"), "ibr.scene.assets",
-            "ibr.scene.assets " + mesh.filename().string(), info, [&](double f, const std::string& msg) {
-              ctx.check_cancel();
-              ctx.progress(f, msg);
-            });
+        const Generated g = generate_from_model(std::move(model), path, m, ctx.param<bool>("mesh"), "ibr.scene.assets",
+                                                "ibr.scene.assets " + mesh.filename().string(), info,
+                                                [&](double f, const std::string& msg) {
+                                                  ctx.check_cancel();
+                                                  ctx.progress(f, msg);
+                                                });
         ctx.log().info("{}", g.gl_summary);
         ctx.log().info("{} triangles, {} cars, {} training + {} held-out views, {} MVS points",
                        g.model.triangle_count(), cars.size(), g.train.cameras.size(), g.heldout.cameras.size(),
                        g.mvs.points.size());
         for (int id = 1; id < kMaterialCount; ++id) {
           const auto& st = g.mvs.stats[static_cast<std::size_t>(id)];
-          if (st.candidates) ctx.log().info("MVS coverage {}: {}/{} = {:.3f}", material_name(id), st.kept, st.candidates, st.coverage());
+          if (st.candidates)
+            ctx.log().info("MVS coverage {}: {}/{} = {:.3f}", material_name(id), st.kept, st.candidates, st.coverage());
         }
         write_generated(g, ctx.output("scene"), ctx.output("heldout"), ctx.output("truth"));
         ctx.progress(1.0, "written");

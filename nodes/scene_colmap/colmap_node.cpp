@@ -89,10 +89,9 @@ void run(NodeContext& ctx) {
   const std::vector<Step> steps{
       {"feature extraction",
        {colmap, "feature_extractor", "--database_path", db, "--image_path", photos.string(),
-        "--ImageReader.camera_model", ctx.param<std::string>("camera_model"),
-        "--ImageReader.single_camera", ctx.param<bool>("single_camera") ? "1" : "0",
-        "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads,
-        "--SiftExtraction.max_image_size", std::to_string(ctx.param<long long>("max_image_size")),
+        "--ImageReader.camera_model", ctx.param<std::string>("camera_model"), "--ImageReader.single_camera",
+        ctx.param<bool>("single_camera") ? "1" : "0", "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
+        threads, "--SiftExtraction.max_image_size", std::to_string(ctx.param<long long>("max_image_size")),
         "--SiftExtraction.max_num_features", std::to_string(ctx.param<long long>("max_features"))}},
       {matcher + " matching",
        {colmap, matcher + "_matcher", "--database_path", db, "--SiftMatching.use_gpu", "0",
@@ -120,13 +119,14 @@ void run(NodeContext& ctx) {
   const std::uint64_t reg = model.empty() ? 0 : registered_images(model);
   if (2 * reg < n_photos)
     throw NodeError("COLMAP registered only " + std::to_string(reg) + " of " + std::to_string(n_photos) +
-                    " photos in '" + photos.string() + "' (fewer than half): the photos may overlap too "
+                    " photos in '" + photos.string() +
+                    "' (fewer than half): the photos may overlap too "
                     "little or lack texture; try matcher=exhaustive or more photos");
 
   // Undistort to pinhole so every renderer can use the plain camera model.
   run_step({"undistortion",
-            {colmap, "image_undistorter", "--image_path", photos.string(), "--input_path",
-             model.string(), "--output_path", (work / "undistorted").string(), "--output_type", "COLMAP"}},
+            {colmap, "image_undistorter", "--image_path", photos.string(), "--input_path", model.string(),
+             "--output_path", (work / "undistorted").string(), "--output_type", "COLMAP"}},
            0.8);
   if (colmap_has_cuda(colmap, log))
     ctx.log().warn("this COLMAP has CUDA, but dense stereo is not run by this node version");

@@ -17,8 +17,7 @@ namespace ibrflow::scene_colmap {
 
 std::filesystem::path find_executable(const std::string& name) {
   namespace fs = std::filesystem;
-  if (name.find('/') != std::string::npos)
-    return ::access(name.c_str(), X_OK) == 0 ? fs::path(name) : fs::path();
+  if (name.find('/') != std::string::npos) return ::access(name.c_str(), X_OK) == 0 ? fs::path(name) : fs::path();
   const char* path = std::getenv("PATH");
   std::stringstream ss(path ? path : "/usr/bin:/bin");
   std::string dir;

@@ -9,12 +9,11 @@ namespace ibrflow {
 
 const ParamTable<scene_split::SplitOptions>& scene_split::param_table() {
   using P = SplitOptions;
-  static const auto t = ParamTable<P>()
-                            .number("every", &P::every, 2, 100000, "views", "hold out every k-th view")
-                            .number("offset", &P::offset, 0, 99999, "views",
-                                    "index of the first held-out view (< every)")
-                            .number("min_track", &P::min_track, 1, 1000, "views",
-                                    "training observations a point needs to stay");
+  static const auto t =
+      ParamTable<P>()
+          .number("every", &P::every, 2, 100000, "views", "hold out every k-th view")
+          .number("offset", &P::offset, 0, 99999, "views", "index of the first held-out view (< every)")
+          .number("min_track", &P::min_track, 1, 1000, "views", "training observations a point needs to stay");
   return t;
 }
 
@@ -33,10 +32,11 @@ NodeType split_node() {
   return NodeTypeBuilder("ibr.scene.split", 1)
       .label("Hold out views")
       .category("scene")
-      .doc("Splits a calibrated scene for leave-views-out evaluation: view i is held out when "
-           "i % every == offset (every 8th, as NeRF-style benchmarks do; a capture too short for "
-           "that still holds one view out). Points keep only their training observations and "
-           "need min_track of them, so nothing only the held-out views saw is left.")
+      .doc(
+          "Splits a calibrated scene for leave-views-out evaluation: view i is held out when "
+          "i % every == offset (every 8th, as NeRF-style benchmarks do; a capture too short for "
+          "that still holds one view out). Points keep only their training observations and "
+          "need min_track of them, so nothing only the held-out views saw is left.")
       .input("scene", DataType::Scene, "the whole capture")
       .output("training", DataType::Scene, "the views to build from, with their points and mesh")
       .output("heldout", DataType::Scene, "the held-out views: cameras and photos, no points")
@@ -51,9 +51,8 @@ NodeType split_node() {
         } catch (const std::invalid_argument& e) {
           throw NodeError(std::string("input 'scene': ") + e.what());
         }
-        ctx.log().info("{} training views, {} held out, {} of {} points kept",
-                       s.training.cameras.size(), s.heldout.cameras.size(), s.training.points.size(),
-                       scene.points.size());
+        ctx.log().info("{} training views, {} held out, {} of {} points kept", s.training.cameras.size(),
+                       s.heldout.cameras.size(), s.training.points.size(), scene.points.size());
         const auto train_images = images_of(in, s.training, ctx);
         const auto held_images = images_of(in, s.heldout, ctx);
         ctx.progress(0.5, "writing the training views");

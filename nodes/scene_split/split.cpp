@@ -13,9 +13,7 @@ Split split_scene(const data::Scene& scene, const SplitOptions& o) {
                                 std::to_string(o.every - 1) + "]");
   if (o.min_track < 1) throw std::invalid_argument("'min_track' must be >= 1");
   const int n = static_cast<int>(scene.cameras.size());
-  if (n < 2)
-    throw std::invalid_argument("the scene has " + std::to_string(n) +
-                                " view(s); a split needs at least 2");
+  if (n < 2) throw std::invalid_argument("the scene has " + std::to_string(n) + " view(s); a split needs at least 2");
   std::vector<bool> held(static_cast<std::size_t>(n), false);
   int count = 0;
   for (int i = 0; i < n; ++i)
@@ -54,10 +52,10 @@ Split split_scene(const data::Scene& scene, const SplitOptions& o) {
     }
     if (static_cast<int>(q.track.size()) >= o.min_track) s.training.points.push_back(std::move(q));
   }
-  s.training.extra["split"] = {{"every", o.every}, {"offset", o.offset}, {"role", "training"},
-                               {"views", s.training_index}};
-  s.heldout.extra["split"] = {{"every", o.every}, {"offset", o.offset}, {"role", "heldout"},
-                              {"views", s.heldout_index}};
+  s.training.extra["split"] = {
+      {"every", o.every}, {"offset", o.offset}, {"role", "training"}, {"views", s.training_index}};
+  s.heldout.extra["split"] = {
+      {"every", o.every}, {"offset", o.offset}, {"role", "heldout"}, {"views", s.heldout_index}};
   return s;
 }
 

@@ -41,8 +41,7 @@ Generated generate(const StreetSpec& spec, const MvsParams& mp, bool with_mesh,
   check_street_spec(spec);
   report(progress, 0.0, "building the street");
   return generate_from_model(build_street(spec), street_path(spec), mp, with_mesh, "ibr.scene.synthetic",
-                             "ibr.scene.synthetic seed " + std::to_string(spec.seed), spec_json(spec, mp),
-                             progress);
+                             "ibr.scene.synthetic seed " + std::to_string(spec.seed), spec_json(spec, mp), progress);
 }
 
 std::optional<StreetSpec> street_spec_of(const data::Scene& scene) {
@@ -91,7 +90,8 @@ Generated generate_from_model(SceneModel model, std::vector<PathView> path, cons
     if (!v.heldout) train_renders.push_back(g.renders[static_cast<std::size_t>(v.index)]);
   }
   g.mvs = simulate_mvs(g.train.cameras, train_renders, mp, [&](int done, int total) {
-    report(progress, 0.35 + 0.6 * done / total, "MVS: reference view " + std::to_string(done) + "/" + std::to_string(total));
+    report(progress, 0.35 + 0.6 * done / total,
+           "MVS: reference view " + std::to_string(done) + "/" + std::to_string(total));
   });
   g.train.points = g.mvs.points;
   if (with_mesh) g.train.mesh = g.model.to_trimesh(&g.face_materials);
@@ -117,14 +117,14 @@ void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& 
     labels.insert(labels.end(), {g.mvs.material[i], g.mvs.outlier[i], g.mvs.reference[i]});
   data::write_npy<std::int32_t>(scene.path("mvs_points.npy"), {g.mvs.points.size(), 3}, labels.data());
   if (g.train.mesh)
-    data::write_npy<std::uint8_t>(scene.path("mesh_materials.npy"), {g.face_materials.size()},
-                                  g.face_materials.data());
+    data::write_npy<std::uint8_t>(scene.path("mesh_materials.npy"), {g.face_materials.size()}, g.face_materials.data());
   scene.meta()["mvs"] = g.mvs.stats_json();
   data::write_scene(heldout, g.heldout, images(g.heldout_views));
 
   TruthWriter tw(truth);
   int train_i = 0, held_i = 0;
-  for (const auto& v : g.path) tw.add(v, v.heldout ? held_i++ : train_i++, g.renders[static_cast<std::size_t>(v.index)]);
+  for (const auto& v : g.path)
+    tw.add(v, v.heldout ? held_i++ : train_i++, g.renders[static_cast<std::size_t>(v.index)]);
   tw.finish("m");
 }
 

@@ -3,8 +3,8 @@
 namespace ibrflow::synthetic {
 
 const char* material_name(int id) {
-  static const char* const names[kMaterialCount] = {
-      "none", "facade", "ground", "vegetation", "car_paint", "car_window", "pillar", "car_tyre"};
+  static const char* const names[kMaterialCount] = {"none",      "facade",     "ground", "vegetation",
+                                                    "car_paint", "car_window", "pillar", "car_tyre"};
   return id >= 0 && id < kMaterialCount ? names[id] : "unknown";
 }
 
@@ -19,8 +19,7 @@ data::TriMesh SceneModel::to_trimesh(std::vector<std::uint8_t>* face_materials) 
   if (face_materials) face_materials->clear();
   for (const auto& p : parts) {
     const auto base = static_cast<int>(m.vertices.size());
-    for (const auto& v : p.vertices)
-      m.vertices.emplace_back(v.position[0], v.position[1], v.position[2]);
+    for (const auto& v : p.vertices) m.vertices.emplace_back(v.position[0], v.position[1], v.position[2]);
     for (std::size_t i = 0; i + 2 < p.indices.size(); i += 3) {
       m.faces.emplace_back(base + static_cast<int>(p.indices[i]), base + static_cast<int>(p.indices[i + 1]),
                            base + static_cast<int>(p.indices[i + 2]));

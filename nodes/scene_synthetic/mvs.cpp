@@ -70,8 +70,9 @@ Patch bilateral_weights(const Patch& a, double sigma) {
   Patch w;
   const double c = a[kPatchPixels / 2];
   for (int i = 0; i < kPatchPixels; ++i)
-    w[static_cast<std::size_t>(i)] =
-        sigma > 0 ? std::exp(-(a[static_cast<std::size_t>(i)] - c) * (a[static_cast<std::size_t>(i)] - c) / (2 * sigma * sigma)) : 1.0;
+    w[static_cast<std::size_t>(i)] = sigma > 0 ? std::exp(-(a[static_cast<std::size_t>(i)] - c) *
+                                                          (a[static_cast<std::size_t>(i)] - c) / (2 * sigma * sigma))
+                                               : 1.0;
   return w;
 }
 
@@ -232,9 +233,13 @@ json MvsResult::stats_json() const {
   std::size_t obs = 0, n_out = 0;
   for (int m = 1; m < kMaterialCount; ++m) {
     const auto& s = stats[static_cast<std::size_t>(m)];
-    mats[material_name(m)] = {{"id", m}, {"candidates", s.candidates}, {"kept", s.kept},
-                              {"outliers", s.outliers}, {"coverage", s.coverage()},
-                              {"interior_candidates", s.interior_candidates}, {"interior_kept", s.interior_kept},
+    mats[material_name(m)] = {{"id", m},
+                              {"candidates", s.candidates},
+                              {"kept", s.kept},
+                              {"outliers", s.outliers},
+                              {"coverage", s.coverage()},
+                              {"interior_candidates", s.interior_candidates},
+                              {"interior_kept", s.interior_kept},
                               {"interior_coverage", s.interior_coverage()}};
   }
   for (const auto& p : points) obs += p.track.size();

@@ -65,8 +65,8 @@ struct Renderer::Gpu {
 
   void upload(const MeshPart& p, const SceneModel& m) {
     if (p.texture >= static_cast<int>(m.textures.size()))
-      throw gl::GlError("mesh part '" + p.name + "' names texture " + std::to_string(p.texture) +
-                        " of " + std::to_string(m.textures.size()));
+      throw gl::GlError("mesh part '" + p.name + "' names texture " + std::to_string(p.texture) + " of " +
+                        std::to_string(m.textures.size()));
     DrawPart d;
     d.vbo = gl::make_buffer(p.vertices.data(), p.vertices.size() * sizeof(Vertex));
     d.ebo = gl::make_buffer(p.indices.data(), p.indices.size() * sizeof(std::uint32_t));
@@ -86,8 +86,8 @@ struct Renderer::Gpu {
   }
 
   void set_camera(const gl::Program& prog, const data::Camera& c) const {
-    const float intr[4] = {static_cast<float>(c.fx), static_cast<float>(c.fy),
-                           static_cast<float>(c.cx), static_cast<float>(c.cy)};
+    const float intr[4] = {static_cast<float>(c.fx), static_cast<float>(c.fy), static_cast<float>(c.cx),
+                           static_cast<float>(c.cy)};
     const float size[2] = {static_cast<float>(c.width), static_cast<float>(c.height)};
     float w2c[16] = {}, c2w[9];
     for (int r = 0; r < 3; ++r) {
@@ -116,8 +116,8 @@ struct Renderer::Gpu {
     if (!fbo || fbo->width() != c.width || fbo->height() != c.height) {
       fbo.reset();
       fbo.emplace(c.width, c.height,
-                  std::vector<gl::PixelFormat>{gl::PixelFormat::RGBA8, gl::PixelFormat::R32F,
-                                               gl::PixelFormat::RGBA32F, gl::PixelFormat::R8UI},
+                  std::vector<gl::PixelFormat>{gl::PixelFormat::RGBA8, gl::PixelFormat::R32F, gl::PixelFormat::RGBA32F,
+                                               gl::PixelFormat::R8UI},
                   true);
     }
     fbo->bind();
@@ -155,8 +155,8 @@ struct Renderer::Gpu {
 
   ViewRender read_back(int w, int h) const {
     // Window row v is image row v (see shaders.cpp), so no flip.
-    const gl::PixelBuffer colour = fbo->read(kColour), depth = fbo->read(kDepth),
-                          normal = fbo->read(kNormal), mat = fbo->read(kMaterialId);
+    const gl::PixelBuffer colour = fbo->read(kColour), depth = fbo->read(kDepth), normal = fbo->read(kNormal),
+                          mat = fbo->read(kMaterialId);
     ViewRender out;
     out.rgb.create(h, w, CV_8UC3);
     out.depth.create(h, w, CV_32F);
@@ -168,8 +168,7 @@ struct Renderer::Gpu {
       auto* n = out.normal.ptr<cv::Vec3f>(y);
       auto* m = out.material.ptr<std::uint8_t>(y);
       for (int x = 0; x < w; ++x) {
-        rgb[x] = {colour.at<std::uint8_t>(x, y, 2), colour.at<std::uint8_t>(x, y, 1),
-                  colour.at<std::uint8_t>(x, y, 0)};
+        rgb[x] = {colour.at<std::uint8_t>(x, y, 2), colour.at<std::uint8_t>(x, y, 1), colour.at<std::uint8_t>(x, y, 0)};
         d[x] = depth.at<float>(x, y);
         n[x] = {normal.at<float>(x, y, 0), normal.at<float>(x, y, 1), normal.at<float>(x, y, 2)};
         m[x] = mat.at<std::uint8_t>(x, y);

@@ -32,9 +32,7 @@ struct Builder {
     part.vertices.push_back({f3(p), f3(n.normalized()), {static_cast<float>(u), static_cast<float>(v)}, colour});
     return static_cast<std::uint32_t>(part.vertices.size() - 1);
   }
-  void tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) {
-    part.indices.insert(part.indices.end(), {a, b, c});
-  }
+  void tri(std::uint32_t a, std::uint32_t b, std::uint32_t c) { part.indices.insert(part.indices.end(), {a, b, c}); }
   // A planar polygon (convex, in order) as a fan, uv from `uv_of`.
   template <class Uv>
   void polygon(const std::vector<Vector3d>& pts, Uv&& uv_of) {
@@ -50,18 +48,16 @@ struct Builder {
     polygon(pts, [](const Vector3d& p) { return std::pair{p.x(), p.z()}; });
   }
   // Quad with uv (0,0) (1,0) (1,1) (0,1) at a, b, c, d.
-  void quad(const Vector3d& a, const Vector3d& b, const Vector3d& c, const Vector3d& d,
-            double u1 = 1, double v1 = 1) {
+  void quad(const Vector3d& a, const Vector3d& b, const Vector3d& c, const Vector3d& d, double u1 = 1, double v1 = 1) {
     const Vector3d n = (b - a).cross(d - a);
-    const auto i = vertex(a, n, 0, 0), j = vertex(b, n, u1, 0), k = vertex(c, n, u1, v1),
-               l = vertex(d, n, 0, v1);
+    const auto i = vertex(a, n, 0, 0), j = vertex(b, n, u1, 0), k = vertex(c, n, u1, v1), l = vertex(d, n, 0, v1);
     tri(i, j, k);
     tri(i, k, l);
   }
   // Extrudes the closed polygon `section` (in the plane spanned by e1, e2)
   // along `axis` from 0 to `length`: sides and both caps.
-  void prism(const Vector3d& origin, const Vector3d& e1, const Vector3d& e2, const Vector3d& axis,
-             double length, const std::vector<std::array<double, 2>>& section) {
+  void prism(const Vector3d& origin, const Vector3d& e1, const Vector3d& e2, const Vector3d& axis, double length,
+             const std::vector<std::array<double, 2>>& section) {
     std::vector<Vector3d> a, b;
     for (const auto& s : section) {
       a.push_back(origin + s[0] * e1 + s[1] * e2);
@@ -75,8 +71,7 @@ struct Builder {
     polygon(std::vector<Vector3d>(b.rbegin(), b.rend()));
   }
   // Cylinder around `axis` from `base`, smooth normals; u runs once around.
-  void cylinder(const Vector3d& base, const Vector3d& axis, double radius, double height,
-                int segments, bool caps) {
+  void cylinder(const Vector3d& base, const Vector3d& axis, double radius, double height, int segments, bool caps) {
     const Vector3d a = axis.normalized();
     const Vector3d e1 = (std::abs(a.z()) < 0.9 ? a.cross(Vector3d::UnitZ()) : a.cross(Vector3d::UnitX())).normalized();
     const Vector3d e2 = a.cross(e1);
@@ -104,8 +99,7 @@ struct Builder {
   }
 };
 
-MeshPart& add_part(SceneModel& m, std::string name, std::uint8_t material, Shading shading,
-                   int texture = -1) {
+MeshPart& add_part(SceneModel& m, std::string name, std::uint8_t material, Shading shading, int texture = -1) {
   MeshPart p;
   p.name = std::move(name);
   p.material = material;
@@ -138,8 +132,9 @@ void add_ground(SceneModel& m, std::uint32_t seed, int scale) {
   auto pave_uv = [&](const Vector3d& q) { return std::pair{q.x() / pave_m, q.y() / pave_m}; };
   p.polygon({{-40, 7, curb}, {3, 7, curb}, {3, 9.5, curb}, {-40, 9.5, curb}}, pave_uv);
   p.colour = {0.8f, 0.8f, 0.78f};  // curb stones, a little lighter
-  p.polygon({{-40, 7, 0}, {3, 7, 0}, {3, 7, curb}, {-40, 7, curb}},
-            [&](const Vector3d& q) { return std::pair{q.x() / pave_m, q.z() / pave_m}; });
+  p.polygon({{-40, 7, 0}, {3, 7, 0}, {3, 7, curb}, {-40, 7, curb}}, [&](const Vector3d& q) {
+    return std::pair{q.x() / pave_m, q.z() / pave_m};
+  });
 }
 
 void add_facades(SceneModel& m, std::uint32_t seed, int scale) {
@@ -163,13 +158,13 @@ void add_pillar(SceneModel& m, std::uint32_t seed, int scale) {
   // Square abacus on top, plain stone.
   Builder cap{add_part(m, "pillar_cap", kPillar, Shading::kDiffuse)};
   cap.colour = {0.55f, 0.53f, 0.49f};
-  cap.prism(base + Vector3d(-0.45, -0.45, height - base.z()), Vector3d::UnitX(), Vector3d::UnitY(),
-            Vector3d::UnitZ(), 0.25, {{0, 0}, {0.9, 0}, {0.9, 0.9}, {0, 0.9}});
+  cap.prism(base + Vector3d(-0.45, -0.45, height - base.z()), Vector3d::UnitX(), Vector3d::UnitY(), Vector3d::UnitZ(),
+            0.25, {{0, 0}, {0.9, 0}, {0.9, 0.9}, {0, 0.9}});
 }
 
 void add_car(SceneModel& m, Rng& rng) {
-  static const std::array<std::array<float, 3>, 4> paints{{
-      {0.42f, 0.02f, 0.02f}, {0.02f, 0.07f, 0.32f}, {0.35f, 0.36f, 0.38f}, {0.05f, 0.18f, 0.08f}}};
+  static const std::array<std::array<float, 3>, 4> paints{
+      {{0.42f, 0.02f, 0.02f}, {0.02f, 0.07f, 0.32f}, {0.35f, 0.36f, 0.38f}, {0.05f, 0.18f, 0.08f}}};
   const Vector3d c{0.6, 4.4, 0};
   Builder body{add_part(m, "car_body", kCarPaint, Shading::kPaint)};
   body.colour = paints[rng.index(4)];
@@ -192,8 +187,7 @@ void add_car(SceneModel& m, Rng& rng) {
   Builder tyres{add_part(m, "car_tyres", kCarTyre, Shading::kDiffuse)};
   tyres.colour = {0.025f, 0.025f, 0.028f};
   for (double dx : {-1.35, 1.35})
-    for (double dy : {-0.92, 0.68})
-      tyres.cylinder(c + Vector3d(dx, dy, 0.33), Vector3d::UnitY(), 0.33, 0.24, 24, true);
+    for (double dy : {-0.92, 0.68}) tyres.cylinder(c + Vector3d(dx, dy, 0.33), Vector3d::UnitY(), 0.33, 0.24, 24, true);
 }
 
 void add_bush(SceneModel& m, Rng& rng) {
@@ -251,9 +245,9 @@ void check_street_spec(const StreetSpec& s) {
   range("texture_scale", s.texture_scale, 0, 1024, "texels/m");
   const long long total = 1LL * s.views * s.width * s.height;
   if (total > kMaxTotalPixels)
-    throw NodeError(std::to_string(s.views) + " views of " + std::to_string(s.width) + "x" +
-                    std::to_string(s.height) + " are " + std::to_string(total / 1'000'000) +
-                    " MPixel in all, more than the limit of " + std::to_string(kMaxTotalPixels / 1'000'000) +
+    throw NodeError(std::to_string(s.views) + " views of " + std::to_string(s.width) + "x" + std::to_string(s.height) +
+                    " are " + std::to_string(total / 1'000'000) + " MPixel in all, more than the limit of " +
+                    std::to_string(kMaxTotalPixels / 1'000'000) +
                     " MPixel (depth, normals and material are kept per view); lower 'views', 'width' or 'height'");
 }
 

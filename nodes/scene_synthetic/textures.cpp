@@ -44,8 +44,7 @@ double vnoise(double x, double y, std::uint64_t salt, std::int64_t px = 0, std::
 
 // Octaves of value noise, each twice the frequency (and period) of the last;
 // normalised to [0, 1).
-double fbm(double x, double y, std::uint64_t salt, int octaves, std::int64_t px = 0,
-           std::int64_t py = 0) {
+double fbm(double x, double y, std::uint64_t salt, int octaves, std::int64_t px = 0, std::int64_t py = 0) {
   double sum = 0, amp = 1, norm = 0;
   for (int o = 0; o < octaves; ++o) {
     sum += amp * vnoise(x, y, salt + static_cast<std::uint64_t>(o) * 7919u, px, py);
@@ -116,8 +115,7 @@ struct Rect {
 };
 
 // Shades a window with frame and cross bars, or returns false outside it.
-bool framed_window(const Rect& r, double x, double y, double key, std::uint64_t salt, Rgb frame,
-                   Rgb& out) {
+bool framed_window(const Rect& r, double x, double y, double key, std::uint64_t salt, Rgb frame, Rgb& out) {
   if (!r.contains(x, y)) return false;
   const double f = 0.07;
   const double mx = 0.5 * (r.x0 + r.x1), my = r.y0 + 0.62 * (r.y1 - r.y0);
@@ -161,8 +159,7 @@ Texture brick_facade_texture(std::uint32_t seed, int w, int h, double mw, double
         return (letter ? Rgb{0.85, 0.82, 0.7} : sign) * wear;
       }
       Rgb c;
-      if (framed_window({si * shop + 0.8, 0.7, si * shop + shop - 0.8, 3.2}, x, y, key, salt,
-                        Rgb{0.12, 0.12, 0.13}, c))
+      if (framed_window({si * shop + 0.8, 0.7, si * shop + shop - 0.8, 3.2}, x, y, key, salt, Rgb{0.12, 0.12, 0.13}, c))
         return c;
     }
     // Upper floors: window grid with stone sills and cornices.
@@ -173,11 +170,9 @@ Texture brick_facade_texture(std::uint32_t seed, int w, int h, double mw, double
       const auto ci = static_cast<std::int64_t>(std::floor((x - margin) / pitch));
       const double cx = margin + ci * pitch + 0.5 * pitch;
       const Rect win{cx - 0.62, 0.95, cx + 0.62, 2.7};
-      if (fy >= 0.82 && fy < 0.95 && std::abs(x - cx) < 0.75)
-        return Rgb{0.6, 0.58, 0.54} * wear;  // sill
+      if (fy >= 0.82 && fy < 0.95 && std::abs(x - cx) < 0.75) return Rgb{0.6, 0.58, 0.54} * wear;  // sill
       Rgb c;
-      if (framed_window(win, x, fy, hash01(ci, fi, salt + 4), salt, Rgb{0.72, 0.7, 0.66}, c))
-        return c;
+      if (framed_window(win, x, fy, hash01(ci, fi, salt + 4), salt, Rgb{0.72, 0.7, 0.66}, c)) return c;
     }
     // Running-bond bricks.
     const auto row = static_cast<std::int64_t>(std::floor(y / bh));
@@ -207,8 +202,8 @@ Texture stone_facade_texture(std::uint32_t seed, int w, int h, double mw, double
       const double dx = x - cx;
       if (std::abs(dx) < 0.5) {
         Rgb c;
-        if (framed_window({cx - 0.5, 0.9, cx + 0.5, 2.6}, x, fy, hash01(ci, fi, salt + 2), salt,
-                          Rgb{0.8, 0.78, 0.74}, c))
+        if (framed_window({cx - 0.5, 0.9, cx + 0.5, 2.6}, x, fy, hash01(ci, fi, salt + 2), salt, Rgb{0.8, 0.78, 0.74},
+                          c))
           return c;
       }
       if (std::abs(dx) < 0.95) {  // shutters with slats
@@ -275,8 +270,7 @@ Texture pillar_texture(std::uint32_t seed, int w, int h, double mw, double mh) {
     Rgb stone = Rgb{0.66, 0.63, 0.57} * (0.8 + 0.4 * veins) * vein * grain;
     // Base and capital rings.
     const double ring = std::fmod(y, mh);
-    if (ring < 0.5 || ring > mh - 0.6)
-      return stone * (0.8 + 0.2 * std::sin(y * 6.283185307 / 0.15));
+    if (ring < 0.5 || ring > mh - 0.6) return stone * (0.8 + 0.2 * std::sin(y * 6.283185307 / 0.15));
     return stone * flute * weathering(x, y, salt + 2, period);
   });
 }

@@ -33,8 +33,7 @@ void TruthWriter::add(const PathView& v, int split_index, const ViewRender& r) {
   CV_Assert(r.depth.isContinuous() && r.normal.isContinuous());
   data::write_npy<float>(out_.path(depth), {H, W}, r.depth.ptr<float>());
   data::write_npy<float>(out_.path(normal), {H, W, 3}, r.normal.ptr<float>());
-  if (!cv::imwrite(out_.path(material).string(), r.material))
-    throw data::DataError("truth: cannot write " + material);
+  if (!cv::imwrite(out_.path(material).string(), r.material)) throw data::DataError("truth: cannot write " + material);
   views_.push_back({{"name", v.camera.name},
                     {"split", v.heldout ? "heldout" : "train"},
                     {"index", v.index},

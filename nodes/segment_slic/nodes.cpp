@@ -64,9 +64,8 @@ void check_sizes(const data::Scene& scene, double max_megapixels) {
   for (const auto& c : scene.cameras) {
     const double mp = static_cast<double>(c.width) * static_cast<double>(c.height) / 1e6;
     if (mp > max_megapixels)
-      throw NodeError("view '" + c.name + "' is " + std::to_string(c.width) + "x" +
-                      std::to_string(c.height) + " (" + fmt::format("{:.1f}", mp) +
-                      " MPixel), over the limit of " + fmt::format("{:g}", max_megapixels) +
+      throw NodeError("view '" + c.name + "' is " + std::to_string(c.width) + "x" + std::to_string(c.height) + " (" +
+                      fmt::format("{:.1f}", mp) + " MPixel), over the limit of " + fmt::format("{:g}", max_megapixels) +
                       " MPixel set by 'max_megapixels'; downscale the views first "
                       "(ibr.image.resize) or raise the limit");
   }
@@ -113,11 +112,12 @@ NodeType slic_node() {
   return NodeTypeBuilder("ibr.segment.slic", 1)
       .label("SLIC superpixels")
       .category("selective")
-      .doc("Oversegments every view with OpenCV's SLIC (8-bit CIE-Lab, optional 3x3 blur), "
-           "enforces connectivity and renumbers superpixels 0..K-1. Per superpixel: pixel "
-           "count, centroid, bounding box, mean Lab colour, 1-D Lab histograms (each summing "
-           "to 1) and 4-neighbour adjacency. Also writes NNNN.boundaries.png per view. The "
-           "thesis used 1-3k superpixels per Mpixel.")
+      .doc(
+          "Oversegments every view with OpenCV's SLIC (8-bit CIE-Lab, optional 3x3 blur), "
+          "enforces connectivity and renumbers superpixels 0..K-1. Per superpixel: pixel "
+          "count, centroid, bounding box, mean Lab colour, 1-D Lab histograms (each summing "
+          "to 1) and 4-neighbour adjacency. Also writes NNNN.boundaries.png per view. The "
+          "thesis used 1-3k superpixels per Mpixel.")
       .input("scene", DataType::Scene, "calibrated views whose images are segmented")
       .output("superpixels", DataType::Superpixels,
               "label map + features per view; meta: superpixels_per_view, region_size_px")

@@ -20,9 +20,12 @@ std::optional<SlicAlgorithm> slic_algorithm_from_string(std::string_view s) {
 
 std::string_view to_string(SlicAlgorithm a) {
   switch (a) {
-    case SlicAlgorithm::Slic: return "slic";
-    case SlicAlgorithm::Slico: return "slico";
-    case SlicAlgorithm::Mslic: return "mslic";
+    case SlicAlgorithm::Slic:
+      return "slic";
+    case SlicAlgorithm::Slico:
+      return "slico";
+    case SlicAlgorithm::Mslic:
+      return "mslic";
   }
   return "?";
 }
@@ -59,14 +62,20 @@ int compact_labels(cv::Mat& labels) {
 namespace {
 
 cv::Mat to_bgr8(const cv::Mat& in) {
-  if (in.empty() || in.depth() != CV_8U)
-    throw std::invalid_argument("segment_slic: need a non-empty 8-bit image");
+  if (in.empty() || in.depth() != CV_8U) throw std::invalid_argument("segment_slic: need a non-empty 8-bit image");
   cv::Mat out;
   switch (in.channels()) {
-    case 1: cv::cvtColor(in, out, cv::COLOR_GRAY2BGR); break;
-    case 3: out = in; break;
-    case 4: cv::cvtColor(in, out, cv::COLOR_BGRA2BGR); break;
-    default: throw std::invalid_argument("segment_slic: need 1, 3 or 4 channels");
+    case 1:
+      cv::cvtColor(in, out, cv::COLOR_GRAY2BGR);
+      break;
+    case 3:
+      out = in;
+      break;
+    case 4:
+      cv::cvtColor(in, out, cv::COLOR_BGRA2BGR);
+      break;
+    default:
+      throw std::invalid_argument("segment_slic: need 1, 3 or 4 channels");
   }
   return out;
 }
@@ -80,9 +89,12 @@ cv::Mat pixel_labels(cv::Size size) {
 
 int opencv_algorithm(SlicAlgorithm a) {
   switch (a) {
-    case SlicAlgorithm::Slic: return cv::ximgproc::SLIC;
-    case SlicAlgorithm::Slico: return cv::ximgproc::SLICO;
-    case SlicAlgorithm::Mslic: return cv::ximgproc::MSLIC;
+    case SlicAlgorithm::Slic:
+      return cv::ximgproc::SLIC;
+    case SlicAlgorithm::Slico:
+      return cv::ximgproc::SLICO;
+    case SlicAlgorithm::Mslic:
+      return cv::ximgproc::MSLIC;
   }
   return cv::ximgproc::SLICO;
 }
@@ -103,12 +115,13 @@ data::SuperpixelView segment_slic(const cv::Mat& image, const SlicParams& p) {
     labels = pixel_labels(bgr.size());
   } else {
     cv::Mat src;  // never blur into `bgr`: it may share the caller's pixels
-    if (p.blur) cv::GaussianBlur(bgr, src, {3, 3}, 0);
-    else src = bgr;
+    if (p.blur)
+      cv::GaussianBlur(bgr, src, {3, 3}, 0);
+    else
+      src = bgr;
     cv::Mat lab;
     cv::cvtColor(src, lab, cv::COLOR_BGR2Lab);
-    auto slic = cv::ximgproc::createSuperpixelSLIC(lab, opencv_algorithm(algo), S,
-                                                   static_cast<float>(p.ruler));
+    auto slic = cv::ximgproc::createSuperpixelSLIC(lab, opencv_algorithm(algo), S, static_cast<float>(p.ruler));
     slic->iterate(std::max(1, p.iterations));
     if (p.min_size_percent > 0) slic->enforceLabelConnectivity(p.min_size_percent);
     slic->getLabels(labels);
@@ -118,8 +131,7 @@ data::SuperpixelView segment_slic(const cv::Mat& image, const SlicParams& p) {
   return superpixel_features(bgr, labels, k, p.hist_bins);
 }
 
-data::SuperpixelView superpixel_features(const cv::Mat& image, const cv::Mat& labels, int count,
-                                         int hist_bins) {
+data::SuperpixelView superpixel_features(const cv::Mat& image, const cv::Mat& labels, int count, int hist_bins) {
   const cv::Mat bgr = to_bgr8(image);
   CV_Assert(labels.type() == CV_32S && labels.size() == bgr.size() && count >= 1);
   const int bins = std::max(1, hist_bins);
@@ -185,8 +197,7 @@ data::SuperpixelView superpixel_features(const cv::Mat& image, const cv::Mat& la
     // OpenCV's 8-bit Lab stores L * 255/100 and a, b offset by 128.
     s.mean_lab = {a.sl[0] * inv * 100.0 / 255.0, a.sl[1] * inv - 128.0, a.sl[2] * inv - 128.0};
     const std::uint32_t* h = &hist[k * 3 * static_cast<std::size_t>(bins)];
-    for (std::size_t b = 0; b < s.hist.size(); ++b)
-      s.hist[b] = static_cast<float>(static_cast<double>(h[b]) * inv);
+    for (std::size_t b = 0; b < s.hist.size(); ++b) s.hist[b] = static_cast<float>(static_cast<double>(h[b]) * inv);
   }
   return v;
 }
@@ -199,8 +210,7 @@ cv::Mat boundary_overlay(const cv::Mat& image, const cv::Mat& labels) {
     const int* below = y + 1 < labels.rows ? labels.ptr<int>(y + 1) : nullptr;
     cv::Vec3b* o = out.ptr<cv::Vec3b>(y);
     for (int x = 0; x < labels.cols; ++x)
-      if ((x + 1 < labels.cols && row[x + 1] != row[x]) || (below && below[x] != row[x]))
-        o[x] = cv::Vec3b(0, 255, 255);
+      if ((x + 1 < labels.cols && row[x + 1] != row[x]) || (below && below[x] != row[x])) o[x] = cv::Vec3b(0, 255, 255);
   }
   return out;
 }

@@ -12,8 +12,7 @@ namespace ibrflow::select_bayes {
 
 double log_gaussian(double x, double sigma) {
   if (!(sigma > 0) || !std::isfinite(sigma))
-    throw std::invalid_argument("log_gaussian: sigma must be finite and > 0, got " +
-                                std::to_string(sigma));
+    throw std::invalid_argument("log_gaussian: sigma must be finite and > 0, got " + std::to_string(sigma));
   if (std::isnan(x)) return kNegInf;
   // x / sigma first: x^2 / sigma^2 overflows for sigma -> 0 long before the ratio does.
   const double z = x / sigma;
@@ -32,8 +31,8 @@ double weighted_log(double e, double r) {
 
 double log_beta_pdf(double r, double alpha, double beta) {
   if (!(alpha >= 1) || !(beta >= 1) || !std::isfinite(alpha) || !std::isfinite(beta))
-    throw std::invalid_argument("log_beta_pdf: alpha and beta must be finite and >= 1, got " +
-                                std::to_string(alpha) + ", " + std::to_string(beta));
+    throw std::invalid_argument("log_beta_pdf: alpha and beta must be finite and >= 1, got " + std::to_string(alpha) +
+                                ", " + std::to_string(beta));
   if (std::isnan(r)) return kNegInf;
   r = std::clamp(r, 0.0, 1.0);
   const double log_norm = std::lgamma(alpha + beta) - std::lgamma(alpha) - std::lgamma(beta);

@@ -58,30 +58,40 @@ const ParamTable<BayesParams>& param_table() {
                   "label prior: uniform (Eq. 3.17, as the thesis' experiments) or the Beta "
                   "planarity prior on PLAN (Eq. 3.16, PCA of the real samples)")
           .group("prior")
-          .number("beta_alpha1", [](P& p) -> double& { return p.beta.alpha1; }, 1.0, 1000.0, "shape",
-                  "alpha of the Beta density on w2/w1 (> 1 penalises line-like samples)")
-          .group("prior").enabled_if("prior", {"beta"})
-          .number("beta_beta1", [](P& p) -> double& { return p.beta.beta1; }, 1.0, 1000.0, "shape",
-                  "beta of the Beta density on w2/w1")
-          .group("prior").enabled_if("prior", {"beta"})
-          .number("beta_alpha2", [](P& p) -> double& { return p.beta.alpha2; }, 1.0, 1000.0, "shape",
-                  "alpha of the Beta density on w3/w2")
-          .group("prior").enabled_if("prior", {"beta"})
-          .number("beta_beta2", [](P& p) -> double& { return p.beta.beta2; }, 1.0, 1000.0, "shape",
-                  "beta of the Beta density on w3/w2 (> 1 favours flat samples)")
-          .group("prior").enabled_if("prior", {"beta"})
+          .number(
+              "beta_alpha1", [](P& p) -> double& { return p.beta.alpha1; }, 1.0, 1000.0, "shape",
+              "alpha of the Beta density on w2/w1 (> 1 penalises line-like samples)")
+          .group("prior")
+          .enabled_if("prior", {"beta"})
+          .number(
+              "beta_beta1", [](P& p) -> double& { return p.beta.beta1; }, 1.0, 1000.0, "shape",
+              "beta of the Beta density on w2/w1")
+          .group("prior")
+          .enabled_if("prior", {"beta"})
+          .number(
+              "beta_alpha2", [](P& p) -> double& { return p.beta.alpha2; }, 1.0, 1000.0, "shape",
+              "alpha of the Beta density on w3/w2")
+          .group("prior")
+          .enabled_if("prior", {"beta"})
+          .number(
+              "beta_beta2", [](P& p) -> double& { return p.beta.beta2; }, 1.0, 1000.0, "shape",
+              "beta of the Beta density on w3/w2 (> 1 favours flat samples)")
+          .group("prior")
+          .enabled_if("prior", {"beta"})
           .choice("solver", &P::solver,
                   {{"prefactored", warp::Solver::Prefactored}, {"per_frame", warp::Solver::PerFrame}},
                   "SWARP least squares: factor once per superpixel, or per target camera as the paper")
           .group("SWARP")
-          .number("grid", [](P& p) -> int& { return p.warp.grid; }, 2, 64, "vertices per side",
-                  "SWARP mesh resolution")
+          .number(
+              "grid", [](P& p) -> int& { return p.warp.grid; }, 2, 64, "vertices per side", "SWARP mesh resolution")
           .group("SWARP")
-          .number("shape_weight", [](P& p) -> double& { return p.warp.shape_weight; }, 0.0, 1e6, "weight",
-                  "SWARP shape-preserving term weight lambda_s")
+          .number(
+              "shape_weight", [](P& p) -> double& { return p.warp.shape_weight; }, 0.0, 1e6, "weight",
+              "SWARP shape-preserving term weight lambda_s")
           .group("SWARP")
-          .number("synthetic_weight", [](P& p) -> double& { return p.warp.synthetic_weight; }, 0.0, 1.0,
-                  "weight", "SWARP weight of synthetic depth samples relative to real ones")
+          .number(
+              "synthetic_weight", [](P& p) -> double& { return p.warp.synthetic_weight; }, 0.0, 1.0, "weight",
+              "SWARP weight of synthetic depth samples relative to real ones")
           .group("SWARP");
   return t;
 }
@@ -101,9 +111,7 @@ BayesParams params_from_json(const json& j) {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-double seconds_since(Clock::time_point t) {
-  return std::chrono::duration<double>(Clock::now() - t).count();
-}
+double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Planes must list the same views, in the same order, as the depth samples.
 void check_planes(const preprocess::ViewInputs& in, const std::vector<data::PlaneView>& planes) {
@@ -112,8 +120,8 @@ void check_planes(const preprocess::ViewInputs& in, const std::vector<data::Plan
                     std::to_string(in.size()) + "; both must come from the same scene");
   for (std::size_t i = 0; i < planes.size(); ++i)
     if (planes[i].name != in.samples[i].name)
-      throw NodeError("view " + std::to_string(i) + " is '" + in.samples[i].name +
-                      "' in input 'depth_samples' but '" + planes[i].name + "' in 'planes'");
+      throw NodeError("view " + std::to_string(i) + " is '" + in.samples[i].name + "' in input 'depth_samples' but '" +
+                      planes[i].name + "' in 'planes'");
 }
 
 const cv::Mat& truth_materials(const select_bayes::MaterialTruth& t, const data::Camera& cam) {
@@ -121,9 +129,9 @@ const cv::Mat& truth_materials(const select_bayes::MaterialTruth& t, const data:
   if (it == t.by_view.end())
     throw NodeError("view '" + cam.name + "' of input 'scene' has no material map in input 'truth'");
   if (it->second.cols != cam.width || it->second.rows != cam.height)
-    throw NodeError("view '" + cam.name + "': the material map of input 'truth' is " +
-                    std::to_string(it->second.cols) + "x" + std::to_string(it->second.rows) +
-                    " but the camera is " + std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    throw NodeError("view '" + cam.name + "': the material map of input 'truth' is " + std::to_string(it->second.cols) +
+                    "x" + std::to_string(it->second.rows) + " but the camera is " + std::to_string(cam.width) + "x" +
+                    std::to_string(cam.height));
   return it->second;
 }
 
@@ -154,8 +162,7 @@ void run_bayes(NodeContext& ctx) {
     views[ii] = prepare_view(vi, p);
     segmentations[ii] = v.labels;
     if (truth)
-      materials[ii] = majority_material(v.labels, static_cast<int>(v.superpixels.size()),
-                                        truth_materials(*truth, cam));
+      materials[ii] = majority_material(v.labels, static_cast<int>(v.superpixels.size()), truth_materials(*truth, cam));
   });
   const double prepare_s = seconds_since(start);
 
@@ -163,8 +170,7 @@ void run_bayes(NodeContext& ctx) {
   std::vector<data::LabelView> labels;
   try {
     labels = label_views(views, p,
-                         {[&](double f, const std::string& m) { ctx.progress(f, m); },
-                          [&] { ctx.check_cancel(); }});
+                         {[&](double f, const std::string& m) { ctx.progress(f, m); }, [&] { ctx.check_cancel(); }});
   } catch (const std::invalid_argument& e) {
     throw NodeError(e.what());
   }
@@ -182,12 +188,12 @@ void run_bayes(NodeContext& ctx) {
   }
   w.meta()["timings_s"] = {{"prepare", prepare_s}, {"label", label_s}, {"total", seconds_since(start)}};
   const json& m = props.at("mean");
-  ctx.log().info("labels: {} superpixels in {} views, FPLAN {:.1f} %, PLAN {:.1f} %, SWARP {:.1f} %, none {:.1f} %; "
-                 "{} by fallback; {:.2f} s",
-                 props.at("counts").at("superpixels").get<long long>(), labels.size(),
-                 m.at("FPLAN").get<double>(), m.at("PLAN").get<double>(), m.at("SWARP").get<double>(),
-                 m.at("none").get<double>(), props.at("counts").at("fallback").get<long long>(),
-                 seconds_since(start));
+  ctx.log().info(
+      "labels: {} superpixels in {} views, FPLAN {:.1f} %, PLAN {:.1f} %, SWARP {:.1f} %, none {:.1f} %; "
+      "{} by fallback; {:.2f} s",
+      props.at("counts").at("superpixels").get<long long>(), labels.size(), m.at("FPLAN").get<double>(),
+      m.at("PLAN").get<double>(), m.at("SWARP").get<double>(), m.at("none").get<double>(),
+      props.at("counts").at("fallback").get<long long>(), seconds_since(start));
 }
 
 NodeType bayes_node() {

@@ -13,9 +13,7 @@
 namespace ibrflow::select_bayes {
 
 std::string_view to_string(Prior p) { return p == Prior::Beta ? "beta" : "uniform"; }
-std::string_view to_string(Visibility v) {
-  return v == Visibility::SameSurface ? "same_surface" : "occlusion";
-}
+std::string_view to_string(Visibility v) { return v == Visibility::SameSurface ? "same_surface" : "occlusion"; }
 
 namespace {
 
@@ -101,8 +99,7 @@ std::span<const data::DepthSample> PreparedView::real_of(int s) const {
   return std::span<const data::DepthSample>(real).subspan(a, b - a);
 }
 
-cv::Mat reference_depth(const data::Camera& cam, const cv::Mat& segmentation,
-                        const data::PlaneView& planes) {
+cv::Mat reference_depth(const data::Camera& cam, const cv::Mat& segmentation, const data::PlaneView& planes) {
   cv::Mat depth(segmentation.size(), CV_64F, cv::Scalar(0));
   const int count = static_cast<int>(planes.planes.size());
   for (int y = 0; y < segmentation.rows; ++y) {
@@ -129,32 +126,31 @@ PreparedView prepare_view(const ViewInput& in, const BayesParams& p) {
   const std::string& name = in.camera.name;
   const cv::Size size(in.camera.width, in.camera.height);
   require(in.segmentation.labels.type() == CV_32S && in.segmentation.labels.size() == size,
-          "view '" + name + "': the superpixel label image must be int32 and " +
-              std::to_string(size.width) + "x" + std::to_string(size.height));
-  require(in.image.size() == size, "view '" + name + "': the image is " +
-                                       std::to_string(in.image.cols) + "x" +
+          "view '" + name + "': the superpixel label image must be int32 and " + std::to_string(size.width) + "x" +
+              std::to_string(size.height));
+  require(in.image.size() == size, "view '" + name + "': the image is " + std::to_string(in.image.cols) + "x" +
                                        std::to_string(in.image.rows) + " but the camera is " +
                                        std::to_string(size.width) + "x" + std::to_string(size.height));
   const int count = static_cast<int>(in.segmentation.superpixels.size());
   double lo = 0, hi = 0;
   if (!in.segmentation.labels.empty()) cv::minMaxLoc(in.segmentation.labels, &lo, &hi);
-  require(lo >= 0 && hi < count, "view '" + name + "': label image ids span " + std::to_string(int(lo)) +
-                                     ".." + std::to_string(int(hi)) + " but there are " +
-                                     std::to_string(count) + " superpixels");
+  require(lo >= 0 && hi < count, "view '" + name + "': label image ids span " + std::to_string(int(lo)) + ".." +
+                                     std::to_string(int(hi)) + " but there are " + std::to_string(count) +
+                                     " superpixels");
   PreparedView v;
   v.source = warp::make_source_view(in.camera, in.segmentation, in.samples, in.planes);
   v.swarp = warp::prepare_swarp(v.source, p.warp, p.solver);
   v.image = float_bgr(in.image, name);
   v.reference_depth = reference_depth(in.camera, in.segmentation.labels, in.planes);
-  const cv::Mat labels = in.segmentation.labels.isContinuous() ? in.segmentation.labels
-                                                               : in.segmentation.labels.clone();
+  const cv::Mat labels =
+      in.segmentation.labels.isContinuous() ? in.segmentation.labels : in.segmentation.labels.clone();
   group_pixels(labels, count, v);
   group_real_samples(in.samples, count, v);
   return v;
 }
 
-bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth,
-                double tolerance, Visibility test) {
+bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth, double tolerance,
+                Visibility test) {
   const data::Camera& c = target.camera();
   if (!positive(depth) || !px.allFinite()) return false;
   if (!(px.x() >= 0 && px.y() >= 0 && px.x() < c.width && px.y() < c.height)) return false;

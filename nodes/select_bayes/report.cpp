@@ -82,8 +82,7 @@ MaterialTruth read_material_truth(const Artifact& truth) {
   return out;
 }
 
-std::vector<int> majority_material(const cv::Mat& segmentation, int superpixels,
-                                   const cv::Mat& material) {
+std::vector<int> majority_material(const cv::Mat& segmentation, int superpixels, const cv::Mat& material) {
   std::vector<std::array<int, 256>> hist(static_cast<std::size_t>(superpixels));
   for (auto& h : hist) h.fill(0);
   for (int y = 0; y < segmentation.rows; ++y) {
@@ -98,8 +97,8 @@ std::vector<int> majority_material(const cv::Mat& segmentation, int superpixels,
   return out;
 }
 
-void add_material_counts(MaterialCounts& acc, const data::LabelView& v,
-                         const std::vector<int>& material, const std::map<int, std::string>& names) {
+void add_material_counts(MaterialCounts& acc, const data::LabelView& v, const std::vector<int>& material,
+                         const std::map<int, std::string>& names) {
   for (std::size_t s = 0; s < v.labels.size() && s < material.size(); ++s) {
     const auto it = names.find(material[s]);
     const std::string name = it != names.end() ? it->second : "material_" + std::to_string(material[s]);
@@ -122,8 +121,7 @@ std::string materials_csv(const MaterialCounts& c) {
   for (const auto& [name, counts] : c) {
     char b[160];
     std::snprintf(b, sizeof b, "%lld,%.3f,%.3f,%.3f,%.3f\n", sum(counts), percent(counts[0], sum(counts)),
-                  percent(counts[1], sum(counts)), percent(counts[2], sum(counts)),
-                  percent(counts[3], sum(counts)));
+                  percent(counts[1], sum(counts)), percent(counts[2], sum(counts)), percent(counts[3], sum(counts)));
     out += name + "," + b;
   }
   return out;

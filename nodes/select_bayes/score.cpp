@@ -27,9 +27,9 @@ struct SampleImage {
 };
 
 // The real samples of s that are visible in the target, projected.
-std::vector<SampleImage> visible_samples(std::span<const data::DepthSample> real,
-                                         const data::Camera& src, const PreparedView& dst,
-                                         const warp::RelativePose& pose, const BayesParams& p) {
+std::vector<SampleImage> visible_samples(std::span<const data::DepthSample> real, const data::Camera& src,
+                                         const PreparedView& dst, const warp::RelativePose& pose,
+                                         const BayesParams& p) {
   std::vector<SampleImage> out;
   for (const auto& d : real) {
     const Eigen::Vector3d xj((d.xy.x() - src.cx) / src.fx, (d.xy.y() - src.cy) / src.fy, 1.0);
@@ -41,13 +41,11 @@ std::vector<SampleImage> visible_samples(std::span<const data::DepthSample> real
   return out;
 }
 
-Eigen::Vector2d pixel_centre(int id, int width) {
-  return {id % width + 0.5, id / width + 0.5};
-}
+Eigen::Vector2d pixel_centre(int id, int width) { return {id % width + 0.5, id / width + 0.5}; }
 
 // Fraction test on the strided pixels mapped by `m` (superpixels without real samples).
-bool pixels_visible(const warp::SuperpixelMap& m, std::span<const int> pixels, int width,
-                    const PreparedView& dst, const BayesParams& p) {
+bool pixels_visible(const warp::SuperpixelMap& m, std::span<const int> pixels, int width, const PreparedView& dst,
+                    const BayesParams& p) {
   int seen = 0;
   for (int id : pixels) {
     const auto q = m.map(pixel_centre(id, width));
@@ -68,8 +66,8 @@ cv::Vec3f bilinear(const cv::Mat& img, double x, double y) {
   return a * (1 - ay) + b * ay;
 }
 
-double photometric_mse(const warp::SuperpixelMap& m, const PreparedView& src,
-                       const PreparedView& dst, std::span<const int> pixels, double min_mapped) {
+double photometric_mse(const warp::SuperpixelMap& m, const PreparedView& src, const PreparedView& dst,
+                       std::span<const int> pixels, double min_mapped) {
   const int w = src.camera().width;
   const data::Camera& t = dst.camera();
   double sum = 0;
@@ -86,8 +84,8 @@ double photometric_mse(const warp::SuperpixelMap& m, const PreparedView& src,
   return sum / mapped;
 }
 
-double geometric_log(const warp::SuperpixelMap& m, std::span<const SampleImage> samples,
-                     double diagonal, double sigma) {
+double geometric_log(const warp::SuperpixelMap& m, std::span<const SampleImage> samples, double diagonal,
+                     double sigma) {
   if (samples.empty()) return 0;  // p_geom = 1: nothing to measure with
   double sum = 0;
   for (const auto& x : samples) {
@@ -124,8 +122,8 @@ double plan_log_prior(const PreparedView& src, int s, const BayesParams& p) {
 
 }  // namespace
 
-SuperpixelScore score_superpixel(std::span<const PreparedView> views, int j, int s,
-                                 std::span<const int> neighbours, const BayesParams& p) {
+SuperpixelScore score_superpixel(std::span<const PreparedView> views, int j, int s, std::span<const int> neighbours,
+                                 const BayesParams& p) {
   const PreparedView& src = views[static_cast<std::size_t>(j)];
   const auto real = src.real_of(s);
   SuperpixelScore sc;
@@ -178,8 +176,7 @@ data::SuperpixelLabel decide(const SuperpixelScore& sc) {
   out.real_samples = sc.real_samples;
   out.flags = sc.flags;
   std::array<double, 3> lp{};
-  for (std::size_t l = 0; l < 3; ++l)
-    lp[l] = sc.possible[l] ? sc.log_likelihood[l] + sc.log_prior[l] : kNegInf;
+  for (std::size_t l = 0; l < 3; ++l) lp[l] = sc.possible[l] ? sc.log_likelihood[l] + sc.log_prior[l] : kNegInf;
   if (sc.views > 0) {
     const Posterior post = map_label(lp);
     out.label = post.label;
@@ -198,8 +195,8 @@ data::SuperpixelLabel decide(const SuperpixelScore& sc) {
   return out;
 }
 
-std::vector<data::LabelView> label_views(std::span<const PreparedView> views,
-                                         const BayesParams& p, const Hooks& hooks) {
+std::vector<data::LabelView> label_views(std::span<const PreparedView> views, const BayesParams& p,
+                                         const Hooks& hooks) {
   check_params(p);
   std::vector<data::Camera> cams;
   std::size_t total = 0;

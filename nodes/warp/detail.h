@@ -38,8 +38,7 @@ bool in_front(const Eigen::Vector3d& xt);
 // The grown box of a superpixel in continuous source pixels: the bbox of
 // pixel indices covers [x, x + w] x [y, y + h], grown by expand_px per side.
 inline cv::Rect2d grown_box(const cv::Rect& bbox, double expand_px) {
-  return {bbox.x - expand_px, bbox.y - expand_px, bbox.width + 2 * expand_px,
-          bbox.height + 2 * expand_px};
+  return {bbox.x - expand_px, bbox.y - expand_px, bbox.width + 2 * expand_px, bbox.height + 2 * expand_px};
 }
 
 // Cell and barycentrics of a point in a g x g grid over `box`: vertex ids of
@@ -50,7 +49,6 @@ struct GridLocation {
 };
 // Points outside the box (beyond a rounding tolerance) give nullopt unless
 // `clamp`, which moves them onto the border first.
-std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::Vector2d p,
-                                           bool clamp);
+std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::Vector2d p, bool clamp);
 
 }  // namespace ibrflow::warp::detail

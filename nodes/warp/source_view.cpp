@@ -46,16 +46,13 @@ std::optional<Solver> solver_from_string(std::string_view s) {
 
 namespace {
 
-[[noreturn]] void disagree(const std::string& what) {
-  throw std::invalid_argument("make_source_view: " + what);
-}
+[[noreturn]] void disagree(const std::string& what) { throw std::invalid_argument("make_source_view: " + what); }
 
 // Names may be left empty by callers that build views by hand; two given
 // names that differ mean the inputs belong to different views.
 void check_name(const std::string& camera, const std::string& other, const char* what) {
   if (!camera.empty() && !other.empty() && camera != other)
-    disagree(std::string(what) + " is for view '" + other + "' but the camera is '" + camera +
-             "'");
+    disagree(std::string(what) + " is for view '" + other + "' but the camera is '" + camera + "'");
 }
 
 }  // namespace
@@ -67,12 +64,11 @@ SourceView make_source_view(const data::Camera& camera, const data::SuperpixelVi
   check_name(camera.name, planes.name, "the planes");
   const int count = static_cast<int>(segmentation.superpixels.size());
   if (static_cast<int>(planes.planes.size()) != count)
-    disagree("view '" + camera.name + "': " + std::to_string(planes.planes.size()) +
-             " planes for " + std::to_string(count) + " superpixels");
+    disagree("view '" + camera.name + "': " + std::to_string(planes.planes.size()) + " planes for " +
+             std::to_string(count) + " superpixels");
   if (samples.superpixels != 0 && samples.superpixels != count)
-    disagree("view '" + camera.name + "': the depth samples are for " +
-             std::to_string(samples.superpixels) + " superpixels, the segmentation has " +
-             std::to_string(count));
+    disagree("view '" + camera.name + "': the depth samples are for " + std::to_string(samples.superpixels) +
+             " superpixels, the segmentation has " + std::to_string(count));
 
   SourceView view;
   view.camera = camera;
@@ -80,11 +76,10 @@ SourceView make_source_view(const data::Camera& camera, const data::SuperpixelVi
   for (int i = 0; i < count; ++i) {
     const data::Superpixel& s = segmentation.superpixels[static_cast<std::size_t>(i)];
     if (s.id != i)
-      disagree("view '" + camera.name + "': superpixel at index " + std::to_string(i) +
-               " has id " + std::to_string(s.id) + " (ids must be 0..count-1 in order)");
+      disagree("view '" + camera.name + "': superpixel at index " + std::to_string(i) + " has id " +
+               std::to_string(s.id) + " (ids must be 0..count-1 in order)");
     if (s.bbox.width <= 0 || s.bbox.height <= 0)
-      disagree("view '" + camera.name + "': superpixel " + std::to_string(i) +
-               " has an empty bbox");
+      disagree("view '" + camera.name + "': superpixel " + std::to_string(i) + " has an empty bbox");
     SuperpixelGeometry& g = view.superpixels[static_cast<std::size_t>(i)];
     g.bbox = s.bbox;
     g.plane = planes.planes[static_cast<std::size_t>(i)];
@@ -92,9 +87,8 @@ SourceView make_source_view(const data::Camera& camera, const data::SuperpixelVi
   for (std::size_t k = 0; k < samples.samples.size(); ++k) {
     const data::DepthSample& d = samples.samples[k];
     if (d.superpixel < 0 || d.superpixel >= count)
-      disagree("view '" + camera.name + "': depth sample " + std::to_string(k) +
-               " has superpixel " + std::to_string(d.superpixel) + ", outside 0.." +
-               std::to_string(count - 1));
+      disagree("view '" + camera.name + "': depth sample " + std::to_string(k) + " has superpixel " +
+               std::to_string(d.superpixel) + ", outside 0.." + std::to_string(count - 1));
     SuperpixelGeometry& g = view.superpixels[static_cast<std::size_t>(d.superpixel)];
     g.samples.push_back(d);
     if (!(d.flags & data::kSampleSynthetic)) ++g.real_samples;
@@ -141,15 +135,12 @@ bool in_front(const Eigen::Vector3d& xt) { return xt.z() > kMinTargetDepth * xt.
 
 }  // namespace detail
 
-std::optional<Eigen::Matrix3d> plane_homography(const data::Camera& source,
-                                                const data::Camera& target,
+std::optional<Eigen::Matrix3d> plane_homography(const data::Camera& source, const data::Camera& target,
                                                 const Eigen::Vector3d& n, double d) {
   const RelativePose pose = relative_pose(source, target);
   const auto plane = detail::usable_plane(n, d, detail::plane_distance_floor(pose, 0.0));
   if (!plane) return std::nullopt;
-  const Eigen::Matrix3d H = target.K() *
-                            (pose.R - pose.t * plane->n.transpose() / plane->d) *
-                            source.K().inverse();
+  const Eigen::Matrix3d H = target.K() * (pose.R - pose.t * plane->n.transpose() / plane->d) * source.K().inverse();
   if (!H.allFinite()) return std::nullopt;
   return H;
 }

@@ -23,13 +23,10 @@ std::array<float, 3> to_float(const Eigen::Vector3d& v) {
   return {static_cast<float>(v.x()), static_cast<float>(v.y()), static_cast<float>(v.z())};
 }
 
-std::optional<detail::Plane> method_plane(const SuperpixelGeometry& g, Method method,
-                                          double floor) {
+std::optional<detail::Plane> method_plane(const SuperpixelGeometry& g, Method method, double floor) {
   const data::SuperpixelPlane& p = g.plane;
   if (method == Method::FPLAN) {
-    if (!(p.flags & data::kFrontoValid) || !std::isfinite(p.median_depth) ||
-        !(p.median_depth > 0))
-      return std::nullopt;
+    if (!(p.flags & data::kFrontoValid) || !std::isfinite(p.median_depth) || !(p.median_depth > 0)) return std::nullopt;
     return detail::usable_plane(Eigen::Vector3d(0, 0, 1), -p.median_depth, floor);
   }
   if (!(p.flags & data::kPlaneValid)) return std::nullopt;
@@ -38,10 +35,8 @@ std::optional<detail::Plane> method_plane(const SuperpixelGeometry& g, Method me
 
 // Source depth of the plane through the box centre, when it is seen at a
 // usable angle there.
-std::optional<double> centre_depth(const data::Camera& source, const cv::Rect2d& box,
-                                   const detail::Plane& plane) {
-  const Eigen::Vector3d ray =
-      detail::pixel_ray(source, {box.x + 0.5 * box.width, box.y + 0.5 * box.height});
+std::optional<double> centre_depth(const data::Camera& source, const cv::Rect2d& box, const detail::Plane& plane) {
+  const Eigen::Vector3d ray = detail::pixel_ray(source, {box.x + 0.5 * box.width, box.y + 0.5 * box.height});
   const double max_cos = std::cos(detail::kMaxIncidenceDeg * std::numbers::pi / 180.0);
   if (!(std::abs(plane.n.dot(ray)) >= max_cos * ray.norm())) return std::nullopt;
   return detail::ray_plane_depth(ray, plane);
@@ -49,18 +44,16 @@ std::optional<double> centre_depth(const data::Camera& source, const cv::Rect2d&
 
 }  // namespace
 
-SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method,
-                             const data::Camera& target, const SwarpSystem* swarp) {
+SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method, const data::Camera& target,
+                             const SwarpSystem* swarp) {
   return map_superpixel(view, superpixel, method, target, swarp, WarpOptions{}.expand_px);
 }
 
-SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method,
-                             const data::Camera& target, const SwarpSystem* swarp,
-                             double expand_px) {
+SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method, const data::Camera& target,
+                             const SwarpSystem* swarp, double expand_px) {
   if (superpixel < 0 || superpixel >= static_cast<int>(view.superpixels.size()))
-    throw std::invalid_argument("map_superpixel: superpixel " + std::to_string(superpixel) +
-                                " is outside 0.." + std::to_string(view.superpixels.size() - 1) +
-                                " of view '" + view.camera.name + "'");
+    throw std::invalid_argument("map_superpixel: superpixel " + std::to_string(superpixel) + " is outside 0.." +
+                                std::to_string(view.superpixels.size() - 1) + " of view '" + view.camera.name + "'");
   if (!(expand_px >= 0) || !std::isfinite(expand_px))
     throw std::invalid_argument("map_superpixel: expand_px = " + std::to_string(expand_px) +
                                 ", must be finite and >= 0");
@@ -74,19 +67,17 @@ SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method meth
 
   if (method == Method::SWARP) {
     if (!swarp)
-      throw std::invalid_argument("map_superpixel: SWARP for superpixel " +
-                                  std::to_string(superpixel) + " needs its SwarpSystem");
+      throw std::invalid_argument("map_superpixel: SWARP for superpixel " + std::to_string(superpixel) +
+                                  " needs its SwarpSystem");
     m.grid_ = swarp->grid();
     m.box_ = swarp->box();
     m.rest_ = swarp->rest();
-    m.valid_ = swarp->valid() &&
-               swarp->solve(view.camera, target, m.warped_, m.depth_, m.inverse_depth_);
+    m.valid_ = swarp->valid() && swarp->solve(view.camera, target, m.warped_, m.depth_, m.inverse_depth_);
     return m;
   }
   m.grid_ = 2;
   m.box_ = detail::grown_box(g.bbox, expand_px);
-  const auto plane =
-      method_plane(g, method, detail::plane_distance_floor(m.pose_, g.plane.median_depth));
+  const auto plane = method_plane(g, method, detail::plane_distance_floor(m.pose_, g.plane.median_depth));
   if (!plane) return m;
   const auto depth = centre_depth(view.camera, m.box_, *plane);
   if (!depth) return m;
@@ -152,14 +143,12 @@ Patch SuperpixelMap::patch() const {
   return p;
 }
 
-std::vector<SwarpSystem> prepare_swarp(const SourceView& view, const WarpOptions& o,
-                                       Solver solver) {
+std::vector<SwarpSystem> prepare_swarp(const SourceView& view, const WarpOptions& o, Solver solver) {
   std::vector<SwarpSystem> systems(view.superpixels.size());
-  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, systems.size()),
-                    [&](const tbb::blocked_range<std::size_t>& r) {
-                      for (std::size_t i = r.begin(); i < r.end(); ++i)
-                        systems[i] = SwarpSystem(view.superpixels[i], view.camera, o, solver);
-                    });
+  tbb::parallel_for(tbb::blocked_range<std::size_t>(0, systems.size()), [&](const tbb::blocked_range<std::size_t>& r) {
+    for (std::size_t i = r.begin(); i < r.end(); ++i)
+      systems[i] = SwarpSystem(view.superpixels[i], view.camera, o, solver);
+  });
   return systems;
 }
 

@@ -17,13 +17,11 @@ namespace ibrflow::warp {
 
 namespace detail {
 
-std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::Vector2d p,
-                                           bool clamp) {
+std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::Vector2d p, bool clamp) {
   const double x1 = box.x + box.width, y1 = box.y + box.height;
   // Rounding in callers' pixel arithmetic must not push border pixels out.
   const double tol = 1e-9 * std::max({1.0, std::abs(x1), std::abs(y1)});
-  if (!clamp && (p.x() < box.x - tol || p.x() > x1 + tol || p.y() < box.y - tol ||
-                 p.y() > y1 + tol))
+  if (!clamp && (p.x() < box.x - tol || p.x() > x1 + tol || p.y() < box.y - tol || p.y() > y1 + tol))
     return std::nullopt;
   if (!p.allFinite()) return std::nullopt;
   p.x() = std::clamp(p.x(), box.x, x1);
@@ -50,17 +48,14 @@ std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::
 namespace {
 
 void check_options(const WarpOptions& o) {
-  auto bad = [](const std::string& what) {
-    throw std::invalid_argument("SWARP options: " + what);
-  };
+  auto bad = [](const std::string& what) { throw std::invalid_argument("SWARP options: " + what); };
   // The normal matrix is dense (2 g^2)^2 per superpixel, so a big grid costs
   // memory quadratically; 16 is far beyond the paper's 3-5.
   if (o.grid < 2 || o.grid > 16) bad("grid = " + std::to_string(o.grid) + ", must be 2..16");
   if (!(o.shape_weight >= 0) || !std::isfinite(o.shape_weight))
     bad("shape_weight = " + std::to_string(o.shape_weight) + ", must be finite and >= 0");
   if (!(o.synthetic_weight >= 0) || !std::isfinite(o.synthetic_weight))
-    bad("synthetic_weight = " + std::to_string(o.synthetic_weight) +
-        ", must be finite and >= 0");
+    bad("synthetic_weight = " + std::to_string(o.synthetic_weight) + ", must be finite and >= 0");
   // Without the pull one sample (or collinear ones) leaves M singular.
   if (!(o.regularization > 0) || !std::isfinite(o.regularization))
     bad("regularization = " + std::to_string(o.regularization) + ", must be finite and > 0");
@@ -73,10 +68,10 @@ void check_options(const WarpOptions& o) {
 }
 
 void check_camera(const data::Camera& c) {
-  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) ||
-      !std::isfinite(c.cx) || !std::isfinite(c.cy))
-    throw std::invalid_argument("SWARP: camera '" + c.name + "' has bad intrinsics fx=" +
-                                std::to_string(c.fx) + " fy=" + std::to_string(c.fy));
+  if (!(c.fx > 0) || !(c.fy > 0) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
+      !std::isfinite(c.cy))
+    throw std::invalid_argument("SWARP: camera '" + c.name + "' has bad intrinsics fx=" + std::to_string(c.fx) +
+                                " fy=" + std::to_string(c.fy));
 }
 
 const Eigen::Matrix2d kR90 = (Eigen::Matrix2d() << 0, -1, 1, 0).finished();
@@ -90,8 +85,7 @@ namespace {
 // 1 for the samples the warp uses: within `mad_factor` robust deviations of
 // the superpixel's depth model (plane depth at the sample's pixel when the
 // plane is valid, else the median depth).
-std::vector<char> inlier_samples(const SuperpixelGeometry& sp, const data::Camera& source,
-                                 double mad_factor) {
+std::vector<char> inlier_samples(const SuperpixelGeometry& sp, const data::Camera& source, double mad_factor) {
   const std::size_t n = sp.samples.size();
   std::vector<char> keep(n, 1);
   if (!(mad_factor > 0) || n < 4) return keep;
@@ -128,8 +122,8 @@ std::vector<char> inlier_samples(const SuperpixelGeometry& sp, const data::Camer
 // what moving its median depth between the cameras explains, comes from
 // samples that do not constrain it (a few, nearly collinear, or wrong); it
 // would draw huge triangles across the frame, so it is refused.
-bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose,
-                            const data::Camera& source, const data::Camera& target) const {
+bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose, const data::Camera& source,
+                            const data::Camera& target) const {
   const int g = grid_;
   auto at = [&](int v) { return Eigen::Vector2d(x(2 * v), x(2 * v + 1)); };
   auto cross = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) { return a.x() * b.y() - a.y() * b.x(); };
@@ -137,7 +131,8 @@ bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose,
   for (int i = 0; i + 1 < g; ++i)
     for (int j = 0; j + 1 < g; ++j) {
       const int v = i * g + j;
-      for (const std::array<int, 3> t : {std::array<int, 3>{v, v + 1, v + g}, std::array<int, 3>{v + 1, v + g + 1, v + g}}) {
+      for (const std::array<int, 3> t :
+           {std::array<int, 3>{v, v + 1, v + g}, std::array<int, 3>{v + 1, v + g + 1, v + g}}) {
         const double r = cross(rest_[static_cast<std::size_t>(t[1])] - rest_[static_cast<std::size_t>(t[0])],
                                rest_[static_cast<std::size_t>(t[2])] - rest_[static_cast<std::size_t>(t[0])]);
         const double w = cross(at(t[1]) - at(t[0]), at(t[2]) - at(t[0]));
@@ -151,19 +146,17 @@ bool SwarpSystem::plausible(const Eigen::VectorXd& x, const RelativePose& pose,
   const Eigen::Vector3d xt = pose.R * centre + pose.t;
   if (!detail::in_front(xt) || !(rest_area > 0)) return false;
   // Area scales with the square of the focal-length-over-depth ratio.
-  const double expected = std::pow((target.fx * z) / (source.fx * xt.z()), 2) *
-                          (target.fy / target.fx) / (source.fy / source.fx);
+  const double expected =
+      std::pow((target.fx * z) / (source.fx * xt.z()), 2) * (target.fy / target.fx) / (source.fy / source.fx);
   const double ratio = area / (rest_area * expected);
   return std::isfinite(ratio) && ratio < options_.max_area_ratio && ratio > 1.0 / options_.max_area_ratio;
 }
 
-SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& source,
-                         const WarpOptions& o, Solver solver)
+SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& source, const WarpOptions& o, Solver solver)
     : grid_(o.grid), solver_(solver), options_(o) {
   check_options(o);
   check_camera(source);
-  if (sp.bbox.width <= 0 || sp.bbox.height <= 0)
-    throw std::invalid_argument("SWARP: empty superpixel bbox");
+  if (sp.bbox.width <= 0 || sp.bbox.height <= 0) throw std::invalid_argument("SWARP: empty superpixel bbox");
   const int g = grid_;
   box_ = detail::grown_box(sp.bbox, o.expand_px);
   rest_.reserve(static_cast<std::size_t>(g * g));
@@ -174,8 +167,8 @@ SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& sourc
   for (int ci = 0; ci + 1 < g; ++ci)
     for (int cj = 0; cj + 1 < g; ++cj) {
       const int i = ci * g + cj;
-      for (const std::array<int, 3> tri : {std::array<int, 3>{i, i + 1, i + g},
-                                           std::array<int, 3>{i + 1, i + g + 1, i + g}})
+      for (const std::array<int, 3> tri :
+           {std::array<int, 3>{i, i + 1, i + g}, std::array<int, 3>{i + 1, i + g + 1, i + g}})
         for (int r = 0; r < 3; ++r) {
           ShapeRow row;
           row.v = {tri[static_cast<std::size_t>(r)], tri[static_cast<std::size_t>((r + 1) % 3)],
@@ -197,9 +190,7 @@ SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& sourc
     const data::DepthSample& s = sp.samples[k];
     double w = s.weight;
     if (s.flags & data::kSampleSynthetic) w *= o.synthetic_weight;
-    if (!s.xy.allFinite() || !std::isfinite(s.depth) || !(s.depth > 0) || !std::isfinite(w) ||
-        !(w > 0))
-      continue;
+    if (!s.xy.allFinite() || !std::isfinite(s.depth) || !(s.depth > 0) || !std::isfinite(w) || !(w > 0)) continue;
     const auto loc = detail::locate_in_grid(box_, g, s.xy, true);
     if (!loc) continue;
     constraints_.push_back({s.xy, s.depth, w, loc->v, loc->beta});
@@ -237,28 +228,25 @@ Eigen::MatrixXd SwarpSystem::assemble(const std::vector<char>& use, double pull)
   if (ls > 0) {
     for (const ShapeRow& row : shape_) {
       // Residual = A_a v'_a + A_b v'_b + A_c v'_c with 2x2 blocks.
-      const std::array<Eigen::Matrix2d, 3> A = {
-          Eigen::Matrix2d::Identity(),
-          (-(1 - row.u) * Eigen::Matrix2d::Identity() + row.v_perp * kR90).eval(),
-          (-row.u * Eigen::Matrix2d::Identity() - row.v_perp * kR90).eval()};
+      const std::array<Eigen::Matrix2d, 3> A = {Eigen::Matrix2d::Identity(),
+                                                (-(1 - row.u) * Eigen::Matrix2d::Identity() + row.v_perp * kR90).eval(),
+                                                (-row.u * Eigen::Matrix2d::Identity() - row.v_perp * kR90).eval()};
       for (std::size_t p = 0; p < 3; ++p)
-        for (std::size_t q = 0; q < 3; ++q)
-          M.block<2, 2>(2 * row.v[p], 2 * row.v[q]) += ls * A[p].transpose() * A[q];
+        for (std::size_t q = 0; q < 3; ++q) M.block<2, 2>(2 * row.v[p], 2 * row.v[q]) += ls * A[p].transpose() * A[q];
     }
   }
   M.diagonal().array() += pull;
   return M;
 }
 
-bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
-                        std::vector<Eigen::Vector2d>& warped, double& depth) const {
+bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target, std::vector<Eigen::Vector2d>& warped,
+                        double& depth) const {
   Eigen::Vector3d inverse_depth;
   return solve(source, target, warped, depth, inverse_depth);
 }
 
-bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
-                        std::vector<Eigen::Vector2d>& warped, double& depth,
-                        Eigen::Vector3d& inverse_depth) const {
+bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target, std::vector<Eigen::Vector2d>& warped,
+                        double& depth, Eigen::Vector3d& inverse_depth) const {
   if (!valid_) return false;
   const RelativePose pose = relative_pose(source, target);
   const std::size_t count = constraints_.size();
@@ -292,11 +280,9 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target,
   for (std::size_t k = 0; k < count; ++k) {
     if (!front[k]) continue;
     const Constraint& c = constraints_[k];
-    for (int a = 0; a < 3; ++a)
-      rhs.segment<2>(2 * c.v[static_cast<std::size_t>(a)]) += c.weight * c.beta[a] * y[k];
+    for (int a = 0; a < 3; ++a) rhs.segment<2>(2 * c.v[static_cast<std::size_t>(a)]) += c.weight * c.beta[a] * y[k];
   }
-  for (int v = 0; v < grid_ * grid_; ++v)
-    rhs.segment<2>(2 * v) += pull * (rest_[static_cast<std::size_t>(v)] + shift);
+  for (int v = 0; v < grid_ * grid_; ++v) rhs.segment<2>(2 * v) += pull * (rest_[static_cast<std::size_t>(v)] + shift);
 
   Eigen::VectorXd x;
   if (solver_ == Solver::Prefactored && depths.size() == count) {

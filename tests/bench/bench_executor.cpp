@@ -60,8 +60,8 @@ void BM_Trivial1000Cold(benchmark::State& state) {
     state.ResumeTiming();
   }
   // Shown as time per node (e.g. "460us").
-  state.counters["per_node"] = benchmark::Counter(
-      1000.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+  state.counters["per_node"] =
+      benchmark::Counter(1000.0, benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_Trivial1000Cold)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 

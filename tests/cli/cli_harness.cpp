@@ -49,9 +49,8 @@ json Result::out_json() const {
 
 void CliTest::SetUp() {
   const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  dir_ = fs::temp_directory_path() /
-         ("ibrflow-cli-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" +
-          std::to_string(::getpid()));
+  dir_ = fs::temp_directory_path() / ("ibrflow-cli-" + std::string(info->test_suite_name()) + "-" + info->name() + "-" +
+                                      std::to_string(::getpid()));
   fs::remove_all(dir_);
   fs::create_directories(dir_);
 }
@@ -108,9 +107,8 @@ fs::path CliTest::write(const std::string& name, const std::string& text) const 
 
 Result CliTest::cli(const std::string& args, const std::string& env) const {
   // A developer's own plugin path or cache must not leak into the tests.
-  return cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE " + env + " " +
-                   quote(IBRFLOW_CLI_BIN) + " --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " " +
-                   args);
+  return cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE " + env + " " + quote(IBRFLOW_CLI_BIN) +
+                   " --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " " + args);
 }
 
 Result CliTest::cli_shell(const std::string& command) const {

@@ -27,8 +27,8 @@ using ::testing::Not;
 
 // A graph with one test.file node whose path param is `path`.
 std::string file_graph(const std::string& path) {
-  return json{{"ibrflow_graph", 1}, {"id", "file"},
-              {"nodes", {{"f", {{"type", "test.file"}, {"params", {{"path", path}}}}}}}}
+  return json{
+      {"ibrflow_graph", 1}, {"id", "file"}, {"nodes", {{"f", {{"type", "test.file"}, {"params", {{"path", path}}}}}}}}
       .dump();
 }
 
@@ -47,8 +47,8 @@ class Hardening : public CliTest {
   }
   // Under `timeout`: 124 means it blocked.
   Result cli_bounded(const std::string& args, const std::string& env = "") const {
-    return cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE " + env + " timeout 30 " +
-                     quote(IBRFLOW_CLI_BIN) + " --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " " + args);
+    return cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE " + env + " timeout 30 " + quote(IBRFLOW_CLI_BIN) +
+                     " --plugin-dir " + quote(IBRFLOW_TEST_PLUGIN_DIR) + " " + args);
   }
 };
 
@@ -102,9 +102,12 @@ TEST_F(Hardening, Item04_OnlyProvablyOwnTempFoldersAreRemoved) {
   if (dead == 0) ::_exit(0);
   ::waitpid(dead, nullptr, 0);
   const std::string boot = read_text("/proc/sys/kernel/random/boot_id");
-  write("out/.export-" + std::to_string(dead) + "-0-ff/owner.json",
-        json{{"ibrflow_export_temp", 1}, {"pid", dead}, {"host", host()},
-             {"boot_id", boot.substr(0, boot.find('\n'))}, {"start_ticks", 1}}.dump());
+  write("out/.export-" + std::to_string(dead) + "-0-ff/owner.json", json{{"ibrflow_export_temp", 1},
+                                                                         {"pid", dead},
+                                                                         {"host", host()},
+                                                                         {"boot_id", boot.substr(0, boot.find('\n'))},
+                                                                         {"start_ticks", 1}}
+                                                                        .dump());
   write("out/.export-" + std::to_string(dead) + "-0-ff/data/x", "half-copied");
   const Result r = cli_bounded("run g.json --cache cache --out out");
   EXPECT_EQ(r.code, 0) << r.err;
@@ -175,15 +178,14 @@ TEST_F(Hardening, Item11_SceneWithoutPointsFailsNamingWhy) {
     const std::string name = "images/" + std::to_string(i) + ".png";
     fs::create_directories(dir() / "nerf/images");
     ASSERT_TRUE(cv::imwrite((dir() / "nerf" / name).string(), img));
-    frames.push_back({{"file_path", name},
-                      {"transform_matrix", {{1, 0, 0, 0.1 * i}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}});
+    frames.push_back(
+        {{"file_path", name}, {"transform_matrix", {{1, 0, 0, 0.1 * i}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}});
   }
   write("nerf/transforms.json", json{{"camera_angle_x", 1.0}, {"frames", frames}}.dump());
-  const Result r = cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE timeout 120 " +
-                             quote(IBRFLOW_CLI_BIN) + " run " +
-                             quote(fs::path(IBRFLOW_SOURCE_DIR) / "graphs/benchmark_photos.json") +
-                             " --cache cache --out out --to samples --set scene=" + quote(dir() / "nerf") +
-                             " --set superpixels=20");
+  const Result r =
+      cli_shell("env -u IBRFLOW_PLUGIN_PATH -u IBRFLOW_CACHE timeout 120 " + quote(IBRFLOW_CLI_BIN) + " run " +
+                quote(fs::path(IBRFLOW_SOURCE_DIR) / "graphs/benchmark_photos.json") +
+                " --cache cache --out out --to samples --set scene=" + quote(dir() / "nerf") + " --set superpixels=20");
   EXPECT_EQ(r.code, 3) << r.err;
   EXPECT_THAT(r.err, HasSubstr("input 'scene' has no 3D points"));
 }

@@ -101,8 +101,8 @@ TEST_F(Inspect, GarbagePluginShowsLoadErrorWithReason) {
 TEST_F(Inspect, DescribeShowsTypeInFull) {
   const Result r = cli("describe test.add");
   ASSERT_EQ(r.code, 0) << r.err;
-  for (const char* s : {"test.add (v2)", "a + b + bias.", "plugin: testnodes", "first term",
-                        "optional", "bias", "range [-1e+06, 1e+06]", "added to the sum"})
+  for (const char* s : {"test.add (v2)", "a + b + bias.", "plugin: testnodes", "first term", "optional", "bias",
+                        "range [-1e+06, 1e+06]", "added to the sum"})
     EXPECT_THAT(r.out, HasSubstr(s));
   const Result j = cli("describe test.wait --json");
   ASSERT_EQ(j.code, 0) << j.err;

@@ -18,8 +18,7 @@ using Clock = std::chrono::steady_clock;
 class Interrupt : public CliTest {
  protected:
   void write_lease(long pid, const std::string& host, double age_s) const {
-    const double now =
-        std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    const double now = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     fs::create_directories(cache());
     write("cache/lease.json", json{{"pid", pid}, {"host", host}, {"heartbeat", now - age_s}}.dump() + "\n");
   }

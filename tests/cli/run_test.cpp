@@ -112,8 +112,7 @@ TEST_F(Run, ExportsOutputsAndReports) {
   fs::remove(out / "e/out/value.json");
   run_json("g.json", "--set c.value=10");
   EXPECT_EQ(json::parse(read_text(out / "e/out/value.json")).at("value"), 13.5);
-  for (const auto& e : fs::directory_iterator(out))
-    EXPECT_NE(e.path().filename().string().front(), '.') << e.path();
+  for (const auto& e : fs::directory_iterator(out)) EXPECT_NE(e.path().filename().string().front(), '.') << e.path();
 
   run_json("g.json", "--out elsewhere");
   EXPECT_TRUE(fs::exists(dir() / "elsewhere/e/out/manifest.json"));

@@ -80,8 +80,8 @@ TEST_F(CliTest, BenchmarkGraphReportsEveryMethodAndHeldOutView) {
       EXPECT_TRUE(v.at(k).is_number()) << m << "." << k;
     EXPECT_EQ(v.at("frames").size(), 2u) << m;
   }
-  for (const char* t : {"ibr.segment.slic", "ibr.depth.samples", "ibr.depth.synthesis", "ibr.geometry.planes",
-                        "ibr.select.bayes"})
+  for (const char* t :
+       {"ibr.segment.slic", "ibr.depth.samples", "ibr.depth.synthesis", "ibr.geometry.planes", "ibr.select.bayes"})
     EXPECT_GT(j.at("preprocess").at(t).at("seconds_per_view").get<double>(), 0.0) << t;
   EXPECT_GT(j.at("peak_rss_mb").get<double>(), 0.0);
   EXPECT_TRUE(j.at("speedup").contains("selective_over_swarp"));

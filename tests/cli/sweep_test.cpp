@@ -42,9 +42,7 @@ class Sweep : public CliTest {
     CliTest::SetUp();
     write("g.json", five_with_bias_sweep().dump(2));
   }
-  Result sweep(const std::string& args) const {
-    return cli("sweep g.json --cache " + quote(cache()) + " " + args);
-  }
+  Result sweep(const std::string& args) const { return cli("sweep g.json --cache " + quote(cache()) + " " + args); }
 };
 
 TEST_F(Sweep, TwoByThreeRunsSixConfigurationsAgainstOneCache) {

@@ -70,14 +70,19 @@ inline void add_chain(Graph& g, const std::string& scene, const std::string& nov
   g.nodes.push_back(node("syn", "ibr.depth.synthesis"));
   g.nodes.push_back(node("planes", "ibr.geometry.planes"));
   g.nodes.push_back(node("bayes", "ibr.select.bayes"));
-  std::vector<std::string> links = {
-      scene + " -> slic.scene",          scene + " -> samples.scene",
-      "slic.superpixels -> samples.superpixels", scene + " -> syn.scene",
-      "slic.superpixels -> syn.superpixels",     "samples.depth_samples -> syn.depth_samples",
-      scene + " -> planes.scene",        "slic.superpixels -> planes.superpixels",
-      "syn.depth_samples -> planes.depth_samples", scene + " -> bayes.scene",
-      "slic.superpixels -> bayes.superpixels",   "syn.depth_samples -> bayes.depth_samples",
-      "planes.planes -> bayes.planes"};
+  std::vector<std::string> links = {scene + " -> slic.scene",
+                                    scene + " -> samples.scene",
+                                    "slic.superpixels -> samples.superpixels",
+                                    scene + " -> syn.scene",
+                                    "slic.superpixels -> syn.superpixels",
+                                    "samples.depth_samples -> syn.depth_samples",
+                                    scene + " -> planes.scene",
+                                    "slic.superpixels -> planes.superpixels",
+                                    "syn.depth_samples -> planes.depth_samples",
+                                    scene + " -> bayes.scene",
+                                    "slic.superpixels -> bayes.superpixels",
+                                    "syn.depth_samples -> bayes.depth_samples",
+                                    "planes.planes -> bayes.planes"};
   for (const std::string& m : kRenderers) {
     g.nodes.push_back(node(m, "ibr.render." + m, {{"timing_frames", 0}, {"warmup", 0}}));
     g.nodes.push_back(node("metrics_" + m, "ibr.eval.metrics"));

@@ -43,8 +43,8 @@ struct WorldSpec {
   bool novel_faces_away = false;  // novel cameras turned 180 deg about +Y
   std::vector<Plane> planes = {wall(3)};
   Points points = Points::Spread;
-  int point_step = 3;  // px between point samples in view 0
-  bool flat = false;   // every surface one colour
+  int point_step = 3;                                // px between point samples in view 0
+  bool flat = false;                                 // every surface one colour
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // added to every world coordinate
 };
 
@@ -65,8 +65,8 @@ inline cv::Vec3b texture(const Eigen::Vector3d& X, bool flat) {
   if (flat) return {90, 140, 200};
   const double k = 2 * std::numbers::pi;
   auto ch = [&](double a, double b, double c) {
-    const double v = 128 + 55 * std::sin(k * (X.x() / a + X.z() / (1.7 * a))) +
-                     45 * std::sin(k * (X.y() / b + 0.3 * X.x() / b) + c);
+    const double v =
+        128 + 55 * std::sin(k * (X.x() / a + X.z() / (1.7 * a))) + 45 * std::sin(k * (X.y() / b + 0.3 * X.x() / b) + c);
     return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
   };
   return {ch(0.23, 0.19, 0.5), ch(0.31, 0.17, 1.7), ch(0.19, 0.29, 2.9)};

@@ -50,8 +50,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     const std::string once = ibrflow::serialize_graph(g);
     ibrflow::Graph again = ibrflow::parse_graph(once, "again.json");
     if (ibrflow::serialize_graph(again) != once) __builtin_trap();
-    for (const auto& n : g.nodes)
-      (void)ibrflow::resolve_params(g, n, *registry().find(n.type));
+    for (const auto& n : g.nodes) (void)ibrflow::resolve_params(g, n, *registry().find(n.type));
   }
   return 0;
 }

@@ -43,8 +43,7 @@ int check(const fs::path& plugin, const fs::path& tmp) {
   Graph g;
   g.id = "example";
   g.base_dir = tmp;
-  g.nodes = {scale_node("a", {{"value", 3.0}, {"factor", 2.0}}),
-             scale_node("b", {{"factor", 10.0}})};
+  g.nodes = {scale_node("a", {{"value", 3.0}, {"factor", 2.0}}), scale_node("b", {{"factor", 10.0}})};
   g.links = {*parse_link("a.out -> b.in")};
   if (const auto v = validate_graph(g, reg); !v.ok()) return fail("graph invalid: " + v.summary());
 

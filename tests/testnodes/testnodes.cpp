@@ -9,13 +9,9 @@
 namespace ibrflow::testnodes {
 namespace {
 
-double value_of(const Artifact& a) {
-  return json::parse(read_file(a.file("value.json"))).at("value").get<double>();
-}
+double value_of(const Artifact& a) { return json::parse(read_file(a.file("value.json"))).at("value").get<double>(); }
 
-void write_value(NodeContext& ctx, double v) {
-  ctx.output("out").write_json("value.json", json{{"value", v}});
-}
+void write_value(NodeContext& ctx, double v) { ctx.output("out").write_json("value.json", json{{"value", v}}); }
 
 }  // namespace
 
@@ -87,8 +83,7 @@ void register_all(Registry& r) {
             .build());
   const auto wait = [](NodeContext& ctx) {
     ++run_count();
-    const auto end = std::chrono::steady_clock::now() +
-                     std::chrono::duration<double>(ctx.param<double>("seconds"));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(ctx.param<double>("seconds"));
     ctx.output("out").write_text("partial.txt", "half");
     while (std::chrono::steady_clock::now() < end) {
       ctx.check_cancel();

@@ -14,9 +14,8 @@ constexpr std::size_t kMaxSteps = 1000;
 
 bool valid_id(const std::string& id) {
   if (id.empty()) return false;
-  return std::all_of(id.begin(), id.end(), [](char c) {
-    return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-';
-  });
+  return std::all_of(id.begin(), id.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
 }
 
 // "ibr.segment.slic" -> "slic"; ids allow only [A-Za-z0-9_-].
@@ -54,8 +53,7 @@ std::optional<Vec2> get_pos(const Graph& g, const std::string& id) {
 std::set<std::string> errors_of(Graph g, const Registry& reg) {
   std::set<std::string> out;
   for (const auto& d : validate_graph(g, reg).diagnostics)
-    if (d.level == Diagnostic::Level::Error)
-      out.insert((d.node.empty() ? "" : "node '" + d.node + "': ") + d.message);
+    if (d.level == Diagnostic::Level::Error) out.insert((d.node.empty() ? "" : "node '" + d.node + "': ") + d.message);
   return out;
 }
 
@@ -80,8 +78,8 @@ void Document::edit(const std::string& label, F&& fn, bool merge) {
     throw;
   }
   revision_ = next_revision_++;
-  const bool absorb = merge && last_merge_open_ && cursor_ == steps_.size() && !steps_.empty() &&
-                      steps_.back().label == label;
+  const bool absorb =
+      merge && last_merge_open_ && cursor_ == steps_.size() && !steps_.empty() && steps_.back().label == label;
   if (absorb) {
     steps_.back().after = state_;
     steps_.back().after_rev = revision_;
@@ -162,9 +160,7 @@ std::string Document::unique_id(const std::string& base) const {
 
 const NodeType& Document::type_of(const GraphNode& n) const {
   const NodeType* t = reg_.find(n.type);
-  if (!t)
-    throw EditError("node '" + n.id + "' has unknown type '" + n.type + "' (" +
-                    reg_.describe_sources() + ")");
+  if (!t) throw EditError("node '" + n.id + "' has unknown type '" + n.type + "' (" + reg_.describe_sources() + ")");
   return *t;
 }
 
@@ -179,8 +175,7 @@ std::string Document::add_node(const std::string& type, Vec2 pos, const std::str
   if (!t) throw EditError("unknown node type '" + type + "' (" + reg_.describe_sources() + ")");
   if (!id_hint.empty() && !valid_id(id_hint))
     throw EditError("node id '" + id_hint + "' may hold only letters, digits, '_' and '-'");
-  if (!id_hint.empty() && state_.graph.find_node(id_hint))
-    throw EditError("a node '" + id_hint + "' already exists");
+  if (!id_hint.empty() && state_.graph.find_node(id_hint)) throw EditError("a node '" + id_hint + "' already exists");
   const std::string id = id_hint.empty() ? unique_id(id_base_of_type(type)) : id_hint;
   edit("add " + id, [&](Graph& g) {
     GraphNode n;
@@ -197,16 +192,13 @@ std::string Document::add_node(const std::string& type, Vec2 pos, const std::str
 void Document::remove_nodes(const std::set<std::string>& ids) {
   if (ids.empty()) return;
   for (const auto& id : ids) node_or_throw(id);
-  edit(ids.size() == 1 ? "delete " + *ids.begin() : "delete " + std::to_string(ids.size()) + " nodes",
-       [&](Graph& g) {
-         std::erase_if(g.nodes, [&](const GraphNode& n) { return ids.count(n.id) != 0; });
-         std::erase_if(g.links, [&](const Link& l) {
-           return ids.count(l.from.node) != 0 || ids.count(l.to.node) != 0;
-         });
-         std::erase_if(g.exports, [&](const std::string& e) { return ids.count(e) != 0; });
-         for (const auto& id : ids)
-           if (g.ui.is_object()) g.ui.erase(id);
-       });
+  edit(ids.size() == 1 ? "delete " + *ids.begin() : "delete " + std::to_string(ids.size()) + " nodes", [&](Graph& g) {
+    std::erase_if(g.nodes, [&](const GraphNode& n) { return ids.count(n.id) != 0; });
+    std::erase_if(g.links, [&](const Link& l) { return ids.count(l.from.node) != 0 || ids.count(l.to.node) != 0; });
+    std::erase_if(g.exports, [&](const std::string& e) { return ids.count(e) != 0; });
+    for (const auto& id : ids)
+      if (g.ui.is_object()) g.ui.erase(id);
+  });
   for (const auto& id : ids) state_.selection.erase(id);
 }
 
@@ -223,14 +215,15 @@ void Document::move_nodes(const std::set<std::string>& ids, Vec2 delta, bool mer
 void Document::set_positions(const std::map<std::string, Vec2>& pos, bool merge) {
   if (pos.empty()) return;
   for (const auto& [id, p] : pos) node_or_throw(id);
-  edit("move", [&](Graph& g) {
-    for (const auto& [id, p] : pos) set_pos(g, id, p);
-  }, merge);
+  edit(
+      "move",
+      [&](Graph& g) {
+        for (const auto& [id, p] : pos) set_pos(g, id, p);
+      },
+      merge);
 }
 
-std::optional<Vec2> Document::position(const std::string& id) const {
-  return get_pos(state_.graph, id);
-}
+std::optional<Vec2> Document::position(const std::string& id) const { return get_pos(state_.graph, id); }
 
 LinkCheck Document::check_link(const Link& l) const {
   LinkCheck c;
@@ -282,8 +275,7 @@ void Document::disconnect(const Link& l) {
   edit("unlink " + to_string(l), [&](Graph& g) { std::erase(g.links, l); });
 }
 
-void Document::set_param(const std::string& node, const std::string& param, const json& value,
-                         bool merge) {
+void Document::set_param(const std::string& node, const std::string& param, const json& value, bool merge) {
   GraphNode& n = node_or_throw(node);
   const NodeType& t = type_of(n);
   const ParamSpec* s = t.find_param(param);
@@ -295,8 +287,8 @@ void Document::set_param(const std::string& node, const std::string& param, cons
   } else if (auto e = check_param(*s, value)) {
     throw EditError("node '" + node + "': " + *e);
   }
-  edit("set " + node + "." + param,
-       [&](Graph& g) { g.find_node(node)->params[param] = value; }, merge);
+  edit(
+      "set " + node + "." + param, [&](Graph& g) { g.find_node(node)->params[param] = value; }, merge);
 }
 
 void Document::reset_param(const std::string& node, const std::string& param) {
@@ -305,8 +297,7 @@ void Document::reset_param(const std::string& node, const std::string& param) {
   edit("reset " + node + "." + param, [&](Graph& g) { g.find_node(node)->params.erase(param); });
 }
 
-void Document::bind_param(const std::string& node, const std::string& param,
-                          const std::string& input) {
+void Document::bind_param(const std::string& node, const std::string& param, const std::string& input) {
   set_param(node, param, json{{"input", input}});
 }
 
@@ -319,17 +310,19 @@ void Document::add_input(const GraphInput& in) {
 
 void Document::set_input_value(const std::string& name, const json& value, bool merge) {
   if (!state_.graph.find_input(name)) throw EditError("no graph input '" + name + "'");
-  edit("set input " + name, [&](Graph& g) {
-    for (auto& in : g.inputs)
-      if (in.name == name) in.default_value = value;
-  }, merge);
+  edit(
+      "set input " + name,
+      [&](Graph& g) {
+        for (auto& in : g.inputs)
+          if (in.name == name) in.default_value = value;
+      },
+      merge);
 }
 
 void Document::remove_input(const std::string& name) {
   if (!state_.graph.find_input(name)) throw EditError("no graph input '" + name + "'");
   for (const auto& n : state_.graph.nodes)
-    if (uses_input(n.params, name))
-      throw EditError("graph input '" + name + "' is used by node '" + n.id + "'");
+    if (uses_input(n.params, name)) throw EditError("graph input '" + name + "' is used by node '" + n.id + "'");
   edit("remove input " + name,
        [&](Graph& g) { std::erase_if(g.inputs, [&](const GraphInput& i) { return i.name == name; }); });
 }
@@ -346,8 +339,10 @@ void Document::set_exported(const std::string& node, bool on) {
   node_or_throw(node);
   if (exported(node) == on) return;  // nothing to undo
   edit((on ? "export " : "unexport ") + node, [&](Graph& g) {
-    if (on) g.exports.push_back(node);
-    else std::erase(g.exports, node);
+    if (on)
+      g.exports.push_back(node);
+    else
+      std::erase(g.exports, node);
   });
 }
 
@@ -388,9 +383,8 @@ std::vector<std::string> Document::paste(const std::string& clip, Vec2 offset) {
   edit("paste " + std::to_string(src.nodes.size()) + " nodes", [&](Graph& g) {
     for (auto n : src.nodes) {
       const Vec2 p = get_pos(src, n.id).value_or(Vec2{});
-      const json u = src.ui.is_object() && src.ui.contains(n.id) && src.ui[n.id].is_object()
-                         ? src.ui[n.id]
-                         : json::object();
+      const json u =
+          src.ui.is_object() && src.ui.contains(n.id) && src.ui[n.id].is_object() ? src.ui[n.id] : json::object();
       n.id = rename.at(n.id);
       g.ui[n.id] = u;
       set_pos(g, n.id, {p.x + offset.x, p.y + offset.y});

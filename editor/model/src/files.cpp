@@ -23,8 +23,7 @@ fs::path normal(const fs::path& p) {
 }  // namespace
 
 fs::path config_dir() {
-  if (auto x = env("XDG_CONFIG_HOME"); !x.empty() && fs::path(x).is_absolute())
-    return fs::path(x) / "ibrflow";
+  if (auto x = env("XDG_CONFIG_HOME"); !x.empty() && fs::path(x).is_absolute()) return fs::path(x) / "ibrflow";
   if (auto h = env("HOME"); !h.empty()) return fs::path(h) / ".config" / "ibrflow";
   throw std::runtime_error("no config folder: neither XDG_CONFIG_HOME nor HOME is set");
 }

@@ -19,10 +19,17 @@ PreviewImage from_mat(const cv::Mat& m, const std::string& label) {
   if (img.depth() == CV_16U) img.convertTo(img, CV_8U, 1.0 / 257.0);
   cv::Mat rgba;
   switch (img.channels()) {
-    case 1: cv::cvtColor(img, rgba, cv::COLOR_GRAY2RGBA); break;
-    case 3: cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA); break;
-    case 4: cv::cvtColor(img, rgba, cv::COLOR_BGRA2RGBA); break;
-    default: throw std::runtime_error(label + ": " + std::to_string(img.channels()) + " channels");
+    case 1:
+      cv::cvtColor(img, rgba, cv::COLOR_GRAY2RGBA);
+      break;
+    case 3:
+      cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
+      break;
+    case 4:
+      cv::cvtColor(img, rgba, cv::COLOR_BGRA2RGBA);
+      break;
+    default:
+      throw std::runtime_error(label + ": " + std::to_string(img.channels()) + " channels");
   }
   PreviewImage p;
   p.label = label;
@@ -55,8 +62,8 @@ void image_set(const Artifact& a, PreviewData& p, std::size_t max) {
   const json j = read_json(a.file("images.json"));
   const json& files = j.at("files");
   for (std::size_t i = 0; i < files.size() && p.images.size() < max; ++i) {
-    const std::string name = j.contains("names") && i < j["names"].size() ? j["names"][i].get<std::string>()
-                                                                          : files[i].get<std::string>();
+    const std::string name =
+        j.contains("names") && i < j["names"].size() ? j["names"][i].get<std::string>() : files[i].get<std::string>();
     p.images.push_back(read_png(a.file(files[i].get<std::string>()), name));
   }
 }
@@ -83,7 +90,8 @@ void superpixels(const Artifact& a, PreviewData& p, std::size_t max) {
     const data::NpyArray l = data::read_npy(a.file(v.at("labels").get<std::string>()));
     if (l.dtype != "<i4" || l.shape.size() != 2)
       throw std::runtime_error(a.dir().string() + ": labels of view '" + name + "' are not int32 [H, W]");
-    p.images.push_back(colour_labels(l.as<std::int32_t>(), static_cast<int>(l.shape[1]), static_cast<int>(l.shape[0]), name));
+    p.images.push_back(
+        colour_labels(l.as<std::int32_t>(), static_cast<int>(l.shape[1]), static_cast<int>(l.shape[0]), name));
   }
 }
 
@@ -143,9 +151,14 @@ PreviewImage colour_labels(const std::int32_t* ids, int width, int height, const
   cv::Mat bgr(height, width, CV_8UC3);
   for (int y = 0; y < height; ++y)
     for (int x = 0; x < width; ++x) {
-      const std::int32_t id = ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)];
-      const bool edge = (x + 1 < width && ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x + 1)] != id) ||
-                        (y + 1 < height && ids[static_cast<std::size_t>(y + 1) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] != id);
+      const std::int32_t id =
+          ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)];
+      const bool edge =
+          (x + 1 < width &&
+           ids[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x + 1)] !=
+               id) ||
+          (y + 1 < height &&
+           ids[static_cast<std::size_t>(y + 1) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] != id);
       // A multiplicative hash spreads neighbouring ids over distinct colours.
       const std::uint32_t h = static_cast<std::uint32_t>(id) * 2654435761u;
       bgr.at<cv::Vec3b>(y, x) = edge ? cv::Vec3b(255, 255, 255)
@@ -161,20 +174,31 @@ PreviewData load_preview(const fs::path& dir, std::size_t max) {
   PreviewData p;
   p.type = std::string(to_string(a.type()));
   switch (a.type()) {
-    case DataType::ImageSet: image_set(a, p, max); break;
+    case DataType::ImageSet:
+      image_set(a, p, max);
+      break;
     case DataType::Renders:
       image_set(a, p, max);
       depth_files(a, p, max);
-      if (a.has_file("renders.json")) p.text += "timing: " + read_json(a.file("renders.json")).value("timing", json()).dump(2) + "\n";
+      if (a.has_file("renders.json"))
+        p.text += "timing: " + read_json(a.file("renders.json")).value("timing", json()).dump(2) + "\n";
       break;
     case DataType::Scene:
       for (const auto& rel : listed(a, ".png", "images/"))
         if (p.images.size() < max) p.images.push_back(read_png(a.file(rel), rel));
       break;
-    case DataType::DepthMaps: depth_files(a, p, max); break;
-    case DataType::Superpixels: superpixels(a, p, max); break;
-    case DataType::Labels: labels(a, p, max); break;
-    default: json_text(a, p); break;
+    case DataType::DepthMaps:
+      depth_files(a, p, max);
+      break;
+    case DataType::Superpixels:
+      superpixels(a, p, max);
+      break;
+    case DataType::Labels:
+      labels(a, p, max);
+      break;
+    default:
+      json_text(a, p);
+      break;
   }
   if (!a.meta().empty()) p.text += "meta: " + a.meta().dump(2) + "\n";
   return p;

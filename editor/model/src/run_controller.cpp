@@ -6,13 +6,20 @@ namespace ibrflow::editor {
 
 std::string_view to_string(ViewState s) {
   switch (s) {
-    case ViewState::Stale: return "stale";
-    case ViewState::Cached: return "cached";
-    case ViewState::Running: return "running";
-    case ViewState::Done: return "done";
-    case ViewState::Failed: return "failed";
-    case ViewState::Skipped: return "skipped";
-    case ViewState::Cancelled: return "cancelled";
+    case ViewState::Stale:
+      return "stale";
+    case ViewState::Cached:
+      return "cached";
+    case ViewState::Running:
+      return "running";
+    case ViewState::Done:
+      return "done";
+    case ViewState::Failed:
+      return "failed";
+    case ViewState::Skipped:
+      return "skipped";
+    case ViewState::Cancelled:
+      return "cancelled";
   }
   return "?";
 }
@@ -21,13 +28,20 @@ namespace {
 
 ViewState view_of(NodeState s) {
   switch (s) {
-    case NodeState::Pending: return ViewState::Stale;
-    case NodeState::Cached: return ViewState::Cached;
-    case NodeState::Running: return ViewState::Running;
-    case NodeState::Done: return ViewState::Done;
-    case NodeState::Failed: return ViewState::Failed;
-    case NodeState::Skipped: return ViewState::Skipped;
-    case NodeState::Cancelled: return ViewState::Cancelled;
+    case NodeState::Pending:
+      return ViewState::Stale;
+    case NodeState::Cached:
+      return ViewState::Cached;
+    case NodeState::Running:
+      return ViewState::Running;
+    case NodeState::Done:
+      return ViewState::Done;
+    case NodeState::Failed:
+      return ViewState::Failed;
+    case NodeState::Skipped:
+      return ViewState::Skipped;
+    case NodeState::Cancelled:
+      return ViewState::Cancelled;
   }
   return ViewState::Stale;
 }
@@ -75,8 +89,7 @@ bool RunController::busy() const {
 
 bool RunController::wait(std::chrono::milliseconds timeout) {
   std::unique_lock lk(mu_);
-  return idle_cv_.wait_for(lk, timeout,
-                           [this] { return !working_ && !pending_run_ && !pending_refresh_; });
+  return idle_cv_.wait_for(lk, timeout, [this] { return !working_ && !pending_run_ && !pending_refresh_; });
 }
 
 void RunController::refresh(const Graph& g) {
@@ -109,13 +122,17 @@ void RunController::worker() {
     // that ran after a run would relabel the run's results stale.
     const bool run = pending_run_ && (!pending_refresh_ || pending_run_->order < pending_refresh_->order);
     Job job = run ? std::move(*pending_run_) : std::move(*pending_refresh_);
-    if (job.run) pending_run_.reset();
-    else pending_refresh_.reset();
+    if (job.run)
+      pending_run_.reset();
+    else
+      pending_refresh_.reset();
     working_ = true;
     lk.unlock();
     try {
-      if (job.run) do_run(job);
-      else do_refresh(job);
+      if (job.run)
+        do_run(job);
+      else
+        do_refresh(job);
     } catch (const std::exception& e) {
       std::lock_guard g(mu_);
       last_error_ = e.what();
@@ -215,8 +232,7 @@ void RunController::do_refresh(const Job& j) {
       continue;
     }
     if (auto o = old.find(n.id); o != old.end() && o->second.key == k->second &&
-                                 (o->second.state == ViewState::Done ||
-                                  o->second.state == ViewState::Cached ||
+                                 (o->second.state == ViewState::Done || o->second.state == ViewState::Cached ||
                                   o->second.state == ViewState::Failed)) {
       fresh[n.id] = o->second;
       continue;

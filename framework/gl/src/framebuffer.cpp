@@ -15,12 +15,18 @@ struct FormatInfo {
 
 FormatInfo format_info(PixelFormat f) {
   switch (f) {
-    case PixelFormat::RGBA8: return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 4, 4};
-    case PixelFormat::R32F: return {GL_R32F, GL_RED, GL_FLOAT, 1, 4};
-    case PixelFormat::RG32F: return {GL_RG32F, GL_RG, GL_FLOAT, 2, 8};
-    case PixelFormat::RGBA32F: return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16};
-    case PixelFormat::R8UI: return {GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, 1, 1};
-    case PixelFormat::R32UI: return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1, 4};
+    case PixelFormat::RGBA8:
+      return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 4, 4};
+    case PixelFormat::R32F:
+      return {GL_R32F, GL_RED, GL_FLOAT, 1, 4};
+    case PixelFormat::RG32F:
+      return {GL_RG32F, GL_RG, GL_FLOAT, 2, 8};
+    case PixelFormat::RGBA32F:
+      return {GL_RGBA32F, GL_RGBA, GL_FLOAT, 4, 16};
+    case PixelFormat::R8UI:
+      return {GL_R8UI, GL_RED_INTEGER, GL_UNSIGNED_BYTE, 1, 1};
+    case PixelFormat::R32UI:
+      return {GL_R32UI, GL_RED_INTEGER, GL_UNSIGNED_INT, 1, 4};
   }
   return {GL_RGBA8, GL_RGBA, GL_UNSIGNED_BYTE, 4, 4};
 }
@@ -29,13 +35,18 @@ bool is_integer(PixelFormat f) { return f == PixelFormat::R8UI || f == PixelForm
 
 std::string status_name(GLenum s) {
   switch (s) {
-    case GL_FRAMEBUFFER_UNDEFINED: return "GL_FRAMEBUFFER_UNDEFINED";
-    case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT: return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
+    case GL_FRAMEBUFFER_UNDEFINED:
+      return "GL_FRAMEBUFFER_UNDEFINED";
+    case GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT:
+      return "GL_FRAMEBUFFER_INCOMPLETE_ATTACHMENT";
     case GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT:
       return "GL_FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT";
-    case GL_FRAMEBUFFER_UNSUPPORTED: return "GL_FRAMEBUFFER_UNSUPPORTED";
-    case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE: return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
-    default: return "status 0x" + std::to_string(s);
+    case GL_FRAMEBUFFER_UNSUPPORTED:
+      return "GL_FRAMEBUFFER_UNSUPPORTED";
+    case GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE:
+      return "GL_FRAMEBUFFER_INCOMPLETE_MULTISAMPLE";
+    default:
+      return "status 0x" + std::to_string(s);
   }
 }
 
@@ -60,11 +71,11 @@ Framebuffer::Framebuffer(int width, int height, std::vector<PixelFormat> colour,
   glGetIntegerv(GL_MAX_RENDERBUFFER_SIZE, &max_size);
   glGetIntegerv(GL_MAX_DRAW_BUFFERS, &max_draw);
   if (width < 1 || height < 1 || width > max_size || height > max_size)
-    throw GlError("framebuffer of " + std::to_string(width) + "x" + std::to_string(height) +
-                  " px is outside 1.." + std::to_string(max_size) + " (GL_MAX_RENDERBUFFER_SIZE)");
+    throw GlError("framebuffer of " + std::to_string(width) + "x" + std::to_string(height) + " px is outside 1.." +
+                  std::to_string(max_size) + " (GL_MAX_RENDERBUFFER_SIZE)");
   if (static_cast<GLint>(formats_.size()) > max_draw)
-    throw GlError("framebuffer with " + std::to_string(formats_.size()) +
-                  " colour attachments; this GL allows " + std::to_string(max_draw));
+    throw GlError("framebuffer with " + std::to_string(formats_.size()) + " colour attachments; this GL allows " +
+                  std::to_string(max_draw));
   GLuint id = 0;
   glCreateFramebuffers(1, &id);
   fbo_ = Object(ObjectKind::Framebuffer, id);
@@ -101,9 +112,7 @@ void Framebuffer::clear(int i, const std::array<std::uint32_t, 4>& v) const {
   glClearNamedFramebufferuiv(fbo_.id(), GL_COLOR, i, u.data());
 }
 
-void Framebuffer::clear_depth(float v) const {
-  glClearNamedFramebufferfv(fbo_.id(), GL_DEPTH, 0, &v);
-}
+void Framebuffer::clear_depth(float v) const { glClearNamedFramebufferfv(fbo_.id(), GL_DEPTH, 0, &v); }
 
 PixelBuffer Framebuffer::read(int i, bool flip_rows) const {
   if (i < 0 || i >= static_cast<int>(formats_.size()))
@@ -122,8 +131,7 @@ PixelBuffer Framebuffer::read(int i, bool flip_rows) const {
   // Integer formats have no clamping or conversion to ask for; float ones
   // must come back unclamped.
   if (!is_integer(f)) glClampColor(GL_CLAMP_READ_COLOR, GL_FALSE);
-  glReadnPixels(0, 0, width_, height_, fi.format, fi.type, static_cast<GLsizei>(out.bytes.size()),
-                out.bytes.data());
+  glReadnPixels(0, 0, width_, height_, fi.format, fi.type, static_cast<GLsizei>(out.bytes.size()), out.bytes.data());
   check("reading back a framebuffer attachment");
   if (flip_rows) {
     std::vector<std::uint8_t> tmp(row);

@@ -7,10 +7,14 @@ namespace {
 
 GLenum gl_stage(Stage s) {
   switch (s) {
-    case Stage::Vertex: return GL_VERTEX_SHADER;
-    case Stage::Geometry: return GL_GEOMETRY_SHADER;
-    case Stage::Fragment: return GL_FRAGMENT_SHADER;
-    case Stage::Compute: return GL_COMPUTE_SHADER;
+    case Stage::Vertex:
+      return GL_VERTEX_SHADER;
+    case Stage::Geometry:
+      return GL_GEOMETRY_SHADER;
+    case Stage::Fragment:
+      return GL_FRAGMENT_SHADER;
+    case Stage::Compute:
+      return GL_COMPUTE_SHADER;
   }
   return GL_VERTEX_SHADER;
 }
@@ -32,16 +36,19 @@ std::string program_log(GLuint id) { return info_log(id, glGetProgramiv, glGetPr
 
 std::string_view to_string(Stage s) {
   switch (s) {
-    case Stage::Vertex: return "vertex";
-    case Stage::Geometry: return "geometry";
-    case Stage::Fragment: return "fragment";
-    case Stage::Compute: return "compute";
+    case Stage::Vertex:
+      return "vertex";
+    case Stage::Geometry:
+      return "geometry";
+    case Stage::Fragment:
+      return "fragment";
+    case Stage::Compute:
+      return "compute";
   }
   return "?";
 }
 
-Program::Program(std::string name,
-                 std::initializer_list<std::pair<Stage, std::string_view>> sources)
+Program::Program(std::string name, std::initializer_list<std::pair<Stage, std::string_view>> sources)
     : name_(std::move(name)) {
   const std::string where = "program '" + name_ + "'";
   std::vector<Object> shaders;
@@ -55,8 +62,7 @@ Program::Program(std::string name,
     GLint ok = 0;
     glGetShaderiv(sh.id(), GL_COMPILE_STATUS, &ok);
     if (!ok)
-      throw GlError(where + ": " + std::string(to_string(stage)) + " shader does not compile:\n" +
-                    shader_log(sh.id()));
+      throw GlError(where + ": " + std::string(to_string(stage)) + " shader does not compile:\n" + shader_log(sh.id()));
     shaders.push_back(std::move(sh));
   }
   program_ = Object(ObjectKind::Program, glCreateProgram());
@@ -71,25 +77,16 @@ Program::Program(std::string name,
 
 GLint Program::location(const std::string& u) const {
   auto it = locations_.find(u);
-  if (it == locations_.end())
-    it = locations_.emplace(u, glGetUniformLocation(program_.id(), u.c_str())).first;
+  if (it == locations_.end()) it = locations_.emplace(u, glGetUniformLocation(program_.id(), u.c_str())).first;
   return it->second;
 }
 
 void Program::set(const std::string& u, int v) const { glProgramUniform1i(id(), location(u), v); }
-void Program::set(const std::string& u, unsigned v) const {
-  glProgramUniform1ui(id(), location(u), v);
-}
+void Program::set(const std::string& u, unsigned v) const { glProgramUniform1ui(id(), location(u), v); }
 void Program::set(const std::string& u, float v) const { glProgramUniform1f(id(), location(u), v); }
-void Program::set_vec2(const std::string& u, const float* v) const {
-  glProgramUniform2fv(id(), location(u), 1, v);
-}
-void Program::set_vec3(const std::string& u, const float* v) const {
-  glProgramUniform3fv(id(), location(u), 1, v);
-}
-void Program::set_vec4(const std::string& u, const float* v) const {
-  glProgramUniform4fv(id(), location(u), 1, v);
-}
+void Program::set_vec2(const std::string& u, const float* v) const { glProgramUniform2fv(id(), location(u), 1, v); }
+void Program::set_vec3(const std::string& u, const float* v) const { glProgramUniform3fv(id(), location(u), 1, v); }
+void Program::set_vec4(const std::string& u, const float* v) const { glProgramUniform4fv(id(), location(u), 1, v); }
 void Program::set_mat3(const std::string& u, const float* m) const {
   glProgramUniformMatrix3fv(id(), location(u), 1, GL_FALSE, m);
 }

@@ -35,9 +35,7 @@ class Artifact {
   // Absolute path of a listed file; throws if the manifest does not list it.
   fs::path file(const std::string& rel) const;
   bool has_file(const std::string& rel) const { return files_.count(rel) != 0; }
-  const std::map<std::string, std::pair<std::uintmax_t, std::string>>& files() const {
-    return files_;
-  }
+  const std::map<std::string, std::pair<std::uintmax_t, std::string>>& files() const { return files_; }
   // Digest of the manifest: identifies the content.
   const std::string& digest() const { return digest_; }
 

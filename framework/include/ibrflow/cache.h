@@ -37,8 +37,7 @@ class Cache {
   // The entry's outputs when it is complete and every file verifies; a
   // corrupt or partial entry is moved aside (so it is recomputed) and the
   // reason returned through `why`.
-  std::optional<std::map<std::string, Artifact>> lookup(const std::string& type,
-                                                        const std::string& key,
+  std::optional<std::map<std::string, Artifact>> lookup(const std::string& type, const std::string& key,
                                                         std::string* why = nullptr) const;
 
   // A fresh staging folder for computing an entry.
@@ -47,9 +46,8 @@ class Cache {
   // of the same key exists (another run committed it meanwhile), keeps that
   // one, unless `replace` (a forced recompute: the user distrusts the old
   // one), which moves it aside first. Returns the outputs.
-  std::map<std::string, Artifact> commit(const fs::path& staging, const std::string& type,
-                                         const std::string& key, const json& entry_info,
-                                         bool replace = false) const;
+  std::map<std::string, Artifact> commit(const fs::path& staging, const std::string& type, const std::string& key,
+                                         const json& entry_info, bool replace = false) const;
   // Removes leftover staging folders of dead runs.
   void clean_staging() const;
 

@@ -36,7 +36,7 @@ struct RunOptions {
   std::set<std::string> force;       // recompute these even if cached
   int jobs = 0;                      // 0 = all cores
   bool force_unlock = false;
-  CancelToken* cancel = nullptr;     // optional external token (Ctrl-C)
+  CancelToken* cancel = nullptr;  // optional external token (Ctrl-C)
 };
 
 struct RunEvent {

@@ -25,12 +25,10 @@ std::string file_type_name(const std::filesystem::path& p);
 // "does not exist", "is a FIFO, not a regular file", "is 5.0 GiB, more than
 // the 4.0 GiB this reads", "is a symbolic link loop", "permission denied".
 // Never opens the file, so it never blocks.
-std::string regular_file_problem(const std::filesystem::path& file,
-                                 std::uintmax_t max_bytes = kMaxReadBytes);
+std::string regular_file_problem(const std::filesystem::path& file, std::uintmax_t max_bytes = kMaxReadBytes);
 // Throws std::runtime_error "cannot read '<file>': <problem>" unless
 // regular_file_problem() is empty.
-void require_regular_file(const std::filesystem::path& file,
-                          std::uintmax_t max_bytes = kMaxReadBytes);
+void require_regular_file(const std::filesystem::path& file, std::uintmax_t max_bytes = kMaxReadBytes);
 
 // A read-only descriptor on a regular file. Opened O_NONBLOCK and checked
 // with fstat before anything is read, so a FIFO or device swapped in after a
@@ -61,8 +59,7 @@ class RegularFile {
 // verifies checksums anyway. A symbolic link is written through (its target
 // is replaced, the link stays); a target that exists and is not a regular
 // file (a device, FIFO, folder) is refused, never replaced.
-void write_file_atomic(const std::filesystem::path& file, const std::string& data,
-                       bool sync = true);
+void write_file_atomic(const std::filesystem::path& file, const std::string& data, bool sync = true);
 // Whole regular file as a string, at most `max_bytes`; throws
 // std::runtime_error naming the file and the problem.
 std::string read_file(const std::filesystem::path& file, std::uintmax_t max_bytes = kMaxReadBytes);

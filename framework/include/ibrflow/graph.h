@@ -75,7 +75,7 @@ struct Graph {
   // results a user wants to see, like Meshroom's Publish).
   std::vector<std::string> exports;
   std::vector<GraphSweep> sweeps;  // file order
-  json ui = json::object();      // layout, opaque to the runtime
+  json ui = json::object();        // layout, opaque to the runtime
   std::filesystem::path base_dir;  // folder relative paths resolve against
 
   GraphNode* find_node(const std::string& id);

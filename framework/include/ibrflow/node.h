@@ -14,7 +14,9 @@
 #include <string>
 #include <vector>
 
-namespace spdlog { class logger; }
+namespace spdlog {
+class logger;
+}
 
 namespace ibrflow {
 
@@ -64,7 +66,10 @@ class NodeContext {
 
   // Parameter values, already checked against their specs (defaults filled in).
   virtual const json& params() const = 0;
-  template <class T> T param(const std::string& name) const { return params().at(name).get<T>(); }
+  template <class T>
+  T param(const std::string& name) const {
+    return params().at(name).get<T>();
+  }
   // A path param resolved against the graph file's folder.
   virtual fs::path path_param(const std::string& name) const = 0;
   // A path as path params resolve it: relative to the graph file's folder.
@@ -91,8 +96,8 @@ using RunFn = std::function<void(NodeContext&)>;
 using UpgradeFn = std::function<void(json& params, int from_version)>;
 
 struct NodeType {
-  std::string id;  // stable, dotted: "ibr.segment.slic"
-  int version = 1; // bump when results change: it is part of the cache key
+  std::string id;   // stable, dotted: "ibr.segment.slic"
+  int version = 1;  // bump when results change: it is part of the cache key
   std::string label;
   std::string category;
   std::string doc;
@@ -125,16 +130,14 @@ class NodeTypeBuilder {
   NodeTypeBuilder& input(std::string name, DataType t, std::string doc, bool required = true);
   NodeTypeBuilder& multi_input(std::string name, DataType t, std::string doc, bool required = true);
   NodeTypeBuilder& output(std::string name, DataType t, std::string doc);
-  NodeTypeBuilder& param_int(std::string name, long long def, std::optional<double> min,
-                             std::optional<double> max, std::string unit, std::string doc);
-  NodeTypeBuilder& param_float(std::string name, double def, std::optional<double> min,
-                               std::optional<double> max, std::string unit, std::string doc);
+  NodeTypeBuilder& param_int(std::string name, long long def, std::optional<double> min, std::optional<double> max,
+                             std::string unit, std::string doc);
+  NodeTypeBuilder& param_float(std::string name, double def, std::optional<double> min, std::optional<double> max,
+                               std::string unit, std::string doc);
   NodeTypeBuilder& param_bool(std::string name, bool def, std::string doc);
-  NodeTypeBuilder& param_enum(std::string name, std::string def, std::vector<std::string> choices,
-                              std::string doc);
+  NodeTypeBuilder& param_enum(std::string name, std::string def, std::vector<std::string> choices, std::string doc);
   NodeTypeBuilder& param_string(std::string name, std::string def, std::string doc);
-  NodeTypeBuilder& param_path(std::string name, std::string def, std::string doc,
-                              bool is_input = true);
+  NodeTypeBuilder& param_path(std::string name, std::string def, std::string doc, bool is_input = true);
   NodeTypeBuilder& param_vec(std::string name, std::vector<double> def, std::optional<double> min,
                              std::optional<double> max, std::string unit, std::string doc);
   // ';'-separated input files; each file's content is part of the cache key.
@@ -144,14 +147,14 @@ class NodeTypeBuilder {
   // A param declared elsewhere (a ParamTable binding it to an options struct).
   NodeTypeBuilder& param(ParamSpec s);
   // Every param of a table (ibrflow/param_table.h), in its order.
-  template <class Table> NodeTypeBuilder& params(const Table& table) {
+  template <class Table>
+  NodeTypeBuilder& params(const Table& table) {
     for (const ParamSpec& s : table.specs()) param(s);
     return *this;
   }
   // The last (path or path-list) param's files name other files (materials,
   // textures) that `f` lists; their content is part of the cache key.
-  NodeTypeBuilder& references(
-      std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f);
+  NodeTypeBuilder& references(std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f);
   NodeTypeBuilder& upgrade(UpgradeFn f);
   NodeTypeBuilder& exclusive();
   NodeTypeBuilder& view(ViewFactory f);

@@ -30,36 +30,42 @@
 
 namespace ibrflow {
 
-template <class O> class ParamTable {
-  template <class F> using field_type = std::remove_cvref_t<std::invoke_result_t<F, O&>>;
+template <class O>
+class ParamTable {
+  template <class F>
+  using field_type = std::remove_cvref_t<std::invoke_result_t<F, O&>>;
 
  public:
   // int, unsigned, 64-bit (seeds) or floating-point fields.
   template <class F>
-  ParamTable& number(std::string name, F field, std::optional<double> min, std::optional<double> max,
-                     std::string unit, std::string doc) {
+  ParamTable& number(std::string name, F field, std::optional<double> min, std::optional<double> max, std::string unit,
+                     std::string doc) {
     using T = field_type<F>;
     static_assert(std::is_arithmetic_v<T> && !std::is_same_v<T, bool>, "number() takes a numeric field");
-    ParamSpec s = spec(std::move(name), std::is_integral_v<T> ? ParamKind::Int : ParamKind::Float,
-                       std::move(doc));
+    ParamSpec s = spec(std::move(name), std::is_integral_v<T> ? ParamKind::Int : ParamKind::Float, std::move(doc));
     s.min = min, s.max = max, s.unit = std::move(unit);
     s.default_value = json(std::invoke(field, defaults()));
-    add(std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<T>(); },
+    add(
+        std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<T>(); },
         [field](const O& o) { return json(std::invoke(field, const_cast<O&>(o))); });
     return *this;
   }
-  template <class F> ParamTable& flag(std::string name, F field, std::string doc) {
+  template <class F>
+  ParamTable& flag(std::string name, F field, std::string doc) {
     static_assert(std::is_same_v<field_type<F>, bool>, "flag() takes a bool field");
     ParamSpec s = spec(std::move(name), ParamKind::Bool, std::move(doc));
     s.default_value = std::invoke(field, defaults());
-    add(std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<bool>(); },
+    add(
+        std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<bool>(); },
         [field](const O& o) { return json(std::invoke(field, const_cast<O&>(o))); });
     return *this;
   }
-  template <class F> ParamTable& text(std::string name, F field, std::string doc) {
+  template <class F>
+  ParamTable& text(std::string name, F field, std::string doc) {
     ParamSpec s = spec(std::move(name), ParamKind::String, std::move(doc));
     s.default_value = std::invoke(field, defaults());
-    add(std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<std::string>(); },
+    add(
+        std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = v.get<std::string>(); },
         [field](const O& o) { return json(std::invoke(field, const_cast<O&>(o))); });
     return *this;
   }
@@ -76,7 +82,8 @@ template <class O> class ParamTable {
     }
     if (s.default_value.is_null())
       throw std::logic_error("param '" + s.name + "': the struct's default is none of its choices");
-    add(std::move(s),
+    add(
+        std::move(s),
         [field, words, n = s.name](O& o, const json& v) {
           for (const auto& [w, x] : words)
             if (v.is_string() && w == v.template get<std::string>()) {
@@ -94,11 +101,21 @@ template <class O> class ParamTable {
   }
 
   // Presentation of the param added last (see ParamSpec).
-  ParamTable& label(std::string l) { return last([&](ParamSpec& s) { s.label = std::move(l); }); }
-  ParamTable& step(double v) { return last([&](ParamSpec& s) { s.step = v; }); }
-  ParamTable& group(std::string g) { return last([&](ParamSpec& s) { s.group = std::move(g); }); }
-  ParamTable& advanced() { return last([](ParamSpec& s) { s.advanced = true; }); }
-  ParamTable& no_invalidate() { return last([](ParamSpec& s) { s.invalidates = false; }); }
+  ParamTable& label(std::string l) {
+    return last([&](ParamSpec& s) { s.label = std::move(l); });
+  }
+  ParamTable& step(double v) {
+    return last([&](ParamSpec& s) { s.step = v; });
+  }
+  ParamTable& group(std::string g) {
+    return last([&](ParamSpec& s) { s.group = std::move(g); });
+  }
+  ParamTable& advanced() {
+    return last([](ParamSpec& s) { s.advanced = true; });
+  }
+  ParamTable& no_invalidate() {
+    return last([](ParamSpec& s) { s.invalidates = false; });
+  }
   ParamTable& enabled_if(std::string param, std::vector<json> values) {
     return last([&](ParamSpec& s) {
       s.enabled_if_param = std::move(param);
@@ -138,7 +155,8 @@ template <class O> class ParamTable {
     read_.push_back(std::move(r));
     write_.push_back(std::move(w));
   }
-  template <class Edit> ParamTable& last(Edit e) {
+  template <class Edit>
+  ParamTable& last(Edit e) {
     if (specs_.empty()) throw std::logic_error("ParamTable: no param to describe yet");
     e(specs_.back());
     return *this;

@@ -26,21 +26,20 @@ typedef const IbrflowPluginInfo* (*IbrflowPluginEntry)();
 
 #define IBRFLOW_PLUGIN_ENTRY_NAME "ibrflow_plugin"
 
-#define IBRFLOW_PLUGIN(NAME)                                                           \
-  static void ibrflow_register_types_(ibrflow::Registry& registry);                   \
-  static const char* ibrflow_register_c_(ibrflow::Registry* r) {                      \
-    static thread_local std::string err;                                              \
-    try {                                                                             \
-      ibrflow_register_types_(*r);                                                    \
-      return nullptr;                                                                 \
-    } catch (const std::exception& e) {                                               \
-      err = e.what();                                                                 \
-      return err.c_str();                                                             \
-    }                                                                                 \
-  }                                                                                   \
-  extern "C" __attribute__((visibility("default"))) const IbrflowPluginInfo*         \
-  ibrflow_plugin() {                                                                  \
-    static const IbrflowPluginInfo info{IBRFLOW_PLUGIN_ABI, NAME, &ibrflow_register_c_}; \
-    return &info;                                                                     \
-  }                                                                                   \
+#define IBRFLOW_PLUGIN(NAME)                                                                    \
+  static void ibrflow_register_types_(ibrflow::Registry& registry);                             \
+  static const char* ibrflow_register_c_(ibrflow::Registry* r) {                                \
+    static thread_local std::string err;                                                        \
+    try {                                                                                       \
+      ibrflow_register_types_(*r);                                                              \
+      return nullptr;                                                                           \
+    } catch (const std::exception& e) {                                                         \
+      err = e.what();                                                                           \
+      return err.c_str();                                                                       \
+    }                                                                                           \
+  }                                                                                             \
+  extern "C" __attribute__((visibility("default"))) const IbrflowPluginInfo* ibrflow_plugin() { \
+    static const IbrflowPluginInfo info{IBRFLOW_PLUGIN_ABI, NAME, &ibrflow_register_c_};        \
+    return &info;                                                                               \
+  }                                                                                             \
   static void ibrflow_register_types_(ibrflow::Registry& registry)

@@ -31,8 +31,7 @@ std::vector<SweepConfig> sweep_configurations(const std::vector<GraphSweep>& swe
 
 // Sets every swept param or input of `g` to the configuration's value; throws
 // std::invalid_argument naming the sweep, its target and the value.
-void apply_configuration(Graph& g, const Registry& reg, const std::vector<GraphSweep>& sweeps,
-                         const SweepConfig& c);
+void apply_configuration(Graph& g, const Registry& reg, const std::vector<GraphSweep>& sweeps, const SweepConfig& c);
 
 // Splits "1,2.5,[1,2],\"a,b\"" at the commas outside brackets, braces and
 // quotes; an empty text has no values.

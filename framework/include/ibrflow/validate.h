@@ -39,13 +39,12 @@ void apply_override(Graph& g, const Registry& reg, const std::string& assignment
 // A value from command-line text, as --set reads it: JSON, else the text; the
 // text itself for string, path and enum targets that the JSON does not make a
 // string. Throws std::invalid_argument naming an unknown node, param or input.
-json param_value_from_text(const Graph& g, const Registry& reg, const std::string& target,
-                           const std::string& text);
+json param_value_from_text(const Graph& g, const Registry& reg, const std::string& target, const std::string& text);
 // What is wrong with setting `target` to `value`: an unknown node, param or
 // input, or a value the param's spec refuses (for a graph input: any param it
 // feeds refuses); nullopt when fine.
-std::optional<std::string> check_param_value(const Graph& g, const Registry& reg,
-                                             const std::string& target, const json& value);
+std::optional<std::string> check_param_value(const Graph& g, const Registry& reg, const std::string& target,
+                                             const json& value);
 // Sets `target` to `value` after check_param_value; throws
 // std::invalid_argument with its message.
 void set_param_value(Graph& g, const Registry& reg, const std::string& target, const json& value);

@@ -36,7 +36,7 @@ struct ViewCamera {
 };
 
 struct ViewMode {
-  std::string name;     // "PLAN"
+  std::string name;  // "PLAN"
   std::string doc;
   bool available = true;
   std::string why_not;  // when not available: what is missing
@@ -46,7 +46,7 @@ struct ViewSwitch {
   std::string name;  // "labels"
   std::string doc;
   bool on = false;
-  char key = 0;      // host shortcut ('L'); 0: none
+  char key = 0;  // host shortcut ('L'); 0: none
 };
 
 // A frame in the host's GL context. Row 0 of the texture is the image's top
@@ -55,8 +55,8 @@ struct ViewFrame {
   unsigned framebuffer = 0;
   unsigned texture = 0;
   int width = 0, height = 0;
-  double ms = 0;        // time render() took
-  std::string status;   // one line for the host's title or status bar
+  double ms = 0;       // time render() took
+  std::string status;  // one line for the host's title or status bar
 };
 
 class NodeView {

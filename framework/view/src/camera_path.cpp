@@ -35,10 +35,9 @@ Vec3 centre_of(const ViewCamera& c) {
   return {C[0], C[1], C[2]};
 }
 
-[[noreturn]] void fail(const std::string& source, std::size_t key, const std::string& field,
-                       const std::string& what) {
-  throw std::invalid_argument(source + ": keyframes[" + std::to_string(key) + "]" +
-                              (field.empty() ? "" : "." + field) + ": " + what);
+[[noreturn]] void fail(const std::string& source, std::size_t key, const std::string& field, const std::string& what) {
+  throw std::invalid_argument(source + ": keyframes[" + std::to_string(key) + "]" + (field.empty() ? "" : "." + field) +
+                              ": " + what);
 }
 
 std::string num(double v) {
@@ -112,12 +111,11 @@ void check_camera_path(const CameraPath& path, const std::string& source) {
   for (std::size_t i = 0; i < path.keys.size(); ++i) {
     const CameraKeyframe& k = path.keys[i];
     const ViewCamera& c = k.camera;
-    if (!std::isfinite(k.time) || k.time < 0)
-      fail(source, i, "time", num(k.time) + " is not a finite time >= 0");
+    if (!std::isfinite(k.time) || k.time < 0) fail(source, i, "time", num(k.time) + " is not a finite time >= 0");
     if (i > 0 && !(k.time > path.keys[i - 1].time))
       fail(source, i, "time",
-           num(k.time) + " is not after keyframes[" + std::to_string(i - 1) + "]'s " +
-               num(path.keys[i - 1].time) + " (times must increase strictly)");
+           num(k.time) + " is not after keyframes[" + std::to_string(i - 1) + "]'s " + num(path.keys[i - 1].time) +
+               " (times must increase strictly)");
     if (c.width < 1 || c.height < 1)
       fail(source, i, "width", std::to_string(c.width) + "x" + std::to_string(c.height) + " is no image size");
     if (!(std::isfinite(c.fx) && c.fx > 0)) fail(source, i, "fx", num(c.fx) + " is not a positive focal length");
@@ -143,15 +141,15 @@ ViewCamera sample_path(const CameraPath& path, double time) {
   if (std::isnan(time)) throw std::invalid_argument("camera path: sample time is NaN");
   const auto& keys = path.keys;
   time = std::clamp(time, keys.front().time, keys.back().time);
-  const auto after = std::upper_bound(keys.begin(), keys.end(), time,
-                                      [](double t, const CameraKeyframe& k) { return t < k.time; });
+  const auto after =
+      std::upper_bound(keys.begin(), keys.end(), time, [](double t, const CameraKeyframe& k) { return t < k.time; });
   const auto i = static_cast<std::size_t>(after - keys.begin()) - 1;  // keys[i].time <= time
   if (i + 1 >= keys.size() || time == keys[i].time) return keys[i].camera;
   const ViewCamera &a = keys[i].camera, &b = keys[i + 1].camera;
   const double u = (time - keys[i].time) / (keys[i + 1].time - keys[i].time);
 
   const Vec3 P1 = centre_of(a), P2 = centre_of(b);
-  const Vec3 P0 = i > 0 ? centre_of(keys[i - 1].camera) : Vec3(2 * P1 - P2);  // reflected: end
+  const Vec3 P0 = i > 0 ? centre_of(keys[i - 1].camera) : Vec3(2 * P1 - P2);                // reflected: end
   const Vec3 P3 = i + 2 < keys.size() ? centre_of(keys[i + 2].camera) : Vec3(2 * P2 - P1);  // tangent = chord
   const Vec3 C = centripetal(P0, P1, P2, P3, u);
   // Eigen's slerp takes the shorter arc (it flips q when q_a . q_b < 0).
@@ -196,8 +194,15 @@ json to_json(const CameraPath& path) {
   json keys = json::array();
   for (const auto& k : path.keys) {
     const ViewCamera& c = k.camera;
-    keys.push_back({{"time", k.time}, {"width", c.width}, {"height", c.height}, {"fx", c.fx}, {"fy", c.fy},
-                    {"cx", c.cx}, {"cy", c.cy}, {"R", c.R}, {"t", c.t}});
+    keys.push_back({{"time", k.time},
+                    {"width", c.width},
+                    {"height", c.height},
+                    {"fx", c.fx},
+                    {"fy", c.fy},
+                    {"cx", c.cx},
+                    {"cy", c.cy},
+                    {"R", c.R},
+                    {"t", c.t}});
   }
   return {{"ibrflow_camera_path", 1}, {"keyframes", std::move(keys)}};
 }

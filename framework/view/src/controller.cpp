@@ -27,8 +27,7 @@ struct KeyAxis {
   int key, axis;
   double sign;
 };
-constexpr KeyAxis kMoveKeys[] = {{'W', 2, 1}, {'S', 2, -1}, {'D', 0, 1},
-                                 {'A', 0, -1}, {'E', 1, -1}, {'Q', 1, 1}};
+constexpr KeyAxis kMoveKeys[] = {{'W', 2, 1}, {'S', 2, -1}, {'D', 0, 1}, {'A', 0, -1}, {'E', 1, -1}, {'Q', 1, 1}};
 // Look keys: 0 yaw (right), 1 pitch (down).
 constexpr KeyAxis kLookKeys[] = {{key::Right, 0, 1}, {key::Left, 0, -1}, {key::Down, 1, 1}, {key::Up, 1, -1}};
 constexpr double kTurnPerSecond = 0.8;  // radians

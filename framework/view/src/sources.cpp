@@ -51,7 +51,8 @@ std::string pick_view_node(const Graph& g, const Registry& reg, const std::optio
     }
   }
   if (best.empty())
-    throw std::runtime_error("graph '" + g.id + "' has no node with an interactive view (`ibrflow nodes` "
+    throw std::runtime_error("graph '" + g.id +
+                             "' has no node with an interactive view (`ibrflow nodes` "
                              "marks the node types that have one)");
   return best;
 }

@@ -131,8 +131,8 @@ TEST(CameraPath, FrameCountIsFloorOfDurationTimesFpsPlusOne) {
 
 TEST(CameraPath, CoincidentCentresTurnInPlace) {
   CameraPath p;
-  p.keys = {{0, camera({0, 0, 0}, 0)}, {1, camera({0, 0, 0}, 0.5)}, {2, camera({1, 0, 0}, 0.5)},
-            {3, camera({1, 0, 0}, 0.5)}};
+  p.keys = {
+      {0, camera({0, 0, 0}, 0)}, {1, camera({0, 0, 0}, 0.5)}, {2, camera({1, 0, 0}, 0.5)}, {3, camera({1, 0, 0}, 0.5)}};
   for (double t = 0; t <= 3; t += 0.05) {
     const Eigen::Vector3d c = centre(sample_path(p, t));
     EXPECT_TRUE(c.allFinite()) << t;
@@ -166,7 +166,8 @@ TEST(CameraPath, RotationRoundOffIsRepairedAndNonRotationsRefused) {
   const CameraPath p = camera_path_from_json(j, "p.json");
   EXPECT_LT(orthonormality_error(p.keys[1].camera), 1e-12);
   j["keyframes"][1]["R"] = {2, 0, 0, 0, 1, 0, 0, 0, 1};
-  EXPECT_EQ(error_of([&] { camera_path_from_json(j, "p.json"); }).rfind("p.json: keyframes[1].R: not a rotation", 0), 0u);
+  EXPECT_EQ(error_of([&] { camera_path_from_json(j, "p.json"); }).rfind("p.json: keyframes[1].R: not a rotation", 0),
+            0u);
   j["keyframes"][1]["R"] = {-1, 0, 0, 0, 1, 0, 0, 0, 1};  // a reflection
   EXPECT_NE(error_of([&] { camera_path_from_json(j, "p.json"); }).find("keyframes[1].R: not a rotation"),
             std::string::npos);
@@ -198,7 +199,9 @@ TEST(CameraPath, BadFilesNameTheFileAndTheField) {
   no_cy["keyframes"][3].erase("cy");
   EXPECT_EQ(message(no_cy), f + "keyframes[3].cy: missing");
   EXPECT_EQ(message(json{{"ibrflow_camera_path", 1}, {"keyframes", json::array()}}).rfind(f + "keyframes:", 0), 0u);
-  EXPECT_EQ(message(json{{"ibrflow_camera_path", 2}, {"keyframes", good["keyframes"]}}).rfind(f + "ibrflow_camera_path: version 2", 0), 0u);
+  EXPECT_EQ(message(json{{"ibrflow_camera_path", 2}, {"keyframes", good["keyframes"]}})
+                .rfind(f + "ibrflow_camera_path: version 2", 0),
+            0u);
   EXPECT_EQ(message(json{{"cameras", 1}}).rfind(f + "not a camera path", 0), 0u);
   std::ofstream(path) << "{\"ibrflow_camera_path\": 1, ";  // truncated
   EXPECT_NE(error_of([&] { read_camera_path(path); }).find(path.string()), std::string::npos);

@@ -83,9 +83,7 @@ TEST(CameraController, NonFiniteInputIsIgnored) {
   EXPECT_FALSE(f.fly([](int) { return false; }, std::nan(""), 0, 0, 0));
 }
 
-TEST(CameraController, NoAnchorIsRefused) {
-  EXPECT_THROW(CameraController({}), std::invalid_argument);
-}
+TEST(CameraController, NoAnchorIsRefused) { EXPECT_THROW(CameraController({}), std::invalid_argument); }
 
 TEST(CameraController, SnapWrapsAndNearestAnchor) {
   CameraController f({camera_at(0, 0, 0), camera_at(1, 0, 0), camera_at(2, 0, 0)});

@@ -53,21 +53,33 @@ int view_command(const std::vector<std::string>& args) {
         if (i + 1 >= args.size()) throw std::invalid_argument(a + " needs a value");
         return args[++i];
       };
-      if (a == "--cache") req.cache = value();
-      else if (a == "--node") req.node = value();
-      else if (a == "--set") req.sets.push_back(value());
-      else if (a == "--mode") opt.mode = value();
-      else if (a == "--switch") opt.switches.push_back(value());
-      else if (a == "--view") opt.start_view = parse_count(a, value());
-      else if (a == "--frames") opt.frames = parse_count(a, value());
-      else if (a == "--screenshot") opt.screenshot = value();
-      else if (a == "--record-path") opt.record_path = value();
+      if (a == "--cache")
+        req.cache = value();
+      else if (a == "--node")
+        req.node = value();
+      else if (a == "--set")
+        req.sets.push_back(value());
+      else if (a == "--mode")
+        opt.mode = value();
+      else if (a == "--switch")
+        opt.switches.push_back(value());
+      else if (a == "--view")
+        opt.start_view = parse_count(a, value());
+      else if (a == "--frames")
+        opt.frames = parse_count(a, value());
+      else if (a == "--screenshot")
+        opt.screenshot = value();
+      else if (a == "--record-path")
+        opt.record_path = value();
       else if (a == "-h" || a == "--help") {
         std::printf("usage: ibrflow %s\n\n%s\n", kUsage, key_help().c_str());
         return 0;
-      } else if (!a.empty() && a[0] == '-') throw std::invalid_argument("unknown option '" + a + "'");
-      else if (req.graph.empty()) req.graph = a;
-      else throw std::invalid_argument("unexpected argument '" + a + "'");
+      } else if (!a.empty() && a[0] == '-')
+        throw std::invalid_argument("unknown option '" + a + "'");
+      else if (req.graph.empty())
+        req.graph = a;
+      else
+        throw std::invalid_argument("unexpected argument '" + a + "'");
     }
     if (req.graph.empty()) throw std::invalid_argument("no GRAPH given");
     if (!opt.screenshot.empty() && opt.frames == 0)
@@ -97,8 +109,9 @@ IBRFLOW_PLUGIN("view") {
   ibrflow::CommandSpec c;
   c.name = "view";
   c.usage = ibrflow::view::kUsage;
-  c.doc = "interactive view of a graph's node (any node type with a view): fly, snap to its input views, "
-          "switch modes, record a camera path";
+  c.doc =
+      "interactive view of a graph's node (any node type with a view): fly, snap to its input views, "
+      "switch modes, record a camera path";
   c.run = ibrflow::view::view_command;
   registry.add_command(std::move(c));
 }

@@ -46,9 +46,7 @@ void on_key(GLFWwindow* w, int key, int, int action, int) {
   }
 }
 
-void on_scroll(GLFWwindow* w, double, double dy) {
-  state_of(w).camera->wheel(dy);
-}
+void on_scroll(GLFWwindow* w, double, double dy) { state_of(w).camera->wheel(dy); }
 
 void on_button(GLFWwindow* w, int button, int action, int) {
   if (button != GLFW_MOUSE_BUTTON_LEFT) return;
@@ -84,8 +82,7 @@ void apply_switches(NodeView& view, const std::vector<std::string>& switches) {
     const auto eq = s.find('=');
     const std::string name = s.substr(0, eq);
     const std::string value = eq == std::string::npos ? "on" : s.substr(eq + 1);
-    if (value != "on" && value != "off")
-      throw std::invalid_argument("--switch " + s + ": the value is 'on' or 'off'");
+    if (value != "on" && value != "off") throw std::invalid_argument("--switch " + s + ": the value is 'on' or 'off'");
     view.set_switch(name, value == "on");
   }
 }
@@ -124,8 +121,8 @@ int run_window(const ViewSources& src, std::unique_ptr<NodeView> owned, const Wi
   glfwWindowHint(GLFW_OPENGL_PROFILE, GLFW_OPENGL_CORE_PROFILE);
   glfwWindowHint(GLFW_OPENGL_FORWARD_COMPAT, GLFW_TRUE);
   const ViewCamera& first = camera.anchors().front();
-  GLFWwindow* w = glfwCreateWindow(std::max(first.width, 64), std::max(first.height, 64), "ibrflow view",
-                                   nullptr, nullptr);
+  GLFWwindow* w =
+      glfwCreateWindow(std::max(first.width, 64), std::max(first.height, 64), "ibrflow view", nullptr, nullptr);
   if (!w) {
     const char* why = nullptr;
     glfwGetError(&why);
@@ -176,10 +173,9 @@ int run_window(const ViewSources& src, std::unique_ptr<NodeView> owned, const Wi
       glClearColor(0, 0, 0, 1);
       glClear(GL_COLOR_BUFFER_BIT);
       // View rows are image rows (top first); the window's row 0 is the bottom.
-      glBlitNamedFramebuffer(f.framebuffer, 0, 0, 0, f.width, f.height, 0, fh, fw, 0, GL_COLOR_BUFFER_BIT,
-                             GL_LINEAR);
-      const std::string title = "ibrflow view - " + src.graph_id + ": " + f.status +
-                                (s.message.empty() ? "" : "  | " + s.message);
+      glBlitNamedFramebuffer(f.framebuffer, 0, 0, 0, f.width, f.height, 0, fh, fw, 0, GL_COLOR_BUFFER_BIT, GL_LINEAR);
+      const std::string title =
+          "ibrflow view - " + src.graph_id + ": " + f.status + (s.message.empty() ? "" : "  | " + s.message);
       glfwSetWindowTitle(w, title.c_str());
       if (!opt.screenshot.empty() && scripted && frame == opt.frames - 1) write_screenshot(w, opt.screenshot);
       glfwSwapBuffers(w);

@@ -35,8 +35,7 @@ json read_json(const Artifact& a, const std::string& rel) {
 
 void expect_finite(double v, const fs::path& dir, const std::string& what) {
   if (!std::isfinite(v))
-    throw DataError(describe(dir) + ": " + what + " is not finite (" + std::to_string(v) +
-                    "); JSON cannot store it");
+    throw DataError(describe(dir) + ": " + what + " is not finite (" + std::to_string(v) + "); JSON cannot store it");
 }
 
 std::string view_file(std::size_t i, const char* suffix) {
@@ -57,8 +56,8 @@ const json& field(const json& j, const char* key, const std::string& where) {
 int int_field(const json& j, const char* key, int lo, int hi, const std::string& where) {
   const json& v = field(j, key, where);
   if (!v.is_number_integer() || v.get<long long>() < lo || v.get<long long>() > hi)
-    throw DataError(where + ": '" + key + "' = " + v.dump() + " is not an integer in [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw DataError(where + ": '" + key + "' = " + v.dump() + " is not an integer in [" + std::to_string(lo) + ", " +
+                    std::to_string(hi) + "]");
   return v.get<int>();
 }
 

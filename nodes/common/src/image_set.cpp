@@ -14,8 +14,10 @@ using detail::describe;
 
 std::string_view to_string(Encoding e) {
   switch (e) {
-    case Encoding::Srgb8: return "srgb8";
-    case Encoding::Linear16: return "linear16";
+    case Encoding::Srgb8:
+      return "srgb8";
+    case Encoding::Linear16:
+      return "linear16";
   }
   return "?";
 }
@@ -26,9 +28,7 @@ std::optional<Encoding> encoding_from_string(std::string_view s) {
   return std::nullopt;
 }
 
-int ImageSetInfo::cv_type() const {
-  return CV_MAKETYPE(encoding == Encoding::Srgb8 ? CV_8U : CV_16U, channels);
-}
+int ImageSetInfo::cv_type() const { return CV_MAKETYPE(encoding == Encoding::Srgb8 ? CV_8U : CV_16U, channels); }
 
 namespace {
 
@@ -43,7 +43,9 @@ std::string index_name(std::size_t i) {
 }
 
 std::string format_text(int depth, int channels) {
-  return std::string(depth == CV_8U ? "8-bit" : depth == CV_16U ? "16-bit" : "non-PNG-depth") +
+  return std::string(depth == CV_8U    ? "8-bit"
+                     : depth == CV_16U ? "16-bit"
+                                       : "non-PNG-depth") +
          " " + std::to_string(channels) + "-channel";
 }
 
@@ -53,8 +55,7 @@ std::string format_text(int depth, int channels) {
 
 ImageSetWriter::ImageSetWriter(ArtifactWriter& out) : out_(out) {
   if (out.type() != DataType::ImageSet)
-    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) +
-                    " output, not an image set");
+    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) + " output, not an image set");
 }
 
 std::string ImageSetWriter::where() const { return describe(out_.dir()); }
@@ -69,8 +70,7 @@ void ImageSetWriter::add(const cv::Mat& image, std::string name) {
   if (image.depth() != CV_8U && image.depth() != CV_16U)
     throw DataError(what + " has a depth PNG cannot store: convert to CV_8U or CV_16U first");
   if (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)
-    throw DataError(what + " has " + std::to_string(image.channels()) +
-                    " channels; an image set holds 1, 3 or 4");
+    throw DataError(what + " has " + std::to_string(image.channels()) + " channels; an image set holds 1, 3 or 4");
   if (i == 0) {
     info_.width = image.cols;
     info_.height = image.rows;
@@ -80,8 +80,7 @@ void ImageSetWriter::add(const cv::Mat& image, std::string name) {
     throw DataError(what + " is " + size_text(image.cols, image.rows) + " but the set is " +
                     size_text(info_.width, info_.height) + ": size mismatch between images");
   } else if (image.type() != info_.cv_type()) {
-    throw DataError(what + " is " + format_text(image.depth(), image.channels()) +
-                    " but the set is " +
+    throw DataError(what + " is " + format_text(image.depth(), image.channels()) + " but the set is " +
                     format_text(info_.cv_type() & CV_MAT_DEPTH_MASK, info_.channels));
   }
   for (const auto& n : info_.names)
@@ -122,11 +121,10 @@ const ImageSetInfo& ImageSetWriter::finish() {
   return info_;
 }
 
-void write_image_set(ArtifactWriter& out, const std::vector<cv::Mat>& images,
-                     const std::vector<std::string>& names) {
+void write_image_set(ArtifactWriter& out, const std::vector<cv::Mat>& images, const std::vector<std::string>& names) {
   if (!names.empty() && names.size() != images.size())
-    throw DataError(describe(out.dir()) + ": " + std::to_string(images.size()) +
-                    " images but " + std::to_string(names.size()) + " names");
+    throw DataError(describe(out.dir()) + ": " + std::to_string(images.size()) + " images but " +
+                    std::to_string(names.size()) + " names");
   ImageSetWriter w(out);
   for (std::size_t i = 0; i < images.size(); ++i) w.add(images[i], names.empty() ? "" : names[i]);
   w.finish();
@@ -141,18 +139,16 @@ int int_field(const json& j, const char* key, int lo, int hi, const std::string&
     throw DataError(where + ": '" + key + "' missing or not an integer");
   const long long v = j[key].get<long long>();
   if (v < lo || v > hi)
-    throw DataError(where + ": '" + key + "' = " + std::to_string(v) + " is out of range [" +
-                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw DataError(where + ": '" + key + "' = " + std::to_string(v) + " is out of range [" + std::to_string(lo) +
+                    ", " + std::to_string(hi) + "]");
   return static_cast<int>(v);
 }
 
-std::vector<std::string> string_list(const json& j, const char* key, int count,
-                                     const std::string& where) {
-  if (!j.contains(key) || !j[key].is_array())
-    throw DataError(where + ": '" + key + "' missing or not an array");
+std::vector<std::string> string_list(const json& j, const char* key, int count, const std::string& where) {
+  if (!j.contains(key) || !j[key].is_array()) throw DataError(where + ": '" + key + "' missing or not an array");
   if (static_cast<long long>(j[key].size()) != count)
-    throw DataError(where + ": count mismatch: 'count' is " + std::to_string(count) + " but '" +
-                    key + "' has " + std::to_string(j[key].size()) + " entries");
+    throw DataError(where + ": count mismatch: 'count' is " + std::to_string(count) + " but '" + key + "' has " +
+                    std::to_string(j[key].size()) + " entries");
   std::vector<std::string> out;
   for (const auto& v : j[key]) {
     if (!v.is_string()) throw DataError(where + ": '" + key + "' holds a non-string " + v.dump());
@@ -179,11 +175,9 @@ ImageSetReader::ImageSetReader(const Artifact& a) : a_(a) {
   info_.encoding = *e;
   info_.names = string_list(j, "names", info_.count, where);
   info_.files = string_list(j, "files", info_.count, where);
-  if (info_.count > 0 && (info_.width < 1 || info_.height < 1 || info_.channels == 2 ||
-                          info_.channels < 1))
-    throw DataError(where + ": " + std::to_string(info_.count) + " images of " +
-                    size_text(info_.width, info_.height) + " with " +
-                    std::to_string(info_.channels) + " channels is not a valid set");
+  if (info_.count > 0 && (info_.width < 1 || info_.height < 1 || info_.channels == 2 || info_.channels < 1))
+    throw DataError(where + ": " + std::to_string(info_.count) + " images of " + size_text(info_.width, info_.height) +
+                    " with " + std::to_string(info_.channels) + " channels is not a valid set");
   std::set<std::string> seen;
   for (const auto& n : info_.names)
     if (!seen.insert(n).second) throw DataError(where + ": duplicate name '" + n + "'");
@@ -212,8 +206,7 @@ cv::Mat ImageSetReader::load(std::size_t i) const {
     throw DataError(where + " is " + size_text(m.cols, m.rows) + " but images.json says " +
                     size_text(info_.width, info_.height) + ": size mismatch");
   if (m.type() != info_.cv_type())
-    throw DataError(where + " is " + format_text(m.depth(), m.channels()) +
-                    " but images.json says " +
+    throw DataError(where + " is " + format_text(m.depth(), m.channels()) + " but images.json says " +
                     format_text(info_.cv_type() & CV_MAT_DEPTH_MASK, info_.channels) + " (" +
                     std::string(to_string(info_.encoding)) + ")");
   return m;

@@ -68,10 +68,14 @@ std::string fixed(double v) {
 
 cv::Vec3b label_colour(int label) {
   switch (label) {
-    case 0: return {0, 0, 128};    // FPLAN: dark red
-    case 1: return {40, 40, 220};  // PLAN: medium red
-    case 2: return {200, 80, 0};   // SWARP: blue
-    default: return {0, 0, 0};
+    case 0:
+      return {0, 0, 128};  // FPLAN: dark red
+    case 1:
+      return {40, 40, 220};  // PLAN: medium red
+    case 2:
+      return {200, 80, 0};  // SWARP: blue
+    default:
+      return {0, 0, 0};
   }
 }
 
@@ -86,16 +90,15 @@ cv::Mat label_image(const cv::Mat& ids, const LabelView& v) {
     for (int x = 0; x < ids.cols; ++x) {
       const int s = in[x];
       if (s < 0 || s >= n)
-        throw DataError("label image of view '" + v.name + "': superpixel id " + std::to_string(s) +
-                        " has no label (" + std::to_string(n) + " labels)");
+        throw DataError("label image of view '" + v.name + "': superpixel id " + std::to_string(s) + " has no label (" +
+                        std::to_string(n) + " labels)");
       o[x] = label_colour(v.labels[static_cast<std::size_t>(s)].label);
     }
   }
   return out;
 }
 
-void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views,
-                  const std::vector<cv::Mat>& segmentations) {
+void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views, const std::vector<cv::Mat>& segmentations) {
   const std::string where = describe(out.dir());
   if (out.type() != DataType::Labels) throw DataError(where + " is not a labels output");
   if (segmentations.size() != views.size())
@@ -111,10 +114,10 @@ void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views,
     for (std::size_t k = 0; k < v.labels.size(); ++k) {
       const SuperpixelLabel& l = v.labels[k];
       check_label(l, where + ": view '" + v.name + "' superpixel " + std::to_string(k));
-      rows.insert(rows.end(), {static_cast<double>(l.label), l.probability,
-                               stored_log(l.log_likelihood[0]), stored_log(l.log_likelihood[1]),
-                               stored_log(l.log_likelihood[2]), static_cast<double>(l.views),
-                               static_cast<double>(l.real_samples), static_cast<double>(l.flags)});
+      rows.insert(rows.end(),
+                  {static_cast<double>(l.label), l.probability, stored_log(l.log_likelihood[0]),
+                   stored_log(l.log_likelihood[1]), stored_log(l.log_likelihood[2]), static_cast<double>(l.views),
+                   static_cast<double>(l.real_samples), static_cast<double>(l.flags)});
     }
     const std::string npy = detail::view_file(i, "labels.npy");
     const std::string png = detail::view_file(i, "png");
@@ -124,7 +127,10 @@ void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views,
     const auto p = proportions(v);
     for (int c = 0; c < 4; ++c) per_label[static_cast<std::size_t>(c)].push_back(p[static_cast<std::size_t>(c)]);
     csv += v.name + "," + fixed(p[0]) + "," + fixed(p[1]) + "," + fixed(p[2]) + "," + fixed(p[3]) + "\n";
-    jviews.push_back({{"name", v.name}, {"labels", npy}, {"count", v.labels.size()}, {"image", png},
+    jviews.push_back({{"name", v.name},
+                      {"labels", npy},
+                      {"count", v.labels.size()},
+                      {"image", png},
                       {"proportions", {p[0], p[1], p[2]}}});
   }
   json summary = json::object();
@@ -137,9 +143,7 @@ void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views,
   }
   csv += mean_row + "\n" + std_row + "\n";
   out.write_text("proportions.csv", csv);
-  out.write_json(kIndex, {{"methods", {kNames[0], kNames[1], kNames[2]}},
-                          {"views", jviews},
-                          {"proportions", summary}});
+  out.write_json(kIndex, {{"methods", {kNames[0], kNames[1], kNames[2]}}, {"views", jviews}, {"proportions", summary}});
   out.meta()["label_proportions"] = summary;
 }
 
@@ -158,8 +162,7 @@ std::vector<LabelView> read_labels(const Artifact& a) {
     const std::string fw = describe(a.dir()) + ": file '" + rel + "'";
     if (arr.dtype != "<f8" || arr.shape.size() != 2 || arr.shape[1] != kCols ||
         arr.shape[0] != static_cast<std::size_t>(count))
-      throw DataError(fw + ": expected float64 [" + std::to_string(count) + ", " +
-                      std::to_string(kCols) + "]");
+      throw DataError(fw + ": expected float64 [" + std::to_string(count) + ", " + std::to_string(kCols) + "]");
     const double* r = arr.as<double>();
     for (int k = 0; k < count; ++k, r += kCols) {
       const std::string rw = fw + " row " + std::to_string(k);

@@ -30,7 +30,8 @@ std::string trim(const std::string& s) {
 }
 
 // Calls f(line) for each line of a regular file; nothing for anything else.
-template <class F> void for_each_line(const fs::path& file, F&& f) {
+template <class F>
+void for_each_line(const fs::path& file, F&& f) {
   if (!regular_file_problem(file).empty()) return;
   std::ifstream in(file, std::ios::binary);
   for (std::string line; std::getline(in, line);) f(line);
@@ -39,8 +40,7 @@ template <class F> void for_each_line(const fs::path& file, F&& f) {
 // MTL statements that name a file: the name is the last word, after options
 // such as "-s 1 1 1"; names with spaces are taken whole when they exist.
 bool is_map_statement(const std::string& kw) {
-  return kw.rfind("map_", 0) == 0 || kw == "bump" || kw == "disp" || kw == "decal" ||
-         kw == "refl" || kw == "norm";
+  return kw.rfind("map_", 0) == 0 || kw == "bump" || kw == "disp" || kw == "decal" || kw == "refl" || kw == "norm";
 }
 
 fs::path name_on_line(const fs::path& dir, const std::string& rest) {
@@ -69,8 +69,7 @@ void obj_refs(const fs::path& obj, std::vector<fs::path>& out) {
   std::vector<fs::path> libs;
   for_each_line(obj, [&](const std::string& raw) {
     // Only lines starting "mtllib": the vertex lines of a big OBJ cost one compare each.
-    if (raw.rfind("mtllib", 0) != 0 || raw.size() < 7 || !std::isspace(static_cast<unsigned char>(raw[6])))
-      return;
+    if (raw.rfind("mtllib", 0) != 0 || raw.size() < 7 || !std::isspace(static_cast<unsigned char>(raw[6]))) return;
     const std::string rest = trim(raw.substr(6));
     std::error_code ec;
     if (fs::exists(dir / rest, ec)) {
@@ -125,8 +124,10 @@ void gltf_refs(const fs::path& gltf, std::vector<fs::path>& out) {
 std::vector<fs::path> mesh_references(const fs::path& mesh) {
   std::vector<fs::path> all;
   const std::string ext = lower(mesh.extension().string());
-  if (ext == ".obj") obj_refs(mesh, all);
-  else if (ext == ".gltf") gltf_refs(mesh, all);
+  if (ext == ".obj")
+    obj_refs(mesh, all);
+  else if (ext == ".gltf")
+    gltf_refs(mesh, all);
   std::vector<fs::path> out;
   std::set<fs::path> seen;
   for (auto& p : all)

@@ -39,9 +39,7 @@ namespace {
 constexpr const char* kMetricsFile = "metrics.json";
 constexpr const char* kValueFile = "value.json";
 
-bool valid_cell(const json& c) {
-  return c.is_number() || c.is_string() || c.is_boolean() || c.is_null();
-}
+bool valid_cell(const json& c) { return c.is_number() || c.is_string() || c.is_boolean() || c.is_null(); }
 
 // Non-finite floats inside a JSON value would be written as null.
 void expect_finite_json(const json& v, const fs::path& dir, const std::string& what) {
@@ -54,8 +52,7 @@ void expect_finite_json(const json& v, const fs::path& dir, const std::string& w
 
 void write_metrics(ArtifactWriter& out, const Metrics& m) {
   if (out.type() != DataType::Metrics)
-    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) +
-                    " output, not metrics");
+    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) + " output, not metrics");
   json values = json::object();
   for (const auto& [n, v] : m.values) {
     detail::expect_finite(v, out.dir(), "metric '" + n + "'");
@@ -67,13 +64,11 @@ void write_metrics(ArtifactWriter& out, const Metrics& m) {
     for (std::size_t r = 0; r < t.rows.size(); ++r) {
       const std::string what = "table '" + n + "' row " + std::to_string(r);
       if (t.rows[r].size() != t.columns.size())
-        throw DataError(describe(out.dir()) + ": " + what + " has " +
-                        std::to_string(t.rows[r].size()) + " cells for " +
+        throw DataError(describe(out.dir()) + ": " + what + " has " + std::to_string(t.rows[r].size()) + " cells for " +
                         std::to_string(t.columns.size()) + " columns");
       json row = json::array();
       for (const auto& c : t.rows[r]) {
-        if (!valid_cell(c))
-          throw DataError(describe(out.dir()) + ": " + what + " holds a non-scalar cell " + c.dump());
+        if (!valid_cell(c)) throw DataError(describe(out.dir()) + ": " + what + " holds a non-scalar cell " + c.dump());
         expect_finite_json(c, out.dir(), what);
         row.push_back(c);
       }
@@ -99,8 +94,8 @@ Metrics read_metrics(const Artifact& a) {
   if (!j["tables"].is_object()) throw DataError(where + ": 'tables' must be an object");
   for (const auto& [n, t] : j["tables"].items()) {
     const std::string tw = where + ": table '" + n + "'";
-    if (!t.is_object() || !t.contains("columns") || !t["columns"].is_array() ||
-        !t.contains("rows") || !t["rows"].is_array())
+    if (!t.is_object() || !t.contains("columns") || !t["columns"].is_array() || !t.contains("rows") ||
+        !t["rows"].is_array())
       throw DataError(tw + " needs 'columns' and 'rows' arrays");
     MetricsTable tab;
     for (const auto& c : t["columns"]) {
@@ -109,8 +104,7 @@ Metrics read_metrics(const Artifact& a) {
     }
     for (const auto& r : t["rows"]) {
       if (!r.is_array() || r.size() != tab.columns.size())
-        throw DataError(tw + ": row " + r.dump() + " does not have " +
-                        std::to_string(tab.columns.size()) + " cells");
+        throw DataError(tw + ": row " + r.dump() + " does not have " + std::to_string(tab.columns.size()) + " cells");
       tab.rows.emplace_back(r.begin(), r.end());
     }
     m.tables.emplace_back(n, std::move(tab));
@@ -120,8 +114,7 @@ Metrics read_metrics(const Artifact& a) {
 
 void write_value(ArtifactWriter& out, const json& value) {
   if (out.type() != DataType::Value)
-    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) +
-                    " output, not a value");
+    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) + " output, not a value");
   expect_finite_json(value, out.dir(), "value");
   out.write_json(kValueFile, json{{"value", value}});
 }
@@ -137,8 +130,7 @@ json read_value(const Artifact& a) {
 double read_number(const Artifact& a) {
   const json v = read_value(a);
   if (!v.is_number())
-    throw DataError(describe(a.dir()) + ": file '" + kValueFile + "' holds " + v.dump() +
-                    ", not a number");
+    throw DataError(describe(a.dir()) + ": file '" + kValueFile + "' holds " + v.dump() + ", not a number");
   return v.get<double>();
 }
 

@@ -21,10 +21,11 @@ std::size_t item_size(const std::string& dtype, const std::filesystem::path& f) 
 }
 }  // namespace
 
-void write_npy(const std::filesystem::path& file, const std::string& dtype,
-               const std::vector<std::size_t>& shape, const void* data, std::size_t bytes) {
+void write_npy(const std::filesystem::path& file, const std::string& dtype, const std::vector<std::size_t>& shape,
+               const void* data, std::size_t bytes) {
   std::string sh = "(";
-  for (std::size_t i = 0; i < shape.size(); ++i) sh += std::to_string(shape[i]) + (shape.size() == 1 ? "," : (i + 1 < shape.size() ? ", " : ""));
+  for (std::size_t i = 0; i < shape.size(); ++i)
+    sh += std::to_string(shape[i]) + (shape.size() == 1 ? "," : (i + 1 < shape.size() ? ", " : ""));
   sh += ")";
   std::string header = "{'descr': '" + dtype + "', 'fortran_order': False, 'shape': " + sh + ", }";
   // Pad so that the data starts on a 64-byte boundary, ending in '\n'.
@@ -74,7 +75,8 @@ NpyArray read_npy(const std::filesystem::path& file) {
     if (q1 == std::string::npos || q2 == std::string::npos) throw bad("malformed descr");
     a.dtype = d.substr(q1 + 1, q2 - q1 - 1);
   }
-  if (field("fortran_order").find("True") < field("fortran_order").find(',')) throw bad("Fortran order is not supported");
+  if (field("fortran_order").find("True") < field("fortran_order").find(','))
+    throw bad("Fortran order is not supported");
   {
     std::string sh = field("shape");
     const auto b = sh.find('('), e = sh.find(')');

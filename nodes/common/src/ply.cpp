@@ -12,13 +12,15 @@
 namespace ibrflow::data {
 namespace {
 
-template <class T> void put(std::string& s, T v) {
+template <class T>
+void put(std::string& s, T v) {
   char b[sizeof(T)];
   std::memcpy(b, &v, sizeof(T));
   s.append(b, sizeof(T));
 }
 
-template <class T> T get(const std::string& s, std::size_t& off) {
+template <class T>
+T get(const std::string& s, std::size_t& off) {
   T v;
   std::memcpy(&v, s.data() + off, sizeof(T));
   off += sizeof(T);
@@ -39,11 +41,10 @@ std::string read_ply(const std::filesystem::path& f) {
 
 // Checks the header is exactly `expected` and returns where the data starts.
 // Counts are parsed strictly (a count that is not a number used to read as 0).
-std::size_t check_header(const std::string& s, const std::string& expected_prefix,
-                         const std::filesystem::path& f, std::vector<std::uint64_t>& counts) {
+std::size_t check_header(const std::string& s, const std::string& expected_prefix, const std::filesystem::path& f,
+                         std::vector<std::uint64_t>& counts) {
   const auto end = s.find("end_header\n");
-  if (s.rfind("ply\n", 0) != 0 || end == std::string::npos)
-    throw DataError(name_of(f) + ": not a PLY file");
+  if (s.rfind("ply\n", 0) != 0 || end == std::string::npos) throw DataError(name_of(f) + ": not a PLY file");
   std::string_view head(s.data(), end);
   std::string got;
   while (!head.empty()) {
@@ -154,7 +155,8 @@ TriMesh read_mesh_ply(const std::filesystem::path& file) {
   }
   m.faces.resize(static_cast<std::size_t>(nf));
   for (std::size_t i = 0; i < m.faces.size(); ++i) {
-    if (get<std::uint8_t>(s, off) != 3) throw DataError(name_of(file) + ": face " + std::to_string(i) + " is not a triangle");
+    if (get<std::uint8_t>(s, off) != 3)
+      throw DataError(name_of(file) + ": face " + std::to_string(i) + " is not a triangle");
     auto& f = m.faces[i];
     f.x() = get<int>(s, off), f.y() = get<int>(s, off), f.z() = get<int>(s, off);
     for (int k = 0; k < 3; ++k)

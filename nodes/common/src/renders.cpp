@@ -45,8 +45,7 @@ cv::Mat read_png(const Artifact& a, const std::string& rel, int flags, const std
 }  // namespace
 
 void write_renders(ArtifactWriter& out, const std::string& method, const std::string& solver,
-                   const std::vector<RenderedFrame>& frames, const RenderTiming& timing,
-                   const json& extra) {
+                   const std::vector<RenderedFrame>& frames, const RenderTiming& timing, const json& extra) {
   const std::string where = describe(out.dir());
   if (out.type() != DataType::Renders) throw DataError(where + " is not a renders output");
   int width = 0, height = 0;
@@ -64,8 +63,11 @@ void write_renders(ArtifactWriter& out, const std::string& method, const std::st
     detail::expect_finite(f.frame_ms, out.dir(), "frame time of '" + f.name + "'");
     const std::string png = detail::view_file(i, "png");
     if (!cv::imwrite(out.path(png).string(), f.image)) throw DataError(where + ": cannot write " + png);
-    json jf = {{"name", f.name}, {"camera", camera_to_json(f.camera)}, {"frame_ms", f.frame_ms},
-               {"source_views", f.source_views}, {"image", png}};
+    json jf = {{"name", f.name},
+               {"camera", camera_to_json(f.camera)},
+               {"frame_ms", f.frame_ms},
+               {"source_views", f.source_views},
+               {"image", png}};
     if (!f.coverage.empty()) {
       if (f.coverage.type() != CV_8U || f.coverage.size() != f.image.size())
         throw DataError(what + ": coverage must be an 8-bit mask of the image's size");
@@ -87,11 +89,15 @@ void write_renders(ArtifactWriter& out, const std::string& method, const std::st
     jframes.push_back(std::move(jf));
   }
   // images.json in the ImageSet form, so image tools read renders like any image set.
-  out.write_json("images.json", {{"count", frames.size()}, {"width", width}, {"height", height},
-                                 {"channels", 3}, {"encoding", "srgb8"}, {"names", names},
+  out.write_json("images.json", {{"count", frames.size()},
+                                 {"width", width},
+                                 {"height", height},
+                                 {"channels", 3},
+                                 {"encoding", "srgb8"},
+                                 {"names", names},
                                  {"files", files}});
-  json index = {{"method", method}, {"solver", solver}, {"width", width}, {"height", height},
-                {"frames", jframes}, {"timing", timing_json(timing, out.dir())}};
+  json index = {{"method", method}, {"solver", solver},  {"width", width},
+                {"height", height}, {"frames", jframes}, {"timing", timing_json(timing, out.dir())}};
   for (const auto& [k, v] : extra.items()) index[k] = v;
   out.write_json(kIndex, index);
   out.meta()["method"] = method;
@@ -135,8 +141,7 @@ RendersInfo read_renders(const Artifact& a) {
     if (f.contains("depth")) {
       const std::string rel = detail::string_field(f, "depth", w);
       const NpyArray d = detail::read_listed_npy(a, rel);
-      if (d.dtype != "<f4" || d.shape.size() != 2 ||
-          d.shape[0] != static_cast<std::size_t>(out.image.rows) ||
+      if (d.dtype != "<f4" || d.shape.size() != 2 || d.shape[0] != static_cast<std::size_t>(out.image.rows) ||
           d.shape[1] != static_cast<std::size_t>(out.image.cols))
         throw DataError(w + ": '" + rel + "' must be float32 of the image's size");
       out.depth = cv::Mat(out.image.rows, out.image.cols, CV_32F);

@@ -83,8 +83,8 @@ Similarity normalise_scene(Scene& s) {
   }
   const double d = upper_median(dist);
   if (!(d > 1e-12) || !std::isfinite(d))
-    throw DataError("scene extent is degenerate (median camera-to-point distance " +
-                    std::to_string(d) + "); cannot normalise");
+    throw DataError("scene extent is degenerate (median camera-to-point distance " + std::to_string(d) +
+                    "); cannot normalise");
   Similarity sim;
   sim.scale = 1.0 / d;
   sim.t = -sim.scale * centre;
@@ -97,8 +97,8 @@ void check_scene(const Scene& s, const std::string& where) {
   for (std::size_t i = 0; i < s.cameras.size(); ++i) {
     const auto& c = s.cameras[i];
     const std::string cam = where + ": camera " + std::to_string(i) + " ('" + c.name + "')";
-    if (!finite(c.R) || !finite(c.t) || !std::isfinite(c.fx) || !std::isfinite(c.fy) ||
-        !std::isfinite(c.cx) || !std::isfinite(c.cy))
+    if (!finite(c.R) || !finite(c.t) || !std::isfinite(c.fx) || !std::isfinite(c.fy) || !std::isfinite(c.cx) ||
+        !std::isfinite(c.cy))
       throw DataError(cam + " has a non-finite value");
     if (c.width <= 0 || c.height <= 0) throw DataError(cam + " has an empty image size");
     if (!(c.fx > 0) || !(c.fy > 0)) throw DataError(cam + " has a non-positive focal length");
@@ -110,8 +110,7 @@ void check_scene(const Scene& s, const std::string& where) {
     if (!finite(p.X)) throw DataError(where + ": point " + std::to_string(i) + " is not finite");
     for (const auto& o : p.track) {
       if (o.view < 0 || o.view >= static_cast<int>(s.cameras.size()))
-        throw DataError(where + ": point " + std::to_string(i) + " refers to unknown view " +
-                        std::to_string(o.view));
+        throw DataError(where + ": point " + std::to_string(i) + " refers to unknown view " + std::to_string(o.view));
       if (!finite(o.xy)) throw DataError(where + ": point " + std::to_string(i) + " has a non-finite observation");
     }
   }
@@ -184,9 +183,8 @@ std::string image_file(std::size_t i) {
 }  // namespace
 
 json camera_to_json(const Camera& c) {
-  return {{"name", c.name}, {"image", c.image}, {"width", c.width}, {"height", c.height},
-          {"fx", c.fx},     {"fy", c.fy},       {"cx", c.cx},       {"cy", c.cy},
-          {"R", mat_json(c.R)}, {"t", vec_json(c.t)}};
+  return {{"name", c.name}, {"image", c.image}, {"width", c.width}, {"height", c.height}, {"fx", c.fx},
+          {"fy", c.fy},     {"cx", c.cx},       {"cy", c.cy},       {"R", mat_json(c.R)}, {"t", vec_json(c.t)}};
 }
 
 Camera camera_from_json(const json& c, const std::string& where) {
@@ -214,11 +212,10 @@ void write_scene(ArtifactWriter& out, Scene s, const std::vector<cv::Mat>& image
     auto& c = s.cameras[i];
     if (images[i].cols != c.width || images[i].rows != c.height)
       throw DataError("write_scene: image " + std::to_string(i) + " ('" + c.name + "') is " +
-                      std::to_string(images[i].cols) + "x" + std::to_string(images[i].rows) +
-                      ", its camera says " + std::to_string(c.width) + "x" + std::to_string(c.height));
+                      std::to_string(images[i].cols) + "x" + std::to_string(images[i].rows) + ", its camera says " +
+                      std::to_string(c.width) + "x" + std::to_string(c.height));
     c.image = image_file(i);
-    if (!cv::imwrite(out.path(c.image).string(), images[i]))
-      throw DataError("write_scene: cannot write " + c.image);
+    if (!cv::imwrite(out.path(c.image).string(), images[i])) throw DataError("write_scene: cannot write " + c.image);
     cams.push_back(camera_to_json(c));
   }
   std::vector<double> tracks;
@@ -231,16 +228,17 @@ void write_scene(ArtifactWriter& out, Scene s, const std::vector<cv::Mat>& image
   write_points_ply(out.path("points.ply"), s.points);
   write_npy<double>(out.path("tracks.npy"), {m, 4}, tracks.data());
   if (s.mesh) write_mesh_ply(out.path("mesh.ply"), *s.mesh);
-  const json j = {{"ibrflow_scene", 1},
-                  {"format", s.format},
-                  {"source", s.source},
-                  {"to_internal",
-                   {{"scale", s.to_internal.scale}, {"R", mat_json(s.to_internal.R)}, {"t", vec_json(s.to_internal.t)}}},
-                  {"cameras", cams},
-                  {"points", s.points.size()},
-                  {"observations", m},
-                  {"mesh", s.mesh.has_value()},
-                  {"extra", s.extra}};
+  const json j = {
+      {"ibrflow_scene", 1},
+      {"format", s.format},
+      {"source", s.source},
+      {"to_internal",
+       {{"scale", s.to_internal.scale}, {"R", mat_json(s.to_internal.R)}, {"t", vec_json(s.to_internal.t)}}},
+      {"cameras", cams},
+      {"points", s.points.size()},
+      {"observations", m},
+      {"mesh", s.mesh.has_value()},
+      {"extra", s.extra}};
   out.write_json("scene.json", j);
   out.meta()["summary"] = summarize(s).to_json();
   out.meta()["format"] = s.format;
@@ -267,7 +265,8 @@ Scene read_scene(const Artifact& a) {
     const double* d = tr.as<double>();
     for (std::size_t r = 0; r < tr.count() / 4; ++r) {
       const auto pi = static_cast<std::size_t>(d[4 * r]);
-      if (pi >= s.points.size()) throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names point " + std::to_string(pi));
+      if (pi >= s.points.size())
+        throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names point " + std::to_string(pi));
       s.points[pi].track.push_back({static_cast<int>(d[4 * r + 1]), {d[4 * r + 2], d[4 * r + 3]}});
     }
     if (j.value("mesh", false)) s.mesh = read_mesh_ply(a.file("mesh.ply"));
@@ -290,9 +289,9 @@ cv::Mat read_scene_image(const Artifact& a, const Camera& cam) {
   cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
   if (m.empty()) throw DataError("scene '" + a.dir().string() + "': cannot read " + cam.image);
   if (m.cols != cam.width || m.rows != cam.height)
-    throw DataError("scene '" + a.dir().string() + "': " + cam.image + " is " + std::to_string(m.cols) +
-                    "x" + std::to_string(m.rows) + ", camera '" + cam.name + "' says " +
-                    std::to_string(cam.width) + "x" + std::to_string(cam.height));
+    throw DataError("scene '" + a.dir().string() + "': " + cam.image + " is " + std::to_string(m.cols) + "x" +
+                    std::to_string(m.rows) + ", camera '" + cam.name + "' says " + std::to_string(cam.width) + "x" +
+                    std::to_string(cam.height));
   return m;
 }
 

@@ -58,8 +58,8 @@ const json& view_entry(const Artifact& a, const char* index_file, int i, json& h
   const std::string where = describe(a.dir()) + ": file '" + index_file + "'";
   const json& views = index_views(holder, where);
   if (i < 0 || static_cast<std::size_t>(i) >= views.size())
-    throw DataError(describe(a.dir()) + ": view " + std::to_string(i) + " requested, " +
-                    index_file + " has " + std::to_string(views.size()));
+    throw DataError(describe(a.dir()) + ": view " + std::to_string(i) + " requested, " + index_file + " has " +
+                    std::to_string(views.size()));
   return views[static_cast<std::size_t>(i)];
 }
 
@@ -70,15 +70,15 @@ void check_view(const SuperpixelView& v, const std::string& where) {
   if (L.empty() || L.dims != 2 || L.type() != CV_32S)
     throw DataError(where + ": labels must be a non-empty CV_32S image");
   const int k = static_cast<int>(v.superpixels.size());
-  if (k == 0) throw DataError(where + ": no superpixels for a " + std::to_string(L.cols) + "x" +
-                              std::to_string(L.rows) + " label map");
+  if (k == 0)
+    throw DataError(where + ": no superpixels for a " + std::to_string(L.cols) + "x" + std::to_string(L.rows) +
+                    " label map");
   for (int y = 0; y < L.rows; ++y) {
     const int* row = L.ptr<int>(y);
     for (int x = 0; x < L.cols; ++x)
       if (row[x] < 0 || row[x] >= k)
-        throw DataError(where + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                        ") has superpixel id " + std::to_string(row[x]) + ", outside 0.." +
-                        std::to_string(k - 1));
+        throw DataError(where + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has superpixel id " +
+                        std::to_string(row[x]) + ", outside 0.." + std::to_string(k - 1));
   }
   for (int i = 0; i < k; ++i) {
     const Superpixel& s = v.superpixels[static_cast<std::size_t>(i)];
@@ -89,8 +89,8 @@ void check_view(const SuperpixelView& v, const std::string& where) {
       if (!std::isfinite(h)) throw DataError(sp + " has a non-finite histogram bin");
     for (int n : s.neighbours)
       if (n < 0 || n >= k || n == i)
-        throw DataError(sp + " has neighbour " + std::to_string(n) + " (self or outside 0.." +
-                        std::to_string(k - 1) + ")");
+        throw DataError(sp + " has neighbour " + std::to_string(n) + " (self or outside 0.." + std::to_string(k - 1) +
+                        ")");
   }
 }
 
@@ -124,8 +124,7 @@ Superpixel superpixel_of(const json& j, int index, int count, const std::string&
   for (double h : numbers(j, "hist", 0, w)) s.hist.push_back(static_cast<float>(h));
   for (double n : numbers(j, "neighbours", 0, w)) {
     if (!is_int_valued(n, 0, count - 1) || static_cast<int>(n) == index)
-      throw DataError(w + ": neighbour " + std::to_string(n) + " is self or outside 0.." +
-                      std::to_string(count - 1));
+      throw DataError(w + ": neighbour " + std::to_string(n) + " is self or outside 0.." + std::to_string(count - 1));
     s.neighbours.push_back(static_cast<int>(n));
   }
   return s;
@@ -135,17 +134,14 @@ Superpixel superpixel_of(const json& j, int index, int count, const std::string&
 
 void SuperpixelWriter::add(const SuperpixelView& v, const cv::Mat& boundaries) {
   const std::size_t i = views_.size();
-  const std::string where = describe(out_.dir()) + ": superpixel view " + std::to_string(i) +
-                            " ('" + v.name + "')";
+  const std::string where = describe(out_.dir()) + ": superpixel view " + std::to_string(i) + " ('" + v.name + "')";
   if (finished_) throw DataError(where + " added after finish()");
   if (out_.type() != DataType::Superpixels)
-    throw DataError(describe(out_.dir()) + " is a " + std::string(to_string(out_.type())) +
-                    " output, not superpixels");
+    throw DataError(describe(out_.dir()) + " is a " + std::string(to_string(out_.type())) + " output, not superpixels");
   check_view(v, where);
   const std::string labels = view_file(i, "labels.npy"), info = view_file(i, "json");
   cv::Mat L = v.labels.isContinuous() ? v.labels : v.labels.clone();
-  write_npy<std::int32_t>(out_.path(labels),
-                          {static_cast<std::size_t>(L.rows), static_cast<std::size_t>(L.cols)},
+  write_npy<std::int32_t>(out_.path(labels), {static_cast<std::size_t>(L.rows), static_cast<std::size_t>(L.cols)},
                           L.ptr<std::int32_t>());
   // One superpixel per line: small enough to read, and grep finds an id.
   std::string text = "{\"superpixels\": [\n";
@@ -153,8 +149,8 @@ void SuperpixelWriter::add(const SuperpixelView& v, const cv::Mat& boundaries) {
     text += superpixel_json(v.superpixels[k]).dump() + (k + 1 < v.superpixels.size() ? ",\n" : "\n");
   text += "]}\n";
   out_.write_text(info, text);
-  json entry = {{"name", v.name}, {"width", L.cols}, {"height", L.rows},
-                {"count", v.superpixels.size()}, {"labels", labels}, {"info", info}};
+  json entry = {{"name", v.name},   {"width", L.cols}, {"height", L.rows}, {"count", v.superpixels.size()},
+                {"labels", labels}, {"info", info}};
   if (!boundaries.empty()) {
     if (boundaries.size() != L.size() || boundaries.depth() != CV_8U)
       throw DataError(where + ": boundary image must be 8-bit and the size of the labels");
@@ -224,25 +220,21 @@ cv::Mat read_labels(const Artifact& a, const ViewEntry& e) {
     for (int x = 0; x < L.cols; ++x) {
       const int id = L.at<int>(y, x);
       if (id < 0 || id >= v.count)
-        throw DataError(where + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) +
-                        ") has superpixel id " + std::to_string(id) + ", outside 0.." +
-                        std::to_string(v.count - 1));
+        throw DataError(where + ": pixel (" + std::to_string(x) + ", " + std::to_string(y) + ") has superpixel id " +
+                        std::to_string(id) + ", outside 0.." + std::to_string(v.count - 1));
       seen[static_cast<std::size_t>(id)] = 1;
     }
   for (std::size_t k = 0; k < seen.size(); ++k)
-    if (!seen[k]) throw DataError(where + ": superpixel " + std::to_string(k) + " has no pixel; ids must be contiguous");
+    if (!seen[k])
+      throw DataError(where + ": superpixel " + std::to_string(k) + " has no pixel; ids must be contiguous");
   return L;
 }
 
 }  // namespace
 
-SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index) {
-  return superpixel_entry(a, index).info;
-}
+SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index) { return superpixel_entry(a, index).info; }
 
-cv::Mat read_superpixel_labels(const Artifact& a, int index) {
-  return read_labels(a, superpixel_entry(a, index));
-}
+cv::Mat read_superpixel_labels(const Artifact& a, int index) { return read_labels(a, superpixel_entry(a, index)); }
 
 SuperpixelView read_superpixel_view(const Artifact& a, int index) {
   const ViewEntry e = superpixel_entry(a, index);
@@ -255,8 +247,8 @@ SuperpixelView read_superpixel_view(const Artifact& a, int index) {
   const json j = detail::read_json(a, rel);
   const json& list = field(j, "superpixels", where);
   if (!list.is_array() || list.size() != static_cast<std::size_t>(info.count))
-    throw DataError(where + ": count mismatch: " + kSuperpixelIndex + " says " +
-                    std::to_string(info.count) + " superpixels, 'superpixels' has " +
+    throw DataError(where + ": count mismatch: " + kSuperpixelIndex + " says " + std::to_string(info.count) +
+                    " superpixels, 'superpixels' has " +
                     (list.is_array() ? std::to_string(list.size()) : std::string("no array")));
   v.superpixels.reserve(list.size());
   for (std::size_t k = 0; k < list.size(); ++k)
@@ -274,19 +266,18 @@ struct TableView {
   std::vector<double> rows;  // row-major, `cols` wide
 };
 
-void write_tables(ArtifactWriter& out, DataType type, const char* index_file, const char* key,
-                  const char* suffix, int cols, const std::vector<TableView>& views) {
+void write_tables(ArtifactWriter& out, DataType type, const char* index_file, const char* key, const char* suffix,
+                  int cols, const std::vector<TableView>& views) {
   if (out.type() != type)
-    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) +
-                    " output, not " + std::string(to_string(type)));
+    throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) + " output, not " +
+                    std::string(to_string(type)));
   json list = json::array();
   std::size_t total = 0;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const std::string rel = view_file(i, suffix);
     const std::size_t n = views[i].rows.size() / static_cast<std::size_t>(cols);
     const double none = 0;  // write_npy wants a valid pointer even for no rows
-    write_npy<double>(out.path(rel), {n, static_cast<std::size_t>(cols)},
-                      n ? views[i].rows.data() : &none);
+    write_npy<double>(out.path(rel), {n, static_cast<std::size_t>(cols)}, n ? views[i].rows.data() : &none);
     json e = {{"name", views[i].name}, {key, rel}, {"count", n}};
     for (const auto& [k, v] : views[i].entry.items()) e[k] = v;
     list.push_back(std::move(e));
@@ -297,8 +288,8 @@ void write_tables(ArtifactWriter& out, DataType type, const char* index_file, co
   out.meta()[std::string(key) + "_total"] = total;
 }
 
-std::vector<TableView> read_tables(const Artifact& a, DataType type, const char* index_file,
-                                   const char* key, int cols) {
+std::vector<TableView> read_tables(const Artifact& a, DataType type, const char* index_file, const char* key,
+                                   int cols) {
   detail::expect_type(a, type);
   const json j = detail::read_json(a, index_file);
   const std::string where = describe(a.dir()) + ": file '" + index_file + "'";
@@ -316,8 +307,8 @@ std::vector<TableView> read_tables(const Artifact& a, DataType type, const char*
     if (arr.shape.size() != 2 || arr.shape[1] != static_cast<std::size_t>(cols))
       throw DataError(fw + ": expected shape [N, " + std::to_string(cols) + "]");
     if (arr.shape[0] != static_cast<std::size_t>(count))
-      throw DataError(fw + ": count mismatch: " + std::to_string(arr.shape[0]) + " rows, " +
-                      index_file + " says " + std::to_string(count));
+      throw DataError(fw + ": count mismatch: " + std::to_string(arr.shape[0]) + " rows, " + index_file + " says " +
+                      std::to_string(count));
     t.rows.assign(arr.as<double>(), arr.as<double>() + arr.count());
     out.push_back(std::move(t));
   }
@@ -336,7 +327,8 @@ void check_sample(const DepthSample& s, int superpixels, const std::string& wher
 }
 
 int int_cell(double v, double lo, double hi, const std::string& where, const char* what) {
-  if (!is_int_valued(v, lo, hi)) throw DataError(where + ": " + what + " " + std::to_string(v) + " is not an integer in range");
+  if (!is_int_valued(v, lo, hi))
+    throw DataError(where + ": " + what + " " + std::to_string(v) + " is not an integer in range");
   return static_cast<int>(v);
 }
 
@@ -350,10 +342,11 @@ void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>
     t.rows.reserve(v.samples.size() * kSampleCols);
     for (std::size_t k = 0; k < v.samples.size(); ++k) {
       const DepthSample& s = v.samples[k];
-      check_sample(s, v.superpixels, describe(out.dir()) + ": view " + std::to_string(i) + " ('" +
-                                         v.name + "') sample " + std::to_string(k));
-      t.rows.insert(t.rows.end(), {static_cast<double>(s.superpixel), s.xy.x(), s.xy.y(), s.depth,
-                                   s.weight, static_cast<double>(s.flags)});
+      check_sample(
+          s, v.superpixels,
+          describe(out.dir()) + ": view " + std::to_string(i) + " ('" + v.name + "') sample " + std::to_string(k));
+      t.rows.insert(t.rows.end(), {static_cast<double>(s.superpixel), s.xy.x(), s.xy.y(), s.depth, s.weight,
+                                   static_cast<double>(s.flags)});
     }
     tables.push_back(std::move(t));
   }
@@ -390,8 +383,7 @@ std::vector<DepthSampleView> read_depth_samples(const Artifact& a) {
 namespace {
 
 void check_plane(const SuperpixelPlane& p, const std::string& where) {
-  if (!p.n.allFinite() || !std::isfinite(p.d) || !std::isfinite(p.median_depth) ||
-      !std::isfinite(p.stability))
+  if (!p.n.allFinite() || !std::isfinite(p.d) || !std::isfinite(p.median_depth) || !std::isfinite(p.stability))
     throw DataError(where + ": a value is not finite");
   if ((p.flags & kPlaneValid) && std::abs(p.n.norm() - 1.0) > 1e-6)
     throw DataError(where + ": a valid plane needs a unit normal (|n| = " + std::to_string(p.n.norm()) + ")");
@@ -407,11 +399,10 @@ void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views) {
     TableView t{views[i].name, json::object(), {}};
     for (std::size_t k = 0; k < views[i].planes.size(); ++k) {
       const SuperpixelPlane& p = views[i].planes[k];
-      check_plane(p, describe(out.dir()) + ": view " + std::to_string(i) + " ('" + views[i].name +
-                         "') superpixel " + std::to_string(k));
-      t.rows.insert(t.rows.end(), {p.n.x(), p.n.y(), p.n.z(), p.d, p.median_depth,
-                                   static_cast<double>(p.inliers), p.stability,
-                                   static_cast<double>(p.flags)});
+      check_plane(p, describe(out.dir()) + ": view " + std::to_string(i) + " ('" + views[i].name + "') superpixel " +
+                         std::to_string(k));
+      t.rows.insert(t.rows.end(), {p.n.x(), p.n.y(), p.n.z(), p.d, p.median_depth, static_cast<double>(p.inliers),
+                                   p.stability, static_cast<double>(p.flags)});
     }
     tables.push_back(std::move(t));
   }

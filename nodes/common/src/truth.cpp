@@ -46,9 +46,9 @@ cv::Mat read_material_map(const Artifact& a, const std::string& rel, const Camer
   cv::Mat m = cv::imread((a.dir() / rel).string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw DataError(at + ": " + rel + " is not a readable image");
   if (m.type() != CV_8U || m.cols != cam.width || m.rows != cam.height)
-    throw DataError(at + ": " + rel + " is " + size_text(m.cols, m.rows) + " with " +
-                    std::to_string(m.channels()) + " channel(s) of " + std::to_string(m.elemSize1() * 8) +
-                    " bits, not the 8-bit one-channel " + size_text(cam.width, cam.height) + " of the camera");
+    throw DataError(at + ": " + rel + " is " + size_text(m.cols, m.rows) + " with " + std::to_string(m.channels()) +
+                    " channel(s) of " + std::to_string(m.elemSize1() * 8) + " bits, not the 8-bit one-channel " +
+                    size_text(cam.width, cam.height) + " of the camera");
   return m;
 }
 

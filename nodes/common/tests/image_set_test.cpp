@@ -56,7 +56,7 @@ json header(int count, int w, int h, int ch, const std::string& enc = "srgb8") {
     names.push_back("v" + std::to_string(i));
     files.push_back(f);
   }
-  return {{"count", count}, {"width", w},       {"height", h},    {"channels", ch},
+  return {{"count", count},  {"width", w},     {"height", h},   {"channels", ch},
           {"encoding", enc}, {"names", names}, {"files", files}};
 }
 
@@ -170,8 +170,7 @@ TEST(ImageSet, ReaderNamesMissingFile) {
 
 TEST(ImageSet, ReaderNamesSizeMismatch) {
   TempDir tmp;
-  const Artifact a =
-      hand_made(tmp / "a", header(2, 8, 8, 3), {ramp(8, 8, CV_8UC3), ramp(12, 8, CV_8UC3)});
+  const Artifact a = hand_made(tmp / "a", header(2, 8, 8, 3), {ramp(8, 8, CV_8UC3), ramp(12, 8, CV_8UC3)});
   const auto msg = error_of([&] { read_image_set(a); });
   EXPECT_NE(msg.find("size mismatch"), std::string::npos) << msg;
   EXPECT_NE(msg.find("0001.png"), std::string::npos) << msg;

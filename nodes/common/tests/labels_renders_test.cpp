@@ -71,9 +71,9 @@ TEST(Labels, ProportionsArePercentPerViewWithMeanAndStd) {
   TempDir t;
   const Artifact a = write(t, {view("a", {0, 0, 1, 2}), view("b", {0, 1, 1, 1})});
   const json& p = a.meta().at("label_proportions");
-  EXPECT_DOUBLE_EQ(p["FPLAN"]["mean"].get<double>(), 37.5);   // 50 and 25
+  EXPECT_DOUBLE_EQ(p["FPLAN"]["mean"].get<double>(), 37.5);  // 50 and 25
   EXPECT_DOUBLE_EQ(p["FPLAN"]["std"].get<double>(), 12.5);
-  EXPECT_DOUBLE_EQ(p["PLAN"]["mean"].get<double>(), 50.0);    // 25 and 75
+  EXPECT_DOUBLE_EQ(p["PLAN"]["mean"].get<double>(), 50.0);  // 25 and 75
   EXPECT_DOUBLE_EQ(p["SWARP"]["mean"].get<double>(), 12.5);
   std::ifstream csv(a.file("proportions.csv"));
   std::string header, row;
@@ -102,8 +102,7 @@ TEST(Labels, BadValuesAreRefusedNamingTheSuperpixel) {
   v = view("a", {0, 1, 7, 0});
   EXPECT_NE(error_of([&] { write(t, {v}); }).find("label 7"), std::string::npos);
   ArtifactWriter w(t / "x", DataType::Labels);
-  EXPECT_NE(error_of([&] { write_labels(w, {view("a", {0})}, {}); }).find("segmentations"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { write_labels(w, {view("a", {0})}, {}); }).find("segmentations"), std::string::npos);
 }
 
 TEST(Labels, TruncatedFileIsNamed) {
@@ -160,9 +159,7 @@ TEST(Renders, MismatchedSizesAndNonFiniteTimesAreRefused) {
   b = a;
   b.name = "b";
   b.image = cv::Mat(5, 4, CV_8UC3, cv::Scalar(0));
-  EXPECT_NE(error_of([&] { write_renders(w, "FPLAN", "", {a, b}, {}); }).find("frame 1 ('b')"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { write_renders(w, "FPLAN", "", {a, b}, {}); }).find("frame 1 ('b')"), std::string::npos);
   a.frame_ms = std::numeric_limits<double>::infinity();
-  EXPECT_NE(error_of([&] { write_renders(w, "FPLAN", "", {a}, {}); }).find("not finite"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { write_renders(w, "FPLAN", "", {a}, {}); }).find("not finite"), std::string::npos);
 }

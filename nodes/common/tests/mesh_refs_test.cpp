@@ -39,10 +39,10 @@ TEST(MeshRefs, ObjNamesItsMaterialLibrariesAndTheirTextures) {
 
 TEST(MeshRefs, GltfNamesBuffersAndImagesButNotDataUris) {
   TempDir t;
-  write_file_atomic(t / "m.gltf", R"({"buffers": [{"uri": "m.bin"}, {"uri": "data:application/octet-stream;base64,AAAA"}],
+  write_file_atomic(t / "m.gltf",
+                    R"({"buffers": [{"uri": "m.bin"}, {"uri": "data:application/octet-stream;base64,AAAA"}],
       "images": [{"uri": "tex%20a.png"}, {"bufferView": 0}]})");
-  EXPECT_EQ(names(data::mesh_references(t / "m.gltf"), t.path()),
-            (std::vector<std::string>{"m.bin", "tex a.png"}));
+  EXPECT_EQ(names(data::mesh_references(t / "m.gltf"), t.path()), (std::vector<std::string>{"m.bin", "tex a.png"}));
 }
 
 TEST(MeshRefs, OtherFormatsAndUnreadableFilesNameNothing) {

@@ -43,8 +43,7 @@ SuperpixelView small_view(const std::string& name) {
   return v;
 }
 
-Artifact write_superpixels(const fs::path& dir, const std::vector<SuperpixelView>& views,
-                           const cv::Mat& overlay = {}) {
+Artifact write_superpixels(const fs::path& dir, const std::vector<SuperpixelView>& views, const cv::Mat& overlay = {}) {
   ArtifactWriter w(dir, DataType::Superpixels);
   SuperpixelWriter out(w);
   for (const auto& v : views) out.add(v, overlay);
@@ -112,8 +111,7 @@ TEST(Superpixels, WriterRefusesInconsistentViews) {
   v = small_view("a");
   v.labels.convertTo(v.labels, CV_16S);
   EXPECT_NE(error_of([&] { out.add(v); }).find("CV_32S"), std::string::npos);
-  EXPECT_NE(error_of([&] { out.add(small_view("a"), cv::Mat(2, 2, CV_8UC3)); }).find("boundary"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { out.add(small_view("a"), cv::Mat(2, 2, CV_8UC3)); }).find("boundary"), std::string::npos);
   out.finish();
   EXPECT_NE(error_of([&] { out.add(small_view("a")); }).find("after finish"), std::string::npos);
 }

@@ -37,10 +37,10 @@ float depth_at(int view, int x, int y) { return 1.0f + float(view) + 0.1f * floa
 std::uint8_t material_at(int view, int x, int y) { return static_cast<std::uint8_t>((x + y + view) % 3); }
 
 struct Spec {
-  std::set<std::string> skip;                   // files not written
+  std::set<std::string> skip;                      // files not written
   std::function<void(json&)> edit = [](json&) {};  // applied to depth.json before writing
   int material_width = kW;
-  std::string flat_normal;                      // this normal file written as [H, W]
+  std::string flat_normal;  // this normal file written as [H, W]
 };
 
 // Two views: "a" (train, path index 0) and "b" (held out, path index 3).
@@ -52,8 +52,7 @@ Artifact write_truth(const TempDir& t, const Spec& s = {}) {
     const auto& [cam, index] = cams[i];
     const int v = static_cast<int>(i);
     const std::string stem = "000" + std::to_string(index);
-    const std::string depth = stem + ".depth.npy", normal = stem + ".normal.npy",
-                      material = stem + ".material.png";
+    const std::string depth = stem + ".depth.npy", normal = stem + ".normal.npy", material = stem + ".material.png";
     std::vector<float> d, n;
     for (int y = 0; y < kH; ++y)
       for (int x = 0; x < kW; ++x) {
@@ -78,7 +77,11 @@ Artifact write_truth(const TempDir& t, const Spec& s = {}) {
                      {"files", {{"depth", depth}, {"normal", normal}, {"material", material}}},
                      {"camera", camera_to_json(cam)}});
   }
-  json j = {{"ibrflow_depth", 1}, {"count", 2}, {"width", kW}, {"height", kH}, {"units", "m"},
+  json j = {{"ibrflow_depth", 1},
+            {"count", 2},
+            {"width", kW},
+            {"height", kH},
+            {"units", "m"},
             {"normal_frame", "world"},
             {"materials", json::array({{{"id", 0}, {"name", "none"}}, {{"id", 2}, {"name", "facade"}}})},
             {"views", views}};
@@ -147,9 +150,7 @@ TEST(Truth, MissingMaterialFileNamesTheFileAndTheView) {
   const Artifact a = write_truth(t, spec([](Spec& s) { s.skip = {"0003.material.png"}; }));
   for (const TruthParts parts : {TruthParts::all(), TruthParts::materials_only()}) {
     const std::string e = error_of([&] { read_truth(a, parts); });
-    EXPECT_TRUE(contains(e, "0003.material.png") && contains(e, "view 'b'") &&
-                contains(e, a.dir().string()))
-        << e;
+    EXPECT_TRUE(contains(e, "0003.material.png") && contains(e, "view 'b'") && contains(e, a.dir().string())) << e;
   }
 }
 

@@ -35,8 +35,7 @@ data::Scene plane_scene() {
       for (int v = 0; v < 3; ++v) {
         Eigen::Vector2d px;
         const auto& c = s.cameras[static_cast<std::size_t>(v)];
-        if (c.project(p.X, px) && px.x() >= 0 && px.x() < kW && px.y() >= 0 && px.y() < kH)
-          p.track.push_back({v, px});
+        if (c.project(p.X, px) && px.x() >= 0 && px.x() < kW && px.y() >= 0 && px.y() < kH) p.track.push_back({v, px});
       }
       s.points.push_back(p);
     }
@@ -63,8 +62,8 @@ data::DepthSampleView run_view(const data::Scene& s, int v, const DepthSamplePar
 }
 
 // A quad (two triangles) with corners a, b, c, d in order.
-void add_quad(data::TriMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b,
-              const Eigen::Vector3d& c, const Eigen::Vector3d& d) {
+void add_quad(data::TriMesh& m, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c,
+              const Eigen::Vector3d& d) {
   const int n = static_cast<int>(m.vertices.size());
   m.vertices.insert(m.vertices.end(), {a, b, c, d});
   m.faces.push_back({n, n + 1, n + 2});
@@ -219,7 +218,7 @@ TEST(DepthSamples, MeshSamplesOnlyOnTheFrontSurface) {
   data::TriMesh m;
   // Front, small; its edges (at 40 +- 17.85 px) avoid pixel centres, which are on ties.
   add_quad(m, {-0.51, -0.51, 2}, {0.51, -0.51, 2}, {0.51, 0.51, 2}, {-0.51, 0.51, 2});
-  add_quad(m, {-20, -20, 6}, {20, -20, 6}, {20, 20, 6}, {-20, 20, 6});         // back, everywhere
+  add_quad(m, {-20, -20, 6}, {20, -20, 6}, {20, 20, 6}, {-20, 20, 6});  // back, everywhere
   const data::Camera& cam = s.cameras[0];
   const cv::Mat depth = rasterize_depth(m, cam, 1e-4);
   DepthSampleParams p;
@@ -248,7 +247,8 @@ TEST(DepthSamples, MeshSamplesOnlyOnTheFrontSurface) {
 
 TEST(DepthSamples, StatsCountSuperpixelsWithThreeSamples) {
   data::DepthSampleView v{"v", {}, 4};
-  for (int k : {0, 0, 0, 1, 1, 3, 3, 3, 3}) v.samples.push_back({k, {0.5, 0.5}, 1.0, 1.0, k == 3 ? data::kSampleFromMesh : 0});
+  for (int k : {0, 0, 0, 1, 1, 3, 3, 3, 3})
+    v.samples.push_back({k, {0.5, 0.5}, 1.0, 1.0, k == 3 ? data::kSampleFromMesh : 0});
   const SampleStats s = sample_stats(v);
   EXPECT_EQ(s.with_three, 2);
   EXPECT_EQ(s.from_mesh, 4u);

@@ -114,9 +114,9 @@ TEST_F(SamplesNode, PointSamplesMatchTheAlgorithm) {
   const auto lists = depth_samples::points_per_view(s, depth_samples::Visibility::Track);
   std::size_t total = 0;
   for (int v = 0; v < 2; ++v) {
-    const auto want = depth_samples::samples_for_view(s, v, lists[static_cast<std::size_t>(v)],
-                                                      data::read_superpixel_labels(sp, v),
-                                                      data::superpixel_view_info(sp, v).count, {});
+    const auto want =
+        depth_samples::samples_for_view(s, v, lists[static_cast<std::size_t>(v)], data::read_superpixel_labels(sp, v),
+                                        data::superpixel_view_info(sp, v).count, {});
     const auto& got = views[static_cast<std::size_t>(v)];
     EXPECT_EQ(got.name, "cam" + std::to_string(v));
     ASSERT_EQ(got.samples.size(), want.samples.size());
@@ -158,8 +158,7 @@ TEST_F(SamplesNode, MeshAddsFrontSurfaceSamples) {
 TEST_F(SamplesNode, EmptyPointCloudWithoutMeshIsRefusedByName) {
   const RunResult r = rt.run(graph("test.no_points", json::object()));
   EXPECT_FALSE(r.ok());
-  EXPECT_NE(error(r, "samples").find("input 'scene' has no 3D points"), std::string::npos)
-      << error(r, "samples");
+  EXPECT_NE(error(r, "samples").find("input 'scene' has no 3D points"), std::string::npos) << error(r, "samples");
 }
 
 TEST_F(SamplesNode, SuperpixelsOfAnotherSceneAreRefused) {

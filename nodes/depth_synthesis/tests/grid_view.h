@@ -24,8 +24,7 @@ inline std::vector<float> mix_hist(double t, int bin_a = 0, int bin_b = 1) {
 
 // gx × gy superpixels of cw × ch pixels, row-major ids, all with histogram
 // mix_hist(0).
-inline data::SuperpixelView grid_view(int gx, int gy, int cw, int ch,
-                                      const std::string& name = "0000") {
+inline data::SuperpixelView grid_view(int gx, int gy, int cw, int ch, const std::string& name = "0000") {
   data::SuperpixelView v;
   v.name = name;
   v.labels = cv::Mat(gy * ch, gx * cw, CV_32S);
@@ -56,8 +55,8 @@ inline void cut(data::SuperpixelView& v, int a, int b) {
 }
 
 // `count` real samples at `depth` spread over superpixel `id`'s box.
-inline void add_samples(data::DepthSampleView& out, const data::SuperpixelView& v, int id,
-                        double depth, int count, double weight = 1.0) {
+inline void add_samples(data::DepthSampleView& out, const data::SuperpixelView& v, int id, double depth, int count,
+                        double weight = 1.0) {
   const cv::Rect& b = v.superpixels[static_cast<std::size_t>(id)].bbox;
   for (int k = 0; k < count; ++k) {
     data::DepthSample s;

@@ -25,8 +25,8 @@ class SynthesisNode : public ::testing::Test {
     g.base_dir = rt.dir();
     g.nodes = {node("src", "test.preprocess_source", std::move(src_params)),
                node("syn", "ibr.depth.synthesis", std::move(params))};
-    for (const char* l : {"src.scene -> syn.scene", "src.superpixels -> syn.superpixels",
-                          "src.depth_samples -> syn.depth_samples"})
+    for (const char* l :
+         {"src.scene -> syn.scene", "src.superpixels -> syn.superpixels", "src.depth_samples -> syn.depth_samples"})
       g.links.push_back(link(l));
     return g;
   }
@@ -62,8 +62,8 @@ TEST_F(SynthesisNode, MatchesTheAlgorithmAndCaches) {
   p.samples_per_target = 7;
   for (int i = 0; i < test::kViews; ++i) {
     depth_synthesis::SynthesisStats st;
-    const auto expected = depth_synthesis::synthesize_depth(test::source_superpixels(i),
-                                                            test::source_samples(i), p, &st);
+    const auto expected =
+        depth_synthesis::synthesize_depth(test::source_superpixels(i), test::source_samples(i), p, &st);
     const auto& got = views[static_cast<std::size_t>(i)];
     EXPECT_EQ(got.name, expected.name);
     ASSERT_EQ(got.samples.size(), expected.samples.size());

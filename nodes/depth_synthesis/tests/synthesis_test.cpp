@@ -129,8 +129,7 @@ TEST(Synthesis, SecondPassBorrowsFromFilledTargets) {
   data::DepthSampleView s{"0000", {}};
   add_samples(s, v, 0, 3.0, 5);
   SynthesisParams p;
-  p.max_chi2 = 0.5 * (chi2_distance(mix_hist(0.0), mix_hist(0.3)) +
-                      chi2_distance(mix_hist(0.0), mix_hist(0.6)));
+  p.max_chi2 = 0.5 * (chi2_distance(mix_hist(0.0), mix_hist(0.3)) + chi2_distance(mix_hist(0.0), mix_hist(0.6)));
   ASSERT_LT(chi2_distance(mix_hist(0.3), mix_hist(0.6)), p.max_chi2);
   p.passes = 1;
   SynthesisStats one;

@@ -26,8 +26,8 @@ struct SourceRun {
   const char* port;
   const char* method;
   const char* solver;
-  int offset;        // grey levels on covered pixels
-  double frame_ms;   // median frame time
+  int offset;       // grey levels on covered pixels
+  double frame_ms;  // median frame time
 };
 // PLAN is slower and worse than FPLAN: the only run off the Pareto front.
 inline const std::vector<SourceRun> kRuns = {{"fplan", "FPLAN", "", 12, 2.0},
@@ -51,7 +51,8 @@ inline cv::Mat reference_image(int view) {
   for (int y = 0; y < kH; ++y)
     for (int x = 0; x < kW; ++x)
       m.at<cv::Vec3b>(y, x) = {static_cast<uchar>(40 + (x * 5 + y * 3 + view * 11) % 150),
-                               static_cast<uchar>(60 + (x * y + view) % 120), static_cast<uchar>(30 + ((x / 4 + y / 4) % 2) * 160)};
+                               static_cast<uchar>(60 + (x * y + view) % 120),
+                               static_cast<uchar>(30 + ((x / 4 + y / 4) % 2) * 160)};
   return m;
 }
 
@@ -153,24 +154,25 @@ inline NodeType eval_source_node() {
   b.param_string("rename_frame", "", "name of Selective's second frame; empty keeps it");
   b.param_bool("uncovered", false, "Selective covers no pixel");
   b.param_string("drop_truth", "", "held-out view left out of the truth");
-  return b.run([](NodeContext& ctx) {
-            data::Scene scene;
-            scene.format = "synthetic";
-            scene.source = "eval test scene";
-            std::vector<cv::Mat> images;
-            for (std::size_t i = 0; i < kHeldOut.size(); ++i) {
-              scene.cameras.push_back(eval_camera(kHeldOut[i], 0.1 * static_cast<double>(i + 1)));
-              images.push_back(reference_image(static_cast<int>(i)));
-            }
-            data::write_scene(ctx.output("heldout"), scene, images);
-            write_truth(ctx.output("truth"), ctx.param<std::string>("drop_truth"));
-            write_test_labels(ctx.output("labels"));
-            const std::string rename = ctx.param<std::string>("rename_frame");
-            for (const auto& r : kRuns) {
-              const bool selective = std::string(r.method) == "Selective";
-              write_run(ctx.output(r.port), r, selective ? rename : "", selective && ctx.param<bool>("uncovered"));
-            }
-          })
+  return b
+      .run([](NodeContext& ctx) {
+        data::Scene scene;
+        scene.format = "synthetic";
+        scene.source = "eval test scene";
+        std::vector<cv::Mat> images;
+        for (std::size_t i = 0; i < kHeldOut.size(); ++i) {
+          scene.cameras.push_back(eval_camera(kHeldOut[i], 0.1 * static_cast<double>(i + 1)));
+          images.push_back(reference_image(static_cast<int>(i)));
+        }
+        data::write_scene(ctx.output("heldout"), scene, images);
+        write_truth(ctx.output("truth"), ctx.param<std::string>("drop_truth"));
+        write_test_labels(ctx.output("labels"));
+        const std::string rename = ctx.param<std::string>("rename_frame");
+        for (const auto& r : kRuns) {
+          const bool selective = std::string(r.method) == "Selective";
+          write_run(ctx.output(r.port), r, selective ? rename : "", selective && ctx.param<bool>("uncovered"));
+        }
+      })
       .build();
 }
 

@@ -101,12 +101,12 @@ TEST(FrameMetrics, MismatchedInputsAreRefused) {
 
 TEST(FrameMetrics, DepthErrorOnPixelsWithBothDepths) {
   cv::Mat truth(2, 4, CV_32F, cv::Scalar(2.0f)), depth(2, 4, CV_32F);
-  depth.row(0) = cv::Scalar(2.0f);                   // exact
-  depth.at<float>(1, 0) = 2.0f * 1.02f;              // 2 %
-  depth.at<float>(1, 1) = 2.0f * 1.10f;              // 10 %
-  depth.at<float>(1, 2) = 0.0f;                      // no render depth
-  depth.at<float>(1, 3) = std::nanf("");             // not finite
-  truth.at<float>(0, 3) = 0.0f;                      // no true surface
+  depth.row(0) = cv::Scalar(2.0f);        // exact
+  depth.at<float>(1, 0) = 2.0f * 1.02f;   // 2 %
+  depth.at<float>(1, 1) = 2.0f * 1.10f;   // 10 %
+  depth.at<float>(1, 2) = 0.0f;           // no render depth
+  depth.at<float>(1, 3) = std::nanf("");  // not finite
+  truth.at<float>(0, 3) = 0.0f;           // no true surface
   const DepthError e = depth_error(depth, truth);
   EXPECT_EQ(e.pixels, 5u);
   EXPECT_NEAR(*e.mean_abs_rel(), (0.02 + 0.10) / 5, 1e-6);

@@ -146,7 +146,8 @@ TEST_F(EvalNodes, ReportHoldsEveryMethodAndView) {
   std::set<std::string> names;
   for (const auto& [k, v] : j.at("methods").items()) {
     names.insert(k);
-    for (const char* key : {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median", "frame_ms_p95"})
+    for (const char* key :
+         {"psnr", "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median", "frame_ms_p95"})
       EXPECT_TRUE(v.at(key).is_number()) << k << "." << key;
     EXPECT_EQ(v.at("frames").size(), 3u);
   }
@@ -180,8 +181,7 @@ TEST_F(EvalNodes, ReportHoldsEveryMethodAndView) {
   EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 35u);
   EXPECT_EQ(html.find("http://"), std::string::npos);
   EXPECT_EQ(html.find("https://"), std::string::npos);
-  const std::string text_only =
-      std::regex_replace(html, std::regex("data:image/png;base64,[A-Za-z0-9+/=]*"), "");
+  const std::string text_only = std::regex_replace(html, std::regex("data:image/png;base64,[A-Za-z0-9+/=]*"), "");
   EXPECT_EQ(text_only.find("nan"), std::string::npos);
   EXPECT_LT(text_only.size(), 40000u);
 }

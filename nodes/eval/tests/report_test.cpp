@@ -118,8 +118,8 @@ TEST(Report, PreprocessTimesComeFromProducerRecordsPerTrainingView) {
   ibrflow::test::TempDir t;
   ibrflow::ArtifactWriter w(t / "planes", ibrflow::DataType::Planes);
   w.write_text("x.txt", "x");
-  w.meta()["producer"] = {{"node", "planes"}, {"type", "ibr.geometry.planes"}, {"wall_s", 2.0},
-                          {"cpu_s", 3.0}, {"peak_rss_mb", 512.0}};
+  w.meta()["producer"] = {
+      {"node", "planes"}, {"type", "ibr.geometry.planes"}, {"wall_s", 2.0}, {"cpu_s", 3.0}, {"peak_rss_mb", 512.0}};
   const ibrflow::Artifact a = w.finish();
   ibrflow::ArtifactWriter bare(t / "bare", ibrflow::DataType::Planes);
   bare.write_text("x.txt", "x");

@@ -28,8 +28,7 @@ std::vector<fs::path> graph_files() {
 // All plugins built into this build tree, not the environment's.
 void load_built_plugins(Registry& r) {
   r.load_plugins({IBRFLOW_PLUGIN_DIR}, /*use_env=*/false);
-  for (const auto& p : r.plugins())
-    EXPECT_EQ(p.state, PluginState::Loaded) << p.file << ": " << p.error;
+  for (const auto& p : r.plugins()) EXPECT_EQ(p.state, PluginState::Loaded) << p.file << ": " << p.error;
 }
 
 }  // namespace

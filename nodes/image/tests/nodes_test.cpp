@@ -32,8 +32,7 @@ class ImageNodes : public ::testing::Test {
   const NodeStats& expect_ok(const RunResult& r, const std::string& n) {
     const NodeStats* s = r.find(n);
     EXPECT_NE(s, nullptr) << n;
-    EXPECT_TRUE(s->state == NodeState::Done || s->state == NodeState::Cached)
-        << n << ": " << s->error;
+    EXPECT_TRUE(s->state == NodeState::Done || s->state == NodeState::Cached) << n << ": " << s->error;
     return *s;
   }
 
@@ -44,8 +43,7 @@ class ImageNodes : public ::testing::Test {
 }  // namespace
 
 TEST_F(ImageNodes, EveryParamIsDocumented) {
-  for (const char* id :
-       {"ibr.image.pattern", "ibr.image.blur", "ibr.image.resize", "ibr.eval.image_metrics"}) {
+  for (const char* id : {"ibr.image.pattern", "ibr.image.blur", "ibr.image.resize", "ibr.eval.image_metrics"}) {
     const NodeType* t = rt.registry().find(id);
     ASSERT_NE(t, nullptr) << id;
     EXPECT_FALSE(t->doc.empty()) << id;
@@ -91,14 +89,12 @@ TEST_F(ImageNodes, PatternNodeMatchesTheAlgorithm) {
 }
 
 TEST_F(ImageNodes, BlurZeroThenMetricsIsPerfect) {
-  const Graph g = graph({node("gen", "ibr.image.pattern", small_pattern),
-                         node("same", "ibr.image.blur", {{"sigma", 0}}),
-                         node("soft", "ibr.image.blur", {{"sigma", 2.5}}),
-                         node("m_same", "ibr.eval.image_metrics"),
-                         node("m_soft", "ibr.eval.image_metrics")},
-                        {"gen.images -> same.images", "gen.images -> soft.images",
-                         "same.images -> m_same.images", "gen.images -> m_same.reference",
-                         "soft.images -> m_soft.images", "gen.images -> m_soft.reference"});
+  const Graph g =
+      graph({node("gen", "ibr.image.pattern", small_pattern), node("same", "ibr.image.blur", {{"sigma", 0}}),
+             node("soft", "ibr.image.blur", {{"sigma", 2.5}}), node("m_same", "ibr.eval.image_metrics"),
+             node("m_soft", "ibr.eval.image_metrics")},
+            {"gen.images -> same.images", "gen.images -> soft.images", "same.images -> m_same.images",
+             "gen.images -> m_same.reference", "soft.images -> m_soft.images", "gen.images -> m_soft.reference"});
   const RunResult r = rt.run(g);
   for (const auto& n : r.nodes) expect_ok(r, n.node);
   const data::Metrics same = data::read_metrics(rt.output(r, "m_same", "metrics"));
@@ -133,10 +129,8 @@ TEST_F(ImageNodes, ResizeByWidthAndScale) {
 
 TEST_F(ImageNodes, MetricsNamesBothInputsOnSizeMismatch) {
   const Graph g = graph({node("gen", "ibr.image.pattern", small_pattern),
-                         node("half", "ibr.image.resize", {{"scale", 0.5}}),
-                         node("m", "ibr.eval.image_metrics")},
-                        {"gen.images -> half.images", "half.images -> m.images",
-                         "gen.images -> m.reference"});
+                         node("half", "ibr.image.resize", {{"scale", 0.5}}), node("m", "ibr.eval.image_metrics")},
+                        {"gen.images -> half.images", "half.images -> m.images", "gen.images -> m.reference"});
   const RunResult r = rt.run(g);
   EXPECT_FALSE(r.ok());
   const NodeStats* m = r.find("m");
@@ -150,8 +144,8 @@ TEST_F(ImageNodes, MetricsNamesBothInputsOnSizeMismatch) {
 TEST_F(ImageNodes, MetricsNamesBothInputsOnCountMismatch) {
   json two = small_pattern;
   two["count"] = 2;
-  const Graph g = graph({node("a", "ibr.image.pattern", small_pattern),
-                         node("b", "ibr.image.pattern", two), node("m", "ibr.eval.image_metrics")},
+  const Graph g = graph({node("a", "ibr.image.pattern", small_pattern), node("b", "ibr.image.pattern", two),
+                         node("m", "ibr.eval.image_metrics")},
                         {"a.images -> m.images", "b.images -> m.reference"});
   const RunResult r = rt.run(g);
   const NodeStats* m = r.find("m");
@@ -162,21 +156,18 @@ TEST_F(ImageNodes, MetricsNamesBothInputsOnCountMismatch) {
 }
 
 TEST_F(ImageNodes, PatternOverBudgetFailsWithAClearError) {
-  const Graph g = graph(
-      {node("gen", "ibr.image.pattern", {{"count", 100}, {"width", 4096}, {"height", 4096}})}, {});
+  const Graph g = graph({node("gen", "ibr.image.pattern", {{"count", 100}, {"width", 4096}, {"height", 4096}})}, {});
   const RunResult r = rt.run(g);
   ASSERT_EQ(r.nodes.size(), 1u);
   EXPECT_EQ(r.nodes[0].state, NodeState::Failed);
-  EXPECT_NE(r.nodes[0].error.find("more than the limit of 256 MPixel"), std::string::npos)
-      << r.nodes[0].error;
+  EXPECT_NE(r.nodes[0].error.find("more than the limit of 256 MPixel"), std::string::npos) << r.nodes[0].error;
 }
 
 TEST_F(ImageNodes, ResizeOverBudgetFails) {
   // 4 x 1024x768 in; 16x makes 4 x 16384x12288, over the budget.
-  const Graph g =
-      graph({node("gen", "ibr.image.pattern", {{"count", 4}, {"width", 1024}, {"height", 768}}),
-             node("big", "ibr.image.resize", {{"scale", 16}})},
-            {"gen.images -> big.images"});
+  const Graph g = graph({node("gen", "ibr.image.pattern", {{"count", 4}, {"width", 1024}, {"height", 768}}),
+                         node("big", "ibr.image.resize", {{"scale", 16}})},
+                        {"gen.images -> big.images"});
   const RunResult r = rt.run(g);
   const NodeStats* s = r.find("big");
   ASSERT_NE(s, nullptr);
@@ -189,8 +180,7 @@ TEST_F(ImageNodes, OutOfRangeParamsAreRejectedBeforeRunning) {
   const Validation v = validate_graph(g, rt.registry());
   EXPECT_FALSE(v.ok());
   EXPECT_NE(v.summary().find("count"), std::string::npos) << v.summary();
-  Graph e = graph({node("r", "ibr.image.resize", {{"mode", "height"}}),
-                   node("gen", "ibr.image.pattern")},
+  Graph e = graph({node("r", "ibr.image.resize", {{"mode", "height"}}), node("gen", "ibr.image.pattern")},
                   {"gen.images -> r.images"});
   EXPECT_FALSE(validate_graph(e, rt.registry()).ok());
 }

@@ -80,8 +80,7 @@ TEST(Pattern, SameSeedGivesIdenticalImagesAndPngBytes) {
 TEST(Pattern, OutputIsPinned) {
   PatternSpec s = small(7);
   s.count = 2;
-  EXPECT_EQ(pixel_hash(render_pattern(s)[1]),
-            "c28d150c752f3f7f573eac7a463aa6b6430632b54c943e689ac453eb20f65a96");
+  EXPECT_EQ(pixel_hash(render_pattern(s)[1]), "c28d150c752f3f7f573eac7a463aa6b6430632b54c943e689ac453eb20f65a96");
 }
 
 TEST(Pattern, SeedChangesTheScene) {

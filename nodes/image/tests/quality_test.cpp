@@ -49,8 +49,7 @@ TEST(Psnr, RefusesMismatchedImages) {
   const cv::Mat a(8, 8, CV_8UC3, cv::Scalar::all(0));
   EXPECT_THROW(psnr(a, cv::Mat(8, 9, CV_8UC3, cv::Scalar::all(0))), std::invalid_argument);
   EXPECT_THROW(psnr(a, cv::Mat(8, 8, CV_8UC1, cv::Scalar::all(0))), std::invalid_argument);
-  EXPECT_THROW(psnr(cv::Mat(8, 8, CV_32FC1, cv::Scalar::all(0)),
-                    cv::Mat(8, 8, CV_32FC1, cv::Scalar::all(0))),
+  EXPECT_THROW(psnr(cv::Mat(8, 8, CV_32FC1, cv::Scalar::all(0)), cv::Mat(8, 8, CV_32FC1, cv::Scalar::all(0))),
                std::invalid_argument);
   EXPECT_THROW(ssim(a, cv::Mat()), std::invalid_argument);
 }

@@ -33,8 +33,8 @@ class PlanesNode : public ::testing::Test {
     const std::string samples = synthesis ? "syn.depth_samples" : "src.depth_samples";
     if (synthesis) {
       g.nodes.push_back(node("syn", "ibr.depth.synthesis"));
-      for (const char* l : {"src.scene -> syn.scene", "src.superpixels -> syn.superpixels",
-                            "src.depth_samples -> syn.depth_samples"})
+      for (const char* l :
+           {"src.scene -> syn.scene", "src.superpixels -> syn.superpixels", "src.depth_samples -> syn.depth_samples"})
         g.links.push_back(link(l));
     }
     g.links.push_back(link("src.scene -> planes.scene"));

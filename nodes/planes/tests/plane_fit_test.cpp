@@ -23,8 +23,7 @@ double angle_between(const Eigen::Vector3d& a, const Eigen::Vector3d& b) {
 }
 
 bool finite(const data::SuperpixelPlane& p) {
-  return p.n.allFinite() && std::isfinite(p.d) && std::isfinite(p.median_depth) &&
-         std::isfinite(p.stability);
+  return p.n.allFinite() && std::isfinite(p.d) && std::isfinite(p.median_depth) && std::isfinite(p.stability);
 }
 
 struct PlaneCase {
@@ -37,9 +36,8 @@ struct PlaneCase {
 // Samples on a plane through the point at `depth` behind pixel `centre`,
 // tilted by `tilt_deg` from facing the viewing ray; a square patch of
 // half-size `half` (scene units), depth noise as a fraction of depth.
-PlaneCase plane_case(double tilt_deg, int count, double noise = 0, double depth = 5,
-                     double half = 0.1, Eigen::Vector2d centre = {330.5, 250.5},
-                     unsigned seed = 3) {
+PlaneCase plane_case(double tilt_deg, int count, double noise = 0, double depth = 5, double half = 0.1,
+                     Eigen::Vector2d centre = {330.5, 250.5}, unsigned seed = 3) {
   PlaneCase c;
   const Eigen::Vector3d r = kK.ray(centre);
   const Eigen::Vector3d P0 = kK.unproject(centre, depth);
@@ -63,8 +61,8 @@ PlaneCase plane_case(double tilt_deg, int count, double noise = 0, double depth 
   }
   c.fp.centroid = centre;
   c.fp.hull = {{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}};
-  c.fp.contour_distance = std::max(0.5, std::min({centre.x() - lo.x(), hi.x() - centre.x(),
-                                                  centre.y() - lo.y(), hi.y() - centre.y()}));
+  c.fp.contour_distance =
+      std::max(0.5, std::min({centre.x() - lo.x(), hi.x() - centre.x(), centre.y() - lo.y(), hi.y() - centre.y()}));
   return c;
 }
 
@@ -146,8 +144,7 @@ TEST(Planes, SphereFilterKeepsTheMajorityDepthCluster) {
 }
 
 TEST(Planes, GeometricMedianIsRobustAndGuarded) {
-  std::vector<Eigen::Vector3d> p{{0, 0, 1}, {0, 0, 1}, {0, 0, 1},
-                                 {1, 0, 1}, {0, 1, 1}, {100, 100, 100}};
+  std::vector<Eigen::Vector3d> p{{0, 0, 1}, {0, 0, 1}, {0, 0, 1}, {1, 0, 1}, {0, 1, 1}, {100, 100, 100}};
   const std::vector<double> w(p.size(), 1.0);
   const Eigen::Vector3d m = weighted_geometric_median(p, w);
   ASSERT_TRUE(m.allFinite());
@@ -222,8 +219,7 @@ TEST(Planes, NonPlanarBlobIsUnstable) {
   std::mt19937 rng(9);
   std::uniform_real_distribution<double> u(-0.1, 0.1);
   for (int i = 0; i < 100; ++i) {
-    const Eigen::Vector3d X =
-        kK.unproject({330.5, 250.5}, 5) + Eigen::Vector3d(u(rng), u(rng), u(rng));
+    const Eigen::Vector3d X = kK.unproject({330.5, 250.5}, 5) + Eigen::Vector3d(u(rng), u(rng), u(rng));
     data::DepthSample s;
     s.xy = {kK.fx * X.x() / X.z() + kK.cx, kK.fy * X.y() / X.z() + kK.cy};
     s.depth = X.z();
@@ -240,8 +236,8 @@ TEST(Planes, NonPlanarBlobIsUnstable) {
 
 TEST(Planes, ExtremeSigmaGivesNoNaN) {
   const PlaneCase c = plane_case(30, 80, 0.001);
-  for (const double sigma : {0.0, 1e-300, 1e-12, 1e-3, 1e300, std::numeric_limits<double>::max(),
-                             std::numeric_limits<double>::infinity()}) {
+  for (const double sigma :
+       {0.0, 1e-300, 1e-12, 1e-3, 1e300, std::numeric_limits<double>::max(), std::numeric_limits<double>::infinity()}) {
     PlaneParams p;
     p.sigma = sigma;
     const PlaneFit f = fit_plane(c.samples, c.fp, kK, p, 1);
@@ -277,8 +273,8 @@ TEST(Planes, WeightsAndFlags) {
 namespace {
 
 // Every superpixel of a grid view sees the same tilted plane.
-data::DepthSampleView plane_samples(const data::SuperpixelView& v, const data::Camera& cam,
-                                    const Eigen::Vector3d& n, double d, int per, unsigned seed) {
+data::DepthSampleView plane_samples(const data::SuperpixelView& v, const data::Camera& cam, const Eigen::Vector3d& n,
+                                    double d, int per, unsigned seed) {
   data::DepthSampleView s{v.name, {}};
   std::mt19937 rng(seed);
   const Intrinsics K = Intrinsics::of(cam);

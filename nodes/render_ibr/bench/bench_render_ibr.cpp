@@ -66,15 +66,14 @@ std::unique_ptr<Street> build_street() {
   Graph g;
   g.id = "bench";
   g.base_dir = s->dir;
-  g.nodes = {make_node("scene", "ibr.scene.synthetic",
-                       {{"views", 16}, {"heldout_every", 8}, {"width", 320}, {"height", 240}}),
-             make_node("slic", "ibr.segment.slic", {{"count", 1200}}),
-             make_node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
-             make_node("syn", "ibr.depth.synthesis"), make_node("planes", "ibr.geometry.planes")};
+  g.nodes = {
+      make_node("scene", "ibr.scene.synthetic", {{"views", 16}, {"heldout_every", 8}, {"width", 320}, {"height", 240}}),
+      make_node("slic", "ibr.segment.slic", {{"count", 1200}}),
+      make_node("samples", "ibr.depth.samples", {{"use_mesh", false}}), make_node("syn", "ibr.depth.synthesis"),
+      make_node("planes", "ibr.geometry.planes")};
   for (const char* l :
-       {"scene.scene -> slic.scene", "scene.scene -> samples.scene",
-        "slic.superpixels -> samples.superpixels", "scene.scene -> syn.scene",
-        "slic.superpixels -> syn.superpixels", "samples.depth_samples -> syn.depth_samples",
+       {"scene.scene -> slic.scene", "scene.scene -> samples.scene", "slic.superpixels -> samples.superpixels",
+        "scene.scene -> syn.scene", "slic.superpixels -> syn.superpixels", "samples.depth_samples -> syn.depth_samples",
         "scene.scene -> planes.scene", "slic.superpixels -> planes.superpixels",
         "syn.depth_samples -> planes.depth_samples"})
     g.links.push_back(*parse_link(l));
@@ -83,11 +82,9 @@ std::unique_ptr<Street> build_street() {
   if (!r.ok())
     for (const auto& n : r.nodes)
       if (!n.error.empty()) throw std::runtime_error(n.node + ": " + n.error);
-  auto out = [&](const char* node, const char* port) {
-    return Artifact::open(r.find(node)->outputs.at(port));
-  };
-  const Artifact scene = out("scene", "scene"), sp = out("slic", "superpixels"),
-                 samples = out("syn", "depth_samples"), planes = out("planes", "planes");
+  auto out = [&](const char* node, const char* port) { return Artifact::open(r.find(node)->outputs.at(port)); };
+  const Artifact scene = out("scene", "scene"), sp = out("slic", "superpixels"), samples = out("syn", "depth_samples"),
+                 planes = out("planes", "planes");
   s->sources = render_ibr::read_sources({&scene, &sp, &samples, &planes, nullptr});
   s->cameras = data::read_scene(out("scene", "heldout")).cameras;
   return s;
@@ -143,10 +140,10 @@ void BM_Frame(benchmark::State& state) {
   rt.run([&] { r.reset(); });
   state.SetLabel(std::string(render_ibr::to_string(method)) +
                  (render_ibr::uses_solver(method) ? std::string(" ") + std::string(warp::to_string(solver)) : "") +
-                 (method == RenderMethod::Selective
-                      ? std::string(" ") + (state.range(2) == kAllSwarp ? "all_swarp"
-                                            : state.range(2) == kPlanar ? "planar" : "mix24")
-                      : ""));
+                 (method == RenderMethod::Selective ? std::string(" ") + (state.range(2) == kAllSwarp ? "all_swarp"
+                                                                          : state.range(2) == kPlanar ? "planar"
+                                                                                                      : "mix24")
+                                                    : ""));
 }
 
 void Args(benchmark::internal::Benchmark* b) {

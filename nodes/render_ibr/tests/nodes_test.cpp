@@ -15,8 +15,8 @@ using test::node;
 
 namespace {
 
-const char* const kTypes[] = {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp",
-                              "ibr.render.selective", "ibr.render.ulr"};
+const char* const kTypes[] = {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp", "ibr.render.selective",
+                              "ibr.render.ulr"};
 
 class RenderNodes : public ::testing::Test {
  protected:
@@ -74,8 +74,7 @@ TEST_F(RenderNodes, NodeParamsAreTheRendererOptions) {
 }
 
 TEST_F(RenderNodes, EachMethodRendersTheHeldOutViews) {
-  for (const char* id : {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp",
-                         "ibr.render.ulr"}) {
+  for (const char* id : {"ibr.render.fplan", "ibr.render.plan", "ibr.render.swarp", "ibr.render.ulr"}) {
     const RunResult r = rt.run(chain(id, {{"timing_frames", 2}, {"warmup", 1}}));
     ASSERT_TRUE(r.ok()) << id << ": " << r.find("render")->error;
     const auto heldout = data::read_scene(rt.output(r, "scene", "heldout"));
@@ -111,33 +110,31 @@ TEST_F(RenderNodes, SelectiveWithoutLabelsNamesThePort) {
 
 TEST_F(RenderNodes, SelectiveRendersWithLabels) {
   // Labels from a test node: every superpixel PLAN where it has a valid plane, else SWARP.
-  rt.registry().add(
-      NodeTypeBuilder("test.labels", 1)
-          .doc("labels from planes")
-          .input("superpixels", DataType::Superpixels, "segmentation")
-          .input("planes", DataType::Planes, "planes")
-          .output("labels", DataType::Labels, "labels")
-          .run([](NodeContext& ctx) {
-            const auto planes = data::read_planes(ctx.input("planes"));
-            std::vector<data::LabelView> views;
-            std::vector<cv::Mat> segs;
-            for (std::size_t i = 0; i < planes.size(); ++i) {
-              data::LabelView v{planes[i].name, {}};
-              for (const auto& p : planes[i].planes) {
-                data::SuperpixelLabel l;
-                l.label = (p.flags & data::kPlaneValid) ? 1 : (p.flags & data::kFrontoValid) ? 2 : -1;
-                l.probability = 0.8;
-                v.labels.push_back(l);
-              }
-              views.push_back(std::move(v));
-              segs.push_back(data::read_superpixel_labels(ctx.input("superpixels"), static_cast<int>(i)));
-            }
-            data::write_labels(ctx.output("labels"), views, segs);
-          })
-          .build(),
-      "test");
-  Graph g = chain("ibr.render.selective",
-                  {{"timing_frames", 0}, {"warmup", 0}, {"solver", "prefactored"}});
+  rt.registry().add(NodeTypeBuilder("test.labels", 1)
+                        .doc("labels from planes")
+                        .input("superpixels", DataType::Superpixels, "segmentation")
+                        .input("planes", DataType::Planes, "planes")
+                        .output("labels", DataType::Labels, "labels")
+                        .run([](NodeContext& ctx) {
+                          const auto planes = data::read_planes(ctx.input("planes"));
+                          std::vector<data::LabelView> views;
+                          std::vector<cv::Mat> segs;
+                          for (std::size_t i = 0; i < planes.size(); ++i) {
+                            data::LabelView v{planes[i].name, {}};
+                            for (const auto& p : planes[i].planes) {
+                              data::SuperpixelLabel l;
+                              l.label = (p.flags & data::kPlaneValid) ? 1 : (p.flags & data::kFrontoValid) ? 2 : -1;
+                              l.probability = 0.8;
+                              v.labels.push_back(l);
+                            }
+                            views.push_back(std::move(v));
+                            segs.push_back(data::read_superpixel_labels(ctx.input("superpixels"), static_cast<int>(i)));
+                          }
+                          data::write_labels(ctx.output("labels"), views, segs);
+                        })
+                        .build(),
+                    "test");
+  Graph g = chain("ibr.render.selective", {{"timing_frames", 0}, {"warmup", 0}, {"solver", "prefactored"}});
   g.nodes.push_back(node("labels", "test.labels"));
   g.links.push_back(link("slic.superpixels -> labels.superpixels"));
   g.links.push_back(link("planes.planes -> labels.planes"));

@@ -159,10 +159,24 @@ TEST_F(PathNode, PathFileGivesFloorOfDurationTimesFpsPlusOneFrames) {
 TEST_F(PathNode, BadPathFileNamesTheFileAndTheField) {
   json j = {{"ibrflow_camera_path", 1},
             {"keyframes",
-             {{{"time", 0.0}, {"width", 128}, {"height", 96}, {"fx", 90}, {"fy", 90}, {"cx", 64}, {"cy", 48},
-               {"R", {1, 0, 0, 0, 1, 0, 0, 0, 1}}, {"t", {0, 0, 0}}},
-              {{"time", 1.0}, {"width", 128}, {"height", 96}, {"fx", 90}, {"fy", 90}, {"cx", 64}, {"cy", 48},
-               {"R", {1, 0, 0, 0, 1, 0, 0, 0}}, {"t", {0, 0, 0}}}}}};
+             {{{"time", 0.0},
+               {"width", 128},
+               {"height", 96},
+               {"fx", 90},
+               {"fy", 90},
+               {"cx", 64},
+               {"cy", 48},
+               {"R", {1, 0, 0, 0, 1, 0, 0, 0, 1}},
+               {"t", {0, 0, 0}}},
+              {{"time", 1.0},
+               {"width", 128},
+               {"height", 96},
+               {"fx", 90},
+               {"fy", 90},
+               {"cx", 64},
+               {"cy", 48},
+               {"R", {1, 0, 0, 0, 1, 0, 0, 0}},
+               {"t", {0, 0, 0}}}}}};
   write_file_atomic(rt.dir() / "broken_path.json", j.dump());
   const RunResult r = rt.run(chain({{"method", "FPLAN"}, {"path", "broken_path.json"}}));
   ASSERT_FALSE(r.ok());

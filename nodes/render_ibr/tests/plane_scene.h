@@ -54,9 +54,8 @@ inline std::uint8_t srgb8(double c) {
 }
 
 // Camera at `centre` looking along world +Z turned by `yaw_deg` about Y.
-inline data::Camera camera_at(const std::string& name, const Eigen::Vector3d& centre,
-                              double yaw_deg = 0, int width = 96, int height = 64,
-                              double f = 90) {
+inline data::Camera camera_at(const std::string& name, const Eigen::Vector3d& centre, double yaw_deg = 0,
+                              int width = 96, int height = 64, double f = 90) {
   data::Camera c;
   c.name = name;
   c.width = width;
@@ -64,16 +63,14 @@ inline data::Camera camera_at(const std::string& name, const Eigen::Vector3d& ce
   c.fx = c.fy = f;
   c.cx = width / 2.0;
   c.cy = height / 2.0;
-  const Eigen::Matrix3d c2w =
-      Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
+  const Eigen::Matrix3d c2w = Eigen::AngleAxisd(yaw_deg * M_PI / 180, Eigen::Vector3d::UnitY()).matrix();
   c.R = c2w.transpose();
   c.t = -c.R * centre;
   return c;
 }
 
 // Camera Z of the plane through pixel (x, y), nullopt when it misses.
-inline std::optional<double> plane_depth(const data::Camera& c, const PlaneWorld& w, double x,
-                                         double y) {
+inline std::optional<double> plane_depth(const data::Camera& c, const PlaneWorld& w, double x, double y) {
   const Eigen::Vector3d r((x - c.cx) / c.fx, (y - c.cy) / c.fy, 1);  // camera ray, z = 1
   const Eigen::Vector3d rw = c.R.transpose() * r;
   const double den = w.n.dot(rw);
@@ -99,8 +96,7 @@ inline cv::Mat ray_cast(const data::Camera& c, const PlaneWorld& w) {
 // A source view of the plane: `cell` px square superpixels, a 3 x 3 grid of
 // exact samples in each, the exact plane (camera coordinates, n away from
 // the camera) and the median sample depth.
-inline render_ibr::SourceInput make_source(const data::Camera& c, const PlaneWorld& w,
-                                           int cell = 16) {
+inline render_ibr::SourceInput make_source(const data::Camera& c, const PlaneWorld& w, int cell = 16) {
   const data::SuperpixelView seg = grid_view(c.width / cell, c.height / cell, cell, cell, c.name);
   data::DepthSampleView samples{c.name, {}, static_cast<int>(seg.superpixels.size())};
   data::PlaneView planes{c.name, {}};
@@ -125,8 +121,7 @@ inline render_ibr::SourceInput make_source(const data::Camera& c, const PlaneWor
     }
     data::SuperpixelPlane p;
     if (!depths.empty()) {
-      std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2),
-                       depths.end());
+      std::nth_element(depths.begin(), depths.begin() + static_cast<long>(depths.size() / 2), depths.end());
       p.median_depth = depths[depths.size() / 2];
       p.n = nc;
       p.d = dc;

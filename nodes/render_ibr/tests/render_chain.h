@@ -30,15 +30,15 @@ inline Graph render_chain(const fs::path& base_dir) {
   Graph g;
   g.id = "test";
   g.base_dir = base_dir;
-  g.nodes = {node("scene", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 128}, {"height", 96}}),
-             node("slic", "ibr.segment.slic", {{"count", 80}}),
-             node("samples", "ibr.depth.samples", {{"use_mesh", false}}), node("syn", "ibr.depth.synthesis"),
-             node("planes", "ibr.geometry.planes")};
+  g.nodes = {
+      node("scene", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 128}, {"height", 96}}),
+      node("slic", "ibr.segment.slic", {{"count", 80}}), node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
+      node("syn", "ibr.depth.synthesis"), node("planes", "ibr.geometry.planes")};
   for (const char* l :
        {"scene.scene -> slic.scene", "scene.scene -> samples.scene", "slic.superpixels -> samples.superpixels",
-        "scene.scene -> syn.scene", "slic.superpixels -> syn.superpixels",
-        "samples.depth_samples -> syn.depth_samples", "scene.scene -> planes.scene",
-        "slic.superpixels -> planes.superpixels", "syn.depth_samples -> planes.depth_samples"})
+        "scene.scene -> syn.scene", "slic.superpixels -> syn.superpixels", "samples.depth_samples -> syn.depth_samples",
+        "scene.scene -> planes.scene", "slic.superpixels -> planes.superpixels",
+        "syn.depth_samples -> planes.depth_samples"})
     g.links.push_back(link(l));
   return g;
 }
@@ -49,7 +49,7 @@ inline void add_renderer(Graph& g, const std::string& id, const std::string& typ
                          const std::string& cameras) {
   g.nodes.push_back(node(id, type, std::move(params)));
   for (const std::string& l : {"scene.scene -> " + id + ".scene", "slic.superpixels -> " + id + ".superpixels",
-                              "syn.depth_samples -> " + id + ".depth_samples", "planes.planes -> " + id + ".planes"})
+                               "syn.depth_samples -> " + id + ".depth_samples", "planes.planes -> " + id + ".planes"})
     g.links.push_back(link(l));
   if (!cameras.empty()) g.links.push_back(link("scene." + cameras + " -> " + id + ".cameras"));
 }

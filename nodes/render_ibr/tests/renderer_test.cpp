@@ -11,8 +11,8 @@
 #include <opencv2/imgcodecs.hpp>
 
 using namespace ibrflow;
-using render_ibr::RenderMethod;
 using render_ibr::Renderer;
+using render_ibr::RenderMethod;
 
 namespace {
 
@@ -22,8 +22,7 @@ gl::RenderThread& rt() { return gl::RenderThread::shared(); }
 std::vector<render_ibr::SourceInput> sources(const test::PlaneWorld& w, int label = -2) {
   std::vector<render_ibr::SourceInput> s;
   for (int i = 0; i < 4; ++i) {
-    s.push_back(test::make_source(
-        test::camera_at("cam" + std::to_string(i), {-0.6 + 0.4 * i, 0, 0}), w));
+    s.push_back(test::make_source(test::camera_at("cam" + std::to_string(i), {-0.6 + 0.4 * i, 0, 0}), w));
     if (label >= -1) test::label_all(s.back(), label);
   }
   return s;
@@ -58,9 +57,7 @@ int max_diff(const cv::Mat& a, const cv::Mat& b) {
   return static_cast<int>(mx);
 }
 
-double coverage(const cv::Mat& c) {
-  return cv::countNonZero(c) / static_cast<double>(c.total());
-}
+double coverage(const cv::Mat& c) { return cv::countNonZero(c) / static_cast<double>(c.total()); }
 
 }  // namespace
 
@@ -116,8 +113,7 @@ TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
   const Result swarp = render(sources(w), cam, RenderMethod::SWARP, light);
   const Result swarp_default = render(sources(w), cam, RenderMethod::SWARP);
   const cv::Mat& cov = plan.frame.coverage;
-  const double pp = test::psnr(plan.frame.image, truth, cov),
-               pf = test::psnr(fplan.frame.image, truth, cov),
+  const double pp = test::psnr(plan.frame.image, truth, cov), pf = test::psnr(fplan.frame.image, truth, cov),
                ps = test::psnr(swarp.frame.image, truth, cov);
   if (std::getenv("IBRFLOW_TEST_DUMP")) {
     cv::imwrite("/tmp/slanted_truth.png", truth);
@@ -127,9 +123,10 @@ TEST(Renderer, PlanBeatsFplanOnASlantedPlane) {
     cv::imwrite("/tmp/slanted_cov.png", cov);
   }
   const double sp = test::psnr(swarp.frame.image, plan.frame.image, cov);
-  std::printf("[ psnr ] slanted plane vs truth: PLAN %.2f FPLAN %.2f SWARP(shape 0.05) %.2f "
-              "SWARP(shape 1) %.2f dB; SWARP(0.05) vs PLAN %.2f dB\n",
-              pp, pf, ps, test::psnr(swarp_default.frame.image, truth, cov), sp);
+  std::printf(
+      "[ psnr ] slanted plane vs truth: PLAN %.2f FPLAN %.2f SWARP(shape 0.05) %.2f "
+      "SWARP(shape 1) %.2f dB; SWARP(0.05) vs PLAN %.2f dB\n",
+      pp, pf, ps, test::psnr(swarp_default.frame.image, truth, cov), sp);
   EXPECT_GT(pp, 30);
   EXPECT_GT(pp, pf + 3);
   // Since the front of the z-test ignores crack-filling rings FPLAN's
@@ -201,8 +198,7 @@ TEST(Renderer, SelectiveProbabilityWeightsBlending) {
 }
 
 TEST(Renderer, LookingAwayGivesAnEmptyFrame) {
-  const Result r = render(sources(test::fronto_wall()),
-                          test::camera_at("away", {0, 0, 0}, 180), RenderMethod::FPLAN);
+  const Result r = render(sources(test::fronto_wall()), test::camera_at("away", {0, 0, 0}, 180), RenderMethod::FPLAN);
   EXPECT_TRUE(r.stats.views.empty());
   EXPECT_EQ(coverage(r.frame.coverage), 0.0);
   EXPECT_TRUE(all_finite(r.linear));

@@ -48,8 +48,9 @@ TEST(ViewCommand, ScriptedFramesWriteANonBlankScreenshot) {
   if (!can_show()) GTEST_SKIP() << "no DISPLAY and no xvfb-run: cannot open a window";
   ibrflow::test::TempDir t;
   const std::string png = (t / "view.png").string();
-  const Result r = shell(display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "cache").string() +
-                         " --set superpixels=300 --set render.views=3 --frames 4 --mode Selective --switch holes=on --screenshot " + png);
+  const Result r = shell(
+      display_prefix() + kBin + " view " + kGraph + " --cache " + (t / "cache").string() +
+      " --set superpixels=300 --set render.views=3 --frames 4 --mode Selective --switch holes=on --screenshot " + png);
   ASSERT_EQ(r.code, 0) << r.out;
   // The window renders with the node's own params, --set included.
   EXPECT_NE(r.out.find("params of node 'render': {"), std::string::npos) << r.out;

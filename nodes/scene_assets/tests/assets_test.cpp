@@ -30,8 +30,8 @@ void quad(std::ofstream& o, int& n, const std::array<std::array<double, 3>, 4>& 
     v(o, q[0], q[1], q[2]);
     o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
   }
-  o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
-    << n + 4 << '/' << n + 4 << '\n';
+  o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' ' << n + 4
+    << '/' << n + 4 << '\n';
   n += 4;
 }
 
@@ -84,9 +84,17 @@ Graph one_node(const fs::path& dir, json params) {
 }
 
 json small_params(const fs::path& mesh, const std::string& cars) {
-  return {{"scene_mesh", mesh.string()}, {"cars", cars}, {"views", 10}, {"heldout_every", 4},
-          {"width", 96}, {"height", 72}, {"path_start", {-4, -4, 0}}, {"path_end", {4, -4, 0}},
-          {"look_dir", {0, 1, -0.1}}, {"camera_height", 1.6}, {"mvs_samples", 0.05}};
+  return {{"scene_mesh", mesh.string()},
+          {"cars", cars},
+          {"views", 10},
+          {"heldout_every", 4},
+          {"width", 96},
+          {"height", 72},
+          {"path_start", {-4, -4, 0}},
+          {"path_end", {4, -4, 0}},
+          {"look_dir", {0, 1, -0.1}},
+          {"camera_height", 1.6},
+          {"mvs_samples", 0.05}};
 }
 
 }  // namespace
@@ -178,8 +186,8 @@ TEST(Node, Street1WithACarRendersAndReportsCoverage) {
   ibrflow::test::Runtime rt;
   register_scene_assets_nodes(rt.registry());
   // The defaults frame street-1; only the size is made small.
-  const json p = {{"scene_mesh", mesh.string()}, {"cars", car.string()}, {"views", 10}, {"width", 128},
-                  {"height", 96}, {"mvs_samples", 0.05}};
+  const json p = {{"scene_mesh", mesh.string()}, {"cars", car.string()}, {"views", 10}, {"width", 128}, {"height", 96},
+                  {"mvs_samples", 0.05}};
   const RunResult r = rt.run(one_node(rt.dir(), p));
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const Artifact sa = rt.output(r, "street", "scene");

@@ -74,8 +74,7 @@ TEST_F(ColmapTest, CastleRegistersEveryPhotoBelowOnePixel) {
   const data::Scene s = data::read_scene(a);
   const data::SceneSummary sum = data::summarize(s);
   std::printf("castle via COLMAP: %d views, %zu points, mean track %.2f, mean reprojection %.3f px, %.1f s\n",
-              sum.views, sum.points, sum.mean_track_length, sum.mean_reprojection_error_px,
-              r.find("sfm")->wall_s);
+              sum.views, sum.points, sum.mean_track_length, sum.mean_reprojection_error_px, r.find("sfm")->wall_s);
   EXPECT_EQ(sum.views, 11);
   EXPECT_LT(sum.mean_reprojection_error_px, 1.0);
   EXPECT_GT(sum.points, 1000u);

@@ -114,7 +114,8 @@ BundlerModel read_bundler(const fs::path& bundle_out, const fs::path& list_txt) 
 void write_bundler(const BundlerModel& m, const fs::path& dir) {
   fs::create_directories(dir);
   auto v3 = [](const Eigen::Vector3d& v) { return num17(v.x()) + " " + num17(v.y()) + " " + num17(v.z()) + "\n"; };
-  std::string s = "# Bundle file v0.3\n" + std::to_string(m.cameras.size()) + " " + std::to_string(m.points.size()) + "\n";
+  std::string s =
+      "# Bundle file v0.3\n" + std::to_string(m.cameras.size()) + " " + std::to_string(m.points.size()) + "\n";
   for (const auto& c : m.cameras) {
     s += num17(c.f) + " " + num17(c.k1) + " " + num17(c.k2) + "\n";
     for (int r = 0; r < 3; ++r) s += v3(c.R.row(r).transpose());
@@ -199,8 +200,8 @@ RawScene read_bundler_scene(const fs::path& bundle_out, const ImportOptions& opt
   }
   if (skipped)
     raw.warnings.push_back(std::to_string(skipped) + " cameras in " + m.bundle_file.string() +
-                           " have f = 0 (not reconstructed) and were left out, with " +
-                           std::to_string(dropped) + " observations");
+                           " have f = 0 (not reconstructed) and were left out, with " + std::to_string(dropped) +
+                           " observations");
   return raw;
 }
 

@@ -24,8 +24,7 @@ namespace {
 
 void expect_end(const BinaryReader& r) {
   if (r.left() != 0)
-    throw DataError(r.file().string() + ": " + std::to_string(r.left()) +
-                    " unexpected bytes after the last record");
+    throw DataError(r.file().string() + ": " + std::to_string(r.left()) + " unexpected bytes after the last record");
 }
 
 void read_cameras(ColmapModel& m) {
@@ -126,7 +125,8 @@ void read_points(ColmapModel& m) {
   expect_end(r);
 }
 
-template <class T> void put(std::string& s, T v) {
+template <class T>
+void put(std::string& s, T v) {
   char b[sizeof(T)];
   std::memcpy(b, &v, sizeof(T));
   s.append(b, sizeof(T));
@@ -150,8 +150,8 @@ void write_colmap_binary(const ColmapModel& m, const fs::path& dir) {
   for (const auto& c : m.cameras) {
     const CameraModelInfo* info = colmap_camera_model(c.model);
     if (!info || c.params.size() != static_cast<std::size_t>(info->num_params))
-      throw DataError("write_colmap_binary: camera " + std::to_string(c.id) + " has model '" + c.model +
-                      "' with " + std::to_string(c.params.size()) + " params");
+      throw DataError("write_colmap_binary: camera " + std::to_string(c.id) + " has model '" + c.model + "' with " +
+                      std::to_string(c.params.size()) + " params");
     put<std::int32_t>(s, c.id);
     put<std::int32_t>(s, info->id);
     put<std::uint64_t>(s, c.width);

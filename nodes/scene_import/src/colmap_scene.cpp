@@ -70,8 +70,7 @@ Lens lens_of(const ColmapCamera& c, const ColmapModel& m) {
     full();
     l.kind = Lens::Kind::Fisheye;
   } else {
-    throw DataError("unsupported camera model " + c.model + " in " + l.where + " (supported: " +
-                    kSupported + ")");
+    throw DataError("unsupported camera model " + c.model + " in " + l.where + " (supported: " + kSupported + ")");
   }
   if (!(l.fx > 0) || !(l.fy > 0))
     throw DataError(l.where + ": camera " + std::to_string(c.id) + " has a non-positive focal length");
@@ -82,8 +81,10 @@ Lens lens_of(const ColmapCamera& c, const ColmapModel& m) {
 // (sparse/0 beside dense/0) and its undistorted workspace (sparse/ beside fused.ply).
 std::vector<fs::path> dense_dirs(const fs::path& model) {
   fs::path root = model;
-  if (model.has_parent_path() && model.parent_path().filename() == "sparse") root = model.parent_path().parent_path();
-  else if (model.filename() == "sparse") root = model.parent_path();
+  if (model.has_parent_path() && model.parent_path().filename() == "sparse")
+    root = model.parent_path().parent_path();
+  else if (model.filename() == "sparse")
+    root = model.parent_path();
   return {root, root / "dense", root / "dense" / "0"};
 }
 
@@ -191,8 +192,8 @@ RawScene read_colmap(const fs::path& model_path, bool binary, const ImportOption
     v.where = m.where(m.images_file, im.line);
     auto cam = lens_of_camera.find(im.camera_id);
     if (cam == lens_of_camera.end())
-      throw DataError(v.where + ": image " + std::to_string(im.id) + " ('" + im.name +
-                      "') refers to unknown camera " + std::to_string(im.camera_id));
+      throw DataError(v.where + ": image " + std::to_string(im.id) + " ('" + im.name + "') refers to unknown camera " +
+                      std::to_string(im.camera_id));
     v.lens = cam->second;
     const Eigen::Quaterniond q(im.q[0], im.q[1], im.q[2], im.q[3]);
     if (!(q.norm() > 1e-12)) throw DataError(v.where + ": image " + std::to_string(im.id) + " has a zero quaternion");
@@ -204,7 +205,8 @@ RawScene read_colmap(const fs::path& model_path, bool binary, const ImportOption
   }
   std::vector<std::size_t> porder(m.points.size());
   std::iota(porder.begin(), porder.end(), 0);
-  std::sort(porder.begin(), porder.end(), [&](std::size_t a, std::size_t b) { return m.points[a].id < m.points[b].id; });
+  std::sort(porder.begin(), porder.end(),
+            [&](std::size_t a, std::size_t b) { return m.points[a].id < m.points[b].id; });
   std::size_t mismatched = 0;
   raw.points.reserve(m.points.size());
   for (std::size_t i : porder) {

@@ -28,7 +28,8 @@ void read_cameras(ColmapModel& m, const fs::path& file) {
     const CameraModelInfo* info = colmap_camera_model(c.model);
     if (!info) f.fail("unknown camera model '" + c.model + "'");
     const long long w = t.integer("WIDTH"), h = t.integer("HEIGHT");
-    if (w <= 0 || h <= 0) f.fail("camera " + std::to_string(c.id) + " has an empty size " + std::to_string(w) + "x" + std::to_string(h));
+    if (w <= 0 || h <= 0)
+      f.fail("camera " + std::to_string(c.id) + " has an empty size " + std::to_string(w) + "x" + std::to_string(h));
     if (w > kMaxImageSide || h > kMaxImageSide)
       f.fail("camera " + std::to_string(c.id) + " size " + std::to_string(w) + "x" + std::to_string(h) +
              ": WIDTH and HEIGHT must be in " + range_text(1, kMaxImageSide));
@@ -66,7 +67,9 @@ void read_images(ColmapModel& m, const fs::path& file) {
         ColmapPoint2D q;
         q.x = p.real("POINTS2D x");
         q.y = p.real("POINTS2D y");
-        if (p.done()) p.fail("POINTS2D entry " + std::to_string(im.points2d.size()) + " lacks its POINT3D_ID (expected X Y POINT3D_ID triples)");
+        if (p.done())
+          p.fail("POINTS2D entry " + std::to_string(im.points2d.size()) +
+                 " lacks its POINT3D_ID (expected X Y POINT3D_ID triples)");
         q.point3d_id = p.integer_in("POINT3D_ID", -1, std::numeric_limits<std::int64_t>::max());  // -1: none
         im.points2d.push_back(q);
       }
@@ -94,7 +97,9 @@ void read_points(ColmapModel& m, const fs::path& file) {
     while (!t.done()) {
       ColmapTrackElement e;
       e.image_id = static_cast<int>(t.integer_in("TRACK image id", 0, kMaxId));
-      if (t.done()) t.fail("TRACK entry " + std::to_string(p.track.size()) + " lacks its POINT2D_IDX (expected IMAGE_ID POINT2D_IDX pairs)");
+      if (t.done())
+        t.fail("TRACK entry " + std::to_string(p.track.size()) +
+               " lacks its POINT2D_IDX (expected IMAGE_ID POINT2D_IDX pairs)");
       e.point2d_idx = static_cast<int>(t.integer_in("TRACK POINT2D_IDX", 0, kMaxId));
       p.track.push_back(e);
     }
@@ -118,7 +123,8 @@ void write_colmap_text(const ColmapModel& m, const fs::path& dir) {
   std::string s =
       "# Camera list with one line of data per camera:\n"
       "#   CAMERA_ID, MODEL, WIDTH, HEIGHT, PARAMS[]\n"
-      "# Number of cameras: " + std::to_string(m.cameras.size()) + "\n";
+      "# Number of cameras: " +
+      std::to_string(m.cameras.size()) + "\n";
   for (const auto& c : m.cameras) {
     s += std::to_string(c.id) + " " + c.model + " " + std::to_string(c.width) + " " + std::to_string(c.height);
     for (double p : c.params) s += " " + num17(p);
@@ -131,7 +137,8 @@ void write_colmap_text(const ColmapModel& m, const fs::path& dir) {
   s = "# Image list with two lines of data per image:\n"
       "#   IMAGE_ID, QW, QX, QY, QZ, TX, TY, TZ, CAMERA_ID, NAME\n"
       "#   POINTS2D[] as (X, Y, POINT3D_ID)\n"
-      "# Number of images: " + std::to_string(m.images.size()) + ", mean observations per image: " +
+      "# Number of images: " +
+      std::to_string(m.images.size()) + ", mean observations per image: " +
       num17(m.images.empty() ? 0.0 : static_cast<double>(obs) / static_cast<double>(m.images.size())) + "\n";
   for (const auto& im : m.images) {
     s += std::to_string(im.id);
@@ -150,7 +157,8 @@ void write_colmap_text(const ColmapModel& m, const fs::path& dir) {
   for (const auto& p : m.points) track += p.track.size();
   s = "# 3D point list with one line of data per point:\n"
       "#   POINT3D_ID, X, Y, Z, R, G, B, ERROR, TRACK[] as (IMAGE_ID, POINT2D_IDX)\n"
-      "# Number of points: " + std::to_string(m.points.size()) + ", mean track length: " +
+      "# Number of points: " +
+      std::to_string(m.points.size()) + ", mean track length: " +
       num17(m.points.empty() ? 0.0 : static_cast<double>(track) / static_cast<double>(m.points.size())) + "\n";
   for (const auto& p : m.points) {
     s += std::to_string(p.id);

@@ -148,8 +148,8 @@ int info(const Args& a, std::ostream& out) {
       << "format:           " << s.format << " (decided by " << r.detected_from << ")\n"
       << "views:            " << sum.views << "\n"
       << "resolution:       " << sum.width << "x" << sum.height
-      << (wmin != wmax || hmin != hmax ? " (first view; " + std::to_string(wmin) + "x" + std::to_string(hmin) +
-                                              " to " + std::to_string(wmax) + "x" + std::to_string(hmax) + ")"
+      << (wmin != wmax || hmin != hmax ? " (first view; " + std::to_string(wmin) + "x" + std::to_string(hmin) + " to " +
+                                             std::to_string(wmax) + "x" + std::to_string(hmax) + ")"
                                        : std::string())
       << "\n"
       << "camera models:    " << s.extra.value("camera_models", json::array()).dump()
@@ -163,7 +163,8 @@ int info(const Args& a, std::ostream& out) {
       << "mean reprojection error: " << fixed(sum.mean_reprojection_error_px, 3) << " px";
   if (own) out << " (the source's own: " << fixed(*own, 3) << " px)";
   out << "\n";
-  if (s.mesh) out << "mesh:             " << s.mesh->vertices.size() << " vertices, " << s.mesh->faces.size() << " triangles\n";
+  if (s.mesh)
+    out << "mesh:             " << s.mesh->vertices.size() << " vertices, " << s.mesh->faces.size() << " triangles\n";
   for (const auto& w : r.warnings) out << "warning: " << w << "\n";
   return 0;
 }

@@ -29,8 +29,12 @@ ColmapModel colmap_from_scene(const data::Scene& s) {
   for (std::size_t i = 0; i < s.cameras.size(); ++i) {
     const auto& c = s.cameras[i];
     const int id = static_cast<int>(i + 1);
-    m.cameras.push_back({id, "PINHOLE", static_cast<std::uint64_t>(c.width), static_cast<std::uint64_t>(c.height),
-                         {c.fx, c.fy, c.cx, c.cy}, i + 1});
+    m.cameras.push_back({id,
+                         "PINHOLE",
+                         static_cast<std::uint64_t>(c.width),
+                         static_cast<std::uint64_t>(c.height),
+                         {c.fx, c.fy, c.cx, c.cy},
+                         i + 1});
     Eigen::Quaterniond q(c.R);
     if (q.w() < 0) q.coeffs() *= -1;  // one of the two equal quaternions, as COLMAP keeps it
     ColmapImage im;
@@ -52,7 +56,8 @@ ColmapModel colmap_from_scene(const data::Scene& s) {
     cp.line = j + 1;
     for (const auto& o : p.track) {
       if (o.view < 0 || static_cast<std::size_t>(o.view) >= m.images.size())
-        throw DataError("colmap_from_scene: point " + std::to_string(j) + " refers to unknown view " + std::to_string(o.view));
+        throw DataError("colmap_from_scene: point " + std::to_string(j) + " refers to unknown view " +
+                        std::to_string(o.view));
       auto& pts = m.images[static_cast<std::size_t>(o.view)].points2d;
       cp.track.push_back({o.view + 1, static_cast<int>(pts.size())});
       pts.push_back({o.xy.x(), o.xy.y(), static_cast<std::int64_t>(cp.id)});

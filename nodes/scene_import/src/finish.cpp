@@ -18,8 +18,7 @@ Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& m, const std::string& wh
   if (R.determinant() < 0) throw DataError(where + ": rotation is a reflection (determinant < 0)");
   const double off = (m - R).norm();
   if (off > 1e-3)
-    throw DataError(where + ": rotation is not orthonormal (off by " + std::to_string(off) +
-                    "; scaled or sheared?)");
+    throw DataError(where + ": rotation is not orthonormal (off by " + std::to_string(off) + "; scaled or sheared?)");
   // Keep an exact input exact; only repair what text rounding left.
   return off < 1e-12 ? m : R;
 }
@@ -51,13 +50,11 @@ void undistort_observations(RawScene& raw, Imported& out) {
     for (std::size_t i = 0; i < refs.size(); ++i) *refs[i] = px[i];
     lost += drop_non_finite(raw);
     if (st.inexact)
-      out.warnings.push_back(std::to_string(st.inexact) + " of " + std::to_string(st.points) +
-                             " observations of the " + lens.model + " camera of " + lens.where +
-                             " do not undistort exactly (up to " + std::to_string(st.max_residual_px) +
-                             " px): outside the lens model's valid range?");
+      out.warnings.push_back(std::to_string(st.inexact) + " of " + std::to_string(st.points) + " observations of the " +
+                             lens.model + " camera of " + lens.where + " do not undistort exactly (up to " +
+                             std::to_string(st.max_residual_px) + " px): outside the lens model's valid range?");
   }
-  if (lost)
-    out.warnings.push_back(std::to_string(lost) + " observations could not be undistorted and were dropped");
+  if (lost) out.warnings.push_back(std::to_string(lost) + " observations could not be undistorted and were dropped");
 }
 
 void warn_behind(const data::Scene& s, Imported& out) {

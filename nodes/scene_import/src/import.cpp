@@ -43,7 +43,8 @@ std::vector<Found> found_in(const fs::path& dir, Format want, std::vector<std::s
   auto add = [&](Format f, const fs::path& target, const fs::path& file) {
     if (!wants(want, f)) return;
     std::error_code ec;
-    if (is_file(file)) r.push_back({f, target, file, {}});
+    if (is_file(file))
+      r.push_back({f, target, file, {}});
     else if (odd && fs::exists(file, ec))
       odd->push_back("'" + printable(file.string()) + "' is " + kind_of(file) + ", not a regular file");
   };
@@ -70,7 +71,8 @@ Found locate(const fs::path& path, Format want) {
   if (fs::is_regular_file(path, ec)) {
     const Format f = implied_by_file(path);
     if (f == Format::Auto)
-      throw DataError("'" + path.string() + "': not a file of a supported scene format (COLMAP cameras/images/points3D "
+      throw DataError("'" + path.string() +
+                      "': not a file of a supported scene format (COLMAP cameras/images/points3D "
                       ".bin/.txt, Bundler bundle.out or list.txt, NeRF transforms.json)");
     if (want != Format::Auto && want != f)
       throw DataError("'" + path.string() + "' is a " + std::string(to_string(f)) + " file, but format " +
@@ -97,12 +99,14 @@ Found locate(const fs::path& path, Format want) {
                            "); read " + f.decided_by.filename().string() + " (force another with the format option)");
     return f;
   }
-  const std::string what = want == Format::Auto ? std::string("supported scene") : std::string(to_string(want)) + " scene";
+  const std::string what =
+      want == Format::Auto ? std::string("supported scene") : std::string(to_string(want)) + " scene";
   std::string also;
   for (const auto& o : odd) also += "; " + o;
   throw DataError("no " + what + " in '" + printable(path.string()) +
                   "': looked for cameras.bin/cameras.txt (in ., sparse/0, sparse), bundle.out (in ., bundle) "
-                  "and transforms.json / transforms_train.json" + also);
+                  "and transforms.json / transforms_train.json" +
+                  also);
 }
 
 std::string relative_name(const fs::path& file, const fs::path& path) {
@@ -146,10 +150,17 @@ Imported import_scene(const fs::path& path, const ImportOptions& opt) {
   RawScene raw;
   switch (f.format) {
     case Format::ColmapBinary:
-    case Format::ColmapText: raw = read_colmap(f.target, f.format == Format::ColmapBinary, opt); break;
-    case Format::Bundler: raw = read_bundler_scene(f.target, opt); break;
-    case Format::Nerf: raw = read_nerf(f.target, opt); break;
-    case Format::Auto: throw DataError("internal: no format located");
+    case Format::ColmapText:
+      raw = read_colmap(f.target, f.format == Format::ColmapBinary, opt);
+      break;
+    case Format::Bundler:
+      raw = read_bundler_scene(f.target, opt);
+      break;
+    case Format::Nerf:
+      raw = read_nerf(f.target, opt);
+      break;
+    case Format::Auto:
+      throw DataError("internal: no format located");
   }
   raw.detected_from = relative_name(f.decided_by, path);
   raw.source = source_name(path);

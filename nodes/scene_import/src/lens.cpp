@@ -9,8 +9,7 @@
 namespace ibrflow::scene_import {
 
 bool Lens::distorted() const {
-  return kind != Kind::Pinhole &&
-         std::any_of(coeffs.begin(), coeffs.end(), [](double c) { return c != 0.0; });
+  return kind != Kind::Pinhole && std::any_of(coeffs.begin(), coeffs.end(), [](double c) { return c != 0.0; });
 }
 
 cv::Matx33d Lens::K() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
@@ -32,23 +31,22 @@ cv::Mat coeff_mat(const Lens& l) {
 Eigen::Vector2d distort_normalised(const Lens& l, const Eigen::Vector2d& xn) {
   const double x = xn.x(), y = xn.y();
   switch (l.kind) {
-    case Lens::Kind::Pinhole: return xn;
+    case Lens::Kind::Pinhole:
+      return xn;
     case Lens::Kind::Brown: {
       const double r2 = x * x + y * y, r4 = r2 * r2, r6 = r4 * r2;
       const double num = 1 + coeff(l, 0) * r2 + coeff(l, 1) * r4 + coeff(l, 4) * r6;
       const double den = 1 + coeff(l, 5) * r2 + coeff(l, 6) * r4 + coeff(l, 7) * r6;
       const double radial = std::abs(den) > 1e-300 ? num / den : num;
       const double p1 = coeff(l, 2), p2 = coeff(l, 3);
-      return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x),
-              y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
+      return {x * radial + 2 * p1 * x * y + p2 * (r2 + 2 * x * x), y * radial + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y};
     }
     case Lens::Kind::Fisheye: {
       const double r = std::sqrt(x * x + y * y);
       // On the axis the fisheye scale theta_d / r tends to 1.
       if (r < 1e-15) return xn;
       const double th = std::atan(r), t2 = th * th;
-      const double thd =
-          th * (1 + t2 * (coeff(l, 0) + t2 * (coeff(l, 1) + t2 * (coeff(l, 2) + t2 * coeff(l, 3)))));
+      const double thd = th * (1 + t2 * (coeff(l, 0) + t2 * (coeff(l, 1) + t2 * (coeff(l, 2) + t2 * coeff(l, 3)))));
       return xn * (thd / r);
     }
   }
@@ -65,8 +63,7 @@ UndistortStats undistort_pixels(const Lens& l, std::vector<Eigen::Vector2d>& px)
   st.points = px.size();
   if (!l.distorted() || px.empty()) return st;
   cv::Mat src(static_cast<int>(px.size()), 1, CV_64FC2), dst;
-  for (std::size_t i = 0; i < px.size(); ++i)
-    src.at<cv::Vec2d>(static_cast<int>(i)) = {px[i].x(), px[i].y()};
+  for (std::size_t i = 0; i < px.size(); ++i) src.at<cv::Vec2d>(static_cast<int>(i)) = {px[i].x(), px[i].y()};
   // OpenCV's default is 5 fixed-point iterations, far from the 1e-6 px the
   // scene's reprojection checks rely on.
   const cv::TermCriteria crit(cv::TermCriteria::COUNT | cv::TermCriteria::EPS, 200, 1e-10);
@@ -97,11 +94,9 @@ UndistortMaps undistort_maps(const Lens& l) {
   K(1, 2) -= 0.5;
   const cv::Size size(l.width, l.height);
   if (l.kind == Lens::Kind::Fisheye)
-    cv::fisheye::initUndistortRectifyMap(K, coeff_mat(l), cv::Matx33d::eye(), K, size, CV_32FC1,
-                                         m.map1, m.map2);
+    cv::fisheye::initUndistortRectifyMap(K, coeff_mat(l), cv::Matx33d::eye(), K, size, CV_32FC1, m.map1, m.map2);
   else
-    cv::initUndistortRectifyMap(K, coeff_mat(l), cv::Matx33d::eye(), K, size, CV_32FC1, m.map1,
-                                m.map2);
+    cv::initUndistortRectifyMap(K, coeff_mat(l), cv::Matx33d::eye(), K, size, CV_32FC1, m.map1, m.map2);
   return m;
 }
 

@@ -51,9 +51,7 @@ Eigen::Vector3d world(const aiMatrix4x4& m, const aiVector3D& v) {
   return {w.x, w.y, w.z};
 }
 
-std::uint8_t to_byte(float c) {
-  return static_cast<std::uint8_t>(std::clamp(std::lround(c * 255.0f), 0L, 255L));
-}
+std::uint8_t to_byte(float c) { return static_cast<std::uint8_t>(std::clamp(std::lround(c * 255.0f), 0L, 255L)); }
 
 }  // namespace
 

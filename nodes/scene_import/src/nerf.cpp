@@ -33,7 +33,8 @@ struct Intrinsics {
     };
     auto get = [&](const char* key, std::optional<double>& v) {
       if (number(key, v) && std::abs(*v) > kMaxMagnitude)
-        throw DataError(where + ": '" + key + "' " + num17(*v) + " is out of range (|value| <= " + num17(kMaxMagnitude) + ")");
+        throw DataError(where + ": '" + key + "' " + num17(*v) +
+                        " is out of range (|value| <= " + num17(kMaxMagnitude) + ")");
     };
     // Sizes become int pixels: out of range they would wrap or round to 0.
     auto size = [&](const char* key, std::optional<double>& v) {
@@ -49,7 +50,8 @@ struct Intrinsics {
 };
 
 double focal_from_angle(double angle, double size, const std::string& where) {
-  if (!(angle > 0) || !(angle < M_PI)) throw DataError(where + ": field-of-view angle " + std::to_string(angle) + " is not in (0, pi)");
+  if (!(angle > 0) || !(angle < M_PI))
+    throw DataError(where + ": field-of-view angle " + std::to_string(angle) + " is not in (0, pi)");
   return 0.5 * size / std::tan(0.5 * angle);
 }
 
@@ -59,12 +61,18 @@ Lens lens_of(const Intrinsics& in, cv::Size size, const std::string& where) {
   l.where = where;
   l.width = size.width;
   l.height = size.height;
-  if (in.fl_x) l.fx = *in.fl_x;
-  else if (in.angle_x) l.fx = focal_from_angle(*in.angle_x, size.width, where);
-  else throw DataError(where + ": needs 'fl_x' or 'camera_angle_x'");
-  if (in.fl_y) l.fy = *in.fl_y;
-  else if (in.angle_y) l.fy = focal_from_angle(*in.angle_y, size.height, where);
-  else l.fy = l.fx;
+  if (in.fl_x)
+    l.fx = *in.fl_x;
+  else if (in.angle_x)
+    l.fx = focal_from_angle(*in.angle_x, size.width, where);
+  else
+    throw DataError(where + ": needs 'fl_x' or 'camera_angle_x'");
+  if (in.fl_y)
+    l.fy = *in.fl_y;
+  else if (in.angle_y)
+    l.fy = focal_from_angle(*in.angle_y, size.height, where);
+  else
+    l.fy = l.fx;
   if (!(l.fx > 0) || !(l.fy > 0)) throw DataError(where + ": non-positive focal length");
   // Instant-NGP's cx, cy are in our convention (pixel centres at +0.5) and
   // default to the image centre.
@@ -89,8 +97,10 @@ bool same_lens(const Lens& a, const Lens& b) {
 fs::path locate_image(const fs::path& json_dir, const std::string& file_path, const ImportOptions& opt) {
   const fs::path p(file_path);
   std::vector<fs::path> roots;
-  if (opt.images_dir.empty()) roots = {json_dir / p};
-  else roots = {opt.images_dir / p, opt.images_dir / p.filename()};
+  if (opt.images_dir.empty())
+    roots = {json_dir / p};
+  else
+    roots = {opt.images_dir / p, opt.images_dir / p.filename()};
   std::vector<fs::path> c;
   for (const auto& r : roots) {
     c.push_back(r);
@@ -104,7 +114,8 @@ Eigen::Matrix4d matrix_of(const json& m, const std::string& where) {
   if (!m.is_array() || m.size() < 3) throw DataError(where + ": 'transform_matrix' must be 4 rows of 4 numbers");
   Eigen::Matrix4d M = Eigen::Matrix4d::Identity();
   for (std::size_t r = 0; r < m.size() && r < 4; ++r) {
-    if (!m[r].is_array() || m[r].size() != 4) throw DataError(where + ": 'transform_matrix' row " + std::to_string(r) + " is not 4 numbers");
+    if (!m[r].is_array() || m[r].size() != 4)
+      throw DataError(where + ": 'transform_matrix' row " + std::to_string(r) + " is not 4 numbers");
     for (std::size_t c = 0; c < 4; ++c) {
       if (!m[r][c].is_number()) throw DataError(where + ": 'transform_matrix' has a non-number");
       M(static_cast<int>(r), static_cast<int>(c)) = m[r][c].get<double>();
@@ -156,8 +167,10 @@ RawScene read_nerf(const fs::path& file, const ImportOptions& opt) {
     v.where = where;
     v.image = locate_image(dir, v.name, opt);
     cv::Size size;
-    if (in.w && in.h) size = cv::Size(static_cast<int>(std::lround(*in.w)), static_cast<int>(std::lround(*in.h)));
-    else size = image_size(v.image, where);
+    if (in.w && in.h)
+      size = cv::Size(static_cast<int>(std::lround(*in.w)), static_cast<int>(std::lround(*in.h)));
+    else
+      size = image_size(v.image, where);
     if (size.width <= 0 || size.height <= 0) throw DataError(where + ": empty image size");
     Lens l = lens_of(in, size, where);
     v.lens = raw.lenses.size();
@@ -185,8 +198,14 @@ void export_nerf(const data::Scene& scene, const fs::path& file, bool user_frame
     M.topRightCorner<3, 1>() = c.centre();
     json rows = json::array();
     for (int r = 0; r < 4; ++r) rows.push_back({M(r, 0), M(r, 1), M(r, 2), M(r, 3)});
-    frames.push_back({{"file_path", c.name}, {"fl_x", c.fx}, {"fl_y", c.fy}, {"cx", c.cx}, {"cy", c.cy},
-                      {"w", c.width}, {"h", c.height}, {"transform_matrix", rows}});
+    frames.push_back({{"file_path", c.name},
+                      {"fl_x", c.fx},
+                      {"fl_y", c.fy},
+                      {"cx", c.cx},
+                      {"cy", c.cy},
+                      {"w", c.width},
+                      {"h", c.height},
+                      {"transform_matrix", rows}});
   }
   json j = json::object();
   if (!s.cameras.empty() && s.cameras[0].fx > 0)  // for tools that read only the angle

@@ -13,10 +13,11 @@ NodeType import_node() {
   return NodeTypeBuilder("ibr.scene.import", 1)
       .label("Import scene")
       .category("scene")
-      .doc("Reads a calibrated scene made by another tool: COLMAP sparse models (text or binary, "
-           "with dense fused.ply / meshed-*.ply when present), Bundler v0.3 (bundle.out + list.txt) "
-           "or NeRF/Instant-NGP transforms.json. Distorted cameras are undistorted to pinhole with "
-           "their images; the scene is recentred and rescaled, keeping the transform back.")
+      .doc(
+          "Reads a calibrated scene made by another tool: COLMAP sparse models (text or binary, "
+          "with dense fused.ply / meshed-*.ply when present), Bundler v0.3 (bundle.out + list.txt) "
+          "or NeRF/Instant-NGP transforms.json. Distorted cameras are undistorted to pinhole with "
+          "their images; the scene is recentred and rescaled, keeping the transform back.")
       .output("scene", DataType::Scene,
               "cameras (pinhole), undistorted images, points with their tracks, optional mesh; "
               "extra holds format, detected_from and warnings")
@@ -33,8 +34,8 @@ NodeType import_node() {
         const fs::path path = ctx.path_param("path");
         if (path.empty()) throw NodeError("param 'path' is empty: set the scene folder or file");
         scene_import::ImportOptions o;
-        o.format = scene_import::format_from_string(ctx.param<std::string>("format"))
-                       .value_or(scene_import::Format::Auto);
+        o.format =
+            scene_import::format_from_string(ctx.param<std::string>("format")).value_or(scene_import::Format::Auto);
         o.normalise = ctx.param<bool>("normalise");
         o.images_dir = ctx.path_param("images");
         // Reading and undistorting is most of the work; writing the PNGs the rest.
@@ -47,8 +48,8 @@ NodeType import_node() {
           throw NodeError(e.what());
         }
         for (const auto& w : r.warnings) ctx.log().warn("{}", w);
-        ctx.log().info("{}: {} from {}, {} views, {} points", r.scene.source, r.scene.format,
-                       r.detected_from, r.scene.cameras.size(), r.scene.points.size());
+        ctx.log().info("{}: {} from {}, {} views, {} points", r.scene.source, r.scene.format, r.detected_from,
+                       r.scene.cameras.size(), r.scene.points.size());
         ctx.progress(0.8, "writing the scene");
         data::write_scene(ctx.output("scene"), std::move(r.scene), r.images);
         ctx.progress(1.0, "done");

@@ -88,8 +88,10 @@ TopView draw_topview(const data::Scene& s, int size) {
     const cv::Point q = to_cv(v.pixel(p.X));
     if (q.x < 0 || q.y < 0 || q.x >= W || q.y >= H) continue;
     const cv::Vec3b bgr(p.rgb[2], p.rgb[1], p.rgb[0]);
-    if (dot > 1) cv::rectangle(v.image, cv::Rect(q.x, q.y, dot, dot), cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
-    else v.image.at<cv::Vec3b>(q) = bgr;
+    if (dot > 1)
+      cv::rectangle(v.image, cv::Rect(q.x, q.y, dot, dot), cv::Scalar(bgr[0], bgr[1], bgr[2]), cv::FILLED);
+    else
+      v.image.at<cv::Vec3b>(q) = bgr;
   }
 
   const double wedge = 0.05 * size;

@@ -53,9 +53,7 @@ bool TextFile::next_data(std::string_view& line) {
   return false;
 }
 
-std::string TextFile::where(std::size_t line) const {
-  return file_.string() + " line " + std::to_string(line);
-}
+std::string TextFile::where(std::size_t line) const { return file_.string() + " line " + std::to_string(line); }
 
 bool Tokens::done() {
   s_ = trim(s_);
@@ -280,7 +278,8 @@ cv::Mat decode(const std::string& bytes, const fs::path& file, const std::string
 }
 
 std::string read_image_bytes(const fs::path& file, const std::string& where) {
-  if (const std::string p = image_file_problem(file); !p.empty()) throw DataError(where + ": " + quoted_image(file) + " " + p);
+  if (const std::string p = image_file_problem(file); !p.empty())
+    throw DataError(where + ": " + quoted_image(file) + " " + p);
   try {
     return read_file(file, kMaxImageBytes);
   } catch (const std::runtime_error& e) {
@@ -296,7 +295,8 @@ std::string image_bytes_problem(std::string_view bytes) {
 }
 
 cv::Size image_size(const fs::path& file, const std::string& where) {
-  if (const std::string p = image_file_problem(file); !p.empty()) throw DataError(where + ": " + quoted_image(file) + " " + p);
+  if (const std::string p = image_file_problem(file); !p.empty())
+    throw DataError(where + ": " + quoted_image(file) + " " + p);
   Probe pr;
   try {
     // RegularFile refuses a FIFO or device swapped in after the check above.
@@ -321,22 +321,29 @@ cv::Mat read_image(const fs::path& file, const std::string& where) {
 std::string kind_of(const fs::path& p) {
   std::error_code ec;
   switch (fs::status(p, ec).type()) {
-    case fs::file_type::not_found: return "nothing (it does not exist)";
-    case fs::file_type::regular: return "a regular file";
-    case fs::file_type::directory: return "a folder";
-    case fs::file_type::fifo: return "a FIFO";
-    case fs::file_type::character: return "a character device";
-    case fs::file_type::block: return "a block device";
-    case fs::file_type::socket: return "a socket";
-    default: return ec ? "unreadable (" + ec.message() + ")" : "a special file";
+    case fs::file_type::not_found:
+      return "nothing (it does not exist)";
+    case fs::file_type::regular:
+      return "a regular file";
+    case fs::file_type::directory:
+      return "a folder";
+    case fs::file_type::fifo:
+      return "a FIFO";
+    case fs::file_type::character:
+      return "a character device";
+    case fs::file_type::block:
+      return "a block device";
+    case fs::file_type::socket:
+      return "a socket";
+    default:
+      return ec ? "unreadable (" + ec.message() + ")" : "a special file";
   }
 }
 
 void check_images_dir(const fs::path& dir) {
   std::error_code ec;
   if (dir.empty() || fs::is_directory(dir, ec)) return;
-  if (!fs::exists(dir, ec))
-    throw DataError("images folder '" + printable(dir.string()) + "' does not exist");
+  if (!fs::exists(dir, ec)) throw DataError("images folder '" + printable(dir.string()) + "' does not exist");
   throw DataError("images folder '" + printable(dir.string()) + "' is " + kind_of(dir) + ", not a folder");
 }
 
@@ -355,8 +362,7 @@ std::string num17(double v) {
   return b;
 }
 
-BinaryReader::BinaryReader(const fs::path& file)
-    : file_(file), data_(read_whole(file)), context_(file.string()) {}
+BinaryReader::BinaryReader(const fs::path& file) : file_(file), data_(read_whole(file)), context_(file.string()) {}
 
 void BinaryReader::record(std::size_t n, const std::string& what) {
   context_ = file_.string() + " record " + std::to_string(n) + (what.empty() ? "" : " (" + what + ")");
@@ -374,8 +380,8 @@ double BinaryReader::real(const char* field) {
   const double v = get<double>(field);
   if (!std::isfinite(v)) throw DataError(context_ + ": " + field + " is not finite (" + std::to_string(v) + ")");
   if (std::abs(v) > kMaxMagnitude)
-    throw DataError(context_ + ": " + field + " " + num17(v) + " is out of range (|value| <= " +
-                    num17(kMaxMagnitude) + ")");
+    throw DataError(context_ + ": " + field + " " + num17(v) + " is out of range (|value| <= " + num17(kMaxMagnitude) +
+                    ")");
   return v;
 }
 
@@ -392,8 +398,8 @@ std::uint64_t BinaryReader::count(std::uint64_t size, const char* field) {
 std::string BinaryReader::cstring(const char* field) {
   const auto end = data_.find('\0', pos_);
   if (end == std::string::npos)
-    throw DataError(context_ + " " + field + ": truncated file: no terminating NUL after byte " +
-                    std::to_string(pos_) + " of " + std::to_string(data_.size()));
+    throw DataError(context_ + " " + field + ": truncated file: no terminating NUL after byte " + std::to_string(pos_) +
+                    " of " + std::to_string(data_.size()));
   std::string s = data_.substr(pos_, end - pos_);
   pos_ = end + 1;
   return s;

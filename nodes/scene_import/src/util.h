@@ -123,7 +123,8 @@ class BinaryReader {
   // Names what follows, for messages: "<file> record N" (+ `what`).
   void record(std::size_t n, const std::string& what = {});
   const std::string& context() const { return context_; }
-  template <class T> T get(const char* field) {
+  template <class T>
+  T get(const char* field) {
     T v;
     need(1, sizeof(T), field);
     std::memcpy(&v, data_.data() + pos_, sizeof(T));
@@ -133,7 +134,8 @@ class BinaryReader {
   double real(const char* field);  // refuses NaN, inf and |v| > kMaxMagnitude
   // An integer of type T, refused unless in lo..hi: "<context>: <field> <v>
   // is outside lo..hi".
-  template <class T> T get_in(const char* field, long long lo, long long hi) {
+  template <class T>
+  T get_in(const char* field, long long lo, long long hi) {
     const T v = get<T>(field);
     if (!in_range(v, lo, hi)) out_of_range(field, std::to_string(v), lo, hi);
     return v;
@@ -149,7 +151,8 @@ class BinaryReader {
   const fs::path& file() const { return file_; }
 
  private:
-  template <class T> static bool in_range(T v, long long lo, long long hi) {
+  template <class T>
+  static bool in_range(T v, long long lo, long long hi) {
     if constexpr (std::is_unsigned_v<T>) {
       const unsigned long long u = v;  // lo and hi are never negative for unsigned fields
       return u >= static_cast<unsigned long long>(lo) && u <= static_cast<unsigned long long>(hi);

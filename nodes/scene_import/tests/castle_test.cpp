@@ -16,8 +16,8 @@ namespace {
 
 const fs::path kCastle = fs::path(IBRFLOW_SHARED_DIR) / "data" / "sceaux-castle";
 
-#define SKIP_WITHOUT_CASTLE()                                                              \
-  if (!fs::exists(kCastle / "sparse" / "0" / "cameras.bin"))                               \
+#define SKIP_WITHOUT_CASTLE()                                \
+  if (!fs::exists(kCastle / "sparse" / "0" / "cameras.bin")) \
   GTEST_SKIP() << "castle data not found at " << kCastle << " (../shared is absent here)"
 
 Imported castle(const std::string& model, bool images = false) {

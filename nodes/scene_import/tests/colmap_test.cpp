@@ -57,8 +57,10 @@ ColmapModel distorted(const data::Scene& s, const std::string& model, const std:
     const auto& c = s.cameras[i];
     auto& cam = m.cameras[i];
     cam.model = model;
-    if (model == "SIMPLE_RADIAL" || model == "RADIAL") cam.params = {c.fx, c.cx, c.cy};
-    else cam.params = {c.fx, c.fy, c.cx, c.cy};
+    if (model == "SIMPLE_RADIAL" || model == "RADIAL")
+      cam.params = {c.fx, c.cx, c.cy};
+    else
+      cam.params = {c.fx, c.fy, c.cx, c.cy};
     cam.params.insert(cam.params.end(), coeffs.begin(), coeffs.end());
     for (auto& o : m.images[i].points2d) {
       const Eigen::Vector3d xc = c.to_camera(s.points[static_cast<std::size_t>(o.point3d_id - 1)].X);
@@ -134,7 +136,8 @@ TEST_F(Colmap, FindsModelAndImagesInProjectLayout) {
   EXPECT_EQ(import_scene(tmp / "project/sparse/0/images.bin").scene.cameras.size(), scene.cameras.size());
   ImportOptions o;
   o.format = Format::ColmapText;
-  EXPECT_NE(test::data_error([&] { import_scene(tmp / "project", o); }).find("no colmap-text scene"), std::string::npos);
+  EXPECT_NE(test::data_error([&] { import_scene(tmp / "project", o); }).find("no colmap-text scene"),
+            std::string::npos);
 }
 
 TEST_F(Colmap, EveryDistortedModelUndistortsExactly) {

@@ -76,8 +76,8 @@ TEST_F(SceneCommand, InfoJsonHasTheKeys) {
   const CliRun r = cli("scene info " + quote(tmp.path()) + " --json", tmp.path());
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = json::parse(r.out);
-  for (const char* k : {"format", "views", "points", "mean_reprojection_error_px", "observations", "width",
-                        "height", "mean_track_length", "points_per_view", "detected_from"})
+  for (const char* k : {"format", "views", "points", "mean_reprojection_error_px", "observations", "width", "height",
+                        "mean_track_length", "points_per_view", "detected_from"})
     EXPECT_TRUE(j.contains(k)) << k;
   EXPECT_EQ(j["format"], "colmap-text");
   EXPECT_EQ(j["detected_from"], "sparse/cameras.txt");

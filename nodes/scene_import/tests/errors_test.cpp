@@ -71,7 +71,8 @@ TEST_F(Errors, ImageSizeNotMatchingItsCamera) {
   cv::imwrite((tmp / "images" / "view_2.png").string(), cv::Mat(10, 12, CV_8UC3, cv::Scalar::all(0)));
   const std::string e = error("text");
   EXPECT_THAT(e, HasSubstr("images.txt line " + std::to_string(kFirstImage + 4)));
-  EXPECT_THAT(e, HasSubstr("is 12x10, its camera (" + (tmp / "text" / "cameras.txt").string() + " line 6) says 160x120"));
+  EXPECT_THAT(e,
+              HasSubstr("is 12x10, its camera (" + (tmp / "text" / "cameras.txt").string() + " line 6) says 160x120"));
   // Also when the images are read.
   EXPECT_THAT(test::data_error([&] { import_scene(tmp / "text"); }), HasSubstr("is 12x10"));
 }

@@ -123,13 +123,15 @@ TEST_F(Hardening, ColmapTextIdsAndSizesOutOfRangeAreRefused) {
   EXPECT_THAT(error(tmp / "text"), HasSubstr("cameras.txt line 4: CAMERA_ID 4294967297 is outside 0..2147483647"));
   write(cams, c);
   set_field(cams, kFirstCamera, 2, "99999999999");
-  EXPECT_THAT(error(tmp / "text"), HasSubstr("cameras.txt line 4: camera 1 size 99999999999x120: WIDTH and HEIGHT must be in 1..1048576"));
+  EXPECT_THAT(error(tmp / "text"),
+              HasSubstr("cameras.txt line 4: camera 1 size 99999999999x120: WIDTH and HEIGHT must be in 1..1048576"));
   write(cams, c);
   set_field(images, kFirstImage, 8, "4294967297");  // the image's CAMERA_ID
   EXPECT_THAT(error(tmp / "text"), HasSubstr("images.txt line 5: CAMERA_ID 4294967297 is outside 0..2147483647"));
   write(images, im);
   set_field(tmp / "text" / "points3D.txt", kFirstPoint, 9, "4294967296");  // first TRACK POINT2D_IDX
-  EXPECT_THAT(error(tmp / "text"), HasSubstr("points3D.txt line 4: TRACK POINT2D_IDX 4294967296 is outside 0..2147483647"));
+  EXPECT_THAT(error(tmp / "text"),
+              HasSubstr("points3D.txt line 4: TRACK POINT2D_IDX 4294967296 is outside 0..2147483647"));
   write(tmp / "text" / "points3D.txt", pts);
   set_field(tmp / "text" / "points3D.txt", kFirstPoint, 0, "99999999999999999999");
   EXPECT_THAT(error(tmp / "text"), HasSubstr("POINT3D_ID 99999999999999999999 is outside 0..9223372036854775807"));
@@ -139,7 +141,8 @@ TEST_F(Hardening, ColmapTextIdsAndSizesOutOfRangeAreRefused) {
 // reprojection error.
 TEST_F(Hardening, ColmapTextAbsurdMagnitudesAreRefused) {
   set_field(tmp / "text" / "images.txt", kFirstImage, 5, "1e300");  // TX
-  EXPECT_THAT(error(tmp / "text"), HasSubstr("images.txt line 5: translation component '1e300' is out of range (|value| <= 1000000000000)"));
+  EXPECT_THAT(error(tmp / "text"),
+              HasSubstr("images.txt line 5: translation component '1e300' is out of range (|value| <= 1000000000000)"));
   export_colmap_text(scene, tmp / "text");
   set_field(tmp / "text" / "points3D.txt", kFirstPoint, 2, "-1e13");
   EXPECT_THAT(error(tmp / "text"), HasSubstr("points3D.txt line 4: point coordinate '-1e13' is out of range"));
@@ -164,7 +167,8 @@ TEST_F(Hardening, SceneFarFromTheOriginIsStillRead) {
 // Item 12, binary: ids are uint32 in the file (a negative int32 here),
 // point ids uint64; sizes up to 2^30 and any finite translation passed.
 TEST_F(Hardening, ColmapBinaryIdsSizesAndMagnitudesOutOfRangeAreRefused) {
-  const fs::path cams = tmp / "bin" / "cameras.bin", images = tmp / "bin" / "images.bin", pts = tmp / "bin" / "points3D.bin";
+  const fs::path cams = tmp / "bin" / "cameras.bin", images = tmp / "bin" / "images.bin",
+                 pts = tmp / "bin" / "points3D.bin";
   const std::string c = read(cams), im = read(images), p = read(pts);
   auto patch = [](std::string s, std::size_t at, auto v) {
     std::memcpy(s.data() + at, &v, sizeof v);
@@ -178,13 +182,17 @@ TEST_F(Hardening, ColmapBinaryIdsSizesAndMagnitudesOutOfRangeAreRefused) {
   write(cams, c);
   // images.bin: u64 count, i32 id, 4 f64 q, 3 f64 t.
   write(images, patch(im, 8 + 4 + 32, 1e300));
-  EXPECT_THAT(error(tmp / "bin"), HasSubstr("images.bin record 1 (image 1): translation component 1.0000000000000001e+300 is out of range"));
+  EXPECT_THAT(
+      error(tmp / "bin"),
+      HasSubstr("images.bin record 1 (image 1): translation component 1.0000000000000001e+300 is out of range"));
   write(images, im);
   // points3D.bin: u64 count, u64 id, 3 f64 xyz.
   write(pts, patch(p, 8, std::uint64_t{1} << 63));
-  EXPECT_THAT(error(tmp / "bin"), HasSubstr("points3D.bin record 1: point id 9223372036854775808 is outside 0..9223372036854775807"));
+  EXPECT_THAT(error(tmp / "bin"),
+              HasSubstr("points3D.bin record 1: point id 9223372036854775808 is outside 0..9223372036854775807"));
   write(pts, patch(p, 16, -1e300));
-  EXPECT_THAT(error(tmp / "bin"), HasSubstr("points3D.bin record 1 (point 1): coordinate -1.0000000000000001e+300 is out of range"));
+  EXPECT_THAT(error(tmp / "bin"),
+              HasSubstr("points3D.bin record 1 (point 1): coordinate -1.0000000000000001e+300 is out of range"));
 }
 
 // Item 12, Bundler: a view key wrapped through int; positions of 1e300 passed.
@@ -194,11 +202,13 @@ TEST_F(Hardening, BundlerOutOfRangeNumbersAreRefused) {
   const std::string head = "# Bundle file v0.3\n1 1\n100 0 0\n1 0 0\n0 1 0\n0 0 1\n0 0 -5\n";
   write(b / "list.txt", "view_0.png\n");
   write(b / "bundle.out", head + "0 0 0\n1 2 3\n1 0 4294967296 1 1\n");
-  EXPECT_THAT(error(b / "bundle.out"), HasSubstr("bundle.out line 10: view key 4294967296 is outside -2147483648..2147483647"));
+  EXPECT_THAT(error(b / "bundle.out"),
+              HasSubstr("bundle.out line 10: view key 4294967296 is outside -2147483648..2147483647"));
   write(b / "bundle.out", head + "0 1e300 0\n1 2 3\n1 0 0 1 1\n");
   EXPECT_THAT(error(b / "bundle.out"), HasSubstr("bundle.out line 8: point position '1e300' is out of range"));
   write(b / "bundle.out", "# Bundle file v0.3\n4294967297 0\n");
-  EXPECT_THAT(error(b / "bundle.out"), HasSubstr("bundle.out line 2: number of cameras 4294967297 is outside 0..2147483647"));
+  EXPECT_THAT(error(b / "bundle.out"),
+              HasSubstr("bundle.out line 2: number of cameras 4294967297 is outside 0..2147483647"));
 }
 
 // Item 12, NeRF: w/h of 1e300 came out as "empty image size"; a
@@ -208,13 +218,17 @@ TEST_F(Hardening, NerfOutOfRangeNumbersAreRefused) {
   fs::create_directories(n);
   test::write_images(scene, n);
   const std::string m = R"("transform_matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,5],[0,0,0,1]])";
-  write(n / "transforms.json", R"({"fl_x": 100, "w": 1e300, "h": 120, "frames": [{"file_path": "view_0.png", )" + m + "}]}");
-  EXPECT_THAT(error(n), HasSubstr("transforms.json: 'w' 1.0000000000000001e+300 is outside 1..1048576 (image width in pixels)"));
-  write(n / "transforms.json", R"({"fl_x": 100, "w": 160, "h": 0.2, "frames": [{"file_path": "view_0.png", )" + m + "}]}");
+  write(n / "transforms.json",
+        R"({"fl_x": 100, "w": 1e300, "h": 120, "frames": [{"file_path": "view_0.png", )" + m + "}]}");
+  EXPECT_THAT(error(n),
+              HasSubstr("transforms.json: 'w' 1.0000000000000001e+300 is outside 1..1048576 (image width in pixels)"));
+  write(n / "transforms.json",
+        R"({"fl_x": 100, "w": 160, "h": 0.2, "frames": [{"file_path": "view_0.png", )" + m + "}]}");
   EXPECT_THAT(error(n), HasSubstr("'h' 0.20000000000000001 is outside 1..1048576 (image height in pixels)"));
   write(n / "transforms.json", R"({"fl_x": 100, "w": 160, "h": 120, "frames": [{"file_path": "view_0.png",
       "transform_matrix": [[1,0,0,1e300],[0,1,0,0],[0,0,1,5],[0,0,0,1]]}]})");
-  EXPECT_THAT(error(n), HasSubstr("transforms.json frame 0: 'transform_matrix' holds 1.0000000000000001e+300, out of range"));
+  EXPECT_THAT(error(n),
+              HasSubstr("transforms.json frame 0: 'transform_matrix' holds 1.0000000000000001e+300, out of range"));
 }
 
 // Item B: a FIFO named as a model file blocked the import forever.
@@ -247,8 +261,10 @@ TEST_F(Hardening, DevicesAreNamedAsDevices) {
   fs::remove(tmp / "bin" / "images.bin");
   fs::create_symlink("/dev/zero", tmp / "bin" / "images.bin");
   EXPECT_THAT(error(tmp / "bin"), HasSubstr("images.bin': is a character device, not a regular file"));
-  EXPECT_THAT(error(tmp / "text", false, "/dev/zero"), HasSubstr("images folder '/dev/zero' is a character device, not a folder"));
-  EXPECT_THAT(error(tmp / "text", false, tmp / "nowhere"), HasSubstr("images folder '" + (tmp / "nowhere").string() + "' does not exist"));
+  EXPECT_THAT(error(tmp / "text", false, "/dev/zero"),
+              HasSubstr("images folder '/dev/zero' is a character device, not a folder"));
+  EXPECT_THAT(error(tmp / "text", false, tmp / "nowhere"),
+              HasSubstr("images folder '" + (tmp / "nowhere").string() + "' does not exist"));
 }
 
 // Items B and 16: an image that is a folder, FIFO or device was "not found".
@@ -265,7 +281,8 @@ TEST_F(Hardening, ImagePathsThatAreNotFilesSayWhatTheyAre) {
     EXPECT_THAT(error(tmp / "text", load), HasSubstr("image '" + img.string() + "' is a FIFO, not a regular file"));
   fs::remove(img);
   fs::create_symlink("/dev/zero", img);
-  EXPECT_THAT(error(tmp / "text", true), HasSubstr("image '" + img.string() + "' is a character device, not a regular file"));
+  EXPECT_THAT(error(tmp / "text", true),
+              HasSubstr("image '" + img.string() + "' is a character device, not a regular file"));
 }
 
 // Item 16: with no images folder the message named one file in
@@ -274,9 +291,9 @@ TEST_F(Hardening, MissingImagesFolderIsNamedAsAFolder) {
   const fs::path proj = tmp / "proj";
   export_colmap_binary(scene, proj / "sparse" / "0");
   const std::string e = error(proj);
-  EXPECT_THAT(e, HasSubstr("images.bin: no images folder for its 3 images: looked for '" +
-                           (proj / "sparse/0/images").string() + "', '" + (proj / "sparse/images").string() +
-                           "' and '" + (proj / "images").string() + "'"));
+  EXPECT_THAT(
+      e, HasSubstr("images.bin: no images folder for its 3 images: looked for '" + (proj / "sparse/0/images").string() +
+                   "', '" + (proj / "sparse/images").string() + "' and '" + (proj / "images").string() + "'"));
   EXPECT_THAT(e, Not(HasSubstr("view_")));
 }
 
@@ -298,7 +315,8 @@ TEST_F(Hardening, TruncatedJpegIsRefused) {
   write(img, whole.substr(0, whole.size() * 2 / 3));
   for (bool load : {false, true}) {
     const std::string e = error(d / "text", load);
-    EXPECT_THAT(e, HasSubstr("images.txt line 7: image '" + img.string() + "' is a truncated JPEG: its image data ends without the end-of-image marker FF D9"));
+    EXPECT_THAT(e, HasSubstr("images.txt line 7: image '" + img.string() +
+                             "' is a truncated JPEG: its image data ends without the end-of-image marker FF D9"));
   }
 }
 
@@ -325,7 +343,8 @@ TEST_F(Hardening, SceneAndImageSetImagesMustBeRegularFiles) {
   make_fifo(img);
   {
     FifoUnblocker unblock({img});
-    EXPECT_THAT(test::data_error([&] { data::read_scene_image(a, r.cameras[0]); }), HasSubstr("is a FIFO, not a regular file"));
+    EXPECT_THAT(test::data_error([&] { data::read_scene_image(a, r.cameras[0]); }),
+                HasSubstr("is a FIFO, not a regular file"));
   }
   ArtifactWriter iw(tmp / "set", DataType::ImageSet);
   data::write_image_set(iw, images, {"a", "b", "c"});
@@ -341,14 +360,16 @@ TEST_F(Hardening, SceneAndImageSetImagesMustBeRegularFiles) {
 // that was not a number read as 0; non-finite values passed.
 TEST_F(Hardening, PlyCountsAndValuesAreChecked) {
   const std::string mesh_head = "ply\nformat binary_little_endian 1.0\nelement vertex ";
-  const std::string mesh_rest = "\nproperty double x\nproperty double y\nproperty double z\nelement face 0\n"
-                                "property list uchar int vertex_indices\nend_header\n";
+  const std::string mesh_rest =
+      "\nproperty double x\nproperty double y\nproperty double z\nelement face 0\n"
+      "property list uchar int vertex_indices\nend_header\n";
   const fs::path f = tmp / "m.ply";
   write(f, mesh_head + "2305843009213693952" + mesh_rest);
   EXPECT_THAT(test::data_error([&] { data::read_mesh_ply(f); }),
               HasSubstr("truncated: the header says 2305843009213693952 vertices of 24 bytes, only 0 bytes follow it"));
   write(f, mesh_head + "three" + mesh_rest);
-  EXPECT_THAT(test::data_error([&] { data::read_mesh_ply(f); }), HasSubstr("PLY element 'vertex' has count 'three', not a number"));
+  EXPECT_THAT(test::data_error([&] { data::read_mesh_ply(f); }),
+              HasSubstr("PLY element 'vertex' has count 'three', not a number"));
   std::string v(24, '\0');
   const double inf = std::numeric_limits<double>::infinity();
   std::memcpy(v.data() + 8, &inf, 8);
@@ -357,8 +378,10 @@ TEST_F(Hardening, PlyCountsAndValuesAreChecked) {
   std::vector<data::ScenePoint> pts(2);
   pts[1].X.z() = std::numeric_limits<double>::quiet_NaN();
   data::write_points_ply(tmp / "p.ply", pts);
-  EXPECT_THAT(test::data_error([&] { data::read_points_ply(tmp / "p.ply"); }), HasSubstr("point 1 position is not finite"));
+  EXPECT_THAT(test::data_error([&] { data::read_points_ply(tmp / "p.ply"); }),
+              HasSubstr("point 1 position is not finite"));
   make_fifo(tmp / "q.ply");
   FifoUnblocker unblock({tmp / "q.ply"});
-  EXPECT_THAT(test::data_error([&] { data::read_points_ply(tmp / "q.ply"); }), HasSubstr("is a FIFO, not a regular file"));
+  EXPECT_THAT(test::data_error([&] { data::read_points_ply(tmp / "q.ply"); }),
+              HasSubstr("is a FIFO, not a regular file"));
 }

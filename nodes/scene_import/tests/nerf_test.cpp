@@ -50,8 +50,7 @@ TEST(Nerf, ConventionsByHand) {
   test::TempDir tmp;
   fs::create_directories(tmp / "train");
   cv::imwrite((tmp / "train/r_0.png").string(), cv::Mat(80, 100, CV_8UC3, cv::Scalar::all(1)));
-  std::ofstream(tmp / "transforms_train.json")
-      << R"({"camera_angle_x": 1.0, "frames": [{"file_path": "./train/r_0",
+  std::ofstream(tmp / "transforms_train.json") << R"({"camera_angle_x": 1.0, "frames": [{"file_path": "./train/r_0",
             "transform_matrix": [[1,0,0,0],[0,1,0,0],[0,0,1,0],[0,0,0,1]]}]})";
   ImportOptions o;
   o.normalise = false;
@@ -71,7 +70,7 @@ TEST(Nerf, ConventionsByHand) {
   ASSERT_TRUE(c.project({1, 0, -5}, px));
   EXPECT_GT(px.x(), 50);  // world +X is to the right
   ASSERT_TRUE(c.project({0, 1, -5}, px));
-  EXPECT_LT(px.y(), 40);  // world +Y is up: above the centre
+  EXPECT_LT(px.y(), 40);                   // world +Y is up: above the centre
   EXPECT_FALSE(c.project({0, 0, 5}, px));  // behind
   ASSERT_EQ(r.images.size(), 1u);
 }

@@ -69,8 +69,8 @@ TEST_F(ImportNode, WritesWhatImportReads) {
 
 TEST_F(ImportNode, ParamsReachTheImport) {
   fs::rename(project / "images", rt.dir() / "elsewhere");
-  const RunResult r = rt.run(graph({{"path", "project/sparse/0"}, {"format", "colmap-bin"},
-                                    {"images", "elsewhere"}, {"normalise", false}}));
+  const RunResult r = rt.run(
+      graph({{"path", "project/sparse/0"}, {"format", "colmap-bin"}, {"images", "elsewhere"}, {"normalise", false}}));
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const data::Scene got = data::read_scene(rt.output(r, "imp", "scene"));
   EXPECT_EQ(got.to_internal.scale, 1.0);

@@ -19,9 +19,9 @@ struct SynthOptions {
   int points = 150;
   int width = 160, height = 120;
   double focal = 150;
-  double radius = 5;                // cameras on an arc of this radius around the points
+  double radius = 5;                                 // cameras on an arc of this radius around the points
   Eigen::Vector3d offset = Eigen::Vector3d::Zero();  // added to every world coordinate
-  double pair_baseline = 0;         // > 0: view 1 sits this far from view 0
+  double pair_baseline = 0;                          // > 0: view 1 sits this far from view 0
   unsigned seed = 7;
 };
 

@@ -52,7 +52,7 @@ TEST(Split, EveryKthViewIsHeldOutAndTracksAreRemapped) {
     ASSERT_EQ(p.track.size(), 2u);
     for (const auto& ob : p.track) EXPECT_LT(ob.view, 7);
   }
-  EXPECT_EQ(s.training.points.size(), 4u);  // (1,2) (2,3) (5,6) (6,7)
+  EXPECT_EQ(s.training.points.size(), 4u);           // (1,2) (2,3) (5,6) (6,7)
   EXPECT_EQ(s.training.points[0].track[0].view, 0);  // old view 1 is training view 0
   o.min_track = 1;
   EXPECT_EQ(scene_split::split_scene(scene_of(10), o).training.points.size(), 9u);
@@ -97,8 +97,7 @@ TEST(Split, NodeWritesBothScenesWithTheirPhotos) {
                         .run([](NodeContext& ctx) {
                           data::Scene s = scene_of(6);
                           std::vector<cv::Mat> imgs;
-                          for (int i = 0; i < 6; ++i)
-                            imgs.emplace_back(6, 8, CV_8UC3, cv::Scalar(10 * i, 0, 0));
+                          for (int i = 0; i < 6; ++i) imgs.emplace_back(6, 8, CV_8UC3, cv::Scalar(10 * i, 0, 0));
                           data::write_scene(ctx.output("scene"), s, imgs);
                         })
                         .build());

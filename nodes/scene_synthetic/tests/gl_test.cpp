@@ -100,7 +100,9 @@ TEST(Gl, TriangleReadsBackIntoEveryAttachment) {
 TEST(Gl, ShaderErrorsNameTheStageAndCarryTheLog) {
   RenderThread rt;
   try {
-    rt.run([] { Program p("broken", {{Stage::Vertex, kTriVs}, {Stage::Fragment, "#version 450 core\nvoid main() { nope; }\n"}}); });
+    rt.run([] {
+      Program p("broken", {{Stage::Vertex, kTriVs}, {Stage::Fragment, "#version 450 core\nvoid main() { nope; }\n"}});
+    });
     FAIL() << "expected GlError";
   } catch (const GlError& e) {
     const std::string m = e.what();

@@ -25,10 +25,11 @@ std::vector<ViewRender> train_renders(const Generated& g) {
 
 TEST(Mvs, CoverageIsLowOnPaintAndGlassHighOnFacades) {
   const Generated& g = fixture::small_scene();
-  std::printf("[coverage] %dx%d, %zu training views, %.3f candidates per pixel, NCC >= %.2f; "
-              "coverage = kept / candidate surface samples (interior: whole 7x7 patch on the material)\n",
-              g.train.cameras[0].width, g.train.cameras[0].height, g.train.cameras.size(),
-              fixture::small_mvs().sample_density, fixture::small_mvs().ncc_threshold);
+  std::printf(
+      "[coverage] %dx%d, %zu training views, %.3f candidates per pixel, NCC >= %.2f; "
+      "coverage = kept / candidate surface samples (interior: whole 7x7 patch on the material)\n",
+      g.train.cameras[0].width, g.train.cameras[0].height, g.train.cameras.size(), fixture::small_mvs().sample_density,
+      fixture::small_mvs().ncc_threshold);
   for (int m = 1; m < kMaterialCount; ++m) {
     const MaterialStats& s = g.mvs.stats[static_cast<std::size_t>(m)];
     std::printf("[coverage] %-11s %6zu candidates %6zu kept  coverage %5.1f %%  interior %5.1f %% of %zu\n",

@@ -31,8 +31,8 @@ double depth_at(const cv::Mat& depth, const Vector2d& q) {
   const double fx = q.x() - 0.5, fy = q.y() - 0.5;
   const int x0 = static_cast<int>(std::floor(fx)), y0 = static_cast<int>(std::floor(fy));
   if (x0 >= 0 && y0 >= 0 && x0 + 1 < depth.cols && y0 + 1 < depth.rows) {
-    const double a = depth.at<float>(y0, x0), b = depth.at<float>(y0, x0 + 1),
-                 c = depth.at<float>(y0 + 1, x0), d = depth.at<float>(y0 + 1, x0 + 1);
+    const double a = depth.at<float>(y0, x0), b = depth.at<float>(y0, x0 + 1), c = depth.at<float>(y0 + 1, x0),
+                 d = depth.at<float>(y0 + 1, x0 + 1);
     const double lo = std::min({a, b, c, d}), hi = std::max({a, b, c, d});
     if (lo > 0 && hi < lo * 1.02) {
       const double ax = fx - x0, ay = fy - y0;
@@ -122,8 +122,10 @@ TEST(Render, DepthReprojectsBetweenViews) {
   const double med = percentile(err, 0.5), p90 = percentile(err, 0.9);
   double mean = 0;
   for (double e : err) mean += e / static_cast<double>(err.size());
-  std::printf("[reprojection] %zu of %zu pixels visible in view i+1 / i+3: median %.4f px, mean %.4f px, "
-              "90th percentile %.4f px\n", err.size(), tried, med, mean, p90);
+  std::printf(
+      "[reprojection] %zu of %zu pixels visible in view i+1 / i+3: median %.4f px, mean %.4f px, "
+      "90th percentile %.4f px\n",
+      err.size(), tried, med, mean, p90);
   ::testing::Test::RecordProperty("reprojection_median_px", std::to_string(med));
   EXPECT_LT(med, 0.5);
 }
@@ -145,7 +147,9 @@ TEST(Render, ReprojectionTestSeesAHalfPixelShift) {
         const Vector2d p(x + 0.5, y + 0.5);
         Vector2d q, back;
         double zj = 0;
-        if (!cj.project(unproject(wrong, p, d), q, &zj) || q.x() < 0 || q.y() < 0 || q.x() >= cj.width || q.y() >= cj.height) continue;
+        if (!cj.project(unproject(wrong, p, d), q, &zj) || q.x() < 0 || q.y() < 0 || q.x() >= cj.width ||
+            q.y() >= cj.height)
+          continue;
         const double dq = depth_at(g.renders[i + 1].depth, q);
         if (!(dq > 0) || std::abs(dq - zj) > 0.01 * zj) continue;
         if (ci.project(unproject(cj, q, dq), back)) err.push_back((back - p).norm());
@@ -163,14 +167,13 @@ TEST(Render, KnownPointsLandOnTheirMaterial) {
     int material;
   };
   const Vector3d b0{3, 9, 0}, b1{14, 3.5, 0};
-  const std::vector<Known> known = {
-      {"brick facade", {-6.0, 9.0, 6.0}, kFacade},
-      {"stone facade", b0 + 0.3 * (b1 - b0) + Vector3d(0, 0, 4.5), kFacade},
-      {"pillar", {-2.6, 7.6 - 0.35, 4.0}, kPillar},
-      {"road", {-3.0, 2.5, 0.0}, kGround},
-      {"car rear", {-1.5, 4.4, 0.6}, kCarPaint},
-      {"car side", {0.6, 3.5, 0.6}, kCarPaint},
-      {"bush", {6.2, 5.6, 1.8}, kVegetation}};
+  const std::vector<Known> known = {{"brick facade", {-6.0, 9.0, 6.0}, kFacade},
+                                    {"stone facade", b0 + 0.3 * (b1 - b0) + Vector3d(0, 0, 4.5), kFacade},
+                                    {"pillar", {-2.6, 7.6 - 0.35, 4.0}, kPillar},
+                                    {"road", {-3.0, 2.5, 0.0}, kGround},
+                                    {"car rear", {-1.5, 4.4, 0.6}, kCarPaint},
+                                    {"car side", {0.6, 3.5, 0.6}, kCarPaint},
+                                    {"bush", {6.2, 5.6, 1.8}, kVegetation}};
   for (const auto& k : known) {
     int checked = 0;
     for (std::size_t v = 0; v < g.path.size(); ++v) {
@@ -221,7 +224,8 @@ TEST(Render, DiffuseSurfacesLookTheSameFromEveryViewPaintAndGlassDoNot) {
       lo = std::min(lo, m), hi = std::max(hi, m);
     }
     spread[p.material] = std::max(spread[p.material], hi - lo);
-    std::printf("[view dependence] %-12s luma of the same point from 3 directions varies by %.1f levels\n", p.what, hi - lo);
+    std::printf("[view dependence] %-12s luma of the same point from 3 directions varies by %.1f levels\n", p.what,
+                hi - lo);
   }
   EXPECT_LT(spread[kFacade], 3.0);
   EXPECT_LT(spread[kPillar], 3.0);

@@ -40,7 +40,8 @@ void expect_contiguous(const data::SuperpixelView& v) {
       ASSERT_TRUE(id >= 0 && id < k) << id;
       ++seen[static_cast<std::size_t>(id)];
     }
-  for (int i = 0; i < k; ++i) EXPECT_EQ(seen[static_cast<std::size_t>(i)], v.superpixels[static_cast<std::size_t>(i)].pixels) << i;
+  for (int i = 0; i < k; ++i)
+    EXPECT_EQ(seen[static_cast<std::size_t>(i)], v.superpixels[static_cast<std::size_t>(i)].pixels) << i;
 }
 
 // Number of 4-connected components of label `id`.
@@ -76,8 +77,10 @@ void expect_features_consistent(const data::SuperpixelView& v, int bins) {
   for (int y = 0; y < L.rows; ++y)
     for (int x = 0; x < L.cols; ++x) {
       const int a = L.at<int>(y, x);
-      if (x + 1 < L.cols && L.at<int>(y, x + 1) != a) adj[a].insert(L.at<int>(y, x + 1)), adj[L.at<int>(y, x + 1)].insert(a);
-      if (y + 1 < L.rows && L.at<int>(y + 1, x) != a) adj[a].insert(L.at<int>(y + 1, x)), adj[L.at<int>(y + 1, x)].insert(a);
+      if (x + 1 < L.cols && L.at<int>(y, x + 1) != a)
+        adj[a].insert(L.at<int>(y, x + 1)), adj[L.at<int>(y, x + 1)].insert(a);
+      if (y + 1 < L.rows && L.at<int>(y + 1, x) != a)
+        adj[a].insert(L.at<int>(y + 1, x)), adj[L.at<int>(y + 1, x)].insert(a);
     }
   long long pixels = 0;
   for (const auto& s : v.superpixels) {

@@ -38,5 +38,11 @@ void BM_Label(benchmark::State& st) {
 }  // namespace
 
 BENCHMARK(BM_Prepare)->Arg(300)->Arg(1200)->Arg(4800)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_Label)->Args({300, 1})->Args({1200, 1})->Args({1200, 2})->Args({4800, 1})->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_Label)
+    ->Args({300, 1})
+    ->Args({1200, 1})
+    ->Args({1200, 2})
+    ->Args({4800, 1})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK_MAIN();

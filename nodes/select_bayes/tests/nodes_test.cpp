@@ -92,7 +92,8 @@ class BayesNode : public ::testing::Test {
                     {{"views", 12}, {"heldout_every", 2}, {"width", 128}, {"height", 96}, {"seed", 1}}),
                node("slic", "ibr.segment.slic", {{"count", 120}}),
                node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
-               node("synthesis", "ibr.depth.synthesis"), node("planes", "ibr.geometry.planes"),
+               node("synthesis", "ibr.depth.synthesis"),
+               node("planes", "ibr.geometry.planes"),
                node("bayes", "ibr.select.bayes")};
     for (const char* l :
          {"street.scene -> slic.scene", "street.scene -> samples.scene", "slic.superpixels -> samples.superpixels",
@@ -215,16 +216,16 @@ TEST_F(BayesNode, SyntheticStreetChainGivesLabelsPerMaterial) {
   long long counted = 0;
   for (const auto& [name, row] : mats.items()) {
     counted += row.at("superpixels").get<long long>();
-    const double sum = row.at("FPLAN").get<double>() + row.at("PLAN").get<double>() +
-                       row.at("SWARP").get<double>() + row.at("none").get<double>();
+    const double sum = row.at("FPLAN").get<double>() + row.at("PLAN").get<double>() + row.at("SWARP").get<double>() +
+                       row.at("none").get<double>();
     EXPECT_NEAR(sum, 100.0, 1e-6) << name;
   }
   EXPECT_EQ(counted, m.at("proportions").at("counts").at("superpixels").get<long long>());
   EXPECT_TRUE(a.has_file("materials.csv"));
   std::cout << "proportions: " << m.at("proportions").at("mean").dump() << " +- "
             << m.at("proportions").at("std").dump() << "\nmaterials: " << mats.dump()
-            << "\ncounts: " << m.at("proportions").at("counts").dump()
-            << "\nbayes wall s: " << r.find("bayes")->wall_s << " timings " << m.at("timings_s").dump() << "\n";
+            << "\ncounts: " << m.at("proportions").at("counts").dump() << "\nbayes wall s: " << r.find("bayes")->wall_s
+            << " timings " << m.at("timings_s").dump() << "\n";
 }
 
 TEST_F(BayesNode, TruthWithoutTheViewNamesIt) {
@@ -248,10 +249,14 @@ TEST(MaterialTruth, BrokenTruthIsAnErrorNamingInputTruthTheFileAndTheView) {
   const json index = {
       {"ibrflow_depth", 1},
       {"materials", json::array({{{"id", 0}, {"name", "none"}}})},
-      {"views", json::array({{{"name", "view_00"}, {"split", "train"}, {"index", 0}, {"split_index", 0},
-                              {"files", {{"depth", "0000.depth.npy"}, {"normal", "0000.normal.npy"},
-                                         {"material", "0000.material.png"}}},
-                              {"camera", data::camera_to_json(cam)}}})}};
+      {"views",
+       json::array(
+           {{{"name", "view_00"},
+             {"split", "train"},
+             {"index", 0},
+             {"split_index", 0},
+             {"files", {{"depth", "0000.depth.npy"}, {"normal", "0000.normal.npy"}, {"material", "0000.material.png"}}},
+             {"camera", data::camera_to_json(cam)}}})}};
   // depth.json lists a material map the artifact does not hold.
   ArtifactWriter broken(t / "broken", DataType::DepthMaps);
   broken.write_json("depth.json", index);

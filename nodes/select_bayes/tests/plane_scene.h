@@ -48,7 +48,8 @@ inline data::Camera camera_at(int i, double x, const Layout& l) {
 inline cv::Vec3b texture(const Eigen::Vector3d& X) {
   const double k = 2 * std::numbers::pi;
   auto ch = [&](double a, double b, double c) {
-    const double v = 128 + 55 * std::sin(k * (X.x() / a + X.z() / (1.7 * a))) + 45 * std::sin(k * (X.y() / b + 0.3 * X.x() / b) + c);
+    const double v =
+        128 + 55 * std::sin(k * (X.x() / a + X.z() / (1.7 * a))) + 45 * std::sin(k * (X.y() / b + 0.3 * X.x() / b) + c);
     return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0));
   };
   return {ch(0.23, 0.19, 0.5), ch(0.31, 0.17, 1.7), ch(0.19, 0.29, 2.9)};
@@ -70,8 +71,7 @@ inline cv::Mat render(const data::Camera& c, const World& w) {
   cv::Mat img(c.height, c.width, CV_8UC3, cv::Scalar(0, 0, 0));
   for (int y = 0; y < c.height; ++y)
     for (int x = 0; x < c.width; ++x)
-      if (const auto X = hit(c, w, x + 0.5, y + 0.5))
-        img.at<cv::Vec3b>(y, x) = texture(c.R.transpose() * (*X - c.t));
+      if (const auto X = hit(c, w, x + 0.5, y + 0.5)) img.at<cv::Vec3b>(y, x) = texture(c.R.transpose() * (*X - c.t));
   return img;
 }
 

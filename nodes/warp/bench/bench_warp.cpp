@@ -22,7 +22,7 @@ namespace {
 
 constexpr int kColumns = 50, kRows = 40;  // 2000 superpixels
 constexpr int kSamples = 20;
-constexpr int kCell = 20;                 // px
+constexpr int kCell = 20;  // px
 
 data::Camera camera(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   data::Camera c;
@@ -57,8 +57,7 @@ SourceView make_view() {
         data::DepthSample s;
         s.superpixel = static_cast<int>(v.superpixels.size());
         s.xy = {g.bbox.x + kCell * u01(rng), g.bbox.y + kCell * u01(rng)};
-        const Eigen::Vector3d ray((s.xy.x() - v.camera.cx) / v.camera.fx,
-                                  (s.xy.y() - v.camera.cy) / v.camera.fy, 1);
+        const Eigen::Vector3d ray((s.xy.x() - v.camera.cx) / v.camera.fx, (s.xy.y() - v.camera.cy) / v.camera.fy, 1);
         s.depth = -g.plane.d / n.dot(ray) * (1 + 0.01 * tilt(rng));
         if (k % 4 == 3) s.flags = data::kSampleSynthetic;
         g.samples.push_back(s);
@@ -75,16 +74,15 @@ const SourceView& view() {
 }
 
 const data::Camera& target() {
-  static const data::Camera t = camera(
-      Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix(),
-      Eigen::Vector3d(-0.3, 0.05, 0.1));
+  static const data::Camera t =
+      camera(Eigen::AngleAxisd(0.05, Eigen::Vector3d(0.2, 1, 0.1).normalized()).toRotationMatrix(),
+             Eigen::Vector3d(-0.3, 0.05, 0.1));
   return t;
 }
 
 const std::vector<SwarpSystem>& systems(Solver s) {
   static const std::vector<SwarpSystem> per_frame = prepare_swarp(view(), {}, Solver::PerFrame);
-  static const std::vector<SwarpSystem> prefactored =
-      prepare_swarp(view(), {}, Solver::Prefactored);
+  static const std::vector<SwarpSystem> prefactored = prepare_swarp(view(), {}, Solver::Prefactored);
   return s == Solver::PerFrame ? per_frame : prefactored;
 }
 
@@ -108,10 +106,9 @@ void BM_SolveView(benchmark::State& state) {
       ok = solve_range(sys, 0, sys.size());
     } else {
       std::atomic<int> count{0};
-      tbb::parallel_for(tbb::blocked_range<std::size_t>(0, sys.size(), 16),
-                        [&](const tbb::blocked_range<std::size_t>& r) {
-                          count += solve_range(sys, r.begin(), r.end());
-                        });
+      tbb::parallel_for(
+          tbb::blocked_range<std::size_t>(0, sys.size(), 16),
+          [&](const tbb::blocked_range<std::size_t>& r) { count += solve_range(sys, r.begin(), r.end()); });
       ok = count;
     }
   }
@@ -133,8 +130,7 @@ void BM_PrepareView(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(prepare_swarp(view(), {}, solver).data());
   state.SetLabel(std::string(to_string(solver)) + " tbb");
 }
-BENCHMARK(BM_PrepareView)->ArgName("prefactored")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)
-    ->UseRealTime();
+BENCHMARK(BM_PrepareView)->ArgName("prefactored")->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_PlanarPatches(benchmark::State& state) {
   const Method method = static_cast<Method>(state.range(0));

@@ -17,8 +17,7 @@ struct Mapped {
   SuperpixelMap map;
 };
 
-Mapped map_one(const SuperpixelGeometry& g, Method m, const data::Camera& dst,
-               const WarpOptions& o = {}) {
+Mapped map_one(const SuperpixelGeometry& g, Method m, const data::Camera& dst, const WarpOptions& o = {}) {
   Mapped r;
   r.view = one_superpixel_view(source_camera(), g);
   r.swarp = SwarpSystem(g, r.view.camera, o, Solver::Prefactored);
@@ -230,8 +229,7 @@ TEST(Patch, SwarpVerticesAgreeWithMap) {
 
 TEST(Map, BadArgumentsThrow) {
   const data::Camera src = source_camera(), dst = target_camera(src);
-  const SourceView view = one_superpixel_view(
-      src, plane_superpixel(src, kBox, plane_through(src, {70, 48}, 3, 0), 2));
+  const SourceView view = one_superpixel_view(src, plane_superpixel(src, kBox, plane_through(src, {70, 48}, 3, 0), 2));
   EXPECT_THROW(map_superpixel(view, 0, Method::SWARP, dst, nullptr), std::invalid_argument);
   EXPECT_THROW(map_superpixel(view, 1, Method::PLAN, dst, nullptr), std::invalid_argument);
   EXPECT_THROW(map_superpixel(view, 0, Method::PLAN, dst, nullptr, -1), std::invalid_argument);

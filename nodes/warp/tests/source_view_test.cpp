@@ -51,17 +51,13 @@ Inputs three_superpixels() {
   return in;
 }
 
-SourceView make(const Inputs& in) {
-  return make_source_view(in.camera, in.seg, in.samples, in.planes);
-}
+SourceView make(const Inputs& in) { return make_source_view(in.camera, in.seg, in.samples, in.planes); }
 
 }  // namespace
 
 TEST(Names, RoundTripAndRejectUnknown) {
-  for (Method m : {Method::FPLAN, Method::PLAN, Method::SWARP})
-    EXPECT_EQ(method_from_string(to_string(m)), m);
-  for (Solver s : {Solver::PerFrame, Solver::Prefactored})
-    EXPECT_EQ(solver_from_string(to_string(s)), s);
+  for (Method m : {Method::FPLAN, Method::PLAN, Method::SWARP}) EXPECT_EQ(method_from_string(to_string(m)), m);
+  for (Solver s : {Solver::PerFrame, Solver::Prefactored}) EXPECT_EQ(solver_from_string(to_string(s)), s);
   EXPECT_EQ(to_string(Method::SWARP), "SWARP");
   EXPECT_EQ(to_string(Solver::PerFrame), "per_frame");
   EXPECT_FALSE(method_from_string("swarp"));
@@ -82,8 +78,7 @@ TEST(SourceView, GroupsSamplesAndPairsPlanesAndBoxes) {
   for (int i = 0; i < 3; ++i) {
     EXPECT_EQ(v.superpixels[static_cast<std::size_t>(i)].bbox, cv::Rect(10 * i, 5, 8, 6));
     EXPECT_EQ(v.superpixels[static_cast<std::size_t>(i)].plane.median_depth, 1.0 + i);
-    for (const auto& s : v.superpixels[static_cast<std::size_t>(i)].samples)
-      EXPECT_EQ(s.superpixel, i);
+    for (const auto& s : v.superpixels[static_cast<std::size_t>(i)].samples) EXPECT_EQ(s.superpixel, i);
   }
 }
 
@@ -104,8 +99,7 @@ TEST(SourceView, ErrorsNameWhatDisagrees) {
 
   in = three_superpixels();
   in.samples.superpixels = 5;
-  EXPECT_NE(error_of([&] { make(in); }).find("samples are for 5 superpixels"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { make(in); }).find("samples are for 5 superpixels"), std::string::npos);
 
   in = three_superpixels();
   in.seg.superpixels[1].id = 2;
@@ -113,8 +107,7 @@ TEST(SourceView, ErrorsNameWhatDisagrees) {
 
   in = three_superpixels();
   in.seg.superpixels[2].bbox.width = 0;
-  EXPECT_NE(error_of([&] { make(in); }).find("superpixel 2 has an empty bbox"),
-            std::string::npos);
+  EXPECT_NE(error_of([&] { make(in); }).find("superpixel 2 has an empty bbox"), std::string::npos);
 
   in = three_superpixels();
   in.planes.name = "other";
@@ -145,8 +138,7 @@ TEST(Geometry, HomographyEqualsUnprojectAndProject) {
   const TruePlane plane = plane_through(s, {70, 50}, 3.0, 35, {1, 1, 0});
   const auto H = plane_homography(s, t, plane.n, plane.d);
   ASSERT_TRUE(H);
-  for (const Eigen::Vector2d& px : {Eigen::Vector2d(70, 50), Eigen::Vector2d(10.5, 100.5),
-                                   Eigen::Vector2d(150, 5)}) {
+  for (const Eigen::Vector2d& px : {Eigen::Vector2d(70, 50), Eigen::Vector2d(10.5, 100.5), Eigen::Vector2d(150, 5)}) {
     const Eigen::Vector3d h = *H * Eigen::Vector3d(px.x(), px.y(), 1);
     const Eigen::Vector3d expected = true_map(s, t, plane, px);
     EXPECT_NEAR(h.x() / h.z(), expected.x(), 1e-9);

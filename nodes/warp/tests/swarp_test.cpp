@@ -36,8 +36,8 @@ Solved solve(const SwarpSystem& s, const data::Camera& src, const data::Camera& 
 
 // Largest error of the warped mesh (barycentric interpolation) at the
 // samples against their true positions in the target.
-double max_sample_error(const SuperpixelGeometry& g, const data::Camera& src,
-                        const data::Camera& dst, const TruePlane& plane, const WarpOptions& o) {
+double max_sample_error(const SuperpixelGeometry& g, const data::Camera& src, const data::Camera& dst,
+                        const TruePlane& plane, const WarpOptions& o) {
   const SourceView view = one_superpixel_view(src, g);
   const SwarpSystem sys(g, src, o, Solver::Prefactored);
   const SuperpixelMap m = map_superpixel(view, 0, Method::SWARP, dst, &sys);
@@ -64,8 +64,7 @@ TEST(Swarp, RestGridSpansTheGrownBox) {
   WarpOptions o;
   o.grid = 3;
   o.expand_px = 2;
-  const SwarpSystem s(plane_superpixel(src, kBox, plane_through(src, {70, 48}, 4, 0), 4), src, o,
-                      Solver::Prefactored);
+  const SwarpSystem s(plane_superpixel(src, kBox, plane_through(src, {70, 48}, 4, 0), 4), src, o, Solver::Prefactored);
   ASSERT_EQ(s.rest().size(), 9u);
   EXPECT_EQ(s.rest().front(), Eigen::Vector2d(58, 38));
   EXPECT_EQ(s.rest().back(), Eigen::Vector2d(82, 58));  // x + w + 2, y + h + 2
@@ -109,8 +108,7 @@ TEST(Swarp, IdentityTargetLeavesTheRestGrid) {
     const SwarpSystem s(plane_superpixel(src, kBox, plane, 4), src, {}, solver);
     const Solved r = solve(s, src, src);
     ASSERT_TRUE(r.ok);
-    for (std::size_t k = 0; k < r.warped.size(); ++k)
-      EXPECT_NEAR((r.warped[k] - s.rest()[k]).norm(), 0, 1e-9);
+    for (std::size_t k = 0; k < r.warped.size(); ++k) EXPECT_NEAR((r.warped[k] - s.rest()[k]).norm(), 0, 1e-9);
   }
 }
 
@@ -123,8 +121,7 @@ TEST(Swarp, PerFrameAndPrefactoredAgree) {
   const Solved a = solve(SwarpSystem(g, src, {}, Solver::PerFrame), src, dst);
   const Solved b = solve(SwarpSystem(g, src, {}, Solver::Prefactored), src, dst);
   ASSERT_TRUE(a.ok && b.ok);
-  for (std::size_t k = 0; k < a.warped.size(); ++k)
-    EXPECT_NEAR((a.warped[k] - b.warped[k]).norm(), 0, 1e-9);
+  for (std::size_t k = 0; k < a.warped.size(); ++k) EXPECT_NEAR((a.warped[k] - b.warped[k]).norm(), 0, 1e-9);
   EXPECT_EQ(a.depth, b.depth);
 }
 
@@ -138,9 +135,7 @@ TEST(Swarp, SamplesBehindTheTargetDropOutOrFailTheSolve) {
   std::vector<double> z;
   for (const auto& s : g.samples) z.push_back(s.depth);
   std::sort(z.begin(), z.end());
-  auto at_depth = [&](double zc) {
-    return camera("dst", Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -zc));
-  };
+  auto at_depth = [&](double zc) { return camera("dst", Eigen::Matrix3d::Identity(), Eigen::Vector3d(0, 0, -zc)); };
   const std::size_t q = z.size() / 4;
   const data::Camera few_behind = at_depth(0.5 * (z[q] + z[q + 1]));
   const Solved a = solve(SwarpSystem(g, src, {}, Solver::PerFrame), src, few_behind);
@@ -161,8 +156,7 @@ TEST(Swarp, TargetBehindTheSuperpixelFails) {
   const TruePlane plane = plane_through(src, {70, 48}, 4, 0);
   // Turned around, 10 units beyond the plane: everything is behind it.
   const data::Camera dst =
-      camera("dst", rotation({0, 1, 0}, 180) * src.R,
-             rotation({0, 1, 0}, 180) * src.t + Eigen::Vector3d(0, 0, -10));
+      camera("dst", rotation({0, 1, 0}, 180) * src.R, rotation({0, 1, 0}, 180) * src.t + Eigen::Vector3d(0, 0, -10));
   const SwarpSystem s(plane_superpixel(src, kBox, plane, 4), src, {}, Solver::Prefactored);
   std::vector<Eigen::Vector2d> warped;
   double depth = -1;
@@ -190,8 +184,7 @@ TEST(Swarp, FewSamplesGiveDefiniteFiniteWarps) {
   EXPECT_GT(Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd>(M).eigenvalues().minCoeff(), 0);
   const Solved r1 = solve(s1, src, dst);
   ASSERT_TRUE(r1.ok);
-  const Eigen::Vector2d shift =
-      true_map(src, dst, plane, one.samples[0].xy).head<2>() - one.samples[0].xy;
+  const Eigen::Vector2d shift = true_map(src, dst, plane, one.samples[0].xy).head<2>() - one.samples[0].xy;
   for (std::size_t k = 0; k < r1.warped.size(); ++k)
     // The free rotation and scale are held by the 1e-6 pull alone, which
     // costs some digits.
@@ -253,9 +246,8 @@ TEST(Swarp, HugeShapeWeightKeepsTheRestShape) {
       for (std::size_t b = a + 1; b < q.size(); ++b) {
         const Eigen::Vector2d e = w[b] - w[a], f = q[b] - q[a];
         worst = std::max(worst, std::abs(e.norm() / f.norm() / scale - 1));
-        worst = std::max(worst, std::abs(std::remainder(
-                                    std::atan2(e.y(), e.x()) - std::atan2(f.y(), f.x()) - angle,
-                                    2 * std::numbers::pi)));
+        worst = std::max(worst, std::abs(std::remainder(std::atan2(e.y(), e.x()) - std::atan2(f.y(), f.x()) - angle,
+                                                        2 * std::numbers::pi)));
       }
     return worst;
   };
@@ -302,8 +294,8 @@ TEST(Swarp, PrepareBuildsEverySuperpixelInOrder) {
   view.camera = src;
   for (int i = 0; i < 12; ++i)
     view.superpixels.push_back(plane_superpixel(src, cv::Rect(8 * i, 4 * i, 10, 8),
-                                                plane_through(src, {8.0 * i, 4.0 * i}, 2 + i, 5),
-                                                i % 4, static_cast<unsigned>(i)));
+                                                plane_through(src, {8.0 * i, 4.0 * i}, 2 + i, 5), i % 4,
+                                                static_cast<unsigned>(i)));
   const auto systems = prepare_swarp(view, {}, Solver::Prefactored);
   ASSERT_EQ(systems.size(), 12u);
   for (std::size_t i = 0; i < systems.size(); ++i) {
@@ -359,8 +351,7 @@ TEST(Swarp, DepthOutliersAreLeftOutOfTheWarp) {
   const double plain = max_sample_error(g, src, dst, plane, all);
   EXPECT_LT(robust, 0.1) << "the warp follows the inliers";
   EXPECT_GT(plain, 4 * robust) << "without the filter the outliers bend it";
-  EXPECT_NEAR(max_sample_error(clean, src, dst, plane, light), max_sample_error(clean, src, dst, plane, all),
-              1e-9)
+  EXPECT_NEAR(max_sample_error(clean, src, dst, plane, light), max_sample_error(clean, src, dst, plane, all), 1e-9)
       << "exact samples are all kept";
   WarpOptions bad;
   bad.outlier_mad = -1;
@@ -414,6 +405,5 @@ TEST(Swarp, FoldedOrExplodedWarpsAreRefused) {
   EXPECT_TRUE(SwarpAccess::plausible(sys, huge, src, zoom));
   WarpOptions bad;
   bad.max_area_ratio = 1.0;
-  EXPECT_THROW(SwarpSystem(plane_superpixel(src, kBox, plane, 4), src, bad, Solver::PerFrame),
-               std::invalid_argument);
+  EXPECT_THROW(SwarpSystem(plane_superpixel(src, kBox, plane, 4), src, bad, Solver::PerFrame), std::invalid_argument);
 }

@@ -19,8 +19,7 @@ inline Eigen::Matrix3d rotation(const Eigen::Vector3d& axis, double deg) {
   return Eigen::AngleAxisd(deg * std::numbers::pi / 180.0, axis.normalized()).toRotationMatrix();
 }
 
-inline data::Camera camera(const std::string& name, const Eigen::Matrix3d& R,
-                           const Eigen::Vector3d& t) {
+inline data::Camera camera(const std::string& name, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   data::Camera c;
   c.name = name;
   c.width = 160;
@@ -35,9 +34,7 @@ inline data::Camera camera(const std::string& name, const Eigen::Matrix3d& R,
 }
 
 // A source camera that is not at the world origin, so relative poses matter.
-inline data::Camera source_camera() {
-  return camera("src", rotation({0, 1, 0}, 10), {0.1, -0.2, 0.3});
-}
+inline data::Camera source_camera() { return camera("src", rotation({0, 1, 0}, 10), {0.1, -0.2, 0.3}); }
 
 // A target moved and turned a little relative to the source (camera space
 // of the source: 0.4 to the right, 0.1 down, 0.2 closer).
@@ -60,11 +57,10 @@ struct TruePlane {
 
 // The plane through the point at `depth` on the ray through `px`, with a
 // normal tilted from the optical axis by `tilt_deg` about `axis`.
-inline TruePlane plane_through(const data::Camera& c, const Eigen::Vector2d& px, double depth,
-                               double tilt_deg, const Eigen::Vector3d& axis = {0, 1, 0}) {
+inline TruePlane plane_through(const data::Camera& c, const Eigen::Vector2d& px, double depth, double tilt_deg,
+                               const Eigen::Vector3d& axis = {0, 1, 0}) {
   const Eigen::Vector3d n = rotation(axis, tilt_deg) * Eigen::Vector3d(0, 0, -1);
-  const Eigen::Vector3d X = depth * Eigen::Vector3d((px.x() - c.cx) / c.fx,
-                                                    (px.y() - c.cy) / c.fy, 1.0);
+  const Eigen::Vector3d X = depth * Eigen::Vector3d((px.x() - c.cx) / c.fx, (px.y() - c.cy) / c.fy, 1.0);
   return {n, -n.dot(X)};
 }
 
@@ -86,9 +82,8 @@ inline Eigen::Vector3d true_map(const data::Camera& s, const data::Camera& t, co
 
 // A superpixel over `bbox` with `per_side`^2 jittered samples on the plane,
 // its plane row (kPlaneValid | kFrontoValid) and median depth.
-inline SuperpixelGeometry plane_superpixel(const data::Camera& c, const cv::Rect& bbox,
-                                           const TruePlane& p, int per_side,
-                                           unsigned seed = 1) {
+inline SuperpixelGeometry plane_superpixel(const data::Camera& c, const cv::Rect& bbox, const TruePlane& p,
+                                           int per_side, unsigned seed = 1) {
   SuperpixelGeometry g;
   g.bbox = bbox;
   std::mt19937 rng(seed);

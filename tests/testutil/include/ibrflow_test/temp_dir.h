@@ -11,8 +11,7 @@ namespace ibrflow::test {
 
 class TempDir {
  public:
-  TempDir()
-      : path_(std::filesystem::temp_directory_path() / ibrflow::unique_name("ibrflow-test")) {
+  TempDir() : path_(std::filesystem::temp_directory_path() / ibrflow::unique_name("ibrflow-test")) {
     std::filesystem::create_directories(path_);
   }
   ~TempDir() {

@@ -35,8 +35,8 @@ struct Vec2 {
 
 struct LinkCheck {
   bool ok = false;
-  std::string reason;           // why it is refused (empty when ok)
-  std::optional<Link> replaces; // the link a single input already had
+  std::string reason;            // why it is refused (empty when ok)
+  std::optional<Link> replaces;  // the link a single input already had
 };
 
 // What undo/redo restore.
@@ -90,8 +90,7 @@ class Document {
 
   // Params: `value` is checked against the spec (graph input refs
   // {"input": "name"} are accepted when the input exists).
-  void set_param(const std::string& node, const std::string& param, const json& value,
-                 bool merge = false);
+  void set_param(const std::string& node, const std::string& param, const json& value, bool merge = false);
   void reset_param(const std::string& node, const std::string& param);
   void bind_param(const std::string& node, const std::string& param, const std::string& input);
 
@@ -144,7 +143,7 @@ class Document {
   DocState state_;
   fs::path base_dir_;  // relative paths resolve here; not part of undo
   fs::path file_;
-  std::string loaded_text_;         // bytes of the file as loaded or last saved
+  std::string loaded_text_;  // bytes of the file as loaded or last saved
   std::uint64_t loaded_revision_ = 0;
   std::uint64_t revision_ = 0, saved_revision_ = 0, next_revision_ = 1;
   std::vector<Step> steps_;

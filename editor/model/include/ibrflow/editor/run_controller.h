@@ -30,10 +30,10 @@ std::string_view to_string(ViewState s);
 
 struct NodeRunState {
   ViewState state = ViewState::Stale;
-  double progress = 0;       // Running: [0, 1]
-  std::string message;       // Running: the node's progress message; else the error
-  double wall_s = 0;         // Done
-  std::string key;           // the cache key this state belongs to
+  double progress = 0;                      // Running: [0, 1]
+  std::string message;                      // Running: the node's progress message; else the error
+  double wall_s = 0;                        // Done
+  std::string key;                          // the cache key this state belongs to
   std::map<std::string, fs::path> outputs;  // port -> artifact folder (Done / Cached)
 };
 

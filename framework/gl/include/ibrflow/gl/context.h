@@ -25,7 +25,7 @@ enum class Backend {
 struct ContextOptions {
   int major = 4, minor = 5;  // core profile; older versions are refused
   Backend backend = Backend::Auto;
-  bool debug = false;        // EGL_CONTEXT_OPENGL_DEBUG
+  bool debug = false;  // EGL_CONTEXT_OPENGL_DEBUG
 };
 
 struct ContextInfo {

@@ -23,11 +23,15 @@ struct PixelBuffer {
   std::vector<std::uint8_t> bytes;
 
   int channels() const { return gl::channels(format); }
-  template <class T> const T* as() const { return reinterpret_cast<const T*>(bytes.data()); }
+  template <class T>
+  const T* as() const {
+    return reinterpret_cast<const T*>(bytes.data());
+  }
   // Component c of pixel (x, y); T must match the format (uint8_t, float, uint32_t).
-  template <class T> T at(int x, int y, int c = 0) const {
-    return as<T>()[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width) +
-                    static_cast<std::size_t>(x)) * static_cast<std::size_t>(channels()) +
+  template <class T>
+  T at(int x, int y, int c = 0) const {
+    return as<T>()[(static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)) *
+                       static_cast<std::size_t>(channels()) +
                    static_cast<std::size_t>(c)];
   }
 };
@@ -46,7 +50,7 @@ class Framebuffer {
   // Binds it for drawing to all attachments and sets the viewport.
   void bind() const;
 
-  void clear(int attachment, const std::array<float, 4>& value) const;      // normalised/float
+  void clear(int attachment, const std::array<float, 4>& value) const;          // normalised/float
   void clear(int attachment, const std::array<std::uint32_t, 4>& value) const;  // integer
   void clear_depth(float value) const;
 

@@ -25,8 +25,8 @@ namespace ibrflow::view {
 
 // GLFW's codes of the non-printable keys the controller uses.
 namespace key {
-inline constexpr int Space = 32, Backspace = 259, Right = 262, Left = 263, Down = 264, Up = 265,
-                     PageUp = 266, PageDown = 267, LeftShift = 340, RightShift = 344;
+inline constexpr int Space = 32, Backspace = 259, Right = 262, Left = 263, Down = 264, Up = 265, PageUp = 266,
+                     PageDown = 267, LeftShift = 340, RightShift = 344;
 }
 
 // One line per binding, for --help and the panel's hint.
@@ -40,8 +40,7 @@ class CameraController {
   // Held keys (`down(key)`) and a mouse drag of (dx, dy) screen pixels shown
   // at `zoom` screen pixels per image pixel move the camera by `dt` seconds'
   // worth. True when the camera moved.
-  bool fly(const std::function<bool(int)>& down, double dt, double drag_dx = 0, double drag_dy = 0,
-           double zoom = 1);
+  bool fly(const std::function<bool(int)>& down, double dt, double drag_dx = 0, double drag_dy = 0, double zoom = 1);
   void wheel(double steps);  // speed x 1.25 per step
 
   // Moves in the camera's own frame (+x right, +y down, +z forward) and turns
@@ -60,7 +59,7 @@ class CameraController {
   const std::vector<ViewCamera>& anchors() const { return anchors_; }
   int anchor() const { return anchor_; }
   double spacing() const { return spacing_; }  // median anchor spacing, floored
-  double speed() const { return speed_; }     // x spacing per second
+  double speed() const { return speed_; }      // x spacing per second
 
   // Path recording: keyframes `seconds_per_key` apart.
   void add_keyframe(double seconds_per_key = 1.5);

@@ -17,15 +17,15 @@ namespace ibrflow::view {
 
 struct SourceRequest {
   std::filesystem::path graph;
-  std::filesystem::path cache;            // empty: default_cache_dir()
-  std::vector<std::string> sets;          // "node.param=value" / "input=value"
-  std::optional<std::string> node;        // default: pick_view_node
+  std::filesystem::path cache;      // empty: default_cache_dir()
+  std::vector<std::string> sets;    // "node.param=value" / "input=value"
+  std::optional<std::string> node;  // default: pick_view_node
 };
 
 struct ViewSources {
   std::string graph_id;
-  ViewRequest request;                    // node, type, inputs, resolved params
-  std::vector<std::string> computed;      // nodes that ran (not cached)
+  ViewRequest request;                // node, type, inputs, resolved params
+  std::vector<std::string> computed;  // nodes that ran (not cached)
 };
 
 // Throws std::runtime_error naming the graph, node or port: invalid graph, a

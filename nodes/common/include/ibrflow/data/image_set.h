@@ -43,9 +43,7 @@ struct ImageSetInfo {
   std::vector<std::string> files;  // relative to the artifact folder
 
   int cv_type() const;  // CV_8UC3 etc.
-  std::size_t pixels_per_image() const {
-    return static_cast<std::size_t>(width) * static_cast<std::size_t>(height);
-  }
+  std::size_t pixels_per_image() const { return static_cast<std::size_t>(width) * static_cast<std::size_t>(height); }
 };
 
 struct ImageSet {

@@ -33,7 +33,7 @@ struct SuperpixelLabel {
   int label = kLabelNone;
   double probability = 0;
   std::array<double, 3> log_likelihood{kLogZero, kLogZero, kLogZero};
-  int views = 0;         // neighbouring views the superpixel was scored in
+  int views = 0;  // neighbouring views the superpixel was scored in
   int real_samples = 0;
   int flags = 0;
 };
@@ -50,8 +50,7 @@ cv::Mat label_image(const cv::Mat& superpixel_ids, const LabelView& v);
 
 // Writes labels.json, the .npy files, the label images and proportions.csv;
 // `segmentations[i]` is view i's superpixel id map (CV_32S).
-void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views,
-                  const std::vector<cv::Mat>& segmentations);
+void write_labels(ArtifactWriter& out, const std::vector<LabelView>& views, const std::vector<cv::Mat>& segmentations);
 // Throws DataError naming the folder and file.
 std::vector<LabelView> read_labels(const Artifact& a);
 

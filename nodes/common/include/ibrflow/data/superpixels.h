@@ -74,14 +74,14 @@ struct DepthSampleView {
 
 enum PlaneFlags : int {
   kPlaneNone = 0,
-  kPlaneValid = 1,       // RANSAC plane passed the stability and grazing-angle tests
-  kFrontoValid = 2,      // a median depth exists
-  kDepthSynthetic = 4,   // the superpixel's depth came from synthesis only
+  kPlaneValid = 1,      // RANSAC plane passed the stability and grazing-angle tests
+  kFrontoValid = 2,     // a median depth exists
+  kDepthSynthetic = 4,  // the superpixel's depth came from synthesis only
 };
 
 struct SuperpixelPlane {
   Eigen::Vector3d n = Eigen::Vector3d(0, 0, 1);  // unit, camera coordinates
-  double d = 0;                                   // n.X + d = 0
+  double d = 0;                                  // n.X + d = 0
   double median_depth = 0;
   int inliers = 0;
   double stability = 0;  // smallest/middle singular value ratio of the inlier fit

@@ -41,9 +41,8 @@ std::vector<std::vector<int>> points_per_view(const data::Scene& scene, Visibili
 // Samples of one view: the listed points that project inside the image in
 // front of the camera, then mesh samples on a `mesh_step` grid where
 // `mesh_depth` (may be empty) has a surface. Sorted by superpixel, stable.
-data::DepthSampleView samples_for_view(const data::Scene& scene, int view,
-                                       const std::vector<int>& points, const cv::Mat& labels,
-                                       int superpixels, const DepthSampleParams& p,
+data::DepthSampleView samples_for_view(const data::Scene& scene, int view, const std::vector<int>& points,
+                                       const cv::Mat& labels, int superpixels, const DepthSampleParams& p,
                                        const cv::Mat& mesh_depth = {});
 
 struct SampleStats {

@@ -23,8 +23,7 @@ class PixelIndex {
   PixelIndex(const cv::Mat& labels, int count);
   // Linear indices y * width + x.
   std::span<const int> pixels(int superpixel) const {
-    return {order_.data() + start_[superpixel],
-            static_cast<std::size_t>(start_[superpixel + 1] - start_[superpixel])};
+    return {order_.data() + start_[superpixel], static_cast<std::size_t>(start_[superpixel + 1] - start_[superpixel])};
   }
   int width() const { return width_; }
   int height() const { return height_; }
@@ -42,8 +41,7 @@ bool usable(const data::DepthSample& s);
 // Indices into `samples` of each superpixel's usable samples, in input order.
 // Throws std::invalid_argument naming the sample whose superpixel id is out
 // of range (ids refer to the segmentation the samples were made with).
-std::vector<std::vector<int>> samples_by_superpixel(const data::DepthSampleView& samples,
-                                                    int count);
+std::vector<std::vector<int>> samples_by_superpixel(const data::DepthSampleView& samples, int count);
 
 // The smallest value whose cumulative weight reaches half the total; with
 // equal weights the lower median. 0 for an empty set. Reorders `values`.

@@ -50,8 +50,7 @@ double chi2_distance(std::span<const float> h, std::span<const float> g,
 // second run gives the same result) followed by the synthetic samples, target
 // by target. Needs the label image (sample positions lie inside the target).
 // Throws std::invalid_argument for inconsistent input (ids, histogram sizes).
-data::DepthSampleView synthesize_depth(const data::SuperpixelView& view,
-                                       const data::DepthSampleView& samples,
+data::DepthSampleView synthesize_depth(const data::SuperpixelView& view, const data::DepthSampleView& samples,
                                        const SynthesisParams& p, SynthesisStats* stats = nullptr);
 
 }  // namespace ibrflow::depth_synthesis

@@ -45,8 +45,7 @@ struct ViewResults {
   }
   // meta[key] = the totals, meta[key + "_per_view"] = each view's, named.
   template <class ToJson>
-  void put_meta(ArtifactWriter& w, const std::string& key, const ViewInputs& in,
-                ToJson to_json) const {
+  void put_meta(ArtifactWriter& w, const std::string& key, const ViewInputs& in, ToJson to_json) const {
     json per_view = json::array();
     for (std::size_t i = 0; i < stats.size(); ++i) {
       json j = to_json(stats[i]);
@@ -60,8 +59,7 @@ struct ViewResults {
 
 // for_each_view collecting fn(view index, segmentation, stats&) -> Out.
 template <class Out, class Stats, class Fn>
-ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const std::string& verb,
-                                  Fn fn) {
+ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const std::string& verb, Fn fn) {
   ViewResults<Out, Stats> r;
   r.out.resize(in.size());
   r.stats.resize(in.size());

@@ -27,10 +27,10 @@ std::string run_name(const std::string& method, const std::string& solver);
 
 struct RunSummary {
   std::string name, method, solver;
-  std::map<std::string, double> values;            // the metrics' values
-  std::vector<std::string> frames;                 // per_frame names, in order
+  std::map<std::string, double> values;                     // the metrics' values
+  std::vector<std::string> frames;                          // per_frame names, in order
   std::map<std::string, std::filesystem::path> error_maps;  // frame -> heat map file
-  bool on_front = false;                           // speed/quality Pareto front
+  bool on_front = false;                                    // speed/quality Pareto front
 
   std::optional<double> value(const std::string& key) const;
   // 1000 / frame_ms_median; nullopt when the time is missing or not positive.
@@ -92,9 +92,9 @@ std::string report_csv(const ReportData& d);
 
 // Images the HTML embeds, as data URIs (see encode.h).
 struct HtmlImages {
-  std::map<std::string, std::string> reference;             // view -> ground truth
-  std::vector<std::map<std::string, std::string>> renders;  // per run: view -> render
-  std::vector<std::map<std::string, std::string>> errors;   // per run: view -> heat map
+  std::map<std::string, std::string> reference;                 // view -> ground truth
+  std::vector<std::map<std::string, std::string>> renders;      // per run: view -> render
+  std::vector<std::map<std::string, std::string>> errors;       // per run: view -> heat map
   std::vector<std::pair<std::string, std::string>> label_maps;  // view, label map
 };
 // The self-contained page: inline CSS and SVG, images as data URIs, no links.

@@ -48,10 +48,10 @@ class StreetScene {
 
   struct Building {
     double x0, x1, height;
-    double r, g, b;              // base colour
-    double floor_h, column_w;    // window grid pitch
-    double win_w, win_h;         // window size as a fraction of the pitch
-    std::uint32_t id;            // seeds the per-window variation
+    double r, g, b;            // base colour
+    double floor_h, column_w;  // window grid pitch
+    double win_w, win_h;       // window size as a fraction of the pitch
+    std::uint32_t id;          // seeds the per-window variation
   };
 
  private:

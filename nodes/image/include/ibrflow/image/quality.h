@@ -15,9 +15,9 @@ namespace ibrflow::image {
 inline constexpr double kPsnrCapDb = 100.0;
 
 struct Psnr {
-  double mse = 0;      // mean over pixels and channels, in the image's units
-  double db = 0;       // 10 log10(peak^2 / mse), at most kPsnrCapDb
-  bool capped = false; // true when mse == 0 or the value hit the cap
+  double mse = 0;       // mean over pixels and channels, in the image's units
+  double db = 0;        // 10 log10(peak^2 / mse), at most kPsnrCapDb
+  bool capped = false;  // true when mse == 0 or the value hit the cap
 };
 
 // Peak value of an image depth: 255 for CV_8U, 65535 for CV_16U.

@@ -92,8 +92,7 @@ struct PlaneFit {
 // under 1e-12 of the points' spread is clamped so an iterate landing on a
 // sample does not divide by zero. Weights ≤ 0 are ignored; an empty or
 // weightless set gives the origin.
-Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> points,
-                                          std::span<const double> weights);
+Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> points, std::span<const double> weights);
 
 // Indices of the points inside the sphere of Eq. 3.5 around their weighted
 // geometric median, with weights w_i · N(|x_i − centroid|; contour_distance).
@@ -101,17 +100,16 @@ Eigen::Vector3d weighted_geometric_median(std::span<const Eigen::Vector3d> point
 // on a 3-D sample; the median is taken in 3-D here, which is what lets a
 // superpixel split by a depth edge keep its majority depth (a 2-D median
 // cannot tell the two depths apart).
-std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points,
-                               std::span<const Eigen::Vector2d> pixels,
-                               std::span<const double> weights, const Footprint& fp,
-                               const Intrinsics& K, double radius_factor);
+std::vector<int> sphere_filter(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector2d> pixels,
+                               std::span<const double> weights, const Footprint& fp, const Intrinsics& K,
+                               double radius_factor);
 
 // Angle in degrees between a plane normal and a viewing ray, in [0, 90].
 double grazing_angle_deg(const Eigen::Vector3d& normal, const Eigen::Vector3d& ray);
 
 // One superpixel's samples (any flags; unusable ones are skipped).
-PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& fp,
-                   const Intrinsics& K, const PlaneParams& p, std::uint64_t seed);
+PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& fp, const Intrinsics& K,
+                   const PlaneParams& p, std::uint64_t seed);
 
 struct PlaneStats {
   int superpixels = 0;
@@ -127,8 +125,7 @@ struct PlaneStats {
 std::vector<Footprint> footprints(const data::SuperpixelView& view);
 
 // Every superpixel of one view; planes indexed by superpixel id.
-data::PlaneView estimate_planes(const data::SuperpixelView& view,
-                                const data::DepthSampleView& samples, const data::Camera& cam,
-                                const PlaneParams& p, PlaneStats* stats = nullptr);
+data::PlaneView estimate_planes(const data::SuperpixelView& view, const data::DepthSampleView& samples,
+                                const data::Camera& cam, const PlaneParams& p, PlaneStats* stats = nullptr);
 
 }  // namespace ibrflow::planes

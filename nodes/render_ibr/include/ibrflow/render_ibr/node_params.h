@@ -16,8 +16,8 @@ namespace ibrflow::render_ibr {
 struct NodeParams {
   RenderOptions options;
   warp::Solver solver = warp::Solver::PerFrame;  // SWARP and Selective
-  int timing_frames = 30;  // measured renders per camera
-  int warmup = 3;          // unmeasured renders per camera before timing
+  int timing_frames = 30;                        // measured renders per camera
+  int warmup = 3;                                // unmeasured renders per camera before timing
 };
 
 inline constexpr std::array kRenderMethods = {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP,

@@ -36,27 +36,27 @@ enum class Proxy { Mesh, Superpixels };
 
 // One training view as the renderer needs it.
 struct SourceInput {
-  cv::Mat image;        // 8-bit BGR, the camera's size
-  cv::Mat superpixels;  // CV_32S ids, the camera's size
-  warp::SourceView view;  // camera and superpixel geometry (make_source_view)
+  cv::Mat image;                              // 8-bit BGR, the camera's size
+  cv::Mat superpixels;                        // CV_32S ids, the camera's size
+  warp::SourceView view;                      // camera and superpixel geometry (make_source_view)
   std::vector<data::SuperpixelLabel> labels;  // by superpixel id; Selective only
 };
 
 struct RenderOptions {
-  int views = 4;              // k nearest source views blended per frame
-  warp::WarpOptions warp;     // grid, shape weight, synthetic sample weight, expand_px
-  double ring_weight = 0.05;  // weight of crack-filling ring fragments (x the core's)
-  double ring_depth_push = 0.01;   // ring fragments pushed back by this fraction of depth
-  double synthetic_blend = 0.3;    // weight of superpixels whose depth is synthetic only
-  double depth_epsilon = 0.05;     // soft z-test: layers within this fraction of the front-most
+  int views = 4;                  // k nearest source views blended per frame
+  warp::WarpOptions warp;         // grid, shape weight, synthetic sample weight, expand_px
+  double ring_weight = 0.05;      // weight of crack-filling ring fragments (x the core's)
+  double ring_depth_push = 0.01;  // ring fragments pushed back by this fraction of depth
+  double synthetic_blend = 0.3;   // weight of superpixels whose depth is synthetic only
+  double depth_epsilon = 0.05;    // soft z-test: layers within this fraction of the front-most
   // Only layers whose blend weight is at least this fraction of the pixel's
   // largest define the front of the soft z-test, so a crack-filling ring,
   // a synthetic-only superpixel or (Selective) a less probable label never
   // hides a better supported surface behind it; 0: plain front-most.
   double front_trust = 1.0;
   bool hole_fill = true;
-  bool use_probability = true;     // Selective: weight x label probability (Eq. 3.18)
-  Proxy proxy = Proxy::Mesh;       // ULR; Superpixels when there is no mesh
+  bool use_probability = true;  // Selective: weight x label probability (Eq. 3.18)
+  Proxy proxy = Proxy::Mesh;    // ULR; Superpixels when there is no mesh
   // Tint every superpixel with its warp method's colour (thesis Fig. 3.9:
   // dark red FPLAN, red PLAN, blue SWARP): the viewer's label overlay.
   bool label_overlay = false;
@@ -68,16 +68,15 @@ void check_options(const RenderOptions& o);
 // Indices of the (at most k) source cameras nearest to `novel` by centre
 // distance, nearest first, leaving out those facing away (dot of viewing
 // directions <= 0). Ties keep source order.
-std::vector<int> choose_views(const std::vector<data::Camera>& sources, const data::Camera& novel,
-                              int k);
+std::vector<int> choose_views(const std::vector<data::Camera>& sources, const data::Camera& novel, int k);
 
 struct FrameStats {
-  double frame_ms = 0;  // whole render(): CPU patches/solves + upload + draw + glFinish
-  double cpu_ms = 0;    // patches and SWARP solves
-  double gpu_ms = 0;    // upload, draws, blend, hole filling, glFinish
-  std::vector<int> views;  // chosen source views
-  long patches = 0;        // superpixel patches drawn
-  long skipped = 0;        // superpixels its method could not render (or label none)
+  double frame_ms = 0;                           // whole render(): CPU patches/solves + upload + draw + glFinish
+  double cpu_ms = 0;                             // patches and SWARP solves
+  double gpu_ms = 0;                             // upload, draws, blend, hole filling, glFinish
+  std::vector<int> views;                        // chosen source views
+  long patches = 0;                              // superpixel patches drawn
+  long skipped = 0;                              // superpixels its method could not render (or label none)
   std::array<long, warp::kMethods> by_method{};  // patches drawn per warp method
 };
 
@@ -93,8 +92,7 @@ class Renderer {
   // Uploads images and id maps and prepares the ULR depth maps. All source
   // images must share one size. `mesh` (optional) is the ULR proxy. Throws
   // std::invalid_argument for inconsistent input, gl::GlError for GL failures.
-  Renderer(std::vector<SourceInput> sources, const RenderOptions& options,
-           const data::TriMesh* mesh = nullptr);
+  Renderer(std::vector<SourceInput> sources, const RenderOptions& options, const data::TriMesh* mesh = nullptr);
   ~Renderer();
   Renderer(const Renderer&) = delete;
   Renderer& operator=(const Renderer&) = delete;
@@ -105,8 +103,7 @@ class Renderer {
 
   // Renders `novel` (its size is the frame's). No chosen view gives an empty
   // frame with zero coverage.
-  FrameStats render(const data::Camera& novel, RenderMethod method,
-                    warp::Solver solver = warp::Solver::PerFrame);
+  FrameStats render(const data::Camera& novel, RenderMethod method, warp::Solver solver = warp::Solver::PerFrame);
 
   // The last frame: RGBA8 texture and its framebuffer (window row = image
   // row, so a viewer flips it on display); 0 before the first render.

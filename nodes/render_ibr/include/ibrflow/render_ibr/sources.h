@@ -11,11 +11,11 @@
 namespace ibrflow::render_ibr {
 
 struct SourceArtifacts {
-  const Artifact* scene = nullptr;        // training scene (cameras, images)
+  const Artifact* scene = nullptr;  // training scene (cameras, images)
   const Artifact* superpixels = nullptr;
   const Artifact* depth_samples = nullptr;
   const Artifact* planes = nullptr;
-  const Artifact* labels = nullptr;       // optional
+  const Artifact* labels = nullptr;  // optional
 };
 
 // One SourceInput per superpixel view, in that artifact's order, read in
@@ -23,7 +23,6 @@ struct SourceArtifacts {
 // thread, e.g. to check for cancellation. Throws std::invalid_argument naming
 // the view and the input ('scene', 'depth_samples', 'planes', 'labels') that
 // lacks it or disagrees.
-std::vector<SourceInput> read_sources(const SourceArtifacts& in,
-                                      const std::function<void()>& on_view = {});
+std::vector<SourceInput> read_sources(const SourceArtifacts& in, const std::function<void()>& on_view = {});
 
 }  // namespace ibrflow::render_ibr

@@ -44,12 +44,12 @@ std::optional<double> ground_height(const synthetic::SceneModel& m, double x, do
 struct PathSpec {
   Eigen::Vector3d start{575, 41.5, 0}, end{603, 47.9, 0};
   Eigen::Vector3d look_dir{0.22, -0.97, 0.0};
-  double height = 1.7;     // above the ground when > 0; 0: path z as given
-  double fov_deg = 75;     // diagonal
+  double height = 1.7;  // above the ground when > 0; 0: path z as given
+  double fov_deg = 75;  // diagonal
   int views = 16, heldout_every = 8, width = 512, height_px = 384;
   std::uint32_t seed = 1;  // hand-held jitter
   bool raycast_ground = true;
-  double ground = 0;       // used when !raycast_ground
+  double ground = 0;  // used when !raycast_ground
 };
 
 // Cameras from start to end looking along look_dir with hand-held jitter;

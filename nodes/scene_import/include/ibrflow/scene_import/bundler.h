@@ -25,7 +25,7 @@ struct BundlerCamera {
 
 struct BundlerView {
   int camera = 0;
-  int key = 0;  // feature index in the image, kept only for writing back
+  int key = 0;          // feature index in the image, kept only for writing back
   double x = 0, y = 0;  // centre-relative pixels, +y up
 };
 
@@ -39,14 +39,13 @@ struct BundlerPoint {
 struct BundlerModel {
   std::vector<BundlerCamera> cameras;
   std::vector<BundlerPoint> points;
-  std::vector<std::string> images;  // list.txt: one path per camera, relative to its folder
+  std::vector<std::string> images;               // list.txt: one path per camera, relative to its folder
   std::filesystem::path bundle_file, list_file;  // set by the reader, for messages
 };
 
 // Reads bundle.out and list.txt (empty path: look beside bundle.out, then
 // one folder up). Throws data::DataError naming the file and line.
-BundlerModel read_bundler(const std::filesystem::path& bundle_out,
-                          const std::filesystem::path& list_txt = {});
+BundlerModel read_bundler(const std::filesystem::path& bundle_out, const std::filesystem::path& list_txt = {});
 // Writes `dir`/bundle.out and `dir`/list.txt atomically.
 void write_bundler(const BundlerModel& m, const std::filesystem::path& dir);
 

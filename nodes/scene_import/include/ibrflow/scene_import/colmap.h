@@ -35,7 +35,7 @@ struct ColmapCamera {
 };
 
 struct ColmapPoint2D {
-  double x = 0, y = 0;          // pixels, centres at integer + 0.5
+  double x = 0, y = 0;           // pixels, centres at integer + 0.5
   std::int64_t point3d_id = -1;  // -1: not triangulated
 };
 

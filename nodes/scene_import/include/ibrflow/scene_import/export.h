@@ -23,14 +23,10 @@ ColmapModel colmap_from_scene(const data::Scene& scene);
 BundlerModel bundler_from_scene(const data::Scene& scene);
 
 // `user_frame`: undo the import normalisation first.
-void export_colmap_text(const data::Scene& scene, const std::filesystem::path& dir,
-                        bool user_frame = true);
-void export_colmap_binary(const data::Scene& scene, const std::filesystem::path& dir,
-                          bool user_frame = true);
-void export_bundler(const data::Scene& scene, const std::filesystem::path& dir,
-                    bool user_frame = true);
+void export_colmap_text(const data::Scene& scene, const std::filesystem::path& dir, bool user_frame = true);
+void export_colmap_binary(const data::Scene& scene, const std::filesystem::path& dir, bool user_frame = true);
+void export_bundler(const data::Scene& scene, const std::filesystem::path& dir, bool user_frame = true);
 // `file` is the transforms.json to write; fl_x, fl_y, cx, cy, w, h per frame.
-void export_nerf(const data::Scene& scene, const std::filesystem::path& file,
-                 bool user_frame = true);
+void export_nerf(const data::Scene& scene, const std::filesystem::path& file, bool user_frame = true);
 
 }  // namespace ibrflow::scene_import

@@ -41,8 +41,8 @@ std::optional<Format> format_from_string(std::string_view s);
 
 struct ImportOptions {
   Format format = Format::Auto;
-  bool normalise = true;       // recentre/rescale (data::normalise_scene)
-  bool load_images = true;     // read (and undistort) the images; their files are checked either way
+  bool normalise = true;             // recentre/rescale (data::normalise_scene)
+  bool load_images = true;           // read (and undistort) the images; their files are checked either way
   std::filesystem::path images_dir;  // empty: the format's usual place
   // Called per image with the fraction done; may be empty.
   std::function<void(double fraction, const std::string& message)> progress;

@@ -11,7 +11,7 @@
 namespace ibrflow::scene_import {
 
 struct TopView {
-  cv::Mat image;  // BGR 8-bit, longer side `size`
+  cv::Mat image;                       // BGR 8-bit, longer side `size`
   Eigen::Vector3d up, right, forward;  // world axes of the picture
   // World point -> picture pixel (centres at integer + 0.5).
   double scale = 1, a0 = 0, b0 = 0;

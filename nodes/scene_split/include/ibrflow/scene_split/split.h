@@ -18,7 +18,7 @@ struct SplitOptions {
 };
 
 struct Split {
-  data::Scene training, heldout;  // heldout: cameras only, no points
+  data::Scene training, heldout;                   // heldout: cameras only, no points
   std::vector<int> training_index, heldout_index;  // original camera indices
 };
 

@@ -48,7 +48,6 @@ std::optional<StreetSpec> street_spec_of(const data::Scene& scene);
 //          0/1, reference view) + mesh_materials.npy (uint8 [F]) with the mesh
 // heldout: Scene folder form, no points
 // truth:   see truth.h
-void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& heldout,
-                     ArtifactWriter& truth);
+void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& heldout, ArtifactWriter& truth);
 
 }  // namespace ibrflow::synthetic

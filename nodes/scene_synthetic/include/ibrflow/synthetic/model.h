@@ -63,7 +63,7 @@ struct Lighting {
   std::array<float, 3> sun_direction{0.4f, -0.55f, 0.73f};  // towards the sun, unit
   std::array<float, 3> sun_colour{1.0f, 0.96f, 0.88f};      // linear
   std::array<float, 3> sky_colour{0.32f, 0.36f, 0.42f};     // ambient, linear
-  std::uint32_t environment_seed = 1;  // clouds and distant skyline seen in reflections
+  std::uint32_t environment_seed = 1;                       // clouds and distant skyline seen in reflections
 };
 
 struct SceneModel {

@@ -43,16 +43,16 @@ namespace ibrflow::synthetic {
 
 struct MvsParams {
   double ncc_threshold = 0.7;
-  double noise = 0.005;           // scene units
+  double noise = 0.005;  // scene units
   double outlier_fraction = 0.02;
-  double sample_density = 0.01;   // candidates per pixel of each training view
+  double sample_density = 0.01;  // candidates per pixel of each training view
   int min_views = 2;
-  double image_noise = 1.5;       // 8-bit levels, std of the matching noise
-  double colour_sigma = 8.0;      // 8-bit levels, bilateral patch weights; 0 = uniform
+  double image_noise = 1.5;   // 8-bit levels, std of the matching noise
+  double colour_sigma = 8.0;  // 8-bit levels, bilateral patch weights; 0 = uniform
   std::uint32_t seed = 1;
 };
-inline constexpr int kPatchRadius = 3;          // 7x7 patches
-inline constexpr double kMinPatchStd = 3.0;     // 8-bit levels
+inline constexpr int kPatchRadius = 3;                // 7x7 patches
+inline constexpr double kMinPatchStd = 3.0;           // 8-bit levels
 inline constexpr double kVisibilityTolerance = 0.01;  // relative depth
 
 struct MaterialStats {
@@ -85,7 +85,6 @@ struct MvsResult {
 // `progress(done, total)` is called per reference view (may be empty); it
 // may throw (e.g. Cancelled) to stop. Deterministic for given inputs.
 MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vector<ViewRender>& views,
-                       const MvsParams& params,
-                       const std::function<void(int done, int total)>& progress = {});
+                       const MvsParams& params, const std::function<void(int done, int total)>& progress = {});
 
 }  // namespace ibrflow::synthetic

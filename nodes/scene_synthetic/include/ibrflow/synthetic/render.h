@@ -12,7 +12,9 @@
 
 #include <memory>
 
-namespace ibrflow::gl { class RenderThread; }
+namespace ibrflow::gl {
+class RenderThread;
+}
 
 namespace ibrflow::synthetic {
 

@@ -51,8 +51,8 @@ inline std::uint64_t hash64(std::uint64_t z) {
 }
 // Hash of an integer lattice point to [0, 1).
 inline double hash01(std::int64_t x, std::int64_t y, std::uint64_t salt) {
-  const std::uint64_t k = hash64(salt ^ hash64(static_cast<std::uint64_t>(x) * 0x9E3779B1ull +
-                                               hash64(static_cast<std::uint64_t>(y))));
+  const std::uint64_t k =
+      hash64(salt ^ hash64(static_cast<std::uint64_t>(x) * 0x9E3779B1ull + hash64(static_cast<std::uint64_t>(y))));
   return static_cast<double>(k >> 11) * 0x1.0p-53;
 }
 

@@ -24,10 +24,10 @@ namespace ibrflow::synthetic {
 
 struct StreetSpec {
   std::uint32_t seed = 1;
-  int views = 16;          // along the path, [kMinViews, kMaxViews]
-  int heldout_every = 8;   // view i is held out when i % k == heldout_offset()
+  int views = 16;         // along the path, [kMinViews, kMaxViews]
+  int heldout_every = 8;  // view i is held out when i % k == heldout_offset()
   int width = 512, height = 384;
-  int texture_scale = 0;   // texels per metre of the facades; 0 picks from the image size
+  int texture_scale = 0;  // texels per metre of the facades; 0 picks from the image size
 };
 inline constexpr int kMinViews = 10, kMaxViews = 30;
 inline constexpr int kMinSize = 16, kMaxSize = 4096;
@@ -59,13 +59,10 @@ PathView path_view(const StreetSpec& s, int k, const Eigen::Vector3d& C, const E
 SceneModel build_street(const StreetSpec& s);
 
 // Procedural textures (textures.cpp), deterministic from the seed.
-Texture brick_facade_texture(std::uint32_t seed, int width, int height, double metres_w,
-                             double metres_h);
-Texture stone_facade_texture(std::uint32_t seed, int width, int height, double metres_w,
-                             double metres_h);
+Texture brick_facade_texture(std::uint32_t seed, int width, int height, double metres_w, double metres_h);
+Texture stone_facade_texture(std::uint32_t seed, int width, int height, double metres_w, double metres_h);
 Texture road_texture(std::uint32_t seed, int size, double metres);
 Texture pavement_texture(std::uint32_t seed, int size, double metres);
-Texture pillar_texture(std::uint32_t seed, int width, int height, double metres_w,
-                       double metres_h);
+Texture pillar_texture(std::uint32_t seed, int width, int height, double metres_w, double metres_h);
 
 }  // namespace ibrflow::synthetic

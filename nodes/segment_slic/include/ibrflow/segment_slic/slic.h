@@ -20,14 +20,14 @@ std::string_view to_string(SlicAlgorithm a);
 
 struct SlicParams {
   SlicAlgorithm algorithm = SlicAlgorithm::Slico;
-  bool by_size = false;     // true: region_size is the knob, else count
-  int count = 1500;         // target superpixels per image
-  int region_size = 25;     // grid step S in px
-  double ruler = 10;        // compactness m (SLIC, MSLIC; SLICO adapts it)
+  bool by_size = false;  // true: region_size is the knob, else count
+  int count = 1500;      // target superpixels per image
+  int region_size = 25;  // grid step S in px
+  double ruler = 10;     // compactness m (SLIC, MSLIC; SLICO adapts it)
   int iterations = 10;
   int min_size_percent = 25;  // enforceLabelConnectivity, % of the mean superpixel size
-  bool blur = true;         // 3x3 Gaussian before segmenting, as OpenCV's header advises
-  int hist_bins = 20;       // per Lab channel
+  bool blur = true;           // 3x3 Gaussian before segmenting, as OpenCV's header advises
+  int hist_bins = 20;         // per Lab channel
 };
 
 // The grid step SLIC gets for an image of `size`: from count or region_size,
@@ -40,8 +40,7 @@ int slic_region_size(cv::Size size, const SlicParams& p);
 data::SuperpixelView segment_slic(const cv::Mat& bgr, const SlicParams& p);
 
 // Features of a given label map (CV_32S, ids 0..K-1) over an 8-bit BGR image.
-data::SuperpixelView superpixel_features(const cv::Mat& bgr, const cv::Mat& labels, int count,
-                                         int hist_bins);
+data::SuperpixelView superpixel_features(const cv::Mat& bgr, const cv::Mat& labels, int count, int hist_bins);
 
 // Maps arbitrary non-negative labels to 0..K-1 in raster order; returns K.
 int compact_labels(cv::Mat& labels);

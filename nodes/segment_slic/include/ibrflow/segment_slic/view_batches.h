@@ -17,8 +17,7 @@
 namespace ibrflow::selective {
 
 template <class Result, class Compute, class Consume>
-void for_each_view_batched(NodeContext& ctx, int views, const std::string& verb, Compute&& compute,
-                           Consume&& consume) {
+void for_each_view_batched(NodeContext& ctx, int views, const std::string& verb, Compute&& compute, Consume&& consume) {
   const int width = std::max(1, tbb::info::default_concurrency());
   for (int first = 0; first < views; first += width) {
     ctx.check_cancel();

@@ -88,10 +88,10 @@ enum LabelFlags : int {
 };
 
 struct BayesParams {
-  int neighbours = 4;                  // views scored per superpixel, 0 = all in front
-  double sigma_geom = 4.0;             // px, sigma of Eq. 3.14
-  double sigma_photo_planar = 250.0;   // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
-  double sigma_photo_swarp = 300.0;    // MSE units, sigma2 for SWARP (larger: planar wins ties)
+  int neighbours = 4;                 // views scored per superpixel, 0 = all in front
+  double sigma_geom = 4.0;            // px, sigma of Eq. 3.14
+  double sigma_photo_planar = 250.0;  // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
+  double sigma_photo_swarp = 300.0;   // MSE units, sigma2 for SWARP (larger: planar wins ties)
   Visibility visibility = Visibility::Occlusion;
   double visibility_tolerance = 0.05;  // relative depth difference of the depth test
   double min_visible = 0.5;            // fraction of samples (or pixels) visible to score a view
@@ -136,12 +136,11 @@ struct PreparedView {
 PreparedView prepare_view(const ViewInput& in, const BayesParams& p);
 
 // PLAN depth where the plane is valid, else the FPLAN median depth, else 0.
-cv::Mat reference_depth(const data::Camera& cam, const cv::Mat& segmentation,
-                        const data::PlaneView& planes);
+cv::Mat reference_depth(const data::Camera& cam, const cv::Mat& segmentation, const data::PlaneView& planes);
 
 // The depth test above: a point at target pixel px with camera depth `depth`.
-bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth,
-                double tolerance, Visibility test = Visibility::Occlusion);
+bool visible_in(const PreparedView& target, const Eigen::Vector2d& px, double depth, double tolerance,
+                Visibility test = Visibility::Occlusion);
 
 // Neighbour views of j (indices into cams), nearest first; `count` 0 = all.
 std::vector<int> neighbour_views(std::span<const data::Camera> cams, int j, int count);
@@ -155,8 +154,8 @@ struct SuperpixelScore {
   int real_samples = 0;
   int flags = 0;
 };
-SuperpixelScore score_superpixel(std::span<const PreparedView> views, int j, int s,
-                                 std::span<const int> neighbours, const BayesParams& p);
+SuperpixelScore score_superpixel(std::span<const PreparedView> views, int j, int s, std::span<const int> neighbours,
+                                 const BayesParams& p);
 // MAP label, probability and log posteriors of a score (see the rules above).
 data::SuperpixelLabel decide(const SuperpixelScore& score);
 
@@ -166,7 +165,7 @@ struct Hooks {
 };
 
 // Labels every superpixel of every view (TBB over views and superpixels).
-std::vector<data::LabelView> label_views(std::span<const PreparedView> views,
-                                         const BayesParams& p, const Hooks& hooks = {});
+std::vector<data::LabelView> label_views(std::span<const PreparedView> views, const BayesParams& p,
+                                         const Hooks& hooks = {});
 
 }  // namespace ibrflow::select_bayes

@@ -39,8 +39,8 @@ double log_sum_exp(std::span<const double> v);
 struct Planarity {
   bool valid = false;
   Eigen::Vector3d weights = Eigen::Vector3d::Zero();  // w1, w2, w3
-  double r21 = 0;  // w2 / w1
-  double r32 = 0;  // w3 / w2
+  double r21 = 0;                                     // w2 / w1
+  double r32 = 0;                                     // w3 / w2
 };
 Planarity planarity(std::span<const Eigen::Vector3d> points);
 

@@ -34,21 +34,20 @@ json proportions_json(const std::vector<data::LabelView>& views);
 // Ground-truth material ids of a synthetic scene (ibrflow/data/truth.h), by
 // camera name, as the labelling node looks them up for each view it labels.
 struct MaterialTruth {
-  data::MaterialTable names;                 // id -> name
-  std::map<std::string, cv::Mat> by_view;    // camera name -> CV_8U material ids
+  data::MaterialTable names;               // id -> name
+  std::map<std::string, cv::Mat> by_view;  // camera name -> CV_8U material ids
 };
 // Reads only the material maps; throws std::invalid_argument naming input
 // 'truth', the artifact folder, the file and the view.
 MaterialTruth read_material_truth(const Artifact& truth);
 
 // Majority material id of every superpixel (ties to the lower id).
-std::vector<int> majority_material(const cv::Mat& segmentation, int superpixels,
-                                   const cv::Mat& material);
+std::vector<int> majority_material(const cv::Mat& segmentation, int superpixels, const cv::Mat& material);
 
 // Label counts per material name, accumulated over views.
 using MaterialCounts = std::map<std::string, LabelCounts>;
-void add_material_counts(MaterialCounts& acc, const data::LabelView& v,
-                         const std::vector<int>& material, const std::map<int, std::string>& names);
+void add_material_counts(MaterialCounts& acc, const data::LabelView& v, const std::vector<int>& material,
+                         const std::map<int, std::string>& names);
 // {"facade": {"FPLAN": %, "PLAN": %, "SWARP": %, "none": %, "superpixels": n}, ...}
 json materials_json(const MaterialCounts& c);
 // material,superpixels,FPLAN %,PLAN %,SWARP %,none %

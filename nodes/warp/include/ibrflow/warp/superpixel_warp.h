@@ -40,16 +40,16 @@ std::string_view to_string(Solver s);  // "per_frame", "prefactored"
 std::optional<Solver> solver_from_string(std::string_view s);
 
 struct WarpOptions {
-  int grid = 4;                  // SWARP mesh vertices per side, >= 2
-  double shape_weight = 1.0;     // lambda_s of E = E_p + lambda_s E_s
-  double synthetic_weight = 0.3; // omega of synthetic samples (times their own weight)
+  int grid = 4;                   // SWARP mesh vertices per side, >= 2
+  double shape_weight = 1.0;      // lambda_s of E = E_p + lambda_s E_s
+  double synthetic_weight = 0.3;  // omega of synthetic samples (times their own weight)
   // Tikhonov pull of every vertex toward the rest mesh moved by the samples'
   // mean displacement, so 0-1 distinct samples or collinear ones still give
   // a definite warp (the pull is this times the samples' total weight, > 0).
   // Kept tiny: it biases any scaling of the superpixel toward a translation
   // (1e-3 already moves a 5 % zoom by ~0.03 px on a 24 px box).
   double regularization = 1e-6;
-  double expand_px = 2.0;        // box grown by this for crack filling (the "extra pixels")
+  double expand_px = 2.0;  // box grown by this for crack filling (the "extra pixels")
   // MVS outliers pull a least-squares warp off the surface (PLAN has RANSAC,
   // SWARP has nothing else): samples whose depth is further than this many
   // robust standard deviations (1.4826 MAD) from the superpixel's own depth
@@ -65,10 +65,10 @@ struct WarpOptions {
 
 // One superpixel of a source view: what every method needs.
 struct SuperpixelGeometry {
-  cv::Rect bbox;                             // in source pixels
-  data::SuperpixelPlane plane;               // from ibr.geometry.planes
-  std::vector<data::DepthSample> samples;    // its samples (real and synthetic)
-  int real_samples = 0;                      // of those, not kSampleSynthetic
+  cv::Rect bbox;                           // in source pixels
+  data::SuperpixelPlane plane;             // from ibr.geometry.planes
+  std::vector<data::DepthSample> samples;  // its samples (real and synthetic)
+  int real_samples = 0;                    // of those, not kSampleSynthetic
 };
 
 // A source view prepared for warping: camera and superpixels by id.
@@ -92,8 +92,7 @@ RelativePose relative_pose(const data::Camera& source, const data::Camera& targe
 // Homography of the plane n.X + d = 0 (source camera coordinates) from source
 // pixels to target pixels: H = K_t (R - t n^T / d) K_s^-1. Nullopt when d is
 // (nearly) 0, i.e. the plane passes through the source centre.
-std::optional<Eigen::Matrix3d> plane_homography(const data::Camera& source,
-                                                const data::Camera& target,
+std::optional<Eigen::Matrix3d> plane_homography(const data::Camera& source, const data::Camera& target,
                                                 const Eigen::Vector3d& n, double d);
 
 // A vertex as the renderers draw it. `target` is the point in the target
@@ -124,23 +123,21 @@ struct Patch {
 class SwarpSystem {
  public:
   SwarpSystem() = default;
-  SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& source, const WarpOptions& o,
-              Solver solver);
+  SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& source, const WarpOptions& o, Solver solver);
   // False when the superpixel has no usable sample (nothing to warp).
   bool valid() const { return valid_; }
   int grid() const { return grid_; }
   // Warped grid vertices in target pixels and the depth the superpixel is
   // drawn at there (median target depth of its samples). False when fewer
   // than half of its samples are in front of the target camera.
-  bool solve(const data::Camera& source, const data::Camera& target,
-             std::vector<Eigen::Vector2d>& warped, double& depth) const;
+  bool solve(const data::Camera& source, const data::Camera& target, std::vector<Eigen::Vector2d>& warped,
+             double& depth) const;
   // The same, also fitting the inverse target depth of the samples as an
   // affine function of their target pixels (1/z = a x + b y + c, exact for
   // a plane), so the warped mesh carries a depth per vertex; a fronto-parallel
   // (0, 0, 1/depth) when fewer than 3 samples or the fit is ill-conditioned.
-  bool solve(const data::Camera& source, const data::Camera& target,
-             std::vector<Eigen::Vector2d>& warped, double& depth,
-             Eigen::Vector3d& inverse_depth) const;
+  bool solve(const data::Camera& source, const data::Camera& target, std::vector<Eigen::Vector2d>& warped,
+             double& depth, Eigen::Vector3d& inverse_depth) const;
   // Rest grid vertices (source pixels), row-major.
   const std::vector<Eigen::Vector2d>& rest() const { return rest_; }
   // The grown box the rest grid spans (continuous source pixels).
@@ -199,12 +196,11 @@ class SuperpixelMap {
   Patch patch() const;
 
  private:
-  friend SuperpixelMap map_superpixel(const SourceView&, int, Method, const data::Camera&,
-                                      const SwarpSystem*, double);
+  friend SuperpixelMap map_superpixel(const SourceView&, int, Method, const data::Camera&, const SwarpSystem*, double);
   bool valid_ = false;
   int superpixel_ = -1;
   Method method_ = Method::FPLAN;
-  cv::Rect2d box_;           // grown box, source pixels
+  cv::Rect2d box_;  // grown box, source pixels
   // planar
   Eigen::Vector3d n_ = Eigen::Vector3d(0, 0, 1);  // unit
   double d_ = 0;
@@ -238,14 +234,12 @@ class SuperpixelMap {
 // corner takes the box centre's depth (a fronto-parallel fallback), so the
 // quad stays finite and drawable. An invalid map gives a patch without
 // vertices.
-SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method,
-                             const data::Camera& target, const SwarpSystem* swarp);
-SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method,
-                             const data::Camera& target, const SwarpSystem* swarp,
-                             double expand_px);
+SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method, const data::Camera& target,
+                             const SwarpSystem* swarp);
+SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method, const data::Camera& target,
+                             const SwarpSystem* swarp, double expand_px);
 
 // All SWARP systems of a view, built in parallel (TBB); index = superpixel id.
-std::vector<SwarpSystem> prepare_swarp(const SourceView& view, const WarpOptions& o,
-                                       Solver solver);
+std::vector<SwarpSystem> prepare_swarp(const SourceView& view, const WarpOptions& o, Solver solver);
 
 }  // namespace ibrflow::warp
