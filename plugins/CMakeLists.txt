@@ -2,11 +2,11 @@
 # naming the node families it registers. A new family links here and gets one
 # register call in its plugin's plugin.cpp. plugins/example is the out-of-tree
 # template: it is built by a test against the installed package, not here.
-ibrflow_add_plugin(plugin_image     OUTPUT_NAME image     SOURCES image/plugin.cpp     LINK ibrflow_image_nodes)
-ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.cpp     LINK ibrflow_scene_import ibrflow_scene_colmap_nodes ibrflow_scene_split)
-ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_synthetic_nodes ibrflow_assets_nodes)
-ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes ibrflow_select_bayes_nodes ibrflow_render_ibr)
-ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval_nodes)
+ibrflow_add_plugin(plugin_image     OUTPUT_NAME image     SOURCES image/plugin.cpp     LINK ibrflow_image)
+ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.cpp     LINK ibrflow_scene_import ibrflow_scene_colmap ibrflow_scene_split)
+ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_scene_synthetic ibrflow_scene_assets)
+ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_render_ibr)
+ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval)
 
 # Every plugin above: what the CLI needs to run any shipped graph, what tests
 # that run the binary depend on, and what `tools/quickstart.sh demo` builds.

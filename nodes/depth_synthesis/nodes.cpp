@@ -78,8 +78,8 @@ NodeType synthesis_node() {
       .params(depth_synthesis::param_table())
       .run([](NodeContext& ctx) {
         const depth_synthesis::SynthesisParams p = depth_synthesis::params_from_json(ctx.params());
-        const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
-        const auto r = preprocess::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
+        const depth_synthesis::ViewInputs in = depth_synthesis::read_view_inputs(ctx);
+        const auto r = depth_synthesis::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
             ctx, in, "synthesized depth of",
             [&](std::size_t i, const data::SuperpixelView& v, depth_synthesis::SynthesisStats& st) {
               return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);

@@ -5,7 +5,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ibrflow::preprocess {
+namespace ibrflow::depth_synthesis {
 
 PixelIndex::PixelIndex(const cv::Mat& labels, int count) : width_(labels.cols), height_(labels.rows) {
   if (count < 0) throw std::invalid_argument("negative superpixel count");
@@ -74,4 +74,4 @@ std::uint64_t item_seed(std::uint64_t seed, std::string_view view, std::uint64_t
   return b.next();
 }
 
-}  // namespace ibrflow::preprocess
+}  // namespace ibrflow::depth_synthesis

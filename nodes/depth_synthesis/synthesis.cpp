@@ -13,7 +13,7 @@
 
 namespace ibrflow::depth_synthesis {
 
-using preprocess::PixelIndex;
+using depth_synthesis::PixelIndex;
 
 void SynthesisStats::add(const SynthesisStats& o) {
   superpixels += o.superpixels;
@@ -315,7 +315,7 @@ void stratified_positions(std::span<const int> pixels, int width, int k, std::ui
   }
   std::sort(keyed.begin(), keyed.end());
   const std::size_t m = std::min(n, static_cast<std::size_t>(k));
-  preprocess::SplitMix64 rng(seed);
+  depth_synthesis::SplitMix64 rng(seed);
   for (std::size_t j = 0; j < m; ++j) {
     const std::size_t lo = j * n / m, hi = (j + 1) * n / m;
     const int p = keyed[lo + rng.below(hi - lo)].second;
@@ -346,7 +346,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view, const d
   const int n = static_cast<int>(view.superpixels.size());
   const auto nn = static_cast<std::size_t>(n);
   const PixelIndex pixels(view.labels, n);
-  const auto groups = preprocess::samples_by_superpixel(samples, n);
+  const auto groups = depth_synthesis::samples_by_superpixel(samples, n);
 
   data::DepthSampleView out;
   out.name = samples.name.empty() ? view.name : samples.name;
@@ -368,7 +368,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view, const d
     const double need = std::max<double>(
         p.min_samples, std::ceil(p.min_fraction * static_cast<double>(pixels.pixels(static_cast<int>(i)).size())));
     if (!values.empty() && static_cast<double>(values.size()) >= need) {
-      depth[i] = preprocess::weighted_median(values);
+      depth[i] = depth_synthesis::weighted_median(values);
       ++st.with_depth;
     }
   }
@@ -411,7 +411,7 @@ data::DepthSampleView synthesize_depth(const data::SuperpixelView& view, const d
   std::vector<Eigen::Vector2d> pos;
   for (const int t : filled) {
     stratified_positions(pixels.pixels(t), pixels.width(), p.samples_per_target,
-                         preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(t)), pos);
+                         depth_synthesis::item_seed(p.seed, view.name, static_cast<std::uint64_t>(t)), pos);
     for (const auto& xy : pos) {
       data::DepthSample s;
       s.superpixel = t;

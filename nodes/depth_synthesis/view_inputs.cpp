@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ibrflow::preprocess {
+namespace ibrflow::depth_synthesis {
 
 ViewInputs read_view_inputs(NodeContext& ctx) {
   ViewInputs in;
@@ -61,4 +61,4 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
   });
 }
 
-}  // namespace ibrflow::preprocess
+}  // namespace ibrflow::depth_synthesis

@@ -3,8 +3,8 @@
 # Registered by plugins/eval. Truth (material and depth maps) is read by
 # ibrflow::data, so evaluation does not link the GL renderer; the image family
 # gives PSNR/SSIM and resizing.
-ibrflow_add_node_family(ibrflow_eval_nodes
+ibrflow_add_node_family(ibrflow_eval
   SOURCES encode.cpp frame_metrics.cpp metrics_node.cpp nodes.cpp pareto.cpp report_data.cpp
     report_html.cpp report_node.cpp
   PUBLIC ibrflow::core ibrflow::data opencv_core
-  PRIVATE ibrflow_image_nodes opencv_imgproc opencv_imgcodecs opencv_quality)
+  PRIVATE ibrflow_image opencv_imgproc opencv_imgcodecs opencv_quality)

@@ -64,8 +64,8 @@ NodeType planes_node() {
       .params(planes::param_table())
       .run([](NodeContext& ctx) {
         const planes::PlaneParams p = planes::params_from_json(ctx.params());
-        const preprocess::ViewInputs in = preprocess::read_view_inputs(ctx);
-        const auto r = preprocess::map_views<data::PlaneView, planes::PlaneStats>(
+        const depth_synthesis::ViewInputs in = depth_synthesis::read_view_inputs(ctx);
+        const auto r = depth_synthesis::map_views<data::PlaneView, planes::PlaneStats>(
             ctx, in, "fitted planes of", [&](std::size_t i, const data::SuperpixelView& v, planes::PlaneStats& st) {
               const auto& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
               return planes::estimate_planes(v, in.samples[i], cam, p, &st);

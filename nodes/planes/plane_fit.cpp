@@ -11,7 +11,7 @@
 
 namespace ibrflow::planes {
 
-using preprocess::SplitMix64;
+using depth_synthesis::SplitMix64;
 
 std::string_view to_string(Reject r) {
   switch (r) {
@@ -161,7 +161,7 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
   std::vector<std::pair<double, double>> depths;
   bool all_synthetic = true;
   for (const auto& s : samples) {
-    if (!preprocess::usable(s)) continue;
+    if (!depth_synthesis::usable(s)) continue;
     const Eigen::Vector3d X = K.unproject(s.xy, s.depth);
     if (!X.allFinite()) continue;
     pts.push_back(X);
@@ -176,7 +176,7 @@ PlaneFit fit_plane(std::span<const data::DepthSample> samples, const Footprint& 
     fit.reject = Reject::NoSamples;
     return fit;
   }
-  pl.median_depth = preprocess::weighted_median(depths);
+  pl.median_depth = depth_synthesis::weighted_median(depths);
   pl.n = Eigen::Vector3d(0, 0, 1);
   pl.d = -pl.median_depth;
   pl.flags = data::kFrontoValid | (all_synthetic ? data::kDepthSynthetic : 0);

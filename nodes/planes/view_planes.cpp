@@ -46,7 +46,7 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
       out[static_cast<std::size_t>(i)] = box_footprint(view.superpixels[static_cast<std::size_t>(i)]);
     return out;
   }
-  const preprocess::PixelIndex index(view.labels, n);
+  const depth_synthesis::PixelIndex index(view.labels, n);
   const int W = view.labels.cols, H = view.labels.rows;
   tbb::parallel_for(0, n, [&](int i) {
     Footprint& f = out[static_cast<std::size_t>(i)];
@@ -75,7 +75,7 @@ std::vector<Footprint> footprints(const data::SuperpixelView& view) {
 data::PlaneView estimate_planes(const data::SuperpixelView& view, const data::DepthSampleView& samples,
                                 const data::Camera& cam, const PlaneParams& p, PlaneStats* stats) {
   const int n = static_cast<int>(view.superpixels.size());
-  const auto groups = preprocess::samples_by_superpixel(samples, n);
+  const auto groups = depth_synthesis::samples_by_superpixel(samples, n);
   const auto fps = footprints(view);
   const Intrinsics K = Intrinsics::of(cam);
   data::PlaneView out;
@@ -89,7 +89,7 @@ data::PlaneView estimate_planes(const data::SuperpixelView& view, const data::De
       mine.clear();
       for (const int k : groups[ii]) mine.push_back(samples.samples[static_cast<std::size_t>(k)]);
       const PlaneFit f =
-          fit_plane(mine, fps[ii], K, p, preprocess::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
+          fit_plane(mine, fps[ii], K, p, depth_synthesis::item_seed(p.seed, view.name, static_cast<std::uint64_t>(i)));
       out.planes[ii] = f.plane;
       why[ii] = f.reject;
     }

@@ -7,7 +7,7 @@
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/data/view_camera.h"
 #include "ibrflow/fsutil.h"
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 #include "ibrflow/view/camera_path.h"
 
 #include <opencv2/core.hpp>
@@ -136,15 +136,15 @@ data::Camera in_user_frame(data::Camera c, const data::Similarity& to_internal) 
 // have taken there. nullopt for scenes without a known generator.
 std::optional<std::vector<double>> truth_psnr(NodeContext& ctx, const data::Scene& scene,
                                               const std::vector<data::RenderedFrame>& frames) {
-  const auto spec = synthetic::street_spec_of(scene);
+  const auto spec = scene_synthetic::street_spec_of(scene);
   if (!spec) return std::nullopt;
   std::vector<double> psnr;
   try {
-    const synthetic::SceneModel street = synthetic::build_street(*spec);
-    synthetic::Renderer truth(street);
+    const scene_synthetic::SceneModel street = scene_synthetic::build_street(*spec);
+    scene_synthetic::Renderer truth(street);
     for (std::size_t i = 0; i < frames.size(); ++i) {
       ctx.check_cancel();
-      const synthetic::ViewRender v = truth.render(in_user_frame(frames[i].camera, scene.to_internal));
+      const scene_synthetic::ViewRender v = truth.render(in_user_frame(frames[i].camera, scene.to_internal));
       psnr.push_back(cv::PSNR(frames[i].image, v.rgb));
       ctx.progress(0.85 + 0.15 * static_cast<double>(i + 1) / static_cast<double>(frames.size()), "ground truth");
     }

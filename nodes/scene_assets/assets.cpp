@@ -1,9 +1,9 @@
 // Mesh files -> SceneModel (Assimp + OpenCV), ground ray casts, camera path.
-#include "ibrflow/assets/assets.h"
+#include "ibrflow/scene_assets/assets.h"
 
 #include "ibrflow/fsutil.h"
 #include "ibrflow/node.h"
-#include "ibrflow/synthetic/rng.h"
+#include "ibrflow/scene_synthetic/rng.h"
 
 #include <assimp/Importer.hpp>
 #include <assimp/postprocess.h>
@@ -17,12 +17,12 @@
 #include <cstdio>
 #include <map>
 
-namespace ibrflow::assets {
+namespace ibrflow::scene_assets {
 namespace {
 
 using Eigen::Vector3d;
-using synthetic::MeshPart;
-using synthetic::SceneModel;
+using scene_synthetic::MeshPart;
+using scene_synthetic::SceneModel;
 constexpr double kPi = 3.14159265358979323846;
 constexpr double kDarkLuma = 0.25;  // car faces darker than this are glass
 
@@ -38,7 +38,7 @@ std::string lower(std::string s) {
 }
 
 // Rows flipped: OBJ/glTF v = 0 is the bottom of the image, Texture rows start at v = 0.
-synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma) {
+scene_synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma) {
   if (const std::string why = regular_file_problem(file); !why.empty())
     throw NodeError("material '" + material + "': its texture '" + file.string() + "' " + why);
   cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
@@ -47,7 +47,7 @@ synthetic::Texture read_texture(const std::filesystem::path& file, const std::st
   cv::Mat rgba;
   cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
   cv::flip(rgba, rgba, 0);
-  synthetic::Texture t;
+  scene_synthetic::Texture t;
   t.name = file.filename().string();
   t.width = rgba.cols;
   t.height = rgba.rows;
@@ -114,13 +114,13 @@ SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up) {
     const std::string lname = lower(name);
     const bool glass_name = lname.find("glass") != std::string::npos || lname.find("window") != std::string::npos;
     if (role == Role::kScene) {
-      parts[0].material = synthetic::kFacade;
-      parts[1].material = synthetic::kGround;
+      parts[0].material = scene_synthetic::kFacade;
+      parts[1].material = scene_synthetic::kGround;
     } else {
-      parts[0].material = synthetic::kCarPaint;
-      parts[0].shading = synthetic::Shading::kPaint;
-      parts[1].material = synthetic::kCarWindow;
-      parts[1].shading = synthetic::Shading::kGlass;
+      parts[0].material = scene_synthetic::kCarPaint;
+      parts[0].shading = scene_synthetic::Shading::kPaint;
+      parts[1].material = scene_synthetic::kCarWindow;
+      parts[1].shading = scene_synthetic::Shading::kGlass;
     }
     // Car face darkness, then relative to the mesh's median face: a dark
     // paint texture must not turn the whole car into glass.
@@ -156,7 +156,7 @@ SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up) {
       MeshPart& part = parts[second ? 1 : 0];
       for (int k = 0; k < 3; ++k) {
         const unsigned vi = face.mIndices[k];
-        synthetic::Vertex v;
+        scene_synthetic::Vertex v;
         v.position = f3(p[k]);
         v.normal = f3(a->HasNormals() ? up_frame(a->mNormals[vi], y_up) : fn.normalized());
         if (a->HasTextureCoords(0)) v.uv = {a->mTextureCoords[0][vi].x, a->mTextureCoords[0][vi].y};
@@ -227,10 +227,10 @@ double ground_at(const PathSpec& p, const SceneModel& scene, double x, double y)
   return *z;
 }
 
-std::vector<synthetic::PathView> camera_path(const PathSpec& p, const SceneModel& scene) {
-  synthetic::Rng rng(p.seed, 12);
+std::vector<scene_synthetic::PathView> camera_path(const PathSpec& p, const SceneModel& scene) {
+  scene_synthetic::Rng rng(p.seed, 12);
   const double f = 0.5 * std::hypot(p.width, p.height_px) / std::tan(0.5 * p.fov_deg * kPi / 180);
-  std::vector<synthetic::PathView> out;
+  std::vector<scene_synthetic::PathView> out;
   const Vector3d look = p.look_dir.normalized();
   for (int k = 0; k < p.views; ++k) {
     const double t = static_cast<double>(k) / (p.views - 1);
@@ -240,14 +240,14 @@ std::vector<synthetic::PathView> camera_path(const PathSpec& p, const SceneModel
     const Vector3d fwd = (look + Vector3d(rng.normal(0, 0.02), rng.normal(0, 0.02), rng.normal(0, 0.02))).normalized();
     const Vector3d right = fwd.cross(Vector3d::UnitZ()).normalized();
     const Vector3d down = fwd.cross(right);
-    synthetic::StreetSpec split;  // the synthetic node's split and naming
+    scene_synthetic::StreetSpec split;  // the synthetic node's split and naming
     split.views = p.views;
     split.heldout_every = p.heldout_every;
     split.width = p.width;
     split.height = p.height_px;
-    out.push_back(synthetic::path_view(split, k, C, right, down, fwd, f));
+    out.push_back(scene_synthetic::path_view(split, k, C, right, down, fwd, f));
   }
   return out;
 }
 
-}  // namespace ibrflow::assets
+}  // namespace ibrflow::scene_assets

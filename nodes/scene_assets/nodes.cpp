@@ -1,9 +1,9 @@
-#include "ibrflow/assets/nodes.h"
+#include "ibrflow/scene_assets/nodes.h"
 
-#include "ibrflow/assets/assets.h"
+#include "ibrflow/scene_assets/assets.h"
 #include "ibrflow/data/mesh_refs.h"
-#include "ibrflow/synthetic/generate.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/scene_synthetic/generate.h"
+#include "ibrflow/scene_synthetic/truth.h"
 
 #include <spdlog/spdlog.h>
 
@@ -13,7 +13,7 @@
 namespace ibrflow {
 namespace {
 
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 using Eigen::Vector3d;
 
 Vector3d vec3(const NodeContext& ctx, const std::string& name) {
@@ -25,7 +25,7 @@ Vector3d vec3(const NodeContext& ctx, const std::string& name) {
 // Cars in a row beside the path: centred on its middle, car_offset metres
 // towards where the cameras look, car_spacing apart along it, length along
 // the path, wheels (lowest vertex) on the ground found under each centre.
-void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& cars, const assets::PathSpec& p,
+void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& cars, const scene_assets::PathSpec& p,
                 double spacing, double offset, double scale, bool y_up) {
   const SceneModel scene_only = model;  // cars stand on the scene, not on each other
   Vector3d along = p.end - p.start, side = p.look_dir;
@@ -35,17 +35,17 @@ void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& car
   side = side.norm() > 0 ? side.normalized() : Vector3d(-along.y(), along.x(), 0);
   const Vector3d mid = 0.5 * (p.start + p.end);
   for (std::size_t i = 0; i < cars.size(); ++i) {
-    const SceneModel car = assets::load_mesh(cars[i], assets::Role::kCar, y_up);
-    const auto b = assets::bounds(car);
+    const SceneModel car = scene_assets::load_mesh(cars[i], scene_assets::Role::kCar, y_up);
+    const auto b = scene_assets::bounds(car);
     const double k = static_cast<double>(i) - 0.5 * static_cast<double>(cars.size() - 1);
     const Vector3d at = mid + offset * side + k * spacing * along;
-    const double z = assets::ground_at(p, scene_only, at.x(), at.y());
+    const double z = scene_assets::ground_at(p, scene_only, at.x(), at.y());
     Eigen::Affine3d xf = Eigen::Affine3d::Identity();
     xf.translate(Vector3d(at.x(), at.y(), z));
     xf.rotate(Eigen::AngleAxisd(std::atan2(along.y(), along.x()), Vector3d::UnitZ()));
     xf.scale(scale);
     xf.translate(Vector3d(-b.center().x(), -b.center().y(), -b.min().z()));
-    assets::append(model, car, xf);
+    scene_assets::append(model, car, xf);
   }
 }
 
@@ -117,7 +117,7 @@ NodeType assets_node() {
         limits.width = ctx.param<int>("width");
         limits.height = ctx.param<int>("height");
         check_street_spec(limits);
-        assets::PathSpec p;
+        scene_assets::PathSpec p;
         p.start = vec3(ctx, "path_start");
         p.end = vec3(ctx, "path_end");
         p.look_dir = vec3(ctx, "look_dir");
@@ -133,10 +133,10 @@ NodeType assets_node() {
         p.ground = ctx.param<double>("ground_height");
         const bool y_up = ctx.param<std::string>("up_axis") == "y";
         ctx.progress(0.0, "loading " + mesh.filename().string());
-        SceneModel model = assets::load_mesh(mesh, assets::Role::kScene, y_up);
+        SceneModel model = scene_assets::load_mesh(mesh, scene_assets::Role::kScene, y_up);
         std::vector<std::filesystem::path> cars;
         for (const auto& c : ctx.path_list_param("cars")) cars.push_back(c);
-        const auto path = assets::camera_path(p, model);
+        const auto path = scene_assets::camera_path(p, model);
         place_cars(model, cars, p, ctx.param<double>("car_spacing"), ctx.param<double>("car_offset"),
                    ctx.param<double>("car_scale"), y_up);
         MvsParams m;

@@ -1,13 +1,13 @@
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 
 #include "ibrflow/data/npy.h"
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/node.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/scene_synthetic/truth.h"
 
 #include <optional>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 namespace {
 
 json spec_json(const StreetSpec& s, const MvsParams& m) {
@@ -128,4 +128,4 @@ void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& 
   tw.finish("m");
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

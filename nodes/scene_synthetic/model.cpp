@@ -1,6 +1,6 @@
-#include "ibrflow/synthetic/model.h"
+#include "ibrflow/scene_synthetic/model.h"
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 const char* material_name(int id) {
   static const char* const names[kMaterialCount] = {"none",      "facade",     "ground", "vegetation",
@@ -29,4 +29,4 @@ data::TriMesh SceneModel::to_trimesh(std::vector<std::uint8_t>* face_materials) 
   return m;
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -1,7 +1,7 @@
-#include "ibrflow/synthetic/mvs.h"
+#include "ibrflow/scene_synthetic/mvs.h"
 
 #include "ibrflow/node.h"
-#include "ibrflow/synthetic/rng.h"
+#include "ibrflow/scene_synthetic/rng.h"
 
 #include <Eigen/Dense>
 #include <tbb/parallel_for.h>
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <thread>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 namespace {
 
 using Eigen::Matrix3d;
@@ -304,4 +304,4 @@ MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vect
   return res;
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -1,14 +1,14 @@
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 
 #include "ibrflow/param_table.h"
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 
 #include <spdlog/spdlog.h>
 
 namespace ibrflow {
 namespace {
 
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 
 struct SyntheticParams {
   StreetSpec street;

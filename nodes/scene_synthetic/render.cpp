@@ -1,4 +1,4 @@
-#include "ibrflow/synthetic/render.h"
+#include "ibrflow/scene_synthetic/render.h"
 
 #include "ibrflow/gl/framebuffer.h"
 #include "ibrflow/gl/program.h"
@@ -9,7 +9,7 @@
 #include <optional>
 #include <string>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 namespace {
 
@@ -204,4 +204,4 @@ void Renderer::draw(const data::Camera& camera) {
 
 const gl::ContextInfo& Renderer::gl_info() const { return gpu_->info; }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

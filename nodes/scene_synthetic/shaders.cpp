@@ -4,7 +4,7 @@
 // and glass do not (their reflections and flakes move with the viewer).
 #include "shaders.h"
 
-namespace ibrflow::synthetic::shaders {
+namespace ibrflow::scene_synthetic::shaders {
 
 // Shared by both programs: camera uniforms, hashing, noise, the environment
 // (sky, distant skyline and ground seen at infinity) and sRGB encoding.
@@ -181,4 +181,4 @@ void main() {
 }
 )";
 
-}  // namespace ibrflow::synthetic::shaders
+}  // namespace ibrflow::scene_synthetic::shaders

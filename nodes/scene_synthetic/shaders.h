@@ -2,7 +2,7 @@
 // kCommon followed by its own source.
 #pragma once
 
-namespace ibrflow::synthetic::shaders {
+namespace ibrflow::scene_synthetic::shaders {
 
 extern const char* const kCommon;
 extern const char* const kSceneVertex;
@@ -10,4 +10,4 @@ extern const char* const kSceneFragment;
 extern const char* const kSkyVertex;
 extern const char* const kSkyFragment;
 
-}  // namespace ibrflow::synthetic::shaders
+}  // namespace ibrflow::scene_synthetic::shaders

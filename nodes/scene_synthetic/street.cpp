@@ -1,8 +1,8 @@
 // Geometry and camera path of the procedural street (layout in street.h).
-#include "ibrflow/synthetic/street.h"
+#include "ibrflow/scene_synthetic/street.h"
 
 #include "ibrflow/node.h"
-#include "ibrflow/synthetic/rng.h"
+#include "ibrflow/scene_synthetic/rng.h"
 
 #include <Eigen/Geometry>
 
@@ -10,7 +10,7 @@
 #include <cmath>
 #include <cstdio>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 namespace {
 
 using Eigen::Vector3d;
@@ -311,4 +311,4 @@ SceneModel build_street(const StreetSpec& s) {
   return m;
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -3,16 +3,16 @@
 // Every surface carries texture at all scales from centimetres to metres
 // (multi-octave noise on top of bricks, blocks, slabs), so that diffuse
 // surfaces are well textured for MVS at any image size, as real walls are.
-#include "ibrflow/synthetic/street.h"
+#include "ibrflow/scene_synthetic/street.h"
 
-#include "ibrflow/synthetic/rng.h"
+#include "ibrflow/scene_synthetic/rng.h"
 
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 namespace {
 
 struct Rgb {
@@ -275,4 +275,4 @@ Texture pillar_texture(std::uint32_t seed, int w, int h, double mw, double mh) {
   });
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -1,4 +1,4 @@
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/scene_synthetic/truth.h"
 
 #include "ibrflow/data/image_set.h"  // DataError
 #include "ibrflow/data/npy.h"
@@ -7,7 +7,7 @@
 
 #include <cstdio>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 namespace {
 
 std::string file_name(int index, const char* what) {
@@ -59,4 +59,4 @@ void TruthWriter::finish(const std::string& units) {
   out_.meta()["height"] = height_;
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

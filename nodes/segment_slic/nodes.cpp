@@ -11,7 +11,7 @@
 
 namespace ibrflow {
 
-const ParamTable<slic::SlicParams>& slic::param_table() {
+const ParamTable<segment_slic::SlicParams>& segment_slic::param_table() {
   using P = SlicParams;
   static const auto t =
       ParamTable<P>()
@@ -48,9 +48,9 @@ const ParamTable<slic::SlicParams>& slic::param_table() {
 
 namespace {
 
-using namespace ibrflow::slic;
+using namespace ibrflow::segment_slic;
 
-SlicParams params_of(const NodeContext& ctx) { return slic::param_table().read(ctx.params()); }
+SlicParams params_of(const NodeContext& ctx) { return segment_slic::param_table().read(ctx.params()); }
 
 struct Segmented {
   data::SuperpixelView view;
@@ -87,7 +87,7 @@ void run_slic(NodeContext& ctx) {
         const cv::Mat image = data::read_scene_image(in, cam);
         Segmented s;
         s.region_size = slic_region_size(image.size(), p);
-        s.view = segment_slic(image, p);
+        s.view = segment(image, p);
         s.view.name = cam.name;
         s.overlay = boundary_overlay(image, s.view.labels);
         return s;
@@ -121,7 +121,7 @@ NodeType slic_node() {
       .input("scene", DataType::Scene, "calibrated views whose images are segmented")
       .output("superpixels", DataType::Superpixels,
               "label map + features per view; meta: superpixels_per_view, region_size_px")
-      .params(slic::param_table())
+      .params(segment_slic::param_table())
       .param_float("max_megapixels", 40.0, 0.0, 1000.0, "MPixel",
                    "views larger than this are refused before segmenting (SLIC time grows "
                    "with the pixels)")

@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-namespace ibrflow::slic {
+namespace ibrflow::segment_slic {
 
 std::optional<SlicAlgorithm> slic_algorithm_from_string(std::string_view s) {
   if (s == "slic") return SlicAlgorithm::Slic;
@@ -101,7 +101,7 @@ int opencv_algorithm(SlicAlgorithm a) {
 
 }  // namespace
 
-data::SuperpixelView segment_slic(const cv::Mat& image, const SlicParams& p) {
+data::SuperpixelView segment(const cv::Mat& image, const SlicParams& p) {
   const cv::Mat bgr = to_bgr8(image);
   const int S = slic_region_size(bgr.size(), p);
   SlicAlgorithm algo = p.algorithm;
@@ -215,4 +215,4 @@ cv::Mat boundary_overlay(const cv::Mat& image, const cv::Mat& labels) {
   return out;
 }
 
-}  // namespace ibrflow::slic
+}  // namespace ibrflow::segment_slic

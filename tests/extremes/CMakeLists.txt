@@ -1,9 +1,9 @@
 # Stability at the extremes: degenerate and extreme inputs through
 # the real nodes. ctest -L extremes.
 add_executable(ibrflow_extremes_tests chain_test.cpp import_test.cpp size_test.cpp)
-target_link_libraries(ibrflow_extremes_tests PRIVATE ibrflow_segment_slic_nodes
-  ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes ibrflow_planes_nodes
-  ibrflow_select_bayes_nodes ibrflow_render_ibr ibrflow_eval_nodes ibrflow_synthetic_nodes
-  ibrflow_scene_import ibrflow_image_nodes ibrflow_testutil GTest::gmock opencv_imgcodecs)
+target_link_libraries(ibrflow_extremes_tests PRIVATE ibrflow_segment_slic
+  ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes
+  ibrflow_select_bayes ibrflow_render_ibr ibrflow_eval ibrflow_scene_synthetic
+  ibrflow_scene_import ibrflow_image ibrflow_testutil GTest::gmock opencv_imgcodecs)
 gtest_discover_tests(ibrflow_extremes_tests TEST_PREFIX "extremes." DISCOVERY_TIMEOUT 60
   PROPERTIES LABELS extremes TIMEOUT 60)

@@ -2,7 +2,7 @@
 // naming the param and the limit, before any pixel is allocated. (1 x 1
 // images through the whole chain: chain_test.cpp, OnePixelImages.)
 #include "ibrflow/image/nodes.h"
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gmock/gmock.h>

@@ -2,7 +2,7 @@
 // any file ends in points / a mesh or a data::DataError.
 #include "fuzz_files.h"
 #include "ibrflow/data/image_set.h"  // DataError
-#include "ply.h"                     // nodes/common/src: the scene form's own layout
+#include "ply.h"                     // nodes/data/src: the scene form's own layout
 
 using namespace ibrflow;
 

@@ -1,5 +1,5 @@
 add_executable(ibrflow_depth_synthesis_tests nodes_test.cpp synthesis_test.cpp)
-target_link_libraries(ibrflow_depth_synthesis_tests PRIVATE ibrflow_depth_synthesis_nodes
+target_link_libraries(ibrflow_depth_synthesis_tests PRIVATE ibrflow_depth_synthesis
   ibrflow_testutil TBB::tbb)
 gtest_discover_tests(ibrflow_depth_synthesis_tests TEST_PREFIX "depth_synthesis."
   DISCOVERY_TIMEOUT 30)

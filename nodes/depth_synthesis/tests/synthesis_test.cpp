@@ -337,11 +337,11 @@ TEST(Synthesis, UnusableSamplesDoNotGiveDepth) {
 
 TEST(Support, WeightedMedian) {
   std::vector<std::pair<double, double>> v{{3, 1}, {1, 1}, {2, 1}, {4, 1}};
-  EXPECT_EQ(preprocess::weighted_median(v), 2);
+  EXPECT_EQ(depth_synthesis::weighted_median(v), 2);
   v = {{1, 1}, {10, 5}};
-  EXPECT_EQ(preprocess::weighted_median(v), 10);
+  EXPECT_EQ(depth_synthesis::weighted_median(v), 10);
   v.clear();
-  EXPECT_EQ(preprocess::weighted_median(v), 0);
+  EXPECT_EQ(depth_synthesis::weighted_median(v), 0);
 }
 
 TEST(Synthesis, CandidatePruningMatchesAFullScan) {

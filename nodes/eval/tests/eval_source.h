@@ -12,7 +12,7 @@
 #include "ibrflow/data/renders.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/node.h"
-#include "ibrflow/synthetic/truth.h"
+#include "ibrflow/scene_synthetic/truth.h"
 
 #include <string>
 #include <vector>
@@ -80,17 +80,17 @@ inline cv::Mat material_map() {
 inline constexpr float kTrueDepth = 4.0f;
 
 inline void write_truth(ArtifactWriter& out, const std::string& drop) {
-  synthetic::TruthWriter tw(out);
+  scene_synthetic::TruthWriter tw(out);
   // A training view first: truth holds both splits and is matched by name.
   std::vector<std::string> names = {"view_00"};
   for (const auto& n : kHeldOut)
     if (n != drop) names.push_back(n);
   for (std::size_t i = 0; i < names.size(); ++i) {
-    synthetic::PathView v;
+    scene_synthetic::PathView v;
     v.camera = eval_camera(names[i], 0.1 * static_cast<double>(i));
     v.index = std::stoi(names[i].substr(5));
     v.heldout = i > 0;
-    synthetic::ViewRender r;
+    scene_synthetic::ViewRender r;
     r.rgb = cv::Mat::zeros(kH, kW, CV_8UC3);
     r.depth = cv::Mat(kH, kW, CV_32F, cv::Scalar(i > 0 ? kTrueDepth : 1.0f));
     r.normal = cv::Mat::zeros(kH, kW, CV_32FC3);

@@ -4,7 +4,7 @@ add_executable(ibrflow_image_tests
   pattern_test.cpp
   quality_test.cpp
 )
-target_link_libraries(ibrflow_image_tests PRIVATE ibrflow_image_nodes ibrflow_testutil
+target_link_libraries(ibrflow_image_tests PRIVATE ibrflow_image ibrflow_testutil
   opencv_imgproc)
 gtest_discover_tests(ibrflow_image_tests TEST_PREFIX "image." DISCOVERY_TIMEOUT 30)
 

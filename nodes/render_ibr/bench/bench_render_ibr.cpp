@@ -19,7 +19,7 @@
 #include "ibrflow/render_ibr/renderer.h"
 #include "ibrflow/render_ibr/sources.h"
 #include "ibrflow/segment_slic/nodes.h"
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 
 #include <benchmark/benchmark.h>
 

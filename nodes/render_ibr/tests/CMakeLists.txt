@@ -1,8 +1,8 @@
 add_executable(ibrflow_render_ibr_tests renderer_test.cpp nodes_test.cpp path_node_test.cpp)
 target_include_directories(ibrflow_render_ibr_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/depth_synthesis/tests)
-target_link_libraries(ibrflow_render_ibr_tests PRIVATE ibrflow_render_ibr ibrflow_synthetic_nodes
-  ibrflow_segment_slic_nodes ibrflow_depth_samples_nodes ibrflow_depth_synthesis_nodes
-  ibrflow_planes_nodes ibrflow_testutil ibrflow::view opencv_imgcodecs opencv_videoio TBB::tbb)
+target_link_libraries(ibrflow_render_ibr_tests PRIVATE ibrflow_render_ibr ibrflow_scene_synthetic
+  ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis
+  ibrflow_planes ibrflow_testutil ibrflow::view opencv_imgcodecs opencv_videoio TBB::tbb)
 gtest_discover_tests(ibrflow_render_ibr_tests TEST_PREFIX "render_ibr." DISCOVERY_TIMEOUT 60)
 
 # `ibrflow view` on the render nodes' view, through the real CLI and plugins,

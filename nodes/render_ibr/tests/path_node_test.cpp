@@ -5,7 +5,7 @@
 #include "ibrflow/data/view_camera.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/render_ibr/node_params.h"
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 #include "ibrflow/view/camera_path.h"
 
 #include "preprocess_source.h"
@@ -104,17 +104,17 @@ TEST_F(PathNode, TruthAtTheScenesOwnCamerasIsItsPhotos) {
   ASSERT_TRUE(r.ok());
   const Artifact a = rt.output(r, "scene", "scene");
   const data::Scene scene = data::read_scene(a);
-  const auto spec = synthetic::street_spec_of(scene);
+  const auto spec = scene_synthetic::street_spec_of(scene);
   ASSERT_TRUE(spec.has_value());
   EXPECT_EQ(spec->width, 128);
-  synthetic::Renderer truth(synthetic::build_street(*spec));
+  scene_synthetic::Renderer truth(scene_synthetic::build_street(*spec));
   for (std::size_t i : {std::size_t(0), scene.cameras.size() - 1}) {
     const cv::Mat photo = data::read_scene_image(a, scene.cameras[i]);
     EXPECT_GE(psnr(truth.render(scene.cameras[i]).rgb, photo), 50.0) << i;
   }
   data::Scene other = scene;
   other.extra.erase("synthetic");
-  EXPECT_FALSE(synthetic::street_spec_of(other).has_value());
+  EXPECT_FALSE(scene_synthetic::street_spec_of(other).has_value());
 }
 
 // Default path (the 8 training cameras, 1 s apart, 7 s) at 2 fps: 15 frames;

@@ -9,7 +9,7 @@
 #include "ibrflow/planes/nodes.h"
 #include "ibrflow/render_ibr/nodes.h"
 #include "ibrflow/segment_slic/nodes.h"
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 
 #include "ibrflow_test/runtime.h"
 

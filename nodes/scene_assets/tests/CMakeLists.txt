@@ -1,5 +1,5 @@
 add_executable(ibrflow_assets_tests assets_test.cpp)
-target_link_libraries(ibrflow_assets_tests PRIVATE ibrflow_assets_nodes ibrflow_testutil
+target_link_libraries(ibrflow_assets_tests PRIVATE ibrflow_scene_assets ibrflow_testutil
   opencv_imgcodecs opencv_imgproc)
 # The street-1 test skips when the shared data is absent.
 target_compile_definitions(ibrflow_assets_tests PRIVATE

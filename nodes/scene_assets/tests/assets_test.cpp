@@ -1,10 +1,10 @@
 // ibr.scene.assets through the executor on a street written by the test
 // (a textured OBJ + MTL + PNG with two facade walls and a box "car"), its
 // errors, and the shared street-1 model when it is there.
-#include "ibrflow/assets/nodes.h"
+#include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/truth.h"
-#include "ibrflow/synthetic/model.h"
+#include "ibrflow/scene_synthetic/model.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
@@ -119,22 +119,22 @@ TEST(Node, RunsOnAWrittenStreetWithACar) {
 
   const auto truth = data::read_truth(rt.output(r, "street", "truth")).views;
   ASSERT_EQ(truth.size(), 10u);
-  std::array<long, synthetic::kMaterialCount> pixels{};
+  std::array<long, scene_synthetic::kMaterialCount> pixels{};
   for (const auto& t : truth) {
     for (int y = 0; y < t.depth.rows; ++y)
       for (int x = 0; x < t.depth.cols; ++x) {
         const int m = t.material.at<std::uint8_t>(y, x);
         ++pixels[static_cast<std::size_t>(m)];
         const float d = t.depth.at<float>(y, x);
-        if (m != synthetic::kNone) {
+        if (m != scene_synthetic::kNone) {
           EXPECT_TRUE(std::isfinite(d) && d > 0) << t.name << " " << x << "," << y;
         }
       }
   }
-  EXPECT_GT(pixels[synthetic::kFacade], 0);
-  EXPECT_GT(pixels[synthetic::kGround], 0);
-  EXPECT_GT(pixels[synthetic::kCarPaint], 0);
-  EXPECT_GT(pixels[synthetic::kCarWindow], 0);
+  EXPECT_GT(pixels[scene_synthetic::kFacade], 0);
+  EXPECT_GT(pixels[scene_synthetic::kGround], 0);
+  EXPECT_GT(pixels[scene_synthetic::kCarPaint], 0);
+  EXPECT_GT(pixels[scene_synthetic::kCarWindow], 0);
   std::cout << "coverage: " << scene.extra.at("synthetic").at("mvs_stats").at("materials").dump() << '\n';
 }
 
@@ -203,8 +203,8 @@ TEST(Node, Street1WithACarRendersAndReportsCoverage) {
     for (int y = 0; y < t.material.rows; ++y)
       for (int x = 0; x < t.material.cols; ++x) {
         const int m = t.material.at<std::uint8_t>(y, x);
-        car_px += m == synthetic::kCarPaint || m == synthetic::kCarWindow;
-        surface_px += m != synthetic::kNone;
+        car_px += m == scene_synthetic::kCarPaint || m == scene_synthetic::kCarWindow;
+        surface_px += m != scene_synthetic::kNone;
         ++total;
       }
   }

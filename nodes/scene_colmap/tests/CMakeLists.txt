@@ -1,5 +1,5 @@
 add_executable(ibrflow_scene_colmap_tests colmap_test.cpp)
-target_link_libraries(ibrflow_scene_colmap_tests PRIVATE ibrflow_scene_colmap_nodes ibrflow::data
+target_link_libraries(ibrflow_scene_colmap_tests PRIVATE ibrflow_scene_colmap ibrflow::data
   ibrflow_testutil opencv_imgcodecs)
 target_compile_definitions(ibrflow_scene_colmap_tests PRIVATE
   IBRFLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")

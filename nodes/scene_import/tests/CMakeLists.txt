@@ -26,7 +26,7 @@ gtest_discover_tests(ibrflow_scene_import_tests TEST_PREFIX "scene_import." DISC
 # devices, truncated images, PLY counts). FIFOs a reader would block on are
 # unblocked by the tests themselves; the timeout is the last guard.
 add_executable(ibrflow_scene_import_hardening_tests hardening_test.cpp synth.cpp)
-target_include_directories(ibrflow_scene_import_hardening_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/common/src)
+target_include_directories(ibrflow_scene_import_hardening_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/data/src)
 target_link_libraries(ibrflow_scene_import_hardening_tests PRIVATE ibrflow_scene_import ibrflow_testutil
   GTest::gmock opencv_imgcodecs)
 gtest_discover_tests(ibrflow_scene_import_hardening_tests TEST_PREFIX "hardening.scene_import."

@@ -9,7 +9,7 @@
 #include "ibrflow/scene_import/export.h"
 #include "ibrflow/scene_import/import.h"
 #include "ibrflow_test/temp_dir.h"
-#include "ply.h"  // nodes/common/src
+#include "ply.h"  // nodes/data/src
 #include "synth.h"
 
 #include <opencv2/imgcodecs.hpp>

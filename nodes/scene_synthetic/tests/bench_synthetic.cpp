@@ -2,13 +2,13 @@
 // simulation. On a machine without a GPU the GL figures are llvmpipe's.
 // Wall time: the GL work runs on the render thread, not the timed one.
 #include "ibrflow/gl/render_thread.h"
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 
 #include <benchmark/benchmark.h>
 
 #include <map>
 
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 
 namespace {
 

@@ -2,9 +2,9 @@
 // CI fast (rendering and MVS run on the CPU there).
 #pragma once
 
-#include "ibrflow/synthetic/generate.h"
+#include "ibrflow/scene_synthetic/generate.h"
 
-namespace ibrflow::synthetic::fixture {
+namespace ibrflow::scene_synthetic::fixture {
 
 inline StreetSpec small_spec(std::uint32_t seed = 1) {
   StreetSpec s;
@@ -26,4 +26,4 @@ inline const Generated& small_scene() {
   return g;
 }
 
-}  // namespace ibrflow::synthetic::fixture
+}  // namespace ibrflow::scene_synthetic::fixture

@@ -9,7 +9,7 @@
 #include <cmath>
 
 using namespace ibrflow;
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 

@@ -2,9 +2,9 @@
 #include "fixture.h"
 
 #include "ibrflow/data/npy.h"
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 #include "ibrflow/data/truth.h"
-#include "ibrflow/synthetic/model.h"
+#include "ibrflow/scene_synthetic/model.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
@@ -12,7 +12,7 @@
 #include <set>
 
 using namespace ibrflow;
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 
 namespace {
 
@@ -42,8 +42,8 @@ TEST(Node, EveryParamIsDocumentedWithRangeAndUnit) {
   for (const auto& o : t->outputs) EXPECT_FALSE(o.doc.empty()) << o.name;
   // Params named once: the descriptor's defaults are the structs' own.
   const json d = t->default_params();
-  const synthetic::StreetSpec street;
-  const synthetic::MvsParams mvs;
+  const scene_synthetic::StreetSpec street;
+  const scene_synthetic::MvsParams mvs;
   EXPECT_EQ(d.at("views"), street.views);
   EXPECT_EQ(d.at("heldout_every"), street.heldout_every);
   EXPECT_EQ(d.at("width"), street.width);

@@ -12,7 +12,7 @@
 #include <map>
 
 using namespace ibrflow;
-using namespace ibrflow::synthetic;
+using namespace ibrflow::scene_synthetic;
 using Eigen::Vector2d;
 using Eigen::Vector3d;
 

@@ -57,10 +57,10 @@ data::Scene test_scene(int points, bool mesh) {
 
 void BM_SlicPerMegapixelView(benchmark::State& st) {
   const cv::Mat img = test_image();
-  slic::SlicParams p;
+  segment_slic::SlicParams p;
   p.count = static_cast<int>(st.range(0));
   std::size_t k = 0;
-  for (auto _ : st) k = slic::segment_slic(img, p).superpixels.size();
+  for (auto _ : st) k = segment_slic::segment(img, p).superpixels.size();
   st.counters["superpixels"] = static_cast<double>(k);
   st.counters["Mpixel"] = kW * kH / 1e6;
 }
@@ -68,8 +68,8 @@ BENCHMARK(BM_SlicPerMegapixelView)->Arg(1500)->Arg(3000)->Unit(benchmark::kSecon
 
 void BM_DepthSamplesPerMegapixelView(benchmark::State& st) {
   const data::Scene s = test_scene(static_cast<int>(st.range(0)), st.range(1) != 0);
-  slic::SlicParams sp;
-  const data::SuperpixelView v = slic::segment_slic(test_image(), sp);
+  segment_slic::SlicParams sp;
+  const data::SuperpixelView v = segment_slic::segment(test_image(), sp);
   const auto lists = depth_samples::points_per_view(s, depth_samples::Visibility::Track);
   depth_samples::DepthSampleParams p;
   std::size_t n = 0;

@@ -1,4 +1,4 @@
 add_executable(ibrflow_segment_slic_tests slic_test.cpp nodes_test.cpp)
-target_link_libraries(ibrflow_segment_slic_tests PRIVATE ibrflow_segment_slic_nodes ibrflow_testutil
+target_link_libraries(ibrflow_segment_slic_tests PRIVATE ibrflow_segment_slic ibrflow_testutil
   opencv_imgproc)
 gtest_discover_tests(ibrflow_segment_slic_tests TEST_PREFIX "segment_slic." DISCOVERY_TIMEOUT 30)

@@ -82,7 +82,7 @@ TEST_F(SlicNode, EveryParamIsDocumented) {
   // Params named once: the descriptor's defaults are SlicParams{}'s.
   json defaults = t->default_params();
   defaults.erase("max_megapixels");  // a check of the node, not of the algorithm
-  EXPECT_EQ(slic::param_table().write(slic::SlicParams{}), defaults);
+  EXPECT_EQ(segment_slic::param_table().write(segment_slic::SlicParams{}), defaults);
   json by_size = t->default_params();
   by_size["mode"] = "size";
   EXPECT_FALSE(param_enabled(*t->find_param("count"), by_size));
@@ -96,12 +96,12 @@ TEST_F(SlicNode, MatchesTheAlgorithmPerView) {
   ASSERT_EQ(data::superpixel_view_count(a), 2);
   const auto scene = two_views();
   const auto images = striped(scene);
-  slic::SlicParams p;
+  segment_slic::SlicParams p;
   p.count = 24;
   p.hist_bins = 8;
   for (int i = 0; i < 2; ++i) {
     const auto got = data::read_superpixel_view(a, i);
-    const auto want = slic::segment_slic(images[static_cast<std::size_t>(i)], p);
+    const auto want = segment_slic::segment(images[static_cast<std::size_t>(i)], p);
     EXPECT_EQ(got.name, "view" + std::to_string(i));
     EXPECT_EQ(cv::norm(got.labels, want.labels, cv::NORM_INF), 0.0);
     ASSERT_EQ(got.superpixels.size(), want.superpixels.size());

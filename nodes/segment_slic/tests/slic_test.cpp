@@ -10,7 +10,7 @@
 #include <set>
 
 using namespace ibrflow;
-using namespace ibrflow::slic;
+using namespace ibrflow::segment_slic;
 
 namespace {
 
@@ -115,7 +115,7 @@ TEST(Slic, LabelsContiguousAndCountNearTarget) {
     SlicParams p;
     p.algorithm = algo;
     p.count = 300;
-    const auto v = segment_slic(img, p);
+    const auto v = segment(img, p);
     expect_contiguous(v);
     const auto k = static_cast<double>(v.superpixels.size());
     EXPECT_GE(k, 150) << to_string(algo);
@@ -126,7 +126,7 @@ TEST(Slic, LabelsContiguousAndCountNearTarget) {
 TEST(Slic, EverySuperpixelIsConnected) {
   SlicParams p;
   p.count = 400;
-  const auto v = segment_slic(patches(256, 192, 5), p);
+  const auto v = segment(patches(256, 192, 5), p);
   for (const auto& s : v.superpixels) EXPECT_EQ(components(v.labels, s.id, s.bbox), 1) << s.id;
 }
 
@@ -134,7 +134,7 @@ TEST(Slic, FeaturesMatchTheLabels) {
   SlicParams p;
   p.count = 250;
   p.hist_bins = 16;
-  expect_features_consistent(segment_slic(patches(200, 150, 7), p), 16);
+  expect_features_consistent(segment(patches(200, 150, 7), p), 16);
 }
 
 TEST(Slic, Deterministic) {
@@ -142,7 +142,7 @@ TEST(Slic, Deterministic) {
   SlicParams p;
   p.count = 120;
   const cv::Mat before = img.clone();
-  const auto a = segment_slic(img, p), b = segment_slic(img, p);
+  const auto a = segment(img, p), b = segment(img, p);
   EXPECT_EQ(cv::norm(img, before, cv::NORM_INF), 0.0) << "the input was modified (blurred in place?)";
   ASSERT_EQ(a.superpixels.size(), b.superpixels.size());
   EXPECT_EQ(cv::norm(a.labels, b.labels, cv::NORM_INF), 0.0);
@@ -154,7 +154,7 @@ TEST(Slic, Deterministic) {
 
 TEST(Slic, OnePixelImage) {
   const cv::Mat img(1, 1, CV_8UC3, cv::Scalar(255, 255, 255));
-  const auto v = segment_slic(img, SlicParams{});
+  const auto v = segment(img, SlicParams{});
   ASSERT_EQ(v.superpixels.size(), 1u);
   const auto& s = v.superpixels[0];
   EXPECT_EQ(s.pixels, 1);
@@ -170,7 +170,7 @@ TEST(Slic, FlatImage) {
   const cv::Mat img(48, 64, CV_8UC3, cv::Scalar(40, 90, 200));
   SlicParams p;
   p.count = 48;
-  const auto v = segment_slic(img, p);
+  const auto v = segment(img, p);
   expect_contiguous(v);
   expect_features_consistent(v, 20);
   for (const auto& s : v.superpixels) EXPECT_LT((s.mean_lab - v.superpixels[0].mean_lab).norm(), 1e-9);
@@ -179,7 +179,7 @@ TEST(Slic, FlatImage) {
 TEST(Slic, CountLargerThanPixelsGivesOnePerPixel) {
   SlicParams p;
   p.count = 1000;
-  const auto v = segment_slic(patches(10, 8), p);
+  const auto v = segment(patches(10, 8), p);
   EXPECT_EQ(v.superpixels.size(), 80u);
   expect_contiguous(v);
   expect_features_consistent(v, 20);
@@ -188,7 +188,7 @@ TEST(Slic, CountLargerThanPixelsGivesOnePerPixel) {
 TEST(Slic, FiftyThousandSuperpixelsOnOneMegapixel) {
   SlicParams p;
   p.count = 50'000;
-  const auto v = segment_slic(patches(1000, 1000, 11), p);
+  const auto v = segment(patches(1000, 1000, 11), p);
   expect_contiguous(v);
   EXPECT_GE(v.superpixels.size(), 25'000u);
   EXPECT_LE(v.superpixels.size(), 75'000u);
@@ -199,12 +199,12 @@ TEST(Slic, RegionSizeMode) {
   p.by_size = true;
   p.region_size = 10;
   EXPECT_EQ(slic_region_size({200, 100}, p), 10);
-  const auto v = segment_slic(patches(200, 100), p);
+  const auto v = segment(patches(200, 100), p);
   EXPECT_GE(v.superpixels.size(), 100u);
   EXPECT_LE(v.superpixels.size(), 300u);
   p.region_size = 500;  // larger than the image: clamped to its shorter side
   EXPECT_EQ(slic_region_size({200, 100}, p), 100);
-  EXPECT_GE(segment_slic(patches(200, 100), p).superpixels.size(), 1u);
+  EXPECT_GE(segment(patches(200, 100), p).superpixels.size(), 1u);
 }
 
 TEST(Slic, RegionSizeFromCount) {
@@ -229,7 +229,7 @@ TEST(Slic, SmallImagesNeverCrash) {
           p.count = count;
           cv::Mat img(h, w, CV_8UC3);
           cv::RNG(static_cast<std::uint64_t>(w * 100 + h)).fill(img, cv::RNG::UNIFORM, 0, 256);
-          const auto v = segment_slic(img, p);
+          const auto v = segment(img, p);
           ASSERT_GE(v.superpixels.size(), 1u) << w << "x" << h << " count " << count;
           expect_contiguous(v);
         }
@@ -239,9 +239,9 @@ TEST(Slic, GreyAndBgraInputs) {
   cv::Mat grey(40, 60, CV_8UC1, cv::Scalar(100)), bgra(40, 60, CV_8UC4, cv::Scalar(1, 2, 3, 255));
   SlicParams p;
   p.count = 20;
-  EXPECT_GE(segment_slic(grey, p).superpixels.size(), 1u);
-  EXPECT_GE(segment_slic(bgra, p).superpixels.size(), 1u);
-  EXPECT_THROW(segment_slic(cv::Mat(4, 4, CV_32FC3), p), std::invalid_argument);
+  EXPECT_GE(segment(grey, p).superpixels.size(), 1u);
+  EXPECT_GE(segment(bgra, p).superpixels.size(), 1u);
+  EXPECT_THROW(segment(cv::Mat(4, 4, CV_32FC3), p), std::invalid_argument);
 }
 
 TEST(Slic, CompactLabels) {

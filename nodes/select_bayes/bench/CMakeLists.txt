@@ -4,7 +4,7 @@
 add_executable(bench_select_bayes bench_select_bayes.cpp)
 target_include_directories(bench_select_bayes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests
   ${PROJECT_SOURCE_DIR}/nodes/depth_synthesis/tests)
-target_link_libraries(bench_select_bayes PRIVATE ibrflow_select_bayes_nodes benchmark::benchmark)
+target_link_libraries(bench_select_bayes PRIVATE ibrflow_select_bayes benchmark::benchmark)
 add_test(NAME bench.select_bayes.smoke
   COMMAND bench_select_bayes --benchmark_filter=/300/ --benchmark_min_time=0.01)
 set_tests_properties(bench.select_bayes.smoke PROPERTIES LABELS bench)

@@ -7,7 +7,7 @@
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow/select_bayes/nodes.h"
 #include "ibrflow/select_bayes/report.h"
-#include "ibrflow/synthetic/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
 
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"

@@ -25,16 +25,16 @@ set(sanitize -fsanitize=fuzzer,address,undefined)
 add_library(fuzz_scene_readers STATIC
   ${src}/src/artifact.cpp ${src}/src/data_types.cpp ${src}/src/fsutil.cpp ${src}/src/hash.cpp
   ${src}/src/json_io.cpp ${src}/src/params.cpp
-  ${root}/nodes/common/src/artifact_json.cpp ${root}/nodes/common/src/npy.cpp ${root}/nodes/common/src/ply.cpp
-  ${root}/nodes/common/src/scene.cpp ${root}/nodes/common/src/stats.cpp
+  ${root}/nodes/data/src/artifact_json.cpp ${root}/nodes/data/src/npy.cpp ${root}/nodes/data/src/ply.cpp
+  ${root}/nodes/data/src/scene.cpp ${root}/nodes/data/src/stats.cpp
   ${root}/nodes/scene_import/src/bundler.cpp ${root}/nodes/scene_import/src/colmap_binary.cpp
   ${root}/nodes/scene_import/src/colmap_scene.cpp ${root}/nodes/scene_import/src/colmap_text.cpp
   ${root}/nodes/scene_import/src/export.cpp ${root}/nodes/scene_import/src/finish.cpp
   ${root}/nodes/scene_import/src/import.cpp ${root}/nodes/scene_import/src/lens.cpp
   ${root}/nodes/scene_import/src/mesh_io.cpp ${root}/nodes/scene_import/src/nerf.cpp
   ${root}/nodes/scene_import/src/util.cpp)
-target_include_directories(fuzz_scene_readers PUBLIC ${src}/include ${root}/nodes/common/include
-  ${root}/nodes/common/src ${root}/nodes/scene_import/include ${root}/nodes/scene_import/src)
+target_include_directories(fuzz_scene_readers PUBLIC ${src}/include ${root}/nodes/data/include
+  ${root}/nodes/data/src ${root}/nodes/scene_import/include ${root}/nodes/scene_import/src)
 # -fsanitize=fuzzer-no-link: instrumented for coverage, main() left to the targets.
 target_compile_options(fuzz_scene_readers PUBLIC -g -O1 -fno-sanitize-recover=undefined
   PRIVATE -fsanitize=fuzzer-no-link,address,undefined)

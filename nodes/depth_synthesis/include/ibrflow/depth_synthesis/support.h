@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-namespace ibrflow::preprocess {
+namespace ibrflow::depth_synthesis {
 
 // Pixels of every superpixel, row-major within each, from a CV_32S label
 // image (one counting sort, O(pixels)).
@@ -70,4 +70,4 @@ class SplitMix64 {
 // on which other views are in the set or on their order.
 std::uint64_t item_seed(std::uint64_t seed, std::string_view view, std::uint64_t item);
 
-}  // namespace ibrflow::preprocess
+}  // namespace ibrflow::depth_synthesis

@@ -11,7 +11,7 @@
 #include <functional>
 #include <vector>
 
-namespace ibrflow::preprocess {
+namespace ibrflow::depth_synthesis {
 
 struct ViewInputs {
   data::Scene scene;
@@ -70,4 +70,4 @@ ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const 
   return r;
 }
 
-}  // namespace ibrflow::preprocess
+}  // namespace ibrflow::depth_synthesis

@@ -1,5 +1,5 @@
 // Reading calibrated scenes from other tools into ibrflow's Scene
-// (nodes/common/include/ibrflow/data/scene.h): COLMAP sparse (text, binary)
+// (nodes/data/include/ibrflow/data/scene.h): COLMAP sparse (text, binary)
 // with optional dense outputs, Bundler v0.3, NeRF/Instant-NGP transforms.json.
 //
 // Where things are looked for (`path` is a folder or one of the files):

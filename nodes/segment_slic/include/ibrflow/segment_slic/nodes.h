@@ -11,9 +11,9 @@ namespace ibrflow {
 
 void register_segment_slic_nodes(Registry& registry);
 
-namespace slic {
+namespace segment_slic {
 // The node's params (max_megapixels aside), each bound once to its SlicParams field.
 const ParamTable<SlicParams>& param_table();
-}  // namespace slic
+}  // namespace segment_slic
 
 }  // namespace ibrflow

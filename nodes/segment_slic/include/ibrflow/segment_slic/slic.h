@@ -12,7 +12,7 @@
 #include <string>
 #include <string_view>
 
-namespace ibrflow::slic {
+namespace ibrflow::segment_slic {
 
 enum class SlicAlgorithm { Slic, Slico, Mslic };
 std::optional<SlicAlgorithm> slic_algorithm_from_string(std::string_view s);
@@ -37,7 +37,7 @@ int slic_region_size(cv::Size size, const SlicParams& p);
 
 // Segments an 8-bit BGR (or grey) image. Labels come back contiguous
 // 0..K-1 in raster order of first appearance, so the result is deterministic.
-data::SuperpixelView segment_slic(const cv::Mat& bgr, const SlicParams& p);
+data::SuperpixelView segment(const cv::Mat& bgr, const SlicParams& p);
 
 // Features of a given label map (CV_32S, ids 0..K-1) over an 8-bit BGR image.
 data::SuperpixelView superpixel_features(const cv::Mat& bgr, const cv::Mat& labels, int count, int hist_bins);
@@ -49,4 +49,4 @@ int compact_labels(cv::Mat& labels);
 // neighbour has another label), for inspection.
 cv::Mat boundary_overlay(const cv::Mat& bgr, const cv::Mat& labels);
 
-}  // namespace ibrflow::slic
+}  // namespace ibrflow::segment_slic

@@ -8,7 +8,7 @@
 #include <cstdint>
 #include <random>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 class Rng {
  public:
@@ -56,4 +56,4 @@ inline double hash01(std::int64_t x, std::int64_t y, std::uint64_t salt) {
   return static_cast<double>(k >> 11) * 0x1.0p-53;
 }
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -3,15 +3,15 @@
 // the training views, and write the three artifacts.
 #pragma once
 
-#include "ibrflow/synthetic/mvs.h"
-#include "ibrflow/synthetic/render.h"
-#include "ibrflow/synthetic/street.h"
+#include "ibrflow/scene_synthetic/mvs.h"
+#include "ibrflow/scene_synthetic/render.h"
+#include "ibrflow/scene_synthetic/street.h"
 
 #include <functional>
 #include <optional>
 #include <string>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 struct Generated {
   SceneModel model;
@@ -50,4 +50,4 @@ std::optional<StreetSpec> street_spec_of(const data::Scene& scene);
 // truth:   see truth.h
 void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& heldout, ArtifactWriter& truth);
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

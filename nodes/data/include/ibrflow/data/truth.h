@@ -10,7 +10,7 @@
 //                        path), split_index (camera index in its scene), files:
 //                        {depth, normal, material}, camera: as in scene.json
 //                        (camera_to_json, image empty)}]}
-// Written by synthetic::TruthWriter (it needs the renderer's types); read here
+// Written by scene_synthetic::TruthWriter (it needs the renderer's types); read here
 // so that consumers which must not link the GL renderer (labelling, evaluation)
 // share one reader.
 #pragma once

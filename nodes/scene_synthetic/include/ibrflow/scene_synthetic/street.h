@@ -14,13 +14,13 @@
 #pragma once
 
 #include "ibrflow/data/scene.h"
-#include "ibrflow/synthetic/model.h"
+#include "ibrflow/scene_synthetic/model.h"
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 struct StreetSpec {
   std::uint32_t seed = 1;
@@ -65,4 +65,4 @@ Texture road_texture(std::uint32_t seed, int size, double metres);
 Texture pavement_texture(std::uint32_t seed, int size, double metres);
 Texture pillar_texture(std::uint32_t seed, int width, int height, double metres_w, double metres_h);
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -31,15 +31,15 @@
 
 #include "ibrflow/artifact.h"
 #include "ibrflow/data/scene.h"
-#include "ibrflow/synthetic/model.h"
-#include "ibrflow/synthetic/render.h"
+#include "ibrflow/scene_synthetic/model.h"
+#include "ibrflow/scene_synthetic/render.h"
 
 #include <array>
 #include <cstdint>
 #include <functional>
 #include <vector>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 struct MvsParams {
   double ncc_threshold = 0.7;
@@ -87,4 +87,4 @@ struct MvsResult {
 MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vector<ViewRender>& views,
                        const MvsParams& params, const std::function<void(int done, int total)>& progress = {});
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

@@ -7,8 +7,8 @@
 // resulting Z-up frame.
 #pragma once
 
-#include "ibrflow/synthetic/model.h"
-#include "ibrflow/synthetic/street.h"
+#include "ibrflow/scene_synthetic/model.h"
+#include "ibrflow/scene_synthetic/street.h"
 
 #include <Eigen/Geometry>
 
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace ibrflow::assets {
+namespace ibrflow::scene_assets {
 
 enum class Role { kScene, kCar };
 
@@ -29,17 +29,17 @@ enum class Role { kScene, kCar };
 // luma) (untextured: Kd luma < 0.25), are windows, the rest paint.
 // Throws NodeError naming the file (unreadable mesh) or the material and
 // file (missing texture).
-synthetic::SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up);
+scene_synthetic::SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up);
 
 // Appends `src` to `dst`, its vertices moved by `xf`.
-void append(synthetic::SceneModel& dst, const synthetic::SceneModel& src, const Eigen::Affine3d& xf);
+void append(scene_synthetic::SceneModel& dst, const scene_synthetic::SceneModel& src, const Eigen::Affine3d& xf);
 
 // Axis-aligned bounds of all vertices.
-Eigen::AlignedBox3d bounds(const synthetic::SceneModel& m);
+Eigen::AlignedBox3d bounds(const scene_synthetic::SceneModel& m);
 
 // Height of the highest up-facing (|n_z| > 0.5) ground or facade triangle
 // under (x, y); nullopt when there is none. Brute force: a few calls per run.
-std::optional<double> ground_height(const synthetic::SceneModel& m, double x, double y);
+std::optional<double> ground_height(const scene_synthetic::SceneModel& m, double x, double y);
 
 struct PathSpec {
   Eigen::Vector3d start{575, 41.5, 0}, end{603, 47.9, 0};
@@ -53,11 +53,11 @@ struct PathSpec {
 };
 
 // Cameras from start to end looking along look_dir with hand-held jitter;
-// split as in ibr.scene.synthetic (synthetic::heldout_offset).
-std::vector<synthetic::PathView> camera_path(const PathSpec& p, const synthetic::SceneModel& scene);
+// split as in ibr.scene.synthetic (scene_synthetic::heldout_offset).
+std::vector<scene_synthetic::PathView> camera_path(const PathSpec& p, const scene_synthetic::SceneModel& scene);
 
 // Ground z under (x, y) by ray cast or the fixed value; NodeError when the
 // ray finds nothing.
-double ground_at(const PathSpec& p, const synthetic::SceneModel& scene, double x, double y);
+double ground_at(const PathSpec& p, const scene_synthetic::SceneModel& scene, double x, double y);
 
-}  // namespace ibrflow::assets
+}  // namespace ibrflow::scene_assets

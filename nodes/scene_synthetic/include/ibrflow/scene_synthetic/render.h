@@ -6,7 +6,7 @@
 
 #include "ibrflow/data/scene.h"
 #include "ibrflow/gl/context.h"
-#include "ibrflow/synthetic/model.h"
+#include "ibrflow/scene_synthetic/model.h"
 
 #include <opencv2/core.hpp>
 
@@ -16,7 +16,7 @@ namespace ibrflow::gl {
 class RenderThread;
 }
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 struct ViewRender {
   cv::Mat rgb;       // CV_8UC3, BGR, sRGB-encoded, no antialiasing
@@ -50,4 +50,4 @@ class Renderer {
   std::unique_ptr<Gpu> gpu_;  // touched only on the render thread
 };
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

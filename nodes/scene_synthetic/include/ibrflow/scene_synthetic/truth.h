@@ -5,10 +5,10 @@
 #pragma once
 
 #include "ibrflow/artifact.h"
-#include "ibrflow/synthetic/render.h"
-#include "ibrflow/synthetic/street.h"
+#include "ibrflow/scene_synthetic/render.h"
+#include "ibrflow/scene_synthetic/street.h"
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 // [{"id": 0, "name": "none"}, ...] for every material id.
 json material_table();
@@ -27,4 +27,4 @@ class TruthWriter {
   int width_ = 0, height_ = 0;
 };
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic

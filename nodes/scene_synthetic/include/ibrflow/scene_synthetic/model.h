@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-namespace ibrflow::synthetic {
+namespace ibrflow::scene_synthetic {
 
 // Material ids written per pixel (NNNN.material.png) and per MVS point.
 enum Material : std::uint8_t {
@@ -76,4 +76,4 @@ struct SceneModel {
   data::TriMesh to_trimesh(std::vector<std::uint8_t>* face_materials = nullptr) const;
 };
 
-}  // namespace ibrflow::synthetic
+}  // namespace ibrflow::scene_synthetic
