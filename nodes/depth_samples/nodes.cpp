@@ -3,7 +3,7 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/depth_samples/depth_samples.h"
-#include "ibrflow/segment_slic/view_batches.h"
+#include "ibrflow/data/view_batches.h"
 
 #include <spdlog/spdlog.h>
 
@@ -72,7 +72,7 @@ void run_samples(NodeContext& ctx) {
   json per_view = json::array(), from_mesh = json::array(), frac = json::array();
   std::size_t samples = 0;
   long long superpixels = 0, with_three = 0;
-  selective::for_each_view_batched<data::DepthSampleView>(
+  data::for_each_view_batched<data::DepthSampleView>(
       ctx, views, "sampled depth in",
       [&](int i) {
         const data::SuperpixelViewInfo info = data::superpixel_view_info(sp, i);

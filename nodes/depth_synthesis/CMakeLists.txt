@@ -2,6 +2,6 @@
 # depth samples, plus the per-superpixel helpers the planes family shares.
 # Registered by plugins/selective.
 ibrflow_add_node_family(ibrflow_depth_synthesis
-  SOURCES nodes.cpp support.cpp synthesis.cpp view_inputs.cpp
+  SOURCES nodes.cpp support.cpp synthesis.cpp
   PUBLIC ibrflow::core ibrflow::data opencv_core Eigen3::Eigen
   PRIVATE TBB::tbb)

@@ -1,6 +1,6 @@
 #include "ibrflow/depth_synthesis/nodes.h"
 
-#include "ibrflow/depth_synthesis/view_inputs.h"
+#include "ibrflow/data/view_inputs.h"
 
 #include <spdlog/spdlog.h>
 
@@ -78,8 +78,8 @@ NodeType synthesis_node() {
       .params(depth_synthesis::param_table())
       .run([](NodeContext& ctx) {
         const depth_synthesis::SynthesisParams p = depth_synthesis::params_from_json(ctx.params());
-        const depth_synthesis::ViewInputs in = depth_synthesis::read_view_inputs(ctx);
-        const auto r = depth_synthesis::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
+        const data::ViewInputs in = data::read_view_inputs(ctx);
+        const auto r = data::map_views<data::DepthSampleView, depth_synthesis::SynthesisStats>(
             ctx, in, "synthesized depth of",
             [&](std::size_t i, const data::SuperpixelView& v, depth_synthesis::SynthesisStats& st) {
               return depth_synthesis::synthesize_depth(v, in.samples[i], p, &st);

@@ -110,9 +110,21 @@ DepthError depth_error(const cv::Mat& depth, const cv::Mat& truth) {
   return e;
 }
 
-const std::vector<MaterialGroup>& material_groups() {
-  static const std::vector<MaterialGroup> groups = {
-      {"facade", {1}}, {"vegetation", {3}}, {"car", {4, 5, 7}}, {"ground", {2}}};
+const std::vector<std::string>& material_group_names() {
+  static const std::vector<std::string> names = {"facade", "vegetation", "car", "ground"};
+  return names;
+}
+
+std::vector<MaterialGroup> material_groups(const data::MaterialTable& materials) {
+  std::vector<MaterialGroup> groups;
+  for (const std::string& g : material_group_names()) {
+    MaterialGroup mg{g, {}};
+    for (const auto& [id, name] : materials) {
+      const bool member = name == g || (g == "car" && name.rfind("car_", 0) == 0);
+      if (member && id >= 0 && id <= 255) mg.ids.push_back(static_cast<std::uint8_t>(id));
+    }
+    groups.push_back(std::move(mg));
+  }
   return groups;
 }
 

@@ -70,6 +70,7 @@ struct FrameInputs {
   const data::RenderedFrame& frame;
   const cv::Mat& reference;
   const data::TruthView* truth;  // null without truth
+  const std::vector<MaterialGroup>& groups;  // from the truth's material table
 };
 
 // Computes a frame's row and adds it to the totals; std::invalid_argument
@@ -91,7 +92,7 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
   t.masked_empty += mp ? 0 : 1;
   std::vector<json> row = {in.frame.name,     p.db, p.capped,         s, mp ? json(mp->db) : json(nullptr),
                            optional_cell(ms), cov,  in.frame.frame_ms};
-  for (const auto& g : material_groups()) {
+  for (const auto& g : in.groups) {
     std::optional<double> v;
     if (in.truth)
       if (const auto gp = masked_psnr(img, in.reference, material_mask(in.truth->material, g))) v = gp->db;
@@ -113,7 +114,7 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
 std::vector<std::string> per_frame_columns() {
   std::vector<std::string> c = {"name",        "psnr",        "psnr_capped", "ssim",
                                 "psnr_masked", "ssim_masked", "coverage",    "frame_ms"};
-  for (const auto& g : material_groups()) c.push_back("psnr_" + g.name);
+  for (const auto& g : material_group_names()) c.push_back("psnr_" + g);
   c.push_back("depth_abs_rel");
   c.push_back("error_map");
   return c;
@@ -146,11 +147,11 @@ void run_metrics(NodeContext& ctx) {
   if (r.frames.empty()) throw NodeError("input 'renders' (" + r.method + ") has no frames");
   const Artifact& ref_art = ctx.input("reference");
   const data::Scene ref = data::read_scene(ref_art);
-  std::vector<data::TruthView> truth;
+  data::Truth truth;
   const bool with_truth = ctx.has_input("truth");
   // Normals are not scored; without them 5 of the 17 truth bytes per pixel are read.
-  if (with_truth)
-    truth = data::read_truth(ctx.input("truth"), {.depth = true, .normal = false, .material = true}).views;
+  if (with_truth) truth = data::read_truth(ctx.input("truth"), {.depth = true, .normal = false, .material = true});
+  const std::vector<MaterialGroup> groups = material_groups(truth.materials);
   const double heat_max = ctx.param<double>("heat_max");
 
   ArtifactWriter& out = ctx.output("metrics");
@@ -166,10 +167,10 @@ void run_metrics(NodeContext& ctx) {
       throw NodeError("input 'renders' frame '" + f.name + "' is " + std::to_string(f.image.cols) + "x" +
                       std::to_string(f.image.rows) + " but its image in input 'reference' is " +
                       std::to_string(reference.cols) + "x" + std::to_string(reference.rows));
-    const data::TruthView* tv = with_truth ? &truth_view(truth, f.name, f.image.size()) : nullptr;
+    const data::TruthView* tv = with_truth ? &truth_view(truth.views, f.name, f.image.size()) : nullptr;
     const std::string heat = frame_file(i, "error.png");
     try {
-      rows.rows.push_back(measure_frame({f, reference, tv}, heat, totals));
+      rows.rows.push_back(measure_frame({f, reference, tv, groups}, heat, totals));
       if (!cv::imwrite(out.path(heat).string(), error_heat_map(f.image, reference, heat_max)))
         throw NodeError("cannot write " + heat);
     } catch (const std::invalid_argument& e) {

@@ -84,8 +84,8 @@ std::string quality_table(const ReportData& d) {
   std::vector<std::string> cols = {"Method",      "Solver",     "PSNR dB",   "SSIM",   "PSNR masked",
                                    "SSIM masked", "Coverage %", "ms median", "ms p95", "FPS"};
   std::vector<std::string> extra;
-  for (const auto& g : material_groups())
-    if (any_value(d.runs, "psnr_" + g.name)) extra.push_back("psnr_" + g.name);
+  for (const auto& g : material_group_names())
+    if (any_value(d.runs, "psnr_" + g)) extra.push_back("psnr_" + g);
   for (const char* k : {"depth_abs_rel", "depth_within_1pct", "depth_within_5pct"})
     if (any_value(d.runs, k)) extra.push_back(k);
   for (const auto& e : extra) cols.push_back(e);

@@ -1,6 +1,6 @@
 #include "ibrflow/planes/nodes.h"
 
-#include "ibrflow/depth_synthesis/view_inputs.h"
+#include "ibrflow/data/view_inputs.h"
 
 #include <spdlog/spdlog.h>
 
@@ -64,8 +64,8 @@ NodeType planes_node() {
       .params(planes::param_table())
       .run([](NodeContext& ctx) {
         const planes::PlaneParams p = planes::params_from_json(ctx.params());
-        const depth_synthesis::ViewInputs in = depth_synthesis::read_view_inputs(ctx);
-        const auto r = depth_synthesis::map_views<data::PlaneView, planes::PlaneStats>(
+        const data::ViewInputs in = data::read_view_inputs(ctx);
+        const auto r = data::map_views<data::PlaneView, planes::PlaneStats>(
             ctx, in, "fitted planes of", [&](std::size_t i, const data::SuperpixelView& v, planes::PlaneStats& st) {
               const auto& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
               return planes::estimate_planes(v, in.samples[i], cam, p, &st);

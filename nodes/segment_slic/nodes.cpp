@@ -3,7 +3,7 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/segment_slic/slic.h"
-#include "ibrflow/segment_slic/view_batches.h"
+#include "ibrflow/data/view_batches.h"
 
 #include <spdlog/spdlog.h>
 
@@ -80,7 +80,7 @@ void run_slic(NodeContext& ctx) {
   const int views = static_cast<int>(scene.cameras.size());
   json counts = json::array(), steps = json::array();
   long long total = 0;
-  selective::for_each_view_batched<Segmented>(
+  data::for_each_view_batched<Segmented>(
       ctx, views, "segmented",
       [&](int i) {
         const data::Camera& cam = scene.cameras[static_cast<std::size_t>(i)];

@@ -1,7 +1,7 @@
 #include "ibrflow/select_bayes/nodes.h"
 
 #include "ibrflow/data/labels.h"
-#include "ibrflow/depth_synthesis/view_inputs.h"
+#include "ibrflow/data/view_inputs.h"
 #include "ibrflow/select_bayes/report.h"
 
 #include <spdlog/spdlog.h>
@@ -114,7 +114,7 @@ using Clock = std::chrono::steady_clock;
 double seconds_since(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // Planes must list the same views, in the same order, as the depth samples.
-void check_planes(const depth_synthesis::ViewInputs& in, const std::vector<data::PlaneView>& planes) {
+void check_planes(const data::ViewInputs& in, const std::vector<data::PlaneView>& planes) {
   if (planes.size() != in.size())
     throw NodeError("input 'planes' has " + std::to_string(planes.size()) + " views but 'depth_samples' has " +
                     std::to_string(in.size()) + "; both must come from the same scene");
@@ -139,7 +139,7 @@ void run_bayes(NodeContext& ctx) {
   using namespace select_bayes;
   const auto start = Clock::now();
   const BayesParams p = params_from_json(ctx.params());
-  const depth_synthesis::ViewInputs in = depth_synthesis::read_view_inputs(ctx);
+  const data::ViewInputs in = data::read_view_inputs(ctx);
   const std::vector<data::PlaneView> planes = data::read_planes(ctx.input("planes"));
   check_planes(in, planes);
   std::optional<MaterialTruth> truth;
@@ -155,7 +155,7 @@ void run_bayes(NodeContext& ctx) {
   std::vector<PreparedView> views(in.size());
   std::vector<cv::Mat> segmentations(in.size());
   std::vector<std::vector<int>> materials(in.size());
-  depth_synthesis::for_each_view(ctx, in, "prepared", [&](int i, const data::SuperpixelView& v) {
+  data::for_each_view(ctx, in, "prepared", [&](int i, const data::SuperpixelView& v) {
     const auto ii = static_cast<std::size_t>(i);
     const data::Camera& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[ii])];
     const ViewInput vi{cam, v, in.samples[ii], planes[ii], data::read_scene_image(scene, cam)};

@@ -5,7 +5,7 @@
 #include "ibrflow/depth_samples/depth_samples.h"
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow_test/runtime.h"
-#include "scene_source.h"
+#include "ibrflow_test/scene_source.h"
 
 #include <gtest/gtest.h>
 

@@ -2,7 +2,7 @@
 #include "ibrflow/depth_synthesis/nodes.h"
 
 #include "ibrflow_test/runtime.h"
-#include "preprocess_source.h"
+#include "ibrflow_test/preprocess_source.h"
 
 #include <gtest/gtest.h>
 

@@ -1,7 +1,7 @@
 // Depth synthesis on constructed segmentations with known answers.
 #include "ibrflow/depth_synthesis/support.h"
 #include "ibrflow/depth_synthesis/synthesis.h"
-#include "grid_view.h"
+#include "ibrflow_test/grid_view.h"
 
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>

@@ -6,7 +6,6 @@ add_executable(ibrflow_eval_tests
   report_test.cpp
 )
 # preprocess_source.h: expect_documented, shared by the node families' tests.
-target_include_directories(ibrflow_eval_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/depth_synthesis/tests)
 target_link_libraries(ibrflow_eval_tests PRIVATE ibrflow_eval ibrflow_scene_synthetic
   ibrflow_image ibrflow_testutil opencv_imgproc opencv_imgcodecs)
 gtest_discover_tests(ibrflow_eval_tests TEST_PREFIX "eval." DISCOVERY_TIMEOUT 30)

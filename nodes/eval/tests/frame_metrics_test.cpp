@@ -120,10 +120,14 @@ TEST(FrameMetrics, DepthErrorOnPixelsWithBothDepths) {
   EXPECT_FALSE(none.fraction_within_5pct().has_value());
 }
 
-TEST(FrameMetrics, MaterialGroups) {
+// Groups follow the truth's table, not fixed ids: the synthetic street's,
+// then a table with other ids for the same names.
+TEST(FrameMetrics, MaterialGroupsComeFromTheTruthsTable) {
+  const data::MaterialTable street = {{0, "none"},      {1, "facade"},     {2, "ground"}, {3, "vegetation"},
+                                      {4, "car_paint"}, {5, "car_window"}, {6, "pillar"}, {7, "car_tyre"}};
   const cv::Mat mat = (cv::Mat_<uchar>(1, 8) << 0, 1, 2, 3, 4, 5, 6, 7);
   std::map<std::string, std::vector<int>> set;
-  for (const auto& g : material_groups()) {
+  for (const auto& g : material_groups(street)) {
     const cv::Mat m = material_mask(mat, g);
     for (int x = 0; x < 8; ++x)
       if (m.at<uchar>(0, x)) set[g.name].push_back(x);
@@ -132,6 +136,13 @@ TEST(FrameMetrics, MaterialGroups) {
   EXPECT_EQ(set["ground"], (std::vector<int>{2}));
   EXPECT_EQ(set["vegetation"], (std::vector<int>{3}));
   EXPECT_EQ(set["car"], (std::vector<int>{4, 5, 7}));  // paint, window, tyre; not the pillar
+
+  const auto other = material_groups({{9, "ground"}, {12, "car_paint"}, {1, "sky"}});
+  ASSERT_EQ(other.size(), 4u);
+  EXPECT_TRUE(other[0].ids.empty());  // facade: no such material
+  EXPECT_EQ(other[2].ids, (std::vector<std::uint8_t>{12}));
+  EXPECT_EQ(other[3].ids, (std::vector<std::uint8_t>{9}));
+  EXPECT_EQ(cv::countNonZero(material_mask(mat, other[0])), 0);
 }
 
 TEST(FrameMetrics, HeatMapUsesAFixedScale) {

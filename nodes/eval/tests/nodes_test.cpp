@@ -7,7 +7,7 @@
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
-#include "preprocess_source.h"  // expect_documented
+#include "ibrflow_test/preprocess_source.h"  // expect_documented
 
 #include <opencv2/imgcodecs.hpp>
 

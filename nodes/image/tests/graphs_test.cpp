@@ -5,7 +5,7 @@
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/validate.h"
-#include "runtime.h"
+#include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
 

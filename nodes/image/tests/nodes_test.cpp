@@ -6,7 +6,7 @@
 #include "ibrflow/image/pattern.h"
 #include "ibrflow/image/quality.h"
 #include "ibrflow/validate.h"
-#include "runtime.h"
+#include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
 

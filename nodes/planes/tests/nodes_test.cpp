@@ -4,7 +4,7 @@
 #include "ibrflow/planes/nodes.h"
 
 #include "ibrflow_test/runtime.h"
-#include "preprocess_source.h"
+#include "ibrflow_test/preprocess_source.h"
 
 #include <gtest/gtest.h>
 

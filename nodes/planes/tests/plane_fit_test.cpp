@@ -1,6 +1,6 @@
 // Plane fitting on constructed samples with known planes.
 #include "ibrflow/planes/plane_fit.h"
-#include "grid_view.h"
+#include "ibrflow_test/grid_view.h"
 
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>

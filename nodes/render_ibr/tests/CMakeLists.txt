@@ -1,5 +1,4 @@
 add_executable(ibrflow_render_ibr_tests renderer_test.cpp nodes_test.cpp path_node_test.cpp)
-target_include_directories(ibrflow_render_ibr_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/depth_synthesis/tests)
 target_link_libraries(ibrflow_render_ibr_tests PRIVATE ibrflow_render_ibr ibrflow_scene_synthetic
   ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis
   ibrflow_planes ibrflow_testutil ibrflow::view opencv_imgcodecs opencv_videoio TBB::tbb)

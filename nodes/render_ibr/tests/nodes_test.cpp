@@ -4,7 +4,7 @@
 #include "ibrflow/data/renders.h"
 #include "ibrflow/render_ibr/node_params.h"
 
-#include "preprocess_source.h"
+#include "ibrflow_test/preprocess_source.h"
 #include "render_chain.h"
 
 #include <gtest/gtest.h>

@@ -8,7 +8,7 @@
 #include "ibrflow/scene_synthetic/generate.h"
 #include "ibrflow/view/camera_path.h"
 
-#include "preprocess_source.h"
+#include "ibrflow_test/preprocess_source.h"
 #include "render_chain.h"
 
 #include <gtest/gtest.h>

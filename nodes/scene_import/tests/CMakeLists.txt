@@ -11,7 +11,6 @@ add_executable(ibrflow_scene_import_tests
   undistort_test.cpp
 )
 # runtime.h (graphs through the real executor) lives with the image family's tests.
-target_include_directories(ibrflow_scene_import_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/image/tests)
 target_link_libraries(ibrflow_scene_import_tests PRIVATE ibrflow_scene_import ibrflow_testutil
   GTest::gmock opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(ibrflow_scene_import_tests PRIVATE

@@ -3,7 +3,7 @@
 #include "ibrflow/scene_import/export.h"
 #include "ibrflow/scene_import/import.h"
 #include "ibrflow/scene_import/nodes.h"
-#include "runtime.h"
+#include "ibrflow_test/runtime.h"
 #include "synth.h"
 
 #include <gmock/gmock.h>

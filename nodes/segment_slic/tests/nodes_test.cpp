@@ -4,7 +4,7 @@
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/segment_slic/slic.h"
 #include "ibrflow_test/runtime.h"
-#include "scene_source.h"
+#include "ibrflow_test/scene_source.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>

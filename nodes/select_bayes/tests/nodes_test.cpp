@@ -12,8 +12,8 @@
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
 #include "ibrflow_test/temp_dir.h"
-#include "plane_scene.h"
-#include "preprocess_source.h"
+#include "ibrflow_test/plane_scene.h"
+#include "ibrflow_test/preprocess_source.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>

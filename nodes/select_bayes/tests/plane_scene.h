@@ -3,7 +3,7 @@
 // grid superpixels; exact real samples on the plane; exact planes.
 #pragma once
 
-#include "grid_view.h"
+#include "ibrflow_test/grid_view.h"
 #include "ibrflow/select_bayes/bayes.h"
 
 #include <Eigen/Geometry>

@@ -4,6 +4,7 @@
 // cv::Mat; size or type mismatches throw std::invalid_argument.
 #pragma once
 
+#include "ibrflow/data/truth.h"
 #include "ibrflow/image/quality.h"
 
 #include <opencv2/core.hpp>
@@ -46,13 +47,17 @@ struct DepthError {
 // Both CV_32F of one size.
 DepthError depth_error(const cv::Mat& depth, const cv::Mat& truth);
 
-// A named set of truth material ids (synthetic/model.h) whose PSNR is reported.
+// A named set of truth material ids whose PSNR is reported.
 struct MaterialGroup {
   std::string name;
   std::vector<std::uint8_t> ids;
 };
-// facade {1}, vegetation {3}, car {4 paint, 5 window, 7 tyre}, ground {2}.
-const std::vector<MaterialGroup>& material_groups();
+// The reported groups, always these columns: facade, vegetation, car, ground.
+const std::vector<std::string>& material_group_names();
+// The groups' ids from the truth's own table (id -> name, as depth.json
+// lists it): a material belongs to the group of its name, "car_*" to car
+// (paint, window, tyre; not a pillar). A group no material names is empty.
+std::vector<MaterialGroup> material_groups(const data::MaterialTable& materials);
 // 255 where `material` (CV_8U) holds one of the group's ids, else 0.
 cv::Mat material_mask(const cv::Mat& material, const MaterialGroup& g);
 

@@ -11,7 +11,7 @@
 #include <functional>
 #include <vector>
 
-namespace ibrflow::depth_synthesis {
+namespace ibrflow::data {
 
 struct ViewInputs {
   data::Scene scene;
@@ -70,4 +70,4 @@ ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const 
   return r;
 }
 
-}  // namespace ibrflow::depth_synthesis
+}  // namespace ibrflow::data

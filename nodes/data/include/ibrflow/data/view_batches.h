@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace ibrflow::selective {
+namespace ibrflow::data {
 
 template <class Result, class Compute, class Consume>
 void for_each_view_batched(NodeContext& ctx, int views, const std::string& verb, Compute&& compute, Consume&& consume) {
@@ -34,4 +34,4 @@ void for_each_view_batched(NodeContext& ctx, int views, const std::string& verb,
   }
 }
 
-}  // namespace ibrflow::selective
+}  // namespace ibrflow::data

@@ -1,6 +1,5 @@
 // A test-only node type that writes a Scene built in code, so the selective
-// nodes can be run through the real executor on a known scene. Shared with
-// nodes/depth_samples/tests.
+// nodes can be run through the real executor on a known scene.
 #pragma once
 
 #include "ibrflow/data/scene.h"

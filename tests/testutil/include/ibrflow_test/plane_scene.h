@@ -4,7 +4,7 @@
 // exact planes.
 #pragma once
 
-#include "grid_view.h"
+#include "ibrflow_test/grid_view.h"
 #include "ibrflow/render_ibr/renderer.h"
 
 #include <Eigen/Geometry>

@@ -1,4 +1,4 @@
-#include "ibrflow/depth_synthesis/view_inputs.h"
+#include "ibrflow/data/view_inputs.h"
 
 #include <tbb/parallel_for.h>
 
@@ -7,7 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-namespace ibrflow::depth_synthesis {
+namespace ibrflow::data {
 
 ViewInputs read_view_inputs(NodeContext& ctx) {
   ViewInputs in;
@@ -61,4 +61,4 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
   });
 }
 
-}  // namespace ibrflow::depth_synthesis
+}  // namespace ibrflow::data

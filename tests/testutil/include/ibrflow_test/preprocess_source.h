@@ -7,7 +7,7 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/node.h"
-#include "grid_view.h"
+#include "ibrflow_test/grid_view.h"
 
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
