@@ -69,7 +69,7 @@ void put_optional(data::Metrics& m, const std::string& name, const std::optional
 struct FrameInputs {
   const data::RenderedFrame& frame;
   const cv::Mat& reference;
-  const data::TruthView* truth;  // null without truth
+  const data::TruthView* truth;              // null without truth
   const std::vector<MaterialGroup>& groups;  // from the truth's material table
 };
 
