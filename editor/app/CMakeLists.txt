@@ -6,10 +6,13 @@ add_executable(ibrflow-editor
   app.cpp
   canvas.cpp
   canvas_cache.cpp
+  canvas_draw.cpp
+  canvas_links.cpp
   inspector.cpp
   palette.cpp
   preview.cpp
   script.cpp
+  thumbnails.cpp
   view_panel.cpp
   window.cpp
 )

@@ -1,6 +1,7 @@
 #include "app.h"
 
 #include "canvas_cache.h"
+#include "thumbnails.h"
 #include "view_panel.h"
 #include "preview.h"
 
@@ -25,7 +26,8 @@ App::App(const Registry& reg, AppOptions opt)
       runs_(std::make_unique<RunController>(reg, opt_.cache_dir, opt_.jobs)),
       preview_(std::make_unique<Preview>()),
       view_panel_(std::make_unique<ViewPanel>()),
-      canvas_cache_(opt_.canvas_cache ? std::make_unique<CanvasCache>() : nullptr) {
+      canvas_cache_(opt_.canvas_cache ? std::make_unique<CanvasCache>() : nullptr),
+      thumbnails_(std::make_unique<Thumbnails>()) {
   if (opt_.interactive) {
     try {
       recent_ = std::make_unique<RecentFiles>(config_dir() / "recent.json");
@@ -44,6 +46,7 @@ void App::release_gl() {
   preview_.reset();
   view_panel_.reset();
   canvas_cache_.reset();
+  thumbnails_.reset();
 }
 
 long App::canvas_redraws() const { return canvas_cache_ ? canvas_cache_->redraws() : -1; }
@@ -63,7 +66,7 @@ void App::guarded(const std::function<void()>& fn) {
 }
 
 bool App::animating() const {
-  if (runs_->busy() || view_panel_->busy()) return true;
+  if (runs_->busy() || view_panel_->busy() || (thumbnails_ && thumbnails_->pending())) return true;
   return doc_.revision() != probed_rev_;
 }
 
@@ -326,6 +329,7 @@ void App::after_edit_checks() {
 
 void App::frame() {
   after_edit_checks();
+  thumbnails_->poll();
   const ImGuiViewport* vp = ImGui::GetMainViewport();
   ImGui::SetNextWindowPos(vp->WorkPos);
   ImGui::SetNextWindowSize(vp->WorkSize);
@@ -409,6 +413,7 @@ void App::draw_menu() {
   }
   if (ImGui::BeginMenu("View")) {
     if (ImGui::MenuItem("Frame all", "F")) view_.fit_request = true;
+    canvas_view_menu(*this);
     ImGui::EndMenu();
   }
   ImGui::EndMenuBar();

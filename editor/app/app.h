@@ -22,6 +22,7 @@ namespace ibrflow::editor {
 class Preview;
 class ViewPanel;
 class CanvasCache;
+class Thumbnails;
 
 struct AppOptions {
   fs::path cache_dir;
@@ -39,9 +40,19 @@ struct CanvasView {
   std::map<std::string, Vec2> auto_pos;  // nodes the file gives no position
   struct NodeRect {
     ImVec2 min, max, title_max;
+    float title_px = 0;           // the title's font size
+    std::optional<ImVec4> thumb;  // the thumbnail drawn (x0, y0, x1, y1)
   };
   std::map<std::string, NodeRect> rects;  // drawn this frame
   bool fit_request = true;                // frame every node on the next draw
+  bool lod = true;                        // titles stay readable when zoomed out
+  bool thumbnails = false;                // every node's; node_thumbnails overrides
+  std::map<std::string, bool> node_thumbnails;
+  std::set<DataType> hidden_links;  // drawn as stubs at their pins
+  bool bundle = false;              // links from one output share a trunk
+  struct LinkStats {
+    int curves = 0, stubs = 0, segments = 0, hidden = 0;
+  } link_stats;  // of the last canvas redraw
 };
 
 // A pin under interaction: node, port, is it an output.
@@ -103,6 +114,8 @@ class App {
   RunController& runs() { return *runs_; }
   const Registry& registry() const { return reg_; }
   CanvasView& view() { return view_; }
+  const CanvasView& view() const { return view_; }
+  Thumbnails& thumbnails() { return *thumbnails_; }
   std::map<std::string, NodeRunState>& node_states() { return states_; }
   // Changes whenever node_states() does.
   std::uint64_t states_generation() const { return states_gen_; }
@@ -155,6 +168,7 @@ class App {
   std::unique_ptr<Preview> preview_;
   std::unique_ptr<ViewPanel> view_panel_;
   std::unique_ptr<CanvasCache> canvas_cache_;
+  std::unique_ptr<Thumbnails> thumbnails_;
   std::unique_ptr<RecentFiles> recent_;
   AutosaveTimer autosave_;
   CanvasView view_;
@@ -179,5 +193,7 @@ class App {
 void draw_canvas(App& app);
 void draw_palette(App& app);
 void draw_inspector(App& app);
+// The View menu's canvas items (levels of detail, thumbnails, links by type).
+void canvas_view_menu(App& app);
 
 }  // namespace ibrflow::editor

@@ -2,7 +2,9 @@
 // pins, links as Bezier curves, pan/zoom, box select, drag to move or link.
 #include "app.h"
 #include "canvas_cache.h"
+#include "canvas_geometry.h"
 #include "theme.h"
+#include "thumbnails.h"
 
 #include <GLFW/glfw3.h>
 
@@ -12,54 +14,6 @@
 
 namespace ibrflow::editor {
 namespace {
-
-constexpr float kNodeW = 220, kTitleH = 22, kRowH = 20, kStateH = 20, kPinR = 5.5f;
-
-struct Geometry {
-  const App& app;
-  const CanvasView& v;
-  ImVec2 to_screen(Vec2 p) const {
-    return {v.origin.x + (static_cast<float>(p.x) + v.pan.x) * v.zoom,
-            v.origin.y + (static_cast<float>(p.y) + v.pan.y) * v.zoom};
-  }
-  Vec2 to_canvas(ImVec2 s) const {
-    return {(s.x - v.origin.x) / v.zoom - v.pan.x, (s.y - v.origin.y) / v.zoom - v.pan.y};
-  }
-};
-
-int rows_of(const NodeType* t) {
-  if (!t) return 1;
-  return std::max<int>({1, static_cast<int>(t->inputs.size()), static_cast<int>(t->outputs.size())});
-}
-
-float node_height(const NodeType* t) { return kTitleH + static_cast<float>(rows_of(t)) * kRowH + kStateH + 4; }
-
-ImVec2 pin_pos(const Geometry& g, Vec2 node, int index, bool output) {
-  const ImVec2 o = g.to_screen(node);
-  return {o.x + (output ? kNodeW : 0) * g.v.zoom,
-          o.y + (kTitleH + (static_cast<float>(index) + 0.5f) * kRowH) * g.v.zoom};
-}
-
-int port_index(const std::vector<PortSpec>& ports, const std::string& name) {
-  for (std::size_t i = 0; i < ports.size(); ++i)
-    if (ports[i].name == name) return static_cast<int>(i);
-  return -1;
-}
-
-float dist2(ImVec2 a, ImVec2 b) { return (a.x - b.x) * (a.x - b.x) + (a.y - b.y) * (a.y - b.y); }
-
-// llvmpipe's cost grows with triangles, not pixels (about 2 us each on two
-// cores), so curves get as many segments as their length on screen needs.
-void draw_link_curve(ImDrawList* dl, ImVec2 a, ImVec2 b, ImU32 col, float zoom, float thick = 2.0f) {
-  const float dx = std::max(40.0f * zoom, std::abs(b.x - a.x) * 0.5f);
-  const float len = std::abs(b.x - a.x) + std::abs(b.y - a.y) + dx;
-  const int segments = std::clamp(static_cast<int>(len / 24.0f), 4, 32);
-  dl->AddBezierCubic(a, ImVec2(a.x + dx, a.y), ImVec2(b.x - dx, b.y), b, col, std::max(1.0f, thick * zoom), segments);
-}
-
-// Below this zoom pin names and rounded corners are too small to read or see:
-// they are left out, which also keeps the triangle count (llvmpipe's cost) down.
-constexpr float kDetailZoom = 0.6f;
 
 // Nodes the file gives no position: columns by depth from the sources.
 void layout_missing(App& app) {
@@ -95,31 +49,13 @@ void fit_view(App& app) {
     x0 = std::min(x0, p.x);
     y0 = std::min(y0, p.y);
     x1 = std::max(x1, p.x + kNodeW);
-    y1 = std::max(y1, p.y + node_height(app.registry().find(n.type)));
+    y1 = std::max(y1, p.y + node_height(app, n));
   }
   const double margin = 40;
   const double zx = v.size.x / (x1 - x0 + 2 * margin), zy = v.size.y / (y1 - y0 + 2 * margin);
   v.zoom = static_cast<float>(std::clamp(std::min(zx, zy), 0.25, 1.0));
   v.pan = {static_cast<float>(-x0 + (v.size.x / v.zoom - (x1 - x0)) * 0.5),
            static_cast<float>(-y0 + (v.size.y / v.zoom - (y1 - y0)) * 0.5)};
-}
-
-std::string state_text(const NodeRunState& s) {
-  char buf[64];
-  switch (s.state) {
-    case ViewState::Running:
-      std::snprintf(buf, sizeof buf, "running %3.0f%% ", 100.0 * s.progress);
-      return buf + s.message;
-    case ViewState::Done:
-      std::snprintf(buf, sizeof buf, "done in %.2f s", s.wall_s);
-      return buf;
-    case ViewState::Failed:
-      return "failed: " + s.message;
-    case ViewState::Skipped:
-      return "skipped: " + s.message;
-    default:
-      return std::string(to_string(s.state));
-  }
 }
 
 struct Hit {
@@ -167,8 +103,8 @@ class CanvasPass {
   // Grid, links and nodes: everything but what follows the mouse.
   void draw_static(ImDrawList* dl, const Hit& hit) {
     draw_grid(dl);
-    draw_links(dl);
-    for (const auto& n : app_.doc().graph().nodes) draw_node(dl, n, hit);
+    draw_links(app_, g_, dl);
+    for (const auto& n : app_.doc().graph().nodes) draw_node(app_, g_, dl, n, hit.node == n.id);
   }
 
   // What the static canvas shows depends on: the graph, the view, the hovered
@@ -183,6 +119,12 @@ class CanvasPass {
     std::string key = nums + hit.node + "|";
     if (hit.pin) key += hit.pin->node + "." + hit.pin->port + (hit.pin->output ? ">" : "<");
     for (const auto& id : app_.doc().selection()) key += "|" + id;
+    // The canvas switches, and thumbnails that became ready since.
+    std::snprintf(nums, sizeof nums, "|%d%d%d %llu|", v.lod, v.thumbnails, v.bundle,
+                  static_cast<unsigned long long>(app_.thumbnails().generation()));
+    key += nums;
+    for (const auto& [id, on] : v.node_thumbnails) key += id + (on ? "+" : "-");
+    for (DataType t : v.hidden_links) key += "~" + std::string(to_string(t));
     return key;
   }
 
@@ -199,13 +141,7 @@ class CanvasPass {
       dl->AddLine(ImVec2(v.origin.x, v.origin.y + y), ImVec2(v.origin.x + v.size.x, v.origin.y + y), theme::kGrid);
   }
 
-  void measure(const GraphNode& n) {
-    const NodeType* t = app_.registry().find(n.type);
-    const ImVec2 a = g_.to_screen(app_.node_pos(n.id));
-    const float z = app_.view().zoom;
-    app_.view().rects[n.id] = {a, ImVec2(a.x + kNodeW * z, a.y + node_height(t) * z),
-                               ImVec2(a.x + kNodeW * z, a.y + kTitleH * z)};
-  }
+  void measure(const GraphNode& n) { app_.view().rects[n.id] = measure_node(app_, g_, n); }
 
   Hit hit_test(ImVec2 m) const {
     Hit h;
@@ -225,12 +161,7 @@ class CanvasPass {
   }
 
   std::optional<ImVec2> pin_screen(const std::string& node, const std::string& port, bool output) const {
-    const GraphNode* n = app_.doc().graph().find_node(node);
-    const NodeType* t = n ? app_.registry().find(n->type) : nullptr;
-    if (!t) return std::nullopt;
-    const int i = port_index(output ? t->outputs : t->inputs, port);
-    if (i < 0) return std::nullopt;
-    return pin_pos(g_, app_.node_pos(node), i, output);
+    return editor::pin_screen(app_, g_, node, port, output);
   }
 
   const char* pin_hint(const PinRef& p) const {
@@ -245,81 +176,6 @@ class CanvasPass {
     const PortSpec* s = t ? (p.output ? t->find_output(p.port) : t->find_input(p.port)) : nullptr;
     if (!s) return std::nullopt;
     return s->type;
-  }
-
-  void draw_links(ImDrawList* dl) {
-    for (const auto& l : app_.doc().graph().links) {
-      auto a = pin_screen(l.from.node, l.from.port, true);
-      auto b = pin_screen(l.to.node, l.to.port, false);
-      if (!a || !b) continue;
-      const auto ty = pin_type({l.from.node, l.from.port, true});
-      draw_link_curve(dl, *a, *b, ty ? theme::type_colour(*ty) : theme::kBad, app_.view().zoom);
-    }
-  }
-
-  void draw_node(ImDrawList* dl, const GraphNode& n, const Hit& hit) {
-    const NodeType* t = app_.registry().find(n.type);
-    const auto& r = app_.view().rects.at(n.id);
-    const float z = app_.view().zoom;
-    const float fs = ImGui::GetFontSize() * z;
-    ImFont* font = ImGui::GetFont();
-    const bool selected = app_.doc().selection().count(n.id) != 0;
-    const float round = z >= kDetailZoom ? 6 * z : 0.0f;
-    dl->AddRectFilled(r.min, r.max, theme::kNodeBg, round);
-    dl->AddRectFilled(r.min, r.title_max, t ? theme::category_colour(t->category) : theme::kBad, round,
-                      ImDrawFlags_RoundCornersTop);
-    const ImVec4 clip(r.min.x, r.min.y, r.max.x - 4 * z, r.max.y);
-    const std::string title = z >= kDetailZoom ? n.id + "  " + (t && !t->label.empty() ? t->label : n.type) : n.id;
-    dl->AddText(font, fs, ImVec2(r.min.x + 6 * z, r.min.y + (kTitleH * z - fs) * 0.5f), theme::kTitleText,
-                title.c_str(), nullptr, 0, &clip);
-    dl->AddRect(r.min, r.max, selected ? theme::kSelected : (hit.node == n.id ? theme::kHover : theme::kBorder), round,
-                0, selected ? 2.5f : 1.0f);
-    if (t) draw_pins(dl, n, *t, font, fs, clip);
-    draw_state(dl, n, r, font, fs, clip);
-  }
-
-  void draw_pins(ImDrawList* dl, const GraphNode& n, const NodeType& t, ImFont* font, float fs, const ImVec4& clip) {
-    const Vec2 p = app_.node_pos(n.id);
-    const float z = app_.view().zoom;
-    auto pin = [&](const PortSpec& s, int i, bool out) {
-      const ImVec2 c = pin_pos(g_, p, i, out);
-      const bool hov = app_.hovered_pin && *app_.hovered_pin == PinRef{n.id, s.name, out};
-      const ImU32 col = theme::type_colour(s.type);
-      const int seg = z >= kDetailZoom ? 12 : 6;
-      if (s.multi)
-        dl->AddRectFilled(ImVec2(c.x - kPinR * z, c.y - kPinR * z), ImVec2(c.x + kPinR * z, c.y + kPinR * z), col);
-      else
-        dl->AddCircleFilled(c, kPinR * z * (hov ? 1.4f : 1.0f), col, seg);
-      if (!out && s.required) dl->AddCircle(c, (kPinR + 2) * z, theme::kTitleText, seg, 1.0f);
-      if (z < kDetailZoom) return;
-      const std::string label = s.name;
-      const ImVec2 ts = font->CalcTextSizeA(fs, FLT_MAX, 0, label.c_str());
-      const ImVec2 tp = out ? ImVec2(c.x - ts.x - 10 * z, c.y - fs * 0.5f) : ImVec2(c.x + 10 * z, c.y - fs * 0.5f);
-      dl->AddText(font, fs, tp, theme::kPortText, label.c_str(), nullptr, 0, &clip);
-    };
-    for (std::size_t i = 0; i < t.inputs.size(); ++i) pin(t.inputs[i], static_cast<int>(i), false);
-    for (std::size_t i = 0; i < t.outputs.size(); ++i) pin(t.outputs[i], static_cast<int>(i), true);
-  }
-
-  void draw_state(ImDrawList* dl, const GraphNode& n, const CanvasView::NodeRect& r, ImFont* font, float fs,
-                  const ImVec4& clip) {
-    const float z = app_.view().zoom;
-    auto it = app_.node_states().find(n.id);
-    const NodeRunState s = it == app_.node_states().end() ? NodeRunState{} : it->second;
-    const float y = r.max.y - (kStateH + 2) * z;
-    if (s.state == ViewState::Running) {
-      const float w = (r.max.x - r.min.x - 12 * z) * static_cast<float>(std::clamp(s.progress, 0.0, 1.0));
-      dl->AddRectFilled(ImVec2(r.min.x + 6 * z, y + 2 * z), ImVec2(r.min.x + 6 * z + w, y + (kStateH - 2) * z),
-                        theme::kProgress, 3 * z);
-    }
-    const std::string text = state_text(s);
-    if (z < kDetailZoom) {  // a colour bar says the state; the tooltip has the words
-      dl->AddRectFilled(ImVec2(r.min.x + 6 * z, y + 6 * z), ImVec2(r.max.x - 6 * z, y + 12 * z),
-                        theme::state_colour(s.state));
-    } else {
-      dl->AddText(font, fs * 0.92f, ImVec2(r.min.x + 8 * z, y + 3 * z), theme::state_colour(s.state), text.c_str(),
-                  nullptr, 0, &clip);
-    }
   }
 
   // The state line's full text (an error, or the state when zoomed out).
@@ -511,6 +367,12 @@ class CanvasPass {
     ImGui::TextDisabled("%s", menu_node_.c_str());
     if (ImGui::MenuItem("Run to here", "F6", false, !app_.runs().busy())) app_.run({menu_node_});
     if (app_.has_view(menu_node_) && ImGui::MenuItem("View")) app_.open_view(menu_node_);
+    {
+      CanvasView& v = app_.view();
+      auto it = v.node_thumbnails.find(menu_node_);
+      bool thumb = it == v.node_thumbnails.end() ? v.thumbnails : it->second;
+      if (ImGui::MenuItem("Thumbnail", nullptr, &thumb)) v.node_thumbnails[menu_node_] = thumb;
+    }
     if (ImGui::MenuItem("Duplicate", "Ctrl+D")) app_.duplicate_selection();
     if (ImGui::MenuItem("Copy", "Ctrl+C")) app_.copy_selection();
     if (ImGui::MenuItem("Delete", "Del")) app_.delete_selection();
@@ -567,6 +429,12 @@ void handle_keys(App& app) {
         {(io.MousePos.x - v.origin.x) / v.zoom - v.pan.x, (io.MousePos.y - v.origin.y) / v.zoom - v.pan.y});
   } else if (pressed(GLFW_KEY_F))
     app.view().fit_request = true;
+  else if (pressed(GLFW_KEY_L))
+    app.view().lod = !app.view().lod;
+  else if (pressed(GLFW_KEY_T))
+    app.view().thumbnails = !app.view().thumbnails;
+  else if (pressed(GLFW_KEY_B))
+    app.view().bundle = !app.view().bundle;
   else if (pressed(GLFW_KEY_F5) && !app.runs().busy())
     app.run();
   else if (pressed(GLFW_KEY_F6) && !app.runs().busy() && app.doc().selection().size() == 1)

@@ -1,7 +1,8 @@
 #include "script.h"
 
-#include "view_panel.h"
 #include "preview.h"
+#include "thumbnails.h"
+#include "view_panel.h"
 
 #include <cstdlib>
 #include <sstream>
@@ -95,6 +96,11 @@ double number(const std::string& s) {
   return v;
 }
 
+bool on_off(const std::vector<std::string>& w, const char* usage) {
+  if (w.size() < 2 || (w[1] != "on" && w[1] != "off")) throw std::runtime_error(std::string("usage: ") + usage);
+  return w[1] == "on";
+}
+
 std::optional<ParamKind> kind_named(const std::string& s) {
   for (auto k : {ParamKind::Int, ParamKind::Float, ParamKind::Bool, ParamKind::Enum, ParamKind::String, ParamKind::Path,
                  ParamKind::Vec2, ParamKind::Vec3})
@@ -176,6 +182,52 @@ bool ScriptRunner::view_frame(const std::vector<std::string>& w) {
   if (!v.loading() && !v.busy() && v.frames_rendered() > view_frames_) return true;
   if (std::chrono::steady_clock::now() > *deadline_) throw std::runtime_error("view " + w[1] + ": no frame in 120 s");
   return false;
+}
+
+// The canvas's view switches (levels of detail, thumbnails, links by type).
+bool ScriptRunner::exec_canvas(const ScriptLine& l, const std::string& cmd) {
+  const auto& w = l.words;
+  CanvasView& v = app_.view();
+  if (cmd == "lod") {
+    v.lod = on_off(w, "lod on|off");
+  } else if (cmd == "bundle") {
+    v.bundle = on_off(w, "bundle on|off");
+  } else if (cmd == "zoom") {
+    if (w.size() != 2) throw std::runtime_error("usage: zoom Z");
+    const float z = static_cast<float>(number(w[1]));
+    if (!(z > 0)) throw std::runtime_error("zoom must be > 0");
+    v.pan = {v.pan.x + v.size.x * 0.5f * (1 / z - 1 / v.zoom), v.pan.y + v.size.y * 0.5f * (1 / z - 1 / v.zoom)};
+    v.zoom = z;
+  } else if (cmd == "thumbnails") {
+    const bool on = on_off(w, "thumbnails on|off [NODE]...");
+    if (w.size() == 2) v.thumbnails = on;
+    for (std::size_t i = 2; i < w.size(); ++i) {
+      if (!app_.doc().graph().find_node(w[i])) throw std::runtime_error("no node '" + w[i] + "' in the graph");
+      v.node_thumbnails[w[i]] = on;
+    }
+  } else if (cmd == "wait_thumbnails") {
+    // One frame first: the canvas asks for thumbnails while it draws.
+    if (frames_left_ < 0) {
+      frames_left_ = 0;
+      const double s = w.size() > 1 ? number(w[1]) : 60.0;
+      deadline_ = std::chrono::steady_clock::now() + std::chrono::milliseconds(static_cast<long long>(s * 1000));
+      return false;
+    }
+    if (!app_.thumbnails().pending()) return true;
+    if (std::chrono::steady_clock::now() > *deadline_) throw std::runtime_error("thumbnails not decoded in time");
+    return false;
+  } else if (cmd == "hide_links" || cmd == "show_links") {
+    if (w.size() != 2) throw std::runtime_error("usage: " + cmd + " TYPE");
+    const auto t = data_type_from_string(w[1]);
+    if (!t) throw std::runtime_error("unknown data type '" + w[1] + "'");
+    if (cmd == "hide_links")
+      v.hidden_links.insert(*t);
+    else
+      v.hidden_links.erase(*t);
+  } else {
+    return exec_run(l, cmd);
+  }
+  return true;
 }
 
 bool ScriptRunner::exec_run(const ScriptLine& l, const std::string& cmd) {
@@ -330,7 +382,7 @@ bool ScriptRunner::exec(const ScriptLine& l) {
     shot_requested_ = true;
     return false;
   } else {
-    return exec_run(l, cmd);
+    return exec_canvas(l, cmd);
   }
   return true;
 }

@@ -20,6 +20,14 @@
 //   preview NODE.PORT | frames N | fit | screenshot FILE.png
 //   view NODE [MODE]                    the view panel of a node with a view; waits for its frame
 //   view_save FILE.png                  the view's last frame at its own size (not the panel's)
+//   lod on|off                          titles at a readable size when zoomed out (default on)
+//   zoom Z                              the canvas's zoom, about its centre
+//   thumbnails on|off [NODE]...         every node's thumbnail of its last output, or these nodes'
+//   wait_thumbnails [SECONDS]           until the thumbnails asked for are decoded and uploaded
+//   hide_links TYPE | show_links TYPE   links of a data type (e.g. scene) as stubs at their pins
+//   bundle on|off                       links from one output share a trunk to each column of targets
+//   The screenshot's OUT.png.layout.json has each node's title rectangle, its title_px and its
+//   thumbnail rectangle when one is drawn, and the links drawn (curves, stubs, segments, hidden).
 // A failing action stops the script: "FILE:LINE: message", exit code 1.
 #pragma once
 
@@ -59,6 +67,7 @@ class ScriptRunner {
   bool exec_run(const ScriptLine& l, const std::string& cmd);
   bool wait_run(const ScriptLine& l);
   bool view_frame(const std::vector<std::string>& w);
+  bool exec_canvas(const ScriptLine& l, const std::string& cmd);
   void fail(const ScriptLine& l, const std::string& message);
 
   App& app_;

@@ -90,11 +90,28 @@ void write_screenshot(const App& app, const std::filesystem::path& file, int w, 
     throw std::runtime_error("cannot write screenshot '" + file.string() + "'");
   json nodes = json::object();
   for (const auto& [id, r] : app.title_rects()) nodes[id] = {{"title", {r[0], r[1], r[2], r[3]}}};
+  // What the canvas drew beyond the rectangles: title font size, thumbnails, links.
+  const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
+  for (const auto& [id, r] : app.view().rects) {
+    nodes[id]["title_px"] = r.title_px * scale.y;
+    if (r.thumb)
+      nodes[id]["thumbnail"] = {r.thumb->x * scale.x, r.thumb->y * scale.y, r.thumb->z * scale.x, r.thumb->w * scale.y};
+  }
+  const CanvasView::LinkStats& ls = app.view().link_stats;
+  const json links = {{"curves", ls.curves}, {"stubs", ls.stubs}, {"segments", ls.segments}, {"hidden", ls.hidden}};
   std::filesystem::path layout = file;
   layout += ".layout.json";
   json panels = json::object();
   for (const auto& [id, r] : app.panel_rects()) panels[id] = {r[0], r[1], r[2], r[3]};
-  write_file_atomic(layout, json{{"width", w}, {"height", h}, {"nodes", nodes}, {"panels", panels}}.dump(2) + "\n",
+  write_file_atomic(layout,
+                    json{{"width", w},
+                         {"height", h},
+                         {"zoom", app.view().zoom},
+                         {"nodes", nodes},
+                         {"panels", panels},
+                         {"links", links}}
+                            .dump(2) +
+                        "\n",
                     false);
 }
 

@@ -274,6 +274,125 @@ TEST_F(EditorBinary, UnknownGraphFileExitsTwo) {
   EXPECT_NE(r.output.find("missing.json"), std::string::npos) << r.output;
 }
 
+json layout_of(const fs::path& png) { return json::parse(read_file(fs::path(png) += ".layout.json")); }
+
+// Pixels of the canvas within a small distance of `rgb`: a link colour.
+long pixels_like(const fs::path& png, std::array<int, 3> rgb) {
+  const Image im = load_png(png);
+  const json c = layout_of(png)["panels"]["canvas"];
+  long n = 0;
+  for (int y = static_cast<int>(c[1].get<double>()); y < static_cast<int>(c[3].get<double>()); ++y)
+    for (int x = static_cast<int>(c[0].get<double>()); x < static_cast<int>(c[2].get<double>()); ++x) {
+      const auto p = im.at(x, y);
+      n += std::abs(p[0] - rgb[0]) + std::abs(p[1] - rgb[1]) + std::abs(p[2] - rgb[2]) < 40;
+    }
+  return n;
+}
+
+// The benchmark graph framed whole in 1600x900: zoomed out to about 0.5,
+// where titles scaled with the canvas are 6 px tall. With levels of detail
+// (the default) every title is drawn at >= 12 px and shows text; without
+// them it is not (so the check can fail). Hiding the scene links, which fan
+// into most nodes, leaves stubs and fewer red pixels.
+TEST_F(EditorBinary, BenchmarkFramedWholeHasReadableTitlesAndSceneLinksCanBeHidden) {
+  const fs::path out = kArtifacts / "lod";
+  write_file_atomic(tmp_ / "lod.script",
+                    "fit\n"
+                    "screenshot ${OUT}/benchmark.png\n"
+                    "hide_links scene\n"
+                    "screenshot ${OUT}/benchmark_no_scene_links.png\n"
+                    "show_links scene\n"
+                    "bundle on\n"
+                    "screenshot ${OUT}/benchmark_bundled.png\n"
+                    "bundle off\n"
+                    "lod off\n"
+                    "screenshot ${OUT}/benchmark_no_lod.png\n"
+                    "lod on\n"
+                    "zoom 0.3\n"
+                    "screenshot ${OUT}/benchmark_blocks.png\n"
+                    "quit\n");
+  const Proc r = editor(quote(kSource / "graphs" / "benchmark.json") + " --script lod.script", "OUT=" + quote(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const json lod = layout_of(out / "benchmark.png");
+  EXPECT_LT(lod["zoom"].get<double>(), 0.7) << "the benchmark no longer needs zooming out to fit";
+  for (const char* shot : {"benchmark.png", "benchmark_blocks.png"}) {
+    expect_screenshot_shows_nodes(out / shot, 19);
+    for (const auto& [id, n] : layout_of(out / shot)["nodes"].items())
+      EXPECT_GE(n["title_px"].get<double>(), 12.0) << id << " in " << shot;
+  }
+  double smallest = 1e9;
+  for (const auto& [id, n] : layout_of(out / "benchmark_no_lod.png")["nodes"].items())
+    smallest = std::min(smallest, n["title_px"].get<double>());
+  EXPECT_LT(smallest, 12.0) << "without levels of detail titles scale with the canvas";
+
+  const json hidden = layout_of(out / "benchmark_no_scene_links.png");
+  std::printf("links: %d curves / %d segments; scene hidden: %d curves / %d segments, %d stubs; bundled: %d / %d\n",
+              lod["links"]["curves"].get<int>(), lod["links"]["segments"].get<int>(),
+              hidden["links"]["curves"].get<int>(), hidden["links"]["segments"].get<int>(),
+              hidden["links"]["stubs"].get<int>(),
+              layout_of(out / "benchmark_bundled.png")["links"]["curves"].get<int>(),
+              layout_of(out / "benchmark_bundled.png")["links"]["segments"].get<int>());
+  EXPECT_GE(hidden["links"]["hidden"].get<int>(), 10);
+  EXPECT_EQ(hidden["links"]["curves"].get<int>() + hidden["links"]["hidden"].get<int>(),
+            lod["links"]["curves"].get<int>());
+  EXPECT_LT(hidden["links"]["segments"].get<int>(), lod["links"]["segments"].get<int>());
+  EXPECT_GT(hidden["links"]["stubs"].get<int>(), hidden["links"]["hidden"].get<int>()) << "a stub at each end";
+  const long red = pixels_like(out / "benchmark.png", {235, 80, 70});
+  const long red_hidden = pixels_like(out / "benchmark_no_scene_links.png", {235, 80, 70});
+  std::printf("scene-coloured canvas pixels: %ld shown, %ld hidden\n", red, red_hidden);
+  EXPECT_LT(red_hidden * 2, red) << "hiding the scene links leaves most of their pixels";
+  EXPECT_GT(red_hidden, 0) << "the stubs are drawn";
+}
+
+// After a run of a small graph, thumbnails (switched on) show the outputs'
+// first images; none before the run, none when switched off.
+TEST_F(EditorBinary, ThumbnailsShowTheLastOutputOfARunNode) {
+  const fs::path out = kArtifacts / "thumbnails";
+  write_file_atomic(tmp_ / "thumbs.script",
+                    "new\n"
+                    "add ibr.scene.synthetic street 0 0\n"
+                    "add ibr.segment.slic slic 260 0\n"
+                    "link street.scene -> slic.scene\n"
+                    "set slic.count 100\n"
+                    "thumbnails on\n"
+                    "fit\n"
+                    "screenshot ${OUT}/before_run.png\n"
+                    "run --set street.views=6 --set street.heldout_every=3 --set street.width=160 "
+                    "--set street.height=120\n"
+                    "wait 300\n"
+                    "wait_thumbnails 60\n"
+                    "fit\n"
+                    "screenshot ${OUT}/thumbnails.png\n"
+                    "thumbnails off slic\n"
+                    "screenshot ${OUT}/slic_off.png\n"
+                    "quit\n");
+  const Proc r = editor("--script thumbs.script", "OUT=" + quote(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+  for (const auto& [id, n] : layout_of(out / "before_run.png")["nodes"].items())
+    EXPECT_FALSE(n.contains("thumbnail")) << id << ": a thumbnail without a result";
+  const json l = layout_of(out / "thumbnails.png");
+  const Image im = load_png(out / "thumbnails.png");
+  for (const char* id : {"street", "slic"}) {
+    ASSERT_TRUE(l["nodes"][id].contains("thumbnail")) << id << " " << l.dump(2);
+    const json& t = l["nodes"][id]["thumbnail"];
+    const int x0 = static_cast<int>(t[0].get<double>()) + 1, y0 = static_cast<int>(t[1].get<double>()) + 1;
+    const int x1 = static_cast<int>(t[2].get<double>()) - 1, y1 = static_cast<int>(t[3].get<double>()) - 1;
+    ASSERT_GT(x1 - x0, 60) << id;
+    ASSERT_GT(y1 - y0, 40) << id;
+    double s = 0, s2 = 0, n = 0;
+    for (int y = y0; y < y1; ++y)
+      for (int x = x0; x < x1; ++x) {
+        const auto c = im.at(x, y);
+        const double g = (c[0] + c[1] + c[2]) / 3.0;
+        s += g, s2 += g * g, n += 1;
+      }
+    EXPECT_GT(s2 / n - (s / n) * (s / n), 100.0) << id << "'s thumbnail is flat";
+  }
+  const json off = layout_of(out / "slic_off.png");
+  EXPECT_TRUE(off["nodes"]["street"].contains("thumbnail"));
+  EXPECT_FALSE(off["nodes"]["slic"].contains("thumbnail"));
+}
+
 // A chain of 50 test nodes in rows of ten.
 void write_fifty_node_graph(const fs::path& file) {
   json nodes = json::object(), links = json::array(), ui = json::object();
