@@ -143,8 +143,10 @@ void expect_screenshot_shows_nodes(const fs::path& png, std::size_t nodes) {
   layout += ".layout.json";
   const json l = json::parse(read_file(layout));
   ASSERT_EQ(l["nodes"].size(), nodes);
+  // A three-letter id ("ulr") at 13 px has fewer letter pixels than a long one.
   for (const auto& [id, n] : l["nodes"].items())
-    EXPECT_GT(text_pixels(im, n["title"]), 40) << "node '" << id << "' has no visible title text";
+    EXPECT_GT(text_pixels(im, n["title"]), std::min<int>(40, 10 * static_cast<int>(id.size())))
+        << "node '" << id << "' has no visible title text";
 }
 
 // The IBR view panel's image: a rendered street, not an empty (black) frame
@@ -317,12 +319,12 @@ TEST_F(EditorBinary, BenchmarkFramedWholeHasReadableTitlesAndSceneLinksCanBeHidd
   EXPECT_LT(lod["zoom"].get<double>(), 0.7) << "the benchmark no longer needs zooming out to fit";
   for (const char* shot : {"benchmark.png", "benchmark_blocks.png"}) {
     expect_screenshot_shows_nodes(out / shot, 19);
-    for (const auto& [id, n] : layout_of(out / shot)["nodes"].items())
-      EXPECT_GE(n["title_px"].get<double>(), 12.0) << id << " in " << shot;
+    const json l = layout_of(out / shot);
+    for (const auto& [id, n] : l["nodes"].items()) EXPECT_GE(n["title_px"].get<double>(), 12.0) << id << " in " << shot;
   }
   double smallest = 1e9;
-  for (const auto& [id, n] : layout_of(out / "benchmark_no_lod.png")["nodes"].items())
-    smallest = std::min(smallest, n["title_px"].get<double>());
+  const json no_lod = layout_of(out / "benchmark_no_lod.png");
+  for (const auto& [id, n] : no_lod["nodes"].items()) smallest = std::min(smallest, n["title_px"].get<double>());
   EXPECT_LT(smallest, 12.0) << "without levels of detail titles scale with the canvas";
 
   const json hidden = layout_of(out / "benchmark_no_scene_links.png");
@@ -357,7 +359,7 @@ TEST_F(EditorBinary, ThumbnailsShowTheLastOutputOfARunNode) {
                     "thumbnails on\n"
                     "fit\n"
                     "screenshot ${OUT}/before_run.png\n"
-                    "run --set street.views=6 --set street.heldout_every=3 --set street.width=160 "
+                    "run --set street.views=10 --set street.heldout_every=5 --set street.width=160 "
                     "--set street.height=120\n"
                     "wait 300\n"
                     "wait_thumbnails 60\n"
@@ -368,7 +370,9 @@ TEST_F(EditorBinary, ThumbnailsShowTheLastOutputOfARunNode) {
                     "quit\n");
   const Proc r = editor("--script thumbs.script", "OUT=" + quote(out));
   ASSERT_EQ(r.code, 0) << r.output;
-  for (const auto& [id, n] : layout_of(out / "before_run.png")["nodes"].items())
+  const json before = layout_of(out / "before_run.png");
+  ASSERT_EQ(before["nodes"].size(), 2u);
+  for (const auto& [id, n] : before["nodes"].items())
     EXPECT_FALSE(n.contains("thumbnail")) << id << ": a thumbnail without a result";
   const json l = layout_of(out / "thumbnails.png");
   const Image im = load_png(out / "thumbnails.png");
