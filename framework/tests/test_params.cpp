@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+#include <filesystem>
+
 using namespace ibrflow;
 
 namespace {
@@ -124,4 +127,62 @@ TEST(ParamTable, EnabledIfFollowsTheOtherParam) {
   ParamSpec bad = w;
   bad.enabled_if_param = "nope";
   EXPECT_THROW(r.add(NodeTypeBuilder("t.bad", 1).param(bad).run([](NodeContext&) {}).build()), std::runtime_error);
+}
+
+namespace {
+struct Files {
+  std::string mesh = "scene.obj";
+  std::filesystem::path out_dir;
+  std::string cars = "a.obj; b.obj";
+  std::array<double, 3> at{1, 2.5, 0};
+  std::array<double, 2> size{4, 3};
+};
+const ParamTable<Files>& files_table() {
+  static const auto t = ParamTable<Files>()
+                            .path("mesh", &Files::mesh, "mesh file")
+                            .references([](const std::filesystem::path& f) { return std::vector{f}; })
+                            .path("out_dir", &Files::out_dir, "where to write", false)
+                            .path_list("cars", &Files::cars, "car meshes")
+                            .vec("at", &Files::at, -10.0, 10.0, "m", "position")
+                            .vec("size", &Files::size, 0.0, std::nullopt, "m", "extent");
+  return t;
+}
+}  // namespace
+
+// Paths and vectors declare the same specs as param_path / param_path_list /
+// param_vec, and read back as the text written in the graph.
+TEST(ParamTable, PathsAndVectorsMatchTheBuildersOwnKinds) {
+  const NodeType by_hand = NodeTypeBuilder("t.hand", 1)
+                               .param_path("mesh", "scene.obj", "mesh file")
+                               .param_path("out_dir", "", "where to write", false)
+                               .param_path_list("cars", "a.obj; b.obj", "car meshes")
+                               .param_vec("at", {1, 2.5, 0}, -10.0, 10.0, "m", "position")
+                               .param_vec("size", {4, 3}, 0.0, std::nullopt, "m", "extent")
+                               .run([](NodeContext&) {})
+                               .build();
+  const NodeType t = NodeTypeBuilder("t.files", 1).params(files_table()).run([](NodeContext&) {}).build();
+  ASSERT_EQ(t.params.size(), by_hand.params.size());
+  for (std::size_t i = 0; i < t.params.size(); ++i) {
+    const ParamSpec &a = t.params[i], &b = by_hand.params[i];
+    EXPECT_EQ(a.name, b.name);
+    EXPECT_EQ(a.kind, b.kind) << a.name;
+    EXPECT_EQ(a.default_value, b.default_value) << a.name;
+    EXPECT_EQ(a.min, b.min) << a.name;
+    EXPECT_EQ(a.max, b.max) << a.name;
+    EXPECT_EQ(a.path_is_input, b.path_is_input) << a.name;
+    EXPECT_EQ(a.path_list, b.path_list) << a.name;
+    EXPECT_FALSE(check_param(a, a.default_value)) << a.name;
+  }
+  EXPECT_TRUE(t.find_param("mesh")->references);
+  EXPECT_FALSE(t.find_param("cars")->references);
+
+  json j = t.default_params();
+  j["mesh"] = "../m.ply", j["out_dir"] = "/tmp/o", j["cars"] = "c.obj", j["at"] = {-1, 0, 9}, j["size"] = {2, 0.5};
+  const Files f = files_table().read(j);
+  EXPECT_EQ(f.mesh, "../m.ply");
+  EXPECT_EQ(f.out_dir, std::filesystem::path("/tmp/o"));
+  EXPECT_EQ(f.cars, "c.obj");
+  EXPECT_EQ(f.at, (std::array<double, 3>{-1, 0, 9}));
+  EXPECT_EQ(f.size, (std::array<double, 2>{2, 0.5}));
+  EXPECT_EQ(files_table().write(f), j);
 }

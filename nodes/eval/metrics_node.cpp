@@ -151,7 +151,7 @@ void run_metrics(NodeContext& ctx) {
   // Normals are not scored; without them 5 of the 17 truth bytes per pixel are read.
   if (with_truth)
     truth = data::read_truth(ctx.input("truth"), {.depth = true, .normal = false, .material = true}).views;
-  const double heat_max = ctx.param<double>("heat_max");
+  const double heat_max = metrics_params().read(ctx.params()).heat_max;
 
   ArtifactWriter& out = ctx.output("metrics");
   data::Metrics m;
@@ -197,6 +197,13 @@ void run_metrics(NodeContext& ctx) {
 
 }  // namespace
 
+const ParamTable<MetricsOptions>& metrics_params() {
+  static const auto t = ParamTable<MetricsOptions>().number(
+      "heat_max", &MetricsOptions::heat_max, 1.0, 255.0, "grey levels",
+      "absolute error shown as the hottest colour of the heat maps (larger errors saturate)");
+  return t;
+}
+
 NodeType metrics_node() {
   return NodeTypeBuilder("ibr.eval.metrics", 1)
       .label("Render metrics")
@@ -220,8 +227,7 @@ NodeType metrics_node() {
               "values psnr, ssim, psnr_masked, ssim_masked, coverage, frame_ms_median, frame_ms_p95, "
               "psnr_<material>, depth_*; tables per_frame and run; meta method, solver, name; "
               "NNNN.error.png heat maps")
-      .param_float("heat_max", 64.0, 1.0, 255.0, "grey levels",
-                   "absolute error shown as the hottest colour of the heat maps (larger errors saturate)")
+      .params(metrics_params())
       .run(run_metrics)
       .build();
 }

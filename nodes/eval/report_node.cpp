@@ -84,8 +84,7 @@ std::vector<std::string> frame_union(const std::vector<RunSummary>& runs) {
   return views;
 }
 
-std::string scene_name(NodeContext& ctx, const data::Scene* ref, const std::vector<const Artifact*>& metrics) {
-  const std::string p = ctx.param<std::string>("scene_name");
+std::string scene_name(const std::string& p, const data::Scene* ref, const std::vector<const Artifact*>& metrics) {
   if (!p.empty()) return p;
   if (ref && !ref->source.empty()) return ref->source;
   for (const Artifact* m : metrics)
@@ -101,7 +100,8 @@ void run_report(NodeContext& ctx) {
   if (!renders.empty() && renders.size() != metrics.size())
     throw NodeError("input 'renders' has " + std::to_string(renders.size()) + " links but input 'metrics' has " +
                     std::to_string(metrics.size()) + "; link one renders per metrics run, in the same order");
-  const int width = static_cast<int>(ctx.param<long long>("strip_width"));
+  const ReportOptions o = report_params().read(ctx.params());
+  const int width = o.strip_width;
   ReportData d;
   for (std::size_t i = 0; i < metrics.size(); ++i)
     d.runs.push_back(summarize_metrics(*metrics[i], link_name("metrics", i)));
@@ -122,7 +122,7 @@ void run_report(NodeContext& ctx) {
   } else {
     d.views = frame_union(d.runs);
   }
-  d.scene = scene_name(ctx, ref ? &*ref : nullptr, metrics);
+  d.scene = scene_name(o.scene_name, ref ? &*ref : nullptr, metrics);
   for (std::size_t i = 0; i < d.runs.size(); ++i) {
     ctx.check_cancel();
     if (!renders.empty()) im.renders.push_back(render_strips(*renders[i], d.runs[i], i, raw_names[i], width));
@@ -161,6 +161,17 @@ void run_report(NodeContext& ctx) {
 
 }  // namespace
 
+const ParamTable<ReportOptions>& report_params() {
+  using P = ReportOptions;
+  static const auto t =
+      ParamTable<P>()
+          .text("scene_name", &P::scene_name,
+                "scene name in the report; empty takes the reference scene's source, else the metrics'")
+          .number("strip_width", &P::strip_width, 16, 4096, "px",
+                  "images wider than this are shrunk to it in the HTML");
+  return t;
+}
+
 NodeType report_node() {
   return NodeTypeBuilder("ibr.eval.report", 1)
       .label("Evaluation report")
@@ -187,9 +198,7 @@ NodeType report_node() {
                    "optional: depth samples and synthesis outputs, for their times per view", false)
       .input("planes", DataType::Planes, "optional: for the plane fitting's time per view", false)
       .output("report", DataType::Report, "report.json, report.csv, report.html")
-      .param_string("scene_name", "",
-                    "scene name in the report; empty takes the reference scene's source, else the metrics'")
-      .param_int("strip_width", 320, 16, 4096, "px", "images wider than this are shrunk to it in the HTML")
+      .params(report_params())
       .run(run_report)
       .build();
 }

@@ -39,8 +39,10 @@ void map_images(NodeContext& ctx, const std::string& verb, const std::function<c
   out.finish();
 }
 
-// Params named once: each bound to its PatternSpec field.
-const ParamTable<PatternSpec>& pattern_params() {
+}  // namespace
+
+// Params named once: each bound to its options struct's field.
+const ParamTable<image::PatternSpec>& image::pattern_params() {
   using P = PatternSpec;
   static const auto t =
       ParamTable<P>()
@@ -52,6 +54,26 @@ const ParamTable<PatternSpec>& pattern_params() {
                   "share of a view's facade width seen again in the next view");
   return t;
 }
+
+const ParamTable<image::BlurOptions>& image::blur_params() {
+  static const auto t = ParamTable<BlurOptions>().number("sigma", &BlurOptions::sigma, 0.0, 100.0, "px",
+                                                         "standard deviation of the Gaussian");
+  return t;
+}
+
+const ParamTable<image::ResizeOptions>& image::resize_params() {
+  using P = ResizeOptions;
+  static const auto t = ParamTable<P>()
+                            .choice("mode", &P::mode, {{"scale", ResizeMode::Scale}, {"width", ResizeMode::Width}},
+                                    "scale: multiply both sides by 'scale'; width: make images 'width' px wide")
+                            .number("scale", &P::scale, 0.01, 16.0, "factor", "size factor (mode = scale)")
+                            .enabled_if("mode", {"scale"})
+                            .number("width", &P::width, 1, 16384, "px", "target width (mode = width)")
+                            .enabled_if("mode", {"width"});
+  return t;
+}
+
+namespace {
 
 NodeType pattern_node() {
   return NodeTypeBuilder("ibr.image.pattern", 1)
@@ -94,10 +116,10 @@ NodeType blur_node() {
           "sigma 0 copies the images unchanged.")
       .input("images", DataType::ImageSet, "images to blur (8- or 16-bit)")
       .output("images", DataType::ImageSet, "blurred images, same size, format and names")
-      .param_float("sigma", 2.0, 0.0, 100.0, "px", "standard deviation of the Gaussian")
+      .params(blur_params())
       .run([](NodeContext& ctx) {
-        const double sigma = ctx.param<double>("sigma");
-        map_images(ctx, "blurred", [&](const cv::Mat& m) { return gaussian_blur(m, sigma); });
+        const BlurOptions o = blur_params().read(ctx.params());
+        map_images(ctx, "blurred", [&](const cv::Mat& m) { return gaussian_blur(m, o.sigma); });
       })
       .build();
 }
@@ -111,20 +133,15 @@ NodeType resize_node() {
           "area averaging when shrinking, bilinear when enlarging.")
       .input("images", DataType::ImageSet, "images to resize")
       .output("images", DataType::ImageSet, "resized images, same format and names")
-      .param_enum("mode", "scale", {"scale", "width"},
-                  "scale: multiply both sides by 'scale'; width: make images 'width' px wide")
-      .param_float("scale", 0.5, 0.01, 16.0, "factor", "size factor (mode = scale)")
-      .param_int("width", 320, 1, 16384, "px", "target width (mode = width)")
+      .params(resize_params())
       .run([](NodeContext& ctx) {
-        const auto mode = resize_mode_from_string(ctx.param<std::string>("mode"));
-        if (!mode) throw NodeError("unknown resize mode '" + ctx.param<std::string>("mode") + "'");
+        const ResizeOptions o = resize_params().read(ctx.params());
         const data::ImageSetInfo info = data::read_image_set_info(ctx.input("images"));
         if (info.count == 0) {
           map_images(ctx, "resized", [](const cv::Mat& m) { return m; });
           return;
         }
-        const cv::Size out =
-            resized_size({info.width, info.height}, *mode, ctx.param<double>("scale"), ctx.param<int>("width"));
+        const cv::Size out = resized_size({info.width, info.height}, o.mode, o.scale, o.width);
         check_pixel_budget(info.count, out, "resizing " + describe_set("images", info), "lower 'scale' or 'width'");
         map_images(ctx, "resized", [&](const cv::Mat& m) { return resize_image(m, out); });
       })

@@ -60,15 +60,23 @@ bool colmap_has_cuda(const std::string& colmap, const fs::path& log) {
   }
 }
 
+// Choices whose words are the values COLMAP takes.
+std::vector<std::pair<std::string, std::string>> verbatim(const std::vector<std::string>& words) {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& w : words) out.emplace_back(w, w);
+  return out;
+}
+
 void run(NodeContext& ctx) {
-  const fs::path photos = ctx.path_param("images");
+  const ColmapParams o = param_table().read(ctx.params());
+  const fs::path photos = ctx.resolve_path(o.images);
   if (photos.empty() || !fs::is_directory(photos))
     throw NodeError("param 'images': '" + photos.string() + "' is not a folder of photos");
   const std::size_t n_photos = count_images(photos);
   if (n_photos < 2)
     throw NodeError("param 'images': '" + photos.string() + "' holds " + std::to_string(n_photos) +
                     " photos (.jpg/.png/.tif); COLMAP needs at least 2");
-  const std::string colmap = ctx.param<std::string>("colmap");
+  const std::string& colmap = o.colmap;
   if (find_executable(colmap).empty())
     throw NodeError("COLMAP executable '" + colmap +
                     "' not found: install Debian's 'colmap' package (tools/setup.sh does) or set "
@@ -78,8 +86,8 @@ void run(NodeContext& ctx) {
   fs::create_directories(work / "sparse");
   const fs::path log = work / "log.txt";
   const std::string db = (work / "database.db").string();
-  const std::string threads = std::to_string(ctx.param<long long>("threads"));
-  std::string matcher = ctx.param<std::string>("matcher");
+  const std::string threads = std::to_string(o.threads);
+  std::string matcher = o.matcher;
   if (matcher == "auto") matcher = n_photos <= 50 ? "exhaustive" : "sequential";
 
   struct Step {
@@ -89,10 +97,9 @@ void run(NodeContext& ctx) {
   const std::vector<Step> steps{
       {"feature extraction",
        {colmap, "feature_extractor", "--database_path", db, "--image_path", photos.string(),
-        "--ImageReader.camera_model", ctx.param<std::string>("camera_model"), "--ImageReader.single_camera",
-        ctx.param<bool>("single_camera") ? "1" : "0", "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads",
-        threads, "--SiftExtraction.max_image_size", std::to_string(ctx.param<long long>("max_image_size")),
-        "--SiftExtraction.max_num_features", std::to_string(ctx.param<long long>("max_features"))}},
+        "--ImageReader.camera_model", o.camera_model, "--ImageReader.single_camera", o.single_camera ? "1" : "0",
+        "--SiftExtraction.use_gpu", "0", "--SiftExtraction.num_threads", threads, "--SiftExtraction.max_image_size",
+        std::to_string(o.max_image_size), "--SiftExtraction.max_num_features", std::to_string(o.max_features)}},
       {matcher + " matching",
        {colmap, matcher + "_matcher", "--database_path", db, "--SiftMatching.use_gpu", "0",
         "--SiftMatching.num_threads", threads}},
@@ -151,6 +158,31 @@ void run(NodeContext& ctx) {
 
 }  // namespace
 
+const ParamTable<ColmapParams>& param_table() {
+  using P = ColmapParams;
+  static const auto t =
+      ParamTable<P>()
+          .path("images", &P::images, "folder of photos (.jpg, .png, .tif)")
+          .choice("camera_model", &P::camera_model,
+                  verbatim({"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV"}),
+                  "COLMAP camera model estimated for the photos")
+          .flag("single_camera", &P::single_camera, "all photos share one camera (same lens and zoom)")
+          .choice("matcher", &P::matcher, verbatim({"auto", "exhaustive", "sequential"}),
+                  "auto: exhaustive up to 50 photos, sequential (video-like order) above")
+          .number("max_image_size", &P::max_image_size, 100, 10000, "px",
+                  "photos are downscaled to this size for features")
+          .group("Features")
+          .number("max_features", &P::max_features, 256, 65536, "", "SIFT features per photo")
+          .group("Features")
+          .text("colmap", &P::colmap, "COLMAP executable (name in PATH or a path)")
+          .no_invalidate()
+          .advanced()
+          .number("threads", &P::threads, -1, 256, "", "threads for COLMAP; -1 = all cores")
+          .no_invalidate()
+          .advanced();
+  return t;
+}
+
 void register_scene_colmap_nodes(Registry& r) {
   r.add(NodeTypeBuilder("ibr.scene.colmap", 1)
             .label("COLMAP reconstruction")
@@ -159,19 +191,7 @@ void register_scene_colmap_nodes(Registry& r) {
                  "matching, incremental mapping, undistortion to pinhole; outputs the scene with "
                  "COLMAP's sparse points and its log.")
             .output("scene", DataType::Scene, "undistorted, normalised scene with sparse points")
-            .param_path("images", "", "folder of photos (.jpg, .png, .tif)")
-            .param_enum("camera_model", "SIMPLE_RADIAL",
-                        {"SIMPLE_PINHOLE", "PINHOLE", "SIMPLE_RADIAL", "RADIAL", "OPENCV"},
-                        "COLMAP camera model estimated for the photos")
-            .param_bool("single_camera", true, "all photos share one camera (same lens and zoom)")
-            .param_enum("matcher", "auto", {"auto", "exhaustive", "sequential"},
-                        "auto: exhaustive up to 50 photos, sequential (video-like order) above")
-            .param_int("max_image_size", 2000, 100, 10000, "px", "photos are downscaled to this size for features")
-            .param_int("max_features", 8192, 256, 65536, "", "SIFT features per photo")
-            .param_string("colmap", "colmap", "COLMAP executable (name in PATH or a path)")
-            .no_invalidate()
-            .param_int("threads", -1, -1, 256, "", "threads for COLMAP; -1 = all cores")
-            .no_invalidate()
+            .params(param_table())
             .run(run)
             .build());
 }

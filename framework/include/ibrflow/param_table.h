@@ -15,11 +15,16 @@
 //
 // A field is a member pointer or a callable returning a reference into the
 // struct (for nested members).
+//
+// Path fields hold the param's text as written in the graph: resolving it
+// against the graph file's folder is the runtime's (NodeContext::resolve_path),
+// so reading stays a function of the JSON alone.
 #pragma once
 
 #include "ibrflow/params.h"
 
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <stdexcept>
@@ -100,6 +105,49 @@ class ParamTable {
     return *this;
   }
 
+  // A file or folder (std::string or std::filesystem::path field); an input's
+  // content goes into the cache key, an output's (is_input false) never.
+  template <class F>
+  ParamTable& path(std::string name, F field, std::string doc, bool is_input = true) {
+    ParamSpec s = spec(std::move(name), ParamKind::Path, std::move(doc));
+    s.path_is_input = is_input;
+    return text_like(std::move(s), field);
+  }
+  // ';'-separated input files in a std::string field (split_path_list).
+  template <class F>
+  ParamTable& path_list(std::string name, F field, std::string doc) {
+    static_assert(std::is_same_v<field_type<F>, std::string>, "path_list() takes a std::string field");
+    ParamSpec s = spec(std::move(name), ParamKind::String, std::move(doc));
+    s.path_list = true;
+    return text_like(std::move(s), field);
+  }
+  // A 2- or 3-vector of doubles: any field with size() and operator[]
+  // (Eigen::Vector3d, std::array<double, 3>); min and max bound each component.
+  template <class F>
+  ParamTable& vec(std::string name, F field, std::optional<double> min, std::optional<double> max, std::string unit,
+                  std::string doc) {
+    const auto& def = std::invoke(field, defaults());
+    const auto n = static_cast<std::size_t>(def.size());
+    if (n != 2 && n != 3) throw std::logic_error("param '" + name + "': vec() takes 2 or 3 components");
+    ParamSpec s = spec(std::move(name), n == 2 ? ParamKind::Vec2 : ParamKind::Vec3, std::move(doc));
+    s.min = min, s.max = max, s.unit = std::move(unit);
+    auto write = [field, n](const O& o) {
+      const auto& v = std::invoke(field, const_cast<O&>(o));
+      json j = json::array();
+      for (std::size_t i = 0; i < n; ++i) j.push_back(static_cast<double>(v[static_cast<decltype(v.size())>(i)]));
+      return j;
+    };
+    s.default_value = write(defaults());
+    add(
+        std::move(s),
+        [field, n](O& o, const json& v) {
+          auto& f = std::invoke(field, o);
+          for (std::size_t i = 0; i < n; ++i) f[static_cast<decltype(f.size())>(i)] = v.at(i).template get<double>();
+        },
+        write);
+    return *this;
+  }
+
   // Presentation of the param added last (see ParamSpec).
   ParamTable& label(std::string l) {
     return last([&](ParamSpec& s) { s.label = std::move(l); });
@@ -115,6 +163,11 @@ class ParamTable {
   }
   ParamTable& no_invalidate() {
     return last([](ParamSpec& s) { s.invalidates = false; });
+  }
+  // The last path or path-list param's files name other files (an OBJ its
+  // MTL and textures): their content goes into the cache key too.
+  ParamTable& references(ParamSpec::References f) {
+    return last([&](ParamSpec& s) { s.references = std::move(f); });
   }
   ParamTable& enabled_if(std::string param, std::vector<json> values) {
     return last([&](ParamSpec& s) {
@@ -154,6 +207,22 @@ class ParamTable {
     specs_.push_back(std::move(s));
     read_.push_back(std::move(r));
     write_.push_back(std::move(w));
+  }
+  template <class F>
+  ParamTable& text_like(ParamSpec s, F field) {
+    using T = field_type<F>;
+    static_assert(std::is_same_v<T, std::string> || std::is_same_v<T, std::filesystem::path>,
+                  "a path takes a std::string or std::filesystem::path field");
+    auto write = [field](const O& o) {
+      if constexpr (std::is_same_v<T, std::string>)
+        return json(std::invoke(field, const_cast<O&>(o)));
+      else
+        return json(std::invoke(field, const_cast<O&>(o)).string());
+    };
+    s.default_value = write(defaults());
+    add(
+        std::move(s), [field](O& o, const json& v) { std::invoke(field, o) = T(v.get<std::string>()); }, write);
+    return *this;
   }
   template <class Edit>
   ParamTable& last(Edit e) {

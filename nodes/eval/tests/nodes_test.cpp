@@ -6,6 +6,7 @@
 #include "eval_source.h"
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/fsutil.h"
+#include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
 #include "preprocess_source.h"  // expect_documented
 
@@ -82,6 +83,11 @@ TEST_F(EvalNodes, EveryParamIsDocumented) {
   EXPECT_TRUE(r->find_input("metrics")->multi);
   EXPECT_TRUE(r->find_input("renders")->multi);
   EXPECT_FALSE(r->find_input("renders")->required);
+}
+
+TEST_F(EvalNodes, DefaultsAreTheOptionsStructs) {
+  test::expect_struct_defaults(rt.registry(), "ibr.eval.metrics", eval::metrics_params());
+  test::expect_struct_defaults(rt.registry(), "ibr.eval.report", eval::report_params());
 }
 
 TEST_F(EvalNodes, MetricsMeasureEachRunAgainstReferenceAndTruth) {

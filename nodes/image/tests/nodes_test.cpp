@@ -6,6 +6,7 @@
 #include "ibrflow/image/pattern.h"
 #include "ibrflow/image/quality.h"
 #include "ibrflow/validate.h"
+#include "ibrflow_test/param_defaults.h"
 #include "runtime.h"
 
 #include <gtest/gtest.h>
@@ -59,16 +60,18 @@ TEST_F(ImageNodes, EveryParamIsDocumented) {
   }
 }
 
-// Params named once: the pattern node's defaults are PatternSpec{}'s.
-TEST_F(ImageNodes, PatternDefaultsAreThePatternSpec) {
-  const json d = rt.registry().find("ibr.image.pattern")->default_params();
-  const image::PatternSpec s;
-  EXPECT_EQ(d.at("count"), s.count);
-  EXPECT_EQ(d.at("width"), s.width);
-  EXPECT_EQ(d.at("height"), s.height);
-  EXPECT_EQ(d.at("seed"), s.seed);
-  EXPECT_EQ(d.at("overlap"), s.overlap);
-  EXPECT_EQ(d.size(), 5u);
+TEST_F(ImageNodes, DefaultsAreTheOptionsStructs) {
+  test::expect_struct_defaults(rt.registry(), "ibr.image.pattern", image::pattern_params());
+  test::expect_struct_defaults(rt.registry(), "ibr.image.blur", image::blur_params());
+  test::expect_struct_defaults(rt.registry(), "ibr.image.resize", image::resize_params());
+  // Each size param is live only in its mode.
+  const NodeType* resize = rt.registry().find("ibr.image.resize");
+  json by_width = resize->default_params();
+  by_width["mode"] = "width";
+  EXPECT_TRUE(param_enabled(*resize->find_param("scale"), resize->default_params()));
+  EXPECT_FALSE(param_enabled(*resize->find_param("width"), resize->default_params()));
+  EXPECT_FALSE(param_enabled(*resize->find_param("scale"), by_width));
+  EXPECT_TRUE(param_enabled(*resize->find_param("width"), by_width));
 }
 
 TEST_F(ImageNodes, PatternNodeMatchesTheAlgorithm) {

@@ -5,6 +5,7 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/scene_synthetic/model.h"
+#include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
@@ -98,6 +99,20 @@ json small_params(const fs::path& mesh, const std::string& cars) {
 }
 
 }  // namespace
+
+TEST(Node, DefaultsAreTheParamsStruct) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  ibrflow::test::expect_struct_defaults(rt.registry(), "ibr.scene.assets", scene_assets::param_table());
+  const NodeType* t = rt.registry().find("ibr.scene.assets");
+  EXPECT_TRUE(t->find_param("scene_mesh")->references);
+  EXPECT_TRUE(t->find_param("cars")->path_list);
+  EXPECT_TRUE(t->find_param("cars")->references);
+  json fixed = t->default_params();
+  fixed["ground_raycast"] = false;
+  EXPECT_FALSE(param_enabled(*t->find_param("ground_height"), t->default_params()));
+  EXPECT_TRUE(param_enabled(*t->find_param("ground_height"), fixed));
+}
 
 TEST(Node, RunsOnAWrittenStreetWithACar) {
   ibrflow::test::Runtime rt;

@@ -1,5 +1,6 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/scene_colmap/nodes.h"
+#include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
 #include "../subprocess.h"
 
@@ -32,6 +33,13 @@ struct ColmapTest : ::testing::Test {
 };
 
 }  // namespace
+
+TEST_F(ColmapTest, DefaultsAreTheParamsStruct) {
+  test::expect_struct_defaults(rt.registry(), "ibr.scene.colmap", scene_colmap::param_table());
+  const NodeType* t = rt.registry().find("ibr.scene.colmap");
+  EXPECT_FALSE(t->find_param("colmap")->invalidates);
+  EXPECT_FALSE(t->find_param("threads")->invalidates);
+}
 
 TEST_F(ColmapTest, MissingExecutableIsAClearError) {
   fs::create_directories(rt.dir() / "photos");

@@ -139,6 +139,12 @@ std::optional<Format> format_from_string(std::string_view s) {
   return std::nullopt;
 }
 
+std::vector<std::pair<std::string, Format>> format_names() {
+  std::vector<std::pair<std::string, Format>> out;
+  for (const auto& [k, n] : kNames) out.emplace_back(n, k);
+  return out;
+}
+
 Format detect_format(const fs::path& path, std::string* decided_by) {
   const Found f = locate(path, Format::Auto);
   if (decided_by) *decided_by = relative_name(f.decided_by, path);

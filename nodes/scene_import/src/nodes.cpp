@@ -7,6 +7,27 @@
 #include <spdlog/spdlog.h>
 
 namespace ibrflow {
+
+const ParamTable<scene_import::ImportParams>& scene_import::param_table() {
+  using P = ImportParams;
+  static const auto t = ParamTable<P>()
+                            .path("path", &P::path,
+                                  "scene folder or file; give the project folder (holding sparse/ and images/) so "
+                                  "the images are part of the cache key")
+                            .choice(
+                                "format", [](P& p) -> Format& { return p.options.format; }, format_names(),
+                                "input format; auto decides by which files exist")
+                            .path(
+                                "images", [](P& p) -> std::filesystem::path& { return p.options.images_dir; },
+                                "image folder, if not the format's usual place (empty: usual place)")
+                            .advanced()
+                            .flag(
+                                "normalise", [](P& p) -> bool& { return p.options.normalise; },
+                                "recentre (median camera centre at the origin) and rescale (unit median "
+                                "camera-to-point distance) for precision");
+  return t;
+}
+
 namespace {
 
 NodeType import_node() {
@@ -21,23 +42,13 @@ NodeType import_node() {
       .output("scene", DataType::Scene,
               "cameras (pinhole), undistorted images, points with their tracks, optional mesh; "
               "extra holds format, detected_from and warnings")
-      .param_path("path", "",
-                  "scene folder or file; give the project folder (holding sparse/ and images/) so "
-                  "the images are part of the cache key")
-      .param_enum("format", "auto", {"auto", "colmap-text", "colmap-bin", "bundler", "nerf"},
-                  "input format; auto decides by which files exist")
-      .param_path("images", "", "image folder, if not the format's usual place (empty: usual place)")
-      .param_bool("normalise", true,
-                  "recentre (median camera centre at the origin) and rescale (unit median "
-                  "camera-to-point distance) for precision")
+      .params(scene_import::param_table())
       .run([](NodeContext& ctx) {
-        const fs::path path = ctx.path_param("path");
+        scene_import::ImportParams p = scene_import::param_table().read(ctx.params());
+        const fs::path path = ctx.resolve_path(p.path.string());
         if (path.empty()) throw NodeError("param 'path' is empty: set the scene folder or file");
-        scene_import::ImportOptions o;
-        o.format =
-            scene_import::format_from_string(ctx.param<std::string>("format")).value_or(scene_import::Format::Auto);
-        o.normalise = ctx.param<bool>("normalise");
-        o.images_dir = ctx.path_param("images");
+        scene_import::ImportOptions& o = p.options;
+        o.images_dir = ctx.resolve_path(o.images_dir.string());
         // Reading and undistorting is most of the work; writing the PNGs the rest.
         o.progress = [&](double f, const std::string& m) { ctx.progress(0.8 * f, m); };
         o.check_cancel = [&] { ctx.check_cancel(); };

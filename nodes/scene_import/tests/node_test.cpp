@@ -3,6 +3,7 @@
 #include "ibrflow/scene_import/export.h"
 #include "ibrflow/scene_import/import.h"
 #include "ibrflow/scene_import/nodes.h"
+#include "ibrflow_test/param_defaults.h"
 #include "runtime.h"
 #include "synth.h"
 
@@ -42,6 +43,14 @@ class ImportNode : public ::testing::Test {
 };
 
 }  // namespace
+
+TEST_F(ImportNode, DefaultsAreTheParamsStruct) {
+  test::expect_struct_defaults(rt.registry(), "ibr.scene.import", param_table());
+  const ParamSpec* format = rt.registry().find("ibr.scene.import")->find_param("format");
+  ASSERT_NE(format, nullptr);
+  for (const auto& [name, f] : format_names()) EXPECT_EQ(format_from_string(name), f) << name;
+  EXPECT_EQ(format->choices.size(), format_names().size());
+}
 
 TEST_F(ImportNode, WritesWhatImportReads) {
   const RunResult r = rt.run(graph({{"path", "project"}}));

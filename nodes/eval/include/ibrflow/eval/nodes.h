@@ -6,13 +6,27 @@
 //                                                              report.json, report.csv, report.html
 #pragma once
 
+#include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
+
+#include <string>
 
 namespace ibrflow {
 
 void register_eval_nodes(Registry& registry);
 
 namespace eval {
+struct MetricsOptions {
+  double heat_max = 64.0;  // grey levels shown as the hottest colour (error_heat_map)
+};
+struct ReportOptions {
+  std::string scene_name;  // empty: the reference scene's source, else the metrics'
+  int strip_width = 320;   // px
+};
+// Each node's params, bound once to its options struct's fields.
+const ParamTable<MetricsOptions>& metrics_params();
+const ParamTable<ReportOptions>& report_params();
+
 NodeType metrics_node();
 NodeType report_node();
 }  // namespace eval

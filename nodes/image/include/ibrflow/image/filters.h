@@ -13,8 +13,20 @@ namespace ibrflow::image {
 // from sigma, mirrored borders); sigma 0 returns an exact copy.
 cv::Mat gaussian_blur(const cv::Mat& src, double sigma);
 
+// The blur node's params (their defaults).
+struct BlurOptions {
+  double sigma = 2.0;  // px
+};
+
 enum class ResizeMode { Scale, Width };
 std::optional<ResizeMode> resize_mode_from_string(std::string_view s);
+
+// The resize node's params: `scale` applies in Scale mode, `width` in Width.
+struct ResizeOptions {
+  ResizeMode mode = ResizeMode::Scale;
+  double scale = 0.5;
+  int width = 320;  // px
+};
 
 // The output size: `scale` times the input, or `width` px wide with the
 // aspect ratio kept. Rounded, and never below 1 px.

@@ -5,10 +5,20 @@
 //   ibr.eval.image_metrics images, reference -> metrics (PSNR, SSIM per image and mean)
 #pragma once
 
+#include "ibrflow/image/filters.h"
+#include "ibrflow/image/pattern.h"
+#include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
 
 namespace ibrflow {
 
 void register_image_nodes(Registry& registry);
+
+namespace image {
+// Each node's params, bound once to its options struct's fields.
+const ParamTable<PatternSpec>& pattern_params();
+const ParamTable<BlurOptions>& blur_params();
+const ParamTable<ResizeOptions>& resize_params();
+}  // namespace image
 
 }  // namespace ibrflow

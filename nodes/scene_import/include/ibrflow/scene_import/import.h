@@ -30,6 +30,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace ibrflow::scene_import {
@@ -38,6 +39,8 @@ enum class Format { Auto, ColmapText, ColmapBinary, Bundler, Nerf };
 // "auto", "colmap-text", "colmap-bin", "bundler", "nerf"
 std::string_view to_string(Format f);
 std::optional<Format> format_from_string(std::string_view s);
+// Every format with its name, in the order above (the node's choices).
+std::vector<std::pair<std::string, Format>> format_names();
 
 struct ImportOptions {
   Format format = Format::Auto;

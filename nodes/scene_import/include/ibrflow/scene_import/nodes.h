@@ -5,7 +5,9 @@
 //   ibrflow scene topview PATH OUT.png [--size N] [--format F] [--images DIR]
 #pragma once
 
+#include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
+#include "ibrflow/scene_import/import.h"
 
 #include <iosfwd>
 #include <string>
@@ -17,6 +19,15 @@ void register_scene_import_nodes(Registry& registry);
 void register_scene_command(Registry& registry);
 
 namespace scene_import {
+// The import node's params: the scene's path as written in the graph and the
+// options (images_dir likewise unresolved until the node resolves it).
+struct ImportParams {
+  std::filesystem::path path;
+  ImportOptions options;
+};
+// Each param bound once to its ImportParams field.
+const ParamTable<ImportParams>& param_table();
+
 // The command itself, with its streams, for tests. Exit codes: 0 done,
 // 1 usage or unwritable output, 2 bad input (the message says what).
 int scene_command(const std::vector<std::string>& args, std::ostream& out, std::ostream& err);
