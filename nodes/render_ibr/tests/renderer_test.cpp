@@ -2,7 +2,7 @@
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/gl/render_thread.h"
 #include "ibrflow/render_ibr/renderer.h"
-#include "ibrflow_test/plane_scene.h"
+#include "plane_scene.h"
 
 #include <gtest/gtest.h>
 

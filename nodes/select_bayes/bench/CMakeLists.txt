@@ -2,8 +2,10 @@
 # on a constructed textured plane. ctest only checks that it runs (label
 # "bench"); figures come from running build/bin/bench_select_bayes directly.
 add_executable(bench_select_bayes bench_select_bayes.cpp)
-# The plane scene fixture (header only) without the test library's gtest main.
-target_include_directories(bench_select_bayes PRIVATE ${PROJECT_SOURCE_DIR}/tests/testutil/include)
+# The family's plane scene fixture and the shared grid segmentation (headers
+# only), without the test library's gtest main.
+target_include_directories(bench_select_bayes PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/../tests
+  ${PROJECT_SOURCE_DIR}/tests/testutil/include)
 target_link_libraries(bench_select_bayes PRIVATE ibrflow_select_bayes benchmark::benchmark)
 add_test(NAME bench.select_bayes.smoke
   COMMAND bench_select_bayes --benchmark_filter=/300/ --benchmark_min_time=0.01)

@@ -1,7 +1,7 @@
 // Seconds to label every superpixel of 6 views of a textured slanted plane
 // (320 x 240, each scored in its 4 neighbours), by superpixel count; prepare
 // (SWARP systems, reference depth, pixel lists) and scoring separately.
-#include "ibrflow_test/plane_scene.h"
+#include "plane_scene.h"
 
 #include <benchmark/benchmark.h>
 

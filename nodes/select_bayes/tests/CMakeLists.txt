@@ -1,5 +1,4 @@
 add_executable(ibrflow_select_bayes_tests bayes_test.cpp likelihood_test.cpp nodes_test.cpp)
-# grid_view.h and preprocess_source.h (expect_documented) come from depth_synthesis' tests.
 target_link_libraries(ibrflow_select_bayes_tests PRIVATE ibrflow_select_bayes
   ibrflow_scene_synthetic ibrflow_segment_slic ibrflow_depth_samples ibrflow_planes
   ibrflow_testutil opencv_imgcodecs TBB::tbb)

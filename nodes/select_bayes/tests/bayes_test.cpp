@@ -1,5 +1,5 @@
 // The labelling on constructed textured planes with known answers.
-#include "ibrflow_test/plane_scene.h"
+#include "plane_scene.h"
 
 #include <gtest/gtest.h>
 

@@ -12,7 +12,7 @@
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
 #include "ibrflow_test/temp_dir.h"
-#include "ibrflow_test/plane_scene.h"
+#include "plane_scene.h"
 #include "ibrflow_test/preprocess_source.h"
 
 #include <gtest/gtest.h>
