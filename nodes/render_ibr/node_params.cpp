@@ -57,7 +57,8 @@ ParamTable<P> make_table(std::optional<RenderMethod> method) {
         .group("SWARP");
     only_for(uses_solver);
     t.number(
-         "grid", [](P& p) -> int& { return p.options.warp.grid; }, 2, 16, "vertices per side", "SWARP mesh resolution")
+         "grid", [](P& p) -> int& { return p.options.warp.grid; }, 2, warp::kMaxGrid, "vertices per side",
+         "SWARP mesh resolution")
         .group("SWARP");
     only_for(uses_solver);
     t.number(

@@ -94,7 +94,7 @@ ViewPatches build_patches(const SourceInput& src, const std::vector<warp::SwarpS
         sys = &(*swarp)[static_cast<std::size_t>(s)];
         if (!sys->valid()) continue;
       }
-      const warp::SuperpixelMap map = warp::map_superpixel(src.view, s, *m, novel, sys);
+      const warp::SuperpixelMap map = warp::map_superpixel(src.view, s, *m, novel, sys, o.warp.expand_px);
       if (!map.valid()) continue;
       auto& out = per[static_cast<std::size_t>(s)];
       triangulate(map.patch(), static_cast<float>(w), out);

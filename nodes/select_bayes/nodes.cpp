@@ -83,7 +83,8 @@ const ParamTable<BayesParams>& param_table() {
                   "SWARP least squares: factor once per superpixel, or per target camera as the paper")
           .group("SWARP")
           .number(
-              "grid", [](P& p) -> int& { return p.warp.grid; }, 2, 64, "vertices per side", "SWARP mesh resolution")
+              "grid", [](P& p) -> int& { return p.warp.grid; }, 2, warp::kMaxGrid, "vertices per side",
+              "SWARP mesh resolution")
           .group("SWARP")
           .number(
               "shape_weight", [](P& p) -> double& { return p.warp.shape_weight; }, 0.0, 1e6, "weight",

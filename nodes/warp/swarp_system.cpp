@@ -49,9 +49,8 @@ namespace {
 
 void check_options(const WarpOptions& o) {
   auto bad = [](const std::string& what) { throw std::invalid_argument("SWARP options: " + what); };
-  // The normal matrix is dense (2 g^2)^2 per superpixel, so a big grid costs
-  // memory quadratically; 16 is far beyond the paper's 3-5.
-  if (o.grid < 2 || o.grid > 16) bad("grid = " + std::to_string(o.grid) + ", must be 2..16");
+  if (o.grid < 2 || o.grid > kMaxGrid)
+    bad("grid = " + std::to_string(o.grid) + ", must be 2.." + std::to_string(kMaxGrid));
   if (!(o.shape_weight >= 0) || !std::isfinite(o.shape_weight))
     bad("shape_weight = " + std::to_string(o.shape_weight) + ", must be finite and >= 0");
   if (!(o.synthetic_weight >= 0) || !std::isfinite(o.synthetic_weight))

@@ -189,6 +189,10 @@ TEST_F(BayesNode, BadParamValuesAreRefused) {
   p = rt.registry().find("ibr.select.bayes")->default_params();
   p["solver"] = "gauss";
   EXPECT_THROW(select_bayes::params_from_json(p), NodeError);
+  // A grid the warp refuses is refused by validation, not half-way through a run.
+  Graph big = constructed();
+  big.nodes[1].params["grid"] = warp::kMaxGrid + 1;
+  EXPECT_THROW(rt.run(big), GraphInvalid);
 }
 
 TEST_F(BayesNode, SyntheticStreetChainGivesLabelsPerMaterial) {
@@ -222,6 +226,17 @@ TEST_F(BayesNode, SyntheticStreetChainGivesLabelsPerMaterial) {
   }
   EXPECT_EQ(counted, m.at("proportions").at("counts").at("superpixels").get<long long>());
   EXPECT_TRUE(a.has_file("materials.csv"));
+  // The choice follows the geometry (thesis Table 3.1 and Fig. 3.9): planar
+  // facades take PLAN over FPLAN, car bodies (curved, not planar) mostly
+  // SWARP; every method is used and few superpixels get none. The margins
+  // here are wide (facade PLAN 47 % vs FPLAN 26 %, car paint SWARP 70 %).
+  const auto share = [&](const std::string& mat, const char* method) { return mats.at(mat).at(method).get<double>(); };
+  EXPECT_GT(share("facade", "PLAN"), share("facade", "FPLAN") + 5.0) << mats.dump();
+  for (const char* other : {"FPLAN", "PLAN", "none"})
+    EXPECT_GT(share("car_paint", "SWARP"), share("car_paint", other) + 10.0) << other << " " << mats.dump();
+  const json& mean = m.at("proportions").at("mean");
+  for (const char* method : {"FPLAN", "PLAN", "SWARP"}) EXPECT_GT(mean.at(method).get<double>(), 5.0) << method;
+  EXPECT_LT(mean.at("none").get<double>(), 5.0);
   std::cout << "proportions: " << m.at("proportions").at("mean").dump() << " +- "
             << m.at("proportions").at("std").dump() << "\nmaterials: " << mats.dump()
             << "\ncounts: " << m.at("proportions").at("counts").dump() << "\nbayes wall s: " << r.find("bayes")->wall_s

@@ -39,8 +39,13 @@ enum class Solver { PerFrame, Prefactored };
 std::string_view to_string(Solver s);  // "per_frame", "prefactored"
 std::optional<Solver> solver_from_string(std::string_view s);
 
+// The largest SWARP grid: the normal matrix is dense (2 g^2)^2 per
+// superpixel, so memory grows quadratically; 16 is far beyond the paper's 3-5.
+// Every node that takes a grid declares this bound.
+inline constexpr int kMaxGrid = 16;
+
 struct WarpOptions {
-  int grid = 4;                   // SWARP mesh vertices per side, >= 2
+  int grid = 4;                   // SWARP mesh vertices per side, 2..kMaxGrid
   double shape_weight = 1.0;      // lambda_s of E = E_p + lambda_s E_s
   double synthetic_weight = 0.3;  // omega of synthetic samples (times their own weight)
   // Tikhonov pull of every vertex toward the rest mesh moved by the samples'
