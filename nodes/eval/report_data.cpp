@@ -11,7 +11,7 @@
 namespace ibrflow::eval {
 
 std::string run_name(const std::string& method, const std::string& solver) {
-  if (method == "SWARP" && solver == "prefactored") return "SWARP_prefactored";
+  if ((method == "SWARP" || method == "Selective") && solver == "prefactored") return method + "_prefactored";
   return method;
 }
 

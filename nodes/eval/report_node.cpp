@@ -185,7 +185,7 @@ NodeType report_node() {
           "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
           "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
           "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
-          "the method, SWARP with the prefactored solver being SWARP_prefactored; repeated names get #2, #3.")
+          "the method, with _prefactored for SWARP or Selective on the prefactored solver; repeated names get #2, #3.")
       .multi_input("metrics", DataType::Metrics, "one ibr.eval.metrics output per method run")
       .multi_input("renders", DataType::Renders,
                    "optional: the renders of each run, in the metrics' order, for the strips", false)

@@ -7,6 +7,7 @@
 #include <Eigen/SVD>
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -44,6 +45,12 @@ std::optional<GridLocation> locate_in_grid(const cv::Rect2d& box, int g, Eigen::
 }
 
 }  // namespace detail
+
+namespace {
+std::atomic<long> g_factorizations{0};
+}  // namespace
+
+long swarp_factorizations() { return g_factorizations.load(); }
 
 namespace {
 
@@ -205,6 +212,7 @@ SwarpSystem::SwarpSystem(const SuperpixelGeometry& sp, const data::Camera& sourc
   for (const Constraint& c : constraints_) total += c.weight;
   normal_ = assemble(std::vector<char>(constraints_.size(), 1), o.regularization * total);
   ldlt_.compute(normal_);
+  ++g_factorizations;
   valid_ = ldlt_.info() == Eigen::Success && ldlt_.isPositive();
 }
 
@@ -290,6 +298,7 @@ bool SwarpSystem::solve(const data::Camera& source, const data::Camera& target, 
     // per_frame always; prefactored when samples behind the target drop out
     // of E_p, so both solvers minimise the same energy.
     const Eigen::LDLT<Eigen::MatrixXd> f(assemble(front, pull));
+    ++g_factorizations;
     if (f.info() != Eigen::Success) return false;
     x = f.solve(rhs);
   }

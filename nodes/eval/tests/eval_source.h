@@ -34,7 +34,7 @@ inline const std::vector<SourceRun> kRuns = {{"fplan", "FPLAN", "", 12, 2.0},
                                              {"plan", "PLAN", "", 14, 3.0},
                                              {"swarp", "SWARP", "per_frame", 4, 20.0},
                                              {"swarp_pre", "SWARP", "prefactored", 5, 8.0},
-                                             {"selective", "Selective", "prefactored", 6, 5.0}};
+                                             {"selective", "Selective", "per_frame", 6, 5.0}};
 
 inline data::Camera eval_camera(const std::string& name, double x) {
   data::Camera c;

@@ -27,7 +27,8 @@ RunSummary run(const std::string& method, const std::string& solver, double ms, 
 TEST(Report, RunNames) {
   EXPECT_EQ(run_name("SWARP", "prefactored"), "SWARP_prefactored");
   EXPECT_EQ(run_name("SWARP", "per_frame"), "SWARP");
-  EXPECT_EQ(run_name("Selective", "prefactored"), "Selective");
+  EXPECT_EQ(run_name("Selective", "prefactored"), "Selective_prefactored");
+  EXPECT_EQ(run_name("Selective", "per_frame"), "Selective");
   EXPECT_EQ(run_name("FPLAN", ""), "FPLAN");
   std::vector<RunSummary> runs = {run("ULR", "", 1, 20), run("ULR", "", 2, 21), run("PLAN", "", 1, 1),
                                   run("ULR", "", 3, 22)};
@@ -43,8 +44,8 @@ TEST(Report, FpsAndSpeedupsGuardMissingAndZeroTimes) {
   EXPECT_FALSE(z.fps().has_value());
   EXPECT_DOUBLE_EQ(*run("FPLAN", "", 4, 20).fps(), 250.0);
   // SWARP at 0 ms: no ratio rather than inf.
-  EXPECT_TRUE(speedups({z, run("Selective", "prefactored", 5, 30)}).empty());
-  const auto s = speedups({run("SWARP", "per_frame", 20, 30), run("Selective", "prefactored", 5, 30)});
+  EXPECT_TRUE(speedups({z, run("Selective", "per_frame", 5, 30)}).empty());
+  const auto s = speedups({run("SWARP", "per_frame", 20, 30), run("Selective", "per_frame", 5, 30)});
   EXPECT_DOUBLE_EQ(s.at("selective_over_swarp").get<double>(), 4.0);
   EXPECT_FALSE(s.contains("selective_ms_over_fplan_ms"));
   EXPECT_TRUE(speedups({}).empty());

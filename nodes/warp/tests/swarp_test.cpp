@@ -125,6 +125,23 @@ TEST(Swarp, PerFrameAndPrefactoredAgree) {
   EXPECT_EQ(a.depth, b.depth);
 }
 
+// per_frame re-factors the normal matrix every solve (as the paper);
+// prefactored factors it once when the system is built.
+TEST(Swarp, PerFrameFactorsEverySolvePrefactoredOnce) {
+  const data::Camera src = source_camera(), dst = target_camera(src);
+  const SuperpixelGeometry g = plane_superpixel(src, kBox, plane_through(src, {70, 48}, 4, 40, {1, 2, 0}), 5);
+  const long f0 = swarp_factorizations();
+  const SwarpSystem pre(g, src, {}, Solver::Prefactored);
+  EXPECT_EQ(swarp_factorizations() - f0, 1);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(solve(pre, src, dst).ok);
+  EXPECT_EQ(swarp_factorizations() - f0, 1);
+  const long f1 = swarp_factorizations();
+  const SwarpSystem per(g, src, {}, Solver::PerFrame);
+  EXPECT_EQ(swarp_factorizations() - f1, 0);
+  for (int i = 0; i < 5; ++i) ASSERT_TRUE(solve(per, src, dst).ok);
+  EXPECT_EQ(swarp_factorizations() - f1, 5);
+}
+
 TEST(Swarp, SamplesBehindTheTargetDropOutOrFailTheSolve) {
   // A steep plane from depth ~2 to ~6 across the box; the target sits in the
   // source frame at depth `z`, looking the same way, so nearer samples are

@@ -20,9 +20,10 @@ namespace ibrflow::eval {
 // Keys sorted, so report.json does not depend on insertion order.
 using sorted_json = nlohmann::json;
 
-// The name a run is reported under: the method, except that SWARP with the
-// prefactored solver is "SWARP_prefactored" (the paper's per-frame solver is
-// plain "SWARP").
+// The name a run is reported under: the method, with "_prefactored" for
+// every method that solves SWARP systems (SWARP, Selective) when it uses the
+// prefactored solver, so runs with different solvers never share a name (the
+// paper's per-frame solver is the plain name).
 std::string run_name(const std::string& method, const std::string& solver);
 
 struct RunSummary {

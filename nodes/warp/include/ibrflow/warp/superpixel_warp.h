@@ -244,6 +244,12 @@ SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method meth
 SuperpixelMap map_superpixel(const SourceView& view, int superpixel, Method method, const data::Camera& target,
                              const SwarpSystem* swarp, double expand_px);
 
+// LDLT factorisations of SWARP normal matrices so far in this process, on
+// every thread: per_frame factors once per solve, prefactored once per system
+// (and again in a solve only when samples behind the target drop out), so a
+// test or a timing can tell the two solvers' work apart.
+long swarp_factorizations();
+
 // All SWARP systems of a view, built in parallel (TBB); index = superpixel id.
 std::vector<SwarpSystem> prepare_swarp(const SourceView& view, const WarpOptions& o, Solver solver);
 
