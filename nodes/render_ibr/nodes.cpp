@@ -99,7 +99,9 @@ NodeType render_node(RenderMethod method) {
     b.input("labels", DataType::Labels, "per-superpixel method labels and probabilities");
   b.output("renders", DataType::Renders, "rendered frames, coverage masks and frame times")
       .params(render_ibr::node_param_table(method))
-      .view(render_ibr::make_render_view)
+      .view([method](const ViewRequest& r) {
+        return render_ibr::make_render_view(r, method, render_ibr::node_param_table(method));
+      })
       .run([method](NodeContext& ctx) { run_render(ctx, method); });
   return b.build();
 }

@@ -242,7 +242,14 @@ NodeType path_node() {
       .param_enum("method", "Selective", methods, "the render method, with its node's params below")
       .param_float("fps", 24.0, 0.01, 1000.0, "frames/s", "frames per second of path time")
       .params(path_param_table())
-      .view(make_render_view)
+      // The same view, in the method the node's params name.
+      .view([](const ViewRequest& r) {
+        const auto m = r.params.contains("method") && r.params["method"].is_string()
+                           ? render_method_from_string(r.params["method"].get<std::string>())
+                           : std::nullopt;
+        if (!m) throw std::runtime_error("node '" + r.node + "': param 'method' names no render method");
+        return make_render_view(r, *m, path_param_table());
+      })
       .run(run_path)
       .build();
 }

@@ -18,23 +18,14 @@ constexpr RenderMethod kModes[] = {RenderMethod::FPLAN, RenderMethod::PLAN, Rend
 
 class RenderView final : public NodeView {
  public:
-  explicit RenderView(const ViewRequest& r) {
-    // A render node's method is its type's; the path node names one.
-    auto method = method_of_type(r.type);
-    if (!method && r.type == "ibr.render.path" && r.params.contains("method") && r.params["method"].is_string())
-      method = render_method_from_string(r.params["method"].get<std::string>());
-    if (!method) throw std::runtime_error("node '" + r.node + "' (" + r.type + ") names no render method");
+  RenderView(const ViewRequest& r, RenderMethod method, const ParamTable<NodeParams>& table) {
     try {
-      if (method_of_type(r.type)) {
-        params_ = node_params(*method, r.params);
-      } else {
-        params_ = path_param_table().read(r.params);
-        check_options(params_.options);
-      }
+      params_ = table.read(r.params);
+      check_options(params_.options);
     } catch (const std::invalid_argument& e) {
       throw std::runtime_error("node '" + r.node + "': " + e.what());
     }
-    method_ = *method;
+    method_ = method;
     hole_fill_ = params_.options.hole_fill;
     auto port = [&](const char* name) -> const Artifact* {
       const auto it = r.inputs.find(name);
@@ -139,6 +130,9 @@ class RenderView final : public NodeView {
 
 }  // namespace
 
-std::unique_ptr<NodeView> make_render_view(const ViewRequest& request) { return std::make_unique<RenderView>(request); }
+std::unique_ptr<NodeView> make_render_view(const ViewRequest& request, RenderMethod method,
+                                           const ParamTable<NodeParams>& params) {
+  return std::make_unique<RenderView>(request, method, params);
+}
 
 }  // namespace ibrflow::render_ibr

@@ -14,8 +14,7 @@ namespace {
 using Mat3 = Eigen::Matrix<double, 3, 3, Eigen::RowMajor>;
 
 Mat3 rotation(const ViewCamera& c) { return Eigen::Map<const Mat3>(c.R.data()); }
-Eigen::Vector3d translation(const ViewCamera& c) { return Eigen::Map<const Eigen::Vector3d>(c.t.data()); }
-Eigen::Vector3d centre(const ViewCamera& c) { return -rotation(c).transpose() * translation(c); }
+Eigen::Vector3d centre(const ViewCamera& c) { return Eigen::Map<const Eigen::Vector3d>(c.centre().data()); }
 
 void set_pose(ViewCamera& c, const Mat3& R, const Eigen::Vector3d& centre) {
   Eigen::Map<Mat3>(c.R.data()) = R;

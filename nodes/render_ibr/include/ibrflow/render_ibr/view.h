@@ -4,14 +4,18 @@
 // hole filling and the label overlay (thesis Fig. 3.9).
 #pragma once
 
+#include "ibrflow/render_ibr/node_params.h"
 #include "ibrflow/view.h"
 
 #include <memory>
 
 namespace ibrflow::render_ibr {
 
-// A ViewFactory: reads the sources (no GL call); the renderer is built on the
-// first frame. Throws std::runtime_error naming a missing input or bad param.
-std::unique_ptr<NodeView> make_render_view(const ViewRequest& request);
+// What a render node's ViewFactory calls with the node's method and the table
+// its params are declared by: reads the sources (no GL call); the renderer is
+// built on the first frame. Throws std::runtime_error naming a missing input
+// or a bad param.
+std::unique_ptr<NodeView> make_render_view(const ViewRequest& request, RenderMethod method,
+                                           const ParamTable<NodeParams>& params);
 
 }  // namespace ibrflow::render_ibr
