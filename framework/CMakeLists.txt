@@ -13,6 +13,7 @@ add_library(ibrflow_core SHARED
   src/node.cpp
   src/node_context.cpp
   src/params.cpp
+  src/provenance.cpp
   src/registry.cpp
   src/run_stats.cpp
   src/sweep.cpp

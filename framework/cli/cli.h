@@ -76,6 +76,7 @@ struct RunCmdOptions {
   int jobs = 0;
   bool json = false;
   bool force_unlock = false;
+  bool retime = false;
 };
 
 struct SweepCmdOptions {
@@ -88,6 +89,8 @@ struct SweepCmdOptions {
   int jobs = 0;
   bool json = false;
   bool force_unlock = false;
+  bool retime = false;
+  bool allow_mixed_timing = false;
 };
 
 int cmd_nodes(const Registry& reg, const NodesOptions& o);

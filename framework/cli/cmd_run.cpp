@@ -35,6 +35,7 @@ int run_graph(const Registry& reg, const RunCmdOptions& o) {
   ro.force = o.force;
   ro.jobs = o.jobs;
   ro.force_unlock = o.force_unlock;
+  ro.retime = o.retime;
   ro.cancel = &token;
   const RunResult res = execute(reg, *cache, g, ro, progress, o.graph);
 

@@ -8,6 +8,7 @@
 #include "run_common.h"
 #include "signals.h"
 
+#include "ibrflow/provenance.h"
 #include "ibrflow/sweep.h"
 
 #include <unistd.h>
@@ -128,7 +129,34 @@ struct Context {
   const fs::path& out;
   Progress& progress;
   CancelToken& token;
+  std::string run_id;                 // one run for every configuration: their frame times compare
+  std::vector<TimingSource>* timing;  // of the configurations so far
 };
+
+// The frame times of one configuration's exported outputs (their producer
+// records' timing_sources), checked with those of the configurations before
+// it: one table must not set a time of an earlier run, or another machine,
+// beside this sweep's.
+TimingCheck timing_of(const std::vector<Exported>& exported, std::vector<TimingSource>& sweep_sources) {
+  std::vector<TimingSource> row;
+  for (const auto& e : exported) {
+    try {
+      const Artifact a = Artifact::open(e.dir);
+      if (a.meta().contains("producer"))
+        for (auto& s : timing_sources(a.meta()["producer"])) row.push_back(std::move(s));
+    } catch (const std::exception&) {
+      // An unreadable export is reported when its numbers are read.
+    }
+  }
+  std::vector<TimingSource> all = sweep_sources;
+  all.insert(all.end(), row.begin(), row.end());
+  TimingCheck check = check_timing(all);
+  if (!check.mixed) sweep_sources = check.sources;
+  TimingCheck own = check_timing(row);
+  own.mixed = check.mixed;
+  own.message = check.message;
+  return own;
+}
 
 // Runs one configuration; a failure of this configuration (invalid values, a
 // node error, an unreadable input) is recorded and the sweep goes on.
@@ -154,6 +182,8 @@ json run_configuration(const Context& c, const SweepConfig& cfg, SweepRow& row) 
   ro.jobs = c.opt.jobs;
   ro.force_unlock = c.opt.force_unlock;
   ro.cancel = &c.token;
+  ro.run_id = c.run_id;
+  ro.retime = c.opt.retime;
   RunResult res;
   try {
     res = execute(c.reg, c.cache, g, ro, c.progress, c.opt.graph);
@@ -172,6 +202,18 @@ json run_configuration(const Context& c, const SweepConfig& cfg, SweepRow& row) 
     row.numbers = collect_numbers(ports);
   } catch (const std::exception& e) {
     error = std::string("reading exported numbers: ") + e.what();
+  }
+  const TimingCheck timing = timing_of(exported, *c.timing);
+  entry["timing"] = timing.to_json();
+  if (timing.mixed) {
+    row.numbers["timing_mixed"] = 1;
+    if (c.opt.allow_mixed_timing) {
+      c.progress.note("\x1b[31mwarning: " + timing.message + " (kept: --allow-mixed-timing)\x1b[0m");
+    } else if (error.empty()) {
+      error = timing.message +
+              "; their figures do not compare with this sweep's: rerun with --retime (re-times them once in "
+              "this sweep) or --allow-mixed-timing";
+    }
   }
   row.ok = res.ok() && !res.cancelled && error.empty();
   row.wall_s = res.wall_s;
@@ -194,6 +236,7 @@ json sweeps_json(const Graph& g) {
 // Rewritten after every configuration, so a long sweep can be watched and a
 // killed one still leaves the table of what finished.
 void write_tables(const fs::path& out, json& doc, const Graph& g, const std::vector<SweepRow>& rows) {
+  doc["summary"] = sweep_summary(rows);
   write_text_or_fail(out / "sweep.json", doc.dump(2) + "\n", "sweep report");
   write_text_or_fail(out / "sweep.csv", sweep_csv(g.sweeps, rows), "sweep table");
 }
@@ -226,10 +269,18 @@ int sweep_graph(const Registry& reg, const SweepCmdOptions& o) {
   progress.capture_log();
   CancelToken token;
   SignalWatch watch(token, progress);
-  const Context ctx{reg, *cache, g, o, out, progress, token};
+  std::vector<TimingSource> timing;
+  const Context ctx{reg, *cache, g, o, out, progress, token, new_run_id(), &timing};
 
-  json doc = {{"ibrflow_sweep", 1},       {"graph", g.id},      {"file", fs::absolute(o.graph).string()},
-              {"sweeps", sweeps_json(g)}, {"cancelled", false}, {"configurations", json::array()}};
+  json doc = {{"ibrflow_sweep", 1},
+              {"graph", g.id},
+              {"file", fs::absolute(o.graph).string()},
+              {"run_id", ctx.run_id},
+              {"host", this_machine().host},
+              {"cpu_model", this_machine().cpu_model},
+              {"sweeps", sweeps_json(g)},
+              {"cancelled", false},
+              {"configurations", json::array()}};
   std::vector<SweepRow> rows;
   std::size_t failed = 0;
   for (const auto& cfg : configs) {

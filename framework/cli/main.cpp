@@ -149,6 +149,9 @@ int run_main(int argc, char** argv) {
       ->type_name("N");
   run->add_flag("--force-unlock", run_o.force_unlock, "take the cache even if another run seems to hold it");
   run->add_option("--report", run_o.report, "also write the run report to FILE")->type_name("FILE");
+  run->add_flag("--retime", run_o.retime,
+                "run timed nodes (renderers) again when their cached figures come from another run, and "
+                "what they feed, so every frame time of this run is measured in it");
 
   SweepCmdOptions sweep_o;
   auto* sweep = app.add_subcommand("sweep",
@@ -171,6 +174,11 @@ int run_main(int argc, char** argv) {
       ->check(CLI::Range(0, 4096))
       ->type_name("N");
   sweep->add_flag("--force-unlock", sweep_o.force_unlock, "take the cache even if another run seems to hold it");
+  sweep->add_flag("--retime", sweep_o.retime,
+                  "measure every timed node in this sweep: cached figures of earlier runs are re-timed once");
+  sweep->add_flag("--allow-mixed-timing", sweep_o.allow_mixed_timing,
+                  "keep configurations whose frame times come from other runs (flagged in timing_mixed) "
+                  "instead of failing them");
 
   try {
     app.parse(argc, argv);

@@ -12,6 +12,7 @@ add_library(ibrflow_gl STATIC
   src/objects.cpp
   src/program.cpp
   src/render_thread.cpp
+  src/timer.cpp
 )
 add_library(ibrflow::gl ALIAS ibrflow_gl)
 target_include_directories(ibrflow_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

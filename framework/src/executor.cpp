@@ -1,6 +1,7 @@
 #include "ibrflow/executor.h"
 
 #include "ibrflow/hash.h"
+#include "ibrflow/provenance.h"
 #include "ibrflow/validate.h"
 #include "node_context.h"
 #include "run_stats.h"
@@ -68,8 +69,15 @@ json RunResult::to_json(const Graph& g) const {
     if (!n.error.empty()) o["error"] = n.error;
     nodes_j.push_back(o);
   }
-  return {{"ibrflow_run_report", 1},      {"graph", g.id},   {"ok", ok()}, {"cancelled", cancelled}, {"wall_s", wall_s},
-          {"peak_rss_mb", peak_rss_mb()}, {"nodes", nodes_j}};
+  return {{"ibrflow_run_report", 1},
+          {"graph", g.id},
+          {"run_id", run_id},
+          {"host", this_machine().host},
+          {"ok", ok()},
+          {"cancelled", cancelled},
+          {"wall_s", wall_s},
+          {"peak_rss_mb", peak_rss_mb()},
+          {"nodes", nodes_j}};
 }
 
 namespace {
@@ -210,15 +218,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     if (auto it = plan.in_links.find(id); it != plan.in_links.end())
       for (const Link* l : it->second) up.push_back(l->from.node);
   }
-  // A forced node recomputes, and so does everything it feeds up to the targets.
-  std::set<std::string> forced;
-  for (std::vector<std::string> down(opt.force.begin(), opt.force.end()); !down.empty();) {
-    const std::string id = down.back();
-    down.pop_back();
-    if (!needed.count(id) || !forced.insert(id).second) continue;
-    if (auto it = plan.downstream.find(id); it != plan.downstream.end())
-      for (const auto& d : it->second) down.push_back(d);
-  }
+  const RunInfo run{opt.run_id.empty() ? new_run_id() : opt.run_id, utc_now()};
   CancelToken own_cancel;
   CancelToken& cancel = opt.cancel ? *opt.cancel : own_cancel;
   std::map<std::string, std::string> keys;
@@ -228,10 +228,30 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
   } catch (const Cancelled&) {
     RunResult res;
     res.cancelled = true;
+    res.run_id = run.run_id;
     res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     return res;
   }
 
+  // Re-timing: a timed node's cached figures from another run are measured again.
+  std::vector<std::string> seeds(opt.force.begin(), opt.force.end());
+  if (opt.retime)
+    for (const auto& id : needed)
+      if (plan.types.at(id)->timed && !opt.force.count(id))
+        if (auto hit = cache_.lookup(plan.types.at(id)->id, keys.at(id)); hit && !hit->empty()) {
+          const json& meta = hit->begin()->second.meta();
+          const json producer = meta.contains("producer") ? meta["producer"] : json::object();
+          if (!producer.is_object() || producer.value("run_id", std::string()) != run.run_id) seeds.push_back(id);
+        }
+  // A forced node recomputes, and so does everything it feeds up to the targets.
+  std::set<std::string> forced;
+  for (std::vector<std::string> down(seeds); !down.empty();) {
+    const std::string id = down.back();
+    down.pop_back();
+    if (!needed.count(id) || !forced.insert(id).second) continue;
+    if (auto it = plan.downstream.find(id); it != plan.downstream.end())
+      for (const auto& d : it->second) down.push_back(d);
+  }
   Lease lease(cache_.root(), opt.force_unlock);
   cache_.clean_staging();
 
@@ -348,7 +368,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
       std::lock_guard lk(mu);
       emit(RunEvent::Kind::Progress, *s, f, m);
     };
-    NodeRun r = run_node(g, n, t, keys.at(id), cache_, inputs, cancel, on_progress, forced.count(id) > 0);
+    NodeRun r = run_node(g, n, t, keys.at(id), cache_, run, inputs, cancel, on_progress, forced.count(id) > 0);
     std::lock_guard lk(mu);
     s->state = r.state;
     s->error = r.error;
@@ -380,6 +400,7 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
   for (const GraphNode* n : plan.order)
     if (stats.count(n->id)) res.nodes.push_back(stats[n->id]);
   res.cancelled = cancel.cancelled();
+  res.run_id = run.run_id;
   res.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
 }

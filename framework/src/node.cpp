@@ -65,6 +65,10 @@ NodeTypeBuilder& NodeTypeBuilder::exclusive() {
   t_.exclusive = true;
   return *this;
 }
+NodeTypeBuilder& NodeTypeBuilder::timed() {
+  t_.timed = true;
+  return *this;
+}
 NodeTypeBuilder& NodeTypeBuilder::view(ViewFactory f) {
   t_.view = std::move(f);
   return *this;

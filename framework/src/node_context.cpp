@@ -1,5 +1,6 @@
 #include "node_context.h"
 
+#include "ibrflow/provenance.h"
 #include "ibrflow/validate.h"
 #include "run_stats.h"
 
@@ -7,6 +8,7 @@
 #include <spdlog/sinks/basic_file_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <algorithm>
 #include <chrono>
 #include <mutex>
 
@@ -76,6 +78,13 @@ class Context final : public NodeContext {
   bool cancelled() const override { return cancel_.cancelled(); }
   spdlog::logger& log() override { return *log_; }
   const fs::path& scratch() const override { return scratch_; }
+  void record(const std::string& key, json value) override {
+    if (key.empty() || is_framework_producer_field(key))
+      throw std::invalid_argument("node '" + n_.id + "' (" + t_.id + ") cannot record '" + key +
+                                  "' in its producer record: the framework writes that field");
+    recorded_[key] = std::move(value);
+  }
+  const json& recorded() const { return recorded_; }
 
   std::map<std::string, ArtifactWriter>& writers() { return writers_; }
   void close_log() { log_->flush(); }
@@ -92,13 +101,35 @@ class Context final : public NodeContext {
   std::map<std::string, ArtifactWriter> writers_;
   std::shared_ptr<spdlog::logger> log_;
   std::chrono::steady_clock::time_point last_progress_{};
+  json recorded_ = json::object();
 };
+
+// The timed nodes upstream (from the inputs' records) and this one if timed,
+// each once: a report downstream knows where its frame times were measured
+// even when everything between came from the cache.
+json timing_sources_of(const GraphNode& n, const NodeType& t, const RunInfo& run,
+                       const std::map<std::string, std::vector<const Artifact*>>& inputs, const json& producer) {
+  std::vector<TimingSource> all;
+  for (const auto& [port, artifacts] : inputs)
+    for (const Artifact* a : artifacts)
+      if (a->meta().contains("producer"))
+        for (auto& s : timing_sources(a->meta()["producer"]))
+          if (std::find(all.begin(), all.end(), s) == all.end()) all.push_back(std::move(s));
+  if (t.timed) {
+    const json& gl = producer["gl_renderer"];
+    all.push_back({n.id, run.run_id, this_machine().host, gl.is_string() ? gl.get<std::string>() : std::string()});
+  }
+  json out = json::array();
+  for (const auto& s : all) out.push_back(s.to_json());
+  return out;
+}
 
 }  // namespace
 
 NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key, const Cache& cache,
-                 const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress, bool replace) {
+                 const RunInfo& run, const std::map<std::string, std::vector<const Artifact*>>& inputs,
+                 const CancelToken& cancel, const std::function<void(double, const std::string&)>& on_progress,
+                 bool replace) {
   NodeRun r;
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = thread_cpu_seconds();
@@ -111,12 +142,20 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     ctx.check_cancel();
     // Every output says what made it and at what cost, so reports downstream
     // (benchmarks) can attribute time without the run report.
-    const json producer = {{"node", n.id},
-                           {"type", t.id},
-                           {"version", t.version},
-                           {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
-                           {"cpu_s", thread_cpu_seconds() - c0},
-                           {"peak_rss_mb", peak_rss_mb()}};
+    json producer = {{"node", n.id},
+                     {"type", t.id},
+                     {"version", t.version},
+                     {"wall_s", std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count()},
+                     {"cpu_s", thread_cpu_seconds() - c0},
+                     {"peak_rss_mb", peak_rss_mb()},
+                     {"host", this_machine().host},
+                     {"cpu_model", this_machine().cpu_model},
+                     {"run_id", run.run_id},
+                     {"run_started", run.started},
+                     {"timed", t.timed},
+                     {"gl_renderer", nullptr}};
+    for (const auto& [k, v] : ctx.recorded().items()) producer[k] = v;
+    producer["timing_sources"] = timing_sources_of(n, t, run, inputs, producer);
     for (auto& [port, w] : ctx.writers())
       if (!w.finished()) {
         w.meta()["producer"] = producer;

@@ -18,8 +18,15 @@ struct NodeRun {
   std::map<std::string, Artifact> outputs;
 };
 
+// The run a node runs in, for its producer record.
+struct RunInfo {
+  std::string run_id;
+  std::string started;  // UTC, ISO 8601
+};
+
 NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key, const Cache& cache,
-                 const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
-                 const std::function<void(double, const std::string&)>& on_progress, bool replace = false);
+                 const RunInfo& run, const std::map<std::string, std::vector<const Artifact*>>& inputs,
+                 const CancelToken& cancel, const std::function<void(double, const std::string&)>& on_progress,
+                 bool replace = false);
 
 }  // namespace ibrflow

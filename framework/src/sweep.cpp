@@ -4,7 +4,10 @@
 #include "ibrflow/fsutil.h"
 #include "ibrflow/validate.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 
 namespace ibrflow {
@@ -169,6 +172,36 @@ std::string sweep_csv(const std::vector<GraphSweep>& sweeps, const std::vector<S
     csv += csv_line(cells);
   }
   return csv;
+}
+
+json sweep_summary(const std::vector<SweepRow>& rows) {
+  std::vector<std::string> order;
+  std::map<std::string, std::vector<double>> values;
+  for (const auto& r : rows) {
+    if (!r.ok) continue;
+    for (const auto& [k, v] : r.numbers.items()) {
+      if (!v.is_number()) continue;
+      auto [it, fresh] = values.try_emplace(k);
+      if (fresh) order.push_back(k);
+      it->second.push_back(v.get<double>());
+    }
+  }
+  json out = json::object();
+  for (const auto& k : order) {
+    const std::vector<double>& v = values[k];
+    const auto n = static_cast<double>(v.size());
+    double mean = 0;
+    for (double x : v) mean += x;
+    mean /= n;
+    double ss = 0;
+    for (double x : v) ss += (x - mean) * (x - mean);
+    out[k] = {{"mean", mean},
+              {"std", v.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0},
+              {"n", v.size()},
+              {"min", *std::min_element(v.begin(), v.end())},
+              {"max", *std::max_element(v.begin(), v.end())}};
+  }
+  return out;
 }
 
 }  // namespace ibrflow

@@ -1,5 +1,6 @@
 #include "ibrflow/executor.h"
 #include "ibrflow/fsutil.h"
+#include "ibrflow/provenance.h"
 #include "ibrflow/validate.h"
 #include "test_util.h"
 #include "testnodes.h"
@@ -349,4 +350,94 @@ TEST_F(Executor_, EveryOutputRecordsItsProducerAndCost) {
   EXPECT_GE(p.at("cpu_s").get<double>(), 0.0);
   EXPECT_GT(p.at("peak_rss_mb").get<double>(), 0.0);
   EXPECT_FALSE(a.verify().has_value());
+}
+
+namespace {
+
+const char* kTimedGraph = R"({"ibrflow_graph": 1, "id": "g",
+  "nodes": {"a": {"type": "test.const", "params": {"value": 3}},
+            "t": {"type": "test.timed"},
+            "s": {"type": "test.add", "version": 2, "params": {"bias": 1}}},
+  "links": ["a.out -> t.a", "t.out -> s.a"]})";
+
+}  // namespace
+
+TEST_F(Executor_, ProducerRecordsNameTheMachineTheRunAndWhatTheNodeRecorded) {
+  Graph g = test::graph_from(kTimedGraph);
+  RunOptions o;
+  o.run_id = "run-one";
+  auto r = run(g, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(r.run_id, "run-one");
+  const json t = Artifact::open(r.find("t")->outputs.at("out")).meta().at("producer");
+  const json a = Artifact::open(r.find("a")->outputs.at("out")).meta().at("producer");
+  EXPECT_EQ(t.at("run_id"), "run-one");
+  EXPECT_EQ(t.at("timed"), true);
+  EXPECT_EQ(t.at("gl_renderer"), "test GL");
+  EXPECT_EQ(a.at("timed"), false);
+  EXPECT_TRUE(a.at("gl_renderer").is_null());
+  for (const json* p : {&t, &a}) {
+    EXPECT_EQ(p->at("host"), this_machine().host);
+    EXPECT_FALSE(p->at("cpu_model").get<std::string>().empty());
+    EXPECT_EQ(p->at("run_started").get<std::string>().size(), 20u) << *p;  // 2026-12-20T13:45:00Z
+  }
+  EXPECT_EQ(r.to_json(g).at("run_id"), "run-one");
+  // Timing provenance flows downstream: s knows where t measured.
+  const json sp = Artifact::open(r.find("s")->outputs.at("out")).meta().at("producer");
+  const auto ts = timing_sources(sp);
+  ASSERT_EQ(ts.size(), 1u);
+  EXPECT_EQ(ts[0], (TimingSource{"t", "run-one", this_machine().host, "test GL"}));
+  EXPECT_EQ(timing_sources(t).size(), 1u);
+  EXPECT_TRUE(timing_sources(a).empty());
+  // Without a given id every run gets its own.
+  EXPECT_NE(run(g).run_id, run(g).run_id);
+  // A node cannot pretend to have run elsewhere.
+  g.find_node("t")->params["record_host"] = true;
+  auto bad = run(g);
+  EXPECT_FALSE(bad.ok());
+  EXPECT_NE(bad.find("t")->error.find("cannot record 'host'"), std::string::npos) << bad.find("t")->error;
+}
+
+TEST_F(Executor_, RetimeRunsTimedNodesOfOtherRunsAgainWithWhatTheyFeed) {
+  Graph g = test::graph_from(kTimedGraph);
+  RunOptions o;
+  o.run_id = "first";
+  ASSERT_EQ(computed(run(g, o)).size(), 3u);
+  o.run_id = "second";
+  EXPECT_TRUE(computed(run(g, o)).empty()) << "without --retime a cached time is reused";
+  o.retime = true;
+  auto r = run(g, o);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(computed(r), (std::set<std::string>{"t", "s"}));
+  EXPECT_EQ(Artifact::open(r.find("t")->outputs.at("out")).meta().at("producer").at("run_id"), "second");
+  EXPECT_EQ(value(r, "s"), 4);
+  // Already timed in this run (a sweep's configurations share one id): nothing again.
+  EXPECT_TRUE(computed(run(g, o)).empty());
+}
+
+TEST(Provenance, TimingOfOneRunIsNotMixedAndOtherRunsAreNamed) {
+  const auto src = [](const char* node, const char* run, const char* gl) { return TimingSource{node, run, "h", gl}; };
+  EXPECT_TRUE(timing_sources(json{{"timed", false}}).empty());
+  EXPECT_TRUE(timing_sources(json(nullptr)).empty());
+  const json rec = {{"timing_sources", json::array({src("a", "r1", "gl").to_json(), src("b", "r1", "").to_json()})}};
+  const auto back = timing_sources(rec);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0], src("a", "r1", "gl"));
+  EXPECT_EQ(back[1], src("b", "r1", ""));  // no GL: null in the record
+  EXPECT_TRUE(rec["timing_sources"][1]["gl_renderer"].is_null());
+
+  const TimingCheck one = check_timing({src("a", "r1", "gl"), src("b", "r1", "gl"), src("a", "r1", "gl")});
+  EXPECT_FALSE(one.mixed);
+  EXPECT_EQ(one.sources.size(), 2u) << "deduplicated";
+  EXPECT_EQ(one.to_json().at("run_id"), "r1");
+  const TimingCheck two = check_timing({src("a", "r1", "gl"), src("b", "r2", "gl"), src("c", "r2", "gl")});
+  EXPECT_TRUE(two.mixed);
+  EXPECT_NE(two.message.find("2 different runs"), std::string::npos) << two.message;
+  EXPECT_NE(two.message.find("run r1 on host h (gl): 'a'"), std::string::npos) << two.message;
+  EXPECT_NE(two.message.find("run r2 on host h (gl): 'b', 'c'"), std::string::npos) << two.message;
+  EXPECT_FALSE(two.to_json().contains("run_id"));
+  EXPECT_TRUE(check_timing({src("a", "r1", "gl"), src("b", "r1", "other GL")}).mixed) << "another GPU";
+  EXPECT_TRUE(check_timing({src("a", "", "gl")}).mixed) << "no run id: an old entry";
+  EXPECT_FALSE(check_timing({}).mixed) << "no timed producer at all: nothing to compare";
+  EXPECT_NE(new_run_id(), new_run_id());
 }

@@ -90,8 +90,16 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
   if (mp) t.psnr_masked.push_back(mp->db);
   if (ms) t.ssim_masked.push_back(*ms);
   t.masked_empty += mp ? 0 : 1;
-  std::vector<json> row = {in.frame.name,     p.db, p.capped,         s, mp ? json(mp->db) : json(nullptr),
-                           optional_cell(ms), cov,  in.frame.frame_ms};
+  std::vector<json> row = {in.frame.name,
+                           p.db,
+                           p.capped,
+                           s,
+                           mp ? json(mp->db) : json(nullptr),
+                           optional_cell(ms),
+                           cov,
+                           in.frame.frame_ms,
+                           in.frame.cpu_ms,
+                           in.frame.gpu_ms >= 0 ? json(in.frame.gpu_ms) : json(nullptr)};
   for (const auto& g : in.groups) {
     std::optional<double> v;
     if (in.truth)
@@ -112,8 +120,8 @@ std::vector<json> measure_frame(const FrameInputs& in, const std::string& error_
 }
 
 std::vector<std::string> per_frame_columns() {
-  std::vector<std::string> c = {"name",        "psnr",        "psnr_capped", "ssim",
-                                "psnr_masked", "ssim_masked", "coverage",    "frame_ms"};
+  std::vector<std::string> c = {"name",        "psnr",     "psnr_capped", "ssim",   "psnr_masked",
+                                "ssim_masked", "coverage", "frame_ms",    "cpu_ms", "gpu_ms"};
   for (const auto& g : material_group_names()) c.push_back("psnr_" + g);
   c.push_back("depth_abs_rel");
   c.push_back("error_map");
@@ -133,6 +141,20 @@ void put_run_values(data::Metrics& m, const RunTotals& t, const data::RenderTimi
   m.set("frame_ms_median", timing.frame_ms_median);
   m.set("frame_ms_p95", timing.frame_ms_p95);
   m.set("frame_ms_mean", timing.frame_ms_mean);
+  // Where the time goes (renders.json): the CPU's stages and the GL's own time.
+  m.set("cpu_ms_median", timing.cpu_ms_median);
+  m.set("cpu_ms_p95", timing.cpu_ms_p95);
+  m.set("warp_ms_median", timing.warp_ms_median);
+  m.set("upload_ms_median", timing.upload_ms_median);
+  m.set("submit_ms_median", timing.submit_ms_median);
+  if (timing.gpu_ms_median >= 0) {
+    m.set("gpu_ms_median", timing.gpu_ms_median);
+    m.set("gpu_ms_p95", timing.gpu_ms_p95);
+  }
+  if (timing.prepared_views > 0) {
+    m.set("prepare_ms", timing.prepare_ms);
+    m.set("prepare_ms_per_view", timing.prepare_ms_per_view);
+  }
   for (const auto& [name, v] : t.material_psnr) put_optional(m, "psnr_" + name, mean(v));
   if (t.frames_with_depth > 0) {
     m.set("depth_pixels", static_cast<double>(t.depth.pixels));
@@ -191,7 +213,8 @@ void run_metrics(NodeContext& ctx) {
                 {"frames", r.frames.size()},
                 {"truth", with_truth},
                 {"heat_max", heat_max},
-                {"psnr", m.get("psnr").value_or(0)}};
+                {"psnr", m.get("psnr").value_or(0)},
+                {"synced", r.timing.synced}};
   ctx.log().info("{}: {} frames, PSNR {:.2f} dB, SSIM {:.4f}, coverage {:.3f}", name, r.frames.size(),
                  m.get("psnr").value_or(0), m.get("ssim").value_or(0), m.get("coverage").value_or(0));
 }
@@ -206,7 +229,8 @@ const ParamTable<MetricsOptions>& metrics_params() {
 }
 
 NodeType metrics_node() {
-  return NodeTypeBuilder("ibr.eval.metrics", 1)
+  // 2: stage and GPU times, the renders' producer record in the meta.
+  return NodeTypeBuilder("ibr.eval.metrics", 2)
       .label("Render metrics")
       .category("eval")
       .doc(
@@ -226,6 +250,8 @@ NodeType metrics_node() {
              "optional ground truth of a synthetic scene: depth and material maps per view, by name", false)
       .output("metrics", DataType::Metrics,
               "values psnr, ssim, psnr_masked, ssim_masked, coverage, frame_ms_median, frame_ms_p95, "
+              "cpu_ms_median, cpu_ms_p95, warp_ms_median, upload_ms_median, submit_ms_median, gpu_ms_median, "
+              "gpu_ms_p95 (GL timer queries), prepare_ms, prepare_ms_per_view (SWARP systems), "
               "psnr_<material>, depth_*; tables per_frame and run; meta method, solver, name; "
               "NNNN.error.png heat maps")
       .params(metrics_params())

@@ -119,10 +119,10 @@ const RunSummary* find_run(const std::vector<RunSummary>& runs, const std::strin
   return nullptr;
 }
 
-// a's median frame time over b's, when both are positive.
-std::optional<double> time_ratio(const RunSummary* a, const RunSummary* b) {
+// a's median time (frame, or a stage) over b's, when both are positive.
+std::optional<double> time_ratio(const RunSummary* a, const RunSummary* b, const char* key = "frame_ms_median") {
   if (!a || !b) return std::nullopt;
-  const auto ta = a->value("frame_ms_median"), tb = b->value("frame_ms_median");
+  const auto ta = a->value(key), tb = b->value(key);
   if (!ta || !tb || !(*ta > 0) || !(*tb > 0)) return std::nullopt;
   return *ta / *tb;
 }
@@ -135,7 +135,29 @@ sorted_json speedups(const std::vector<RunSummary>& runs) {
   if (const auto v = time_ratio(find_run(runs, "SWARP"), sel)) s["selective_over_swarp"] = *v;
   if (const auto v = time_ratio(find_run(runs, "SWARP_prefactored"), sel)) s["selective_over_swarp_prefactored"] = *v;
   if (const auto v = time_ratio(sel, find_run(runs, "FPLAN"))) s["selective_ms_over_fplan_ms"] = *v;
+  if (const auto v = time_ratio(find_run(runs, "SWARP"), sel, "warp_ms_median"))
+    s["selective_over_swarp_warp_cpu"] = *v;
+  if (const auto v = time_ratio(find_run(runs, "SWARP"), sel, "gpu_ms_median")) s["selective_over_swarp_gpu"] = *v;
   return s;
+}
+
+sorted_json paired_difference(const std::vector<RunSummary>& runs) {
+  sorted_json out = sorted_json::object();
+  const RunSummary* sel = find_run(runs, "Selective");
+  const auto sel_psnr = sel ? sel->value("psnr") : std::nullopt;
+  if (!sel_psnr) return out;
+  std::optional<double> best;
+  std::string best_name;
+  for (const char* name : {"FPLAN", "PLAN", "SWARP", "SWARP_prefactored"})
+    if (const RunSummary* r = find_run(runs, name))
+      if (const auto v = r->value("psnr"); v && (!best || *v > *best)) {
+        best = v;
+        best_name = name;
+      }
+  if (!best) return out;
+  out["selective_minus_best_single_psnr"] = *sel_psnr - *best;
+  out["best_single"] = best_name;
+  return out;
 }
 
 void add_preprocess(ReportData& d, const Artifact& a, int training_views) {
@@ -165,11 +187,18 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
     m["fps"] = r.fps() ? sorted_json(*r.fps()) : sorted_json(nullptr);
     m["pareto"] = r.on_front;
     m["frames"] = r.frames;
+    for (const char* k : {"cpu_ms_median", "gpu_ms_median"})
+      if (!m.contains(k)) m[k] = nullptr;
     methods[r.name] = std::move(m);
     if (r.on_front) pareto.push_back(r.name);
   }
+  const sorted_json paired = paired_difference(d.runs);
+  if (paired.contains("selective_minus_best_single_psnr"))
+    methods["Selective"]["psnr_minus_best_single"] = paired["selective_minus_best_single_psnr"];
   sorted_json j = {{"ibrflow_report", 1},
                    {"scene", d.scene},
+                   {"paired", paired},
+                   {"timing", d.timing},
                    {"views", d.views},
                    {"views_held_out", d.views.size()},
                    {"methods", methods},
@@ -193,8 +222,9 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
 
 namespace {
 
-const char* const kCsvValues[] = {"psnr",        "ssim", "psnr_masked", "ssim_masked", "coverage", "frame_ms_median",
-                                  "frame_ms_p95"};
+const char* const kCsvValues[] = {
+    "psnr",         "ssim",          "psnr_masked",    "ssim_masked",   "coverage",           "frame_ms_median",
+    "frame_ms_p95", "cpu_ms_median", "warp_ms_median", "gpu_ms_median", "prepare_ms_per_view"};
 
 std::string csv_field(const std::string& s) {
   if (s.find_first_of(",\"\n") == std::string::npos) return s;

@@ -105,6 +105,26 @@ std::string quality_table(const ReportData& d) {
          "per-material PSNR from the ground-truth material maps.</caption></table>";
 }
 
+// Where each method's frame time goes: the CPU's stages and the GL's own time.
+std::string stage_table(const ReportData& d) {
+  std::string s = "<table id=\"stages\">" +
+                  header_row({"Method", "frame ms", "CPU ms", "warp ms", "upload ms", "submit ms", "GPU ms",
+                              "GPU ms p95", "prepare ms / view"}) +
+                  "<tbody>";
+  for (const auto& r : d.runs) {
+    s += "<tr><td>" + html_escape(r.name) + "</td>";
+    for (const char* k : {"frame_ms_median", "cpu_ms_median", "warp_ms_median", "upload_ms_median", "submit_ms_median",
+                          "gpu_ms_median", "gpu_ms_p95", "prepare_ms_per_view"})
+      s += cell(r.value(k));
+    s += "</tr>";
+  }
+  return s +
+         "</tbody><caption>Medians over the timed renders. CPU = warp (patches and SWARP solves) + upload + "
+         "submit (issuing the draws); GPU = the GL's own time (GL_TIME_ELAPSED queries), which overlaps the "
+         "CPU's when frames are not synced; prepare = the SWARP systems built once per view before the "
+         "first frame.</caption></table>";
+}
+
 struct Range {
   double lo = 0, hi = 1;
 };
@@ -229,8 +249,17 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
                   html_escape(d.scene) + "</title><style>" + kStyle + "</style></head><body>\n";
   s += "<h1>ibrflow report: " + html_escape(d.scene) + "</h1><p>" + std::to_string(d.views.size()) +
        " held-out views, " + std::to_string(d.runs.size()) + " method runs.</p>\n";
+  if (d.timing.value("mixed", false))
+    s += "<p class=\"mixed\" style=\"color:#b00;font-weight:bold\">Frame times of different runs or machines "
+         "(allow_mixed_timing): they do not compare. " +
+         html_escape(d.timing.value("message", std::string())) + "</p>\n";
+  else if (d.timing.contains("run_id"))
+    s += "<p>Frame times measured in run " + html_escape(d.timing.value("run_id", std::string())) + " on " +
+         html_escape(d.timing.value("host", std::string())) + " (" +
+         html_escape(d.timing.value("gl_renderer", std::string())) + ").</p>\n";
   if (d.labels) s += "<h2>Label proportions</h2>" + label_table(*d.labels) + "\n";
   s += "<h2>Frame rates and speed-up</h2>" + frame_rate_table(d) + "\n";
+  s += "<h2>Where the time goes</h2>" + stage_table(d) + "\n";
   s += "<h2>Quality</h2>" + quality_table(d) + "\n";
   if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "

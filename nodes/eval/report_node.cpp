@@ -7,6 +7,7 @@
 #include "ibrflow/data/renders.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/image/filters.h"
+#include "ibrflow/provenance.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
@@ -84,6 +85,26 @@ std::vector<std::string> frame_union(const std::vector<RunSummary>& runs) {
   return views;
 }
 
+// Frame times compare only within one run on one machine: the timed nodes
+// upstream of every linked input (their producer records' timing_sources)
+// must name one run, host and GL.
+sorted_json check_frame_times(const NodeContext& ctx, bool allow_mixed, spdlog::logger& log) {
+  std::vector<TimingSource> sources;
+  for (const char* port : {"metrics", "renders"})
+    for (const Artifact* a : ctx.inputs(port))
+      if (a->meta().contains("producer"))
+        for (auto& s : timing_sources(a->meta()["producer"])) sources.push_back(std::move(s));
+  const TimingCheck c = check_timing(sources);
+  if (c.mixed && !allow_mixed)
+    throw NodeError(c.message +
+                    ". Their frame times do not compare: run again with --retime (re-times the cached renders "
+                    "in this run), or set allow_mixed_timing to keep them flagged");
+  if (c.mixed) log.warn("mixed frame times kept (allow_mixed_timing): {}", c.message);
+  sorted_json j = sorted_json::parse(c.to_json().dump());
+  if (c.mixed) j["message"] = c.message;
+  return j;
+}
+
 std::string scene_name(const std::string& p, const data::Scene* ref, const std::vector<const Artifact*>& metrics) {
   if (!p.empty()) return p;
   if (ref && !ref->source.empty()) return ref->source;
@@ -103,6 +124,7 @@ void run_report(NodeContext& ctx) {
   const ReportOptions o = report_params().read(ctx.params());
   const int width = o.strip_width;
   ReportData d;
+  d.timing = check_frame_times(ctx, o.allow_mixed_timing, ctx.log());
   for (std::size_t i = 0; i < metrics.size(); ++i)
     d.runs.push_back(summarize_metrics(*metrics[i], link_name("metrics", i)));
   std::vector<std::string> raw_names;
@@ -167,18 +189,25 @@ const ParamTable<ReportOptions>& report_params() {
       ParamTable<P>()
           .text("scene_name", &P::scene_name,
                 "scene name in the report; empty takes the reference scene's source, else the metrics'")
-          .number("strip_width", &P::strip_width, 16, 4096, "px",
-                  "images wider than this are shrunk to it in the HTML");
+          .number("strip_width", &P::strip_width, 16, 4096, "px", "images wider than this are shrunk to it in the HTML")
+          .flag("allow_mixed_timing", &P::allow_mixed_timing,
+                "keep frame times measured in different runs or on different machines (cached renders "
+                "of an earlier run), flagged in red, instead of failing; without it such a table is "
+                "refused (re-time with ibrflow run --retime)");
   return t;
 }
 
 NodeType report_node() {
-  return NodeTypeBuilder("ibr.eval.report", 1)
+  // 2: refuses frame times of different runs; timing, paired and stage times in report.json.
+  return NodeTypeBuilder("ibr.eval.report", 2)
       .label("Evaluation report")
       .category("eval")
       .doc(
           "Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
-          "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
+          "frame times (cpu_ms_median, gpu_ms_median and the stages), fps and every other metric; scene, "
+          "views, views_held_out, speedup (frame, warp CPU and GL ratios), paired (Selective minus the "
+          "best single method), timing (the run, host and GL the frame times were measured on; tables "
+          "mixing runs are refused unless allow_mixed_timing), Pareto "
           "front, label proportions, preprocess.<type>.seconds_per_view from the linked preprocessing "
           "outputs, peak_rss_mb (the highest of this process and every linked producer)), "
           "report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "

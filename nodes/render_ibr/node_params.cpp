@@ -91,6 +91,11 @@ ParamTable<P> make_table(std::optional<RenderMethod> method) {
            "measured renders per camera for the median/p95 frame time; 0 renders each once")
       .group("timing")
       .number("warmup", &P::warmup, 0, 1000, "frames", "unmeasured renders per camera before timing")
+      .group("timing")
+      .flag("sync_frames", &P::sync_frames,
+            "wait for the GL after every timed render (glFinish): frame_ms is each render's latency; off, "
+            "a camera's timed renders queue back to back as a viewer's frames do and frame_ms is their "
+            "throughput (wall time to the last one's completion per render)")
       .group("timing");
   return t;
 }

@@ -3,6 +3,7 @@
 #include "ibrflow/render_ibr/sources.h"
 
 #include <algorithm>
+#include <chrono>
 #include <numeric>
 
 namespace ibrflow::render_ibr::detail {
@@ -76,7 +77,7 @@ NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodePara
   try {
     run([&] {
       r_ = std::make_unique<Renderer>(std::move(sources), params.options, mesh);
-      if (uses_solver(method)) r_->prepare(params.solver);
+      if (uses_solver(method)) prepared_ = r_->prepare(params.solver);
     });
   } catch (...) {
     if (r_) rt_.run([&] { r_.reset(); });  // the renderer dies on the render thread whatever happens
@@ -103,18 +104,40 @@ std::mutex& NodeRenderer::timing_alone() {
   return m;
 }
 
+void record_gl(NodeContext& ctx, const gl::RenderThread& rt) {
+  const gl::ContextInfo& i = rt.info();
+  ctx.record("gl_renderer", i.gl_renderer);
+  ctx.record("gl_vendor", i.gl_vendor);
+  ctx.record("gl_version", i.gl_version);
+}
+
 TimedFrame render_timed(NodeRenderer& nr, const data::Camera& camera, RenderMethod method, warp::Solver solver,
-                        int warmup, int repeats) {
+                        int warmup, int repeats, bool sync) {
+  using Clock = std::chrono::steady_clock;
   TimedFrame out;
   data::RenderedFrame& f = out.frame;
   nr.run([&] {
     Renderer& r = nr.renderer();
+    r.set_sync(true);
     for (int w = 0; w < warmup; ++w) r.render(camera, method, solver);
-    for (int t = 0; t < std::max(1, repeats); ++t) {
+    r.set_sync(sync);
+    const int n = std::max(1, repeats);
+    const auto t0 = Clock::now();
+    for (int t = 0; t < n; ++t) {
       out.last = r.render(camera, method, solver);
-      out.frame_ms.push_back(out.last.frame_ms);
+      if (sync) {
+        out.frame_ms.push_back(out.last.frame_ms);
+        out.gpu_ms.push_back(out.last.gpu_ms);
+      }
       out.cpu_ms.push_back(out.last.cpu_ms);
-      out.gpu_ms.push_back(out.last.gpu_ms);
+      out.warp_ms.push_back(out.last.warp_ms);
+      out.upload_ms.push_back(out.last.upload_ms);
+      out.submit_ms.push_back(out.last.submit_ms);
+    }
+    if (!sync) {
+      out.gpu_ms = r.take_gpu_ms();  // waits for the last render
+      out.frame_ms.push_back(std::chrono::duration<double, std::milli>(Clock::now() - t0).count() / n);
+      r.set_sync(true);
     }
     Frame fr = r.read();
     f.image = fr.image;
@@ -124,13 +147,24 @@ TimedFrame render_timed(NodeRenderer& nr, const data::Camera& camera, RenderMeth
   f.name = camera.name;
   f.camera = camera;
   f.frame_ms = percentile(out.frame_ms, 0.5);
+  f.cpu_ms = percentile(out.cpu_ms, 0.5);
+  f.gpu_ms = percentile(out.gpu_ms, 0.5);
+  f.warp_ms = percentile(out.warp_ms, 0.5);
+  f.upload_ms = percentile(out.upload_ms, 0.5);
+  f.submit_ms = percentile(out.submit_ms, 0.5);
   return out;
 }
 
 void RenderTally::add(const TimedFrame& f) {
-  frame_ms.insert(frame_ms.end(), f.frame_ms.begin(), f.frame_ms.end());
-  cpu_ms.insert(cpu_ms.end(), f.cpu_ms.begin(), f.cpu_ms.end());
-  gpu_ms.insert(gpu_ms.end(), f.gpu_ms.begin(), f.gpu_ms.end());
+  const auto append = [](std::vector<double>& to, const std::vector<double>& from) {
+    to.insert(to.end(), from.begin(), from.end());
+  };
+  append(frame_ms, f.frame_ms);
+  append(cpu_ms, f.cpu_ms);
+  append(gpu_ms, f.gpu_ms);
+  append(warp_ms, f.warp_ms);
+  append(upload_ms, f.upload_ms);
+  append(submit_ms, f.submit_ms);
   patches += f.last.patches;
   skipped += f.last.skipped;
   for (std::size_t k = 0; k < by_method.size(); ++k) by_method[k] += f.last.by_method[k];
@@ -138,13 +172,23 @@ void RenderTally::add(const TimedFrame& f) {
 
 data::RenderTiming RenderTally::timing(int warmup) const {
   data::RenderTiming t;
-  t.frames = static_cast<int>(frame_ms.size());
+  t.frames = static_cast<int>(cpu_ms.size());
   t.warmup = warmup;
+  t.synced = synced;
+  t.gpu_clock = "GL_TIME_ELAPSED";
   t.frame_ms_median = percentile(frame_ms, 0.5);
   t.frame_ms_p95 = percentile(frame_ms, 0.95);
   t.frame_ms_mean = mean(frame_ms);
   t.cpu_ms_median = percentile(cpu_ms, 0.5);
-  t.gpu_ms_median = percentile(gpu_ms, 0.5);
+  t.cpu_ms_p95 = percentile(cpu_ms, 0.95);
+  t.gpu_ms_median = gpu_ms.empty() ? -1 : percentile(gpu_ms, 0.5);
+  t.gpu_ms_p95 = gpu_ms.empty() ? -1 : percentile(gpu_ms, 0.95);
+  t.warp_ms_median = percentile(warp_ms, 0.5);
+  t.upload_ms_median = percentile(upload_ms, 0.5);
+  t.submit_ms_median = percentile(submit_ms, 0.5);
+  t.prepare_ms = prepared.wall_ms;
+  t.prepare_ms_per_view = percentile(prepared.view_ms, 0.5);
+  t.prepared_views = static_cast<int>(prepared.view_ms.size());
   return t;
 }
 

@@ -41,6 +41,8 @@ class NodeRenderer {
   void run(const std::function<void()>& fn);
   Renderer& renderer() { return *r_; }
   gl::RenderThread& thread() { return rt_; }
+  // The SWARP systems built before the first frame (empty for FPLAN, PLAN, ULR).
+  const PrepareStats& prepared() const { return prepared_; }
   // Frame times only compare when each renderer is timed alone: renderers
   // share the GL thread (llvmpipe: the CPU cores) and the TBB pool of the
   // patch builds. The nodes are exclusive, so a run starts nothing beside
@@ -50,21 +52,30 @@ class NodeRenderer {
  private:
   gl::RenderThread& rt_;
   std::unique_ptr<Renderer> r_;
+  PrepareStats prepared_;
 };
 
+// The GL the node renders on, in its outputs' producer record.
+void record_gl(NodeContext& ctx, const gl::RenderThread& rt);
+
 // One camera rendered `warmup` times unmeasured, then `repeats` (>= 1) times
-// measured; the frame is the last render read back.
+// measured, synced or queued back to back (see data/renders.h); the frame is
+// the last render read back.
 struct TimedFrame {
-  data::RenderedFrame frame;  // image, coverage, source views, frame_ms = median
-  std::vector<double> frame_ms, cpu_ms, gpu_ms;
+  data::RenderedFrame frame;  // image, coverage, source views, frame_ms and stage medians
+  // frame_ms: one per render synced, one (the throughput) unsynced; the
+  // stages one per render.
+  std::vector<double> frame_ms, cpu_ms, gpu_ms, warp_ms, upload_ms, submit_ms;
   FrameStats last;
 };
 TimedFrame render_timed(NodeRenderer& nr, const data::Camera& camera, RenderMethod method, warp::Solver solver,
-                        int warmup, int repeats);
+                        int warmup, int repeats, bool sync = true);
 
 // Summaries of a node's frames for renders.json.
 struct RenderTally {
-  std::vector<double> frame_ms, cpu_ms, gpu_ms;
+  std::vector<double> frame_ms, cpu_ms, gpu_ms, warp_ms, upload_ms, submit_ms;
+  bool synced = true;
+  PrepareStats prepared;
   long patches = 0, skipped = 0;
   std::array<long, warp::kMethods> by_method{};
   void add(const TimedFrame& f);

@@ -24,14 +24,17 @@ void run_render(NodeContext& ctx, RenderMethod method) {
   const data::Scene scene = data::read_scene(ctx.input("scene"));
   const data::Scene novel = data::read_scene(ctx.input("cameras"));
   NodeRenderer nr(ctx, method, np, scene);
+  record_gl(ctx, nr.thread());
 
   const std::lock_guard<std::mutex> alone(NodeRenderer::timing_alone());
   std::vector<data::RenderedFrame> frames;
   RenderTally tally;
+  tally.synced = np.sync_frames;
+  tally.prepared = nr.prepared();
   for (std::size_t i = 0; i < novel.cameras.size(); ++i) {
     ctx.check_cancel();
     const data::Camera& cam = novel.cameras[i];
-    TimedFrame f = render_timed(nr, cam, method, solver, np.warmup, np.timing_frames);
+    TimedFrame f = render_timed(nr, cam, method, solver, np.warmup, np.timing_frames, np.sync_frames);
     tally.add(f);
     frames.push_back(std::move(f.frame));
     ctx.progress(0.05 + 0.95 * static_cast<double>(i + 1) / static_cast<double>(novel.cameras.size()),
@@ -40,9 +43,12 @@ void run_render(NodeContext& ctx, RenderMethod method) {
   const data::RenderTiming timing = tally.timing(np.warmup);
   data::write_renders(ctx.output("renders"), std::string(render_ibr::to_string(method)), solver_name, frames, timing,
                       tally.extra(nr, o, method));
-  ctx.log().info("{}: {} frames, median {:.2f} ms (cpu {:.2f}, gpu {:.2f}), p95 {:.2f} ms on {}", type_id(method),
-                 frames.size(), timing.frame_ms_median, timing.cpu_ms_median, timing.gpu_ms_median, timing.frame_ms_p95,
-                 nr.thread().info().gl_renderer);
+  ctx.log().info(
+      "{}: {} frames, median {:.2f} ms (cpu {:.2f}: warp {:.2f}, upload {:.2f}, submit {:.2f}; gpu {:.2f}), p95 {:.2f} "
+      "ms, prepare {:.1f} ms on {}",
+      type_id(method), frames.size(), timing.frame_ms_median, timing.cpu_ms_median, timing.warp_ms_median,
+      timing.upload_ms_median, timing.submit_ms_median, timing.gpu_ms_median, timing.frame_ms_p95, timing.prepare_ms,
+      nr.thread().info().gl_renderer);
 }
 
 std::string doc_of(RenderMethod m) {
@@ -51,8 +57,10 @@ std::string doc_of(RenderMethod m) {
       "out) are drawn one layer each with their superpixels masked by the source ids (a ring of "
       "expand_px around each superpixel at a much lower weight fills cracks), blended per pixel "
       "with a soft z-test and ULR angle weights (SIBR penalty), and holes are filled by a GPU "
-      "membrane solve. Frame times are the whole render (CPU patches and solves, upload, draws, "
-      "glFinish), readback excluded.";
+      "membrane solve. Timed renders of a camera are queued back to back (sync_frames waits for the GL "
+      "after each): frame_ms is their wall time to the last one's completion per render, cpu_ms the CPU's "
+      "part (warp: patches and SWARP solves; upload; submit), gpu_ms the GL's own time (GL_TIME_ELAPSED), "
+      "prepare_ms the SWARP systems built once before the first frame; readback excluded.";
   switch (m) {
     case RenderMethod::FPLAN:
       return "FPLAN (Zitnick 2004, thesis 3.3.1): every superpixel as a fronto-parallel quad at "
@@ -85,10 +93,13 @@ std::string doc_of(RenderMethod m) {
 NodeType render_node(RenderMethod method) {
   // 2: half-float hole filling with fewer fine sweeps; SWARP's fold guard
   // and depth outlier filter. Renders differ from version 1's.
-  NodeTypeBuilder b(type_id(method), 2);
+  // 3: unsynced timing with GPU timer queries and per-stage CPU times; the
+  // producer record names the GL. FPLAN/PLAN quads grow by expand_px.
+  NodeTypeBuilder b(type_id(method), 3);
   b.label(std::string(render_ibr::to_string(method)) + " renderer")
       .category("render")
       .exclusive()
+      .timed()
       .doc(doc_of(method))
       .input("scene", DataType::Scene, "the training scene: source cameras, images, optional mesh")
       .input("cameras", DataType::Scene, "cameras to render (e.g. the held-out views); images ignored")

@@ -167,6 +167,8 @@ void run_path(NodeContext& ctx) {
   json extra;
   {
     NodeRenderer nr(ctx, method, np, scene);
+    record_gl(ctx, nr.thread());
+    tally.prepared = nr.prepared();
     const std::lock_guard<std::mutex> alone(NodeRenderer::timing_alone());
     for (std::size_t i = 0; i < pf.cameras.size(); ++i) {
       ctx.check_cancel();
@@ -214,10 +216,12 @@ void run_path(NodeContext& ctx) {
 NodeType path_node() {
   std::vector<std::string> methods;
   for (RenderMethod m : kRenderMethods) methods.emplace_back(to_string(m));
-  return NodeTypeBuilder("ibr.render.path", 1)
+  // 2: per-stage times and GPU timer queries in renders.json; the producer record names the GL.
+  return NodeTypeBuilder("ibr.render.path", 2)
       .label("Camera path video")
       .category("render")
       .exclusive()
+      .timed()
       .doc(
           "Renders a method along a camera path (ibrflow/view/camera_path.h: keyframes in time; "
           "centres on a centripetal Catmull-Rom spline, rotations by slerp) at a frame rate, and "

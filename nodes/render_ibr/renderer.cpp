@@ -4,6 +4,7 @@
 #include "ibrflow/render_ibr/renderer.h"
 
 #include "ibrflow/gl/gl.h"
+#include "ibrflow/gl/timer.h"
 #include "internal.h"
 #include "shaders.h"
 
@@ -118,10 +119,12 @@ struct Renderer::Impl {
   std::unique_ptr<UlrPass> ulr;
   GLuint final_linear = 0;
   bool rendered = false;
+  bool sync = true;
+  gl::GpuTimer timer;
 
   void upload_sources();
   void ensure_targets(int w, int h);
-  const std::vector<std::vector<warp::SwarpSystem>>& systems(warp::Solver s);
+  const std::vector<std::vector<warp::SwarpSystem>>& systems(warp::Solver s, PrepareStats* stats = nullptr);
   void set_layer_uniforms(int view) const;
   void draw_layers(const data::Camera& novel, const std::vector<int>& views,
                    const std::vector<std::pair<GLint, GLsizei>>& ranges);
@@ -190,13 +193,19 @@ void Renderer::Impl::ensure_targets(int w, int h) {
   height = h;
 }
 
-const std::vector<std::vector<warp::SwarpSystem>>& Renderer::Impl::systems(warp::Solver s) {
+const std::vector<std::vector<warp::SwarpSystem>>& Renderer::Impl::systems(warp::Solver s, PrepareStats* stats) {
   auto& slot = swarp[s == warp::Solver::PerFrame ? 0 : 1];
   if (!slot) {
+    const auto t0 = Clock::now();
     std::vector<std::vector<warp::SwarpSystem>> all(sources.size());
-    tbb::parallel_for(std::size_t{0}, sources.size(),
-                      [&](std::size_t i) { all[i] = warp::prepare_swarp(sources[i].view, options.warp, s); });
+    std::vector<double> view_ms(sources.size(), 0.0);
+    tbb::parallel_for(std::size_t{0}, sources.size(), [&](std::size_t i) {
+      const auto v0 = Clock::now();
+      all[i] = warp::prepare_swarp(sources[i].view, options.warp, s);
+      view_ms[i] = ms(v0, Clock::now());
+    });
     slot = std::move(all);
+    if (stats) *stats = {ms(t0, Clock::now()), std::move(view_ms)};
   }
   return *slot;
 }
@@ -336,7 +345,18 @@ Renderer::~Renderer() {
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
 }
 
-void Renderer::prepare(warp::Solver solver) { impl_->systems(solver); }
+PrepareStats Renderer::prepare(warp::Solver solver) {
+  PrepareStats st;
+  impl_->systems(solver, &st);
+  return st;
+}
+
+void Renderer::set_sync(bool wait_for_gl) { impl_->sync = wait_for_gl; }
+
+std::vector<double> Renderer::take_gpu_ms() {
+  glFinish();
+  return impl_->timer.take_ms();
+}
 
 FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp::Solver solver) {
   Impl& m = *impl_;
@@ -368,11 +388,15 @@ FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp
   }
   const auto t1 = Clock::now();
   m.ensure_targets(novel.width, novel.height);
+  // A synced frame's query is the only one pending when it is read.
+  if (m.sync && m.timer.pending() > 0) m.timer.take_ms();
+  m.timer.begin();
   glClipControl(GL_LOWER_LEFT, GL_ZERO_TO_ONE);
   glDisable(GL_BLEND);
   glDisable(GL_CULL_FACE);
   glDisable(GL_SCISSOR_TEST);
   const auto ranges = m.upload(patches);
+  const auto t2 = Clock::now();
   if (st.views.empty()) {
     const float zero[4] = {0, 0, 0, 0};
     glClearNamedFramebufferfv(m.blended.fbo.id(), GL_COLOR, 0, zero);
@@ -412,13 +436,17 @@ FrameStats Renderer::render(const data::Camera& novel, RenderMethod method, warp
   glBindFramebuffer(GL_FRAMEBUFFER, 0);
   // Leave the GL's default depth convention to whoever draws next (a viewer).
   glClipControl(GL_LOWER_LEFT, GL_NEGATIVE_ONE_TO_ONE);
-  glFinish();
+  m.timer.end();
+  const auto t3 = Clock::now();
+  if (m.sync) st.gpu_ms = m.timer.take_ms().front();  // waits for the GL
   gl::check("rendering an IBR frame");
-  const auto t2 = Clock::now();
+  const auto t4 = Clock::now();
   m.rendered = true;
-  st.cpu_ms = ms(t0, t1);
-  st.gpu_ms = ms(t1, t2);
-  st.frame_ms = ms(t0, t2);
+  st.warp_ms = ms(t0, t1);
+  st.upload_ms = ms(t1, t2);
+  st.submit_ms = ms(t2, t3);
+  st.cpu_ms = ms(t0, t3);
+  st.frame_ms = ms(t0, t4);
   return st;
 }
 

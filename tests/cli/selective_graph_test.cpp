@@ -93,5 +93,75 @@ TEST_F(CliTest, BenchmarkGraphReportsEveryMethodAndHeldOutView) {
   for (const auto& v : j.at("views")) EXPECT_NE(html.find(v.get<std::string>()), std::string::npos);
 }
 
+// Issue 13: frame times of one table come from one run. Changing one render
+// param re-renders that method only; the report must refuse to set its new
+// time beside the others' cached ones, keep them flagged when allowed, and
+// accept the table once every renderer is re-timed in one run.
+TEST_F(CliTest, BenchmarkReportRefusesFrameTimesOfDifferentRunsUntilRetimed) {
+  const fs::path graph = fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / "benchmark.json";
+  const std::string small =
+      "--set width=96 --set height=72 --set views=16 --set superpixels=120 --set timing_frames=2 ";
+  const json first = run_json(quote(graph), small + "--out a");
+  ASSERT_EQ(first.at("ok"), true);
+  const std::string run1 = first.at("run_id").get<std::string>();
+  const fs::path rep = dir() / "a/report/report";
+  json j = json::parse(read_text(rep / "report.json"));
+  EXPECT_EQ(j.at("timing").at("mixed"), false);
+  EXPECT_EQ(j.at("timing").at("run_id"), run1);
+  for (const char* m : {"FPLAN", "PLAN", "SWARP", "SWARP_prefactored", "ULR", "Selective"}) {
+    const json& v = j.at("methods").at(m);
+    for (const char* k : {"cpu_ms_median", "gpu_ms_median", "warp_ms_median"})
+      EXPECT_TRUE(v.at(k).is_number()) << m << "." << k;
+    EXPECT_GT(v.at("gpu_ms_median").get<double>(), 0.0) << m << ": GL timer queries";
+  }
+  EXPECT_TRUE(j.at("methods").at("SWARP_prefactored").at("prepare_ms_per_view").is_number());
+  EXPECT_TRUE(j.at("paired").contains("selective_minus_best_single_psnr"));
+  // Every producer record says where and in which run it was made.
+  const fs::path swarp_dir = report_node(first, "swarp").at("outputs").at("renders").get<std::string>();
+  const json renders = json::parse(read_text(swarp_dir / "manifest.json"));
+  const json& p = renders.at("meta").at("producer");
+  for (const char* k : {"host", "cpu_model", "run_id", "run_started", "gl_renderer"})
+    EXPECT_TRUE(p.at(k).is_string() && !p.at(k).get<std::string>().empty()) << k << ": " << p.dump();
+  EXPECT_EQ(p.at("timed"), true);
+  const json frames = json::parse(read_text(swarp_dir / "renders.json"));
+  for (const auto& f : frames.at("frames"))
+    for (const char* k : {"cpu_ms", "gpu_ms", "warp_ms", "upload_ms", "submit_ms"})
+      EXPECT_TRUE(f.at(k).is_number()) << k;
+  const fs::path slic_dir = report_node(first, "slic").at("outputs").at("superpixels").get<std::string>();
+  const json slic = json::parse(read_text(slic_dir / "manifest.json"));
+  EXPECT_TRUE(slic.at("meta").at("producer").at("gl_renderer").is_null()) << "SLIC renders nothing";
+
+  // One Selective param changed: Selective is timed in this run, the rest come from run 1.
+  const std::string changed = small + "--set selective.front_trust=0.5 ";
+  const json mixed = run_json(quote(graph), changed + "--out b", 3);
+  EXPECT_EQ(report_node(mixed, "report").at("state"), "failed");
+  const std::string why = report_node(mixed, "report").at("error").get<std::string>();
+  EXPECT_NE(why.find("different runs"), std::string::npos) << why;
+  EXPECT_NE(why.find(run1), std::string::npos) << why;
+  EXPECT_NE(why.find("--retime"), std::string::npos) << why;
+  EXPECT_TRUE(report_node(mixed, "fplan").at("cache_hit").get<bool>());
+
+  // Allowed: the table is kept and flagged.
+  const json allowed = run_json(quote(graph), changed + "--set report.allow_mixed_timing=true --out c");
+  ASSERT_EQ(allowed.at("ok"), true);
+  j = json::parse(read_text(dir() / "c/report/report/report.json"));
+  EXPECT_EQ(j.at("timing").at("mixed"), true);
+  EXPECT_NE(read_text(dir() / "c/report/report/report.html").find("do not compare"), std::string::npos);
+
+  // Re-timed: every renderer runs again in this run, upstream stays cached.
+  const json retimed = run_json(quote(graph), changed + "--retime --out d");
+  ASSERT_EQ(retimed.at("ok"), true);
+  for (const char* n : {"fplan", "plan", "swarp", "swarp_pre", "ulr", "selective", "report"})
+    EXPECT_FALSE(report_node(retimed, n).at("cache_hit").get<bool>()) << n;
+  for (const char* n : {"street", "slic", "samples", "synthesis", "planes", "labels"})
+    EXPECT_TRUE(report_node(retimed, n).at("cache_hit").get<bool>()) << n;
+  j = json::parse(read_text(dir() / "d/report/report/report.json"));
+  EXPECT_EQ(j.at("timing").at("mixed"), false);
+  EXPECT_EQ(j.at("timing").at("run_id"), retimed.at("run_id"));
+  // A second --retime in a new run re-times again; without it everything is cached.
+  const json cached = run_json(quote(graph), changed + "--out e");
+  EXPECT_TRUE(node_ids(cached, false).empty());
+}
+
 }  // namespace
 }  // namespace ibrflow::clitest

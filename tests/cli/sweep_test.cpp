@@ -216,3 +216,66 @@ TEST_F(Sweep, BadSweepSpecsAreUsageErrorsNamingThem) {
 
 }  // namespace
 }  // namespace ibrflow::clitest
+
+namespace ibrflow::clitest {
+namespace {
+
+// a -> t (timed) -> s; the sweep varies t's scale, so the first
+// configuration can find t cached by an earlier run while the second
+// measures it anew.
+const char* kTimedSweep = R"({"ibrflow_graph": 1, "id": "timed",
+  "nodes": {"a": {"type": "test.const", "params": {"value": 3}},
+            "t": {"type": "test.timed"},
+            "s": {"type": "test.add", "version": 2, "params": {"bias": 1}}},
+  "links": ["a.out -> t.a", "t.out -> s.a"],
+  "sweeps": {"ts": {"param": "t.scale", "values": [1, 2, 4]}}})";
+
+TEST_F(Sweep, FrameTimesOfAnotherRunAreRefusedUntilRetimedInTheSweep) {
+  write("t.json", kTimedSweep);
+  const std::string cache_arg = "--cache " + quote(cache());
+  ASSERT_EQ(cli("run t.json " + cache_arg).code, 0);  // t at scale 1 belongs to that run
+  const Result refused = cli("sweep t.json --json " + cache_arg);
+  EXPECT_EQ(refused.code, 3) << refused.err;
+  const json rj = refused.out_json();
+  const auto& rc = rj.at("configurations");
+  ASSERT_EQ(rc.size(), 3u);
+  EXPECT_EQ(rc[0].at("ok"), true) << "one run so far: compares with itself";
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_EQ(rc[i].at("ok"), false) << i;
+    EXPECT_THAT(rc[i].at("error").get<std::string>(), HasSubstr("different runs")) << i;
+    EXPECT_THAT(rc[i].at("error").get<std::string>(), HasSubstr("--retime")) << i;
+    EXPECT_EQ(rc[i].at("timing").at("mixed"), true);
+  }
+  const Result kept = cli("sweep t.json --json --allow-mixed-timing " + cache_arg);
+  ASSERT_EQ(kept.code, 0) << kept.err;
+  EXPECT_EQ(kept.out_json().at("configurations")[1].at("metrics").at("timing_mixed"), 1);
+
+  const Result retimed = cli("sweep t.json --json --retime " + cache_arg);
+  ASSERT_EQ(retimed.code, 0) << retimed.err;
+  const json j = retimed.out_json();
+  const std::string run = j.at("run_id");
+  EXPECT_FALSE(j.at("host").get<std::string>().empty());
+  const auto& cs = j.at("configurations");
+  ASSERT_EQ(cs.size(), 3u);
+  for (const auto& c : cs) {
+    EXPECT_EQ(c.at("ok"), true);
+    EXPECT_EQ(c.at("timing").at("mixed"), false);
+    EXPECT_EQ(c.at("timing").at("run_id"), run);
+    EXPECT_FALSE(c.at("metrics").contains("timing_mixed"));
+    EXPECT_EQ(state_of(c.at("dir").get<std::string>() + "/run_report.json", "t"), "done");
+  }
+  // The same sweep again is all cache hits and still one run's figures.
+  const Result again = cli("sweep t.json --json " + cache_arg);
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.out_json().at("configurations")[2].at("timing").at("run_id"), run);
+  // The summary over configurations: s.out = 3 x scale + 1 over scales 1, 2, 4.
+  const json& s = j.at("summary").at("s.out");
+  EXPECT_DOUBLE_EQ(s.at("mean"), (4.0 + 7.0 + 13.0) / 3.0);
+  EXPECT_NEAR(s.at("std").get<double>(), 4.582575694955840, 1e-12);
+  EXPECT_EQ(s.at("n"), 3);
+  EXPECT_EQ(s.at("min"), 4.0);
+  EXPECT_EQ(s.at("max"), 13.0);
+}
+
+}  // namespace
+}  // namespace ibrflow::clitest

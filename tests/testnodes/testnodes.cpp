@@ -55,6 +55,20 @@ void register_all(Registry& r) {
               write_value(ctx, s);
             })
             .build());
+  r.add(NodeTypeBuilder("test.timed", 1)
+            .doc("Copies a and records the device it ran on: a node whose outputs hold time figures.")
+            .input("a", DataType::Value, "value")
+            .output("out", DataType::Value, "copy")
+            .param_bool("record_host", false, "also record the framework's own 'host' field (refused)")
+            .param_float("scale", 1.0, -1e6, 1e6, "", "the copy is a x scale")
+            .timed()
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              ctx.record("gl_renderer", "test GL");
+              if (ctx.param<bool>("record_host")) ctx.record("host", "elsewhere");
+              write_value(ctx, value_of(ctx.input("a")) * ctx.param<double>("scale"));
+            })
+            .build());
   r.add(NodeTypeBuilder("test.sum", 1)
             .doc("Sum of every linked value, and the values in link order.")
             .multi_input("in", DataType::Value, "terms")

@@ -37,6 +37,12 @@ struct RunOptions {
   int jobs = 0;                      // 0 = all cores
   bool force_unlock = false;
   CancelToken* cancel = nullptr;  // optional external token (Ctrl-C)
+  // Every producer record of the run carries it; empty: a new one. A sweep
+  // passes one id to all its configurations, so they count as one run.
+  std::string run_id;
+  // Timed nodes (NodeType::timed) whose cache entry another run made are run
+  // again, with everything they feed: their figures then all come from this run.
+  bool retime = false;
 };
 
 struct RunEvent {
@@ -52,6 +58,7 @@ struct RunResult {
   bool ok() const;
   bool cancelled = false;
   double wall_s = 0;
+  std::string run_id;
   json to_json(const Graph& g) const;  // the run report
   const NodeStats* find(const std::string& node) const;
 };

@@ -86,6 +86,10 @@ class NodeContext {
   virtual spdlog::logger& log() = 0;
   // A private folder removed after the run; also the place for temp files.
   virtual const fs::path& scratch() const = 0;
+  // A fact about what the node ran on (its GL renderer, a device) for the
+  // producer record of its outputs (ibrflow/provenance.h). The framework's own
+  // fields (host, run_id, ...) cannot be overridden: std::invalid_argument.
+  virtual void record(const std::string& key, json value) = 0;
 };
 
 // "a.obj; b.obj" -> {"a.obj", "b.obj"} (blank items dropped).
@@ -110,6 +114,10 @@ struct NodeType {
   // (benchmarks), so their figures do not depend on what ran beside them
   // and their own parallel loops get every core.
   bool exclusive = false;
+  // Its outputs hold time measurements (frame times): they compare only with
+  // measurements of the same run, so `--retime` runs it again when its cache
+  // entry was made by another run (ibrflow/provenance.h).
+  bool timed = false;
   // An interactive view of the node's results (ibrflow/view.h); empty: none.
   ViewFactory view;
   std::string plugin;  // filled in by the registry
@@ -157,6 +165,7 @@ class NodeTypeBuilder {
   NodeTypeBuilder& references(std::function<std::vector<std::filesystem::path>(const std::filesystem::path&)> f);
   NodeTypeBuilder& upgrade(UpgradeFn f);
   NodeTypeBuilder& exclusive();
+  NodeTypeBuilder& timed();
   NodeTypeBuilder& view(ViewFactory f);
   NodeTypeBuilder& run(RunFn f);
   NodeType build();

@@ -58,6 +58,11 @@ struct SweepRow {
   json numbers = json::object();  // from collect_numbers
 };
 
+// Every number over the ok configurations: {"<name>": {"mean", "std", "n",
+// "min", "max"}}, std the sample standard deviation (0 when n = 1). A sweep
+// over seeds gives each figure as mean +- std over the seeds.
+json sweep_summary(const std::vector<SweepRow>& rows);
+
 // sweep.csv: index, one column per sweep, ok, wall_s, then every number name
 // in first-seen order; a configuration without that number leaves the cell
 // empty. Cells are quoted as RFC 4180 asks.

@@ -18,21 +18,41 @@ namespace {
 constexpr const char* kIndex = "renders.json";
 
 json timing_json(const RenderTiming& t, const fs::path& dir) {
-  for (double v : {t.frame_ms_median, t.frame_ms_p95, t.frame_ms_mean, t.cpu_ms_median, t.gpu_ms_median})
+  for (double v :
+       {t.frame_ms_median, t.frame_ms_p95, t.frame_ms_mean, t.cpu_ms_median, t.cpu_ms_p95, t.gpu_ms_median,
+        t.gpu_ms_p95, t.warp_ms_median, t.upload_ms_median, t.submit_ms_median, t.prepare_ms, t.prepare_ms_per_view})
     detail::expect_finite(v, dir, "a frame time");
   return {{"frames", t.frames},
           {"warmup", t.warmup},
+          {"synced", t.synced},
+          {"gpu_clock", t.gpu_clock},
           {"frame_ms_median", t.frame_ms_median},
           {"frame_ms_p95", t.frame_ms_p95},
           {"frame_ms_mean", t.frame_ms_mean},
           {"cpu_ms_median", t.cpu_ms_median},
-          {"gpu_ms_median", t.gpu_ms_median}};
+          {"cpu_ms_p95", t.cpu_ms_p95},
+          {"gpu_ms_median", t.gpu_ms_median},
+          {"gpu_ms_p95", t.gpu_ms_p95},
+          {"warp_ms_median", t.warp_ms_median},
+          {"upload_ms_median", t.upload_ms_median},
+          {"submit_ms_median", t.submit_ms_median},
+          {"prepare_ms", t.prepare_ms},
+          {"prepare_ms_per_view", t.prepare_ms_per_view},
+          {"prepared_views", t.prepared_views}};
 }
 
 double number(const json& j, const char* key, const std::string& where) {
   const json& v = detail::field(j, key, where);
   if (!v.is_number()) throw DataError(where + ": '" + key + "' is not a number");
   return v.get<double>();
+}
+
+// Fields renders of older versions (and other producers) may lack.
+double optional_number(const json& j, const char* key, double fallback, const std::string& where) {
+  if (!j.contains(key)) return fallback;
+  const double v = number(j, key, where);
+  if (!std::isfinite(v)) throw DataError(where + ": '" + key + "' is not finite");
+  return v;
 }
 
 cv::Mat read_png(const Artifact& a, const std::string& rel, int flags, const std::string& where) {
@@ -63,9 +83,16 @@ void write_renders(ArtifactWriter& out, const std::string& method, const std::st
     detail::expect_finite(f.frame_ms, out.dir(), "frame time of '" + f.name + "'");
     const std::string png = detail::view_file(i, "png");
     if (!cv::imwrite(out.path(png).string(), f.image)) throw DataError(where + ": cannot write " + png);
+    for (double v : {f.cpu_ms, f.gpu_ms, f.warp_ms, f.upload_ms, f.submit_ms})
+      detail::expect_finite(v, out.dir(), "a stage time of '" + f.name + "'");
     json jf = {{"name", f.name},
                {"camera", camera_to_json(f.camera)},
                {"frame_ms", f.frame_ms},
+               {"cpu_ms", f.cpu_ms},
+               {"gpu_ms", f.gpu_ms},
+               {"warp_ms", f.warp_ms},
+               {"upload_ms", f.upload_ms},
+               {"submit_ms", f.submit_ms},
                {"source_views", f.source_views},
                {"image", png}};
     if (!f.coverage.empty()) {
@@ -120,6 +147,19 @@ RendersInfo read_renders(const Artifact& a) {
   r.timing.frame_ms_mean = number(t, "frame_ms_mean", where);
   r.timing.cpu_ms_median = number(t, "cpu_ms_median", where);
   r.timing.gpu_ms_median = number(t, "gpu_ms_median", where);
+  r.timing.cpu_ms_p95 = optional_number(t, "cpu_ms_p95", 0, where);
+  r.timing.gpu_ms_p95 = optional_number(t, "gpu_ms_p95", -1, where);
+  r.timing.warp_ms_median = optional_number(t, "warp_ms_median", 0, where);
+  r.timing.upload_ms_median = optional_number(t, "upload_ms_median", 0, where);
+  r.timing.submit_ms_median = optional_number(t, "submit_ms_median", 0, where);
+  r.timing.prepare_ms = optional_number(t, "prepare_ms", 0, where);
+  r.timing.prepare_ms_per_view = optional_number(t, "prepare_ms_per_view", 0, where);
+  r.timing.prepared_views = static_cast<int>(optional_number(t, "prepared_views", 0, where));
+  if (t.contains("synced")) {
+    if (!t["synced"].is_boolean()) throw DataError(where + ": 'synced' is not true or false");
+    r.timing.synced = t["synced"].get<bool>();
+  }
+  if (t.contains("gpu_clock")) r.timing.gpu_clock = detail::string_field(t, "gpu_clock", where);
   const json& fr = detail::field(j, "frames", where);
   if (!fr.is_array()) throw DataError(where + ": 'frames' is not an array");
   for (const json& f : fr) {
@@ -132,6 +172,11 @@ RendersInfo read_renders(const Artifact& a) {
       throw DataError(w + ": bad camera: " + e.what());
     }
     out.frame_ms = number(f, "frame_ms", w);
+    out.cpu_ms = optional_number(f, "cpu_ms", 0, w);
+    out.gpu_ms = optional_number(f, "gpu_ms", -1, w);
+    out.warp_ms = optional_number(f, "warp_ms", 0, w);
+    out.upload_ms = optional_number(f, "upload_ms", 0, w);
+    out.submit_ms = optional_number(f, "submit_ms", 0, w);
     if (f.contains("source_views") && f["source_views"].is_array())
       for (const auto& s : f["source_views"])
         if (s.is_string()) out.source_views.push_back(s.get<std::string>());

@@ -14,6 +14,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <regex>
 #include <set>
@@ -135,7 +137,9 @@ TEST_F(EvalNodes, MetricsMeasureEachRunAgainstReferenceAndTruth) {
   EXPECT_NEAR(*pre.get("psnr_masked"), offset_db(5), 1e-9);
   // No depth in these renders: no depth values, a null depth cell.
   EXPECT_FALSE(pre.get("depth_abs_rel").has_value());
-  EXPECT_TRUE(pre.find_table("per_frame")->rows.at(0).at(12).is_null());
+  const auto& cols = pre.find_table("per_frame")->columns;
+  const auto depth_col = std::find(cols.begin(), cols.end(), "depth_abs_rel") - cols.begin();
+  EXPECT_TRUE(pre.find_table("per_frame")->rows.at(0).at(static_cast<std::size_t>(depth_col)).is_null());
   EXPECT_EQ(rt.output(res, "m_fplan", "metrics").meta().at("solver"), "");
 }
 

@@ -105,9 +105,10 @@ TEST(Report, JsonCsvAndHtmlOfConstructedData) {
   EXPECT_TRUE(j.at("speedup").empty());
   const std::string csv = report_csv(d);
   EXPECT_EQ(csv,
-            "name,method,solver,psnr,ssim,psnr_masked,ssim_masked,coverage,frame_ms_median,frame_ms_p95,fps,pareto\n"
-            "FPLAN,FPLAN,,20,0.9,,,,2,2,500,1\n"
-            "SWARP_prefactored,SWARP,prefactored,28,,,,,10,10,100,1\n");
+            "name,method,solver,psnr,ssim,psnr_masked,ssim_masked,coverage,frame_ms_median,frame_ms_p95,"
+            "cpu_ms_median,warp_ms_median,gpu_ms_median,prepare_ms_per_view,fps,pareto\n"
+            "FPLAN,FPLAN,,20,0.9,,,,2,2,,,,,500,1\n"
+            "SWARP_prefactored,SWARP,prefactored,28,,,,,10,10,,,,,100,1\n");
   const std::string html = report_html(d, {});
   EXPECT_NE(html.find("street &lt;1&gt;"), std::string::npos);  // escaped
   EXPECT_EQ(html.find("street <1>"), std::string::npos);

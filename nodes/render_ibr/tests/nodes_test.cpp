@@ -38,7 +38,8 @@ TEST_F(RenderNodes, EveryParamIsDocumented) {
     const NodeType* t = rt.registry().find(id);
     ASSERT_NE(t, nullptr) << id;
     test::expect_documented(*t);
-    EXPECT_EQ(t->version, 2);
+    EXPECT_EQ(t->version, 3);
+    EXPECT_TRUE(t->timed && t->exclusive) << id;
     EXPECT_EQ(t->find_input("labels") != nullptr, std::string(id) == "ibr.render.selective") << id;
     EXPECT_EQ(t->find_param("solver") != nullptr,
               std::string(id) == "ibr.render.swarp" || std::string(id) == "ibr.render.selective");
@@ -85,6 +86,12 @@ TEST_F(RenderNodes, EachMethodRendersTheHeldOutViews) {
     EXPECT_GT(info.timing.frame_ms_median, 0) << id;
     EXPECT_GE(info.timing.frame_ms_p95, info.timing.frame_ms_median) << id;
     EXPECT_GT(info.timing.gpu_ms_median, 0) << id;
+    EXPECT_EQ(info.timing.gpu_clock, "GL_TIME_ELAPSED");
+    EXPECT_FALSE(info.timing.synced) << "timed renders queue back to back by default";
+    EXPECT_GT(info.timing.warp_ms_median, 0) << id;
+    const json producer = rt.output(r, "render", "renders").meta().at("producer");
+    EXPECT_EQ(producer.at("timed"), true) << id;
+    EXPECT_FALSE(producer.at("gl_renderer").get<std::string>().empty()) << id;
     EXPECT_EQ(info.solver, std::string(id) == "ibr.render.swarp" ? "per_frame" : "none");
     for (std::size_t i = 0; i < info.frames.size(); ++i) {
       const auto& f = info.frames[i];
@@ -134,7 +141,8 @@ TEST_F(RenderNodes, SelectiveRendersWithLabels) {
                         })
                         .build(),
                     "test");
-  Graph g = chain("ibr.render.selective", {{"timing_frames", 0}, {"warmup", 0}, {"solver", "prefactored"}});
+  Graph g = chain("ibr.render.selective",
+                  {{"timing_frames", 0}, {"warmup", 0}, {"solver", "prefactored"}, {"sync_frames", true}});
   g.nodes.push_back(node("labels", "test.labels"));
   g.links.push_back(link("slic.superpixels -> labels.superpixels"));
   g.links.push_back(link("planes.planes -> labels.planes"));
@@ -145,6 +153,13 @@ TEST_F(RenderNodes, SelectiveRendersWithLabels) {
   EXPECT_EQ(info.method, "Selective");
   EXPECT_EQ(info.solver, "prefactored");
   EXPECT_EQ(info.timing.frames, static_cast<int>(info.frames.size()));
+  EXPECT_TRUE(info.timing.synced);
+  // The factorisations are paid once before the first frame, and reported.
+  const auto training = data::read_scene(rt.output(r, "scene", "scene"));
+  EXPECT_EQ(info.timing.prepared_views, static_cast<int>(training.cameras.size()));
+  EXPECT_GT(info.timing.prepare_ms, 0);
+  EXPECT_GT(info.timing.prepare_ms_per_view, 0);
+  for (const auto& f : info.frames) EXPECT_GT(f.gpu_ms, 0) << f.name;
   const json& by = info.extra.at("patches_by_method");
   EXPECT_GT(by.at("PLAN").get<long>() + by.at("SWARP").get<long>(), 0);
   EXPECT_EQ(by.at("FPLAN").get<long>(), 0);

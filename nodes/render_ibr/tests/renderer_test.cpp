@@ -11,6 +11,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 using namespace ibrflow;
+using render_ibr::PrepareStats;
 using render_ibr::Renderer;
 using render_ibr::RenderMethod;
 
@@ -313,9 +314,50 @@ TEST(Renderer, RepeatedFramesAreIdenticalAndTimed) {
     EXPECT_EQ(max_diff(a, r.read().image), 0);
     for (const auto& s : {s1, s2, s3}) {
       EXPECT_GT(s.frame_ms, 0);
-      EXPECT_NEAR(s.frame_ms, s.cpu_ms + s.gpu_ms, 1e-6);
+      EXPECT_NEAR(s.cpu_ms, s.warp_ms + s.upload_ms + s.submit_ms, 1e-6);
+      EXPECT_GE(s.frame_ms, s.cpu_ms);  // synced: the wait for the GL on top
+      EXPECT_GT(s.gpu_ms, 0) << "synced frames know their GL time";
+      EXPECT_GT(s.warp_ms, 0);
     }
     EXPECT_NE(r.texture(), 0u);
+  });
+}
+
+// Unsynced frames queue up without a stall; their GPU times come later, one
+// per frame in order, and the image is the synced one.
+TEST(Renderer, UnsyncedFramesGiveTheirGpuTimesLaterAndTheSameImage) {
+  const auto w = test::slanted_plane(40);
+  const data::Camera cam = test::camera_at("novel", {0.1, 0.1, -0.2}, 5);
+  rt().run([&] {
+    Renderer r(sources(w), {});
+    r.render(cam, RenderMethod::SWARP);
+    const cv::Mat synced = r.read().image;
+    r.set_sync(false);
+    for (int i = 0; i < 3; ++i) {
+      const auto s = r.render(cam, RenderMethod::SWARP);
+      EXPECT_EQ(s.gpu_ms, -1) << "not known before take_gpu_ms";
+      EXPECT_NEAR(s.frame_ms, s.cpu_ms, 0.5) << "no wait for the GL";
+    }
+    const std::vector<double> gpu = r.take_gpu_ms();
+    ASSERT_EQ(gpu.size(), 3u);
+    for (double g : gpu) EXPECT_GT(g, 0);
+    EXPECT_TRUE(r.take_gpu_ms().empty());
+    EXPECT_EQ(max_diff(synced, r.read().image), 0);
+    r.set_sync(true);
+    EXPECT_GT(r.render(cam, RenderMethod::SWARP).gpu_ms, 0);
+  });
+}
+
+TEST(Renderer, PrepareTimesEveryViewsSystemsOnce) {
+  const auto w = test::slanted_plane(40);
+  rt().run([&] {
+    Renderer r(sources(w), {});
+    const PrepareStats p = r.prepare(warp::Solver::Prefactored);
+    ASSERT_EQ(p.view_ms.size(), static_cast<std::size_t>(r.source_count()));
+    EXPECT_GT(p.wall_ms, 0);
+    for (double v : p.view_ms) EXPECT_GT(v, 0);
+    const PrepareStats again = r.prepare(warp::Solver::Prefactored);
+    EXPECT_TRUE(again.view_ms.empty()) << "built once";
   });
 }
 

@@ -20,8 +20,9 @@ struct MetricsOptions {
   double heat_max = 64.0;  // grey levels shown as the hottest colour (error_heat_map)
 };
 struct ReportOptions {
-  std::string scene_name;  // empty: the reference scene's source, else the metrics'
-  int strip_width = 320;   // px
+  std::string scene_name;           // empty: the reference scene's source, else the metrics'
+  int strip_width = 320;            // px
+  bool allow_mixed_timing = false;  // keep (and flag) frame times of different runs instead of failing
 };
 // Each node's params, bound once to its options struct's fields.
 const ParamTable<MetricsOptions>& metrics_params();

@@ -69,6 +69,9 @@ struct ReportData {
   // "peak_rss_mb"}}; views = the training views.
   sorted_json preprocess = sorted_json::object();
   double producers_peak_rss_mb = 0;  // highest peak RSS any linked producer recorded
+  // Where the frame times were measured (ibrflow/provenance.h TimingCheck):
+  // {"mixed", "run_id", "host", "gl_renderer", "sources"}; mixed only when allowed.
+  sorted_json timing = sorted_json::object();
 };
 
 // Adds the producer record of one artifact (its meta "producer", written by
@@ -77,13 +80,24 @@ void add_preprocess(ReportData& d, const Artifact& a, int training_views);
 
 // Frame-rate ratios from median frame times, each present only when both runs
 // are: selective_over_swarp (SWARP ms / Selective ms = Selective FPS over
-// SWARP FPS, Table 3.2), selective_over_swarp_prefactored, and
-// selective_ms_over_fplan_ms (how many FPLAN frame times a Selective frame takes).
+// SWARP FPS, Table 3.2), selective_over_swarp_prefactored,
+// selective_ms_over_fplan_ms (how many FPLAN frame times a Selective frame
+// takes), and the same split by stage: selective_over_swarp_warp_cpu (SWARP's
+// warp CPU ms over Selective's) and selective_over_swarp_gpu (GL timer ms).
 sorted_json speedups(const std::vector<RunSummary>& runs);
 
+// The paired difference of one scene: Selective's PSNR minus the best of the
+// single methods it chooses among (FPLAN, PLAN, SWARP, SWARP_prefactored):
+// {"selective_minus_best_single_psnr", "best_single"}; empty without Selective
+// or any single method. Over seeds (ibrflow sweep) its mean and spread say
+// whether selection pays.
+sorted_json paired_difference(const std::vector<RunSummary>& runs);
+
 // report.json: {"methods": {NAME: {method, solver, psnr, ssim, psnr_masked,
-// ssim_masked, coverage, frame_ms_median, frame_ms_p95, fps, pareto, ...every
-// metrics value}}, "scene", "views", "views_held_out", "speedup", "pareto",
+// ssim_masked, coverage, frame_ms_median, frame_ms_p95, cpu_ms_median,
+// gpu_ms_median, fps, pareto, ...every metrics value}; Selective also
+// psnr_minus_best_single}, "scene", "views", "views_held_out", "speedup",
+// "paired", "timing", "pareto",
 // "label_proportions" (+ "label_proportions_per_view") when labels are given,
 // "peak_rss_mb"}. Sorted keys and no timestamp, so equal inputs give equal files
 // except for peak_rss_mb.

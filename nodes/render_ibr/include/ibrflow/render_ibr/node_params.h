@@ -18,6 +18,7 @@ struct NodeParams {
   warp::Solver solver = warp::Solver::PerFrame;  // SWARP and Selective
   int timing_frames = 30;                        // measured renders per camera
   int warmup = 3;                                // unmeasured renders per camera before timing
+  bool sync_frames = false;                      // glFinish after every timed render (latency, not throughput)
 };
 
 inline constexpr std::array kRenderMethods = {RenderMethod::FPLAN, RenderMethod::PLAN, RenderMethod::SWARP,

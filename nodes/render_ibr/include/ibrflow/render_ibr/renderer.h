@@ -70,14 +70,27 @@ void check_options(const RenderOptions& o);
 // directions <= 0). Ties keep source order.
 std::vector<int> choose_views(const std::vector<data::Camera>& sources, const data::Camera& novel, int k);
 
+// Where a frame's time goes. CPU stages are wall times on the calling
+// thread; gpu_ms is the GL's own time for the frame's commands
+// (GL_TIME_ELAPSED), which overlaps the CPU's unless the frame is synced.
 struct FrameStats {
-  double frame_ms = 0;                           // whole render(): CPU patches/solves + upload + draw + glFinish
-  double cpu_ms = 0;                             // patches and SWARP solves
-  double gpu_ms = 0;                             // upload, draws, blend, hole filling, glFinish
-  std::vector<int> views;                        // chosen source views
-  long patches = 0;                              // superpixel patches drawn
-  long skipped = 0;                              // superpixels its method could not render (or label none)
+  double frame_ms = 0;     // render() wall time: the CPU stages, plus the wait for the GL when synced
+  double cpu_ms = 0;       // warp + upload + submit
+  double warp_ms = 0;      // view choice, patches and SWARP solves (TBB over views)
+  double upload_ms = 0;    // vertex upload
+  double submit_ms = 0;    // issuing the draws, blend, hole filling and resolve
+  double gpu_ms = -1;      // GL time of upload + draws; -1 until known (unsynced: take_gpu_ms)
+  std::vector<int> views;  // chosen source views
+  long patches = 0;        // superpixel patches drawn
+  long skipped = 0;        // superpixels its method could not render (or label none)
   std::array<long, warp::kMethods> by_method{};  // patches drawn per warp method
+};
+
+// What prepare() cost: the SWARP systems of each view (wall ms of each view's
+// build; views build in parallel, so they sum to more than wall_ms).
+struct PrepareStats {
+  double wall_ms = 0;
+  std::vector<double> view_ms;
 };
 
 // The last frame read back: BGR 8-bit, coverage 255 where a view gave data
@@ -98,12 +111,18 @@ class Renderer {
   Renderer& operator=(const Renderer&) = delete;
 
   // Builds the SWARP systems of every view for a solver (done on first use
-  // otherwise, inside that frame's time).
-  void prepare(warp::Solver solver);
+  // otherwise, inside that frame's time). A second call costs nothing.
+  PrepareStats prepare(warp::Solver solver);
 
   // Renders `novel` (its size is the frame's). No chosen view gives an empty
-  // frame with zero coverage.
+  // frame with zero coverage. Synced (the default), it waits for the GL
+  // (glFinish) and knows its gpu_ms; unsynced, frames queue up back to back
+  // as a viewer's do, and take_gpu_ms() gives their GPU times later.
   FrameStats render(const data::Camera& novel, RenderMethod method, warp::Solver solver = warp::Solver::PerFrame);
+  void set_sync(bool wait_for_gl);
+  // Waits for the GL, then the GPU times of the unsynced frames since the
+  // last call, in render order.
+  std::vector<double> take_gpu_ms();
 
   // The last frame: RGBA8 texture and its framebuffer (window row = image
   // row, so a viewer flips it on display); 0 before the first render.
