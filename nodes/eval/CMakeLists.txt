@@ -4,7 +4,7 @@
 # ibrflow::data, so evaluation does not link the GL renderer; the image family
 # gives PSNR/SSIM and resizing.
 ibrflow_add_node_family(ibrflow_eval
-  SOURCES encode.cpp frame_metrics.cpp metrics_node.cpp nodes.cpp pareto.cpp report_data.cpp
-    report_html.cpp report_node.cpp
+  SOURCES capture_views.cpp color_fit.cpp encode.cpp frame_metrics.cpp metrics_node.cpp nodes.cpp pareto.cpp
+    photo_protocol.cpp report_data.cpp report_html.cpp report_node.cpp seen_counts.cpp
   PUBLIC ibrflow::core ibrflow::data opencv_core
   PRIVATE ibrflow_image opencv_imgproc opencv_imgcodecs opencv_quality)

@@ -36,6 +36,18 @@ std::string meta_string(const Artifact& a, const char* key, const std::string& w
   return m[key].get<std::string>();
 }
 
+std::optional<std::vector<std::string>> meta_names(const Artifact& a, const char* key, const std::string& where) {
+  const json& m = a.meta();
+  if (!m.contains(key)) return std::nullopt;
+  std::vector<std::string> out;
+  if (!m[key].is_array()) throw NodeError(where + ": meta '" + key + "' is not a list of frame names");
+  for (const json& n : m[key]) {
+    if (!n.is_string()) throw NodeError(where + ": meta '" + key + "' holds a frame name that is not a string");
+    out.push_back(n.get<std::string>());
+  }
+  return out;
+}
+
 int column(const data::MetricsTable& t, const std::string& name, const std::string& where) {
   for (std::size_t i = 0; i < t.columns.size(); ++i)
     if (t.columns[i] == name) return static_cast<int>(i);
@@ -56,6 +68,8 @@ RunSummary summarize_metrics(const Artifact& a, const std::string& where) {
   r.solver = meta_string(a, "solver", where);
   r.name = run_name(r.method, r.solver);
   for (const auto& [k, v] : m.values) r.values[k] = v;
+  r.interpolated = meta_names(a, "interpolated", where);
+  r.extrapolated = meta_names(a, "extrapolated", where);
   const data::MetricsTable* t = m.find_table("per_frame");
   if (!t) throw NodeError(where + " has no table 'per_frame': link the output of ibr.eval.metrics");
   const int name_col = column(*t, "name", where), map_col = column(*t, "error_map", where);
@@ -82,6 +96,22 @@ void mark_pareto_front(std::vector<RunSummary>& runs) {
   for (const auto& r : runs) pts.push_back({r.value("frame_ms_median").value_or(NAN), r.value("psnr").value_or(NAN)});
   const std::vector<bool> front = pareto_front(pts);
   for (std::size_t i = 0; i < runs.size(); ++i) runs[i].on_front = front[i];
+}
+
+void set_view_groups(ReportData& d) {
+  const RunSummary* first = nullptr;
+  for (const auto& r : d.runs) {
+    if (!r.interpolated || !r.extrapolated) continue;
+    if (!first) {
+      first = &r;
+      d.views_interpolated = r.interpolated;
+      d.views_extrapolated = r.extrapolated;
+    } else if (r.interpolated != first->interpolated || r.extrapolated != first->extrapolated) {
+      throw NodeError("runs " + first->name + " and " + r.name +
+                      " class the held-out views differently (interpolated / extrapolated): link the same "
+                      "training scene into every ibr.eval.metrics");
+    }
+  }
 }
 
 LabelSummary read_label_summary(const Artifact& a) {
@@ -172,6 +202,8 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
                    {"scene", d.scene},
                    {"views", d.views},
                    {"views_held_out", d.views.size()},
+                   {"views_interpolated", d.views_interpolated ? sorted_json(*d.views_interpolated) : sorted_json()},
+                   {"views_extrapolated", d.views_extrapolated ? sorted_json(*d.views_extrapolated) : sorted_json()},
                    {"methods", methods},
                    {"pareto", pareto},
                    {"speedup", speedups(d.runs)},

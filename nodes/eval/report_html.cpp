@@ -84,6 +84,8 @@ std::string quality_table(const ReportData& d) {
   std::vector<std::string> cols = {"Method",      "Solver",     "PSNR dB",   "SSIM",   "PSNR masked",
                                    "SSIM masked", "Coverage %", "ms median", "ms p95", "FPS"};
   std::vector<std::string> extra;
+  for (const char* k : {"psnr_color_fit", "ssim_color_fit"})
+    if (any_value(d.runs, k)) extra.push_back(k);
   for (const auto& g : material_group_names())
     if (any_value(d.runs, "psnr_" + g)) extra.push_back("psnr_" + g);
   for (const char* k : {"depth_abs_rel", "depth_within_1pct", "depth_within_5pct"})
@@ -103,6 +105,37 @@ std::string quality_table(const ReportData& d) {
   return s +
          "</tbody><caption>Means over the held-out frames; masked values on covered pixels only, "
          "per-material PSNR from the ground-truth material maps.</caption></table>";
+}
+
+std::string name_list(const std::vector<std::string>& names) {
+  std::string s;
+  for (const auto& n : names) s += (s.empty() ? "" : ", ") + html_escape(n);
+  return s.empty() ? "none" : s;
+}
+
+// Raw and colour-fitted PSNR per view group: on real photos exposure and
+// content no training view saw decide the score, and this table says how much.
+std::string view_group_table(const ReportData& d) {
+  std::string s =
+      "<p>Interpolated (training views on both sides along the capture): " + name_list(*d.views_interpolated) +
+      ". Extrapolated: " + name_list(*d.views_extrapolated) + ".</p>";
+  s += "<table id=\"view-groups\">" +
+       header_row({"Method", "PSNR interpolated", "PSNR extrapolated", "colour-fit interpolated",
+                   "colour-fit extrapolated", "seen by >= 2 %", "PSNR seen >= 2", "colour-fit seen >= 2"}) +
+       "<tbody>";
+  for (const auto& r : d.runs) {
+    s += "<tr><td>" + html_escape(r.name) + "</td>";
+    for (const char* k :
+         {"psnr_interpolated", "psnr_extrapolated", "psnr_color_fit_interpolated", "psnr_color_fit_extrapolated"})
+      s += cell(r.value(k));
+    const auto seen = r.value("seen2_share");
+    s += cell(seen ? std::optional<double>(100 * *seen) : std::nullopt);
+    s += cell(r.value("psnr_seen2")) + cell(r.value("psnr_seen2_color_fit")) + "</tr>";
+  }
+  return s +
+         "</tbody><caption>Mean PSNR (dB) per group of held-out views, raw and after a per-channel affine "
+         "colour fit of each render to its photo; seen by >= 2: share of pixels whose surface at least two "
+         "training views see, and the PSNR on those pixels.</caption></table>";
 }
 
 struct Range {
@@ -196,8 +229,14 @@ std::string lookup(const std::map<std::string, std::string>& m, const std::strin
 
 std::string strips(const ReportData& d, const HtmlImages& im) {
   std::string s;
+  auto in = [](const std::optional<std::vector<std::string>>& g, const std::string& v) {
+    return g && std::find(g->begin(), g->end(), v) != g->end();
+  };
   for (const auto& v : d.views) {
-    s += "<h3>" + html_escape(v) + "</h3><div class=\"strip\" data-view=\"" + html_escape(v) + "\">";
+    const std::string tag = in(d.views_interpolated, v)   ? " (interpolated)"
+                            : in(d.views_extrapolated, v) ? " (extrapolated)"
+                                                          : "";
+    s += "<h3>" + html_escape(v) + tag + "</h3><div class=\"strip\" data-view=\"" + html_escape(v) + "\">";
     s += figure(lookup(im.reference, v), "ground truth");
     for (std::size_t i = 0; i < d.runs.size(); ++i) {
       if (i < im.renders.size()) s += figure(lookup(im.renders[i], v), d.runs[i].name);
@@ -232,6 +271,8 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.labels) s += "<h2>Label proportions</h2>" + label_table(*d.labels) + "\n";
   s += "<h2>Frame rates and speed-up</h2>" + frame_rate_table(d) + "\n";
   s += "<h2>Quality</h2>" + quality_table(d) + "\n";
+  if (d.views_interpolated && d.views_extrapolated)
+    s += "<h2>Interpolated and extrapolated views</h2>" + view_group_table(d) + "\n";
   if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +

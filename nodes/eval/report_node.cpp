@@ -109,6 +109,7 @@ void run_report(NodeContext& ctx) {
   for (const auto& r : d.runs) raw_names.push_back(r.name);
   make_names_unique(d.runs);
   mark_pareto_front(d.runs);
+  set_view_groups(d);
 
   HtmlImages im;
   std::optional<data::Scene> ref;
@@ -173,17 +174,21 @@ const ParamTable<ReportOptions>& report_params() {
 }
 
 NodeType report_node() {
-  return NodeTypeBuilder("ibr.eval.report", 1)
+  // Version 2: report.json views_interpolated / views_extrapolated, the HTML view-group table.
+  return NodeTypeBuilder("ibr.eval.report", 2)
       .label("Evaluation report")
       .category("eval")
       .doc(
           "Compares method runs: report.json (methods.<NAME> with psnr, ssim, masked values, coverage, "
-          "frame times, fps and every other metric; scene, views, views_held_out, speedup, Pareto "
+          "frame times, fps and every other metric; scene, views, views_held_out, views_interpolated and "
+          "views_extrapolated (null unless the metrics had the training views), speedup, Pareto "
           "front, label proportions, preprocess.<type>.seconds_per_view from the linked preprocessing "
           "outputs, peak_rss_mb (the highest of this process and every linked producer)), "
           "report.csv (one row per run) and a self-contained report.html (inline CSS and SVG, "
           "images as data URIs): label-proportion table (Table 3.1 form), frame rates and speed-up "
-          "(Table 3.2 form), quality table, frame-time/PSNR scatter with the Pareto front, label maps, "
+          "(Table 3.2 form), quality table, raw and colour-fitted PSNR of interpolated and extrapolated "
+          "views with the share seen by >= 2 training views, frame-time/PSNR scatter with the Pareto front, label "
+          "maps, "
           "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
           "the method, with _prefactored for SWARP or Selective on the prefactored solver; repeated names get #2, #3.")
       .multi_input("metrics", DataType::Metrics, "one ibr.eval.metrics output per method run")

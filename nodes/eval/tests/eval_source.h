@@ -6,6 +6,11 @@
 // Each run's render is the reference plus a constant offset on the covered
 // pixels (x < 48) and black where uncovered, so its masked PSNR is exactly
 // 20 log10(255 / offset). Only SWARP carries depth: the truth times 1.02.
+//
+// The training scene: cameras on the held-out views' line (x = 0.15, 0.25,
+// 0.35; held out at 0.1, 0.2, 0.3), so view_01 lies beyond the training
+// views (extrapolated) and view_05, view_09 between them (interpolated), and
+// a grid of points on the held-out views' true depth plane (z = 4).
 #pragma once
 
 #include "ibrflow/data/labels.h"
@@ -79,6 +84,27 @@ inline cv::Mat material_map() {
 
 inline constexpr float kTrueDepth = 4.0f;
 
+// `count` training cameras from x = 0.15 in steps of 0.1 (all at 0.15 when
+// `coincident`), and the points of the plane z = kTrueDepth.
+inline void write_training(ArtifactWriter& out, int count, bool coincident) {
+  data::Scene scene;
+  scene.format = "synthetic";
+  scene.source = "eval test scene";
+  std::vector<cv::Mat> images;
+  for (int i = 0; i < count; ++i) {
+    scene.cameras.push_back(
+        eval_camera("train_" + std::to_string(i), coincident ? 0.15 : 0.15 + 0.1 * static_cast<double>(i)));
+    images.push_back(reference_image(i));
+  }
+  for (int y = -30; y <= 30; ++y)
+    for (int x = -35; x <= 40; ++x) {
+      data::ScenePoint p;
+      p.X = Eigen::Vector3d(0.1 * x, 0.1 * y, kTrueDepth);
+      scene.points.push_back(p);
+    }
+  data::write_scene(out, scene, images);
+}
+
 inline void write_truth(ArtifactWriter& out, const std::string& drop) {
   scene_synthetic::TruthWriter tw(out);
   // A training view first: truth holds both splits and is matched by name.
@@ -149,11 +175,14 @@ inline NodeType eval_source_node() {
   b.doc("constructed held-out views, truth, renders of five runs and labels")
       .output("heldout", DataType::Scene, "three held-out views")
       .output("truth", DataType::DepthMaps, "ground truth of a training and the held-out views")
-      .output("labels", DataType::Labels, "labels of two training views");
+      .output("labels", DataType::Labels, "labels of two training views")
+      .output("training", DataType::Scene, "training cameras on the held-out views' line, plane points");
   for (const auto& r : kRuns) b.output(r.port, DataType::Renders, std::string("renders of ") + r.method);
   b.param_string("rename_frame", "", "name of Selective's second frame; empty keeps it");
   b.param_bool("uncovered", false, "Selective covers no pixel");
   b.param_string("drop_truth", "", "held-out view left out of the truth");
+  b.param_int("training_views", 3, 1, 10, "", "number of training cameras");
+  b.param_bool("coincident_training", false, "every training camera at one centre");
   return b
       .run([](NodeContext& ctx) {
         data::Scene scene;
@@ -167,6 +196,8 @@ inline NodeType eval_source_node() {
         data::write_scene(ctx.output("heldout"), scene, images);
         write_truth(ctx.output("truth"), ctx.param<std::string>("drop_truth"));
         write_test_labels(ctx.output("labels"));
+        write_training(ctx.output("training"), static_cast<int>(ctx.param<long long>("training_views")),
+                       ctx.param<bool>("coincident_training"));
         const std::string rename = ctx.param<std::string>("rename_frame");
         for (const auto& r : kRuns) {
           const bool selective = std::string(r.method) == "Selective";

@@ -6,6 +6,7 @@
 #include "eval_source.h"
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/fsutil.h"
+#include "ibrflow/image/quality.h"
 #include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
 #include "ibrflow_test/preprocess_source.h"  // expect_documented
@@ -54,6 +55,7 @@ class EvalNodes : public ::testing::Test {
       g.links.push_back(link("src." + std::string(r.port) + " -> " + metrics_id(r) + ".renders"));
       g.links.push_back(link("src.heldout -> " + metrics_id(r) + ".reference"));
       g.links.push_back(link("src.truth -> " + metrics_id(r) + ".truth"));
+      if (link_training) g.links.push_back(link("src.training -> " + metrics_id(r) + ".training"));
     }
     g.nodes.push_back(node("report", "ibr.eval.report"));
     for (std::size_t i : runs) g.links.push_back(link(metrics_id(test::kRuns[i]) + ".metrics -> report.metrics"));
@@ -69,6 +71,7 @@ class EvalNodes : public ::testing::Test {
   Graph full_graph() { return graph({0, 1, 2, 3, 4}, {0, 1, 2, 3, 4}); }
 
   test::Runtime rt;
+  bool link_training = false;  // src.training -> every metrics node's training
 };
 
 }  // namespace
@@ -168,6 +171,11 @@ TEST_F(EvalNodes, ReportHoldsEveryMethodAndView) {
   EXPECT_NEAR(j.at("label_proportions").at("FPLAN").at("mean").get<double>(), 37.5, 1e-9);
   EXPECT_NEAR(j.at("label_proportions_per_view").at(0).at("none").get<double>(), 25.0, 1e-9);
   EXPECT_GT(j.at("peak_rss_mb").get<double>(), 0.0);
+  // No training views linked: the groups are unknown, not empty.
+  EXPECT_TRUE(j.at("views_interpolated").is_null());
+  EXPECT_TRUE(j.at("views_extrapolated").is_null());
+  EXPECT_FALSE(j["methods"]["SWARP"].contains("psnr_interpolated"));
+  EXPECT_TRUE(j["methods"]["SWARP"].at("psnr_color_fit").is_number());
 
   const std::string csv = read_file(a.file("report.csv"));
   EXPECT_EQ(count(csv, "\n"), 6u);
@@ -178,6 +186,7 @@ TEST_F(EvalNodes, ReportHoldsEveryMethodAndView) {
   const std::string html = read_file(a.file("report.html"));
   for (const char* id : {"id=\"label-proportions\"", "id=\"frame-rates\"", "id=\"quality\"", "<svg id=\"scatter\""})
     EXPECT_NE(html.find(id), std::string::npos) << id;
+  EXPECT_EQ(html.find("id=\"view-groups\""), std::string::npos);
   EXPECT_NE(html.find("mean &plusmn; std"), std::string::npos);
   EXPECT_EQ(count(html, "class=\"strip\""), 3u);
   for (const auto& v : test::kHeldOut) EXPECT_NE(html.find("data-view=\"" + v + "\""), std::string::npos) << v;
@@ -250,4 +259,85 @@ TEST_F(EvalNodes, RunWithoutCoverageHasNoMaskedValuesAndNoNaN) {
   const auto j = eval::sorted_json::parse(read_file(rt.output(res, "report", "report").file("report.json")));
   EXPECT_TRUE(j["methods"]["Selective"]["psnr_masked"].is_null());
   EXPECT_NEAR(j["methods"]["FPLAN"]["psnr_masked"].get<double>(), offset_db(12), 1e-9);
+}
+
+namespace {
+
+std::size_t col(const data::MetricsTable& t, const std::string& name) {
+  for (std::size_t i = 0; i < t.columns.size(); ++i)
+    if (t.columns[i] == name) return i;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
+}  // namespace
+
+// The photo protocol through the runtime: view_01 (x = 0.1) lies before the
+// training cameras (0.15 .. 0.35), view_05 and view_09 between them.
+TEST_F(EvalNodes, TrainingViewsGroupTheHeldOutViewsAndCountWhoSeesThem) {
+  link_training = true;
+  const RunResult res = rt.run(full_graph());
+  ASSERT_TRUE(res.ok()) << res.find("report")->error << res.find("m_swarp")->error;
+  const Artifact a = rt.output(res, "m_fplan", "metrics");
+  const data::Metrics m = data::read_metrics(a);
+  EXPECT_EQ(a.meta().at("interpolated"), json({"view_05", "view_09"}));
+  EXPECT_EQ(a.meta().at("extrapolated"), json({"view_01"}));
+  EXPECT_EQ(a.meta().at("training_depth"), "points");
+  EXPECT_EQ(*m.get("frames_interpolated"), 2.0);
+  EXPECT_EQ(*m.get("frames_extrapolated"), 1.0);
+  for (const char* k : {"psnr_interpolated", "psnr_extrapolated", "psnr_color_fit_interpolated",
+                        "psnr_color_fit_extrapolated", "seen2_share", "psnr_seen2", "psnr_seen2_color_fit"})
+    EXPECT_TRUE(m.get(k).has_value()) << k;
+  // Render = reference + 12 on covered pixels: the fit takes the offset away there.
+  EXPECT_EQ(*m.get("psnr_masked_color_fit"), image::kPsnrCapDb);
+  EXPECT_GT(*m.get("psnr_color_fit"), *m.get("psnr"));
+  EXPECT_EQ(*m.get("color_fit_identity_frames"), 0.0);
+  const data::MetricsTable* fits = m.find_table("color_fit");
+  ASSERT_NE(fits, nullptr);
+  ASSERT_EQ(fits->rows.size(), 3u);
+  EXPECT_EQ(fits->rows[0][col(*fits, "status")], "fitted");
+  EXPECT_NEAR(fits->rows[0][col(*fits, "gain_g")].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(fits->rows[0][col(*fits, "offset_r")].get<double>(), -12.0, 1e-7);
+
+  const data::MetricsTable& t = *m.find_table("per_frame");
+  EXPECT_EQ(t.columns.back(), "error_map");
+  EXPECT_EQ(t.rows[0][col(t, "view_class")], "extrapolated");
+  EXPECT_EQ(t.rows[1][col(t, "view_class")], "interpolated");
+  EXPECT_EQ(t.rows[0][col(t, "seen_geometry")], "truth");
+  for (const auto& row : t.rows) {
+    const double seen2 = row[col(t, "seen2_share")].get<double>();
+    // The plane fills every frame; only the image borders lack a second view.
+    EXPECT_GT(seen2, 0.9);
+    EXPECT_LE(seen2, 1.0);
+    EXPECT_EQ(row[col(t, "geometry_share")].get<double>(), 1.0);
+    const cv::Mat seen = cv::imread(a.file(row[col(t, "seen_map")].get<std::string>()).string(), cv::IMREAD_COLOR);
+    EXPECT_EQ(seen.size(), cv::Size(test::kW, test::kH));
+  }
+
+  const auto j = eval::sorted_json::parse(read_file(rt.output(res, "report", "report").file("report.json")));
+  EXPECT_EQ(j.at("views_interpolated"), eval::sorted_json({"view_05", "view_09"}));
+  EXPECT_EQ(j.at("views_extrapolated"), eval::sorted_json({"view_01"}));
+  for (const char* k : {"psnr_interpolated", "psnr_extrapolated", "psnr_color_fit_interpolated",
+                        "psnr_color_fit_extrapolated", "seen2_share", "psnr_seen2"})
+    EXPECT_TRUE(j["methods"]["Selective"].at(k).is_number()) << k;
+  const std::string html = read_file(rt.output(res, "report", "report").file("report.html"));
+  EXPECT_NE(html.find("id=\"view-groups\""), std::string::npos);
+  EXPECT_NE(html.find("view_01 (extrapolated)"), std::string::npos);
+  EXPECT_NE(html.find("view_05 (interpolated)"), std::string::npos);
+}
+
+TEST_F(EvalNodes, DegenerateTrainingLayoutsExtrapolateEveryView) {
+  link_training = true;
+  for (const json& p : {json{{"training_views", 1}}, json{{"coincident_training", true}}}) {
+    SCOPED_TRACE(p.dump());
+    const RunResult res = rt.run(graph({0}, {}, false, p), {"m_fplan"});
+    ASSERT_TRUE(res.ok()) << res.find("m_fplan")->error;
+    const Artifact a = rt.output(res, "m_fplan", "metrics");
+    const data::Metrics m = data::read_metrics(a);
+    EXPECT_EQ(a.meta().at("interpolated"), json::array());
+    EXPECT_EQ(a.meta().at("extrapolated"), json(test::kHeldOut));
+    EXPECT_FALSE(m.get("psnr_interpolated").has_value());
+    EXPECT_TRUE(m.get("psnr_extrapolated").has_value());
+    EXPECT_TRUE(m.get("psnr_color_fit_extrapolated").has_value());
+  }
 }

@@ -1,7 +1,10 @@
 // The evaluation node family:
-//   ibr.eval.metrics  renders, reference [, truth] -> metrics   quality, coverage, timing,
-//                                                              depth error, per-material PSNR,
-//                                                              error heat maps
+//   ibr.eval.metrics  renders, reference [, truth, training] -> metrics
+//                                                              quality (raw and colour-fitted),
+//                                                              coverage, timing, depth error,
+//                                                              per-material PSNR, interpolated /
+//                                                              extrapolated views, training-view
+//                                                              counts, error and seen maps
 //   ibr.eval.report   metrics[] [, renders[], labels, reference] -> report
 //                                                              report.json, report.csv, report.html
 #pragma once
@@ -17,7 +20,10 @@ void register_eval_nodes(Registry& registry);
 
 namespace eval {
 struct MetricsOptions {
-  double heat_max = 64.0;  // grey levels shown as the hottest colour (error_heat_map)
+  double heat_max = 64.0;             // grey levels shown as the hottest colour (error_heat_map)
+  int color_fit_min_pixels = 64;      // fewer covered pixels: the colour fit is the identity
+  double splat_px = 0;                // disc radius of splatted points; 0: image width / 100, at least 2
+  double occlusion_tolerance = 0.05;  // fraction of depth a point may lie behind a training surface
 };
 struct ReportOptions {
   std::string scene_name;  // empty: the reference scene's source, else the metrics'

@@ -32,6 +32,9 @@ struct RunSummary {
   std::vector<std::string> frames;                          // per_frame names, in order
   std::map<std::string, std::filesystem::path> error_maps;  // frame -> heat map file
   bool on_front = false;                                    // speed/quality Pareto front
+  // Held-out frames by their place along the capture (metrics meta
+  // interpolated / extrapolated); absent when the metrics had no training input.
+  std::optional<std::vector<std::string>> interpolated, extrapolated;
 
   std::optional<double> value(const std::string& key) const;
   // 1000 / frame_ms_median; nullopt when the time is missing or not positive.
@@ -63,6 +66,9 @@ struct ReportData {
   std::string scene;
   std::vector<std::string> views;  // held-out views, in reference order
   std::vector<RunSummary> runs;
+  // Held-out views between training views along the capture, and beyond them;
+  // absent when no run was measured with the training views (set_view_groups).
+  std::optional<std::vector<std::string>> views_interpolated, views_extrapolated;
   std::optional<LabelSummary> labels;
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
@@ -74,6 +80,9 @@ struct ReportData {
 // Adds the producer record of one artifact (its meta "producer", written by
 // the executor) to d.preprocess; artifacts without one are skipped.
 void add_preprocess(ReportData& d, const Artifact& a, int training_views);
+// d.views_interpolated / _extrapolated from the runs that have them; NodeError
+// naming both runs when two disagree (their metrics saw different training views).
+void set_view_groups(ReportData& d);
 
 // Frame-rate ratios from median frame times, each present only when both runs
 // are: selective_over_swarp (SWARP ms / Selective ms = Selective FPS over
@@ -83,7 +92,8 @@ sorted_json speedups(const std::vector<RunSummary>& runs);
 
 // report.json: {"methods": {NAME: {method, solver, psnr, ssim, psnr_masked,
 // ssim_masked, coverage, frame_ms_median, frame_ms_p95, fps, pareto, ...every
-// metrics value}}, "scene", "views", "views_held_out", "speedup", "pareto",
+// metrics value}}, "scene", "views", "views_held_out", "views_interpolated",
+// "views_extrapolated" (lists, null when unknown), "speedup", "pareto",
 // "label_proportions" (+ "label_proportions_per_view") when labels are given,
 // "peak_rss_mb"}. Sorted keys and no timestamp, so equal inputs give equal files
 // except for peak_rss_mb.
