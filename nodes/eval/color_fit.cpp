@@ -26,36 +26,33 @@ struct Moments {
   double n = 0, mx = 0, my = 0, sxx = 0, sxy = 0;
 };
 
+// f(channel, render value, photo value) for every channel of every masked pixel.
+template <class F>
+void for_masked(const cv::Mat& x, const cv::Mat& y, const cv::Mat& mask, F&& f) {
+  const int ch = x.channels();
+  for (int r = 0; r < x.rows; ++r) {
+    const uchar *px = x.ptr<uchar>(r), *py = y.ptr<uchar>(r), *pm = mask.ptr<uchar>(r);
+    for (int c = 0; c < x.cols; ++c)
+      if (pm[c])
+        for (int k = 0; k < ch; ++k) f(static_cast<std::size_t>(k), px[c * ch + k], py[c * ch + k]);
+  }
+}
+
 // Two passes (means, then centred sums), so large offsets lose no precision.
 std::vector<Moments> channel_moments(const cv::Mat& x, const cv::Mat& y, const cv::Mat& mask) {
-  const int ch = x.channels();
-  std::vector<Moments> m(static_cast<std::size_t>(ch));
-  for (int r = 0; r < x.rows; ++r) {
-    const uchar *px = x.ptr<uchar>(r), *py = y.ptr<uchar>(r), *pm = mask.ptr<uchar>(r);
-    for (int c = 0; c < x.cols; ++c) {
-      if (!pm[c]) continue;
-      for (int k = 0; k < ch; ++k) {
-        Moments& s = m[static_cast<std::size_t>(k)];
-        s.n += 1;
-        s.mx += px[c * ch + k];
-        s.my += py[c * ch + k];
-      }
-    }
-  }
+  std::vector<Moments> m(static_cast<std::size_t>(x.channels()));
+  for_masked(x, y, mask, [&](std::size_t k, double xv, double yv) {
+    m[k].n += 1;
+    m[k].mx += xv;
+    m[k].my += yv;
+  });
   for (auto& s : m)
     if (s.n > 0) s.mx /= s.n, s.my /= s.n;
-  for (int r = 0; r < x.rows; ++r) {
-    const uchar *px = x.ptr<uchar>(r), *py = y.ptr<uchar>(r), *pm = mask.ptr<uchar>(r);
-    for (int c = 0; c < x.cols; ++c) {
-      if (!pm[c]) continue;
-      for (int k = 0; k < ch; ++k) {
-        Moments& s = m[static_cast<std::size_t>(k)];
-        const double dx = px[c * ch + k] - s.mx, dy = py[c * ch + k] - s.my;
-        s.sxx += dx * dx;
-        s.sxy += dx * dy;
-      }
-    }
-  }
+  for_masked(x, y, mask, [&](std::size_t k, double xv, double yv) {
+    const double dx = xv - m[k].mx, dy = yv - m[k].my;
+    m[k].sxx += dx * dx;
+    m[k].sxy += dx * dy;
+  });
   return m;
 }
 

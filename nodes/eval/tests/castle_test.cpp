@@ -8,6 +8,7 @@
 #include "ibrflow/data/scene.h"
 #include "ibrflow/graph.h"
 #include "ibrflow_test/runtime.h"
+#include "metrics_table.h"
 
 #include <gtest/gtest.h>
 
@@ -39,15 +40,6 @@ void set_input(Graph& g, const std::string& name, const json& v) {
   FAIL() << "graphs/benchmark_photos.json has no input '" << name << "'";
 }
 
-std::size_t col(const data::MetricsTable& t, const std::string& name) {
-  for (std::size_t i = 0; i < t.columns.size(); ++i)
-    if (t.columns[i] == name) return i;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
-
-}  // namespace
-
 TEST(CastlePhotoProtocol, EndOfTheArcIsExtrapolatedAndBothViewsGetRawAndColourFittedPsnr) {
   if (!fs::exists(kCastle / "sparse" / "0" / "cameras.bin"))
     GTEST_SKIP() << "castle data not found at " << kCastle << " (../shared is absent here)";
@@ -76,22 +68,23 @@ TEST(CastlePhotoProtocol, EndOfTheArcIsExtrapolatedAndBothViewsGetRawAndColourFi
     const data::MetricsTable& t = *m.find_table("per_frame");
     ASSERT_EQ(t.rows.size(), 2u);
     for (const auto& row : t.rows) {
-      const std::string name = row[col(t, "name")].get<std::string>();
+      auto at = [&](const char* k) -> const json& { return row[test::column_index(t, k)]; };
+      const std::string name = at("name").get<std::string>();
       for (const char* k : {"psnr", "psnr_color_fit", "psnr_masked", "psnr_masked_color_fit", "seen2_share"})
-        ASSERT_TRUE(row[col(t, k)].is_number()) << name << " " << k;
-      const double seen2 = row[col(t, "seen2_share")].get<double>();
+        ASSERT_TRUE(at(k).is_number()) << name << " " << k;
+      const double seen2 = at("seen2_share").get<double>();
       EXPECT_GT(seen2, 0.0);
       EXPECT_LE(seen2, 1.0);
       // Least squares over the covered pixels never does worse there than the identity.
-      EXPECT_GE(row[col(t, "psnr_masked_color_fit")].get<double>(), row[col(t, "psnr_masked")].get<double>() - 0.1);
-      std::cout << id << " " << name << " (" << row[col(t, "view_class")].get<std::string>() << "): PSNR "
-                << row[col(t, "psnr")].get<double>() << " dB, colour-fit "
-                << row[col(t, "psnr_color_fit")].get<double>() << " dB, masked " << row[col(t, "psnr_masked")] << " / "
-                << row[col(t, "psnr_masked_color_fit")] << " dB, seen2_share " << seen2 << ", psnr_seen2 "
-                << row[col(t, "psnr_seen2")] << " / " << row[col(t, "psnr_seen2_color_fit")] << " dB\n";
-      ::testing::Test::RecordProperty(id + "." + name + ".psnr", std::to_string(row[col(t, "psnr")].get<double>()));
-      ::testing::Test::RecordProperty(id + "." + name + ".psnr_color_fit",
-                                      std::to_string(row[col(t, "psnr_color_fit")].get<double>()));
+      EXPECT_GE(at("psnr_masked_color_fit").get<double>(), at("psnr_masked").get<double>() - 0.1);
+      std::cout << id << " " << name << " (" << at("view_class").get<std::string>() << "): PSNR " << at("psnr")
+                << " dB, colour-fit " << at("psnr_color_fit") << " dB; masked " << at("psnr_masked") << " / "
+                << at("psnr_masked_color_fit") << " dB; seen2_share " << seen2 << ", psnr_seen2 " << at("psnr_seen2")
+                << " / " << at("psnr_seen2_color_fit") << " dB\n";
+      fit " << m.find_table(" color_fit ")->rows.size()
+          << " rows\n";
+      for (const char* k : {"psnr", "psnr_color_fit", "seen2_share"})
+        ::testing::Test::RecordProperty(id + "." + name + "." + k, at(k).dump());
     }
     for (const char* k : {"psnr_interpolated", "psnr_extrapolated", "psnr_color_fit_interpolated",
                           "psnr_color_fit_extrapolated", "seen2_share"})

@@ -9,6 +9,7 @@
 #include "ibrflow/image/quality.h"
 #include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
+#include "metrics_table.h"
 #include "ibrflow_test/preprocess_source.h"  // expect_documented
 
 #include <opencv2/imgcodecs.hpp>
@@ -261,17 +262,6 @@ TEST_F(EvalNodes, RunWithoutCoverageHasNoMaskedValuesAndNoNaN) {
   EXPECT_NEAR(j["methods"]["FPLAN"]["psnr_masked"].get<double>(), offset_db(12), 1e-9);
 }
 
-namespace {
-
-std::size_t col(const data::MetricsTable& t, const std::string& name) {
-  for (std::size_t i = 0; i < t.columns.size(); ++i)
-    if (t.columns[i] == name) return i;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
-
-}  // namespace
-
 // The photo protocol through the runtime: view_01 (x = 0.1) lies before the
 // training cameras (0.15 .. 0.35), view_05 and view_09 between them.
 TEST_F(EvalNodes, TrainingViewsGroupTheHeldOutViewsAndCountWhoSeesThem) {
@@ -295,22 +285,23 @@ TEST_F(EvalNodes, TrainingViewsGroupTheHeldOutViewsAndCountWhoSeesThem) {
   const data::MetricsTable* fits = m.find_table("color_fit");
   ASSERT_NE(fits, nullptr);
   ASSERT_EQ(fits->rows.size(), 3u);
-  EXPECT_EQ(fits->rows[0][col(*fits, "status")], "fitted");
-  EXPECT_NEAR(fits->rows[0][col(*fits, "gain_g")].get<double>(), 1.0, 1e-9);
-  EXPECT_NEAR(fits->rows[0][col(*fits, "offset_r")].get<double>(), -12.0, 1e-7);
+  EXPECT_EQ(fits->rows[0][test::column_index(*fits, "status")], "fitted");
+  EXPECT_NEAR(fits->rows[0][test::column_index(*fits, "gain_g")].get<double>(), 1.0, 1e-9);
+  EXPECT_NEAR(fits->rows[0][test::column_index(*fits, "offset_r")].get<double>(), -12.0, 1e-7);
 
   const data::MetricsTable& t = *m.find_table("per_frame");
   EXPECT_EQ(t.columns.back(), "error_map");
-  EXPECT_EQ(t.rows[0][col(t, "view_class")], "extrapolated");
-  EXPECT_EQ(t.rows[1][col(t, "view_class")], "interpolated");
-  EXPECT_EQ(t.rows[0][col(t, "seen_geometry")], "truth");
+  EXPECT_EQ(t.rows[0][test::column_index(t, "view_class")], "extrapolated");
+  EXPECT_EQ(t.rows[1][test::column_index(t, "view_class")], "interpolated");
+  EXPECT_EQ(t.rows[0][test::column_index(t, "seen_geometry")], "truth");
   for (const auto& row : t.rows) {
-    const double seen2 = row[col(t, "seen2_share")].get<double>();
+    const double seen2 = row[test::column_index(t, "seen2_share")].get<double>();
     // The plane fills every frame; only the image borders lack a second view.
     EXPECT_GT(seen2, 0.9);
     EXPECT_LE(seen2, 1.0);
-    EXPECT_EQ(row[col(t, "geometry_share")].get<double>(), 1.0);
-    const cv::Mat seen = cv::imread(a.file(row[col(t, "seen_map")].get<std::string>()).string(), cv::IMREAD_COLOR);
+    EXPECT_EQ(row[test::column_index(t, "geometry_share")].get<double>(), 1.0);
+    const cv::Mat seen =
+        cv::imread(a.file(row[test::column_index(t, "seen_map")].get<std::string>()).string(), cv::IMREAD_COLOR);
     EXPECT_EQ(seen.size(), cv::Size(test::kW, test::kH));
   }
 

@@ -7,6 +7,8 @@
 
 #include "ibrflow/image/quality.h"
 
+#include "eval_source.h"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -16,13 +18,11 @@ using namespace ibrflow::eval;
 
 namespace {
 
-// Values 0..80 per channel in a pattern, so every channel varies.
-cv::Mat pattern(int w = 40, int h = 30) {
-  cv::Mat m(h, w, CV_8UC3);
-  for (int y = 0; y < h; ++y)
-    for (int x = 0; x < w; ++x)
-      m.at<cv::Vec3b>(y, x) = {static_cast<uchar>((x * 7 + y * 3) % 81), static_cast<uchar>((x * y) % 81),
-                               static_cast<uchar>((x + 2 * y) % 81)};
+// The test scene's textured view at 0.4 of its levels (16..76 per channel),
+// so gains up to 3 stay inside 8 bits.
+cv::Mat pattern() {
+  cv::Mat m;
+  test::reference_image(0).convertTo(m, CV_8U, 0.4);
   return m;
 }
 
@@ -41,12 +41,12 @@ TEST(ColorFit, RecoversAKnownGainAndOffsetOverCoveredPixels) {
         photo.at<cv::Vec3b>(y, x)[c] = cv::saturate_cast<uchar>(gain[c] * render.at<cv::Vec3b>(y, x)[c] + offset[c]);
   // Uncovered columns hold garbage the fit must ignore.
   cv::Mat shown = render.clone(), mask = all_set(render);
-  shown.colRange(30, 40).setTo(cv::Scalar(255, 0, 255));
-  mask.colRange(30, 40).setTo(0);
+  shown.colRange(48, 64).setTo(cv::Scalar(255, 0, 255));
+  mask.colRange(48, 64).setTo(0);
   const ColorFit f = fit_color(shown, photo, mask, 64);
   ASSERT_EQ(f.channels.size(), 3u);
   EXPECT_EQ(f.status, "fitted");
-  EXPECT_EQ(f.pixels, 30u * 30u);
+  EXPECT_EQ(f.pixels, 48u * 48u);
   EXPECT_FALSE(f.identity());
   for (int c = 0; c < 3; ++c) {
     EXPECT_NEAR(f.channels[static_cast<std::size_t>(c)].gain, gain[c], 1e-9) << c;
