@@ -81,8 +81,6 @@ TEST(CastlePhotoProtocol, EndOfTheArcIsExtrapolatedAndBothViewsGetRawAndColourFi
                 << " dB, colour-fit " << at("psnr_color_fit") << " dB; masked " << at("psnr_masked") << " / "
                 << at("psnr_masked_color_fit") << " dB; seen2_share " << seen2 << ", psnr_seen2 " << at("psnr_seen2")
                 << " / " << at("psnr_seen2_color_fit") << " dB\n";
-      fit " << m.find_table(" color_fit ")->rows.size()
-          << " rows\n";
       for (const char* k : {"psnr", "psnr_color_fit", "seen2_share"})
         ::testing::Test::RecordProperty(id + "." + name + "." + k, at(k).dump());
     }
