@@ -248,9 +248,9 @@ void run_metrics(NodeContext& ctx) {
 
   ArtifactWriter& out = ctx.output("metrics");
   data::Metrics m;
-  data::MetricsTable& rows = m.table("per_frame");
+  // Filled locally: Metrics::table references move when a table is added.
+  data::MetricsTable rows, fits;
   rows.columns = per_frame_columns();
-  data::MetricsTable& fits = m.table("color_fit");
   fits.columns = {"name", "status", "pixels", "gain_r", "gain_g", "gain_b", "offset_r", "offset_g", "offset_b"};
   RunTotals totals;
   for (std::size_t i = 0; i < r.frames.size(); ++i) {
@@ -281,6 +281,8 @@ void run_metrics(NodeContext& ctx) {
     }
     ctx.progress(static_cast<double>(i + 1) / static_cast<double>(r.frames.size()), "measured " + f.name);
   }
+  m.table("per_frame") = std::move(rows);
+  m.table("color_fit") = std::move(fits);
   put_run_values(m, totals, r.timing, r.frames.size());
   const std::string name = run_name(r.method, r.solver);
   data::MetricsTable& run = m.table("run");

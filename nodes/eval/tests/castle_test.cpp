@@ -40,6 +40,8 @@ void set_input(Graph& g, const std::string& name, const json& v) {
   FAIL() << "graphs/benchmark_photos.json has no input '" << name << "'";
 }
 
+}  // namespace
+
 TEST(CastlePhotoProtocol, EndOfTheArcIsExtrapolatedAndBothViewsGetRawAndColourFittedPsnr) {
   if (!fs::exists(kCastle / "sparse" / "0" / "cameras.bin"))
     GTEST_SKIP() << "castle data not found at " << kCastle << " (../shared is absent here)";
