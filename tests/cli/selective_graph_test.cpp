@@ -73,10 +73,14 @@ TEST_F(CliTest, BenchmarkGraphReportsEveryMethodAndHeldOutView) {
   const fs::path rep = dir() / "bench/report/report";
   const json j = json::parse(read_text(rep / "report.json"));
   EXPECT_EQ(j.at("views_held_out"), 2);  // views 4 and 12 of 16
+  // Every metrics node has the training scene: each held-out view is in one group.
+  EXPECT_EQ(j.at("views_interpolated").size() + j.at("views_extrapolated").size(), 2u);
   for (const char* m : {"FPLAN", "PLAN", "SWARP", "SWARP_prefactored", "ULR", "Selective"}) {
     ASSERT_TRUE(j.at("methods").contains(m)) << m;
     const json& v = j.at("methods").at(m);
     for (const char* k : {"psnr", "ssim", "coverage", "frame_ms_median", "frame_ms_p95"})
+      EXPECT_TRUE(v.at(k).is_number()) << m << "." << k;
+    for (const char* k : {"psnr_color_fit", "seen2_share", "psnr_seen2"})
       EXPECT_TRUE(v.at(k).is_number()) << m << "." << k;
     EXPECT_EQ(v.at("frames").size(), 2u) << m;
   }
