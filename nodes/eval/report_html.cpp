@@ -121,20 +121,24 @@ std::string view_group_table(const ReportData& d) {
       ". Extrapolated: " + name_list(*d.views_extrapolated) + ".</p>";
   s += "<table id=\"view-groups\">" +
        header_row({"Method", "PSNR interpolated", "PSNR extrapolated", "colour-fit interpolated",
-                   "colour-fit extrapolated", "seen by >= 2 %", "PSNR seen >= 2", "colour-fit seen >= 2"}) +
+                   "colour-fit extrapolated", "geometry %", "seen by >= 2 %", "PSNR seen >= 2",
+                   "colour-fit seen >= 2"}) +
        "<tbody>";
   for (const auto& r : d.runs) {
     s += "<tr><td>" + html_escape(r.name) + "</td>";
     for (const char* k :
          {"psnr_interpolated", "psnr_extrapolated", "psnr_color_fit_interpolated", "psnr_color_fit_extrapolated"})
       s += cell(r.value(k));
-    const auto seen = r.value("seen2_share");
-    s += cell(seen ? std::optional<double>(100 * *seen) : std::nullopt);
+    for (const char* k : {"geometry_share", "seen2_share"}) {
+      const auto v = r.value(k);
+      s += cell(v ? std::optional<double>(100 * *v) : std::nullopt);
+    }
     s += cell(r.value("psnr_seen2")) + cell(r.value("psnr_seen2_color_fit")) + "</tr>";
   }
   return s +
          "</tbody><caption>Mean PSNR (dB) per group of held-out views, raw and after a per-channel affine "
-         "colour fit of each render to its photo; seen by >= 2: share of pixels whose surface at least two "
+         "colour fit of each render to its photo; geometry: share of pixels with a surface (truth, render "
+         "depth or splatted training points); seen by >= 2: share of pixels whose surface at least two "
          "training views see, and the PSNR on those pixels.</caption></table>";
 }
 

@@ -7,6 +7,12 @@
 // the frustum only. A pixel seen by fewer than two views cannot be
 // triangulated or blended (thesis ch. 3: every method needs the surface in
 // its source views), so its error says nothing about the renderer.
+//
+// On real photos the only geometry is the training scene's sparse points,
+// each triangulated from >= 2 training views (scene.split keeps those), so
+// there the share seen by >= 2 views is close to the share with geometry at
+// all: it says how much of the frame the training capture reconstructed; the
+// rest is sky, surfaces only the held-out photo shows, and gaps between points.
 #pragma once
 
 #include "ibrflow/data/scene.h"
