@@ -1,4 +1,4 @@
-#include "node_session.h"
+#include "ibrflow/render_ibr/node_session.h"
 
 #include "ibrflow/render_ibr/sources.h"
 

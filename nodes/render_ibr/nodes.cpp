@@ -1,6 +1,6 @@
 #include "ibrflow/render_ibr/nodes.h"
 
-#include "node_session.h"
+#include "ibrflow/render_ibr/node_session.h"
 #include "ibrflow/render_ibr/view.h"
 
 #include <spdlog/spdlog.h>
@@ -121,7 +121,6 @@ NodeType render_node(RenderMethod method) {
 
 void register_render_ibr_nodes(Registry& registry) {
   for (RenderMethod m : render_ibr::kRenderMethods) registry.add(render_node(m));
-  registry.add(render_ibr::path_node());
 }
 
 }  // namespace ibrflow

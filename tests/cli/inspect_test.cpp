@@ -61,15 +61,16 @@ TEST_F(Inspect, NodesJsonListsTestAddAndLoadedPlugin) {
   EXPECT_EQ(in->at("multi"), true);
 }
 
-// The camera-path node ships in selective.so beside the render nodes, with
-// its method-specific render params marked for their method.
+// The camera-path node ships in video.so (apart from the renderers, which
+// load without video I/O), with its method-specific render params marked for
+// their method.
 TEST_F(Inspect, NodesJsonListsTheCameraPathNode) {
   const Result r = cli("nodes --json");
   ASSERT_EQ(r.code, 0) << r.err;
   const json j = r.out_json();
   const json* path = find_by(j["node_types"], "id", "ibr.render.path");
   ASSERT_NE(path, nullptr);
-  EXPECT_EQ(path->at("plugin"), "selective");
+  EXPECT_EQ(path->at("plugin"), "video");
   for (const char* out : {"frames", "video", "report"})
     EXPECT_NE(find_by(path->at("outputs"), "name", out), nullptr) << out;
   const json* proxy = find_by(path->at("params"), "name", "proxy");

@@ -1,7 +1,7 @@
-add_executable(ibrflow_render_ibr_tests renderer_test.cpp nodes_test.cpp patches_test.cpp path_node_test.cpp)
+add_executable(ibrflow_render_ibr_tests renderer_test.cpp nodes_test.cpp patches_test.cpp)
 target_link_libraries(ibrflow_render_ibr_tests PRIVATE ibrflow_render_ibr ibrflow_scene_synthetic
   ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis
-  ibrflow_planes ibrflow_testutil ibrflow::view opencv_imgcodecs opencv_videoio TBB::tbb)
+  ibrflow_planes ibrflow_testutil ibrflow::view opencv_imgcodecs TBB::tbb)
 gtest_discover_tests(ibrflow_render_ibr_tests TEST_PREFIX "render_ibr." DISCOVERY_TIMEOUT 60)
 
 # `ibrflow view` on the render nodes' view, through the real CLI and plugins,

@@ -1,7 +1,9 @@
 // ibr.render.path: a render method along a camera path, as frames, an MP4
 // and per-frame figures; the fly-through videos IBR results are shown with
 // (thesis ch. 3 accompanying videos, Chaurasia 2013's supplementary video).
-#include "node_session.h"
+#include "ibrflow/render_path/nodes.h"
+
+#include "ibrflow/render_ibr/node_session.h"
 #include "ibrflow/render_ibr/view.h"
 
 #include "ibrflow/data/metrics.h"
@@ -211,8 +213,6 @@ void run_path(NodeContext& ctx) {
                  psnr ? fmt::format(", PSNR {:.2f} dB", mean(*psnr)) : "");
 }
 
-}  // namespace
-
 NodeType path_node() {
   std::vector<std::string> methods;
   for (RenderMethod m : kRenderMethods) methods.emplace_back(to_string(m));
@@ -258,4 +258,11 @@ NodeType path_node() {
       .build();
 }
 
+}  // namespace
 }  // namespace ibrflow::render_ibr
+
+namespace ibrflow {
+
+void register_render_path_nodes(Registry& registry) { registry.add(render_ibr::path_node()); }
+
+}  // namespace ibrflow

@@ -1,6 +1,6 @@
-// What the render nodes share (not installed): their params, sources, a
-// Renderer living on the node's render thread, timed frames and the
-// renders.json summary, so ibr.render.path renders exactly as ibr.render.*.
+// What the render nodes share: their params, sources, a Renderer living on
+// the node's render thread, timed frames and the renders.json summary, so
+// ibr.render.path (nodes/render_path) renders exactly as ibr.render.*.
 #pragma once
 
 #include "ibrflow/data/renders.h"
@@ -85,7 +85,3 @@ struct RenderTally {
 };
 
 }  // namespace ibrflow::render_ibr::detail
-
-namespace ibrflow::render_ibr {
-NodeType path_node();  // ibr.render.path (path_node.cpp)
-}

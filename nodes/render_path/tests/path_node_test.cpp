@@ -5,6 +5,7 @@
 #include "ibrflow/data/view_camera.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/render_ibr/node_params.h"
+#include "ibrflow/render_path/nodes.h"
 #include "ibrflow/scene_synthetic/generate.h"
 #include "ibrflow/view/camera_path.h"
 
@@ -24,7 +25,10 @@ namespace {
 
 class PathNode : public ::testing::Test {
  protected:
-  void SetUp() override { test::register_render_chain(rt.registry()); }
+  void SetUp() override {
+    test::register_render_chain(rt.registry());
+    register_render_path_nodes(rt.registry());
+  }
 
   Graph chain(json params) {
     Graph g = test::render_chain(rt.dir());

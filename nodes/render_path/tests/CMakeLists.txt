@@ -1,0 +1,6 @@
+add_executable(ibrflow_render_path_tests path_node_test.cpp)
+target_include_directories(ibrflow_render_path_tests PRIVATE ${PROJECT_SOURCE_DIR}/nodes/render_ibr/tests)
+target_link_libraries(ibrflow_render_path_tests PRIVATE ibrflow_render_path ibrflow_render_ibr ibrflow_scene_synthetic
+  ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_testutil ibrflow::view
+  opencv_imgcodecs opencv_videoio TBB::tbb)
+gtest_discover_tests(ibrflow_render_path_tests TEST_PREFIX "render_path." DISCOVERY_TIMEOUT 60)
