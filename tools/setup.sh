@@ -14,7 +14,10 @@ PACKAGES=(
   # scene reconstruction from photos (CPU build), run by the ibr.scene.colmap node
   colmap
   # tests, benchmarks, fuzzing, headless windows
-  libbenchmark-dev libgtest-dev libgmock-dev clang libclang-rt-14-dev xvfb xauth debootstrap
+  libbenchmark-dev libgtest-dev libgmock-dev clang libclang-rt-14-dev xvfb xauth
+  # the GPU benchmark kit (tools/gpu-kit.sh: jq reads the graph and plugin list;
+  # tools/test-gpu-kit.sh runs it in a clean Debian root)
+  jq debootstrap
   # the format check of .ci/run (tools/format.sh)
   clang-format
   # shared compile cache for developers working in several build folders (optional)
