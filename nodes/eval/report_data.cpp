@@ -228,6 +228,7 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   sorted_json j = {{"ibrflow_report", 1},
                    {"scene", d.scene},
                    {"paired", paired},
+                   {"tuning", d.tuning.empty() ? sorted_json(nullptr) : sorted_json(d.tuning)},
                    {"timing", d.timing},
                    {"views", d.views},
                    {"views_held_out", d.views.size()},

@@ -292,6 +292,7 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
                   html_escape(d.scene) + "</title><style>" + kStyle + "</style></head><body>\n";
   s += "<h1>ibrflow report: " + html_escape(d.scene) + "</h1><p>" + std::to_string(d.views.size()) +
        " held-out views, " + std::to_string(d.runs.size()) + " method runs.</p>\n";
+  if (!d.tuning.empty()) s += "<p class=\"tuning\"><b>Tuning:</b> " + html_escape(d.tuning) + "</p>\n";
   if (d.timing.value("mixed", false))
     s += "<p class=\"mixed\" style=\"color:#b00;font-weight:bold\">Frame times of different runs or machines "
          "(allow_mixed_timing): they do not compare. " +

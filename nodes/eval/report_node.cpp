@@ -146,6 +146,7 @@ void run_report(NodeContext& ctx) {
     d.views = frame_union(d.runs);
   }
   d.scene = scene_name(o.scene_name, ref ? &*ref : nullptr, metrics);
+  d.tuning = o.tuning;
   for (std::size_t i = 0; i < d.runs.size(); ++i) {
     ctx.check_cancel();
     if (!renders.empty()) im.renders.push_back(render_strips(*renders[i], d.runs[i], i, raw_names[i], width));
@@ -188,6 +189,9 @@ const ParamTable<ReportOptions>& report_params() {
   using P = ReportOptions;
   static const auto t =
       ParamTable<P>()
+          .text("tuning", &P::tuning,
+                "what the shipped defaults were tuned on (seeds, scenes), shown at the top of the report so a "
+                "reader knows whether this run's figures were tuned on")
           .text("scene_name", &P::scene_name,
                 "scene name in the report; empty takes the reference scene's source, else the metrics'")
           .number("strip_width", &P::strip_width, 16, 4096, "px", "images wider than this are shrunk to it in the HTML")

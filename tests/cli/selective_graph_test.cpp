@@ -120,6 +120,7 @@ TEST_F(CliTest, BenchmarkReportRefusesFrameTimesOfDifferentRunsUntilRetimed) {
   }
   EXPECT_TRUE(j.at("methods").at("SWARP_prefactored").at("prepare_ms_per_view").is_number());
   EXPECT_TRUE(j.at("paired").contains("selective_minus_best_single_psnr"));
+  EXPECT_NE(j.at("tuning").get<std::string>().find("tuned on seed 1"), std::string::npos) << "says what was tuned";
   // Every producer record says where and in which run it was made.
   const fs::path swarp_dir = report_node(first, "swarp").at("outputs").at("renders").get<std::string>();
   const json renders = json::parse(read_text(swarp_dir / "manifest.json"));

@@ -103,6 +103,7 @@ TEST(Report, JsonCsvAndHtmlOfConstructedData) {
   EXPECT_EQ(j.at("methods").at("SWARP_prefactored").at("solver"), "prefactored");
   EXPECT_EQ(j.at("peak_rss_mb"), 12.5);
   EXPECT_TRUE(j.at("speedup").empty());
+  EXPECT_TRUE(j.at("tuning").is_null()) << "not said unless the graph says it";
   const std::string csv = report_csv(d);
   EXPECT_EQ(csv,
             "name,method,solver,psnr,ssim,psnr_masked,ssim_masked,coverage,frame_ms_median,frame_ms_p95,"

@@ -27,6 +27,7 @@ struct MetricsOptions {
 };
 struct ReportOptions {
   std::string scene_name;           // empty: the reference scene's source, else the metrics'
+  std::string tuning;               // which seeds or scenes tuned the defaults, for the reader
   int strip_width = 320;            // px
   bool allow_mixed_timing = false;  // keep (and flag) frame times of different runs instead of failing
 };

@@ -64,6 +64,7 @@ LabelSummary read_label_summary(const Artifact& labels);
 
 struct ReportData {
   std::string scene;
+  std::string tuning;              // what the defaults were tuned on (the report's param), empty: not said
   std::vector<std::string> views;  // held-out views, in reference order
   std::vector<RunSummary> runs;
   // Held-out views between training views along the capture, and beyond them;
