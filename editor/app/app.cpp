@@ -199,19 +199,19 @@ void App::request_quit() {
 
 // ---- edits --------------------------------------------------------------------
 
-void App::run(std::vector<std::string> targets) {
+void App::run(std::vector<std::string> targets, bool retime) {
   const Validation v = doc_.validate();
   if (!v.ok()) {
     notify("the graph does not validate:\n" + v.summary(), true);
     return;
   }
   std::string why;
-  if (!start_run(doc_.graph(), std::move(targets), &why)) notify(why, true);
+  if (!start_run(doc_.graph(), std::move(targets), &why, retime)) notify(why, true);
 }
 
-bool App::start_run(const Graph& g, std::vector<std::string> targets, std::string* why) {
+bool App::start_run(const Graph& g, std::vector<std::string> targets, std::string* why, bool retime) {
   const bool whole = targets.empty();
-  if (!runs_->start(g, std::move(targets), why)) return false;
+  if (!runs_->start(g, std::move(targets), why, retime)) return false;
   // A whole run reports every node: a cache probe of this revision queued
   // behind it would only repeat that (and, for a run with --set overrides,
   // relabel its results stale). A partial run leaves others to the probe.
@@ -406,6 +406,9 @@ void App::draw_menu() {
   if (ImGui::BeginMenu("Run")) {
     const bool busy = runs_->busy();
     if (ImGui::MenuItem("Run graph", "F5", false, !busy)) run();
+    // A report refuses frame times of different runs: this measures every
+    // cached renderer again in one run (ibrflow run --retime).
+    if (ImGui::MenuItem("Re-time renders", "Shift+F5", false, !busy)) run({}, true);
     const bool one = doc_.selection().size() == 1;
     if (ImGui::MenuItem("Run to selected", "F6", false, !busy && one)) run({*doc_.selection().begin()});
     if (ImGui::MenuItem("Cancel", "Esc", false, busy)) cancel_run();

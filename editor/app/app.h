@@ -80,10 +80,11 @@ class App {
   void open_or_throw(const fs::path& file);
   bool save();  // false: no file yet (asks for one) or failed
   void save_as_or_throw(const fs::path& file);
-  void run(std::vector<std::string> targets = {});
+  // `retime`: re-time the renderers cached by other runs (Run > Re-time renders).
+  void run(std::vector<std::string> targets = {}, bool retime = false);
   // Runs `g` (the document's graph, or a variant of it) without validating
   // it first; the run's states stand for the document's current revision.
-  bool start_run(const Graph& g, std::vector<std::string> targets, std::string* why);
+  bool start_run(const Graph& g, std::vector<std::string> targets, std::string* why, bool retime = false);
   void cancel_run() { runs_->cancel(); }
   void request_quit();  // asks first when there are unsaved changes
   void force_quit() { quit_ = true; }

@@ -436,7 +436,7 @@ void handle_keys(App& app) {
   else if (pressed(GLFW_KEY_B))
     app.view().bundle = !app.view().bundle;
   else if (pressed(GLFW_KEY_F5) && !app.runs().busy())
-    app.run();
+    app.run({}, io.KeyShift);  // Shift+F5: re-time the renderers
   else if (pressed(GLFW_KEY_F6) && !app.runs().busy() && app.doc().selection().size() == 1)
     app.run({*app.doc().selection().begin()});
   else if (pressed(GLFW_KEY_ESCAPE) && app.runs().busy())

@@ -239,17 +239,22 @@ bool ScriptRunner::exec_run(const ScriptLine& l, const std::string& cmd) {
     // scene and still saves the document it built.
     Graph g = doc.graph();
     std::vector<std::string> targets;
+    bool retime = false;
     for (std::size_t i = 1; i < l.words.size(); ++i) {
+      if (l.words[i] == "--retime") {
+        retime = true;
+        continue;
+      }
       if (l.words[i] != "--set") {
         targets.push_back(l.words[i]);
         continue;
       }
       if (++i == l.words.size())
-        throw std::runtime_error("usage: run [--set NODE.PARAM=VALUE | INPUT=VALUE]... [NODE]...");
+        throw std::runtime_error("usage: run [--retime] [--set NODE.PARAM=VALUE | INPUT=VALUE]... [NODE]...");
       apply_override(g, app_.registry(), l.words[i]);
     }
     std::string why;
-    if (!app_.start_run(g, targets, &why)) throw std::runtime_error(why);
+    if (!app_.start_run(g, targets, &why, retime)) throw std::runtime_error(why);
     return true;
   }
   if (cmd == "wait") return wait_run(l);

@@ -13,7 +13,8 @@
 //   set NODE.PARAM JSON | reset NODE.PARAM | bind NODE.PARAM INPUT
 //   export NODE... | unexport NODE...   the graph's "exports" list
 //   copy | paste DX DY | duplicate | undo | redo
-//   run [--set NODE.PARAM=V | INPUT=V]... [NODE]...   --set: this run only, not the document
+//   run [--retime] [--set NODE.PARAM=V | INPUT=V]... [NODE]...   --set: this run only, not the document;
+//                                                     --retime: re-time cached renderers of other runs
 //   wait [SECONDS] | cancel             wait fails if a node failed
 //   expect_state NODE STATE             stale, cached, running, done, failed, ...
 //   expect_nodes N                      the graph has N nodes

@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <memory>
+
 namespace ibrflow::editor {
 namespace {
 
@@ -148,6 +150,41 @@ TEST_F(RunControllerTest, LinkedInputArtifactsComeFromTheUpstreamResultsOrNameWh
   EXPECT_EQ(in.at("a"), rc.states().at("a").outputs.at("out"));
   EXPECT_TRUE(linked_input_artifacts(doc_.graph(), rc.states(), "a").empty());
   EXPECT_THROW(linked_input_artifacts(doc_.graph(), rc.states(), "zz"), std::runtime_error);
+}
+
+}  // namespace
+}  // namespace ibrflow::editor
+
+namespace ibrflow::editor {
+namespace {
+
+// Run > Re-time renders: a timed node cached by an earlier run (another
+// editor session) runs again, with what it feeds; a plain run reuses it.
+TEST(RunControllerRetime, RetimeRunsTimedNodesOfOtherRunsAgain) {
+  Registry reg;
+  testnodes::register_all(reg);
+  Document doc(reg);
+  doc.add_node("test.const", {}, "a");
+  doc.add_node("test.timed", {}, "t");
+  doc.add_node("test.add", {}, "s");
+  doc.connect({{"a", "out"}, {"t", "a"}});
+  doc.connect({{"t", "out"}, {"s", "a"}});
+  test::TempDir tmp;
+  const auto run = [&](RunController& c, bool retime) {
+    ASSERT_TRUE(c.start(doc.graph(), {}, nullptr, retime));
+    ASSERT_TRUE(c.wait(10s));
+  };
+  auto first = std::make_unique<RunController>(reg, tmp / "cache", 2);
+  run(*first, false);
+  first.reset();  // the earlier session ends
+  RunController rc(reg, tmp / "cache", 2);
+  run(rc, false);
+  EXPECT_EQ(rc.states().at("t").state, ViewState::Cached);
+  run(rc, true);
+  const auto s = rc.states();
+  EXPECT_EQ(s.at("a").state, ViewState::Cached);
+  EXPECT_EQ(s.at("t").state, ViewState::Done);
+  EXPECT_EQ(s.at("s").state, ViewState::Done);
 }
 
 }  // namespace

@@ -63,13 +63,13 @@ RunController::~RunController() {
   thread_.join();
 }
 
-bool RunController::start(const Graph& g, std::vector<std::string> targets, std::string* why) {
+bool RunController::start(const Graph& g, std::vector<std::string> targets, std::string* why, bool retime) {
   std::lock_guard lk(mu_);
   if (working_ || pending_run_) {
     if (why) *why = "a run is in progress; cancel it first";
     return false;
   }
-  pending_run_ = Job{true, g, std::move(targets), ++asked_};
+  pending_run_ = Job{true, g, std::move(targets), ++asked_, retime};
   token_ = std::make_unique<CancelToken>();
   last_error_.clear();
   ++generation_;
@@ -185,6 +185,7 @@ void RunController::do_run(const Job& j) {
   o.targets = j.targets;
   o.jobs = jobs_;
   o.cancel = token;
+  o.retime = j.retime;
   Executor ex(reg_, cache_);
   try {
     const RunResult r = ex.run(j.graph, o, [this](const RunEvent& e) { on_event(e); });

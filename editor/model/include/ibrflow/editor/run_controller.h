@@ -53,8 +53,10 @@ class RunController {
   RunController& operator=(const RunController&) = delete;
 
   // Runs a copy of `g` up to `targets` (empty: every sink). Refused (false,
-  // with the reason) while another job runs.
-  bool start(const Graph& g, std::vector<std::string> targets, std::string* why = nullptr);
+  // with the reason) while another job runs. `retime`: timed nodes (the
+  // renderers) cached by another run run again with what they feed, so a
+  // report's frame times all come from this run (RunOptions::retime).
+  bool start(const Graph& g, std::vector<std::string> targets, std::string* why = nullptr, bool retime = false);
   void cancel();
   bool busy() const;
   // Waits until no job runs; false on timeout.
@@ -78,6 +80,7 @@ class RunController {
     Graph graph;
     std::vector<std::string> targets;
     std::uint64_t order = 0;  // when it was asked for
+    bool retime = false;
   };
   void worker();
   void do_run(const Job& j);
