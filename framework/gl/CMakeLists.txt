@@ -19,3 +19,7 @@ target_include_directories(ibrflow_gl PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
 target_link_libraries(ibrflow_gl PUBLIC OpenGL::OpenGL PRIVATE OpenGL::EGL Threads::Threads)
 set_target_properties(ibrflow_gl PROPERTIES CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON)
+
+if(IBRFLOW_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
