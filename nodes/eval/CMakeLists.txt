@@ -5,6 +5,6 @@
 # gives PSNR/SSIM and resizing.
 ibrflow_add_node_family(ibrflow_eval
   SOURCES capture_views.cpp color_fit.cpp encode.cpp frame_metrics.cpp metrics_node.cpp nodes.cpp pareto.cpp
-    photo_protocol.cpp report_data.cpp report_html.cpp report_node.cpp seen_counts.cpp
+    photo_protocol.cpp report_data.cpp report_html.cpp report_node.cpp seeds_node.cpp seen_counts.cpp
   PUBLIC ibrflow::core ibrflow::data opencv_core
   PRIVATE ibrflow_image opencv_imgproc opencv_imgcodecs opencv_quality)

@@ -168,5 +168,26 @@ TEST_F(CliTest, BenchmarkReportRefusesFrameTimesOfDifferentRunsUntilRetimed) {
   EXPECT_TRUE(node_ids(cached, false).empty());
 }
 
+// Evaluation seeds: a sweep of the benchmark over seeds, then one report of
+// their means and spreads (graphs/benchmark_seeds.json).
+TEST_F(CliTest, BenchmarkOverSeedsGivesOneReportOfMeansAndSpreads) {
+  const fs::path graph = fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / "benchmark.json";
+  const Result sw = cli("sweep " + quote(graph) + " --cache " + quote(cache()) +
+                        " --out sw --retime --sweep seed=101,102 --set width=96 --set height=72 --set views=16 "
+                        "--set superpixels=120 --set timing_frames=2");
+  ASSERT_EQ(sw.code, 0) << sw.err;
+  const json r = run_json(quote(fs::path(IBRFLOW_SOURCE_DIR) / "graphs" / "benchmark_seeds.json"),
+                          "--out agg --set sweep=" + quote(dir() / "sw" / "sweep.json"));
+  ASSERT_EQ(r.at("ok"), true);
+  const json j = json::parse(read_text(dir() / "agg/seeds/report/report.json"));
+  EXPECT_EQ(j.at("seeds"), json({101, 102}));
+  for (const char* m : {"FPLAN", "PLAN", "SWARP", "SWARP_prefactored", "ULR", "Selective"})
+    for (const char* k : {"psnr_mean", "psnr_std", "frame_ms_median_mean", "cpu_ms_median_mean", "gpu_ms_median_mean"})
+      EXPECT_TRUE(j.at("methods").at(m).at(k).is_number()) << m << "." << k;
+  EXPECT_TRUE(j.at("paired").at("selective_minus_best_single_psnr_std").is_number());
+  EXPECT_EQ(j.at("timing").at("mixed"), false) << "one sweep, one run";
+  EXPECT_NE(j.at("tuning").get<std::string>().find("seed 1"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace ibrflow::clitest

@@ -80,7 +80,7 @@ class EvalNodes : public ::testing::Test {
 }  // namespace
 
 TEST_F(EvalNodes, EveryParamIsDocumented) {
-  for (const char* id : {"ibr.eval.metrics", "ibr.eval.report"}) {
+  for (const char* id : {"ibr.eval.metrics", "ibr.eval.report", "ibr.eval.seeds"}) {
     const NodeType* t = rt.registry().find(id);
     ASSERT_NE(t, nullptr) << id;
     test::expect_documented(*t);
@@ -94,6 +94,7 @@ TEST_F(EvalNodes, EveryParamIsDocumented) {
 TEST_F(EvalNodes, DefaultsAreTheOptionsStructs) {
   test::expect_struct_defaults(rt.registry(), "ibr.eval.metrics", eval::metrics_params());
   test::expect_struct_defaults(rt.registry(), "ibr.eval.report", eval::report_params());
+  test::expect_struct_defaults(rt.registry(), "ibr.eval.seeds", eval::seeds_params());
 }
 
 TEST_F(EvalNodes, MetricsMeasureEachRunAgainstReferenceAndTruth) {
@@ -335,4 +336,70 @@ TEST_F(EvalNodes, DegenerateTrainingLayoutsExtrapolateEveryView) {
     EXPECT_TRUE(m.get("psnr_extrapolated").has_value());
     EXPECT_TRUE(m.get("psnr_color_fit_extrapolated").has_value());
   }
+}
+
+namespace {
+
+// A sweep folder as ibrflow sweep writes it: sweep.json and, per seed, the
+// report node's report.json.
+fs::path write_seed_sweep(const fs::path& dir, const std::vector<std::pair<int, double>>& seed_psnr,
+                          const std::vector<std::string>& runs) {
+  json configs = json::array();
+  for (std::size_t i = 0; i < seed_psnr.size(); ++i) {
+    const fs::path c = dir / ("00" + std::to_string(i));
+    fs::create_directories(c / "report" / "report");
+    const auto [seed, psnr] = seed_psnr[i];
+    const json report = {
+        {"methods",
+         {{"PLAN", {{"psnr", psnr}, {"frame_ms_median", 10.0}}},
+          {"Selective", {{"psnr", psnr + 0.1 * static_cast<double>(i)}, {"frame_ms_median", 12.0 + i}}}}},
+        {"paired", {{"selective_minus_best_single_psnr", 0.1 * static_cast<double>(i)}, {"best_single", "PLAN"}}},
+        {"speedup", {{"selective_over_swarp", 2.0}}},
+        {"timing",
+         {{"mixed", false},
+          {"sources", json::array({{{"node", "plan"}, {"run_id", runs[i]}, {"host", "h"}, {"gl_renderer", "gl"}}})}}}};
+    write_file_atomic(c / "report" / "report" / "report.json", report.dump());
+    configs.push_back({{"index", i}, {"values", {{"seed", seed}}}, {"ok", true}, {"dir", c.string()}});
+  }
+  const fs::path f = dir / "sweep.json";
+  write_file_atomic(f, json{{"ibrflow_sweep", 1}, {"configurations", configs}}.dump());
+  return f;
+}
+
+Graph seeds_graph(const fs::path& sweep, bool allow = false) {
+  Graph g;
+  g.id = "seeds";
+  g.nodes.push_back(node("seeds", "ibr.eval.seeds", {{"sweep", sweep.string()}, {"allow_mixed_timing", allow}}));
+  return g;
+}
+
+}  // namespace
+
+TEST_F(EvalNodes, SeedsReportGivesMeanAndStdPerMethodAndThePairedDifference) {
+  const fs::path sweep = write_seed_sweep(rt.dir() / "sw", {{101, 27.0}, {102, 28.0}, {103, 29.0}}, {"r", "r", "r"});
+  const RunResult r = rt.run(seeds_graph(sweep));
+  ASSERT_TRUE(r.ok()) << r.find("seeds")->error;
+  const json j = json::parse(read_file(rt.output(r, "seeds", "report").file("report.json")));
+  EXPECT_EQ(j.at("seeds"), json({101, 102, 103}));
+  const json& plan = j.at("methods").at("PLAN");
+  EXPECT_DOUBLE_EQ(plan.at("psnr_mean").get<double>(), 28.0);
+  EXPECT_DOUBLE_EQ(plan.at("psnr_std").get<double>(), 1.0);  // sample std of 27, 28, 29
+  EXPECT_EQ(plan.at("psnr_n"), 3);
+  EXPECT_NEAR(j.at("methods").at("Selective").at("psnr_mean").get<double>(), 28.1, 1e-12);
+  EXPECT_NEAR(j.at("paired").at("selective_minus_best_single_psnr_mean").get<double>(), 0.1, 1e-12);
+  EXPECT_NEAR(j.at("paired").at("selective_minus_best_single_psnr_std").get<double>(), 0.1, 1e-12);
+  EXPECT_EQ(j.at("timing").at("mixed"), false);
+  EXPECT_EQ(j.at("per_seed").size(), 3u);
+}
+
+TEST_F(EvalNodes, SeedsReportRefusesSeedsTimedInDifferentRunsAndTooFewSeeds) {
+  const fs::path mixed = write_seed_sweep(rt.dir() / "mixed", {{1, 27.0}, {2, 28.0}}, {"r1", "r2"});
+  const RunResult r = rt.run(seeds_graph(mixed));
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.find("seeds")->error.find("different runs"), std::string::npos) << r.find("seeds")->error;
+  EXPECT_TRUE(rt.run(seeds_graph(mixed, true)).ok()) << "allowed: kept and flagged";
+  const fs::path one = write_seed_sweep(rt.dir() / "one", {{1, 27.0}}, {"r"});
+  const RunResult r1 = rt.run(seeds_graph(one));
+  ASSERT_FALSE(r1.ok());
+  EXPECT_NE(r1.find("seeds")->error.find("at least 2"), std::string::npos) << r1.find("seeds")->error;
 }

@@ -7,6 +7,8 @@
 //                                                              counts, error and seen maps
 //   ibr.eval.report   metrics[] [, renders[], labels, reference] -> report
 //                                                              report.json, report.csv, report.html
+//   ibr.eval.seeds    (param: a sweep.json over seeds)       -> report
+//                                                              mean and std per method over the seeds
 #pragma once
 
 #include "ibrflow/param_table.h"
@@ -31,12 +33,21 @@ struct ReportOptions {
   int strip_width = 320;            // px
   bool allow_mixed_timing = false;  // keep (and flag) frame times of different runs instead of failing
 };
+struct SeedsOptions {
+  std::string sweep;                // sweep.json of an ibrflow sweep over seeds
+  std::string sweep_name = "seed";  // the sweep whose values label the configurations
+  std::string report_node = "report";
+  std::string tuning;
+  bool allow_mixed_timing = false;
+};
 // Each node's params, bound once to its options struct's fields.
 const ParamTable<MetricsOptions>& metrics_params();
 const ParamTable<ReportOptions>& report_params();
+const ParamTable<SeedsOptions>& seeds_params();
 
 NodeType metrics_node();
 NodeType report_node();
+NodeType seeds_node();
 }  // namespace eval
 
 }  // namespace ibrflow
