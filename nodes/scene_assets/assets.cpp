@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <stdexcept>
 #include <cstdio>
 #include <map>
 
@@ -248,6 +249,20 @@ std::vector<scene_synthetic::PathView> camera_path(const PathSpec& p, const Scen
     out.push_back(scene_synthetic::path_view(split, k, C, right, down, fwd, f));
   }
   return out;
+}
+
+std::vector<double> row_offsets(const std::vector<double>& lengths, double spacing, double gap) {
+  if (!(gap >= 0) || !std::isfinite(gap)) throw std::invalid_argument("car gap must be >= 0");
+  for (double l : lengths)
+    if (!(l >= 0) || !std::isfinite(l)) throw std::invalid_argument("car length must be finite and >= 0");
+  std::vector<double> at(lengths.size(), 0.0);
+  for (std::size_t i = 1; i < lengths.size(); ++i)
+    at[i] = at[i - 1] + std::max(spacing, 0.5 * (lengths[i - 1] + lengths[i]) + gap);
+  if (!at.empty()) {
+    const double shift = 0.5 * (at.front() + at.back());
+    for (double& a : at) a -= shift;
+  }
+  return at;
 }
 
 }  // namespace ibrflow::scene_assets

@@ -30,6 +30,9 @@ const ParamTable<scene_assets::AssetsParams>& scene_assets::param_table() {
           .number("car_spacing", &P::car_spacing, 0.0, 1000.0, "scene units",
                   "distance between car centres along the path")
           .group("Cars")
+          .number("car_gap", &P::car_gap, 0.0, 1000.0, "scene units",
+                  "free space kept between neighbouring cars: long cars are spaced further than car_spacing")
+          .group("Cars")
           .number("car_offset", &P::car_offset, -1000.0, 1000.0, "scene units",
                   "distance of the row of cars from the path, towards look_dir")
           .group("Cars")
@@ -107,8 +110,9 @@ using namespace ibrflow::scene_synthetic;
 using Eigen::Vector3d;
 
 // Cars in a row beside the path: centred on its middle, car_offset metres
-// towards where the cameras look, car_spacing apart along it, length along
-// the path, wheels (lowest vertex) on the ground found under each centre.
+// towards where the cameras look, car_spacing apart along it (further where
+// long cars need car_gap free between them), length along the path, wheels
+// (lowest vertex) on the ground found under each centre.
 void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& cars,
                 const scene_assets::AssetsParams& o) {
   const scene_assets::PathSpec& p = o.path;
@@ -119,11 +123,17 @@ void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& car
   along.normalize();
   side = side.norm() > 0 ? side.normalized() : Vector3d(-along.y(), along.x(), 0);
   const Vector3d mid = 0.5 * (p.start + p.end);
+  std::vector<SceneModel> meshes;
+  std::vector<double> lengths;
+  for (const auto& c : cars) {
+    meshes.push_back(scene_assets::load_mesh(c, scene_assets::Role::kCar, o.y_up));
+    lengths.push_back(o.car_scale * scene_assets::bounds(meshes.back()).sizes().x());  // x is laid along the path
+  }
+  const std::vector<double> at_k = scene_assets::row_offsets(lengths, o.car_spacing, o.car_gap);
   for (std::size_t i = 0; i < cars.size(); ++i) {
-    const SceneModel car = scene_assets::load_mesh(cars[i], scene_assets::Role::kCar, o.y_up);
+    const SceneModel& car = meshes[i];
     const auto b = scene_assets::bounds(car);
-    const double k = static_cast<double>(i) - 0.5 * static_cast<double>(cars.size() - 1);
-    const Vector3d at = mid + o.car_offset * side + k * o.car_spacing * along;
+    const Vector3d at = mid + o.car_offset * side + at_k[i] * along;
     const double z = scene_assets::ground_at(p, scene_only, at.x(), at.y());
     Eigen::Affine3d xf = Eigen::Affine3d::Identity();
     xf.translate(Vector3d(at.x(), at.y(), z));
@@ -135,7 +145,8 @@ void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& car
 }
 
 NodeType assets_node() {
-  return NodeTypeBuilder("ibr.scene.assets", 1)
+  // 2: cars longer than car_spacing are spaced by their lengths (car_gap) instead of interpenetrating.
+  return NodeTypeBuilder("ibr.scene.assets", 2)
       .label("Scene from assets")
       .category("scene")
       .doc(

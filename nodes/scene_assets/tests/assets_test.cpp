@@ -1,6 +1,7 @@
 // ibr.scene.assets through the executor on a street written by the test
 // (a textured OBJ + MTL + PNG with two facade walls and a box "car"), its
 // errors, and the shared street-1 model when it is there.
+#include "ibrflow/scene_assets/assets.h"
 #include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/truth.h"
@@ -229,4 +230,27 @@ TEST(Node, Street1WithACarRendersAndReportsCoverage) {
   for (auto it = st.begin(); it != st.end(); ++it)
     std::cout << "street-1 MVS coverage " << it.key() << ": " << it.value().dump() << '\n';
   std::cout << "street-1: " << scene.points.size() << " MVS points, car pixels " << car_px << "/" << total << '\n';
+}
+
+// Issue 14 item 6: cars longer than car_spacing were placed through each
+// other; the row keeps car_gap free between neighbours.
+TEST(Row, LongCarsAreSpacedByTheirLengthsShortOnesByTheSpacing) {
+  using scene_assets::row_offsets;
+  const std::vector<double> short_row = row_offsets({4.0, 4.0, 4.0}, 6.0, 0.5);
+  ASSERT_EQ(short_row.size(), 3u);
+  EXPECT_DOUBLE_EQ(short_row[0], -6.0);  // as before: centred, 6 apart
+  EXPECT_DOUBLE_EQ(short_row[1], 0.0);
+  EXPECT_DOUBLE_EQ(short_row[2], 6.0);
+  const std::vector<double> lengths = {10.0, 4.0, 12.0};
+  const std::vector<double> at = row_offsets(lengths, 6.0, 0.5);
+  for (std::size_t i = 1; i < at.size(); ++i) {
+    const double free_space = (at[i] - 0.5 * lengths[i]) - (at[i - 1] + 0.5 * lengths[i - 1]);
+    EXPECT_GE(free_space, 0.5 - 1e-12) << "cars " << i - 1 << " and " << i << " overlap";
+  }
+  EXPECT_NEAR(at.front() + at.back(), 0.0, 1e-12) << "the row stays centred";
+  EXPECT_TRUE(row_offsets({}, 6.0, 0.5).empty());
+  EXPECT_EQ(row_offsets({7.0}, 6.0, 0.5), std::vector<double>{0.0});
+  EXPECT_THROW(row_offsets({-1.0}, 6.0, 0.5), std::invalid_argument);
+  EXPECT_THROW(row_offsets({1.0, std::nan("")}, 6.0, 0.5), std::invalid_argument);
+  EXPECT_THROW(row_offsets({1.0}, 6.0, -1.0), std::invalid_argument);
 }

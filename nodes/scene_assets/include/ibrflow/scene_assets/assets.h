@@ -56,6 +56,12 @@ struct PathSpec {
 // split as in ibr.scene.synthetic (scene_synthetic::heldout_offset).
 std::vector<scene_synthetic::PathView> camera_path(const PathSpec& p, const scene_synthetic::SceneModel& scene);
 
+// Centre offsets along the row of cars of these lengths, the row centred on
+// 0: neighbours `spacing` apart, or further when their lengths need it so
+// that at least `gap` stays free between them (long cars never interpenetrate).
+// Lengths < 0 or non-finite, or a negative gap, throw std::invalid_argument.
+std::vector<double> row_offsets(const std::vector<double>& lengths, double spacing, double gap);
+
 // Ground z under (x, y) by ray cast or the fixed value; NodeError when the
 // ray finds nothing.
 double ground_at(const PathSpec& p, const scene_synthetic::SceneModel& scene, double x, double y);

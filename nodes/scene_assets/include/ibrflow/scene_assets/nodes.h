@@ -21,6 +21,7 @@ struct AssetsParams {
   bool y_up = true;  // the files' up axis is y (TORCS/OBJ exports), else z
   std::string cars;  // ';'-separated
   double car_spacing = 6.0;
+  double car_gap = 0.5;     // free space kept between neighbouring cars
   double car_offset = 7.0;  // towards look_dir
   double car_scale = 1.0;
   PathSpec path;
