@@ -42,11 +42,24 @@ std::string lower(std::string s) {
 scene_synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma) {
   if (const std::string why = regular_file_problem(file); !why.empty())
     throw NodeError("material '" + material + "': its texture '" + file.string() + "' " + why);
-  cv::Mat img = cv::imread(file.string(), cv::IMREAD_COLOR);
+  // Unchanged: a texture's alpha (TORCS tree billboards) cuts its surface out.
+  cv::Mat img = cv::imread(file.string(), cv::IMREAD_UNCHANGED);
   if (img.empty()) throw NodeError("material '" + material + "': cannot read its texture " + file.string());
-  cv::cvtColor(img, luma, cv::COLOR_BGR2GRAY);
+  if (img.depth() != CV_8U) img.convertTo(img, CV_8U, img.depth() == CV_16U ? 1.0 / 257.0 : 1.0);
   cv::Mat rgba;
-  cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
+  if (img.channels() == 4) {
+    cv::cvtColor(img, rgba, cv::COLOR_BGRA2RGBA);
+    cv::cvtColor(img, luma, cv::COLOR_BGRA2GRAY);
+  } else if (img.channels() == 3) {
+    cv::cvtColor(img, rgba, cv::COLOR_BGR2RGBA);
+    cv::cvtColor(img, luma, cv::COLOR_BGR2GRAY);
+  } else if (img.channels() == 1) {
+    cv::cvtColor(img, rgba, cv::COLOR_GRAY2RGBA);
+    luma = img.clone();
+  } else {
+    throw NodeError("material '" + material + "': texture " + file.string() + " has " + std::to_string(img.channels()) +
+                    " channels; 1, 3 or 4 are read");
+  }
   cv::flip(rgba, rgba, 0);
   scene_synthetic::Texture t;
   t.name = file.filename().string();

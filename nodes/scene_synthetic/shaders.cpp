@@ -123,7 +123,11 @@ void main() {
   vec3 v = normalize(u_eye - v_world);
   vec3 n = normalize(v_normal);
   if (dot(n, v) < 0.0) n = -n;  // two-sided: the side the camera sees
-  vec3 albedo = texture(u_texture, v_uv).rgb * v_colour;
+  vec4 texel = texture(u_texture, v_uv);
+  // Alpha-tested: a cut-out texel (a billboard's background) is no surface,
+  // in the image, the depth, the normals and the materials alike.
+  if (texel.a < 0.5) discard;
+  vec3 albedo = texel.rgb * v_colour;
   float ndl = max(dot(n, u_sun_dir), 0.0);
   vec3 ambient = u_sky * (0.75 + 0.25 * n.z);
   vec3 c;

@@ -154,6 +154,35 @@ TEST(Node, RunsOnAWrittenStreetWithACar) {
   std::cout << "coverage: " << scene.extra.at("synthetic").at("mvs_stats").at("materials").dump() << '\n';
 }
 
+// Issue 14 item 6: textures with alpha (TORCS tree billboards) were drawn as
+// opaque black rectangles in the views and the truth. A wall textured with a
+// fully transparent PNG is no surface: no facade pixel, no depth there.
+TEST(Node, TransparentTexelsAreNoSurfaceInTheViewsAndTheTruth) {
+  const auto facade_pixels = [](const std::string& wall_texture, bool transparent) {
+    ibrflow::test::Runtime rt;
+    register_scene_assets_nodes(rt.registry());
+    const fs::path mesh = write_street(rt.dir());
+    cv::Mat clear(16, 16, CV_8UC4, cv::Scalar(0, 0, 0, transparent ? 0 : 255));
+    EXPECT_TRUE(cv::imwrite((rt.dir() / wall_texture).string(), clear));
+    std::ofstream(rt.dir() / "street.mtl")
+        << "newmtl street\nKd 1 1 1\nmap_Kd tex.png\nnewmtl wall\nKd 1 1 1\nmap_Kd " << wall_texture << '\n';
+    const RunResult r = rt.run(one_node(rt.dir(), small_params(mesh, "")));
+    EXPECT_TRUE(r.ok()) << r.nodes[0].error;
+    std::array<long, scene_synthetic::kMaterialCount> pixels{};
+    if (!r.ok()) return pixels;
+    for (const auto& t : data::read_truth(rt.output(r, "street", "truth")).views)
+      for (int y = 0; y < t.material.rows; ++y)
+        for (int x = 0; x < t.material.cols; ++x) ++pixels[t.material.at<std::uint8_t>(y, x)];
+    return pixels;
+  };
+  const auto opaque = facade_pixels("wall.png", false);
+  const auto clear = facade_pixels("wall.png", true);
+  EXPECT_GT(opaque[scene_synthetic::kFacade], 1000) << "the control: an opaque wall is seen";
+  EXPECT_EQ(clear[scene_synthetic::kFacade], 0) << "a transparent wall is drawn";
+  EXPECT_GT(clear[scene_synthetic::kGround], 0);
+  EXPECT_GT(clear[scene_synthetic::kNone], opaque[scene_synthetic::kNone]) << "the sky shows through it";
+}
+
 // The executor hashes the mesh file for the cache key, so it refuses the
 // graph before the node runs.
 TEST(Node, MissingMeshIsAnErrorNamingTheFile) {
