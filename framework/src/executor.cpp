@@ -233,15 +233,25 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     return res;
   }
 
-  // Re-timing: a timed node's cached figures from another run are measured again.
+  Lease lease(cache_.root(), opt.force_unlock);
+  cache_.clean_staging();
+
+  // Re-timing: a timed node's cached figures from another run are measured
+  // again; an entry of this run is kept, and the demand walk reuses its
+  // lookup (which verified every file) rather than verifying it twice.
   std::vector<std::string> seeds(opt.force.begin(), opt.force.end());
+  std::map<std::string, std::map<std::string, Artifact>> this_run;
   if (opt.retime)
     for (const auto& id : needed)
       if (plan.types.at(id)->timed && !opt.force.count(id))
         if (auto hit = cache_.lookup(plan.types.at(id)->id, keys.at(id)); hit && !hit->empty()) {
           const json& meta = hit->begin()->second.meta();
           const json producer = meta.contains("producer") ? meta["producer"] : json::object();
-          if (!producer.is_object() || producer.value("run_id", std::string()) != run.run_id) seeds.push_back(id);
+          if (producer.is_object() && producer.value("run_id", std::string()) == run.run_id) {
+            this_run.emplace(id, std::move(*hit));
+          } else {
+            seeds.push_back(id);
+          }
         }
   // A forced node recomputes, and so does everything it feeds up to the targets.
   std::set<std::string> forced;
@@ -252,8 +262,6 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     if (auto it = plan.downstream.find(id); it != plan.downstream.end())
       for (const auto& d : it->second) down.push_back(d);
   }
-  Lease lease(cache_.root(), opt.force_unlock);
-  cache_.clean_staging();
 
   // Demand: walk up from the targets; a cached node cuts off its ancestors.
 
@@ -271,7 +279,8 @@ RunResult Executor::run(const Graph& graph, const RunOptions& opt, const EventFn
     s.type = n.type;
     s.key = keys.at(id);
     if (!forced.count(id)) {
-      if (auto hit = cache_.lookup(n.type, s.key)) {
+      auto hit = this_run.count(id) ? std::optional(std::move(this_run.at(id))) : cache_.lookup(n.type, s.key);
+      if (hit) {
         s.state = NodeState::Cached;
         s.cache_hit = true;
         for (const auto& [port, a] : *hit) s.outputs[port] = a.dir();

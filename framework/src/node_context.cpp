@@ -79,9 +79,7 @@ class Context final : public NodeContext {
   spdlog::logger& log() override { return *log_; }
   const fs::path& scratch() const override { return scratch_; }
   void record(const std::string& key, json value) override {
-    if (key.empty() || is_framework_producer_field(key))
-      throw std::invalid_argument("node '" + n_.id + "' (" + t_.id + ") cannot record '" + key +
-                                  "' in its producer record: the framework writes that field");
+    if (key.empty()) throw std::invalid_argument("node '" + n_.id + "' (" + t_.id + ") recorded an empty key");
     recorded_[key] = std::move(value);
   }
   const json& recorded() const { return recorded_; }
@@ -154,7 +152,14 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
                      {"run_started", run.started},
                      {"timed", t.timed},
                      {"gl_renderer", nullptr}};
-    for (const auto& [k, v] : ctx.recorded().items()) producer[k] = v;
+    // What the node recorded fills the record's open fields (null:
+    // gl_renderer) and adds its own; the framework's fields stay its own.
+    for (const auto& [k, v] : ctx.recorded().items()) {
+      if (producer.contains(k) && !producer[k].is_null())
+        throw std::invalid_argument("cannot record '" + k +
+                                    "' in the producer record: the framework writes that field");
+      producer[k] = v;
+    }
     producer["timing_sources"] = timing_sources_of(n, t, run, inputs, producer);
     for (auto& [port, w] : ctx.writers())
       if (!w.finished()) {

@@ -9,7 +9,6 @@
 #include <ctime>
 #include <fstream>
 #include <random>
-#include <set>
 #include <tuple>
 
 namespace ibrflow {
@@ -69,12 +68,6 @@ std::string new_run_id() {
   std::string t = utc_now();
   std::erase_if(t, [](char c) { return c == '-' || c == ':'; });
   return t + "-" + this_machine().host + "-" + std::to_string(::getpid()) + "-" + r.data();
-}
-
-bool is_framework_producer_field(const std::string& k) {
-  static const std::set<std::string> own = {"node", "type",   "version",   "wall_s",      "cpu_s", "peak_rss_mb",
-                                            "host", "run_id", "cpu_model", "run_started", "timed"};
-  return own.count(k) > 0;
 }
 
 json TimingSource::to_json() const {

@@ -174,6 +174,20 @@ std::string sweep_csv(const std::vector<GraphSweep>& sweeps, const std::vector<S
   return csv;
 }
 
+Spread spread_of(const std::vector<double>& v) {
+  Spread s;
+  s.n = v.size();
+  if (v.empty()) return s;
+  for (double x : v) s.mean += x;
+  s.mean /= static_cast<double>(v.size());
+  double ss = 0;
+  for (double x : v) ss += (x - s.mean) * (x - s.mean);
+  if (v.size() > 1) s.std = std::sqrt(ss / static_cast<double>(v.size() - 1));
+  s.min = *std::min_element(v.begin(), v.end());
+  s.max = *std::max_element(v.begin(), v.end());
+  return s;
+}
+
 json sweep_summary(const std::vector<SweepRow>& rows) {
   std::vector<std::string> order;
   std::map<std::string, std::vector<double>> values;
@@ -188,18 +202,8 @@ json sweep_summary(const std::vector<SweepRow>& rows) {
   }
   json out = json::object();
   for (const auto& k : order) {
-    const std::vector<double>& v = values[k];
-    const auto n = static_cast<double>(v.size());
-    double mean = 0;
-    for (double x : v) mean += x;
-    mean /= n;
-    double ss = 0;
-    for (double x : v) ss += (x - mean) * (x - mean);
-    out[k] = {{"mean", mean},
-              {"std", v.size() > 1 ? std::sqrt(ss / (n - 1)) : 0.0},
-              {"n", v.size()},
-              {"min", *std::min_element(v.begin(), v.end())},
-              {"max", *std::max_element(v.begin(), v.end())}};
+    const Spread sp = spread_of(values[k]);
+    out[k] = {{"mean", sp.mean}, {"std", sp.std}, {"n", sp.n}, {"min", sp.min}, {"max", sp.max}};
   }
   return out;
 }

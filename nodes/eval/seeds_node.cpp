@@ -10,10 +10,10 @@
 
 #include "ibrflow/json_io.h"
 #include "ibrflow/provenance.h"
+#include "ibrflow/sweep.h"
 
 #include <spdlog/spdlog.h>
 
-#include <cmath>
 #include <filesystem>
 #include <map>
 #include <set>
@@ -82,24 +82,6 @@ std::vector<SeedReport> read_seed_reports(const fs::path& file, const SeedsOptio
   return out;
 }
 
-struct Spread {
-  double mean = 0, std = 0;
-  std::size_t n = 0;
-};
-Spread spread(const std::vector<double>& v) {
-  Spread s;
-  s.n = v.size();
-  if (v.empty()) return s;
-  for (double x : v) s.mean += x;
-  s.mean /= static_cast<double>(v.size());
-  if (v.size() > 1) {
-    double ss = 0;
-    for (double x : v) ss += (x - s.mean) * (x - s.mean);
-    s.std = std::sqrt(ss / static_cast<double>(v.size() - 1));
-  }
-  return s;
-}
-
 // "<key>_mean" / "<key>_std" for every number the reports hold under `obj`.
 sorted_json summarise(const std::vector<const sorted_json*>& objs) {
   std::map<std::string, std::vector<double>> values;
@@ -108,7 +90,7 @@ sorted_json summarise(const std::vector<const sorted_json*>& objs) {
       if (v.is_number()) values[k].push_back(v.get<double>());
   sorted_json out = sorted_json::object();
   for (const auto& [k, v] : values) {
-    const Spread s = spread(v);
+    const Spread s = spread_of(v);
     out[k + "_mean"] = s.mean;
     out[k + "_std"] = s.std;
     out[k + "_n"] = s.n;
@@ -126,10 +108,8 @@ void run_seeds(NodeContext& ctx) {
   std::vector<TimingSource> sources;
   for (const auto& r : reports)
     if (r.report.contains("timing") && r.report["timing"].contains("sources"))
-      for (const auto& s : r.report["timing"]["sources"])
-        sources.push_back({s.value("node", std::string()), s.value("run_id", std::string()),
-                           s.value("host", std::string()),
-                           s["gl_renderer"].is_string() ? s["gl_renderer"].get<std::string>() : std::string()});
+      for (auto& s : timing_sources(json{{"timing_sources", json::parse(r.report["timing"]["sources"].dump())}}))
+        sources.push_back(std::move(s));
   const TimingCheck timing = check_timing(sources);
   if (timing.mixed && !o.allow_mixed_timing)
     throw NodeError("the seeds' " + timing.message +

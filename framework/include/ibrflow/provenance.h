@@ -36,10 +36,6 @@ std::string new_run_id();
 // Now, UTC, "2026-12-20T13:45:00Z".
 std::string utc_now();
 
-// The fields of a producer record that the framework writes; a node cannot
-// record these.
-bool is_framework_producer_field(const std::string& key);
-
 // A timed node's measurement as its outputs' producer records carry it.
 struct TimingSource {
   std::string node, run_id, host, gl_renderer;

@@ -58,6 +58,14 @@ struct SweepRow {
   json numbers = json::object();  // from collect_numbers
 };
 
+// Mean, sample standard deviation (0 for fewer than 2 values), count and
+// range of some values; all 0 for none.
+struct Spread {
+  double mean = 0, std = 0, min = 0, max = 0;
+  std::size_t n = 0;
+};
+Spread spread_of(const std::vector<double>& v);
+
 // Every number over the ok configurations: {"<name>": {"mean", "std", "n",
 // "min", "max"}}, std the sample standard deviation (0 when n = 1). A sweep
 // over seeds gives each figure as mean +- std over the seeds.
