@@ -1,5 +1,5 @@
 // The photo protocol on real photos: graphs/benchmark_photos.json on the
-// Sceaux castle (11 photos, COLMAP model; ../shared/data/sceaux-castle),
+// Sceaux castle capture (11 photos, COLMAP model; shared test data, skipped when absent),
 // every 8th view held out (views 0 and 8), up to the metrics of the runs
 // named by IBRFLOW_CASTLE_TARGETS (comma-separated node ids; default m_fplan)
 // at 300 superpixels and one timed frame, so it stays near a minute.
