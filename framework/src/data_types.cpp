@@ -23,9 +23,11 @@ constexpr std::array kTypes{
     DataTypeInfo{DataType::Labels, "labels", "per-view, per-superpixel labels and probabilities",
                  "NNNN.json (label, probability per superpixel) + NNNN.png (colour view)"},
     DataTypeInfo{DataType::Detections, "detections", "per-view 2D object boxes",
-                 "detections.json (view, class, box [x0,y0,x1,y1] px, score)"},
+                 "detections.json (per view: boxes [x0,y0,x1,y1] px, class, score, truncated; "
+                 "optional multi-view objects)"},
     DataTypeInfo{DataType::ObjectPoses, "object_poses", "placed object models",
-                 "poses.json (model id, 4x4 world pose, scale) + optional meshes"},
+                 "poses.json (per object: ranked models, model id, 4x4 model-to-world similarity, scale, "
+                 "residual)"},
     DataTypeInfo{DataType::Renders, "renders", "rendered frames with cameras and timings",
                  "renders.json (camera, frame_ms per frame) + NNNN.png"},
     DataTypeInfo{DataType::Metrics, "metrics", "named scalar values and tables", "metrics.json"},
@@ -39,6 +41,13 @@ constexpr std::array kTypes{
     DataTypeInfo{DataType::Planes, "planes", "per-view, per-superpixel plane and median depth",
                  "planes.json (views) + NNNN.planes.npy (float64 [K, 8]: nx, ny, nz, d, median "
                  "depth, inliers, stability, flags)"},
+    DataTypeInfo{DataType::ModelDatabase, "model_database",
+                 "normalised 3D models with renders from fixed viewpoints and descriptors",
+                 "database.json (models: file, dimensions m, normalisation; viewpoints) + "
+                 "MMM/mesh.ply, MMM/VVV.png (colour), MMM/VVV.mask.png, MMM/VVV.depth.npy, "
+                 "descriptors.npy"},
+    DataTypeInfo{DataType::TrainedModel, "trained_model", "a learned model and its training record",
+                 "model.json (kind, training set, figures) + the model's own files"},
 };
 
 }  // namespace

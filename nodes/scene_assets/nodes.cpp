@@ -2,6 +2,7 @@
 
 #include "ibrflow/scene_assets/assets.h"
 #include "ibrflow/data/mesh_refs.h"
+#include "ibrflow/data/objects.h"
 #include "ibrflow/scene_synthetic/generate.h"
 #include "ibrflow/scene_synthetic/truth.h"
 
@@ -113,7 +114,9 @@ using Eigen::Vector3d;
 // towards where the cameras look, car_spacing apart along it (further where
 // long cars need car_gap free between them), length along the path, wheels
 // (lowest vertex) on the ground found under each centre.
-void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& cars,
+// Returns the cars as ground-truth objects (TruthWriter::set_objects): car
+// i is instance i + 1.
+json place_cars(SceneModel& model, const std::vector<std::filesystem::path>& cars,
                 const scene_assets::AssetsParams& o) {
   const scene_assets::PathSpec& p = o.path;
   const SceneModel scene_only = model;  // cars stand on the scene, not on each other
@@ -130,8 +133,10 @@ void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& car
     lengths.push_back(o.car_scale * scene_assets::bounds(meshes.back()).sizes().x());  // x is laid along the path
   }
   const std::vector<double> at_k = scene_assets::row_offsets(lengths, o.car_spacing, o.car_gap);
+  json objects = json::array();
   for (std::size_t i = 0; i < cars.size(); ++i) {
-    const SceneModel& car = meshes[i];
+    SceneModel& car = meshes[i];
+    for (auto& part : car.parts) part.instance = static_cast<std::uint16_t>(i + 1);
     const auto b = scene_assets::bounds(car);
     const Vector3d at = mid + o.car_offset * side + at_k[i] * along;
     const double z = scene_assets::ground_at(p, scene_only, at.x(), at.y());
@@ -139,14 +144,27 @@ void place_cars(SceneModel& model, const std::vector<std::filesystem::path>& car
     xf.translate(Vector3d(at.x(), at.y(), z));
     xf.rotate(Eigen::AngleAxisd(std::atan2(along.y(), along.x()), Vector3d::UnitZ()));
     xf.scale(o.car_scale);
+    // The database's model frame: ground contact centred at the origin.
+    const Eigen::Matrix4d model_to_world = xf.matrix();
     xf.translate(Vector3d(-b.center().x(), -b.center().y(), -b.min().z()));
     scene_assets::append(model, car, xf);
+    const Vector3d dims = o.car_scale * b.sizes();
+    const std::string name =
+        cars[i].stem() == "model" ? cars[i].parent_path().filename().string() : cars[i].stem().string();
+    objects.push_back({{"id", i + 1},
+                       {"model", cars[i].string()},
+                       {"name", name},
+                       {"dimensions", {dims.x(), dims.y(), dims.z()}},
+                       {"model_to_world", data::matrix_to_json(model_to_world)},
+                       {"scale", o.car_scale}});
   }
+  return objects;
 }
 
 NodeType assets_node() {
   // 2: cars longer than car_spacing are spaced by their lengths (car_gap) instead of interpenetrating.
-  return NodeTypeBuilder("ibr.scene.assets", 2)
+  // 3: the truth names each car: NNNN.instance.png, boxes per view, model file and pose.
+  return NodeTypeBuilder("ibr.scene.assets", 3)
       .label("Scene from assets")
       .category("scene")
       .doc(
@@ -166,7 +184,9 @@ NodeType assets_node() {
       .output("heldout", DataType::Scene, "held-out views: cameras and images, no points")
       .output("truth", DataType::DepthMaps,
               "every view: NNNN.depth.npy (float32 camera Z, 0 = none), NNNN.normal.npy, "
-              "NNNN.material.png; depth.json as for ibr.scene.synthetic")
+              "NNNN.material.png; depth.json as for ibr.scene.synthetic; with cars also NNNN.instance.png "
+              "(16-bit car id) and depth.json 'objects' (model file, dimensions, model_to_world) and per "
+              "view each car's visible and amodal box")
       .params(scene_assets::param_table())
       .run([](NodeContext& ctx) {
         scene_assets::AssetsParams o = scene_assets::param_table().read(ctx.params());
@@ -184,7 +204,7 @@ NodeType assets_node() {
         std::vector<std::filesystem::path> cars;
         for (const auto& c : split_path_list(o.cars)) cars.push_back(ctx.resolve_path(c));
         const auto path = scene_assets::camera_path(o.path, model);
-        place_cars(model, cars, o);
+        json objects = place_cars(model, cars, o);
         o.mvs.seed = o.path.seed;  // one seed for the camera jitter and its simulated MVS
         json info = {{"generator", "ibr.scene.assets"},
                      {"scene_mesh", mesh.string()},
@@ -194,12 +214,13 @@ NodeType assets_node() {
                      {"heldout_every", o.path.heldout_every},
                      {"frame", "Z up (files rotated from up_axis)"},
                      {"materials", material_table()}};
-        const Generated g = generate_from_model(std::move(model), path, o.mvs, o.mesh, "ibr.scene.assets",
+        Generated g = generate_from_model(std::move(model), path, o.mvs, o.mesh, "ibr.scene.assets",
                                                 "ibr.scene.assets " + mesh.filename().string(), info,
                                                 [&](double f, const std::string& msg) {
                                                   ctx.check_cancel();
                                                   ctx.progress(f, msg);
                                                 });
+        g.objects = std::move(objects);
         ctx.log().info("{}", g.gl_summary);
         ctx.log().info("{} triangles, {} cars, {} training + {} held-out views, {} MVS points",
                        g.model.triangle_count(), cars.size(), g.train.cameras.size(), g.heldout.cameras.size(),

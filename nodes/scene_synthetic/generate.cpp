@@ -122,6 +122,7 @@ void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& 
   data::write_scene(heldout, g.heldout, images(g.heldout_views));
 
   TruthWriter tw(truth);
+  if (!g.objects.is_null()) tw.set_objects(g.model, g.objects);
   int train_i = 0, held_i = 0;
   for (const auto& v : g.path)
     tw.add(v, v.heldout ? held_i++ : train_i++, g.renders[static_cast<std::size_t>(v.index)]);

@@ -24,6 +24,7 @@ struct DrawPart {
   GLsizei count = 0;
   GLuint texture = 0;
   std::uint8_t material = 0;
+  std::uint16_t instance = 0;
   Shading shading = Shading::kDiffuse;
 };
 
@@ -81,6 +82,7 @@ struct Renderer::Gpu {
     d.count = static_cast<GLsizei>(p.indices.size());
     d.texture = p.texture >= 0 ? textures[static_cast<std::size_t>(p.texture)].id() : white.id();
     d.material = p.material;
+    d.instance = p.instance;
     d.shading = p.shading;
     parts.push_back(std::move(d));
   }
@@ -117,7 +119,7 @@ struct Renderer::Gpu {
       fbo.reset();
       fbo.emplace(c.width, c.height,
                   std::vector<gl::PixelFormat>{gl::PixelFormat::RGBA8, gl::PixelFormat::R32F, gl::PixelFormat::RGBA32F,
-                                               gl::PixelFormat::R8UI},
+                                               gl::PixelFormat::R32UI},
                   true);
     }
     fbo->bind();
@@ -145,7 +147,8 @@ struct Renderer::Gpu {
       if (p.count == 0) continue;
       glBindTextureUnit(0, p.texture);
       scene.set("u_shading", static_cast<int>(p.shading));
-      scene.set("u_material", static_cast<unsigned>(p.material));
+      // One integer attachment holds both: the material id and the object.
+      scene.set("u_material", static_cast<unsigned>(p.material) | (static_cast<unsigned>(p.instance) << 8));
       glBindVertexArray(p.vao.id());
       glDrawElements(GL_TRIANGLES, p.count, GL_UNSIGNED_INT, nullptr);
     }
@@ -162,16 +165,20 @@ struct Renderer::Gpu {
     out.depth.create(h, w, CV_32F);
     out.normal.create(h, w, CV_32FC3);
     out.material.create(h, w, CV_8U);
+    out.instance.create(h, w, CV_16U);
     for (int y = 0; y < h; ++y) {
       auto* rgb = out.rgb.ptr<cv::Vec3b>(y);
       auto* d = out.depth.ptr<float>(y);
       auto* n = out.normal.ptr<cv::Vec3f>(y);
       auto* m = out.material.ptr<std::uint8_t>(y);
+      auto* in = out.instance.ptr<std::uint16_t>(y);
       for (int x = 0; x < w; ++x) {
         rgb[x] = {colour.at<std::uint8_t>(x, y, 2), colour.at<std::uint8_t>(x, y, 1), colour.at<std::uint8_t>(x, y, 0)};
         d[x] = depth.at<float>(x, y);
         n[x] = {normal.at<float>(x, y, 0), normal.at<float>(x, y, 1), normal.at<float>(x, y, 2)};
-        m[x] = mat.at<std::uint8_t>(x, y);
+        const std::uint32_t id = mat.at<std::uint32_t>(x, y);
+        m[x] = static_cast<std::uint8_t>(id & 0xFFu);
+        in[x] = static_cast<std::uint16_t>((id >> 8) & 0xFFFFu);
       }
     }
     return out;

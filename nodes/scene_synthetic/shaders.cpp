@@ -104,7 +104,7 @@ void main() {
 const char* const kSceneFragment = R"(
 uniform sampler2D u_texture;
 uniform int u_shading;  // 0 diffuse, 1 paint, 2 glass (Shading)
-uniform uint u_material;
+uniform uint u_material;  // material id | instance << 8
 uniform vec3 u_eye;
 uniform vec3 u_sun_dir;
 uniform vec3 u_sun;

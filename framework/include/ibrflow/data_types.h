@@ -30,6 +30,8 @@ enum class DataType {
   Value,         // one small JSON value (numbers, strings, objects)
   DepthSamples,  // per-view, per-superpixel depth samples (real MVS and synthesized)
   Planes,        // per-view, per-superpixel planes and fronto-parallel depths
+  ModelDatabase, // normalised 3D models with their renders and descriptors
+  TrainedModel,  // a learned model file with its training record
 };
 
 struct DataTypeInfo {

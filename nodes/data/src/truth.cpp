@@ -41,13 +41,14 @@ cv::Mat read_float_map(const Artifact& a, const std::string& rel, int channels, 
   return m;
 }
 
-cv::Mat read_material_map(const Artifact& a, const std::string& rel, const Camera& cam, const std::string& at) {
+cv::Mat read_id_map(const Artifact& a, const std::string& rel, const Camera& cam, const std::string& at, int type) {
   expect_listed(a, rel, at);
   cv::Mat m = cv::imread((a.dir() / rel).string(), cv::IMREAD_UNCHANGED);
   if (m.empty()) throw DataError(at + ": " + rel + " is not a readable image");
-  if (m.type() != CV_8U || m.cols != cam.width || m.rows != cam.height)
+  if (m.type() != type || m.cols != cam.width || m.rows != cam.height)
     throw DataError(at + ": " + rel + " is " + size_text(m.cols, m.rows) + " with " + std::to_string(m.channels()) +
-                    " channel(s) of " + std::to_string(m.elemSize1() * 8) + " bits, not the 8-bit one-channel " +
+                    " channel(s) of " + std::to_string(m.elemSize1() * 8) + " bits, not the " +
+                    (type == CV_8U ? "8" : "16") + "-bit one-channel " +
                     size_text(cam.width, cam.height) + " of the camera");
   return m;
 }
@@ -71,7 +72,9 @@ TruthView read_view(const Artifact& a, const json& v, TruthParts parts, const st
   const json& f = v.at("files");
   if (parts.depth) t.depth = read_float_map(a, f.at("depth").get<std::string>(), 1, t.camera, at);
   if (parts.normal) t.normal = read_float_map(a, f.at("normal").get<std::string>(), 3, t.camera, at);
-  if (parts.material) t.material = read_material_map(a, f.at("material").get<std::string>(), t.camera, at);
+  if (parts.material) t.material = read_id_map(a, f.at("material").get<std::string>(), t.camera, at, CV_8U);
+  if (parts.instance && f.contains("instance"))
+    t.instance = read_id_map(a, f.at("instance").get<std::string>(), t.camera, at, CV_16U);
   return t;
 }
 

@@ -4,6 +4,7 @@
 #include "ibrflow/scene_assets/assets.h"
 #include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow/data/scene.h"
+#include "ibrflow/data/objects.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/scene_synthetic/model.h"
 #include "ibrflow_test/param_defaults.h"
@@ -152,6 +153,64 @@ TEST(Node, RunsOnAWrittenStreetWithACar) {
   EXPECT_GT(pixels[scene_synthetic::kCarPaint], 0);
   EXPECT_GT(pixels[scene_synthetic::kCarWindow], 0);
   std::cout << "coverage: " << scene.extra.at("synthetic").at("mvs_stats").at("materials").dump() << '\n';
+}
+
+// Issue 14 item 6: every car is scored against its truth, so the truth names
+// it per view: instance pixels, the visible box (their bounds), the whole
+// projected box, and the model file with its pose and dimensions.
+TEST(Node, TruthNamesEachCarItsBoxesItsModelAndItsPose) {
+  ibrflow::test::Runtime rt;
+  register_scene_assets_nodes(rt.registry());
+  const fs::path mesh = write_street(rt.dir());
+  write_car(rt.dir());
+  json p = small_params(mesh, "car.obj;car.obj");
+  p["car_spacing"] = 5.0;
+  const RunResult r = rt.run(one_node(rt.dir(), p));
+  ASSERT_TRUE(r.ok()) << r.nodes[0].error;
+  const Artifact ta = rt.output(r, "street", "truth");
+  data::TruthParts parts;
+  parts.instance = true;
+  const data::Truth truth = data::read_truth(ta, parts);
+  const data::TruthObjects objects = data::read_truth_objects(ta);
+  ASSERT_EQ(objects.objects.size(), 2u);
+  for (const auto& o : objects.objects) {
+    EXPECT_NEAR(o.dimensions.x(), 4.0, 1e-6);
+    EXPECT_NEAR(o.dimensions.y(), 1.8, 1e-6);
+    EXPECT_NEAR(o.dimensions.z(), 1.4, 1e-6);
+    EXPECT_EQ(o.name, "car");
+    // Model origin (ground contact centre) car_offset = 7 m towards look_dir
+    // (flattened) from the path's middle (0, -4), the two cars 5 m apart along x.
+    const Eigen::Vector3d at = o.model_to_world.block<3, 1>(0, 3);
+    EXPECT_NEAR(at.y(), 3.0, 1e-6);
+    EXPECT_NEAR(std::abs(at.x()), 2.5, 1e-6);
+    EXPECT_NEAR(at.z(), 0.0, 1e-6);
+  }
+  int seen = 0;
+  for (const auto& t : truth.views) {
+    ASSERT_FALSE(t.instance.empty()) << t.name;
+    const auto& boxes = objects.views.at(t.name);
+    for (const auto& b : boxes) {
+      // The visible box is exactly the bounds of the car's instance pixels,
+      // and lies inside the amodal one.
+      cv::Mat mask = t.instance == b.id;
+      const cv::Rect rect = cv::boundingRect(mask);
+      EXPECT_EQ(b.pixels, cv::countNonZero(mask)) << t.name;
+      if (b.pixels == 0) continue;
+      ++seen;
+      EXPECT_EQ(b.box.x0, rect.x);
+      EXPECT_EQ(b.box.y1, rect.y + rect.height);
+      EXPECT_GE(b.box.x0, b.amodal.x0 - 1.0);
+      EXPECT_LE(b.box.x1, b.amodal.x1 + 1.0);
+      // Car pixels are paint or glass, nothing else.
+      for (int y = 0; y < mask.rows; ++y)
+        for (int x = 0; x < mask.cols; ++x)
+          if (mask.at<std::uint8_t>(y, x)) {
+            const int m = t.material.at<std::uint8_t>(y, x);
+            ASSERT_TRUE(m == scene_synthetic::kCarPaint || m == scene_synthetic::kCarWindow) << m;
+          }
+    }
+  }
+  EXPECT_GT(seen, 10);
 }
 
 // Issue 14 item 6: textures with alpha (TORCS tree billboards) were drawn as

@@ -4,6 +4,7 @@
 //   NNNN.normal.npy     float32 [H, W, 3]  world-space unit normal (x, y, z) turned
 //                                          towards the camera; 0 = no surface
 //   NNNN.material.png   8-bit [H, W]       material id (synthetic/model.h, table in depth.json)
+//   NNNN.instance.png   16-bit [H, W]      object id, scenes with placed objects only (objects.h)
 //   depth.json          {"ibrflow_depth": 1, "count", "width", "height", "units",
 //                        "depth", "normal_frame": "world", "materials": [{id, name}],
 //                        "views": [{name, split: "train"|"heldout", index (along the
@@ -32,6 +33,7 @@ struct TruthView {
   int index = 0, split_index = 0;
   Camera camera;
   cv::Mat depth, normal, material;  // CV_32F, CV_32FC3, CV_8U; empty when not read
+  cv::Mat instance;                 // CV_16U object ids (objects.h); empty when not read or absent
 };
 
 // Material id -> name, as depth.json lists it.
@@ -45,7 +47,7 @@ struct Truth {
 // Which per-view files read_truth loads; a consumer that needs only the
 // material maps (labelling statistics) skips the large float arrays.
 struct TruthParts {
-  bool depth = true, normal = true, material = true;
+  bool depth = true, normal = true, material = true, instance = false;
   static constexpr TruthParts all() { return {}; }
   static constexpr TruthParts materials_only() { return {false, false, true}; }
 };

@@ -24,6 +24,8 @@ struct Generated {
   MvsResult mvs;
   std::vector<std::uint8_t> face_materials;  // of train.mesh
   std::string gl_summary;
+  // The placed objects of the model (TruthWriter::set_objects), or null.
+  json objects;
 };
 
 // `progress(fraction, message)` may throw (Cancelled) to stop. Throws

@@ -48,6 +48,9 @@ struct MeshPart {
   std::uint8_t material = kNone;
   Shading shading = Shading::kDiffuse;
   int texture = -1;  // index into SceneModel::textures; -1: white
+  // Which object the part belongs to (1, 2, ... for placed cars), written
+  // per pixel so each object's true mask and box are known; 0: none.
+  std::uint16_t instance = 0;
   std::vector<Vertex> vertices;
   std::vector<std::uint32_t> indices;  // triangles
 };

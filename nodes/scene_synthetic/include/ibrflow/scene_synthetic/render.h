@@ -24,6 +24,7 @@ struct ViewRender {
   cv::Mat normal;    // CV_32FC3, world-space unit normal (x, y, z), turned towards the
                      // camera (surfaces are two-sided); (0, 0, 0) where no surface
   cv::Mat material;  // CV_8U, Material ids (model.h)
+  cv::Mat instance;  // CV_16U, MeshPart::instance of the surface seen; 0 = none
 };
 
 class Renderer {

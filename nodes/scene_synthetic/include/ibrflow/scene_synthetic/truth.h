@@ -16,6 +16,11 @@ json material_table();
 class TruthWriter {
  public:
   explicit TruthWriter(ArtifactWriter& out) : out_(out) {}
+  // Scenes with placed objects (MeshPart::instance > 0): each view also gets
+  // NNNN.instance.png and its objects' boxes (data/objects.h), and depth.json
+  // the `objects` list (id, model, dimensions, model_to_world, scale).
+  // `model` must outlive the writer.
+  void set_objects(const SceneModel& model, json objects);
   // One view; `split_index` is its camera index in the training or held-out scene.
   void add(const PathView& view, int split_index, const ViewRender& r);
   // Writes depth.json; call once after the last add().
@@ -24,6 +29,8 @@ class TruthWriter {
  private:
   ArtifactWriter& out_;
   json views_ = json::array();
+  const SceneModel* model_ = nullptr;
+  json objects_;
   int width_ = 0, height_ = 0;
 };
 

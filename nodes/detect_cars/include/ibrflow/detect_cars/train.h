@@ -1,0 +1,57 @@
+// Training the car detector from the CAD database (ibr.detect.train): the
+// renders composited over car-free backgrounds with scale, position, colour,
+// blur and occlusion jitter (and mirrored) are the positives of each
+// viewpoint component; random background windows the first negatives, then
+// rounds of hard-negative mining on the backgrounds (Dalal & Triggs 2005;
+// Felzenszwalb et al. 2010); finally each component's margins are
+// calibrated on fresh positives and mined negatives.
+#pragma once
+
+#include "ibrflow/cad_database/database.h"
+#include "ibrflow/detect_cars/detector.h"
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace ibrflow::detect_cars {
+
+struct TrainOptions {
+  int components = 3;        // 1 (all views), 2 (side / rest) or 3 (side / diagonal / front-back)
+  int cells_high = 6;        // filter rows the car fills
+  int pad = 1;               // context cells
+  int samples_per_render = 2;
+  int negatives = 6000;      // random background windows per component
+  int mining_rounds = 2;
+  int hard_per_image = 60;   // hard negatives taken per background image, per round and component
+  double C = 0.01;
+  double occlusion = 0.3;    // probability that an occluder covers part of a positive
+  double blur = 0.3;         // probability of a blurred positive
+  double recolour = 0.5;     // probability of a random paint hue
+  int street_backgrounds = 16;  // procedural car-free street renders
+  int background_width = 640, background_height = 480;
+  std::string backgrounds;   // optional folder of car-free images (PNG/JPEG), added to the streets
+  std::uint32_t seed = 1;
+};
+
+// Car-free backgrounds: the procedural street of ibr.scene.synthetic with its
+// car removed, seen from `n` cameras of streets of seeds 1000 + i (never the
+// benchmark's seeds). Needs OpenGL.
+std::vector<cv::Mat> street_backgrounds(int n, int width, int height);
+// Every readable image under `folder` (sorted); `skipped` gets the others.
+std::vector<cv::Mat> folder_backgrounds(const std::filesystem::path& folder, std::vector<std::string>* skipped);
+
+// `progress(fraction, message)` may throw to cancel. Throws
+// std::invalid_argument when there are no backgrounds or no renders.
+DetectorModel train_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
+                             const TrainOptions& o,
+                             const std::function<void(double, const std::string&)>& progress = {});
+
+// A positive training patch: a render (colour + mask) composited over a
+// background crop for component `c`, jittered as TrainOptions say; the patch
+// has one extra cell of margin all round, so the window starts at cell (1, 1).
+cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Component& c, int cell,
+                       const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng);
+
+}  // namespace ibrflow::detect_cars

@@ -1,0 +1,198 @@
+#include "ibrflow/detect_cars/nodes.h"
+
+#include "ibrflow/cad_database/database.h"
+#include "ibrflow/data/objects.h"
+#include "ibrflow/data/scene.h"
+#include "ibrflow/data/view_batches.h"
+#include "ibrflow/gl/context.h"
+
+#include <chrono>
+
+namespace ibrflow {
+
+const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
+  using P = TrainOptions;
+  static const auto t =
+      ParamTable<P>()
+          .number("components", &P::components, 1, 3, "filters",
+                  "viewpoint components, one filter each: 3 = side / diagonal / front-back, 2 = side / oblique, 1 = "
+                  "one filter for every view")
+          .number("cells_high", &P::cells_high, 3, 16, "cells", "filter height in 8-px cells the car fills")
+          .number("pad", &P::pad, 0, 4, "cells", "context cells around the car in each filter")
+          .number("samples_per_render", &P::samples_per_render, 1, 20, "samples",
+                  "jittered positives made from each database render")
+          .group("Training set")
+          .number("negatives", &P::negatives, 10, 1000000, "windows", "random background windows per component")
+          .group("Training set")
+          .number("mining_rounds", &P::mining_rounds, 0, 10, "rounds", "hard-negative mining rounds")
+          .group("Training set")
+          .number("hard_per_image", &P::hard_per_image, 1, 10000, "windows",
+                  "hard negatives kept per background image, round and component")
+          .group("Training set")
+          .number("C", &P::C, 1e-6, 1e3, "", "SVM penalty of a margin violation")
+          .number("occlusion", &P::occlusion, 0.0, 1.0, "probability", "a positive gets an occluder")
+          .group("Augmentation")
+          .number("blur", &P::blur, 0.0, 1.0, "probability", "a positive is blurred")
+          .group("Augmentation")
+          .number("recolour", &P::recolour, 0.0, 1.0, "probability", "a positive's paint gets a random hue")
+          .group("Augmentation")
+          .number("street_backgrounds", &P::street_backgrounds, 0, 1000, "streets",
+                  "procedural car-free streets rendered as backgrounds (two views each; seeds 1000+)")
+          .group("Backgrounds")
+          .number("background_width", &P::background_width, 64, 4096, "px", "width of the street backgrounds")
+          .group("Backgrounds")
+          .number("background_height", &P::background_height, 64, 4096, "px", "height of the street backgrounds")
+          .group("Backgrounds")
+          .path("backgrounds", &P::backgrounds,
+                "optional folder of car-free images (PNG/JPEG, searched recursively), e.g. the textures of a street "
+                "model; its content is the cache key")
+          .group("Backgrounds")
+          .number("seed", &P::seed, 0, 4294967295.0, "", "seed of the sampling and augmentation");
+  return t;
+}
+
+const ParamTable<detect_cars::DetectOptions>& detect_cars::detect_param_table() {
+  using P = DetectOptions;
+  static const auto t =
+      ParamTable<P>()
+          .number("threshold", &P::threshold, 0.0, 1.0, "probability", "calibrated score a box needs")
+          .number("nms_iou", &P::nms_iou, 0.0, 1.0, "IoU", "boxes overlapping a better one by more are dropped")
+          .number("min_height_px", &P::min_height_px, 4.0, 10000.0, "px",
+                  "smallest car height searched (images are upsampled at most 2x)")
+          .number("levels_per_octave", &P::levels_per_octave, 1, 16, "levels",
+                  "pyramid levels per halving of the image; more: finer scales, slower")
+          .number("max_detections", &P::max_detections, 1, 10000, "boxes", "per view, best first")
+          .number("border_cells", &P::border_cells, 0, 20, "cells",
+                  "how far windows may reach past the image, to find cars cut by its border");
+  return t;
+}
+
+namespace {
+
+using namespace detect_cars;
+
+NodeType train_node() {
+  return NodeTypeBuilder("ibr.detect.train", 1)
+      .label("Train car detector")
+      .category("objects")
+      .doc(
+          "Trains the car detector of ibr.detect.cars offline from the CAD database: each render composited "
+          "over car-free backgrounds (procedural streets without their car, and any folder of images) with "
+          "scale, position, colour, blur and occlusion jitter and mirroring; one HOG filter per viewpoint "
+          "component (side / diagonal / front-back, DPM root filters) by a linear SVM (dual coordinate "
+          "descent) with hard-negative mining, margins calibrated to probabilities (Platt). Cached like any "
+          "node: scenes reuse the model.")
+      .input("database", DataType::ModelDatabase, "the CAD models and their renders")
+      .output("model", DataType::TrainedModel, "model.json (components, calibration, training record) + "
+                                              "component_K.npy filters")
+      .params(train_param_table())
+      .run([](NodeContext& ctx) {
+        const TrainOptions o = train_param_table().read(ctx.params());
+        const cad_database::Database db = cad_database::read_database(ctx.input("database"));
+        std::vector<cv::Mat> bgs;
+        ctx.progress(0.0, "backgrounds");
+        if (o.street_backgrounds > 0) {
+          try {
+            bgs = street_backgrounds(o.street_backgrounds, o.background_width, o.background_height);
+          } catch (const gl::GlError& e) {
+            throw NodeError(std::string("street backgrounds render with headless OpenGL 4.5 (EGL): ") + e.what());
+          }
+        }
+        if (!o.backgrounds.empty()) {
+          const auto folder = ctx.resolve_path(o.backgrounds);
+          if (!std::filesystem::is_directory(folder))
+            throw NodeError("param 'backgrounds': " + folder.string() + " is not a folder");
+          std::vector<std::string> skipped;
+          auto more = folder_backgrounds(folder, &skipped);
+          for (const auto& s : skipped) ctx.log().warn("background {} is not a readable image of 32 px or more", s);
+          if (more.empty()) throw NodeError("param 'backgrounds': no readable image in " + folder.string());
+          ctx.log().info("{} background images from {}", more.size(), folder.string());
+          bgs.insert(bgs.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
+        }
+        if (bgs.empty())
+          throw NodeError("no backgrounds: set street_backgrounds > 0 or a 'backgrounds' folder of car-free images");
+        DetectorModel m;
+        try {
+          m = train_detector(db, bgs, o, [&](double f, const std::string& msg) {
+            ctx.check_cancel();
+            ctx.progress(f, msg);
+          });
+        } catch (const std::invalid_argument& e) {
+          throw NodeError(e.what());
+        }
+        for (const auto& c : m.training.at("components"))
+          ctx.log().info("component {}: {}x{} cells, {} positives, {} negatives ({} hard), train accuracy {:.4f}",
+                         c.at("name").get<std::string>(), c.at("cols").get<int>(), c.at("rows").get<int>(),
+                         c.at("positives").get<int>(), c.at("negatives").get<int>(), c.at("hard_negatives").get<int>(),
+                         c.at("train_accuracy").get<double>());
+        write_detector(ctx.output("model"), m);
+      })
+      .build();
+}
+
+NodeType detect_node() {
+  return NodeTypeBuilder("ibr.detect.cars", 1)
+      .label("Detect cars (HOG)")
+      .category("objects")
+      .doc(
+          "Finds cars in every view with the detector ibr.detect.train made: each component's HOG filter "
+          "evaluated densely over an image pyramid, scores calibrated to probabilities, non-maximum "
+          "suppression across components; boxes touching the image border are flagged truncated. Same "
+          "ports as ibr.detect.dnn.")
+      .input("scene", DataType::Scene, "the views to search")
+      .input("model", DataType::TrainedModel, "the detector (ibr.detect.train); required by this node", false)
+      .output("detections", DataType::Detections, "per view: boxes, calibrated score, component, truncated")
+      .params(detect_param_table())
+      .run([](NodeContext& ctx) {
+        const DetectOptions o = detect_param_table().read(ctx.params());
+        if (!ctx.has_input("model"))
+          throw NodeError("input 'model' is not linked: link the 'model' output of an ibr.detect.train node");
+        const DetectorModel m = read_detector(ctx.input("model"));
+        const Artifact& sa = ctx.input("scene");
+        const data::Scene scene = data::read_scene(sa);
+        data::Detections out;
+        out.detector = "ibr.detect.cars";
+        json seconds = json::array();
+        double pixels = 0, total = 0;
+        struct Found {
+          std::vector<data::Detection> boxes;
+          double seconds;
+        };
+        out.views.resize(scene.cameras.size());
+        data::for_each_view_batched<Found>(
+            ctx, static_cast<int>(scene.cameras.size()), "searched",
+            [&](int i) {
+              const cv::Mat img = data::read_scene_image(sa, scene.cameras[static_cast<std::size_t>(i)]);
+              const auto t0 = std::chrono::steady_clock::now();
+              Found f{detect(img, m, o), 0.0};
+              f.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+              return f;
+            },
+            [&](int i, Found f) {
+              const data::Camera& c = scene.cameras[static_cast<std::size_t>(i)];
+              out.views[static_cast<std::size_t>(i)] = {c.name, c.width, c.height, std::move(f.boxes)};
+              seconds.push_back(f.seconds);
+              pixels += double(c.width) * c.height;
+              total += f.seconds;
+            });
+        std::size_t boxes = 0;
+        for (const auto& v : out.views) boxes += v.boxes.size();
+        out.info = {{"components", m.components.size()},
+                    {"seconds_per_view", seconds},
+                    {"seconds_per_megapixel", pixels > 0 ? total / (pixels / 1e6) : 0.0},
+                    {"threshold", o.threshold}};
+        ctx.log().info("{} boxes in {} views, {:.3f} s per Mpixel", boxes, out.views.size(),
+                       out.info.at("seconds_per_megapixel").get<double>());
+        data::write_detections(ctx.output("detections"), out);
+      })
+      .build();
+}
+
+}  // namespace
+
+void register_detect_cars_nodes(Registry& registry) {
+  registry.add(train_node());
+  registry.add(detect_node());
+}
+
+}  // namespace ibrflow
