@@ -45,6 +45,7 @@ find_package(spdlog 1.10 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d quality ximgproc)
 find_package(assimp 5.2 REQUIRED CONFIG)
+find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
 

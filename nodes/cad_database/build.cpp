@@ -64,7 +64,8 @@ std::vector<fs::path> model_files(const fs::path& path) {
       for (const auto& f : fs::directory_iterator(e, ec))
         if (fs::is_regular_file(f.path(), ec) && is_mesh_file(f.path())) inner.push_back(f.path());
       std::sort(inner.begin(), inner.end());
-      const auto named = std::find_if(inner.begin(), inner.end(), [](const fs::path& p) { return p.stem() == "model"; });
+      const auto named =
+          std::find_if(inner.begin(), inner.end(), [](const fs::path& p) { return p.stem() == "model"; });
       if (named != inner.end())
         out.push_back(*named);
       else if (!inner.empty())

@@ -5,6 +5,7 @@
 #include "ibrflow/data/npy.h"
 #include "ibrflow/data/objects.h"
 
+#include <Eigen/Geometry>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -26,8 +27,7 @@ std::vector<Viewpoint> viewpoints(const ViewGrid& g) {
   std::vector<Viewpoint> out;
   for (double e : g.elevations_deg) {
     if (!(e > -90 && e < 90)) throw std::invalid_argument("elevations must be in (-90, 90) deg");
-    for (int a = 0; a < n; ++a)
-      out.push_back({static_cast<int>(out.size()), a * 360.0 / n, e});
+    for (int a = 0; a < n; ++a) out.push_back({static_cast<int>(out.size()), a * 360.0 / n, e});
   }
   return out;
 }
@@ -38,7 +38,8 @@ data::Camera render_camera(const Eigen::Vector3d& dims, const Viewpoint& v, int 
   const double d = std::max(distance, 1.05 * radius);
   const double a = v.azimuth_deg * kPi / 180, e = v.elevation_deg * kPi / 180;
   const Eigen::Vector3d target(0, 0, 0.5 * dims.z());
-  const Eigen::Vector3d C = target + d * Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
+  const Eigen::Vector3d C =
+      target + d * Eigen::Vector3d(std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), std::sin(e));
   const Eigen::Vector3d fwd = (target - C).normalized();
   const Eigen::Vector3d right = fwd.cross(Eigen::Vector3d::UnitZ()).normalized();
   const Eigen::Vector3d down = fwd.cross(right);
@@ -58,28 +59,37 @@ data::Camera render_camera(const Eigen::Vector3d& dims, const Viewpoint& v, int 
 }
 
 int descriptor_dims() {
-  const int cells = kDescriptorPx / 8;
+  const int cells = kDescriptorPx / kDescriptorCell;
   return cells * cells * kHogDims;
 }
 
 std::vector<float> shape_descriptor(const cv::Mat& bgr, const cv::Rect2d& box, const cv::Mat& mask) {
-  if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("shape descriptor: an 8-bit BGR image is needed");
+  if (bgr.empty() || bgr.type() != CV_8UC3)
+    throw std::invalid_argument("shape descriptor: an 8-bit BGR image is needed");
   const double side = std::max(box.width, box.height);
   if (!(side > 0) || !std::isfinite(side)) return std::vector<float>(static_cast<std::size_t>(descriptor_dims()), 0.0f);
   const double cx = box.x + 0.5 * box.width, cy = box.y + 0.5 * box.height;
   // The square crop by an affine warp: parts outside the image become grey.
   const double s = kDescriptorPx / side;
   cv::Matx23d A(s, 0, 0.5 * kDescriptorPx - s * cx, 0, s, 0.5 * kDescriptorPx - s * cy);
-  cv::Mat src = bgr;
+  // Only the object counts: a render's pixels outside its mask, a photo's
+  // outside the box, become grey (the square crop of a long car is mostly
+  // street otherwise, whose edges would outweigh the car's).
+  cv::Mat src(bgr.size(), CV_8UC3, cv::Scalar(128, 128, 128));
   if (!mask.empty()) {
-    src = cv::Mat(bgr.size(), CV_8UC3, cv::Scalar(128, 128, 128));
     bgr.copyTo(src, mask);
+  } else {
+    const cv::Rect r = cv::Rect(cv::Point(static_cast<int>(std::floor(box.x)), static_cast<int>(std::floor(box.y))),
+                                cv::Point(static_cast<int>(std::ceil(box.x + box.width)),
+                                          static_cast<int>(std::ceil(box.y + box.height)))) &
+                       cv::Rect(0, 0, bgr.cols, bgr.rows);
+    if (!r.empty()) bgr(r).copyTo(src(r));
   }
   cv::Mat crop;
   cv::warpAffine(src, crop, A, {kDescriptorPx, kDescriptorPx}, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR,
                  cv::BORDER_CONSTANT, cv::Scalar(128, 128, 128));
-  const HogMap m = hog(crop, 8);
-  std::vector<float> v = hog_window(m, 0, 0, kDescriptorPx / 8, kDescriptorPx / 8);
+  const HogMap m = hog(crop, kDescriptorCell);
+  std::vector<float> v = hog_window(m, 0, 0, kDescriptorPx / kDescriptorCell, kDescriptorPx / kDescriptorCell);
   normalise_l2(v);
   return v;
 }
@@ -99,7 +109,9 @@ cv::Mat read_listed_image(const Artifact& a, const std::string& rel, int flags) 
 }
 }  // namespace
 
-cv::Mat Database::colour(int model, int view) const { return read_listed_image(artifact, stem(model, view) + ".png", cv::IMREAD_COLOR); }
+cv::Mat Database::colour(int model, int view) const {
+  return read_listed_image(artifact, stem(model, view) + ".png", cv::IMREAD_COLOR);
+}
 cv::Mat Database::mask(int model, int view) const {
   return read_listed_image(artifact, stem(model, view) + ".mask.png", cv::IMREAD_GRAYSCALE);
 }
@@ -132,7 +144,8 @@ Database read_database(const Artifact& a) {
     db.size = j.at("size").get<int>();
     db.distance = j.at("distance").get<double>();
     for (const auto& v : j.at("viewpoints"))
-      db.views.push_back({v.at("index").get<int>(), v.at("azimuth_deg").get<double>(), v.at("elevation_deg").get<double>()});
+      db.views.push_back(
+          {v.at("index").get<int>(), v.at("azimuth_deg").get<double>(), v.at("elevation_deg").get<double>()});
     for (const auto& m : j.at("models")) {
       CadModel c;
       c.index = m.at("index").get<int>();

@@ -4,6 +4,8 @@
 #include "ibrflow/data/npy.h"
 #include "ibrflow/gl/context.h"
 
+#include <spdlog/spdlog.h>
+
 #include <set>
 #include <sstream>
 
@@ -34,8 +36,7 @@ const ParamTable<cad_database::BuildOptions>& cad_database::param_table() {
           .group("Renders")
           .number("elevation_max_deg", &P::elevation_max_deg, -80.0, 80.0, "deg", "highest camera elevation")
           .group("Renders")
-          .number("elevation_step_deg", &P::elevation_step_deg, 0.1, 90.0, "deg",
-                  "elevation step (thesis: 0, 10, 20)")
+          .number("elevation_step_deg", &P::elevation_step_deg, 0.1, 90.0, "deg", "elevation step (thesis: 0, 10, 20)")
           .group("Renders")
           .flag("strict", &P::strict,
                 "a model that cannot be read or is degenerate fails the node; otherwise it is skipped with a "
@@ -123,7 +124,8 @@ NodeType database_node() {
         }
         if (models.empty()) {
           std::string why;
-          for (const auto& s : skipped) why += "\n  " + s.at("file").get<std::string>() + ": " + s.at("reason").get<std::string>();
+          for (const auto& s : skipped)
+            why += "\n  " + s.at("file").get<std::string>() + ": " + s.at("reason").get<std::string>();
           throw NodeError("no usable model in " + root.string() + ":" + why);
         }
         json vps = json::array();
@@ -132,17 +134,16 @@ NodeType database_node() {
         data::write_npy<float>(out.path("descriptors.npy"),
                                {models.size() * views.size(), static_cast<std::size_t>(descriptor_dims())},
                                descriptors.data());
-        out.write_json("database.json", {{"ibrflow_cad_database", 1},
-                                         {"size", o.size},
-                                         {"distance", o.distance},
-                                         {"descriptor",
-                                          {{"kind", "hog"},
-                                           {"crop_px", kDescriptorPx},
-                                           {"cell_px", 8},
-                                           {"dims", descriptor_dims()}}},
-                                         {"viewpoints", vps},
-                                         {"models", models},
-                                         {"skipped", skipped}});
+        out.write_json(
+            "database.json",
+            {{"ibrflow_cad_database", 1},
+             {"size", o.size},
+             {"distance", o.distance},
+             {"descriptor",
+              {{"kind", "hog"}, {"crop_px", kDescriptorPx}, {"cell_px", kDescriptorCell}, {"dims", descriptor_dims()}}},
+             {"viewpoints", vps},
+             {"models", models},
+             {"skipped", skipped}});
         out.meta()["models"] = models.size();
         out.meta()["viewpoints"] = views.size();
         out.meta()["skipped"] = skipped.size();

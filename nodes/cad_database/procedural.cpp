@@ -71,8 +71,8 @@ std::vector<CarShape> procedural_car_shapes() {
 }
 
 fs::path write_procedural_car(const fs::path& dir, const CarShape& c) {
-  if (!(c.length > 0 && c.width > 0 && c.height > c.sill && c.belt > 0 && c.belt < 1 &&
-        c.cabin_front > c.cabin_rear && c.roof_inset >= 0 && c.cabin_front - c.cabin_rear > 2 * c.roof_inset))
+  if (!(c.length > 0 && c.width > 0 && c.height > c.sill && c.belt > 0 && c.belt < 1 && c.cabin_front > c.cabin_rear &&
+        c.roof_inset >= 0 && c.cabin_front - c.cabin_rear > 2 * c.roof_inset))
     throw std::invalid_argument("car shape '" + c.name + "' has inconsistent proportions");
   const fs::path folder = dir / c.name;
   fs::create_directories(folder);
@@ -91,7 +91,11 @@ fs::path write_procedural_car(const fs::path& dir, const CarShape& c) {
   const double x0 = -0.5 * L, x1 = 0.5 * L;
   // Body: bonnet sloping to the front, a short bevel at the rear; the front
   // face carries the lights so front and back differ.
-  w.prism({{x0, c.sill}, {x1, c.sill}, {x1, belt - 0.18 * (belt - c.sill)}, {x1 - 0.06 * L, belt}, {x0 + 0.03 * L, belt},
+  w.prism({{x0, c.sill},
+           {x1, c.sill},
+           {x1, belt - 0.18 * (belt - c.sill)},
+           {x1 - 0.06 * L, belt},
+           {x0 + 0.03 * L, belt},
            {x0, belt - 0.1 * (belt - c.sill)}},
           -0.5 * W, 0.5 * W, "paint", {"paint", "lights", "paint", "paint", "paint", "paint"});
   // Cabin: glass sides, windscreen and rear window, a painted roof.

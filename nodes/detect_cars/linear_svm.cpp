@@ -46,8 +46,10 @@ LinearSvm train_svm(const std::vector<float>& x, int d, const std::vector<int>& 
       for (int k = 0; k < d; ++k) wx += w[static_cast<std::size_t>(k)] * xi[k];
       const double g = yi * wx - 1.0;
       double pg = g;
-      if (alpha[i] == 0) pg = std::min(g, 0.0);
-      else if (alpha[i] == Ci) pg = std::max(g, 0.0);
+      if (alpha[i] == 0)
+        pg = std::min(g, 0.0);
+      else if (alpha[i] == Ci)
+        pg = std::max(g, 0.0);
       pg_max = std::max(pg_max, pg);
       pg_min = std::min(pg_min, pg);
       if (std::abs(pg) < 1e-12) continue;

@@ -6,6 +6,8 @@
 #include "ibrflow/data/view_batches.h"
 #include "ibrflow/gl/context.h"
 
+#include <spdlog/spdlog.h>
+
 #include <chrono>
 
 namespace ibrflow {
@@ -39,9 +41,14 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
           .number("street_backgrounds", &P::street_backgrounds, 0, 1000, "streets",
                   "procedural car-free streets rendered as backgrounds (two views each; seeds 1000+)")
           .group("Backgrounds")
-          .number("background_width", &P::background_width, 64, 4096, "px", "width of the street backgrounds")
+          .number("clutter_backgrounds", &P::clutter_backgrounds, 0, 1000, "images",
+                  "procedural clutter images (mosaics, rectangles, lines, noise) added as backgrounds")
           .group("Backgrounds")
-          .number("background_height", &P::background_height, 64, 4096, "px", "height of the street backgrounds")
+          .number("background_width", &P::background_width, 64, 4096, "px",
+                  "width of the street and clutter backgrounds")
+          .group("Backgrounds")
+          .number("background_height", &P::background_height, 64, 4096, "px",
+                  "height of the street and clutter backgrounds")
           .group("Backgrounds")
           .path("backgrounds", &P::backgrounds,
                 "optional folder of car-free images (PNG/JPEG, searched recursively), e.g. the textures of a street "
@@ -83,8 +90,9 @@ NodeType train_node() {
           "descent) with hard-negative mining, margins calibrated to probabilities (Platt). Cached like any "
           "node: scenes reuse the model.")
       .input("database", DataType::ModelDatabase, "the CAD models and their renders")
-      .output("model", DataType::TrainedModel, "model.json (components, calibration, training record) + "
-                                              "component_K.npy filters")
+      .output("model", DataType::TrainedModel,
+              "model.json (components, calibration, training record) + "
+              "component_K.npy filters")
       .params(train_param_table())
       .run([](NodeContext& ctx) {
         const TrainOptions o = train_param_table().read(ctx.params());
@@ -98,6 +106,10 @@ NodeType train_node() {
             throw NodeError(std::string("street backgrounds render with headless OpenGL 4.5 (EGL): ") + e.what());
           }
         }
+        if (o.clutter_backgrounds > 0) {
+          auto clutter = clutter_backgrounds(o.clutter_backgrounds, o.background_width, o.background_height, o.seed);
+          bgs.insert(bgs.end(), std::make_move_iterator(clutter.begin()), std::make_move_iterator(clutter.end()));
+        }
         if (!o.backgrounds.empty()) {
           const auto folder = ctx.resolve_path(o.backgrounds);
           if (!std::filesystem::is_directory(folder))
@@ -110,7 +122,10 @@ NodeType train_node() {
           bgs.insert(bgs.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
         }
         if (bgs.empty())
-          throw NodeError("no backgrounds: set street_backgrounds > 0 or a 'backgrounds' folder of car-free images");
+          throw NodeError(
+              "no backgrounds: set street_backgrounds or clutter_backgrounds > 0, or a 'backgrounds' folder of "
+              "car-free "
+              "images");
         DetectorModel m;
         try {
           m = train_detector(db, bgs, o, [&](double f, const std::string& msg) {

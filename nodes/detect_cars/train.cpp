@@ -88,7 +88,9 @@ std::vector<std::vector<float>> mine(const cv::Mat& img, const Component& c, int
     std::vector<float> x;
   };
   std::vector<Hit> hits;
-  constexpr int kBorder = 1;
+  // As far past the border as detection looks: windows half outside the
+  // image (zero cells) must be negatives too, or they fire at every edge.
+  const int kBorder = DetectOptions{}.border_cells;
   const double step = std::pow(2.0, -1.0 / 4);
   for (double s = 1.0; s * std::min(img.cols, img.rows) >= c.filter_rows() * cell; s *= step) {
     cv::Mat level;
@@ -107,7 +109,9 @@ std::vector<std::vector<float>> mine(const cv::Mat& img, const Component& c, int
             if ((dr || dc) && rr >= 0 && cc >= 0 && rr < resp.rows && cc < resp.cols && resp.at<float>(rr, cc) > v)
               peak = false;
           }
-        if (peak) hits.push_back({v, cad_database::hog_window(m, r - kBorder, col - kBorder, c.filter_rows(), c.filter_cols())});
+        if (peak)
+          hits.push_back(
+              {v, cad_database::hog_window(m, r - kBorder, col - kBorder, c.filter_rows(), c.filter_cols())});
       }
   }
   std::sort(hits.begin(), hits.end(), [](const Hit& a, const Hit& b) { return a.margin > b.margin; });
@@ -139,6 +143,43 @@ std::vector<cv::Mat> street_backgrounds(int n, int width, int height) {
     // Two views per street, far apart along its path.
     for (int k : {1, static_cast<int>(path.size()) - 2})
       out.push_back(renderer.render(path[static_cast<std::size_t>(k)].camera).rgb);
+  }
+  return out;
+}
+
+std::vector<cv::Mat> clutter_backgrounds(int n, int width, int height, std::uint32_t seed) {
+  std::vector<cv::Mat> out;
+  cv::RNG rng(seed * 2654435761u + 17u);
+  for (int i = 0; i < n; ++i) {
+    cv::Mat img(height, width, CV_8UC3);
+    switch (i % 3) {
+      case 0: {  // mosaic
+        const int block = rng.uniform(4, 48);
+        cv::Mat small(std::max(1, height / block), std::max(1, width / block), CV_8UC3);
+        rng.fill(small, cv::RNG::UNIFORM, 0, 256);
+        cv::resize(small, img, img.size(), 0, 0, cv::INTER_NEAREST);
+        break;
+      }
+      case 1: {  // rectangles and lines over a gradient
+        for (int y = 0; y < height; ++y) img.row(y).setTo(cv::Scalar::all(40 + 160.0 * y / height));
+        for (int k = 0; k < 60; ++k) {
+          const cv::Scalar c(rng.uniform(0, 256), rng.uniform(0, 256), rng.uniform(0, 256));
+          const cv::Point a(rng.uniform(0, width), rng.uniform(0, height)),
+              b(rng.uniform(0, width), rng.uniform(0, height));
+          if (k % 2)
+            cv::rectangle(img, a, b, c, rng.uniform(0, 2) ? cv::FILLED : rng.uniform(1, 6));
+          else
+            cv::line(img, a, b, c, rng.uniform(1, 8));
+        }
+        break;
+      }
+      default: {  // blurred noise
+        rng.fill(img, cv::RNG::UNIFORM, 0, 256);
+        cv::GaussianBlur(img, img, {0, 0}, rng.uniform(0.5, 4.0));
+        break;
+      }
+    }
+    out.push_back(img);
   }
   return out;
 }
@@ -189,7 +230,8 @@ cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Compone
     cv::cvtColor(car, hsv, cv::COLOR_BGR2HSV);
     const int shift = rng.uniform(0, 180);
     for (int y = 0; y < hsv.rows; ++y)
-      for (int x = 0; x < hsv.cols; ++x) hsv.at<cv::Vec3b>(y, x)[0] = static_cast<std::uint8_t>((hsv.at<cv::Vec3b>(y, x)[0] + shift) % 180);
+      for (int x = 0; x < hsv.cols; ++x)
+        hsv.at<cv::Vec3b>(y, x)[0] = static_cast<std::uint8_t>((hsv.at<cv::Vec3b>(y, x)[0] + shift) % 180);
     cv::cvtColor(hsv, car, cv::COLOR_HSV2BGR);
   }
   car.convertTo(car, CV_8UC3, rng.uniform(0.7, 1.3), rng.uniform(-20.0, 20.0));
@@ -207,9 +249,12 @@ cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Compone
     const double f = rng.uniform(0.15, 0.4);
     cv::Rect r;
     const int side = rng.uniform(0, 3);
-    if (side == 0) r = cv::Rect(int(tx), int(ty + th * (1 - f)), int(tw), int(th * f) + cell);
-    else if (side == 1) r = cv::Rect(int(tx) - cell, int(ty), int(tw * f) + cell, int(th));
-    else r = cv::Rect(int(tx + tw * (1 - f)), int(ty), int(tw * f) + cell, int(th));
+    if (side == 0)
+      r = cv::Rect(int(tx), int(ty + th * (1 - f)), int(tw), int(th * f) + cell);
+    else if (side == 1)
+      r = cv::Rect(int(tx) - cell, int(ty), int(tw * f) + cell, int(th));
+    else
+      r = cv::Rect(int(tx + tw * (1 - f)), int(ty), int(tw * f) + cell, int(th));
     r &= cv::Rect(0, 0, size.width, size.height);
     if (!r.empty()) background_crop(backgrounds, r.size(), rng).copyTo(patch(r));
   }
@@ -244,8 +289,11 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
   DetectorModel model;
   model.cell = kCell;
   model.components = make_components(renders, o);
-  json record = {{"models", db.models.size()}, {"viewpoints", db.views.size()}, {"backgrounds", backgrounds.size()},
-                 {"seed", o.seed}, {"components", json::array()}};
+  json record = {{"models", db.models.size()},
+                 {"viewpoints", db.views.size()},
+                 {"backgrounds", backgrounds.size()},
+                 {"seed", o.seed},
+                 {"components", json::array()}};
   const int n = static_cast<int>(model.components.size());
   for (int k = 0; k < n; ++k) {
     Component& c = model.components[static_cast<std::size_t>(k)];
@@ -265,7 +313,8 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
         add(window_of(positive_patch(r->colour, r->mask, c, kCell, backgrounds, o, rng), c, kCell), 1);
     const int positives = static_cast<int>(y.size());
     const cv::Size psize((c.filter_cols() + 2) * kCell, (c.filter_rows() + 2) * kCell);
-    for (int i = 0; i < o.negatives; ++i) add(window_of(background_crop(backgrounds, psize, rng, 0.3, 4.0), c, kCell), -1);
+    for (int i = 0; i < o.negatives; ++i)
+      add(window_of(background_crop(backgrounds, psize, rng, 0.3, 4.0), c, kCell), -1);
     report(progress, (k + 0.2) / n, c.name + ": " + std::to_string(positives) + " positives");
     SvmOptions so;
     so.C = o.C;

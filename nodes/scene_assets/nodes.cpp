@@ -215,11 +215,11 @@ NodeType assets_node() {
                      {"frame", "Z up (files rotated from up_axis)"},
                      {"materials", material_table()}};
         Generated g = generate_from_model(std::move(model), path, o.mvs, o.mesh, "ibr.scene.assets",
-                                                "ibr.scene.assets " + mesh.filename().string(), info,
-                                                [&](double f, const std::string& msg) {
-                                                  ctx.check_cancel();
-                                                  ctx.progress(f, msg);
-                                                });
+                                          "ibr.scene.assets " + mesh.filename().string(), info,
+                                          [&](double f, const std::string& msg) {
+                                            ctx.check_cancel();
+                                            ctx.progress(f, msg);
+                                          });
         g.objects = std::move(objects);
         ctx.log().info("{}", g.gl_summary);
         ctx.log().info("{} triangles, {} cars, {} training + {} held-out views, {} MVS points",

@@ -112,15 +112,15 @@ void TruthWriter::add(const PathView& v, int split_index, const ViewRender& r) {
 
 void TruthWriter::finish(const std::string& units) {
   json index = {{"ibrflow_depth", 1},
-                   {"count", views_.size()},
-                   {"width", width_},
-                   {"height", height_},
-                   {"units", units},
-                   {"depth", "camera-space Z in scene units, float32 [H, W]; 0 = no surface"},
-                   {"normal_frame", "world"},
-                   {"normal", "unit normal turned towards the camera, float32 [H, W, 3] (x, y, z); 0 = no surface"},
-                   {"materials", material_table()},
-                   {"views", views_}};
+                {"count", views_.size()},
+                {"width", width_},
+                {"height", height_},
+                {"units", units},
+                {"depth", "camera-space Z in scene units, float32 [H, W]; 0 = no surface"},
+                {"normal_frame", "world"},
+                {"normal", "unit normal turned towards the camera, float32 [H, W, 3] (x, y, z); 0 = no surface"},
+                {"materials", material_table()},
+                {"views", views_}};
   if (model_) {
     index["objects"] = objects_;
     out_.meta()["objects"] = objects_.size();

@@ -2,6 +2,16 @@
 // database, detection, multi-view grouping, retrieval, initial pose and
 // their evaluation. One register_* call per node family.
 #include "ibrflow/cad_database/nodes.h"
+#include "ibrflow/cad_retrieve/nodes.h"
+#include "ibrflow/detect_cars/nodes.h"
+#include "ibrflow/detect_multiview/nodes.h"
 #include "ibrflow/plugin.h"
+#include "ibrflow/pose_initial/nodes.h"
 
-IBRFLOW_PLUGIN("objects") { ibrflow::register_cad_database_nodes(registry); }
+IBRFLOW_PLUGIN("objects") {
+  ibrflow::register_cad_database_nodes(registry);
+  ibrflow::register_detect_cars_nodes(registry);
+  ibrflow::register_detect_multiview_nodes(registry);
+  ibrflow::register_cad_retrieve_nodes(registry);
+  ibrflow::register_pose_initial_nodes(registry);
+}

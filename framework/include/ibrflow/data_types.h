@@ -15,23 +15,23 @@
 namespace ibrflow {
 
 enum class DataType {
-  Scene,         // calibrated cameras + images + points (+ mesh)
-  ImageSet,      // images of the same size/format, one per view
-  DepthMaps,     // float32 depth per view (camera-space Z, 0 = none)
-  PointCloud,    // points with colours/normals/visibility
-  Mesh,          // triangle mesh with optional texture
-  Superpixels,   // per-view int32 label map + adjacency + features
-  Labels,        // per-view, per-superpixel labels with probabilities
-  Detections,    // per-view 2D boxes with class and score
-  ObjectPoses,   // per-object model id + 4x4 pose + scale
-  Renders,       // rendered images with per-frame timings and cameras
-  Metrics,       // named scalar / table values
-  Report,        // human-readable report (HTML/JSON/CSV files)
-  Value,         // one small JSON value (numbers, strings, objects)
-  DepthSamples,  // per-view, per-superpixel depth samples (real MVS and synthesized)
-  Planes,        // per-view, per-superpixel planes and fronto-parallel depths
-  ModelDatabase, // normalised 3D models with their renders and descriptors
-  TrainedModel,  // a learned model file with its training record
+  Scene,          // calibrated cameras + images + points (+ mesh)
+  ImageSet,       // images of the same size/format, one per view
+  DepthMaps,      // float32 depth per view (camera-space Z, 0 = none)
+  PointCloud,     // points with colours/normals/visibility
+  Mesh,           // triangle mesh with optional texture
+  Superpixels,    // per-view int32 label map + adjacency + features
+  Labels,         // per-view, per-superpixel labels with probabilities
+  Detections,     // per-view 2D boxes with class and score
+  ObjectPoses,    // per-object model id + 4x4 pose + scale
+  Renders,        // rendered images with per-frame timings and cameras
+  Metrics,        // named scalar / table values
+  Report,         // human-readable report (HTML/JSON/CSV files)
+  Value,          // one small JSON value (numbers, strings, objects)
+  DepthSamples,   // per-view, per-superpixel depth samples (real MVS and synthesized)
+  Planes,         // per-view, per-superpixel planes and fronto-parallel depths
+  ModelDatabase,  // normalised 3D models with their renders and descriptors
+  TrainedModel,   // a learned model file with its training record
 };
 
 struct DataTypeInfo {

@@ -120,13 +120,15 @@ TEST(Database, BuildsNormalisedRendersAndDescriptorsOfEveryModel) {
   ASSERT_EQ(db.views.size(), 108u);
   EXPECT_EQ(db.descriptors.rows, 216);
   EXPECT_EQ(db.descriptors.cols, descriptor_dims());
+  // Models come sorted by folder: hatchback, then sedan.
   const auto shapes = procedural_car_shapes();
   for (int m = 0; m < 2; ++m) {
     const CadModel& c = db.models[static_cast<std::size_t>(m)];
-    EXPECT_EQ(c.name, shapes[static_cast<std::size_t>(m)].name);
-    EXPECT_NEAR(c.dimensions.x(), shapes[static_cast<std::size_t>(m)].length, 1e-4);
-    EXPECT_NEAR(c.dimensions.y(), shapes[static_cast<std::size_t>(m)].width, 1e-4);
-    EXPECT_NEAR(c.dimensions.z(), shapes[static_cast<std::size_t>(m)].height, 1e-4);
+    const CarShape& s = shapes[m == 0 ? 1 : 0];
+    EXPECT_EQ(c.name, s.name);
+    EXPECT_NEAR(c.dimensions.x(), s.length, 1e-4);
+    EXPECT_NEAR(c.dimensions.y(), s.width, 1e-4);
+    EXPECT_NEAR(c.dimensions.z(), s.height, 1e-4);
     for (int v : {0, 9, 27, 45}) {
       const cv::Mat mask = db.mask(m, v);
       ASSERT_EQ(mask.rows, 96);
@@ -156,9 +158,11 @@ TEST(Database, ExcludeLeavesModelsOutByName) {
   ibrflow::test::Runtime rt;
   register_cad_database_nodes(rt.registry());
   const fs::path cars = write_cars(rt.dir(), 3);
-  const RunResult r = rt.run(one_node(
-      rt.dir(), {{"models", cars.string()}, {"exclude", "hatchback; van"}, {"size", 48}, {"azimuth_step_deg", 90},
-                 {"elevation_max_deg", 0}}));
+  const RunResult r = rt.run(one_node(rt.dir(), {{"models", cars.string()},
+                                                 {"exclude", "hatchback; van"},
+                                                 {"size", 48},
+                                                 {"azimuth_step_deg", 90},
+                                                 {"elevation_max_deg", 0}}));
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const Database db = read_database(rt.output(r, "db", "database"));
   ASSERT_EQ(db.models.size(), 1u);

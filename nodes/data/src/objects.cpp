@@ -29,9 +29,8 @@ Eigen::Vector3d vec3(const json& j, const std::string& where) {
 }
 
 json detection_to_json(const Detection& d) {
-  return {{"box", box_to_json(d.box)}, {"score", d.score},         {"class", d.cls},
-          {"truncated", d.truncated},  {"component", d.component}, {"object", d.object},
-          {"inferred", d.inferred}};
+  return {{"box", box_to_json(d.box)}, {"score", d.score},   {"class", d.cls},        {"truncated", d.truncated},
+          {"component", d.component},  {"object", d.object}, {"inferred", d.inferred}};
 }
 
 Detection detection_from_json(const json& j, const std::string& where) {
@@ -126,11 +125,9 @@ void write_detections(ArtifactWriter& out, const Detections& d) {
                        {"radius", o.radius},
                        {"views", o.views},
                        {"detected_in", o.detected_in}});
-  out.write_json("detections.json", {{"ibrflow_detections", 1},
-                                     {"detector", d.detector},
-                                     {"info", d.info},
-                                     {"views", views},
-                                     {"objects", objects}});
+  out.write_json(
+      "detections.json",
+      {{"ibrflow_detections", 1}, {"detector", d.detector}, {"info", d.info}, {"views", views}, {"objects", objects}});
   out.meta()["views"] = d.views.size();
   out.meta()["boxes"] = boxes;
   out.meta()["objects"] = d.objects.size();
@@ -140,8 +137,7 @@ Detections read_detections(const Artifact& a) {
   detail::expect_type(a, DataType::Detections);
   const std::string where = detail::describe(a.dir()) + " detections.json";
   const json j = detail::read_json(a, "detections.json");
-  if (!j.is_object() || j.value("ibrflow_detections", 0) != 1)
-    throw DataError(where + ": no 'ibrflow_detections': 1");
+  if (!j.is_object() || j.value("ibrflow_detections", 0) != 1) throw DataError(where + ": no 'ibrflow_detections': 1");
   Detections d;
   d.detector = j.value("detector", std::string());
   d.info = j.value("info", json::object());

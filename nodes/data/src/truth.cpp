@@ -48,8 +48,8 @@ cv::Mat read_id_map(const Artifact& a, const std::string& rel, const Camera& cam
   if (m.type() != type || m.cols != cam.width || m.rows != cam.height)
     throw DataError(at + ": " + rel + " is " + size_text(m.cols, m.rows) + " with " + std::to_string(m.channels()) +
                     " channel(s) of " + std::to_string(m.elemSize1() * 8) + " bits, not the " +
-                    (type == CV_8U ? "8" : "16") + "-bit one-channel " +
-                    size_text(cam.width, cam.height) + " of the camera");
+                    (type == CV_8U ? "8" : "16") + "-bit one-channel " + size_text(cam.width, cam.height) +
+                    " of the camera");
   return m;
 }
 

@@ -17,7 +17,7 @@ namespace ibrflow::cad_database {
 struct BuildOptions {
   std::string models;   // a folder (one model per subfolder, or mesh files) or one mesh file
   std::string exclude;  // ';'-separated model names left out
-  bool y_up = true;    // the files' up axis is y (TORCS/OBJ exports), else z
+  bool y_up = true;     // the files' up axis is y (TORCS/OBJ exports), else z
   // Which horizontal file axis is the model's length: "auto" takes the longer.
   std::string length_axis = "auto";
   double scale = 1.0;  // file units -> metres

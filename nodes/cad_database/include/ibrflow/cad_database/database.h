@@ -62,10 +62,10 @@ data::Camera render_camera(const Eigen::Vector3d& dimensions, const Viewpoint& v
 
 // The retrieval descriptor of an object in `bgr` inside `box` (pixels): the
 // box made square around its centre (so the aspect shows), resized to
-// kDescriptorPx, HOG (8 px cells), L2-normalised. Where `mask` is given
-// (renders) pixels outside it are set to mid-grey, so a render's background
-// does not count.
-inline constexpr int kDescriptorPx = 64;
+// kDescriptorPx, HOG (kDescriptorCell px cells), L2-normalised. Pixels outside `mask`
+// (renders) or, without one, outside the box (photos) are mid-grey, so only
+// the object counts.
+inline constexpr int kDescriptorPx = 64, kDescriptorCell = 4;
 std::vector<float> shape_descriptor(const cv::Mat& bgr, const cv::Rect2d& box, const cv::Mat& mask = {});
 int descriptor_dims();
 

@@ -131,7 +131,7 @@ ObjectPoses read_object_poses(const Artifact& a);
 
 struct TruthObject {
   int id = 0;
-  std::string model, name;  // mesh file and its folder's or file's name
+  std::string model, name;                               // mesh file and its folder's or file's name
   Eigen::Vector3d dimensions = Eigen::Vector3d::Zero();  // length, width, height in metres
   Eigen::Matrix4d model_to_world = Eigen::Matrix4d::Identity();
   double scale = 1;

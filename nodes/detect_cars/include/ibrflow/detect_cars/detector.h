@@ -17,11 +17,11 @@
 namespace ibrflow::detect_cars {
 
 struct Component {
-  std::string name;              // side, diagonal, front
+  std::string name;                 // side, diagonal, front
   double sin_min = 0, sin_max = 1;  // |sin(azimuth)| of the viewpoints it covers
-  int rows = 6, cols = 12;       // cells the object fills
-  int pad = 1;                   // context cells around it
-  std::vector<float> w;          // (rows + 2 pad) x (cols + 2 pad) x kHogDims
+  int rows = 6, cols = 12;          // cells the object fills
+  int pad = 1;                      // context cells around it
+  std::vector<float> w;             // (rows + 2 pad) x (cols + 2 pad) x kHogDims
   double bias = 0;
   Calibration calibration;
   int filter_rows() const { return rows + 2 * pad; }
@@ -40,13 +40,13 @@ void write_detector(ArtifactWriter& out, const DetectorModel& m);
 DetectorModel read_detector(const Artifact& a);
 
 struct DetectOptions {
-  double threshold = 0.5;   // calibrated score a box needs
-  double nms_iou = 0.4;     // boxes overlapping a better one by more are dropped
+  double threshold = 0.5;     // calibrated score a box needs
+  double nms_iou = 0.4;       // boxes overlapping a better one by more are dropped
   double min_height_px = 40;  // smallest car height searched (upsampling up to 2x)
   int levels_per_octave = 5;
-  int max_detections = 100;   // per image, best first
-  int border_cells = 3;       // windows may reach this far past the image (truncated cars)
-  bool raw = false;           // scores are SVM margins, no calibration, no threshold
+  int max_detections = 100;     // per image, best first
+  int border_cells = 3;         // windows may reach this far past the image (truncated cars)
+  bool raw = false;             // scores are SVM margins, no calibration, no threshold
   double raw_threshold = -1.0;  // with raw: margins kept
 };
 

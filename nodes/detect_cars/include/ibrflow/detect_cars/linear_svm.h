@@ -10,7 +10,7 @@
 namespace ibrflow::detect_cars {
 
 struct SvmOptions {
-  double C = 0.01;        // penalty of a margin violation (per sample)
+  double C = 0.01;               // penalty of a margin violation (per sample)
   double positive_weight = 1.0;  // C of positives is C * this (few positives, many negatives)
   int max_epochs = 50;
   double tolerance = 1e-3;  // stop when the projected gradient's spread is below this

@@ -18,20 +18,21 @@
 namespace ibrflow::detect_cars {
 
 struct TrainOptions {
-  int components = 3;        // 1 (all views), 2 (side / rest) or 3 (side / diagonal / front-back)
-  int cells_high = 6;        // filter rows the car fills
-  int pad = 1;               // context cells
+  int components = 3;  // 1 (all views), 2 (side / rest) or 3 (side / diagonal / front-back)
+  int cells_high = 6;  // filter rows the car fills
+  int pad = 1;         // context cells
   int samples_per_render = 2;
-  int negatives = 6000;      // random background windows per component
-  int mining_rounds = 2;
-  int hard_per_image = 60;   // hard negatives taken per background image, per round and component
+  int negatives = 6000;  // random background windows per component
+  int mining_rounds = 3;
+  int hard_per_image = 150;  // hard negatives taken per background image, per round and component
   double C = 0.01;
-  double occlusion = 0.3;    // probability that an occluder covers part of a positive
-  double blur = 0.3;         // probability of a blurred positive
-  double recolour = 0.5;     // probability of a random paint hue
+  double occlusion = 0.3;       // probability that an occluder covers part of a positive
+  double blur = 0.3;            // probability of a blurred positive
+  double recolour = 0.5;        // probability of a random paint hue
   int street_backgrounds = 16;  // procedural car-free street renders
+  int clutter_backgrounds = 8;  // procedural clutter: mosaics, rectangles, lines, noise
   int background_width = 640, background_height = 480;
-  std::string backgrounds;   // optional folder of car-free images (PNG/JPEG), added to the streets
+  std::string backgrounds;  // optional folder of car-free images (PNG/JPEG), added to the streets
   std::uint32_t seed = 1;
 };
 
@@ -39,6 +40,11 @@ struct TrainOptions {
 // car removed, seen from `n` cameras of streets of seeds 1000 + i (never the
 // benchmark's seeds). Needs OpenGL.
 std::vector<cv::Mat> street_backgrounds(int n, int width, int height);
+// Clutter no car looks like: colour mosaics of random block sizes,
+// rectangles and lines over gradients, blurred noise; deterministic from
+// the seed. Negatives from these keep the filters off strong texture the
+// streets lack.
+std::vector<cv::Mat> clutter_backgrounds(int n, int width, int height, std::uint32_t seed);
 // Every readable image under `folder` (sorted); `skipped` gets the others.
 std::vector<cv::Mat> folder_backgrounds(const std::filesystem::path& folder, std::vector<std::string>* skipped);
 

@@ -1,0 +1,5 @@
+add_executable(ibrflow_cad_retrieve_tests retrieve_test.cpp)
+target_link_libraries(ibrflow_cad_retrieve_tests PRIVATE ibrflow_cad_retrieve ibrflow_cad_database ibrflow_testutil
+  opencv_imgproc)
+gtest_discover_tests(ibrflow_cad_retrieve_tests TEST_PREFIX "cad_retrieve." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300)

@@ -1,0 +1,159 @@
+// ibr.detect.train + ibr.detect.cars end to end on procedural cars: the
+// detector trained from a database of car meshes finds a car of the
+// database placed in a street it never saw, at the true box; bad inputs.
+#include "ibrflow/cad_database/nodes.h"
+#include "ibrflow/cad_database/procedural.h"
+#include "ibrflow/data/objects.h"
+#include "ibrflow/detect_cars/nodes.h"
+#include "ibrflow/scene_assets/nodes.h"
+#include "ibrflow_test/param_defaults.h"
+#include "ibrflow_test/runtime.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <fstream>
+#include <iostream>
+
+using namespace ibrflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+// A street the detector never trained on: ground and a wall textured with
+// smooth noise under a grid of thin joints, like plaster and paving (OBJ,
+// Y up).
+fs::path write_street(const fs::path& dir) {
+  cv::Mat small(16, 16, CV_8UC3), big;
+  cv::RNG rng(11);
+  rng.fill(small, cv::RNG::UNIFORM, 70, 190);
+  cv::resize(small, big, {256, 256}, 0, 0, cv::INTER_CUBIC);
+  for (int k = 0; k < 256; k += 32) {
+    cv::line(big, {k, 0}, {k, 255}, cv::Scalar(60, 60, 60), 1);
+    cv::line(big, {0, k}, {255, k}, cv::Scalar(60, 60, 60), 1);
+  }
+  cv::imwrite((dir / "tex.png").string(), big);
+  std::ofstream m(dir / "street.mtl");
+  m << "newmtl street\nKd 1 1 1\nmap_Kd tex.png\n";
+  std::ofstream o(dir / "street.obj");
+  o << "mtllib street.mtl\nusemtl street\n";
+  int n = 0;
+  const auto quad = [&](std::array<std::array<double, 3>, 4> p, bool ground) {
+    for (const auto& q : p) {
+      o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
+      o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
+    }
+    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
+      << n + 4 << '/' << n + 4 << '\n';
+    n += 4;
+  };
+  quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
+  quad({{{-20, 11, 0}, {20, 11, 0}, {20, 11, 7}, {-20, 11, 7}}}, false);
+  return dir / "street.obj";
+}
+
+json scene_params(const fs::path& street, const std::string& cars) {
+  return {{"scene_mesh", street.string()}, {"cars", cars},          {"views", 10},
+          {"heldout_every", 10},           {"width", 320},          {"height", 240},
+          {"path_start", {-3, -4, 0}},     {"path_end", {3, -4, 0}}, {"look_dir", {0, 1, -0.05}},
+          {"camera_height", 1.5},          {"mvs_samples", 0.01},   {"car_offset", 10.0}};
+}
+
+json train_params() {
+  return {{"street_backgrounds", 4}, {"clutter_backgrounds", 12}, {"background_width", 320},
+          {"background_height", 240}, {"negatives", 2000},       {"mining_rounds", 2},
+          {"samples_per_render", 1}};
+}
+
+Graph chain(const fs::path& dir, const std::string& cars) {
+  Graph g;
+  g.id = "detect";
+  g.base_dir = dir;
+  g.nodes = {test::node("db", "ibr.cad.database", {{"models", (dir / "cars").string()}, {"size", 96}}),
+             test::node("train", "ibr.detect.train", train_params()),
+             test::node("street", "ibr.scene.assets", scene_params(write_street(dir), cars)),
+             test::node("det", "ibr.detect.cars")};
+  g.links = {test::link("db.database -> train.database"), test::link("train.model -> det.model"),
+             test::link("street.scene -> det.scene")};
+  return g;
+}
+
+void register_all(Registry& r) {
+  register_cad_database_nodes(r);
+  register_detect_cars_nodes(r);
+  register_scene_assets_nodes(r);
+}
+
+}  // namespace
+
+TEST(Nodes, DefaultsAreTheParamsStructs) {
+  test::Runtime rt;
+  register_all(rt.registry());
+  test::expect_struct_defaults(rt.registry(), "ibr.detect.train", detect_cars::train_param_table());
+  test::expect_struct_defaults(rt.registry(), "ibr.detect.cars", detect_cars::detect_param_table());
+}
+
+// The car must be the detector's best box wherever it is seen whole; the
+// boxes on the street around it are counted and printed: a lightly trained
+// detector (the test's settings) ranks well but is not yet precise at its
+// calibrated threshold on a texture it never saw.
+TEST(Nodes, TrainedDetectorFindsADatabaseCarInAStreetItNeverSaw) {
+  test::Runtime rt;
+  register_all(rt.registry());
+  const auto shapes = cad_database::procedural_car_shapes();
+  for (int i : {0, 2, 3}) cad_database::write_procedural_car(rt.dir() / "cars", shapes[static_cast<std::size_t>(i)]);
+  const RunResult r = rt.run(chain(rt.dir(), (rt.dir() / "cars/sedan/model.obj").string()));
+  for (const auto& n : r.nodes) ASSERT_TRUE(n.error.empty()) << n.node << ": " << n.error;
+  const data::Detections det = data::read_detections(rt.output(r, "det", "detections"));
+  const data::TruthObjects truth = data::read_truth_objects(rt.output(r, "street", "truth"));
+  ASSERT_EQ(truth.objects.size(), 1u);
+  int cars = 0, top_is_car = 0, found = 0, false_positives = 0;
+  for (const auto& v : det.views) {
+    const auto& t = truth.views.at(v.view);
+    for (const auto& b : v.boxes) false_positives += t.empty() || data::iou(b.box, t[0].box) < 0.5;
+    if (t.empty() || t[0].pixels < 400 || t[0].truncated) continue;
+    ++cars;
+    double best = 0;
+    for (const auto& b : v.boxes) best = std::max(best, data::iou(b.box, t[0].box));
+    found += best >= 0.5;
+    top_is_car += !v.boxes.empty() && data::iou(v.boxes.front().box, t[0].box) >= 0.5;
+  }
+  std::cout << "found " << found << "/" << cars << " cars, the best box in " << top_is_car << ", " << false_positives
+            << " other boxes in " << det.views.size() << " views; " << det.info.dump() << '\n';
+  ASSERT_GE(cars, 5);
+  EXPECT_EQ(found, cars);
+  EXPECT_GE(top_is_car, cars - 1);
+  for (const auto& v : det.views)
+    for (const auto& b : v.boxes) {
+      EXPECT_TRUE(b.box.x0 >= 0 && b.box.x1 <= v.width && b.box.y0 >= 0 && b.box.y1 <= v.height);
+      EXPECT_TRUE(b.score >= 0.5 && b.score <= 1.0) << b.score;
+      EXPECT_GE(b.component, 0);
+    }
+}
+
+TEST(Nodes, UnlinkedModelAndNoBackgroundsAreClearErrors) {
+  test::Runtime rt;
+  register_all(rt.registry());
+  cad_database::write_procedural_car(rt.dir() / "cars", cad_database::procedural_car_shapes()[0]);
+  Graph g = chain(rt.dir(), "");
+  g.links.erase(g.links.begin() + 1);  // train.model -> det.model
+  RunResult r = rt.run(g, {"det"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.find("det")->error.find("input 'model' is not linked"), std::string::npos) << r.find("det")->error;
+
+  Graph t = chain(rt.dir(), "");
+  t.nodes[1].params["street_backgrounds"] = 0;
+  t.nodes[1].params["clutter_backgrounds"] = 0;
+  r = rt.run(t, {"train"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.find("train")->error.find("no backgrounds"), std::string::npos) << r.find("train")->error;
+  t.nodes[1].params["backgrounds"] = (rt.dir() / "nowhere").string();
+  try {
+    r = rt.run(t, {"train"});
+    ASSERT_FALSE(r.ok());
+    EXPECT_NE(r.find("train")->error.find("nowhere"), std::string::npos) << r.find("train")->error;
+  } catch (const std::exception& e) {  // refused before it runs, while its inputs are hashed
+    EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
+  }
+}

@@ -1,0 +1,3 @@
+add_executable(ibrflow_detect_multiview_tests group_test.cpp)
+target_link_libraries(ibrflow_detect_multiview_tests PRIVATE ibrflow_detect_multiview ibrflow_testutil)
+gtest_discover_tests(ibrflow_detect_multiview_tests TEST_PREFIX "detect_multiview." DISCOVERY_TIMEOUT 30)

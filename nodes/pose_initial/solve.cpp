@@ -1,0 +1,157 @@
+// The refinement of pose_object with Ceres (kept in this file: ceres.h brings
+// glog's macros).
+#include "ibrflow/pose_initial/pose.h"
+
+#include "ibrflow/cad_retrieve/retrieve.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <cmath>
+
+namespace ibrflow::pose_initial {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// The projected model box against one detected box: four edge residuals in
+// units of the box height, zero for edges cut by the image border.
+struct BoxEdges {
+  const std::vector<Eigen::Vector3d>* points;
+  data::Camera cam;
+  data::Box box;
+  bool cut[4];
+  Eigen::Vector3d up, e1, e2;
+
+  template <class T>
+  bool operator()(const T* t, const T* yaw, const T* log_scale, T* r) const {
+    using std::cos, std::exp, std::sin;
+    const T s = exp(log_scale[0]), c = cos(yaw[0]), sn = sin(yaw[0]);
+    // x = c e1 + s e2; y = up x x = c e2 - s e1.
+    T lo[2] = {T(1e300), T(1e300)}, hi[2] = {T(-1e300), T(-1e300)};
+    for (const auto& p : *points) {
+      T w[3];
+      for (int k = 0; k < 3; ++k)
+        w[k] = t[k] + s * (T(p.x()) * (c * e1[k] + sn * e2[k]) + T(p.y()) * (c * e2[k] - sn * e1[k]) + T(p.z() * up[k]));
+      T xc[3];
+      for (int k = 0; k < 3; ++k) xc[k] = T(cam.R(k, 0)) * w[0] + T(cam.R(k, 1)) * w[1] + T(cam.R(k, 2)) * w[2] + T(cam.t[k]);
+      if (!(xc[2] > T(1e-6))) return false;
+      const T u = T(cam.fx) * xc[0] / xc[2] + T(cam.cx), v = T(cam.fy) * xc[1] / xc[2] + T(cam.cy);
+      if (u < lo[0]) lo[0] = u;
+      if (v < lo[1]) lo[1] = v;
+      if (u > hi[0]) hi[0] = u;
+      if (v > hi[1]) hi[1] = v;
+    }
+    const double h = std::max(box.height(), 1.0);
+    const T edge[4] = {lo[0] - T(box.x0), lo[1] - T(box.y0), hi[0] - T(box.x1), hi[1] - T(box.y1)};
+    for (int k = 0; k < 4; ++k) r[k] = cut[k] ? T(0) : edge[k] / T(h);
+    return true;
+  }
+};
+
+struct YawPrior {
+  double yaw0, sigma;
+  template <class T>
+  bool operator()(const T* yaw, T* r) const {
+    // The difference wrapped to (-pi, pi].
+    T d = yaw[0] - T(yaw0);
+    const T two_pi = T(2 * kPi);
+    while (d > T(kPi)) d -= two_pi;
+    while (d <= T(-kPi)) d += two_pi;
+    r[0] = d / T(sigma);
+    return true;
+  }
+};
+
+}  // namespace
+
+PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& dims, double yaw_deg,
+                       const std::vector<ViewBox>& boxes, const data::Scene& scene, const Eigen::Vector3d& up,
+                       const PoseOptions& o) {
+  PoseResult res;
+  res.yaw_deg = yaw_deg;
+  if (boxes.empty()) {
+    res.note = "no detected box";
+    return res;
+  }
+  if (points.empty() || !(dims.z() > 0)) {
+    res.note = "the model has no vertices or no height";
+    return res;
+  }
+  Eigen::Vector3d e1, e2;
+  cad_retrieve::ground_basis(up, e1, e2);
+  // Position: the point nearest to the box-centre rays; one view (or
+  // parallel rays): along its ray at the distance a metric model would be.
+  std::vector<Eigen::Vector3d> origins, dirs;
+  for (const auto& b : boxes) {
+    const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
+    const Eigen::Vector2d m = b.box.centre();
+    origins.push_back(c.centre());
+    dirs.push_back(c.ray(m.x(), m.y()));
+  }
+  Eigen::Vector3d X;
+  if (!nearest_point(origins, dirs, X)) {
+    const auto& b = boxes.front();
+    const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
+    const double z = c.fy * dims.z() / std::max(b.box.height(), 1.0);
+    X = origins.front() + dirs.front() * z / std::max(dirs.front().dot(c.R.row(2).transpose()), 1e-6);
+    res.note = "one view or parallel rays: distance from the box height";
+  }
+  std::vector<double> ratios;
+  for (const auto& b : boxes) {
+    const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
+    const double z = c.to_camera(X).z();
+    if (z > 0 && !b.cut[1] && !b.cut[3]) ratios.push_back(b.box.height() * z / (c.fy * dims.z()));
+  }
+  double s = 1.0;
+  if (o.free_scale && !ratios.empty()) {
+    std::nth_element(ratios.begin(), ratios.begin() + static_cast<std::ptrdiff_t>(ratios.size() / 2), ratios.end());
+    s = std::clamp(ratios[ratios.size() / 2], 1e-6, 1e6);
+  }
+  double t[3];
+  const Eigen::Vector3d t0 = X - up * (0.5 * s * dims.z());
+  for (int k = 0; k < 3; ++k) t[k] = t0[k];
+  double yaw = yaw_deg * kPi / 180, log_scale = std::log(s);
+  ceres::Problem problem;
+  for (const auto& b : boxes) {
+    auto* f = new BoxEdges{&points, scene.cameras.at(static_cast<std::size_t>(b.camera)), b.box,
+                           {b.cut[0], b.cut[1], b.cut[2], b.cut[3]}, up, e1, e2};
+    for (bool c : b.cut) (c ? res.edges_ignored : res.edges) += 1;
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoxEdges, 4, 3, 1, 1>(f),
+                             new ceres::CauchyLoss(o.loss_scale), t, &yaw, &log_scale);
+  }
+  problem.AddResidualBlock(
+      new ceres::AutoDiffCostFunction<YawPrior, 1, 1>(new YawPrior{yaw, std::max(o.yaw_prior_deg, 0.1) * kPi / 180}),
+      nullptr, &yaw);
+  if (!o.free_scale) problem.SetParameterBlockConstant(&log_scale);
+  ceres::Solver::Options so;
+  so.max_num_iterations = o.max_iterations;
+  so.linear_solver_type = ceres::DENSE_QR;
+  so.num_threads = 1;
+  so.logging_type = ceres::SILENT;
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  res.iterations = static_cast<int>(summary.iterations.size());
+  if (!summary.IsSolutionUsable()) {
+    res.note = "the solver failed: " + summary.message;
+    return res;
+  }
+  res.ok = true;
+  res.t = {t[0], t[1], t[2]};
+  res.yaw_deg = std::fmod(yaw * 180 / kPi + 720.0, 360.0);
+  res.scale = std::exp(log_scale);
+  // RMS of the edge residuals actually used, in box heights.
+  double sum = 0;
+  int n = 0;
+  for (const auto& b : boxes) {
+    const data::Box pb = projected_box(
+        points, pose_matrix(res.t, res.yaw_deg, res.scale, up, e1, e2), scene.cameras.at(static_cast<std::size_t>(b.camera)));
+    const double e[4] = {pb.x0 - b.box.x0, pb.y0 - b.box.y0, pb.x1 - b.box.x1, pb.y1 - b.box.y1};
+    for (int k = 0; k < 4; ++k)
+      if (!b.cut[k]) sum += std::pow(e[k] / std::max(b.box.height(), 1.0), 2), ++n;
+  }
+  res.residual = n ? std::sqrt(sum / n) : 0.0;
+  return res;
+}
+
+}  // namespace ibrflow::pose_initial

@@ -1,0 +1,177 @@
+// Retrieval and pose on rendered views with known answers: a street with two
+// procedural cars of the database (ibr.scene.assets), their true boxes as
+// detections, grouped, retrieved and posed; and a car left out of the
+// database retrieves a model of similar size.
+#include "ibrflow/cad_database/nodes.h"
+#include "ibrflow/cad_database/procedural.h"
+#include "ibrflow/cad_retrieve/retrieve.h"
+#include "ibrflow/data/objects.h"
+#include "ibrflow/data/truth.h"
+#include "ibrflow/detect_multiview/group.h"
+#include "ibrflow/pose_initial/nodes.h"
+#include "ibrflow/scene_assets/nodes.h"
+#include "ibrflow_test/runtime.h"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <iostream>
+
+using namespace ibrflow;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path write_street(const fs::path& dir) {
+  cv::Mat small(24, 24, CV_8UC3), big;
+  cv::RNG rng(13);
+  rng.fill(small, cv::RNG::UNIFORM, 60, 200);
+  cv::resize(small, big, {256, 256}, 0, 0, cv::INTER_NEAREST);
+  cv::imwrite((dir / "tex.png").string(), big);
+  std::ofstream m(dir / "street.mtl");
+  m << "newmtl street\nKd 1 1 1\nmap_Kd tex.png\n";
+  std::ofstream o(dir / "street.obj");
+  o << "mtllib street.mtl\nusemtl street\n";
+  int n = 0;
+  const auto quad = [&](std::array<std::array<double, 3>, 4> p, bool ground) {
+    for (const auto& q : p) {
+      o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
+      o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
+    }
+    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
+      << n + 4 << '/' << n + 4 << '\n';
+    n += 4;
+  };
+  quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
+  quad({{{-20, 9, 0}, {20, 9, 0}, {20, 9, 7}, {-20, 9, 7}}}, false);
+  return dir / "street.obj";
+}
+
+struct Chain {
+  data::Scene scene;
+  std::vector<cv::Mat> images;
+  data::TruthObjects truth;
+  data::Detections det;
+  cad_database::Database db;
+};
+
+// The database of `in_db` shapes; the street shows cars `shown` (names).
+Chain run_chain(test::Runtime& rt, const std::vector<int>& in_db, const std::vector<std::string>& shown) {
+  register_cad_database_nodes(rt.registry());
+  register_scene_assets_nodes(rt.registry());
+  const auto shapes = cad_database::procedural_car_shapes();
+  for (std::size_t i = 0; i < shapes.size(); ++i) cad_database::write_procedural_car(rt.dir() / "all", shapes[i]);
+  std::string exclude;
+  for (std::size_t i = 0; i < shapes.size(); ++i)
+    if (std::find(in_db.begin(), in_db.end(), static_cast<int>(i)) == in_db.end()) exclude += shapes[i].name + ";";
+  std::string cars;
+  for (const auto& s : shown) cars += (rt.dir() / "all" / s / "model.obj").string() + ";";
+  Graph g;
+  g.id = "chain";
+  g.base_dir = rt.dir();
+  g.nodes = {test::node("db", "ibr.cad.database", {{"models", (rt.dir() / "all").string()}, {"exclude", exclude}, {"size", 96}}),
+             test::node("street", "ibr.scene.assets",
+                        {{"scene_mesh", write_street(rt.dir()).string()}, {"cars", cars}, {"views", 10},
+                         {"heldout_every", 10}, {"width", 480}, {"height", 360}, {"path_start", {-6, -4, 0}},
+                         {"path_end", {6, -4, 0}}, {"look_dir", {0, 1, -0.05}}, {"camera_height", 1.6},
+                         {"mvs_samples", 0.05}, {"car_offset", 7.0}, {"car_spacing", 7.0}})};
+  const RunResult r = rt.run(g);
+  for (const auto& n : r.nodes)
+    if (!n.error.empty()) throw std::runtime_error(n.node + ": " + n.error);
+  Chain c;
+  const Artifact sa = rt.output(r, "street", "scene");
+  c.scene = data::read_scene(sa);
+  for (const auto& cam : c.scene.cameras) c.images.push_back(data::read_scene_image(sa, cam));
+  c.truth = data::read_truth_objects(rt.output(r, "street", "truth"));
+  c.db = cad_database::read_database(rt.output(r, "db", "database"));
+  // The true visible boxes as detections: retrieval and pose measured alone.
+  for (const auto& cam : c.scene.cameras) {
+    data::ViewDetections v{cam.name, cam.width, cam.height, {}};
+    for (const auto& t : c.truth.views.at(cam.name)) {
+      if (t.pixels < 300) continue;
+      data::Detection d;
+      d.box = t.box;
+      d.score = 0.9;
+      d.truncated = data::touches_border(t.box, cam.width, cam.height);
+      v.boxes.push_back(d);
+    }
+    c.det.views.push_back(v);
+  }
+  c.det = detect_multiview::group_detections(c.det, c.scene, detect_multiview::GroupOptions{});
+  return c;
+}
+
+// The true car an object is: the one whose truth boxes it overlaps most.
+int true_car(const Chain& c, int object) {
+  std::map<int, int> votes;
+  for (const auto& v : c.det.views)
+    for (const auto& b : v.boxes)
+      if (b.object == object && !b.inferred)
+        for (const auto& t : c.truth.views.at(v.view))
+          if (data::iou(b.box, t.box) > 0.5) ++votes[t.id];
+  int best = -1, n = 0;
+  for (const auto& [id, k] : votes)
+    if (k > n) best = id, n = k;
+  return best;
+}
+
+double rotation_error_deg(const Eigen::Matrix4d& a, const Eigen::Matrix4d& b) {
+  const Eigen::Matrix3d Ra = a.block<3, 3>(0, 0) / a.block<3, 1>(0, 0).norm();
+  const Eigen::Matrix3d Rb = b.block<3, 3>(0, 0) / b.block<3, 1>(0, 0).norm();
+  const double c = std::clamp(((Ra * Rb.transpose()).trace() - 1) / 2, -1.0, 1.0);
+  return std::acos(c) * 180 / 3.14159265358979323846;
+}
+
+}  // namespace
+
+TEST(Chain, CarsOfTheDatabaseAreRetrievedAndPosedWithinTheThresholds) {
+  test::Runtime rt;
+  const Chain c = run_chain(rt, {0, 1, 2, 3, 4, 5}, {"suv", "coupe"});
+  ASSERT_EQ(c.det.objects.size(), 2u);
+  const data::ObjectPoses ret = cad_retrieve::retrieve(c.det, c.scene, c.images, c.db, cad_retrieve::RetrieveOptions{});
+  std::vector<std::vector<Eigen::Vector3d>> pts;
+  std::vector<Eigen::Vector3d> dims;
+  for (std::size_t m = 0; m < c.db.models.size(); ++m) {
+    char rel[32];
+    std::snprintf(rel, sizeof rel, "%03zu/mesh.ply", m);
+    pts.push_back(pose_initial::subsample(data::read_mesh_ply(c.db.artifact.file(rel)).vertices, 400));
+    dims.push_back(c.db.models[m].dimensions);
+  }
+  pose_initial::PoseOptions po;
+  po.free_scale = false;  // a metric scene and metric models
+  const data::ObjectPoses posed = pose_initial::pose_objects(ret, c.det, c.scene, pts, dims, po);
+  for (const auto& p : posed.objects) {
+    const int id = true_car(c, p.object);
+    ASSERT_GE(id, 1);
+    const auto& t = c.truth.objects[static_cast<std::size_t>(id - 1)];
+    ASSERT_FALSE(p.ranked.empty());
+    std::vector<std::string> top5;
+    for (std::size_t k = 0; k < std::min<std::size_t>(5, p.ranked.size()); ++k) top5.push_back(p.ranked[k].name);
+    EXPECT_NE(std::find(top5.begin(), top5.end(), t.name), top5.end()) << t.name;
+    ASSERT_TRUE(p.posed) << p.extra.dump();
+    const double rot = rotation_error_deg(p.model_to_world, t.model_to_world);
+    const double trans = (p.model_to_world.block<3, 1>(0, 3) - t.model_to_world.block<3, 1>(0, 3)).norm();
+    std::cout << t.name << ": retrieved " << p.ranked[0].name << " (" << p.ranked[0].score << "), rotation error "
+              << rot << " deg, translation error " << 100 * trans / t.dimensions.x() << " % of its length; "
+              << p.extra.dump() << '\n';
+    EXPECT_EQ(p.ranked[0].name, t.name);
+    // A car seen from one side is the same car turned by 180 deg, but for details.
+    EXPECT_LE(std::min(rot, 180 - rot), 10.0);
+    EXPECT_LE(trans, 0.1 * t.dimensions.x());
+  }
+}
+
+TEST(Chain, ACarLeftOutOfTheDatabaseRetrievesOneOfSimilarSize) {
+  test::Runtime rt;
+  // The sedan is out; hatchback, suv, coupe and van are in.
+  const Chain c = run_chain(rt, {1, 2, 3, 5}, {"sedan"});
+  ASSERT_EQ(c.det.objects.size(), 1u);
+  const data::ObjectPoses ret = cad_retrieve::retrieve(c.det, c.scene, c.images, c.db, cad_retrieve::RetrieveOptions{});
+  ASSERT_FALSE(ret.objects[0].ranked.empty());
+  const std::string got = ret.objects[0].ranked[0].name;
+  std::cout << "sedan left out: retrieved " << got << '\n';
+  EXPECT_NE(got, "van");  // the one of a different build
+}

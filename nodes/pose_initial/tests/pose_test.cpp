@@ -1,0 +1,117 @@
+// The pose solver on boxes projected from a known pose.
+#include "ibrflow/pose_initial/nodes.h"
+#include "ibrflow/pose_initial/pose.h"
+#include "ibrflow_test/param_defaults.h"
+#include "ibrflow_test/runtime.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace ibrflow;
+using namespace ibrflow::pose_initial;
+using Eigen::Vector3d;
+
+namespace {
+
+std::vector<Vector3d> box_points(const Vector3d& d) {
+  std::vector<Vector3d> p;
+  for (double x : {-0.5, 0.5})
+    for (double y : {-0.5, 0.5})
+      for (double z : {0.0, 1.0}) p.push_back({x * d.x(), y * d.y(), z * d.z()});
+  return p;
+}
+
+data::Scene street(int views) {
+  data::Scene s;
+  for (int i = 0; i < views; ++i) {
+    data::Camera c;
+    c.name = "v" + std::to_string(i);
+    c.width = 640, c.height = 480, c.fx = c.fy = 450, c.cx = 320, c.cy = 240;
+    c.R << 1, 0, 0, 0, 0, -1, 0, 1, 0;  // looking +y, z up
+    c.t = -c.R * Vector3d(-4 + 2.0 * i, -3, 1.6);
+    s.cameras.push_back(c);
+  }
+  return s;
+}
+
+std::vector<ViewBox> boxes_of(const data::Scene& s, const std::vector<Vector3d>& pts, const Eigen::Matrix4d& T) {
+  std::vector<ViewBox> out;
+  for (std::size_t i = 0; i < s.cameras.size(); ++i) {
+    ViewBox b;
+    b.camera = static_cast<int>(i);
+    b.box = projected_box(pts, T, s.cameras[i]);
+    out.push_back(b);
+  }
+  return out;
+}
+
+}  // namespace
+
+TEST(Pose, DefaultsAreTheParamsStruct) {
+  test::Runtime rt;
+  register_pose_initial_nodes(rt.registry());
+  test::expect_struct_defaults(rt.registry(), "ibr.pose.initial", param_table());
+}
+
+TEST(Pose, NearestPointOfRaysAndItsDegenerateCases) {
+  const Vector3d X(1, 2, 3);
+  std::vector<Vector3d> o{{0, 0, 0}, {5, 0, 0}, {0, 7, -1}}, d;
+  for (const auto& p : o) d.push_back((X - p).normalized());
+  Vector3d got;
+  ASSERT_TRUE(nearest_point(o, d, got));
+  EXPECT_LT((got - X).norm(), 1e-9);
+  EXPECT_FALSE(nearest_point({o[0]}, {d[0]}, got));
+  EXPECT_FALSE(nearest_point({{0, 0, 0}, {1, 0, 0}}, {{0, 0, 1}, {0, 0, 1}}, got));  // parallel
+}
+
+TEST(Pose, RecoversPositionHeadingAndScaleFromBoxes) {
+  const Vector3d dims(4.5, 1.8, 1.45);
+  const auto pts = box_points(dims);
+  const data::Scene s = street(5);
+  const Vector3d up = Vector3d::UnitZ();
+  for (const bool free_scale : {true, false}) {
+    const double s_true = free_scale ? 1.15 : 1.0;
+    const Eigen::Matrix4d T = pose_matrix({0.5, 6.0, 0.0}, 25.0, s_true, up, Vector3d::UnitX(), Vector3d::UnitY());
+    PoseOptions o;
+    o.free_scale = free_scale;
+    // Retrieval's heading 8 deg off.
+    const PoseResult r = pose_object(pts, dims, 33.0, boxes_of(s, pts, T), s, up, o);
+    ASSERT_TRUE(r.ok) << r.note;
+    EXPECT_LT((r.t - Vector3d(0.5, 6.0, 0.0)).norm(), 0.02 * dims.x()) << r.t.transpose();
+    EXPECT_NEAR(r.yaw_deg, 25.0, 2.0);
+    EXPECT_NEAR(r.scale, s_true, 0.02);
+    EXPECT_LT(r.residual, 0.01);
+  }
+}
+
+TEST(Pose, BorderCutEdgesAreIgnoredAndOneViewStillGivesAPose) {
+  const Vector3d dims(4.5, 1.8, 1.45);
+  const auto pts = box_points(dims);
+  const data::Scene s = street(3);
+  const Vector3d truth(-8.0, 5.0, 0.0);
+  const Eigen::Matrix4d T = pose_matrix(truth, 0.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::UnitY());
+  // The car's rear leaves the images on the left: the detector's boxes stop
+  // at the border, and those edges must not pull the model.
+  std::vector<ViewBox> boxes;
+  for (auto b : boxes_of(s, pts, T)) {
+    const data::Box whole = b.box;
+    b.box = data::clip(whole, 640, 480);
+    if (b.box.empty()) continue;
+    b.cut[0] = whole.x0 < 0;
+    boxes.push_back(b);
+  }
+  ASSERT_GE(boxes.size(), 2u);
+  ASSERT_TRUE(boxes[0].cut[0]);
+  PoseOptions o;
+  o.free_scale = false;
+  const PoseResult r = pose_object(pts, dims, 0.0, boxes, s, Vector3d::UnitZ(), o);
+  ASSERT_TRUE(r.ok);
+  EXPECT_GE(r.edges_ignored, 1);
+  EXPECT_LT((r.t - truth).norm(), 0.05 * dims.x()) << r.t.transpose();
+  const PoseResult one = pose_object(pts, dims, 0.0, {boxes[0]}, s, Vector3d::UnitZ(), o);
+  ASSERT_TRUE(one.ok) << one.note;
+  EXPECT_LT((one.t - truth).norm(), 0.15 * dims.x()) << one.t.transpose();
+  EXPECT_FALSE(pose_object(pts, dims, 0.0, {}, s, Vector3d::UnitZ(), o).ok);
+  EXPECT_FALSE(pose_object({}, dims, 0.0, boxes, s, Vector3d::UnitZ(), o).ok);
+}
