@@ -1,0 +1,3 @@
+add_executable(ibrflow_detect_dnn_tests decode_test.cpp network_test.cpp nodes_test.cpp onnx_test.cpp)
+target_link_libraries(ibrflow_detect_dnn_tests PRIVATE ibrflow_detect_dnn ibrflow_testutil opencv_core)
+gtest_discover_tests(ibrflow_detect_dnn_tests TEST_PREFIX "detect_dnn." DISCOVERY_TIMEOUT 30)
