@@ -6,6 +6,7 @@
 #include "ibrflow/fsutil.h"
 #include "ibrflow/node.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace ibrflow::eval {
@@ -112,6 +113,39 @@ void set_view_groups(ReportData& d) {
                       "training scene into every ibr.eval.metrics");
     }
   }
+}
+
+ObjectsSummary summarize_objects(const Artifact& a, const std::string& where) {
+  const json& meta = a.meta();
+  if (!meta.contains("objects") || !meta["objects"].is_object())
+    throw NodeError(where + " has no 'objects' in its meta: link the output of ibr.eval.objects");
+  ObjectsSummary s;
+  s.values = sorted_json::parse(meta["objects"].dump());
+  if (meta.contains("notes") && meta["notes"].is_array())
+    for (const json& n : meta["notes"])
+      if (n.is_string()) s.notes.push_back(n.get<std::string>());
+  data::Metrics m;
+  try {
+    m = data::read_metrics(a);
+  } catch (const std::exception& e) {
+    throw NodeError(where + ": " + e.what());
+  }
+  if (const auto* t = m.find_table("objects_per_view")) s.per_view = *t;
+  if (const auto* t = m.find_table("objects_per_car")) s.per_car = *t;
+  const auto& cols = s.per_car.columns;
+  const auto crop = std::find(cols.begin(), cols.end(), "crop"), car = std::find(cols.begin(), cols.end(), "car"),
+             name = std::find(cols.begin(), cols.end(), "name");
+  if (crop != cols.end())
+    for (const auto& row : s.per_car.rows) {
+      const json& f = row.at(static_cast<std::size_t>(crop - cols.begin()));
+      if (!f.is_string() || !a.has_file(f.get<std::string>())) continue;
+      std::string caption = "car";
+      if (car != cols.end()) caption += " " + row.at(static_cast<std::size_t>(car - cols.begin())).dump();
+      if (name != cols.end() && row.at(static_cast<std::size_t>(name - cols.begin())).is_string())
+        caption += " (" + row.at(static_cast<std::size_t>(name - cols.begin())).get<std::string>() + ")";
+      s.crops.emplace_back(caption, a.file(f.get<std::string>()));
+    }
+  return s;
 }
 
 LabelSummary read_label_summary(const Artifact& a) {
@@ -249,6 +283,10 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
                           {"SWARP", v.percent[2]},
                           {"none", v.percent[3]}});
     j["label_proportions_per_view"] = per_view;
+  }
+  if (d.objects) {
+    j["objects"] = d.objects->values;
+    j["objects_notes"] = d.objects->notes;
   }
   return j;
 }

@@ -285,6 +285,50 @@ std::string preprocess_table(const ReportData& d) {
   return s + "</tbody></table>";
 }
 
+std::string json_cell(const json& v) {
+  if (v.is_number()) return "<td>" + format_number(v.get<double>(), 4) + "</td>";
+  if (v.is_boolean()) return std::string("<td>") + (v.get<bool>() ? "yes" : "no") + "</td>";
+  if (v.is_string()) return "<td>" + html_escape(v.get<std::string>()) + "</td>";
+  return "<td>&ndash;</td>";
+}
+
+// A metrics table as it is, less the columns named in `skip`.
+std::string metrics_table(const data::MetricsTable& t, const std::string& id, const std::string& skip) {
+  std::vector<std::string> cols;
+  for (const auto& c : t.columns)
+    if (c != skip) cols.push_back(c);
+  std::string s = "<table id=\"" + id + "\">" + header_row(cols) + "<tbody>";
+  for (const auto& row : t.rows) {
+    s += "<tr>";
+    for (std::size_t i = 0; i < t.columns.size() && i < row.size(); ++i)
+      if (t.columns[i] != skip) s += json_cell(row[i]);
+    s += "</tr>";
+  }
+  return s + "</tbody></table>";
+}
+
+std::string objects_section(const ObjectsSummary& o, const HtmlImages& im) {
+  std::string s = "<table id=\"objects\">" + header_row({"Figure", "Value"}) + "<tbody>";
+  for (const auto& [k, v] : o.values.items())
+    s += "<tr><td>objects." + html_escape(k) + "</td>" + json_cell(json::parse(v.dump())) + "</tr>";
+  s += "</tbody><caption>Shares (AP, precision, recall, top-k, within10, flip share) are fractions; errors in "
+       "degrees or percent of the true length, scale or dimensions; &ndash;: undefined.</caption></table>\n";
+  if (!o.notes.empty()) {
+    s += "<ul class=\"notes\">";
+    for (const auto& n : o.notes) s += "<li>" + html_escape(n) + "</li>";
+    s += "</ul>\n";
+  }
+  if (!o.per_view.rows.empty()) s += "<h3>Per view</h3>" + metrics_table(o.per_view, "objects-per-view", "") + "\n";
+  if (!o.per_car.rows.empty()) s += "<h3>Per car</h3>" + metrics_table(o.per_car, "objects-per-car", "crop") + "\n";
+  if (!im.object_crops.empty()) {
+    s += "<p>Per car: the photo with the chain's box (green) and the true box (white), the retrieved model's "
+         "render, the posed model's projected outline (red).</p><div class=\"strip\">";
+    for (const auto& [caption, uri] : im.object_crops) s += figure(uri, caption);
+    s += "</div>\n";
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string report_html(const ReportData& d, const HtmlImages& im) {
@@ -308,6 +352,7 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.views_interpolated && d.views_extrapolated)
     s += "<h2>Interpolated and extrapolated views</h2>" + view_group_table(d) + "\n";
   if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
+  if (d.objects) s += "<h2>Cars: detection, retrieval, pose</h2>" + objects_section(*d.objects, im);
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

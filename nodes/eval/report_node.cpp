@@ -117,7 +117,10 @@ std::string scene_name(const std::string& p, const data::Scene* ref, const std::
 void run_report(NodeContext& ctx) {
   const auto metrics = ctx.inputs("metrics");
   const auto renders = ctx.inputs("renders");
-  if (metrics.empty()) throw NodeError("input 'metrics' has no links: link one ibr.eval.metrics per method run");
+  if (metrics.empty() && !ctx.has_input("objects"))
+    throw NodeError(
+        "input 'metrics' has no links: link one ibr.eval.metrics per method run (or ibr.eval.objects "
+        "to input 'objects')");
   if (!renders.empty() && renders.size() != metrics.size())
     throw NodeError("input 'renders' has " + std::to_string(renders.size()) + " links but input 'metrics' has " +
                     std::to_string(metrics.size()) + "; link one renders per metrics run, in the same order");
@@ -160,6 +163,17 @@ void run_report(NodeContext& ctx) {
       if (m.empty()) throw NodeError("input 'labels': cannot read the label map '" + v.image.string() + "'");
       im.label_maps.emplace_back(v.name, strip_uri(m, width));
     }
+  }
+
+  if (ctx.has_input("objects")) {
+    const Artifact& a = ctx.input("objects");
+    d.objects = summarize_objects(a, "input 'objects'");
+    for (const auto& [caption, file] : d.objects->crops) {
+      const cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+      if (m.empty()) throw NodeError("input 'objects': cannot read the crop '" + file.string() + "'");
+      im.object_crops.emplace_back(caption, strip_uri(m, width));
+    }
+    add_preprocess_peak(d, a);
   }
 
   // Preprocessing time per node type, per training view.
@@ -205,7 +219,8 @@ const ParamTable<ReportOptions>& report_params() {
 NodeType report_node() {
   // 2: refuses frame times of different runs; timing, paired, stage times,
   // views_interpolated / views_extrapolated in report.json; the HTML view-group table.
-  return NodeTypeBuilder("ibr.eval.report", 2)
+  // 3: the object chain's section (input 'objects'); 'metrics' may then be left unlinked.
+  return NodeTypeBuilder("ibr.eval.report", 3)
       .label("Evaluation report")
       .category("eval")
       .doc(
@@ -223,8 +238,13 @@ NodeType report_node() {
           "views with the share seen by >= 2 training views, frame-time/PSNR scatter with the Pareto front, label "
           "maps, "
           "and per held-out view a strip of ground truth, each method and its error heat map. NAME is "
-          "the method, with _prefactored for SWARP or Selective on the prefactored solver; repeated names get #2, #3.")
-      .multi_input("metrics", DataType::Metrics, "one ibr.eval.metrics output per method run")
+          "the method, with _prefactored for SWARP or Selective on the prefactored solver; repeated names get #2, #3. "
+          "With ibr.eval.objects linked to 'objects': report.json objects.<key> (its summary, null where "
+          "undefined) and objects_notes, and an HTML section with its figures, per-view and per-car tables "
+          "and per-car crops.")
+      .multi_input("metrics", DataType::Metrics,
+                   "one ibr.eval.metrics output per method run (may be left unlinked when 'objects' is linked)", false)
+      .input("objects", DataType::Metrics, "optional: the ibr.eval.objects output, for the cars' section", false)
       .multi_input("renders", DataType::Renders,
                    "optional: the renders of each run, in the metrics' order, for the strips", false)
       .input("labels", DataType::Labels, "optional: the Bayesian labels, for the proportions and label maps", false)

@@ -4,6 +4,7 @@ add_executable(ibrflow_eval_tests
   nodes_test.cpp
   pareto_test.cpp
   photo_protocol_test.cpp
+  report_objects_test.cpp
   report_test.cpp
 )
 # preprocess_source.h: expect_documented, shared by the node families' tests.

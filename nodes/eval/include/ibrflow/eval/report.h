@@ -5,6 +5,7 @@
 #pragma once
 
 #include "ibrflow/artifact.h"
+#include "ibrflow/data/metrics.h"
 
 #include <nlohmann/json.hpp>
 
@@ -62,6 +63,19 @@ struct LabelSummary {
 // From labels.json; NodeError naming the file and field on bad data.
 LabelSummary read_label_summary(const Artifact& labels);
 
+// The object chain's figures, from an ibr.eval.objects artifact: its meta
+// "objects" ({key: number | null}, every key of the node's summary) and
+// "notes" (why a figure is null), its tables objects_per_view and
+// objects_per_car, and the per-car crops the latter's "crop" column names.
+struct ObjectsSummary {
+  sorted_json values = sorted_json::object();
+  std::vector<std::string> notes;
+  data::MetricsTable per_view, per_car;
+  std::vector<std::pair<std::string, std::filesystem::path>> crops;  // caption, PNG
+};
+// NodeError naming `where` when the meta has no "objects".
+ObjectsSummary summarize_objects(const Artifact& metrics, const std::string& where);
+
 struct ReportData {
   std::string scene;
   std::string tuning;              // what the defaults were tuned on (the report's param), empty: not said
@@ -71,6 +85,7 @@ struct ReportData {
   // absent when no run was measured with the training views (set_view_groups).
   std::optional<std::vector<std::string>> views_interpolated, views_extrapolated;
   std::optional<LabelSummary> labels;
+  std::optional<ObjectsSummary> objects;
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
   // "peak_rss_mb"}}; views = the training views.
@@ -110,7 +125,8 @@ sorted_json paired_difference(const std::vector<RunSummary>& runs);
 // "views_interpolated", "views_extrapolated" (lists, null when unknown),
 // "speedup", "paired", "timing", "pareto",
 // "label_proportions" (+ "label_proportions_per_view") when labels are given,
-// "peak_rss_mb"}. Sorted keys and no timestamp, so equal inputs give equal files
+// "peak_rss_mb"}; with objects also "objects" (the ObjectsSummary values)
+// and "objects_notes". Sorted keys and no timestamp, so equal inputs give equal files
 // except for peak_rss_mb.
 sorted_json report_json(const ReportData& d, double peak_rss_mb);
 // One row per run: name, method, solver, the quality and timing columns, pareto.
@@ -118,10 +134,11 @@ std::string report_csv(const ReportData& d);
 
 // Images the HTML embeds, as data URIs (see encode.h).
 struct HtmlImages {
-  std::map<std::string, std::string> reference;                 // view -> ground truth
-  std::vector<std::map<std::string, std::string>> renders;      // per run: view -> render
-  std::vector<std::map<std::string, std::string>> errors;       // per run: view -> heat map
-  std::vector<std::pair<std::string, std::string>> label_maps;  // view, label map
+  std::map<std::string, std::string> reference;                   // view -> ground truth
+  std::vector<std::map<std::string, std::string>> renders;        // per run: view -> render
+  std::vector<std::map<std::string, std::string>> errors;         // per run: view -> heat map
+  std::vector<std::pair<std::string, std::string>> label_maps;    // view, label map
+  std::vector<std::pair<std::string, std::string>> object_crops;  // caption, crop
 };
 // The self-contained page: inline CSS and SVG, images as data URIs, no links.
 std::string report_html(const ReportData& d, const HtmlImages& images);

@@ -1,0 +1,134 @@
+// ibr.eval.report's objects section (input 'objects': an ibr.eval.objects
+// output), on a Metrics artifact written in that node's form.
+#include "ibrflow/eval/nodes.h"
+#include "ibrflow/eval/report.h"
+
+#include "eval_source.h"
+#include "ibrflow/data/metrics.h"
+#include "ibrflow/fsutil.h"
+#include "ibrflow_test/runtime.h"
+
+#include <opencv2/imgcodecs.hpp>
+
+#include <gtest/gtest.h>
+
+using namespace ibrflow;
+using test::link;
+using test::node;
+
+namespace {
+
+std::size_t count(const std::string& s, const std::string& what) {
+  std::size_t n = 0;
+  for (std::size_t p = s.find(what); p != std::string::npos; p = s.find(what, p + what.size())) ++n;
+  return n;
+}
+
+// Two cars, one with a crop; AP 0.75, retrieval undefined.
+NodeType objects_metrics_node() {
+  return NodeTypeBuilder("test.objects_metrics", 1)
+      .doc("object-chain metrics in ibr.eval.objects' form")
+      .output("metrics", DataType::Metrics, "objects.* values, tables, one crop")
+      .run([](NodeContext& ctx) {
+        ArtifactWriter& out = ctx.output("metrics");
+        data::Metrics m;
+        m.set("objects.detection_ap50", 0.75);
+        m.set("objects.cars", 2);
+        data::MetricsTable& v = m.table("objects_per_view");
+        v.columns = {"view", "cars", "ap50"};
+        v.rows.push_back({"view_0", 2, 0.75});
+        data::MetricsTable& c = m.table("objects_per_car");
+        c.columns = {"car", "name", "found", "crop"};
+        c.rows.push_back({1, "sedan", true, "objects/car_1.png"});
+        c.rows.push_back({2, "van", false, nullptr});
+        cv::imwrite(out.path("objects/car_1.png").string(), cv::Mat(20, 60, CV_8UC3, cv::Scalar(0, 0, 200)));
+        data::write_metrics(out, m);
+        out.meta()["objects"] = {{"detection_ap50", 0.75}, {"cars", 2}, {"retrieval_top1", nullptr}};
+        out.meta()["notes"] = {"no poses linked: retrieval and pose figures undefined"};
+      })
+      .build();
+}
+
+class ReportObjects : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    register_eval_nodes(rt.registry());
+    rt.registry().add(test::eval_source_node(), "test");
+    rt.registry().add(objects_metrics_node(), "test");
+  }
+  test::Runtime rt;
+};
+
+}  // namespace
+
+TEST_F(ReportObjects, SectionHoldsTheFiguresNotesTablesAndCrops) {
+  Graph g;
+  g.id = "objects_report";
+  g.base_dir = rt.dir();
+  g.nodes.push_back(node("src", "test.eval_source"));
+  g.nodes.push_back(node("m", "ibr.eval.metrics"));
+  g.nodes.push_back(node("objects", "test.objects_metrics"));
+  g.nodes.push_back(node("report", "ibr.eval.report"));
+  g.links.push_back(link("src.fplan -> m.renders"));
+  g.links.push_back(link("src.heldout -> m.reference"));
+  g.links.push_back(link("m.metrics -> report.metrics"));
+  g.links.push_back(link("objects.metrics -> report.objects"));
+  const RunResult res = rt.run(g);
+  ASSERT_TRUE(res.ok()) << res.find("report")->error;
+  const Artifact a = rt.output(res, "report", "report");
+  const auto j = eval::sorted_json::parse(read_file(a.file("report.json")));
+  EXPECT_EQ(j.at("objects"), eval::sorted_json({{"cars", 2}, {"detection_ap50", 0.75}, {"retrieval_top1", nullptr}}));
+  EXPECT_EQ(j.at("objects_notes").size(), 1u);
+  EXPECT_TRUE(j.at("methods").contains("FPLAN"));
+  const std::string html = read_file(a.file("report.html"));
+  for (const char* id :
+       {"id=\"objects\"", "id=\"objects-per-view\"", "id=\"objects-per-car\"", "objects.detection_ap50"})
+    EXPECT_NE(html.find(id), std::string::npos) << id;
+  EXPECT_NE(html.find("car 1 (sedan)"), std::string::npos);
+  EXPECT_EQ(html.find("objects/car_1.png"), std::string::npos) << "crops are embedded, the crop column left out";
+  // FPLAN's 3 heat maps and the crop.
+  EXPECT_EQ(count(html, "src=\"data:image/png;base64,"), 4u);
+}
+
+TEST_F(ReportObjects, ObjectsAloneMakeAReportAndNothingLinkedFails) {
+  Graph g;
+  g.id = "objects_only";
+  g.base_dir = rt.dir();
+  g.nodes.push_back(node("objects", "test.objects_metrics"));
+  g.nodes.push_back(node("report", "ibr.eval.report"));
+  g.links.push_back(link("objects.metrics -> report.objects"));
+  const RunResult res = rt.run(g);
+  ASSERT_TRUE(res.ok()) << res.find("report")->error;
+  const auto j = eval::sorted_json::parse(read_file(rt.output(res, "report", "report").file("report.json")));
+  EXPECT_EQ(j.at("objects").at("detection_ap50"), 0.75);
+  EXPECT_TRUE(j.at("methods").empty());
+
+  Graph empty;
+  empty.id = "nothing";
+  empty.base_dir = rt.dir();
+  empty.nodes.push_back(node("report", "ibr.eval.report"));
+  const RunResult bad = rt.run(empty);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.find("report")->error.find("input 'metrics' has no links"), std::string::npos);
+}
+
+TEST(ReportObjectsData, MetricsWithoutTheSummaryAreRefused) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "m", DataType::Metrics);
+  data::write_metrics(w, data::Metrics{});
+  const Artifact a = w.finish();
+  try {
+    eval::summarize_objects(a, "input 'objects'");
+    FAIL() << "no throw";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'objects' has no 'objects'"), std::string::npos);
+  }
+  ArtifactWriter w2(tmp / "m2", DataType::Metrics);
+  data::write_metrics(w2, data::Metrics{});
+  w2.meta()["objects"] = {{"cars", 0}};
+  eval::ReportData d;
+  d.objects = eval::summarize_objects(w2.finish(), "x");
+  const auto j = eval::report_json(d, 0);
+  EXPECT_EQ(j.at("objects").at("cars"), 0);
+  EXPECT_NE(eval::report_html(d, {}).find("id=\"objects\""), std::string::npos);
+}

@@ -1,0 +1,5 @@
+add_executable(ibrflow_eval_objects_tests nodes_test.cpp score_test.cpp)
+target_include_directories(ibrflow_eval_objects_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/..)
+target_link_libraries(ibrflow_eval_objects_tests PRIVATE ibrflow_eval_objects ibrflow_cad_database ibrflow_testutil
+  opencv_imgcodecs opencv_imgproc)
+gtest_discover_tests(ibrflow_eval_objects_tests TEST_PREFIX "eval_objects." DISCOVERY_TIMEOUT 30)
