@@ -37,7 +37,8 @@ struct Grid {
     std::vector<int> idx(elevations.size());
     std::iota(idx.begin(), idx.end(), 0);
     std::sort(idx.begin(), idx.end(), [&](int a, int b) {
-      return std::abs(elevations[static_cast<std::size_t>(a)] - e) < std::abs(elevations[static_cast<std::size_t>(b)] - e);
+      return std::abs(elevations[static_cast<std::size_t>(a)] - e) <
+             std::abs(elevations[static_cast<std::size_t>(b)] - e);
     });
     idx.resize(std::min<std::size_t>(2, idx.size()));
     return idx;
@@ -148,7 +149,8 @@ data::ObjectPoses retrieve(const data::Detections& det, const data::Scene& scene
     // descriptor's square: used only when the object has no whole box.
     bool whole = false;
     for (const auto& v : det.views)
-      for (const auto& b : v.boxes) whole = whole || (b.object == obj.id && !b.truncated && (!b.inferred || o.use_inferred));
+      for (const auto& b : v.boxes)
+        whole = whole || (b.object == obj.id && !b.truncated && (!b.inferred || o.use_inferred));
     for (std::size_t v = 0; v < det.views.size(); ++v) {
       const auto cam = cam_of.find(det.views[v].view);
       if (cam == cam_of.end()) continue;
@@ -232,8 +234,8 @@ data::ObjectPoses retrieve(const data::Detections& det, const data::Scene& scene
         sc = row[vp];
       }
       const auto& view = db.views[static_cast<std::size_t>(vp)];
-      pose.views.push_back({det.views[static_cast<std::size_t>(vq.det_view)].view, vp, view.azimuth_deg,
-                            view.elevation_deg, sc});
+      pose.views.push_back(
+          {det.views[static_cast<std::size_t>(vq.det_view)].view, vp, view.azimuth_deg, view.elevation_deg, sc});
     }
     pose.model = best.model;
     pose.name = db.models[static_cast<std::size_t>(best.model)].name;

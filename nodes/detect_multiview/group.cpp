@@ -67,7 +67,8 @@ Lifted lift_box(const data::Scene& scene, int view, const data::Box& box, const 
   const double hw = 0.5 * o.central * box.width(), hh = 0.5 * o.central * box.height();
   std::vector<double> depths;
   for (const auto& p : scene.points) {
-    const bool seen = std::any_of(p.track.begin(), p.track.end(), [&](const data::Observation& ob) { return ob.view == view; });
+    const bool seen =
+        std::any_of(p.track.begin(), p.track.end(), [&](const data::Observation& ob) { return ob.view == view; });
     if (!seen) continue;
     Eigen::Vector2d px;
     double z = 0;
@@ -110,8 +111,9 @@ data::Detections group_detections(const data::Detections& in, const data::Scene&
     for (std::size_t b = 0; b < boxes.size(); ++b) {
       const data::Camera& cam = scene.cameras[static_cast<std::size_t>(it->second)];
       const Eigen::Vector2d mid = boxes[b].box.centre();
-      Item item{static_cast<int>(v), static_cast<int>(b), boxes[b].score, lift_box(scene, it->second, boxes[b].box, o),
-                cam.centre(), cam.ray(mid.x(), mid.y())};
+      Item item{static_cast<int>(v), static_cast<int>(b),
+                boxes[b].score,      lift_box(scene, it->second, boxes[b].box, o),
+                cam.centre(),        cam.ray(mid.x(), mid.y())};
       if (item.lift.depth > 0) items.push_back(item);
     }
   }
@@ -173,8 +175,8 @@ data::Detections group_detections(const data::Detections& in, const data::Scene&
     if (!cam.project(c.centre, px, &z)) return 1e30;
     const double m = 1.5;
     const bool left = b.x0 <= m, right = b.x1 >= cam.width - m, top = b.y0 <= m, bottom = b.y1 >= cam.height - m;
-    const bool inside = (left || px.x() >= b.x0) && (right || px.x() <= b.x1) && (top || px.y() >= b.y0) &&
-                        (bottom || px.y() <= b.y1);
+    const bool inside =
+        (left || px.x() >= b.x0) && (right || px.x() <= b.x1) && (top || px.y() >= b.y0) && (bottom || px.y() <= b.y1);
     if (!inside) return 1e30;
     if (!top && !bottom) {
       const double h = b.height() * z / cam.fy, hc = c.height;

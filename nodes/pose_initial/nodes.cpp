@@ -75,13 +75,13 @@ NodeType pose_node() {
         std::vector<std::vector<Eigen::Vector3d>> points(db.models.size());
         std::vector<Eigen::Vector3d> dims(db.models.size());
         for (const auto& p : in.objects) {
-          if (p.model < 0 || p.model >= static_cast<int>(db.models.size()))
-            continue;
+          if (p.model < 0 || p.model >= static_cast<int>(db.models.size())) continue;
           const auto m = static_cast<std::size_t>(p.model);
           dims[m] = db.models[m].dimensions;
           if (!points[m].empty()) continue;
           const std::string rel = db.stem(p.model, 0).substr(0, 3) + "/mesh.ply";
-          if (!db.artifact.has_file(rel)) throw NodeError("input 'database': model '" + db.models[m].name + "' has no " + rel);
+          if (!db.artifact.has_file(rel))
+            throw NodeError("input 'database': model '" + db.models[m].name + "' has no " + rel);
           points[m] = pose_initial::subsample(data::read_mesh_ply(db.artifact.file(rel)).vertices, o.max_points);
         }
         data::ObjectPoses out = pose_initial::pose_objects(in, det, scene, points, dims, o);
@@ -92,7 +92,8 @@ NodeType pose_node() {
             ctx.log().info("object {}: {} at scale {:.3f}, residual {:.3f}", p.object, p.name, p.scale, p.residual);
           else
             ctx.log().warn("object {} not posed: {}", p.object,
-                           p.extra.contains("pose") ? p.extra["pose"].value("note", std::string()) : p.extra.value("pose_note", std::string()));
+                           p.extra.contains("pose") ? p.extra["pose"].value("note", std::string())
+                                                    : p.extra.value("pose_note", std::string()));
         }
         out.info["posed_by"] = "ibr.pose.initial";
         ctx.log().info("{} of {} objects posed", posed, out.objects.size());

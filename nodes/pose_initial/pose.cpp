@@ -87,7 +87,7 @@ data::ObjectPoses pose_objects(const data::ObjectPoses& poses, const data::Detec
     const double yaw = p.extra.value("yaw_deg", 0.0);
     const PoseResult r = pose_object(model_points[static_cast<std::size_t>(p.model)],
                                      model_dims[static_cast<std::size_t>(p.model)], yaw, boxes, scene, up, o);
-    p.extra["pose"] = {{"views", boxes.size()},     {"edges", r.edges},  {"edges_ignored", r.edges_ignored},
+    p.extra["pose"] = {{"views", boxes.size()},      {"edges", r.edges},     {"edges_ignored", r.edges_ignored},
                        {"iterations", r.iterations}, {"yaw_deg", r.yaw_deg}, {"note", r.note}};
     if (!r.ok) continue;
     p.posed = true;

@@ -32,9 +32,11 @@ struct BoxEdges {
     for (const auto& p : *points) {
       T w[3];
       for (int k = 0; k < 3; ++k)
-        w[k] = t[k] + s * (T(p.x()) * (c * e1[k] + sn * e2[k]) + T(p.y()) * (c * e2[k] - sn * e1[k]) + T(p.z() * up[k]));
+        w[k] =
+            t[k] + s * (T(p.x()) * (c * e1[k] + sn * e2[k]) + T(p.y()) * (c * e2[k] - sn * e1[k]) + T(p.z() * up[k]));
       T xc[3];
-      for (int k = 0; k < 3; ++k) xc[k] = T(cam.R(k, 0)) * w[0] + T(cam.R(k, 1)) * w[1] + T(cam.R(k, 2)) * w[2] + T(cam.t[k]);
+      for (int k = 0; k < 3; ++k)
+        xc[k] = T(cam.R(k, 0)) * w[0] + T(cam.R(k, 1)) * w[1] + T(cam.R(k, 2)) * w[2] + T(cam.t[k]);
       if (!(xc[2] > T(1e-6))) return false;
       const T u = T(cam.fx) * xc[0] / xc[2] + T(cam.cx), v = T(cam.fy) * xc[1] / xc[2] + T(cam.cy);
       if (u < lo[0]) lo[0] = u;
@@ -114,11 +116,18 @@ PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::
   double yaw = yaw_deg * kPi / 180, log_scale = std::log(s);
   ceres::Problem problem;
   for (const auto& b : boxes) {
-    auto* f = new BoxEdges{&points, scene.cameras.at(static_cast<std::size_t>(b.camera)), b.box,
-                           {b.cut[0], b.cut[1], b.cut[2], b.cut[3]}, up, e1, e2};
+    auto* f = new BoxEdges{&points, scene.cameras.at(static_cast<std::size_t>(b.camera)),
+                           b.box,   {b.cut[0], b.cut[1], b.cut[2], b.cut[3]},
+                           up,      e1,
+                           e2};
     for (bool c : b.cut) (c ? res.edges_ignored : res.edges) += 1;
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<BoxEdges, 4, 3, 1, 1>(f),
                              new ceres::CauchyLoss(o.loss_scale), t, &yaw, &log_scale);
+  }
+  if (res.edges == 0) {
+    // Nothing pins the model: every box is the whole image.
+    res.note = "every box edge lies on the image border";
+    return res;
   }
   problem.AddResidualBlock(
       new ceres::AutoDiffCostFunction<YawPrior, 1, 1>(new YawPrior{yaw, std::max(o.yaw_prior_deg, 0.1) * kPi / 180}),
@@ -144,8 +153,8 @@ PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::
   double sum = 0;
   int n = 0;
   for (const auto& b : boxes) {
-    const data::Box pb = projected_box(
-        points, pose_matrix(res.t, res.yaw_deg, res.scale, up, e1, e2), scene.cameras.at(static_cast<std::size_t>(b.camera)));
+    const data::Box pb = projected_box(points, pose_matrix(res.t, res.yaw_deg, res.scale, up, e1, e2),
+                                       scene.cameras.at(static_cast<std::size_t>(b.camera)));
     const double e[4] = {pb.x0 - b.box.x0, pb.y0 - b.box.y0, pb.x1 - b.box.x1, pb.y1 - b.box.y1};
     for (int k = 0; k < 4; ++k)
       if (!b.cut[k]) sum += std::pow(e[k] / std::max(b.box.height(), 1.0), 2), ++n;

@@ -4,7 +4,9 @@
 #include "ibrflow/cad_database/nodes.h"
 #include "ibrflow/cad_retrieve/nodes.h"
 #include "ibrflow/detect_cars/nodes.h"
+#include "ibrflow/detect_dnn/nodes.h"
 #include "ibrflow/detect_multiview/nodes.h"
+#include "ibrflow/eval_objects/nodes.h"
 #include "ibrflow/plugin.h"
 #include "ibrflow/pose_initial/nodes.h"
 
@@ -14,4 +16,6 @@ IBRFLOW_PLUGIN("objects") {
   ibrflow::register_detect_multiview_nodes(registry);
   ibrflow::register_cad_retrieve_nodes(registry);
   ibrflow::register_pose_initial_nodes(registry);
+  ibrflow::register_detect_dnn_nodes(registry);
+  ibrflow::register_eval_objects_nodes(registry);
 }

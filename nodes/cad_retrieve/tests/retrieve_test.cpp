@@ -25,7 +25,8 @@ constexpr double kPi = 3.14159265358979323846;
 cad_database::Database database(test::Runtime& rt, int n) {
   register_cad_database_nodes(rt.registry());
   const auto shapes = cad_database::procedural_car_shapes();
-  for (int i = 0; i < n; ++i) cad_database::write_procedural_car(rt.dir() / "cars", shapes[static_cast<std::size_t>(i)]);
+  for (int i = 0; i < n; ++i)
+    cad_database::write_procedural_car(rt.dir() / "cars", shapes[static_cast<std::size_t>(i)]);
   Graph g;
   g.id = "db";
   g.base_dir = rt.dir();

@@ -81,8 +81,8 @@ TEST(Detector, FindsThePatternAtItsPlaceAndScale) {
     ASSERT_FALSE(found.empty()) << "scale " << scale;
     const data::Box truth{double(where.x), double(where.y), double(where.x + where.width),
                           double(where.y + where.height)};
-    EXPECT_GT(data::iou(found[0].box, truth), 0.7) << "scale " << scale << ": " << found[0].box.x0 << ","
-                                                   << found[0].box.y0 << " " << found[0].box.width();
+    EXPECT_GT(data::iou(found[0].box, truth), 0.7)
+        << "scale " << scale << ": " << found[0].box.x0 << "," << found[0].box.y0 << " " << found[0].box.width();
     EXPECT_FALSE(found[0].truncated);
     EXPECT_GT(found[0].score, 0.5);
     EXPECT_LE(found.size(), 2u) << "scale " << scale;

@@ -23,7 +23,8 @@ TEST(Svm, SeparatesTwoClustersWithTheRightNormal) {
   o.C = 1.0;
   const LinearSvm s = train_svm(x, 2, y, o);
   int correct = 0;
-  for (int i = 0; i < 400; ++i) correct += (s.score(&x[static_cast<std::size_t>(2 * i)]) > 0) == (y[static_cast<std::size_t>(i)] > 0);
+  for (int i = 0; i < 400; ++i)
+    correct += (s.score(&x[static_cast<std::size_t>(2 * i)]) > 0) == (y[static_cast<std::size_t>(i)] > 0);
   EXPECT_EQ(correct, 400);
   EXPECT_GT(s.w[0], 5 * std::abs(s.w[1]));
   EXPECT_NEAR(s.bias, 0.0, 0.3);

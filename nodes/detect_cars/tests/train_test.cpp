@@ -44,8 +44,8 @@ fs::path write_street(const fs::path& dir) {
       o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
       o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
     }
-    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
-      << n + 4 << '/' << n + 4 << '\n';
+    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' ' << n + 4
+      << '/' << n + 4 << '\n';
     n += 4;
   };
   quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
@@ -54,16 +54,15 @@ fs::path write_street(const fs::path& dir) {
 }
 
 json scene_params(const fs::path& street, const std::string& cars) {
-  return {{"scene_mesh", street.string()}, {"cars", cars},          {"views", 10},
-          {"heldout_every", 10},           {"width", 320},          {"height", 240},
+  return {{"scene_mesh", street.string()}, {"cars", cars},           {"views", 10},
+          {"heldout_every", 10},           {"width", 320},           {"height", 240},
           {"path_start", {-3, -4, 0}},     {"path_end", {3, -4, 0}}, {"look_dir", {0, 1, -0.05}},
-          {"camera_height", 1.5},          {"mvs_samples", 0.01},   {"car_offset", 10.0}};
+          {"camera_height", 1.5},          {"mvs_samples", 0.01},    {"car_offset", 10.0}};
 }
 
 json train_params() {
-  return {{"street_backgrounds", 4}, {"clutter_backgrounds", 12}, {"background_width", 320},
-          {"background_height", 240}, {"negatives", 2000},       {"mining_rounds", 2},
-          {"samples_per_render", 1}};
+  return {{"street_backgrounds", 4}, {"clutter_backgrounds", 12}, {"background_width", 320}, {"background_height", 240},
+          {"negatives", 2000},       {"mining_rounds", 2},        {"samples_per_render", 1}};
 }
 
 Graph chain(const fs::path& dir, const std::string& cars) {

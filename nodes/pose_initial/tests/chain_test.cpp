@@ -41,8 +41,8 @@ fs::path write_street(const fs::path& dir) {
       o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
       o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
     }
-    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' '
-      << n + 4 << '/' << n + 4 << '\n';
+    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' ' << n + 4
+      << '/' << n + 4 << '\n';
     n += 4;
   };
   quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
@@ -72,12 +72,22 @@ Chain run_chain(test::Runtime& rt, const std::vector<int>& in_db, const std::vec
   Graph g;
   g.id = "chain";
   g.base_dir = rt.dir();
-  g.nodes = {test::node("db", "ibr.cad.database", {{"models", (rt.dir() / "all").string()}, {"exclude", exclude}, {"size", 96}}),
+  g.nodes = {test::node("db", "ibr.cad.database",
+                        {{"models", (rt.dir() / "all").string()}, {"exclude", exclude}, {"size", 96}}),
              test::node("street", "ibr.scene.assets",
-                        {{"scene_mesh", write_street(rt.dir()).string()}, {"cars", cars}, {"views", 10},
-                         {"heldout_every", 10}, {"width", 480}, {"height", 360}, {"path_start", {-6, -4, 0}},
-                         {"path_end", {6, -4, 0}}, {"look_dir", {0, 1, -0.05}}, {"camera_height", 1.6},
-                         {"mvs_samples", 0.05}, {"car_offset", 7.0}, {"car_spacing", 7.0}})};
+                        {{"scene_mesh", write_street(rt.dir()).string()},
+                         {"cars", cars},
+                         {"views", 10},
+                         {"heldout_every", 10},
+                         {"width", 480},
+                         {"height", 360},
+                         {"path_start", {-6, -4, 0}},
+                         {"path_end", {6, -4, 0}},
+                         {"look_dir", {0, 1, -0.05}},
+                         {"camera_height", 1.6},
+                         {"mvs_samples", 0.05},
+                         {"car_offset", 7.0},
+                         {"car_spacing", 7.0}})};
   const RunResult r = rt.run(g);
   for (const auto& n : r.nodes)
     if (!n.error.empty()) throw std::runtime_error(n.node + ": " + n.error);

@@ -20,10 +20,10 @@ struct RetrieveOptions {
   // Descriptor normalisation: "none" (cosine of HOG), "mean" (the database's
   // mean removed), "lda" (whitened by the database's shrunk covariance).
   std::string whiten = "mean";
-  double shrinkage = 0.2;       // lda: share of the diagonal mixed into the covariance
-  int yaw_steps = 180;          // headings tried (2 deg)
-  bool use_inferred = false;    // inferred boxes (multi-view) vote too
-  int top = 10;                 // ranked models kept per object
+  double shrinkage = 0.2;         // lda: share of the diagonal mixed into the covariance
+  int yaw_steps = 180;            // headings tried (2 deg)
+  bool use_inferred = false;      // inferred boxes (multi-view) vote too
+  int top = 10;                   // ranked models kept per object
   bool constrain_azimuth = true;  // sum over views under one heading; else each view's best
 };
 

@@ -17,10 +17,10 @@
 namespace ibrflow::detect_multiview {
 
 struct GroupOptions {
-  double merge = 0.6;        // centres closer than this times the object's width join
-  int min_views = 2;         // views an object must be detected in
-  double central = 0.5;      // share of the box (around its centre) whose points give the depth
-  int min_points = 3;        // points needed for a depth; fewer: the size prior
+  double merge = 0.6;         // centres closer than this times the object's width join
+  int min_views = 2;          // views an object must be detected in
+  double central = 0.5;       // share of the box (around its centre) whose points give the depth
+  int min_points = 3;         // points needed for a depth; fewer: the size prior
   double prior_height = 1.5;  // car height in scene units for the size prior (metres: 1.5)
   bool infer_missing = true;  // add boxes where an object projects but was not detected
   double min_visible = 0.5;   // share of an inferred box that must lie in the image

@@ -18,11 +18,11 @@
 namespace ibrflow::pose_initial {
 
 struct PoseOptions {
-  bool free_scale = true;      // false: the model's metric size is kept (metric scenes)
-  double yaw_prior_deg = 90;   // how far the refined heading may drift from retrieval's before it costs a box edge
-  double loss_scale = 0.05;    // robust (Cauchy) scale of a box-edge residual, in box heights
+  bool free_scale = true;     // false: the model's metric size is kept (metric scenes)
+  double yaw_prior_deg = 90;  // how far the refined heading may drift from retrieval's before it costs a box edge
+  double loss_scale = 0.05;   // robust (Cauchy) scale of a box-edge residual, in box heights
   int max_iterations = 100;
-  int max_points = 400;        // model vertices used for its projected box
+  int max_points = 400;  // model vertices used for its projected box
 };
 
 // The point nearest to all rays (origins `o`, unit directions `d`) in least
