@@ -132,7 +132,7 @@ data::Camera Database::camera(int model, int view) const {
 }
 cv::Rect Database::mask_box(int model, int view) const { return cv::boundingRect(mask(model, view)); }
 
-Database read_database(const Artifact& a) {
+Database read_database(const Artifact& a, bool descriptors) {
   const std::string where = "model database '" + a.dir().string() + "'";
   if (a.type() != DataType::ModelDatabase) throw data::DataError(where + ": not a model_database artifact");
   if (!a.has_file("database.json")) throw data::DataError(where + ": missing database.json");
@@ -167,7 +167,7 @@ Database read_database(const Artifact& a) {
   }
   if (db.size <= 0 || db.views.empty()) throw data::DataError(where + ": no viewpoints or no render size");
   const std::size_t rows = db.models.size() * db.views.size();
-  if (rows && a.has_file("descriptors.npy")) {
+  if (descriptors && rows && a.has_file("descriptors.npy")) {
     const data::NpyArray n = data::read_npy(a.file("descriptors.npy"));
     if (n.dtype != "<f4" || n.shape.size() != 2 || n.shape[0] != rows ||
         n.shape[1] != static_cast<std::size_t>(descriptor_dims()))

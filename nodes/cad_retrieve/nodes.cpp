@@ -46,15 +46,21 @@ NodeType retrieve_node() {
       .run([](NodeContext& ctx) {
         const auto o = cad_retrieve::param_table().read(ctx.params());
         const data::Detections det = data::read_detections(ctx.input("detections"));
+        if (det.objects.empty()) {
+          for (const auto& v : det.views)
+            if (!v.boxes.empty()) {
+              ctx.log().warn("the detections have boxes but no objects: group them with ibr.detect.multiview first");
+              break;
+            }
+          // No car, no work: neither the database nor an image is read.
+          data::ObjectPoses none;
+          none.info = {{"note", "no object to retrieve"}};
+          data::write_object_poses(ctx.output("poses"), none);
+          return;
+        }
         const Artifact& sa = ctx.input("scene");
         const data::Scene scene = data::read_scene(sa);
         const cad_database::Database db = cad_database::read_database(ctx.input("database"));
-        if (det.objects.empty() && !det.views.empty()) {
-          bool boxes = false;
-          for (const auto& v : det.views) boxes = boxes || !v.boxes.empty();
-          if (boxes)
-            ctx.log().warn("the detections have boxes but no objects: group them with ibr.detect.multiview first");
-        }
         // Images only of views an object is seen in: a scene without cars reads none.
         std::vector<cv::Mat> images(scene.cameras.size());
         for (std::size_t i = 0; i < scene.cameras.size(); ++i) {

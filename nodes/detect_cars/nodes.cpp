@@ -64,6 +64,8 @@ const ParamTable<detect_cars::DetectOptions>& detect_cars::detect_param_table() 
       ParamTable<P>()
           .number("threshold", &P::threshold, 0.0, 1.0, "probability", "calibrated score a box needs")
           .number("nms_iou", &P::nms_iou, 0.0, 1.0, "IoU", "boxes overlapping a better one by more are dropped")
+          .number("containment", &P::containment, 0.0, 1.0, "fraction",
+                  "boxes with more of their area inside a better box are dropped (parts of a car)")
           .number("min_height_px", &P::min_height_px, 4.0, 10000.0, "px",
                   "smallest car height searched (images are upsampled at most 2x)")
           .number("levels_per_octave", &P::levels_per_octave, 1, 16, "levels",
@@ -90,6 +92,10 @@ NodeType train_node() {
           "descent) with hard-negative mining, margins calibrated to probabilities (Platt). Cached like any "
           "node: scenes reuse the model.")
       .input("database", DataType::ModelDatabase, "the CAD models and their renders")
+      .input("backgrounds", DataType::Scene,
+             "optional: views without cars (e.g. the street photographed or rendered without them), added to the "
+             "backgrounds",
+             false)
       .output("model", DataType::TrainedModel,
               "model.json (components, calibration, training record) + "
               "component_K.npy filters")
@@ -121,11 +127,20 @@ NodeType train_node() {
           ctx.log().info("{} background images from {}", more.size(), folder.string());
           bgs.insert(bgs.end(), std::make_move_iterator(more.begin()), std::make_move_iterator(more.end()));
         }
+        if (ctx.has_input("backgrounds")) {
+          const Artifact& ba = ctx.input("backgrounds");
+          const data::Scene bs = data::read_scene(ba);
+          for (const auto& c : bs.cameras) {
+            ctx.check_cancel();
+            bgs.push_back(data::read_scene_image(ba, c));
+          }
+          ctx.log().info("{} background views from input 'backgrounds'", bs.cameras.size());
+        }
         if (bgs.empty())
           throw NodeError(
               "no backgrounds: set street_backgrounds or clutter_backgrounds > 0, or a 'backgrounds' folder of "
               "car-free "
-              "images");
+              "images, or link car-free views to input 'backgrounds'");
         DetectorModel m;
         try {
           m = train_detector(db, bgs, o, [&](double f, const std::string& msg) {

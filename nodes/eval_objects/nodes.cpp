@@ -102,7 +102,7 @@ void run_objects(NodeContext& ctx) {
   std::optional<cad_database::Database> db;
   std::optional<MeshCache> meshes;
   if (ctx.has_input("database")) {
-    db = read_input("database", [&] { return cad_database::read_database(ctx.input("database")); });
+    db = read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
     in.models.emplace();
     for (const auto& m : db->models) in.models->push_back({m.index, m.name, m.dimensions});
     meshes.emplace(*db);

@@ -68,9 +68,14 @@ NodeType pose_node() {
       .run([](NodeContext& ctx) {
         const auto o = pose_initial::param_table().read(ctx.params());
         const data::ObjectPoses in = data::read_object_poses(ctx.input("poses"));
+        if (in.objects.empty()) {
+          // No car, no work.
+          data::write_object_poses(ctx.output("poses"), in);
+          return;
+        }
         const data::Detections det = data::read_detections(ctx.input("detections"));
         const data::Scene scene = data::read_scene(ctx.input("scene"));
-        const cad_database::Database db = cad_database::read_database(ctx.input("database"));
+        const cad_database::Database db = cad_database::read_database(ctx.input("database"), false);
         // Meshes only of the models some object retrieved: no car, no reading.
         std::vector<std::vector<Eigen::Vector3d>> points(db.models.size());
         std::vector<Eigen::Vector3d> dims(db.models.size());

@@ -39,7 +39,11 @@ std::string lower(std::string s) {
 }
 
 // Rows flipped: OBJ/glTF v = 0 is the bottom of the image, Texture rows start at v = 0.
-scene_synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma) {
+// `opaque`: the alpha channel is no cut-out (TORCS car skins keep their
+// reflection mask there, and cutting it out leaves a car of scattered
+// fragments).
+scene_synthetic::Texture read_texture(const std::filesystem::path& file, const std::string& material, cv::Mat& luma,
+                                      bool opaque) {
   if (const std::string why = regular_file_problem(file); !why.empty())
     throw NodeError("material '" + material + "': its texture '" + file.string() + "' " + why);
   // Unchanged: a texture's alpha (TORCS tree billboards) cuts its surface out.
@@ -59,6 +63,12 @@ scene_synthetic::Texture read_texture(const std::filesystem::path& file, const s
   } else {
     throw NodeError("material '" + material + "': texture " + file.string() + " has " + std::to_string(img.channels()) +
                     " channels; 1, 3 or 4 are read");
+  }
+  if (opaque) {
+    std::vector<cv::Mat> ch;
+    cv::split(rgba, ch);
+    ch[3].setTo(255);
+    cv::merge(ch, rgba);
   }
   cv::flip(rgba, rgba, 0);
   scene_synthetic::Texture t;
@@ -107,7 +117,7 @@ SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up) {
       const auto tfile = (file.parent_path() / tpath.C_Str()).lexically_normal().string();
       if (!tex_index.count(tfile)) {
         cv::Mat l;
-        m.textures.push_back(read_texture(tfile, name, l));
+        m.textures.push_back(read_texture(tfile, name, l, role == Role::kCar));
         tex_index[tfile] = static_cast<int>(m.textures.size()) - 1;
         tex_luma[tfile] = l;
       }

@@ -112,8 +112,8 @@ TEST(Cars, CarFillingEveryImageIsNoObjectAndNoPose) {
 TEST(Cars, CarBehindTheCamerasProjectsNowhere) {
   data::Scene s;
   for (int i = 0; i < 3; ++i) s.cameras.push_back(camera(i));
-  const Eigen::Matrix4d behind = pose_initial::pose_matrix({0, -10, 0}, 0, 1, Vector3d::UnitZ(), Vector3d::UnitX(),
-                                                           Vector3d::UnitY());
+  const Eigen::Matrix4d behind =
+      pose_initial::pose_matrix({0, -10, 0}, 0, 1, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::UnitY());
   for (const auto& c : s.cameras) EXPECT_TRUE(pose_initial::projected_box(car_points(), behind, c).empty());
   // An object found in front, inferred nowhere behind: its boxes stay in the images.
   data::Detections d = boxes_for(s, {{200, 200, 400, 260}, {150, 200, 350, 260}, {}});
@@ -142,9 +142,17 @@ TEST(Cars, HundredCarsInTheTruthAndGroupedIntoHundredObjects) {
   g.id = "many";
   g.base_dir = rt.dir();
   g.nodes = {test::node("street", "ibr.scene.assets",
-                        {{"scene_mesh", (rt.dir() / "ground.obj").string()}, {"cars", cars}, {"views", 10},
-                         {"width", 320}, {"height", 240}, {"path_start", {-250, -8, 0}}, {"path_end", {250, -8, 0}},
-                         {"look_dir", {0, 1, 0}}, {"car_spacing", 5.0}, {"car_offset", 8.0}, {"mvs_samples", 0.002}})};
+                        {{"scene_mesh", (rt.dir() / "ground.obj").string()},
+                         {"cars", cars},
+                         {"views", 10},
+                         {"width", 320},
+                         {"height", 240},
+                         {"path_start", {-250, -8, 0}},
+                         {"path_end", {250, -8, 0}},
+                         {"look_dir", {0, 1, 0}},
+                         {"car_spacing", 5.0},
+                         {"car_offset", 8.0},
+                         {"mvs_samples", 0.002}})};
   const RunResult r = rt.run(g);
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const data::TruthObjects t = data::read_truth_objects(rt.output(r, "street", "truth"));

@@ -147,6 +147,11 @@ TEST(Nodes, UnlinkedModelAndNoBackgroundsAreClearErrors) {
   r = rt.run(t, {"train"});
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.find("train")->error.find("no backgrounds"), std::string::npos) << r.find("train")->error;
+  // Car-free views linked as backgrounds are enough.
+  Graph linked = t;
+  linked.links.push_back(test::link("street.scene -> train.backgrounds"));
+  r = rt.run(linked, {"train"});
+  EXPECT_TRUE(r.ok()) << r.find("train")->error;
   t.nodes[1].params["backgrounds"] = (rt.dir() / "nowhere").string();
   try {
     r = rt.run(t, {"train"});

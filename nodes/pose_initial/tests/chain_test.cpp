@@ -58,6 +58,48 @@ struct Chain {
   cad_database::Database db;
 };
 
+// The run's scene, truth and database, and the cars' true visible boxes
+// (of at least `min_pixels`) as detections, grouped: retrieval and pose
+// measured without the detector's errors.
+Chain load_chain(test::Runtime& rt, const RunResult& r, long min_pixels) {
+  Chain c;
+  const Artifact sa = rt.output(r, "street", "scene");
+  c.scene = data::read_scene(sa);
+  for (const auto& cam : c.scene.cameras) c.images.push_back(data::read_scene_image(sa, cam));
+  c.truth = data::read_truth_objects(rt.output(r, "street", "truth"));
+  c.db = cad_database::read_database(rt.output(r, "db", "database"));
+  for (const auto& cam : c.scene.cameras) {
+    data::ViewDetections v{cam.name, cam.width, cam.height, {}};
+    for (const auto& t : c.truth.views.at(cam.name)) {
+      if (t.pixels < min_pixels) continue;
+      data::Detection d;
+      d.box = t.box;
+      d.score = 0.9;
+      d.truncated = data::touches_border(t.box, cam.width, cam.height);
+      v.boxes.push_back(d);
+    }
+    c.det.views.push_back(v);
+  }
+  c.det = detect_multiview::group_detections(c.det, c.scene, detect_multiview::GroupOptions{});
+  return c;
+}
+
+// Retrieved and posed (metric scale) as the nodes do.
+data::ObjectPoses retrieve_and_pose(const Chain& c) {
+  const data::ObjectPoses ret = cad_retrieve::retrieve(c.det, c.scene, c.images, c.db, cad_retrieve::RetrieveOptions{});
+  std::vector<std::vector<Eigen::Vector3d>> pts;
+  std::vector<Eigen::Vector3d> dims;
+  for (std::size_t m = 0; m < c.db.models.size(); ++m) {
+    char rel[32];
+    std::snprintf(rel, sizeof rel, "%03zu/mesh.ply", m);
+    pts.push_back(pose_initial::subsample(data::read_mesh_ply(c.db.artifact.file(rel)).vertices, 400));
+    dims.push_back(c.db.models[m].dimensions);
+  }
+  pose_initial::PoseOptions po;
+  po.free_scale = false;  // a metric scene and metric models
+  return pose_initial::pose_objects(ret, c.det, c.scene, pts, dims, po);
+}
+
 // The database of `in_db` shapes; the street shows cars `shown` (names).
 Chain run_chain(test::Runtime& rt, const std::vector<int>& in_db, const std::vector<std::string>& shown) {
   register_cad_database_nodes(rt.registry());
@@ -91,27 +133,7 @@ Chain run_chain(test::Runtime& rt, const std::vector<int>& in_db, const std::vec
   const RunResult r = rt.run(g);
   for (const auto& n : r.nodes)
     if (!n.error.empty()) throw std::runtime_error(n.node + ": " + n.error);
-  Chain c;
-  const Artifact sa = rt.output(r, "street", "scene");
-  c.scene = data::read_scene(sa);
-  for (const auto& cam : c.scene.cameras) c.images.push_back(data::read_scene_image(sa, cam));
-  c.truth = data::read_truth_objects(rt.output(r, "street", "truth"));
-  c.db = cad_database::read_database(rt.output(r, "db", "database"));
-  // The true visible boxes as detections: retrieval and pose measured alone.
-  for (const auto& cam : c.scene.cameras) {
-    data::ViewDetections v{cam.name, cam.width, cam.height, {}};
-    for (const auto& t : c.truth.views.at(cam.name)) {
-      if (t.pixels < 300) continue;
-      data::Detection d;
-      d.box = t.box;
-      d.score = 0.9;
-      d.truncated = data::touches_border(t.box, cam.width, cam.height);
-      v.boxes.push_back(d);
-    }
-    c.det.views.push_back(v);
-  }
-  c.det = detect_multiview::group_detections(c.det, c.scene, detect_multiview::GroupOptions{});
-  return c;
+  return load_chain(rt, r, 300);
 }
 
 // The true car an object is: the one whose truth boxes it overlaps most.
@@ -141,18 +163,7 @@ TEST(Chain, CarsOfTheDatabaseAreRetrievedAndPosedWithinTheThresholds) {
   test::Runtime rt;
   const Chain c = run_chain(rt, {0, 1, 2, 3, 4, 5}, {"suv", "coupe"});
   ASSERT_EQ(c.det.objects.size(), 2u);
-  const data::ObjectPoses ret = cad_retrieve::retrieve(c.det, c.scene, c.images, c.db, cad_retrieve::RetrieveOptions{});
-  std::vector<std::vector<Eigen::Vector3d>> pts;
-  std::vector<Eigen::Vector3d> dims;
-  for (std::size_t m = 0; m < c.db.models.size(); ++m) {
-    char rel[32];
-    std::snprintf(rel, sizeof rel, "%03zu/mesh.ply", m);
-    pts.push_back(pose_initial::subsample(data::read_mesh_ply(c.db.artifact.file(rel)).vertices, 400));
-    dims.push_back(c.db.models[m].dimensions);
-  }
-  pose_initial::PoseOptions po;
-  po.free_scale = false;  // a metric scene and metric models
-  const data::ObjectPoses posed = pose_initial::pose_objects(ret, c.det, c.scene, pts, dims, po);
+  const data::ObjectPoses posed = retrieve_and_pose(c);
   for (const auto& p : posed.objects) {
     const int id = true_car(c, p.object);
     ASSERT_GE(id, 1);
@@ -184,4 +195,64 @@ TEST(Chain, ACarLeftOutOfTheDatabaseRetrievesOneOfSimilarSize) {
   const std::string got = ret.objects[0].ranked[0].name;
   std::cout << "sedan left out: retrieved " << got << '\n';
   EXPECT_NE(got, "van");  // the one of a different build
+}
+
+// The shared street-1 with three TORCS cars and the 14-model TORCS
+// database, from the cars' true boxes: retrieval and pose measured without
+// the detector's errors, over the evaluation seeds (printed for the issue's
+// figures; skipped without the shared data).
+TEST(Chain, Street1TorcsCarsFromTheirTrueBoxes) {
+  const fs::path shared = fs::path(IBRFLOW_SHARED_DIR) / "data";
+  if (!fs::exists(shared / "street-1/street-1.obj") || !fs::exists(shared / "cad-cars"))
+    GTEST_SKIP() << "no " << shared;
+  test::Runtime rt;
+  register_cad_database_nodes(rt.registry());
+  register_scene_assets_nodes(rt.registry());
+  const std::string cars = (shared / "cad-cars/car1-stock1/model.obj").string() + ";" +
+                           (shared / "cad-cars/car4-trb1/model.obj").string() + ";" +
+                           (shared / "cad-cars/baja-bug/model.obj").string();
+  int n = 0, top1 = 0, top5 = 0;
+  std::vector<double> rot, trans;
+  for (const int seed : {101, 102, 103}) {
+    Graph g;
+    g.id = "street1";
+    g.base_dir = rt.dir();
+    g.nodes = {test::node("db", "ibr.cad.database", {{"models", (shared / "cad-cars").string()}}),
+               test::node("street", "ibr.scene.assets",
+                          {{"scene_mesh", (shared / "street-1/street-1.obj").string()},
+                           {"cars", cars},
+                           {"seed", seed},
+                           {"views", 20},
+                           {"width", 1024},
+                           {"height", 768},
+                           {"mvs_samples", 0.02}})};
+    const RunResult r = rt.run(g);
+    for (const auto& node : r.nodes) ASSERT_TRUE(node.error.empty()) << node.node << ": " << node.error;
+    const Chain c = load_chain(rt, r, 400);
+    const data::ObjectPoses posed = retrieve_and_pose(c);
+    for (const auto& p : posed.objects) {
+      const int id = true_car(c, p.object);
+      if (id < 1 || p.ranked.empty()) continue;
+      const auto& t = c.truth.objects[static_cast<std::size_t>(id - 1)];
+      ++n;
+      top1 += p.ranked[0].name == t.name;
+      for (std::size_t k = 0; k < std::min<std::size_t>(5, p.ranked.size()); ++k) top5 += p.ranked[k].name == t.name;
+      if (!p.posed) continue;
+      rot.push_back(rotation_error_deg(p.model_to_world, t.model_to_world));
+      trans.push_back(100 * (p.model_to_world.block<3, 1>(0, 3) - t.model_to_world.block<3, 1>(0, 3)).norm() /
+                      t.dimensions.x());
+      std::cout << "seed " << seed << " " << t.name << ": retrieved " << p.ranked[0].name << ", rotation error "
+                << rot.back() << " deg, translation " << trans.back() << " %\n";
+    }
+  }
+  const auto median = [](std::vector<double> v) {
+    if (v.empty()) return -1.0;
+    std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+    return v[v.size() / 2];
+  };
+  std::cout << "street-1, true boxes, seeds 101-103: " << n << " objects, retrieval top-1 "
+            << double(top1) / std::max(n, 1) << ", top-5 " << double(top5) / std::max(n, 1)
+            << ", rotation error median " << median(rot) << " deg, translation error median " << median(trans)
+            << " % of the car length\n";
+  EXPECT_GE(n, 6);
 }

@@ -242,6 +242,31 @@ TEST(Node, TransparentTexelsAreNoSurfaceInTheViewsAndTheTruth) {
   EXPECT_GT(clear[scene_synthetic::kNone], opaque[scene_synthetic::kNone]) << "the sky shows through it";
 }
 
+// TORCS car skins keep a reflection mask in their alpha: a car whose
+// texture is transparent everywhere is still a whole car (cutting it out
+// left scattered fragments of the street-1 cars).
+TEST(Node, CarTextureAlphaIsNoCutOut) {
+  const auto car_pixels = [](bool transparent) {
+    ibrflow::test::Runtime rt;
+    register_scene_assets_nodes(rt.registry());
+    const fs::path mesh = write_street(rt.dir());
+    write_car(rt.dir());
+    cv::Mat skin(16, 16, CV_8UC4, cv::Scalar(40, 60, 200, transparent ? 0 : 255));
+    EXPECT_TRUE(cv::imwrite((rt.dir() / "skin.png").string(), skin));
+    std::ofstream(rt.dir() / "car.mtl") << "newmtl paint\nKd 1 1 1\nmap_Kd skin.png\nnewmtl glass\nKd 0.05 0.05 0.05\n";
+    const RunResult r = rt.run(one_node(rt.dir(), small_params(mesh, "car.obj")));
+    EXPECT_TRUE(r.ok()) << r.nodes[0].error;
+    long n = 0;
+    if (!r.ok()) return n;
+    for (const auto& t : data::read_truth(rt.output(r, "street", "truth")).views)
+      n += cv::countNonZero(t.material == scene_synthetic::kCarPaint);
+    return n;
+  };
+  const long opaque = car_pixels(false);
+  EXPECT_GT(opaque, 500);
+  EXPECT_EQ(car_pixels(true), opaque);
+}
+
 // The executor hashes the mesh file for the cache key, so it refuses the
 // graph before the node runs.
 TEST(Node, MissingMeshIsAnErrorNamingTheFile) {

@@ -86,7 +86,8 @@ struct Database {
   cv::Rect mask_box(int model, int view) const;
 };
 
-// Throws DataError naming the artifact and field on bad data.
-Database read_database(const Artifact& a);
+// Throws DataError naming the artifact and field on bad data. Without
+// `descriptors` the (large) descriptor matrix stays unread.
+Database read_database(const Artifact& a, bool descriptors = true);
 
 }  // namespace ibrflow::cad_database

@@ -42,6 +42,7 @@ DetectorModel read_detector(const Artifact& a);
 struct DetectOptions {
   double threshold = 0.5;     // calibrated score a box needs
   double nms_iou = 0.4;       // boxes overlapping a better one by more are dropped
+  double containment = 0.7;   // boxes with more of their area inside a better one are dropped
   double min_height_px = 40;  // smallest car height searched (upsampling up to 2x)
   int levels_per_octave = 5;
   int max_detections = 100;     // per image, best first

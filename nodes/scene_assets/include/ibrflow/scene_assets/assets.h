@@ -27,6 +27,8 @@ enum class Role { kScene, kCar };
 // facade; car faces of a material named like glass/window, or whose texture
 // luma at the face's uv centroid is < min(0.25, half the mesh's median face
 // luma) (untextured: Kd luma < 0.25), are windows, the rest paint.
+// Texture alpha cuts scene surfaces out (tree billboards) but not cars:
+// TORCS car skins keep their reflection mask in alpha.
 // Throws NodeError naming the file (unreadable mesh) or the material and
 // file (missing texture).
 scene_synthetic::SceneModel load_mesh(const std::filesystem::path& file, Role role, bool y_up);
