@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 namespace ibrflow {
 
 const ParamTable<cad_retrieve::RetrieveOptions>& cad_retrieve::param_table() {
@@ -44,7 +46,11 @@ NodeType retrieve_node() {
       .output("poses", DataType::ObjectPoses, "per object: ranked models, heading (extra.yaw_deg), matched viewpoints")
       .params(cad_retrieve::param_table())
       .run([](NodeContext& ctx) {
+        const auto t0 = std::chrono::steady_clock::now();
         const auto o = cad_retrieve::param_table().read(ctx.params());
+        const auto seconds = [&] {
+          return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        };
         const data::Detections det = data::read_detections(ctx.input("detections"));
         if (det.objects.empty()) {
           for (const auto& v : det.views)
@@ -55,6 +61,7 @@ NodeType retrieve_node() {
           // No car, no work: neither the database nor an image is read.
           data::ObjectPoses none;
           none.info = {{"note", "no object to retrieve"}};
+          none.info["chain"] = data::chain_with(det.info, ctx.node_id(), "ibr.cad.retrieve", seconds());
           data::write_object_poses(ctx.output("poses"), none);
           return;
         }
@@ -80,6 +87,7 @@ NodeType retrieve_node() {
           if (!p.ranked.empty())
             ctx.log().info("object {}: {} ({:.3f}), heading {:.0f} deg over {} views", p.object, p.ranked[0].name,
                            p.ranked[0].score, p.extra.value("yaw_deg", 0.0), p.views.size());
+        out.info["chain"] = data::chain_with(det.info, ctx.node_id(), "ibr.cad.retrieve", seconds());
         data::write_object_poses(ctx.output("poses"), out);
       })
       .build();

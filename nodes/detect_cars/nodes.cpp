@@ -174,6 +174,7 @@ NodeType detect_node() {
       .output("detections", DataType::Detections, "per view: boxes, calibrated score, component, truncated")
       .params(detect_param_table())
       .run([](NodeContext& ctx) {
+        const auto t0 = std::chrono::steady_clock::now();
         const DetectOptions o = detect_param_table().read(ctx.params());
         if (!ctx.has_input("model"))
           throw NodeError("input 'model' is not linked: link the 'model' output of an ibr.detect.train node");
@@ -213,6 +214,9 @@ NodeType detect_node() {
                     {"threshold", o.threshold}};
         ctx.log().info("{} boxes in {} views, {:.3f} s per Mpixel", boxes, out.views.size(),
                        out.info.at("seconds_per_megapixel").get<double>());
+        out.info["chain"] =
+            data::chain_with(json::object(), ctx.node_id(), "ibr.detect.cars",
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         data::write_detections(ctx.output("detections"), out);
       })
       .build();

@@ -102,6 +102,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 }
 
 void run_detect(NodeContext& ctx) {
+  const auto t_node = std::chrono::steady_clock::now();
   const DnnOptions o = param_table().read(ctx.params());
   const NetworkFiles files = network_files(ctx, o);
   const auto t_load = std::chrono::steady_clock::now();
@@ -147,6 +148,7 @@ void run_detect(NodeContext& ctx) {
   out.info = network_info(*net, files, o, load_seconds);
   out.info["seconds_per_view"] = seconds;
   out.info["seconds_per_megapixel"] = pixels > 0 ? total / (pixels / 1e6) : 0.0;
+  out.info["chain"] = data::chain_with(json::object(), ctx.node_id(), "ibr.detect.dnn", seconds_since(t_node));
   ctx.log().info("{} boxes in {} views, {:.3f} s per Mpixel", boxes, out.views.size(),
                  out.info.at("seconds_per_megapixel").get<double>());
   data::write_detections(ctx.output("detections"), out);

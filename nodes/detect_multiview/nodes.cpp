@@ -5,6 +5,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 namespace ibrflow {
 
 const ParamTable<detect_multiview::GroupOptions>& detect_multiview::param_table() {
@@ -43,6 +45,7 @@ NodeType multiview_node() {
       .output("detections", DataType::Detections, "the boxes with object ids, inferred boxes, and the objects")
       .params(detect_multiview::param_table())
       .run([](NodeContext& ctx) {
+        const auto t0 = std::chrono::steady_clock::now();
         const auto o = detect_multiview::param_table().read(ctx.params());
         const data::Detections in = data::read_detections(ctx.input("detections"));
         const data::Scene scene = data::read_scene(ctx.input("scene"));
@@ -62,6 +65,9 @@ NodeType multiview_node() {
         for (const auto& v : out.views)
           for (const auto& b : v.boxes) inferred += b.inferred;
         ctx.log().info("{} objects, {} inferred boxes", out.objects.size(), inferred);
+        out.info["chain"] =
+            data::chain_with(in.info, ctx.node_id(), "ibr.detect.multiview",
+                             std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
         data::write_detections(ctx.output("detections"), out);
       })
       .build();

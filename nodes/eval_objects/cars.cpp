@@ -197,8 +197,17 @@ ObjectsScore score_objects(const ScoreInputs& in, const EvalObjectsOptions& o) {
   return s;
 }
 
-ChainTime chain_time(const std::vector<const Artifact*>& artifacts) {
+ChainTime chain_time(const std::vector<const Artifact*>& artifacts, const json& chain) {
   ChainTime t;
+  // The chain the object nodes recorded: every node from the detector on.
+  if (chain.is_array() && !chain.empty()) {
+    for (const auto& c : chain) {
+      const double s = c.value("seconds", 0.0);
+      t.nodes.emplace_back(c.value("node", std::string()), c.value("type", std::string()), s);
+      t.seconds = t.seconds.value_or(0.0) + s;
+    }
+    return t;
+  }
   std::set<std::pair<std::string, std::string>> seen;
   for (const Artifact* a : artifacts) {
     if (!a || !a->meta().contains("producer") || !a->meta()["producer"].is_object()) continue;

@@ -110,7 +110,10 @@ void run_objects(NodeContext& ctx) {
   }
   ctx.progress(0.2, "read the chain's outputs");
   ObjectsScore s = score_objects(in, o);
-  const ChainTime t = chain_time(chain);
+  const json& recorded = in.poses && in.poses->info.contains("chain") ? in.poses->info["chain"]
+                         : in.detections.info.contains("chain")       ? in.detections.info["chain"]
+                                                                      : json();
+  const ChainTime t = chain_time(chain, recorded);
   set_seconds(s, t);
   ctx.progress(0.5, "scored " + std::to_string(s.cars.size()) + " cars");
 
@@ -183,7 +186,8 @@ NodeType objects_node() {
           "(> 150 deg), translation_error_pct_median (of the true length), scale_error_pct_median, "
           "posed_box_iou_mean (projected database mesh vs the true amodal box, per view), cars (true cars "
           "that count in a listed view), found (claimed by a multi-view object), seconds (wall time of the "
-          "producers of detections and poses, each node once; the database is built once for all scenes "
+          "branch from the detector to the poses, as the nodes record it in info.chain, else of the producers "
+          "of detections and poses; the database and the detector's training are built once for all scenes "
           "and not counted). Undefined figures are left out and null in "
           "meta 'objects' with a reason in meta 'notes'. Tables objects_per_view, objects_per_car, "
           "objects_timing; crops objects/car_K.png when the scene is linked.")

@@ -6,6 +6,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include <chrono>
+
 #include <set>
 
 namespace ibrflow {
@@ -66,11 +68,17 @@ NodeType pose_node() {
               "(RMS box-edge error in box heights)")
       .params(pose_initial::param_table())
       .run([](NodeContext& ctx) {
+        const auto t0 = std::chrono::steady_clock::now();
+        const auto seconds = [&] {
+          return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        };
         const auto o = pose_initial::param_table().read(ctx.params());
         const data::ObjectPoses in = data::read_object_poses(ctx.input("poses"));
         if (in.objects.empty()) {
           // No car, no work.
-          data::write_object_poses(ctx.output("poses"), in);
+          data::ObjectPoses none = in;
+          none.info["chain"] = data::chain_with(in.info, ctx.node_id(), "ibr.pose.initial", seconds());
+          data::write_object_poses(ctx.output("poses"), none);
           return;
         }
         const data::Detections det = data::read_detections(ctx.input("detections"));
@@ -102,6 +110,7 @@ NodeType pose_node() {
         }
         out.info["posed_by"] = "ibr.pose.initial";
         ctx.log().info("{} of {} objects posed", posed, out.objects.size());
+        out.info["chain"] = data::chain_with(in.info, ctx.node_id(), "ibr.pose.initial", seconds());
         data::write_object_poses(ctx.output("poses"), out);
       })
       .build();

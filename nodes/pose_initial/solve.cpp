@@ -37,7 +37,10 @@ struct BoxEdges {
       T xc[3];
       for (int k = 0; k < 3; ++k)
         xc[k] = T(cam.R(k, 0)) * w[0] + T(cam.R(k, 1)) * w[1] + T(cam.R(k, 2)) * w[2] + T(cam.t[k]);
-      if (!(xc[2] > T(1e-6))) return false;
+      // A vertex behind the camera (a poor start, a car beside the lens):
+      // projected from just in front, its edge error is large but finite,
+      // so the robust loss discounts it instead of the solve failing.
+      if (!(xc[2] > T(1e-3))) xc[2] = T(1e-3);
       const T u = T(cam.fx) * xc[0] / xc[2] + T(cam.cx), v = T(cam.fy) * xc[1] / xc[2] + T(cam.cy);
       if (u < lo[0]) lo[0] = u;
       if (v < lo[1]) lo[1] = v;

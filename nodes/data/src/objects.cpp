@@ -94,6 +94,14 @@ Eigen::Matrix4d matrix_from_json(const json& j, const std::string& where) {
   return m;
 }
 
+json chain_with(const json& upstream_info, const std::string& node, const std::string& type, double seconds) {
+  json chain = json::array();
+  if (upstream_info.is_object() && upstream_info.contains("chain") && upstream_info["chain"].is_array())
+    chain = upstream_info["chain"];
+  chain.push_back({{"node", node}, {"type", type}, {"seconds", seconds}});
+  return chain;
+}
+
 std::vector<int> non_maximum_suppression(const std::vector<Detection>& boxes, double threshold) {
   std::vector<int> order(boxes.size());
   std::iota(order.begin(), order.end(), 0);

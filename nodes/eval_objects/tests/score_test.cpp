@@ -387,3 +387,17 @@ TEST(ChainTime, SumsEachProducerOnce) {
   set_seconds(s, t);
   EXPECT_DOUBLE_EQ(*s.value("seconds"), 4.0);
 }
+
+// The branch's cost is every node the object nodes recorded, detector first,
+// not only the producers of the linked inputs.
+TEST(ChainTime, TheRecordedChainWinsOverProducerRecords) {
+  json chain = data::chain_with(json::object(), "detect", "ibr.detect.cars", 6.0);
+  chain = data::chain_with({{"chain", chain}}, "group", "ibr.detect.multiview", 0.25);
+  chain = data::chain_with({{"chain", chain}}, "retrieve", "ibr.cad.retrieve", 1.5);
+  ASSERT_EQ(chain.size(), 3u);
+  const ChainTime t = chain_time({}, chain);
+  ASSERT_TRUE(t.seconds.has_value());
+  EXPECT_DOUBLE_EQ(*t.seconds, 7.75);
+  EXPECT_EQ(std::get<0>(t.nodes.front()), "detect");
+  EXPECT_FALSE(chain_time({}, json::array()).seconds.has_value());
+}

@@ -93,6 +93,11 @@ void write_detections(ArtifactWriter& out, const Detections& d);
 // Throws DataError naming the artifact, view and field.
 Detections read_detections(const Artifact& a);
 
+// The object nodes that made a result, for the cost of the whole branch:
+// `info["chain"]` of detections and poses lists {"node", "type", "seconds"}
+// (wall time), each node appending itself to its input's list.
+json chain_with(const json& upstream_info, const std::string& node, const std::string& type, double seconds);
+
 // Greedy non-maximum suppression: indices of the kept boxes, best first; a
 // box is dropped when its IoU with a kept one exceeds `threshold`.
 std::vector<int> non_maximum_suppression(const std::vector<Detection>& boxes, double threshold);

@@ -183,7 +183,9 @@ struct ChainTime {
   std::vector<std::tuple<std::string, std::string, double>> nodes;
   std::optional<double> seconds;
 };
-ChainTime chain_time(const std::vector<const Artifact*>& artifacts);
+// `chain`: info["chain"] of the poses or detections (data::chain_with),
+// used when present; otherwise the producer records of `artifacts`.
+ChainTime chain_time(const std::vector<const Artifact*>& artifacts, const json& chain = json());
 void set_seconds(ObjectsScore& s, const ChainTime& t);
 
 // metrics.json: values "objects.<key>" (undefined ones left out: JSON has no
