@@ -23,7 +23,13 @@ const ParamTable<pose_initial::PoseOptions>& pose_initial::param_table() {
                   "drift of the heading from retrieval's that costs as much as a box edge off by a box height")
           .number("loss_scale", &P::loss_scale, 1e-4, 10.0, "box heights", "robust (Cauchy) scale of box-edge errors")
           .number("max_iterations", &P::max_iterations, 1, 10000, "iterations", "solver iterations")
-          .number("max_points", &P::max_points, 8, 100000, "vertices", "model vertices used for its projected box");
+          .number("max_points", &P::max_points, 8, 100000, "vertices", "model vertices used for its projected box")
+          .flag("ground", &P::ground,
+                "stand each model on the scene points under it (the 10th percentile of their height within a car "
+                "length)")
+          .number("ground_sigma", &P::ground_sigma, 1e-4, 10.0, "model heights",
+                  "how far the base may float above or sink below that ground before it costs a box edge")
+          .enabled_if("ground", {true});
   return t;
 }
 

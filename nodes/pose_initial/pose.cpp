@@ -29,6 +29,20 @@ bool nearest_point(const std::vector<Eigen::Vector3d>& o, const std::vector<Eige
   return x.allFinite();
 }
 
+std::optional<double> ground_height(const data::Scene& scene, const Eigen::Vector3d& centre, const Eigen::Vector3d& up,
+                                    double radius) {
+  std::vector<double> h;
+  for (const auto& p : scene.points) {
+    const Eigen::Vector3d d = p.X - centre;
+    const double along = d.dot(up);
+    if ((d - along * up).norm() <= radius) h.push_back(p.X.dot(up));
+  }
+  if (h.size() < 10) return std::nullopt;
+  const auto at = h.begin() + static_cast<std::ptrdiff_t>(h.size() / 10);
+  std::nth_element(h.begin(), at, h.end());
+  return *at;
+}
+
 Eigen::Matrix4d pose_matrix(const Eigen::Vector3d& t, double yaw_deg, double s, const Eigen::Vector3d& up,
                             const Eigen::Vector3d& e1, const Eigen::Vector3d& e2) {
   const double y = yaw_deg * kPi / 180;

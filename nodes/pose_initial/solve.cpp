@@ -54,6 +54,17 @@ struct BoxEdges {
   }
 };
 
+// The model's base on the ground: its origin's height along up.
+struct OnGround {
+  Eigen::Vector3d up;
+  double ground, sigma;
+  template <class T>
+  bool operator()(const T* t, T* r) const {
+    r[0] = (t[0] * up[0] + t[1] * up[1] + t[2] * up[2] - T(ground)) / T(sigma);
+    return true;
+  }
+};
+
 struct YawPrior {
   double yaw0, sigma;
   template <class T>
@@ -135,6 +146,16 @@ PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::
   problem.AddResidualBlock(
       new ceres::AutoDiffCostFunction<YawPrior, 1, 1>(new YawPrior{yaw, std::max(o.yaw_prior_deg, 0.1) * kPi / 180}),
       nullptr, &yaw);
+  if (o.ground) {
+    res.ground = ground_height(scene, X, up, std::max(dims.x(), dims.y()) * s);
+    if (res.ground) {
+      problem.AddResidualBlock(new ceres::AutoDiffCostFunction<OnGround, 1, 3>(
+                                   new OnGround{up, *res.ground, std::max(o.ground_sigma, 1e-6) * dims.z() * s}),
+                               nullptr, t);
+    } else {
+      res.note = "too few scene points under the object for its ground";
+    }
+  }
   if (!o.free_scale) problem.SetParameterBlockConstant(&log_scale);
   ceres::Solver::Options so;
   so.max_num_iterations = o.max_iterations;

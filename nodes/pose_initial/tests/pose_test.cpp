@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <iostream>
 
 using namespace ibrflow;
 using namespace ibrflow::pose_initial;
@@ -114,4 +115,45 @@ TEST(Pose, BorderCutEdgesAreIgnoredAndOneViewStillGivesAPose) {
   EXPECT_LT((one.t - truth).norm(), 0.15 * dims.x()) << one.t.transpose();
   EXPECT_FALSE(pose_object(pts, dims, 0.0, {}, s, Vector3d::UnitZ(), o).ok);
   EXPECT_FALSE(pose_object({}, dims, 0.0, boxes, s, Vector3d::UnitZ(), o).ok);
+}
+
+// Ground contact: boxes cut at the bottom leave the car's height free
+// (scale and distance trade off); the points of the floor under it pin it.
+TEST(Pose, GroundPointsStandTheModelOnTheFloor) {
+  const Vector3d dims(4.5, 1.8, 1.45);
+  const auto pts = box_points(dims);
+  data::Scene s = street(5);
+  for (double x = -6; x <= 6; x += 0.25)
+    for (double y = 2; y <= 10; y += 0.5) {
+      data::ScenePoint p;
+      p.X = {x, y, 0.3};  // a raised pavement
+      s.points.push_back(p);
+    }
+  const Vector3d truth(0.5, 6.0, 0.3);
+  const Eigen::Matrix4d T = pose_matrix(truth, 0.0, 1.0, Vector3d::UnitZ(), Vector3d::UnitX(), Vector3d::UnitY());
+  // One view, and a wall hides the wheels: no bottom edge, so size and
+  // distance trade off along the view's rays.
+  std::vector<ViewBox> boxes{boxes_of(s, pts, T)[2]};
+  boxes[0].box.y1 -= 12;
+  boxes[0].cut[3] = true;
+  PoseOptions o;
+  o.ground = true;
+  const PoseResult r = pose_object(pts, dims, 0.0, boxes, s, Vector3d::UnitZ(), o);
+  ASSERT_TRUE(r.ok) << r.note;
+  ASSERT_TRUE(r.ground.has_value());
+  EXPECT_NEAR(*r.ground, 0.3, 1e-9);
+  EXPECT_NEAR(r.t.z(), 0.3, 0.01);
+  EXPECT_LT((r.t - truth).norm(), 0.05 * dims.x()) << r.t.transpose();
+  PoseOptions floating = o;
+  floating.ground = false;
+  const PoseResult f = pose_object(pts, dims, 0.0, boxes, s, Vector3d::UnitZ(), floating);
+  std::cout << "without the ground: base at z " << f.t.z() << ", scale " << f.scale << '\n';
+  EXPECT_GT(std::abs(f.t.z() - 0.3), 0.02) << "the case does not need the ground";
+  // Without points it still poses, and says why the ground was not used.
+  data::Scene bare = s;
+  bare.points.clear();
+  const PoseResult b = pose_object(pts, dims, 0.0, boxes, bare, Vector3d::UnitZ(), o);
+  EXPECT_TRUE(b.ok);
+  EXPECT_FALSE(b.ground.has_value());
+  EXPECT_NE(b.note.find("ground"), std::string::npos);
 }

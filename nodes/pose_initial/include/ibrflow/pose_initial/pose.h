@@ -12,6 +12,7 @@
 
 #include <Eigen/Core>
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,7 +24,17 @@ struct PoseOptions {
   double loss_scale = 0.05;   // robust (Cauchy) scale of a box-edge residual, in box heights
   int max_iterations = 100;
   int max_points = 400;  // model vertices used for its projected box
+  // Stand the model on the scene's points under it: the ground height is a
+  // low percentile of the points within a car length of its centre.
+  bool ground = false;
+  double ground_sigma = 0.02;  // of the base's height above that ground, in model heights
 };
+
+// The ground's height (along `up`) under `centre`: the 10th percentile of
+// the scene points within `radius` of it in the ground plane; nullopt with
+// fewer than 10 points.
+std::optional<double> ground_height(const data::Scene& scene, const Eigen::Vector3d& centre, const Eigen::Vector3d& up,
+                                    double radius);
 
 // The point nearest to all rays (origins `o`, unit directions `d`) in least
 // squares; false when fewer than two rays are far from parallel.
@@ -50,6 +61,7 @@ struct PoseResult {
   Eigen::Vector3d t = Eigen::Vector3d::Zero();
   double yaw_deg = 0, scale = 1, residual = 0;
   int iterations = 0, edges = 0, edges_ignored = 0;
+  std::optional<double> ground;  // the ground height it stood on (PoseOptions::ground)
   std::string note;
 };
 
