@@ -156,17 +156,13 @@ NormalisedModel normalise_model(const fs::path& file, const BuildOptions& o) {
 void render_model(NormalisedModel& m, int index, const std::vector<Viewpoint>& views, int size, double distance,
                   ArtifactWriter& out, std::vector<float>& descriptors, const std::function<void()>& tick) {
   scene_synthetic::Renderer renderer(m.mesh);
-  char dir[16];
-  std::snprintf(dir, sizeof dir, "%03d", index);
-  data::write_mesh_ply(out.path(std::string(dir) + "/mesh.ply"), m.mesh.to_trimesh());
+  data::write_mesh_ply(out.path(mesh_file(index)), m.mesh.to_trimesh());
   for (const Viewpoint& v : views) {
     const data::Camera cam = render_camera(m.info.dimensions, v, size, distance);
     m.info.focal = cam.fx;
     const scene_synthetic::ViewRender r = renderer.render(cam);
     const cv::Mat mask = r.material > 0;
-    char stem[32];
-    std::snprintf(stem, sizeof stem, "%03d/%03d", index, v.index);
-    const std::string s = stem;
+    const std::string s = render_stem(index, v.index);
     if (!cv::imwrite(out.path(s + ".png").string(), r.rgb) || !cv::imwrite(out.path(s + ".mask.png").string(), mask))
       throw NodeError("cannot write the renders of model '" + m.info.name + "' to " + out.dir().string());
     data::write_npy<float>(out.path(s + ".depth.npy"), {std::size_t(size), std::size_t(size)}, r.depth.ptr<float>());

@@ -94,7 +94,13 @@ std::vector<float> shape_descriptor(const cv::Mat& bgr, const cv::Rect2d& box, c
   return v;
 }
 
-std::string Database::stem(int model, int view) const {
+std::string mesh_file(int model) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%03d/mesh.ply", model);
+  return b;
+}
+
+std::string render_stem(int model, int view) {
   char b[32];
   std::snprintf(b, sizeof b, "%03d/%03d", model, view);
   return b;

@@ -60,7 +60,8 @@ struct Grid {
 struct ViewQuery {
   int det_view = 0, camera = 0;
   Bearing bearing;
-  cv::Mat similarity;  // 1 x (models * views)
+  std::vector<int> levels;  // the database elevations nearest to the bearing's
+  cv::Mat similarity;       // 1 x (models * views)
 };
 
 }  // namespace
@@ -163,7 +164,9 @@ data::ObjectPoses retrieve(const data::Detections& det, const data::Scene& scene
         vq.det_view = static_cast<int>(v);
         vq.camera = cam->second;
         vq.bearing = bearing(scene.cameras[static_cast<std::size_t>(cam->second)], obj.centre, up);
-        vq.similarity = qd * D.t();
+        vq.levels = grid.levels_near(vq.bearing.elevation_deg);
+        // Against every render at once, without transposing the database.
+        cv::gemm(qd, D, 1.0, cv::noArray(), 0.0, vq.similarity, cv::GEMM_2_T);
         q.push_back(std::move(vq));
       }
     }
@@ -178,7 +181,7 @@ data::ObjectPoses retrieve(const data::Detections& det, const data::Scene& scene
     const auto view_score = [&](const ViewQuery& vq, int m, double yaw, int* best_view) {
       const float* s = vq.similarity.ptr<float>(0) + static_cast<std::size_t>(m) * V;
       double best = -1e30;
-      for (int l : grid.levels_near(vq.bearing.elevation_deg)) {
+      for (int l : vq.levels) {
         int v0, v1;
         double w;
         grid.bracket(l, vq.bearing.azimuth_deg - yaw, v0, v1, w);

@@ -185,25 +185,18 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
   std::vector<data::Detection> out;
   for (int i : data::non_maximum_suppression(all, o.nms_iou)) {
     data::Detection d = all[static_cast<std::size_t>(i)];
-    // A window on part of a car (its cabin, a door) scores too: drop boxes
-    // lying mostly inside a better one, which IoU alone keeps.
-    bool inside = false;
-    for (const auto& k : out) {
-      const data::Box& a = d.box;
-      const double ix = std::min(a.x1, k.box.x1) - std::max(a.x0, k.box.x0);
-      const double iy = std::min(a.y1, k.box.y1) - std::max(a.y0, k.box.y0);
-      const double clipped = data::clip(a, bgr.cols, bgr.rows).area();
-      if (ix > 0 && iy > 0 && clipped > 0 &&
-          data::clip(
-              {std::max(a.x0, k.box.x0), std::max(a.y0, k.box.y0), std::min(a.x1, k.box.x1), std::min(a.y1, k.box.y1)},
-              bgr.cols, bgr.rows)
-                  .area() > o.containment * clipped)
-        inside = true;
-    }
-    if (inside) continue;
     d.truncated = data::touches_border(d.box, bgr.cols, bgr.rows);
     d.box = data::clip(d.box, bgr.cols, bgr.rows);
     if (d.box.empty()) continue;
+    // A window on part of a car (its cabin, a door) scores too: drop boxes
+    // lying mostly inside a better one, which IoU alone keeps.
+    const data::Box& a = d.box;
+    const bool inside = std::any_of(out.begin(), out.end(), [&](const data::Detection& k) {
+      const data::Box both{std::max(a.x0, k.box.x0), std::max(a.y0, k.box.y0), std::min(a.x1, k.box.x1),
+                           std::min(a.y1, k.box.y1)};
+      return both.area() > o.containment * a.area();
+    });
+    if (inside) continue;
     out.push_back(d);
     if (static_cast<int>(out.size()) >= o.max_detections) break;
   }

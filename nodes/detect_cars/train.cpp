@@ -80,9 +80,29 @@ std::vector<Component> make_components(const std::vector<Render>& renders, const
   return out;
 }
 
-// Windows of `c` on every pyramid level of `img` whose margin is at least
+// A background's HOG maps at scales 1, 2^(-1/4), ... while the image's
+// shorter side still spans `min_rows` cells: computed once, mined by every
+// component in every round.
+struct Pyramid {
+  int short_side = 0;  // px, of the image
+  std::vector<std::pair<double, HogMap>> levels;
+};
+
+Pyramid pyramid(const cv::Mat& img, int cell, int min_rows) {
+  Pyramid p;
+  p.short_side = std::min(img.cols, img.rows);
+  const double step = std::pow(2.0, -1.0 / 4);
+  for (double s = 1.0; s * p.short_side >= min_rows * cell; s *= step) {
+    cv::Mat level;
+    cv::resize(img, level, {}, s, s, cv::INTER_AREA);
+    p.levels.emplace_back(s, cad_database::hog(level, cell));
+  }
+  return p;
+}
+
+// Windows of `c` on every level of `p` it fits, whose margin is at least
 // `floor`, the best `keep` of them.
-std::vector<std::vector<float>> mine(const cv::Mat& img, const Component& c, int cell, double floor, int keep) {
+std::vector<std::vector<float>> mine(const Pyramid& p, const Component& c, int cell, double floor, int keep) {
   struct Hit {
     float margin;
     std::vector<float> x;
@@ -91,11 +111,8 @@ std::vector<std::vector<float>> mine(const cv::Mat& img, const Component& c, int
   // As far past the border as detection looks: windows half outside the
   // image (zero cells) must be negatives too, or they fire at every edge.
   const int kBorder = DetectOptions{}.border_cells;
-  const double step = std::pow(2.0, -1.0 / 4);
-  for (double s = 1.0; s * std::min(img.cols, img.rows) >= c.filter_rows() * cell; s *= step) {
-    cv::Mat level;
-    cv::resize(img, level, {}, s, s, cv::INTER_AREA);
-    const HogMap m = cad_database::hog(level, cell);
+  for (const auto& [s, m] : p.levels) {
+    if (s * p.short_side < c.filter_rows() * cell) break;
     const cv::Mat resp = filter_response(m, c, kBorder);
     for (int r = 0; r < resp.rows; ++r)
       for (int col = 0; col < resp.cols; ++col) {
@@ -295,6 +312,11 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
                  {"seed", o.seed},
                  {"components", json::array()}};
   const int n = static_cast<int>(model.components.size());
+  int min_rows = model.components.front().filter_rows();
+  for (const auto& c : model.components) min_rows = std::min(min_rows, c.filter_rows());
+  std::vector<Pyramid> pyramids(backgrounds.size());
+  tbb::parallel_for(std::size_t(0), backgrounds.size(),
+                    [&](std::size_t b) { pyramids[b] = pyramid(backgrounds[b], kCell, min_rows); });
   for (int k = 0; k < n; ++k) {
     Component& c = model.components[static_cast<std::size_t>(k)];
     const int d = c.filter_rows() * c.filter_cols() * kHogDims;
@@ -327,7 +349,7 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
       c.bias = svm.bias;
       std::vector<std::vector<std::vector<float>>> found(backgrounds.size());
       tbb::parallel_for(std::size_t(0), backgrounds.size(),
-                        [&](std::size_t b) { found[b] = mine(backgrounds[b], c, kCell, -1.0, o.hard_per_image); });
+                        [&](std::size_t b) { found[b] = mine(pyramids[b], c, kCell, -1.0, o.hard_per_image); });
       int hard = 0;
       for (const auto& f : found)
         for (const auto& v : f) add(v, -1), ++hard;
@@ -351,7 +373,7 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
       margins.push_back(svm.score(v.data()));
       labels.push_back(1);
     }
-    for (const auto& b : backgrounds)
+    for (const auto& b : pyramids)
       for (const auto& v : mine(b, c, kCell, -1.5, o.hard_per_image)) {
         margins.push_back(svm.score(v.data()));
         labels.push_back(-1);

@@ -59,17 +59,25 @@ std::optional<Eigen::Vector3d> ray_centre(const std::vector<Item>& items, const 
   return x.allFinite() ? std::optional<Eigen::Vector3d>(x) : std::nullopt;
 }
 
-}  // namespace
+// Per view, the points whose track observes it: found once for all boxes.
+std::vector<std::vector<const data::ScenePoint*>> points_seen(const data::Scene& scene) {
+  std::vector<std::vector<const data::ScenePoint*>> seen(scene.cameras.size());
+  for (const auto& p : scene.points)
+    for (const auto& ob : p.track)
+      if (ob.view >= 0 && ob.view < static_cast<int>(seen.size()) &&
+          (seen[static_cast<std::size_t>(ob.view)].empty() || seen[static_cast<std::size_t>(ob.view)].back() != &p))
+        seen[static_cast<std::size_t>(ob.view)].push_back(&p);
+  return seen;
+}
 
-Lifted lift_box(const data::Scene& scene, int view, const data::Box& box, const GroupOptions& o) {
+Lifted lift(const data::Scene& scene, int view, const std::vector<const data::ScenePoint*>& seen, const data::Box& box,
+            const GroupOptions& o) {
   const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(view));
   const Eigen::Vector2d mid = box.centre();
   const double hw = 0.5 * o.central * box.width(), hh = 0.5 * o.central * box.height();
   std::vector<double> depths;
-  for (const auto& p : scene.points) {
-    const bool seen =
-        std::any_of(p.track.begin(), p.track.end(), [&](const data::Observation& ob) { return ob.view == view; });
-    if (!seen) continue;
+  for (const data::ScenePoint* pp : seen) {
+    const data::ScenePoint& p = *pp;
     Eigen::Vector2d px;
     double z = 0;
     if (!c.project(p.X, px, &z)) continue;
@@ -93,12 +101,20 @@ Lifted lift_box(const data::Scene& scene, int view, const data::Box& box, const 
   return l;
 }
 
+}  // namespace
+
+Lifted lift_box(const data::Scene& scene, int view, const data::Box& box, const GroupOptions& o) {
+  const auto seen = points_seen(scene);
+  return lift(scene, view, seen.at(static_cast<std::size_t>(view)), box, o);
+}
+
 data::Detections group_detections(const data::Detections& in, const data::Scene& scene, const GroupOptions& o) {
   data::Detections out = in;
   out.objects.clear();
   std::map<std::string, int> cam_of;
   for (std::size_t i = 0; i < scene.cameras.size(); ++i) cam_of[scene.cameras[i].name] = static_cast<int>(i);
   std::vector<int> view_cam(in.views.size(), -1);
+  const auto seen = points_seen(scene);
   std::vector<Item> items;
   for (std::size_t v = 0; v < in.views.size(); ++v) {
     auto& boxes = out.views[v].boxes;
@@ -111,9 +127,10 @@ data::Detections group_detections(const data::Detections& in, const data::Scene&
     for (std::size_t b = 0; b < boxes.size(); ++b) {
       const data::Camera& cam = scene.cameras[static_cast<std::size_t>(it->second)];
       const Eigen::Vector2d mid = boxes[b].box.centre();
-      Item item{static_cast<int>(v), static_cast<int>(b),
-                boxes[b].score,      lift_box(scene, it->second, boxes[b].box, o),
-                cam.centre(),        cam.ray(mid.x(), mid.y())};
+      Item item{
+          static_cast<int>(v), static_cast<int>(b),
+          boxes[b].score,      lift(scene, it->second, seen[static_cast<std::size_t>(it->second)], boxes[b].box, o),
+          cam.centre(),        cam.ray(mid.x(), mid.y())};
       if (item.lift.depth > 0) items.push_back(item);
     }
   }

@@ -29,12 +29,6 @@ auto read_input(const char* port, F&& f) {
   }
 }
 
-std::string model_dir(int model) {
-  char b[16];
-  std::snprintf(b, sizeof b, "%03d", model);
-  return b;
-}
-
 // Meshes of the database models, read when first asked for.
 class MeshCache {
  public:
@@ -43,7 +37,7 @@ class MeshCache {
     auto it = meshes_.find(model);
     if (it == meshes_.end()) {
       std::unique_ptr<std::vector<Eigen::Vector3d>> v;
-      const std::string rel = model_dir(model) + "/mesh.ply";
+      const std::string rel = cad_database::mesh_file(model);
       if (db_.artifact.has_file(rel))
         v = std::make_unique<std::vector<Eigen::Vector3d>>(
             read_input("database", [&] { return data::read_mesh_ply(db_.artifact.file(rel)); }).vertices);

@@ -98,7 +98,7 @@ NodeType pose_node() {
           const auto m = static_cast<std::size_t>(p.model);
           dims[m] = db.models[m].dimensions;
           if (!points[m].empty()) continue;
-          const std::string rel = db.stem(p.model, 0).substr(0, 3) + "/mesh.ply";
+          const std::string rel = cad_database::mesh_file(p.model);
           if (!db.artifact.has_file(rel))
             throw NodeError("input 'database': model '" + db.models[m].name + "' has no " + rel);
           points[m] = pose_initial::subsample(data::read_mesh_ply(db.artifact.file(rel)).vertices, o.max_points);

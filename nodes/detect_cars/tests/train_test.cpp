@@ -8,6 +8,7 @@
 #include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
+#include "ibrflow_test/street_obj.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -21,38 +22,6 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// A street the detector never trained on: ground and a wall textured with
-// smooth noise under a grid of thin joints, like plaster and paving (OBJ,
-// Y up).
-fs::path write_street(const fs::path& dir) {
-  cv::Mat small(16, 16, CV_8UC3), big;
-  cv::RNG rng(11);
-  rng.fill(small, cv::RNG::UNIFORM, 70, 190);
-  cv::resize(small, big, {256, 256}, 0, 0, cv::INTER_CUBIC);
-  for (int k = 0; k < 256; k += 32) {
-    cv::line(big, {k, 0}, {k, 255}, cv::Scalar(60, 60, 60), 1);
-    cv::line(big, {0, k}, {255, k}, cv::Scalar(60, 60, 60), 1);
-  }
-  cv::imwrite((dir / "tex.png").string(), big);
-  std::ofstream m(dir / "street.mtl");
-  m << "newmtl street\nKd 1 1 1\nmap_Kd tex.png\n";
-  std::ofstream o(dir / "street.obj");
-  o << "mtllib street.mtl\nusemtl street\n";
-  int n = 0;
-  const auto quad = [&](std::array<std::array<double, 3>, 4> p, bool ground) {
-    for (const auto& q : p) {
-      o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
-      o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
-    }
-    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' ' << n + 4
-      << '/' << n + 4 << '\n';
-    n += 4;
-  };
-  quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
-  quad({{{-20, 11, 0}, {20, 11, 0}, {20, 11, 7}, {-20, 11, 7}}}, false);
-  return dir / "street.obj";
-}
-
 json scene_params(const fs::path& street, const std::string& cars) {
   return {{"scene_mesh", street.string()}, {"cars", cars},           {"views", 10},
           {"heldout_every", 10},           {"width", 320},           {"height", 240},
@@ -65,13 +34,15 @@ json train_params() {
           {"negatives", 2000},       {"mining_rounds", 2},        {"samples_per_render", 1}};
 }
 
+// A street the detector never trained on: smooth noise under thin joints,
+// like plaster and paving.
 Graph chain(const fs::path& dir, const std::string& cars) {
   Graph g;
   g.id = "detect";
   g.base_dir = dir;
   g.nodes = {test::node("db", "ibr.cad.database", {{"models", (dir / "cars").string()}, {"size", 96}}),
              test::node("train", "ibr.detect.train", train_params()),
-             test::node("street", "ibr.scene.assets", scene_params(write_street(dir), cars)),
+             test::node("street", "ibr.scene.assets", scene_params(test::write_street_obj(dir, {11, 11, true}), cars)),
              test::node("det", "ibr.detect.cars")};
   g.links = {test::link("db.database -> train.database"), test::link("train.model -> det.model"),
              test::link("street.scene -> det.scene")};

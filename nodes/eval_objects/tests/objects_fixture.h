@@ -6,6 +6,7 @@
 // database and a scene with photos.
 #pragma once
 
+#include "ibrflow/cad_database/database.h"
 #include "ibrflow/data/objects.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/eval_objects/score.h"
@@ -164,14 +165,13 @@ inline void write_database(ArtifactWriter& out, const std::vector<std::pair<std:
                   {"file", name + "/model.obj"},
                   {"dimensions", {d.x(), d.y(), d.z()}},
                   {"file_to_model", data::matrix_to_json(Eigen::Matrix4d::Identity())}});
-    char dir[24];
-    std::snprintf(dir, sizeof dir, "%03zu", i);
-    data::write_mesh_ply(out.path(std::string(dir) + "/mesh.ply"), box_mesh(d));
+    const int m = static_cast<int>(i);
+    data::write_mesh_ply(out.path(cad_database::mesh_file(m)), box_mesh(d));
     cv::Mat render(64, 64, CV_8UC3, cv::Scalar(128, 128, 128)), mask = cv::Mat::zeros(64, 64, CV_8U);
     cv::rectangle(render, cv::Rect(8, 24, 48, 20), cv::Scalar(40, 40, 200), cv::FILLED);
     cv::rectangle(mask, cv::Rect(8, 24, 48, 20), cv::Scalar(255), cv::FILLED);
-    cv::imwrite(out.path(std::string(dir) + "/000.png").string(), render);
-    cv::imwrite(out.path(std::string(dir) + "/000.mask.png").string(), mask);
+    cv::imwrite(out.path(cad_database::render_stem(m, 0) + ".png").string(), render);
+    cv::imwrite(out.path(cad_database::render_stem(m, 0) + ".mask.png").string(), mask);
   }
   out.write_json("database.json", {{"ibrflow_cad_database", 1},
                                    {"size", 64},

@@ -11,6 +11,7 @@
 #include "ibrflow/pose_initial/nodes.h"
 #include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow_test/runtime.h"
+#include "ibrflow_test/street_obj.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -24,31 +25,6 @@ using namespace ibrflow;
 namespace fs = std::filesystem;
 
 namespace {
-
-fs::path write_street(const fs::path& dir) {
-  cv::Mat small(24, 24, CV_8UC3), big;
-  cv::RNG rng(13);
-  rng.fill(small, cv::RNG::UNIFORM, 60, 200);
-  cv::resize(small, big, {256, 256}, 0, 0, cv::INTER_NEAREST);
-  cv::imwrite((dir / "tex.png").string(), big);
-  std::ofstream m(dir / "street.mtl");
-  m << "newmtl street\nKd 1 1 1\nmap_Kd tex.png\n";
-  std::ofstream o(dir / "street.obj");
-  o << "mtllib street.mtl\nusemtl street\n";
-  int n = 0;
-  const auto quad = [&](std::array<std::array<double, 3>, 4> p, bool ground) {
-    for (const auto& q : p) {
-      o << "v " << q[0] << ' ' << q[2] << ' ' << -q[1] << '\n';
-      o << "vt " << q[0] / 4 << ' ' << (ground ? q[1] : q[2]) / 4 << '\n';
-    }
-    o << "f " << n + 1 << '/' << n + 1 << ' ' << n + 2 << '/' << n + 2 << ' ' << n + 3 << '/' << n + 3 << ' ' << n + 4
-      << '/' << n + 4 << '\n';
-    n += 4;
-  };
-  quad({{{-20, -8, 0}, {20, -8, 0}, {20, 12, 0}, {-20, 12, 0}}}, true);
-  quad({{{-20, 9, 0}, {20, 9, 0}, {20, 9, 7}, {-20, 9, 7}}}, false);
-  return dir / "street.obj";
-}
 
 struct Chain {
   data::Scene scene;
@@ -90,8 +66,7 @@ data::ObjectPoses retrieve_and_pose(const Chain& c) {
   std::vector<std::vector<Eigen::Vector3d>> pts;
   std::vector<Eigen::Vector3d> dims;
   for (std::size_t m = 0; m < c.db.models.size(); ++m) {
-    char rel[32];
-    std::snprintf(rel, sizeof rel, "%03zu/mesh.ply", m);
+    const std::string rel = cad_database::mesh_file(static_cast<int>(m));
     pts.push_back(pose_initial::subsample(data::read_mesh_ply(c.db.artifact.file(rel)).vertices, 400));
     dims.push_back(c.db.models[m].dimensions);
   }
@@ -117,7 +92,7 @@ Chain run_chain(test::Runtime& rt, const std::vector<int>& in_db, const std::vec
   g.nodes = {test::node("db", "ibr.cad.database",
                         {{"models", (rt.dir() / "all").string()}, {"exclude", exclude}, {"size", 96}}),
              test::node("street", "ibr.scene.assets",
-                        {{"scene_mesh", write_street(rt.dir()).string()},
+                        {{"scene_mesh", test::write_street_obj(rt.dir()).string()},
                          {"cars", cars},
                          {"views", 10},
                          {"heldout_every", 10},

@@ -60,6 +60,11 @@ struct CadModel {
 // images of `size` px, `distance` metres away; focal fits the bounding sphere.
 data::Camera render_camera(const Eigen::Vector3d& dimensions, const Viewpoint& v, int size, double distance);
 
+// The files of model `model`, as listed in the artifact: "MMM/mesh.ply"
+// and the render stem "MMM/VVV".
+std::string mesh_file(int model);
+std::string render_stem(int model, int view);
+
 // The retrieval descriptor of an object in `bgr` inside `box` (pixels): the
 // box made square around its centre (so the aspect shows), resized to
 // kDescriptorPx, HOG (kDescriptorCell px cells), L2-normalised. Pixels outside `mask`
@@ -77,7 +82,7 @@ struct Database {
   std::vector<CadModel> models;
   cv::Mat descriptors;  // CV_32F [models * views, D]
 
-  std::string stem(int model, int view) const;  // "MMM/VVV"
+  std::string stem(int model, int view) const { return render_stem(model, view); }
   cv::Mat colour(int model, int view) const;
   cv::Mat mask(int model, int view) const;
   cv::Mat depth(int model, int view) const;
