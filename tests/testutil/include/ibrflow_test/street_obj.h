@@ -14,9 +14,9 @@
 namespace ibrflow::test {
 
 struct StreetObj {
-  double wall_y = 9;      // the wall's plane, world y (Z up)
-  unsigned seed = 13;     // of the texture
-  bool smooth = false;    // smooth noise under thin joints (plaster, paving); else blocky noise
+  double wall_y = 9;    // the wall's plane, world y (Z up)
+  unsigned seed = 13;   // of the texture
+  bool smooth = false;  // smooth noise under thin joints (plaster, paving); else blocky noise
 };
 
 inline std::filesystem::path write_street_obj(const std::filesystem::path& dir, const StreetObj& s = {}) {
