@@ -48,6 +48,7 @@ find_package(assimp 5.2 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
+find_package(Torch 1.13 REQUIRED CONFIG)  # torch (the CNN car detector, CPU)
 
 if(IBRFLOW_BUILD_TESTS)
   enable_testing()

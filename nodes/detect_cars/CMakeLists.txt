@@ -1,6 +1,7 @@
-# ibr.detect.train + ibr.detect.cars: a HOG + linear SVM car detector trained
-# from the CAD database. Registered by plugins/objects.
+# ibr.detect.train + ibr.detect.cars: a car detector trained from the CAD
+# database, HOG + linear SVM or a small CNN (libtorch). Registered by
+# plugins/objects.
 ibrflow_add_node_family(ibrflow_detect_cars
-  SOURCES detector.cpp linear_svm.cpp nodes.cpp train.cpp
+  SOURCES cnn.cpp detector.cpp linear_svm.cpp nodes.cpp train.cpp
   PUBLIC ibrflow::core ibrflow::data ibrflow_cad_database opencv_core
-  PRIVATE ibrflow_scene_synthetic opencv_imgcodecs opencv_imgproc TBB::tbb)
+  PRIVATE ibrflow_scene_synthetic opencv_imgcodecs opencv_imgproc TBB::tbb torch)

@@ -1,6 +1,7 @@
 #include "ibrflow/detect_cars/detector.h"
 
 #include "ibrflow/data/npy.h"
+#include "ibrflow/detect_cars/cnn.h"
 
 #include <opencv2/imgproc.hpp>
 #include <tbb/parallel_for.h>
@@ -10,6 +11,7 @@
 #include <tuple>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <mutex>
 
 namespace ibrflow::detect_cars {
@@ -18,13 +20,15 @@ using cad_database::HogMap;
 using cad_database::kHogDims;
 
 void write_detector(ArtifactWriter& out, const DetectorModel& m) {
+  const bool cnn = m.kind == "cnn";
   json comps = json::array();
   for (std::size_t k = 0; k < m.components.size(); ++k) {
     const Component& c = m.components[k];
-    const std::string file = "component_" + std::to_string(k) + ".npy";
-    data::write_npy<float>(out.path(file),
-                           {std::size_t(c.filter_rows()), std::size_t(c.filter_cols()), std::size_t(kHogDims)},
-                           c.w.data());
+    const std::string file = cnn ? "" : "component_" + std::to_string(k) + ".npy";
+    if (!cnn)
+      data::write_npy<float>(out.path(file),
+                             {std::size_t(c.filter_rows()), std::size_t(c.filter_cols()), std::size_t(kHogDims)},
+                             c.w.data());
     comps.push_back({{"name", c.name},
                      {"sin_min", c.sin_min},
                      {"sin_max", c.sin_max},
@@ -35,13 +39,13 @@ void write_detector(ArtifactWriter& out, const DetectorModel& m) {
                      {"calibration", {{"a", c.calibration.a}, {"b", c.calibration.b}}},
                      {"weights", file}});
   }
-  out.write_json("model.json", {{"ibrflow_model", 1},
-                                {"kind", "hog-svm-components"},
-                                {"cell", m.cell},
-                                {"hog_dims", kHogDims},
-                                {"components", comps},
-                                {"training", m.training}});
-  out.meta()["kind"] = "hog-svm-components";
+  json j = {{"ibrflow_model", 1}, {"kind", m.kind}, {"cell", m.cell}, {"components", comps}, {"training", m.training}};
+  if (cnn)
+    write_cnn(out, m, j);
+  else
+    j["hog_dims"] = kHogDims;
+  out.write_json("model.json", j);
+  out.meta()["kind"] = m.kind;
   out.meta()["components"] = m.components.size();
 }
 
@@ -52,10 +56,12 @@ DetectorModel read_detector(const Artifact& a) {
   DetectorModel m;
   try {
     const json j = json::parse(std::ifstream(a.file("model.json")));
-    if (j.value("kind", std::string()) != "hog-svm-components")
-      throw data::DataError(where + ": model.json kind is '" + j.value("kind", std::string()) +
-                            "', not the HOG detector's 'hog-svm-components'");
-    if (j.value("hog_dims", 0) != kHogDims) throw data::DataError(where + ": HOG cells of another size");
+    m.kind = j.value("kind", std::string());
+    const bool cnn = m.kind == "cnn";
+    if (m.kind != "hog-svm-components" && !cnn)
+      throw data::DataError(where + ": model.json kind is '" + m.kind +
+                            "', not one of ibr.detect.cars' 'hog-svm-components' or 'cnn'");
+    if (!cnn && j.value("hog_dims", 0) != kHogDims) throw data::DataError(where + ": HOG cells of another size");
     m.cell = j.at("cell").get<int>();
     m.training = j.value("training", json::object());
     for (const auto& c : j.at("components")) {
@@ -71,6 +77,10 @@ DetectorModel read_detector(const Artifact& a) {
       x.calibration.b = c.at("calibration").at("b").get<double>();
       if (x.rows < 1 || x.cols < 1 || x.pad < 0 || x.rows > 200 || x.cols > 200)
         throw data::DataError(where + ": component '" + x.name + "' has a bad size");
+      if (cnn) {
+        m.components.push_back(std::move(x));
+        continue;
+      }
       const std::string file = c.at("weights").get<std::string>();
       if (!a.has_file(file)) throw data::DataError(where + ": missing " + file);
       const data::NpyArray n = data::read_npy(a.file(file));
@@ -83,10 +93,14 @@ DetectorModel read_detector(const Artifact& a) {
       std::memcpy(x.w.data(), n.bytes.data(), n.bytes.size());
       m.components.push_back(std::move(x));
     }
+    if (m.components.empty() || m.cell < 2) throw data::DataError(where + ": no components");
+    if (cnn) {
+      if (m.cell != 8) throw data::DataError(where + ": a CNN has 8-px cells, not " + std::to_string(m.cell));
+      m.cnn = read_cnn(a, j, m.components);
+    }
   } catch (const json::exception& e) {
     throw data::DataError(where + ": malformed model.json: " + e.what());
   }
-  if (m.components.empty() || m.cell < 2) throw data::DataError(where + ": no components");
   return m;
 }
 
@@ -120,6 +134,16 @@ cv::Mat filter_response(const HogMap& map, const Component& c, int border) {
   return out;
 }
 
+bool local_maximum(const cv::Mat& m, int r, int c) {
+  const float v = m.at<float>(r, c);
+  for (int dr = -1; dr <= 1; ++dr)
+    for (int dc = -1; dc <= 1; ++dc) {
+      const int rr = r + dr, cc = c + dc;
+      if ((dr || dc) && rr >= 0 && cc >= 0 && rr < m.rows && cc < m.cols && m.at<float>(rr, cc) > v) return false;
+    }
+  return true;
+}
+
 std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, const DetectOptions& o) {
   if (bgr.empty() || bgr.type() != CV_8UC3) throw std::invalid_argument("detect: an 8-bit BGR image is needed");
   if (m.components.empty()) return {};
@@ -135,31 +159,43 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
     scales.push_back(s);
   std::vector<data::Detection> all;
   std::mutex lock;
-  tbb::parallel_for(std::size_t(0), scales.size(), [&](std::size_t li) {
+  const double min_log_odds = o.threshold <= 0   ? -std::numeric_limits<double>::infinity()
+                              : o.threshold >= 1 ? std::numeric_limits<double>::infinity()
+                                                 : std::log(o.threshold / (1 - o.threshold));
+  const bool cnn = m.kind == "cnn";
+  if (cnn && !m.cnn) throw std::invalid_argument("detect: a CNN model without its network");
+  const auto level = [&](std::size_t li) {
     const double s = scales[li];
     cv::Mat img;
     const cv::Size size(std::max(1, static_cast<int>(std::lround(bgr.cols * s))),
                         std::max(1, static_cast<int>(std::lround(bgr.rows * s))));
     cv::resize(bgr, img, size, 0, 0, s < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
-    const HogMap map = cad_database::hog(img, m.cell);
-    if (map.rows == 0) return;
+    std::vector<cv::Mat> responses;
+    if (cnn) {
+      responses = cnn_responses(*m.cnn, img, o.border_cells);
+    } else {
+      const HogMap map = cad_database::hog(img, m.cell);
+      if (map.rows == 0) return;
+      for (const auto& c : m.components) responses.push_back(filter_response(map, c, o.border_cells));
+    }
     // The scale actually applied per axis (sizes are rounded).
     const double sx = static_cast<double>(img.cols) / bgr.cols, sy = static_cast<double>(img.rows) / bgr.rows;
     std::vector<data::Detection> found;
     for (std::size_t k = 0; k < m.components.size(); ++k) {
       const Component& c = m.components[k];
-      const cv::Mat resp = filter_response(map, c, o.border_cells);
+      const cv::Mat& resp = responses[k];
       for (int r = 0; r < resp.rows; ++r) {
         const float* row = resp.ptr<float>(r);
         for (int col = 0; col < resp.cols; ++col) {
           const double margin = row[col];
+          // Ranked by log-odds until the end: probabilities of confident
+          // windows all round to 1.0, and a car's parts would tie with it.
           double score = margin;
           if (o.raw) {
             if (margin < o.raw_threshold) continue;
           } else {
-            if (margin < -3.0) continue;  // far below any calibrated threshold worth the exp
-            score = c.calibration.probability(margin);
-            if (score < o.threshold) continue;
+            score = -(c.calibration.a * margin + c.calibration.b);
+            if (!(score >= min_log_odds)) continue;
           }
           data::Detection d;
           const double cx0 = col - o.border_cells + c.pad, cy0 = r - o.border_cells + c.pad;
@@ -176,7 +212,12 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
     for (int i : data::non_maximum_suppression(found, o.nms_iou)) kept.push_back(found[static_cast<std::size_t>(i)]);
     std::lock_guard<std::mutex> g(lock);
     all.insert(all.end(), kept.begin(), kept.end());
-  });
+  };
+  // libtorch spreads each level over its own threads.
+  if (cnn)
+    for (std::size_t li = 0; li < scales.size(); ++li) level(li);
+  else
+    tbb::parallel_for(std::size_t(0), scales.size(), level);
   // Levels finish in any order: sort so the result does not depend on it.
   std::sort(all.begin(), all.end(), [](const data::Detection& a, const data::Detection& b) {
     return std::tie(b.score, a.box.x0, a.box.y0, a.box.x1, a.component) <
@@ -186,8 +227,11 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
   for (int i : data::non_maximum_suppression(all, o.nms_iou)) {
     data::Detection d = all[static_cast<std::size_t>(i)];
     d.truncated = data::touches_border(d.box, bgr.cols, bgr.rows);
+    const double window = d.box.area();
     d.box = data::clip(d.box, bgr.cols, bgr.rows);
-    if (d.box.empty()) continue;
+    // A window mostly past the border matches grey and a sliver of image:
+    // as large as the whole view at coarse levels, it is no car.
+    if (d.box.empty() || d.box.area() < o.min_visible * window) continue;
     // A window on part of a car (its cabin, a door) scores too: drop boxes
     // lying mostly inside a better one, which IoU alone keeps.
     const data::Box& a = d.box;
@@ -197,6 +241,7 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
       return both.area() > o.containment * a.area();
     });
     if (inside) continue;
+    if (!o.raw) d.score = 1 / (1 + std::exp(-d.score));
     out.push_back(d);
     if (static_cast<int>(out.size()) >= o.max_detections) break;
   }

@@ -1,5 +1,6 @@
 #include "ibrflow/detect_cars/nodes.h"
 
+#include "ibrflow/detect_cars/cnn.h"
 #include "ibrflow/cad_database/database.h"
 #include "ibrflow/data/objects.h"
 #include "ibrflow/data/scene.h"
@@ -16,10 +17,14 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
   using P = TrainOptions;
   static const auto t =
       ParamTable<P>()
+          .choice("classifier", &P::classifier, {{"hog_svm", Classifier::kHogSvm}, {"cnn", Classifier::kCnn}},
+                  "hog_svm: one HOG filter per component by a linear SVM; cnn: a small convolutional network "
+                  "(libtorch, CPU) with one linear head per component over its learned features")
           .number("components", &P::components, 1, 3, "filters",
                   "viewpoint components, one filter each: 3 = side / diagonal / front-back, 2 = side / oblique, 1 = "
                   "one filter for every view")
-          .number("cells_high", &P::cells_high, 3, 16, "cells", "filter height in 8-px cells the car fills")
+          .number("cells_high", &P::cells_high, 3, 16, "cells", "HOG filter height in 8-px cells the car fills")
+          .enabled_if("classifier", {"hog_svm"})
           .number("pad", &P::pad, 0, 4, "cells", "context cells around the car in each filter")
           .number("samples_per_render", &P::samples_per_render, 1, 20, "samples",
                   "jittered positives made from each database render")
@@ -32,6 +37,29 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
                   "hard negatives kept per background image, round and component")
           .group("Training set")
           .number("C", &P::C, 1e-6, 1e3, "", "SVM penalty of a margin violation")
+          .enabled_if("classifier", {"hog_svm"})
+          .number("cnn_cells_high", &P::cnn_cells_high, 2, 16, "cells", "CNN window height in 8-px cells the car fills")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_channels", &P::cnn_channels, 4, 256, "channels",
+                  "width of the CNN: its layers have channels/2, channels, 2 channels, 2 channels; wider: "
+                  "slower, more capacity")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_epochs", &P::cnn_epochs, 1, 1000, "epochs",
+                  "passes over fresh positives before the first mining round")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_mining_epochs", &P::cnn_mining_epochs, 0, 1000, "epochs", "passes after each mining round")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_learning_rate", &P::cnn_learning_rate, 1e-6, 1.0, "", "Adam step size")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("truncation", &P::truncation, 0.0, 1.0, "probability",
+                  "a CNN positive is cut by a simulated image border (cars cut by the frame)")
+          .group("Augmentation")
+          .enabled_if("classifier", {"cnn"})
           .number("occlusion", &P::occlusion, 0.0, 1.0, "probability", "a positive gets an occluder")
           .group("Augmentation")
           .number("blur", &P::blur, 0.0, 1.0, "probability", "a positive is blurred")
@@ -72,7 +100,10 @@ const ParamTable<detect_cars::DetectOptions>& detect_cars::detect_param_table() 
                   "pyramid levels per halving of the image; more: finer scales, slower")
           .number("max_detections", &P::max_detections, 1, 10000, "boxes", "per view, best first")
           .number("border_cells", &P::border_cells, 0, 20, "cells",
-                  "how far windows may reach past the image, to find cars cut by its border");
+                  "how far windows may reach past the image, to find cars cut by its border")
+          .number("min_visible", &P::min_visible, 0.0, 1.0, "fraction",
+                  "share of a window that must lie inside the image: cars cut by the border show at least this "
+                  "much of themselves");
   return t;
 }
 
@@ -87,18 +118,19 @@ NodeType train_node() {
       .doc(
           "Trains the car detector of ibr.detect.cars offline from the CAD database: each render composited "
           "over car-free backgrounds (procedural streets without their car, and any folder of images) with "
-          "scale, position, colour, blur and occlusion jitter and mirroring; one HOG filter per viewpoint "
-          "component (side / diagonal / front-back, DPM root filters) by a linear SVM (dual coordinate "
-          "descent) with hard-negative mining, margins calibrated to probabilities (Platt). Cached like any "
-          "node: scenes reuse the model.")
+          "scale, position, colour, blur and occlusion jitter and mirroring; per viewpoint component (side / "
+          "diagonal / front-back) either one HOG filter by a linear SVM (DPM root filters, dual coordinate "
+          "descent) or one linear head of a small CNN over learned features (classifier cnn, libtorch), with "
+          "hard-negative mining, margins calibrated to probabilities (Platt). Cached like any node: scenes "
+          "reuse the model.")
       .input("database", DataType::ModelDatabase, "the CAD models and their renders")
       .input("backgrounds", DataType::Scene,
              "optional: views without cars (e.g. the street photographed or rendered without them), added to the "
              "backgrounds",
              false)
       .output("model", DataType::TrainedModel,
-              "model.json (components, calibration, training record) + "
-              "component_K.npy filters")
+              "model.json (kind, components, calibration, training record) + component_K.npy HOG filters or "
+              "cnn.pt")
       .params(train_param_table())
       .run([](NodeContext& ctx) {
         const TrainOptions o = train_param_table().read(ctx.params());
@@ -142,11 +174,13 @@ NodeType train_node() {
               "car-free "
               "images, or link car-free views to input 'backgrounds'");
         DetectorModel m;
+        const auto progress = [&](double f, const std::string& msg) {
+          ctx.check_cancel();
+          ctx.progress(f, msg);
+        };
         try {
-          m = train_detector(db, bgs, o, [&](double f, const std::string& msg) {
-            ctx.check_cancel();
-            ctx.progress(f, msg);
-          });
+          m = o.classifier == Classifier::kCnn ? train_cnn_detector(db, bgs, o, progress)
+                                               : train_detector(db, bgs, o, progress);
         } catch (const std::invalid_argument& e) {
           throw NodeError(e.what());
         }
@@ -155,6 +189,7 @@ NodeType train_node() {
                          c.at("name").get<std::string>(), c.at("cols").get<int>(), c.at("rows").get<int>(),
                          c.at("positives").get<int>(), c.at("negatives").get<int>(), c.at("hard_negatives").get<int>(),
                          c.at("train_accuracy").get<double>());
+        ctx.log().info("trained in {:.1f} s", m.training.at("seconds").get<double>());
         write_detector(ctx.output("model"), m);
       })
       .build();
@@ -162,11 +197,11 @@ NodeType train_node() {
 
 NodeType detect_node() {
   return NodeTypeBuilder("ibr.detect.cars", 1)
-      .label("Detect cars (HOG)")
+      .label("Detect cars")
       .category("objects")
       .doc(
           "Finds cars in every view with the detector ibr.detect.train made: each component's HOG filter "
-          "evaluated densely over an image pyramid, scores calibrated to probabilities, non-maximum "
+          "or CNN head evaluated densely over an image pyramid, scores calibrated to probabilities, non-maximum "
           "suppression across components; boxes touching the image border are flagged truncated. Same "
           "ports as ibr.detect.dnn.")
       .input("scene", DataType::Scene, "the views to search")

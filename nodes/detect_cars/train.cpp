@@ -26,9 +26,9 @@ void report(const std::function<void(double, const std::string&)>& p, double f, 
   if (p) p(f, m);
 }
 
-// A random crop of a random background, resized to `size`.
-cv::Mat background_crop(const std::vector<cv::Mat>& bgs, cv::Size size, cv::RNG& rng, double kmin = 0.4,
-                        double kmax = 2.5) {
+}  // namespace
+
+cv::Mat background_crop(const std::vector<cv::Mat>& bgs, cv::Size size, cv::RNG& rng, double kmin, double kmax) {
   const cv::Mat& b = bgs[static_cast<std::size_t>(rng.uniform(0, static_cast<int>(bgs.size())))];
   const double kfit = std::min(b.cols / double(size.width), b.rows / double(size.height));
   const double k = std::min(kfit, rng.uniform(kmin, kmax));
@@ -39,28 +39,25 @@ cv::Mat background_crop(const std::vector<cv::Mat>& bgs, cv::Size size, cv::RNG&
   return out;
 }
 
+namespace {
+
 std::vector<float> window_of(const cv::Mat& patch, const Component& c, int cell) {
   const HogMap m = cad_database::hog(patch, cell);
   return cad_database::hog_window(m, 1, 1, c.filter_rows(), c.filter_cols());
 }
 
-struct Render {
-  cv::Mat colour, mask;
-  cv::Rect box;
-  double abs_sin = 0;
-};
+}  // namespace
 
-// The component of a viewpoint: how side-on the camera sees the car.
 int component_of(double abs_sin, int components) {
   if (components <= 1) return 0;
   if (components == 2) return abs_sin >= 0.7 ? 0 : 1;
   return abs_sin >= 0.87 ? 0 : abs_sin >= 0.42 ? 1 : 2;
 }
 
-std::vector<Component> make_components(const std::vector<Render>& renders, const TrainOptions& o) {
+std::vector<Component> make_components(const std::vector<Render>& renders, int components, int cells_high, int pad) {
   static const char* kNames3[] = {"side", "diagonal", "front-back"};
   static const char* kNames2[] = {"side", "oblique"};
-  const int n = std::clamp(o.components, 1, 3);
+  const int n = std::clamp(components, 1, 3);
   std::vector<Component> out(static_cast<std::size_t>(n));
   const double edges3[] = {0.87, 1.0001, 0.42, 0.87, 0.0, 0.42}, edges2[] = {0.7, 1.0001, 0.0, 0.7};
   for (int k = 0; k < n; ++k) {
@@ -73,12 +70,29 @@ std::vector<Component> make_components(const std::vector<Render>& renders, const
       if (component_of(r.abs_sin, n) == k && r.box.height > 0) aspects.push_back(double(r.box.width) / r.box.height);
     if (aspects.empty()) throw std::invalid_argument("no render falls in detector component '" + c.name + "'");
     std::nth_element(aspects.begin(), aspects.begin() + static_cast<std::ptrdiff_t>(aspects.size() / 2), aspects.end());
-    c.rows = std::max(2, o.cells_high);
+    c.rows = std::max(2, cells_high);
     c.cols = std::clamp(static_cast<int>(std::lround(aspects[aspects.size() / 2] * c.rows)), 2, 40);
-    c.pad = std::max(0, o.pad);
+    c.pad = std::max(0, pad);
   }
   return out;
 }
+
+std::vector<Render> database_renders(const cad_database::Database& db) {
+  std::vector<Render> renders;
+  for (std::size_t m = 0; m < db.models.size(); ++m)
+    for (std::size_t v = 0; v < db.views.size(); ++v) {
+      Render r;
+      r.colour = db.colour(static_cast<int>(m), static_cast<int>(v));
+      r.mask = db.mask(static_cast<int>(m), static_cast<int>(v));
+      r.box = cv::boundingRect(r.mask);
+      r.abs_sin = std::abs(std::sin(db.views[v].azimuth_deg * kPi / 180));
+      if (!r.box.empty()) renders.push_back(std::move(r));
+    }
+  if (renders.empty()) throw std::invalid_argument("every render of the model database is empty");
+  return renders;
+}
+
+namespace {
 
 // A background's HOG maps at scales 1, 2^(-1/4), ... while the image's
 // shorter side still spans `min_rows` cells: computed once, mined by every
@@ -118,15 +132,7 @@ std::vector<std::vector<float>> mine(const Pyramid& p, const Component& c, int c
       for (int col = 0; col < resp.cols; ++col) {
         const float v = resp.at<float>(r, col);
         if (v < floor) continue;
-        // Local maxima only: neighbours of one hard window are near-copies.
-        bool peak = true;
-        for (int dr = -1; dr <= 1 && peak; ++dr)
-          for (int dc = -1; dc <= 1 && peak; ++dc) {
-            const int rr = r + dr, cc = col + dc;
-            if ((dr || dc) && rr >= 0 && cc >= 0 && rr < resp.rows && cc < resp.cols && resp.at<float>(rr, cc) > v)
-              peak = false;
-          }
-        if (peak)
+        if (local_maximum(resp, r, col))
           hits.push_back(
               {v, cad_database::hog_window(m, r - kBorder, col - kBorder, c.filter_rows(), c.filter_cols())});
       }
@@ -225,15 +231,17 @@ std::vector<cv::Mat> folder_backgrounds(const fs::path& folder, std::vector<std:
 }
 
 cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Component& c, int cell,
-                       const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng) {
+                       const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng,
+                       const Placement& at) {
   const cv::Size size((c.filter_cols() + 2) * cell, (c.filter_rows() + 2) * cell);
   cv::Mat patch = background_crop(backgrounds, size, rng);
   const cv::Rect box = cv::boundingRect(mask);
   if (box.empty()) return patch;
   // The car fills the component's object cells, jittered in scale and place.
-  const double tw = c.cols * cell * (1 + rng.uniform(-0.06, 0.06)), th = c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
-  const double tx = (c.pad + 1) * cell + 0.5 * (c.cols * cell - tw) + rng.uniform(-0.05, 0.05) * tw;
-  const double ty = (c.pad + 1) * cell + 0.5 * (c.rows * cell - th) + rng.uniform(-0.05, 0.05) * th;
+  const double tw = at.grow * c.cols * cell * (1 + rng.uniform(-0.06, 0.06)),
+               th = at.grow * c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
+  const double tx = (c.pad + 1) * cell + 0.5 * (c.cols * cell - tw) + (at.shift_x + rng.uniform(-0.05, 0.05)) * tw;
+  const double ty = (c.pad + 1) * cell + 0.5 * (c.rows * cell - th) + (at.shift_y + rng.uniform(-0.05, 0.05)) * th;
   const bool flip = rng.uniform(0.0, 1.0) < 0.5;
   const double sx = tw / box.width, sy = th / box.height;
   cv::Matx23d A = flip ? cv::Matx23d(-sx, 0, tx + tw + sx * box.x, 0, sy, ty - sy * box.y)
@@ -292,20 +300,10 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
   const auto t0 = std::chrono::steady_clock::now();
   constexpr int kCell = 8;
   report(progress, 0.0, "reading the renders");
-  std::vector<Render> renders;
-  for (std::size_t m = 0; m < db.models.size(); ++m)
-    for (std::size_t v = 0; v < db.views.size(); ++v) {
-      Render r;
-      r.colour = db.colour(static_cast<int>(m), static_cast<int>(v));
-      r.mask = db.mask(static_cast<int>(m), static_cast<int>(v));
-      r.box = cv::boundingRect(r.mask);
-      r.abs_sin = std::abs(std::sin(db.views[v].azimuth_deg * kPi / 180));
-      if (!r.box.empty()) renders.push_back(std::move(r));
-    }
-  if (renders.empty()) throw std::invalid_argument("every render of the model database is empty");
+  const std::vector<Render> renders = database_renders(db);
   DetectorModel model;
   model.cell = kCell;
-  model.components = make_components(renders, o);
+  model.components = make_components(renders, o.components, o.cells_high, o.pad);
   json record = {{"models", db.models.size()},
                  {"viewpoints", db.views.size()},
                  {"backgrounds", backgrounds.size()},

@@ -96,17 +96,23 @@ PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::
   }
   Eigen::Vector3d e1, e2;
   cad_retrieve::ground_basis(up, e1, e2);
-  // Position: the point nearest to the box-centre rays; one view (or
+  // Position: the point nearest to the box-centre rays of the whole boxes
+  // (a cut box's centre is not the car's: it lies towards the image's
+  // middle), of all boxes when fewer than two are whole; one view (or
   // parallel rays): along its ray at the distance a metric model would be.
-  std::vector<Eigen::Vector3d> origins, dirs;
+  std::vector<Eigen::Vector3d> origins, dirs, whole_origins, whole_dirs;
   for (const auto& b : boxes) {
     const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
     const Eigen::Vector2d m = b.box.centre();
     origins.push_back(c.centre());
     dirs.push_back(c.ray(m.x(), m.y()));
+    if (!b.cut[0] && !b.cut[1] && !b.cut[2] && !b.cut[3]) {
+      whole_origins.push_back(origins.back());
+      whole_dirs.push_back(dirs.back());
+    }
   }
   Eigen::Vector3d X;
-  if (!nearest_point(origins, dirs, X)) {
+  if (!nearest_point(whole_origins, whole_dirs, X) && !nearest_point(origins, dirs, X)) {
     const auto& b = boxes.front();
     const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
     const double z = c.fy * dims.z() / std::max(b.box.height(), 1.0);

@@ -68,12 +68,14 @@ TEST(Nodes, DefaultsAreTheParamsStructs) {
 // boxes on the street around it are counted and printed: a lightly trained
 // detector (the test's settings) ranks well but is not yet precise at its
 // calibrated threshold on a texture it never saw.
-TEST(Nodes, TrainedDetectorFindsADatabaseCarInAStreetItNeverSaw) {
+void expect_finds_the_car(const json& train, int max_other_boxes) {
   test::Runtime rt;
   register_all(rt.registry());
   const auto shapes = cad_database::procedural_car_shapes();
   for (int i : {0, 2, 3}) cad_database::write_procedural_car(rt.dir() / "cars", shapes[static_cast<std::size_t>(i)]);
-  const RunResult r = rt.run(chain(rt.dir(), (rt.dir() / "cars/sedan/model.obj").string()));
+  Graph g = chain(rt.dir(), (rt.dir() / "cars/sedan/model.obj").string());
+  g.nodes[1].params = train;
+  const RunResult r = rt.run(g);
   for (const auto& n : r.nodes) ASSERT_TRUE(n.error.empty()) << n.node << ": " << n.error;
   const data::Detections det = data::read_detections(rt.output(r, "det", "detections"));
   const data::TruthObjects truth = data::read_truth_objects(rt.output(r, "street", "truth"));
@@ -94,12 +96,29 @@ TEST(Nodes, TrainedDetectorFindsADatabaseCarInAStreetItNeverSaw) {
   ASSERT_GE(cars, 5);
   EXPECT_EQ(found, cars);
   EXPECT_GE(top_is_car, cars - 1);
+  EXPECT_LE(false_positives, max_other_boxes);
   for (const auto& v : det.views)
     for (const auto& b : v.boxes) {
       EXPECT_TRUE(b.box.x0 >= 0 && b.box.x1 <= v.width && b.box.y0 >= 0 && b.box.y1 <= v.height);
       EXPECT_TRUE(b.score >= 0.5 && b.score <= 1.0) << b.score;
       EXPECT_GE(b.component, 0);
     }
+}
+
+TEST(Nodes, TrainedDetectorFindsADatabaseCarInAStreetItNeverSaw) { expect_finds_the_car(train_params(), 1000); }
+
+TEST(Nodes, TrainedCnnDetectorFindsADatabaseCarInAStreetItNeverSaw) {
+  json p = train_params();
+  p["classifier"] = "cnn";
+  p["negatives"] = 1000;
+  p["cnn_channels"] = 16;
+  p["cnn_epochs"] = 4;
+  p["cnn_mining_epochs"] = 2;
+  p["mining_rounds"] = 1;
+  p["samples_per_render"] = 2;
+  // Where the HOG filters of the same training leave some 90 boxes on the
+  // street, the CNN must be precise too.
+  expect_finds_the_car(p, 9);
 }
 
 TEST(Nodes, UnlinkedModelAndNoBackgroundsAreClearErrors) {

@@ -11,6 +11,7 @@
 
 #include <opencv2/core.hpp>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -28,13 +29,18 @@ struct Component {
   int filter_cols() const { return cols + 2 * pad; }
 };
 
+struct CnnNet;  // the CNN of a "cnn" model (cnn.h); opaque here so users need no libtorch headers
+
 struct DetectorModel {
+  std::string kind = "hog-svm-components";  // or "cnn"
   int cell = 8;
-  std::vector<Component> components;
+  std::vector<Component> components;  // for a CNN: window sizes and calibration; weights in `cnn`
+  std::shared_ptr<CnnNet> cnn;
   json training = json::object();  // what it was trained on, and how well
 };
 
-// model.json + component_K.npy (float32 [rows, cols, 36]).
+// model.json + component_K.npy (float32 [rows, cols, 36]), or for a CNN
+// model.json + cnn.pt.
 void write_detector(ArtifactWriter& out, const DetectorModel& m);
 // Throws DataError naming the artifact and field.
 DetectorModel read_detector(const Artifact& a);
@@ -47,6 +53,7 @@ struct DetectOptions {
   int levels_per_octave = 5;
   int max_detections = 100;     // per image, best first
   int border_cells = 3;         // windows may reach this far past the image (truncated cars)
+  double min_visible = 0.5;     // share of a window that must lie inside the image
   bool raw = false;             // scores are SVM margins, no calibration, no threshold
   double raw_threshold = -1.0;  // with raw: margins kept
 };
@@ -57,5 +64,9 @@ std::vector<data::Detection> detect(const cv::Mat& bgr, const DetectorModel& m, 
 // The filter response of `c` at every window position of a HOG map padded by
 // `border` zero cells: rows x cols = (map + 2 border - filter + 1).
 cv::Mat filter_response(const cad_database::HogMap& map, const Component& c, int border);
+
+// No 8-neighbour of (r, c) in a CV_32F response is larger: hard negatives are
+// mined at peaks only, since a peak's neighbours are near-copies of it.
+bool local_maximum(const cv::Mat& response, int r, int c);
 
 }  // namespace ibrflow::detect_cars

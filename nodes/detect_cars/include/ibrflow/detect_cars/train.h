@@ -17,9 +17,12 @@
 
 namespace ibrflow::detect_cars {
 
+enum class Classifier { kHogSvm, kCnn };
+
 struct TrainOptions {
+  Classifier classifier = Classifier::kHogSvm;
   int components = 3;  // 1 (all views), 2 (side / rest) or 3 (side / diagonal / front-back)
-  int cells_high = 6;  // filter rows the car fills
+  int cells_high = 6;  // HOG filter rows the car fills
   int pad = 1;         // context cells
   int samples_per_render = 2;
   int negatives = 6000;  // random background windows per component
@@ -34,7 +37,35 @@ struct TrainOptions {
   int background_width = 640, background_height = 480;
   std::string backgrounds;  // optional folder of car-free images (PNG/JPEG), added to the streets
   std::uint32_t seed = 1;
+  // The CNN (classifier kCnn): its window height in 8-px cells, width of its
+  // layers, training epochs before and after each mining round, step size,
+  // and the share of positives cut by a simulated image border.
+  int cnn_cells_high = 4;
+  int cnn_channels = 32;
+  int cnn_epochs = 4;
+  int cnn_mining_epochs = 2;
+  double cnn_learning_rate = 2e-3;
+  double truncation = 0.25;
 };
+
+// A database render: colour, mask, the mask's box and how side-on it is.
+struct Render {
+  cv::Mat colour, mask;
+  cv::Rect box;
+  double abs_sin = 0;
+};
+// Every non-empty render of every model. Throws std::invalid_argument when
+// all are empty.
+std::vector<Render> database_renders(const cad_database::Database& db);
+// The component of a viewpoint: how side-on the camera sees the car.
+int component_of(double abs_sin, int components);
+// One component per viewpoint cluster, `cells_high` rows, as wide as the
+// median aspect of its renders. Throws std::invalid_argument for an empty
+// cluster.
+std::vector<Component> make_components(const std::vector<Render>& renders, int components, int cells_high, int pad);
+// A random crop of a random background, `kmin`-`kmax` times `size`, resized to `size`.
+cv::Mat background_crop(const std::vector<cv::Mat>& bgs, cv::Size size, cv::RNG& rng, double kmin = 0.4,
+                        double kmax = 2.5);
 
 // Car-free backgrounds: the procedural street of ibr.scene.synthetic with its
 // car removed, seen from `n` cameras of streets of seeds 1000 + i (never the
@@ -57,7 +88,13 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
 // A positive training patch: a render (colour + mask) composited over a
 // background crop for component `c`, jittered as TrainOptions say; the patch
 // has one extra cell of margin all round, so the window starts at cell (1, 1).
+// `at` moves the car off the window: grown past it, or shifted by a share
+// of its own size, the window sees a part of a car, a negative.
+struct Placement {
+  double grow = 1.0, shift_x = 0.0, shift_y = 0.0;
+};
 cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Component& c, int cell,
-                       const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng);
+                       const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng,
+                       const Placement& at = {});
 
 }  // namespace ibrflow::detect_cars
