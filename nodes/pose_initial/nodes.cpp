@@ -22,6 +22,11 @@ const ParamTable<pose_initial::PoseOptions>& pose_initial::param_table() {
           .number("yaw_prior_deg", &P::yaw_prior_deg, 0.1, 360.0, "deg",
                   "drift of the heading from retrieval's that costs as much as a box edge off by a box height")
           .number("loss_scale", &P::loss_scale, 1e-4, 10.0, "box heights", "robust (Cauchy) scale of box-edge errors")
+          .number("cut_box_tolerance", &P::cut_box_tolerance, 0.0, 100.0, "box heights",
+                  "a box cut by the border joins the fit of the whole boxes only if its free edges lie this close "
+                  "to their pose")
+          .number("cut_box_iou", &P::cut_box_iou, 0.0, 1.0, "IoU",
+                  "and if it overlaps that pose's projection, clipped to the image, by this much")
           .number("max_iterations", &P::max_iterations, 1, 10000, "iterations", "solver iterations")
           .number("max_points", &P::max_points, 8, 100000, "vertices", "model vertices used for its projected box")
           .flag("ground", &P::ground,

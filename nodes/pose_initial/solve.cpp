@@ -81,9 +81,11 @@ struct YawPrior {
 
 }  // namespace
 
-PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& dims, double yaw_deg,
-                       const std::vector<ViewBox>& boxes, const data::Scene& scene, const Eigen::Vector3d& up,
-                       const PoseOptions& o) {
+namespace {
+
+PoseResult fit(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& dims, double yaw_deg,
+               const std::vector<ViewBox>& boxes, const data::Scene& scene, const Eigen::Vector3d& up,
+               const PoseOptions& o) {
   PoseResult res;
   res.yaw_deg = yaw_deg;
   if (boxes.empty()) {
@@ -190,6 +192,47 @@ PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::
       if (!b.cut[k]) sum += std::pow(e[k] / std::max(b.box.height(), 1.0), 2), ++n;
   }
   res.residual = n ? std::sqrt(sum / n) : 0.0;
+  return res;
+}
+
+bool whole(const ViewBox& b) { return !b.cut[0] && !b.cut[1] && !b.cut[2] && !b.cut[3]; }
+
+}  // namespace
+
+PoseResult pose_object(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& dims, double yaw_deg,
+                       const std::vector<ViewBox>& boxes, const data::Scene& scene, const Eigen::Vector3d& up,
+                       const PoseOptions& o) {
+  // Boxes cut by the border are the ones grouping can join to the wrong car
+  // (their centre says little), and their one or two free edges still pull
+  // the fit: pose from the whole boxes, then keep the cut boxes whose free
+  // edges agree with it, and fit again with them.
+  std::vector<ViewBox> whole_boxes, cut_boxes;
+  for (const auto& b : boxes) (whole(b) ? whole_boxes : cut_boxes).push_back(b);
+  if (whole_boxes.empty() || cut_boxes.empty()) return fit(points, dims, yaw_deg, boxes, scene, up, o);
+  const PoseResult first = fit(points, dims, yaw_deg, whole_boxes, scene, up, o);
+  if (!first.ok) return fit(points, dims, yaw_deg, boxes, scene, up, o);
+  Eigen::Vector3d e1, e2;
+  cad_retrieve::ground_basis(up, e1, e2);
+  const Eigen::Matrix4d M = pose_matrix(first.t, first.yaw_deg, first.scale, up, e1, e2);
+  std::vector<ViewBox> kept = whole_boxes;
+  int dropped = 0;
+  for (const auto& b : cut_boxes) {
+    const data::Camera& c = scene.cameras.at(static_cast<std::size_t>(b.camera));
+    const data::Box pb = projected_box(points, M, c);
+    const double e[4] = {pb.x0 - b.box.x0, pb.y0 - b.box.y0, pb.x1 - b.box.x1, pb.y1 - b.box.y1};
+    bool agrees = !pb.empty() && data::iou(data::clip(pb, c.width, c.height), b.box) >= o.cut_box_iou;
+    for (int k = 0; k < 4 && agrees; ++k)
+      if (!b.cut[k] && std::abs(e[k]) > o.cut_box_tolerance * std::max(b.box.height(), 1.0)) agrees = false;
+    if (agrees)
+      kept.push_back(b);
+    else
+      ++dropped;
+  }
+  PoseResult res = kept.size() == whole_boxes.size() ? first : fit(points, dims, first.yaw_deg, kept, scene, up, o);
+  if (!res.ok) res = first;
+  if (dropped > 0)
+    res.note += (res.note.empty() ? "" : "; ") + std::to_string(dropped) +
+                " cut box(es) disagreeing with the whole ones dropped";
   return res;
 }
 

@@ -28,6 +28,11 @@ struct PoseOptions {
   // low percentile of the points within a car length of its centre.
   bool ground = false;
   double ground_sigma = 0.02;  // of the base's height above that ground, in model heights
+  // A box cut by the border joins the fit of the whole boxes only if its
+  // free edges lie within this many box heights of the whole boxes' pose,
+  // and its IoU with that pose's clipped projection is at least cut_box_iou.
+  double cut_box_tolerance = 0.25;
+  double cut_box_iou = 0.5;
 };
 
 // The ground's height (along `up`) under `centre`: the 10th percentile of
