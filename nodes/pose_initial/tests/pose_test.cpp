@@ -117,6 +117,39 @@ TEST(Pose, BorderCutEdgesAreIgnoredAndOneViewStillGivesAPose) {
   EXPECT_FALSE(pose_object({}, dims, 0.0, boxes, s, Vector3d::UnitZ(), o).ok);
 }
 
+// Grouping can join a box of the next car, cut by the border, to an
+// object: the whole boxes' pose decides which cut boxes join the fit.
+TEST(Pose, ACutBoxOfAnotherCarIsDroppedByTheWholeBoxes) {
+  const Vector3d dims(4.5, 1.8, 1.45);
+  const auto pts = box_points(dims);
+  const data::Scene s = street(5);
+  const Vector3d up = Vector3d::UnitZ(), truth(0.5, 6.0, 0.0);
+  const Eigen::Matrix4d T = pose_matrix(truth, 0.0, 1.0, up, Vector3d::UnitX(), Vector3d::UnitY());
+  std::vector<ViewBox> boxes = boxes_of(s, pts, T);
+  // Another car, nearer than this one and 9.5 m to its left, larger, cut by
+  // the left border of view 0.
+  const Eigen::Matrix4d other = pose_matrix({-9.0, 4.0, 0.0}, 0.0, 1.4, up, Vector3d::UnitX(), Vector3d::UnitY());
+  ViewBox wrong;
+  wrong.camera = 0;
+  const data::Box whole = projected_box(pts, other, s.cameras[0]);
+  wrong.box = data::clip(whole, 640, 480);
+  wrong.cut[0] = whole.x0 < 0;
+  ASSERT_TRUE(wrong.cut[0] && !wrong.box.empty());
+  boxes.push_back(wrong);
+  PoseOptions o;
+  o.free_scale = false;
+  const PoseResult r = pose_object(pts, dims, 0.0, boxes, s, up, o);
+  ASSERT_TRUE(r.ok) << r.note;
+  EXPECT_NE(r.note.find("1 cut box"), std::string::npos) << r.note;
+  EXPECT_LT((r.t - truth).norm(), 0.02 * dims.x()) << r.t.transpose();
+  // Taken in, the same box moves the car.
+  o.cut_box_tolerance = 1e3;
+  o.cut_box_iou = 0;
+  const PoseResult all = pose_object(pts, dims, 0.0, boxes, s, up, o);
+  ASSERT_TRUE(all.ok);
+  EXPECT_GT((all.t - truth).norm(), (r.t - truth).norm());
+}
+
 // Ground contact: boxes cut at the bottom leave the car's height free
 // (scale and distance trade off); the points of the floor under it pin it.
 TEST(Pose, GroundPointsStandTheModelOnTheFloor) {
