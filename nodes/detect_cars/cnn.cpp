@@ -107,14 +107,24 @@ cv::Mat part_of_car(const Render& r, const Component& c, int cell, const std::ve
   return positive_patch(r.colour, r.mask, c, cell, bgs, o, rng, at);
 }
 
+double rect_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
+  const double i = (a & b).area(), u = a.area() + b.area() - i;
+  return u > 0 ? i / u : 0.0;
+}
+
 // Background windows whose margin is at least `floor` (local maxima), best
 // first, at most `keep` per image, each as a patch with one cell of margin.
+// Windows overlapping a car of `cars[image]` by IoU 0.3 or more are no
+// negatives.
 void mine(CnnNet& net, const std::vector<cv::Mat>& bgs, const std::vector<Component>& comps, int cell, double floor,
-          int keep, std::vector<std::vector<cv::Mat>>& out) {
+          int keep, std::vector<std::vector<cv::Mat>>& out, const std::vector<std::vector<cv::Rect2d>>& cars = {}) {
   const int border = DetectOptions{}.border_cells;
   int min_rows = comps.front().filter_rows();
   for (const auto& c : comps) min_rows = std::min(min_rows, c.filter_rows());
-  for (const cv::Mat& bg : bgs) {
+  for (std::size_t bi = 0; bi < bgs.size(); ++bi) {
+    const cv::Mat& bg = bgs[bi];
+    const std::vector<cv::Rect2d> none;
+    const auto& avoid = bi < cars.size() ? cars[bi] : none;
     struct Hit {
       float margin;
       cv::Mat patch;
@@ -135,6 +145,13 @@ void mine(CnnNet& net, const std::vector<cv::Mat>& bgs, const std::vector<Compon
             const float v = m.at<float>(r, col);
             if (v < floor) continue;
             if (!local_maximum(m, r, col)) continue;
+            if (!avoid.empty()) {
+              const cv::Rect2d object(((col - border + c.pad) * cell) / s, ((r - border + c.pad) * cell) / s,
+                                      c.cols * cell / s, c.rows * cell / s);
+              if (std::any_of(avoid.begin(), avoid.end(),
+                              [&](const cv::Rect2d& car) { return rect_iou(object, car) >= 0.3; }))
+                continue;
+            }
             const cv::Rect win(col * cell, r * cell, psize.width, psize.height);
             if ((win & cv::Rect(0, 0, padded.cols, padded.rows)) != win) continue;
             hits[k].push_back({v, padded(win).clone()});
@@ -195,8 +212,8 @@ std::vector<cv::Mat> cnn_responses(const CnnNet& cnet, const cv::Mat& level_bgr,
 }
 
 DetectorModel train_cnn_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
-                                 const TrainOptions& o,
-                                 const std::function<void(double, const std::string&)>& progress) {
+                                 const TrainOptions& o, const std::function<void(double, const std::string&)>& progress,
+                                 const std::vector<SceneExample>& examples) {
   if (backgrounds.empty()) throw std::invalid_argument("no car-free background images to train against");
   if (db.models.empty() || db.views.empty()) throw std::invalid_argument("the model database holds no renders");
   const auto t0 = std::chrono::steady_clock::now();
@@ -221,6 +238,19 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
     for (int i = 0; i < o.negatives; ++i)
       pools[k].negatives.push_back(background_crop(backgrounds, psize, rng, 0.3, 4.0));
   }
+  std::vector<cv::Mat> example_images;
+  std::vector<std::vector<cv::Rect2d>> example_cars;
+  int example_positives = 0;
+  std::vector<int> example_of(n, 0);
+  for (const auto& e : examples) {
+    example_images.push_back(e.image);
+    example_cars.emplace_back();
+    for (const auto& c : e.cars) {
+      example_cars.back().push_back(c.box);
+      example_positives += c.whole;
+      if (c.whole) ++example_of[static_cast<std::size_t>(component_of(c.abs_sin, static_cast<int>(n)))];
+    }
+  }
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.cnn_learning_rate));
   const int half = 32;
   double last_loss = 0;
@@ -239,6 +269,13 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
             // Any render: a part of a side view can look like a front view.
             const Render& any = renders[static_cast<std::size_t>(rng.uniform(0, static_cast<int>(renders.size())))];
             parts[k].push_back(part_of_car(any, model.components[k], kCell, backgrounds, o, rng));
+          }
+      for (const auto& ex : examples)
+        for (const auto& car : ex.cars)
+          if (car.whole) {
+            const auto k = static_cast<std::size_t>(component_of(car.abs_sin, static_cast<int>(n)));
+            for (int s = 0; s < o.example_samples; ++s)
+              pos[k].push_back(example_patch(ex.image, car.box, model.components[k], kCell, rng));
           }
       // Batches of the components interleaved, so the trunk serves all.
       std::vector<std::pair<std::size_t, std::size_t>> order;
@@ -291,6 +328,7 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
     net->eval();
     std::vector<std::vector<cv::Mat>> hard(n);
     mine(*net, backgrounds, model.components, kCell, -1.0, o.hard_per_image, hard);
+    mine(*net, example_images, model.components, kCell, -1.0, o.hard_per_image, hard, example_cars);
     int found = 0;
     for (std::size_t k = 0; k < n; ++k) {
       found += static_cast<int>(hard[k].size());
@@ -309,11 +347,14 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
   // and random background windows, as for the HOG filters.
   std::vector<std::vector<cv::Mat>> hard(n);
   mine(*net, backgrounds, model.components, kCell, -1.5, o.hard_per_image, hard);
+  mine(*net, example_images, model.components, kCell, -1.5, o.hard_per_image, hard, example_cars);
   cv::RNG cal(o.seed * 104729u + 5u);
   json record = {{"classifier", "cnn"},
                  {"models", db.models.size()},
                  {"viewpoints", db.views.size()},
                  {"backgrounds", backgrounds.size()},
+                 {"example_views", examples.size()},
+                 {"example_cars", example_positives},
                  {"seed", o.seed},
                  {"channels", o.cnn_channels},
                  {"epochs", total_epochs},
@@ -338,15 +379,16 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
     int correct = 0;
     for (double m : mp) correct += m > 0;
     for (double m : mn) correct += m <= 0;
-    record["components"].push_back({{"name", c.name},
-                                    {"rows", c.rows},
-                                    {"cols", c.cols},
-                                    {"renders", of[k].size()},
-                                    {"positives", of[k].size() * static_cast<std::size_t>(o.samples_per_render)},
-                                    {"negatives", pools[k].negatives.size()},
-                                    {"hard_negatives", pools[k].hard},
-                                    {"train_accuracy", all.empty() ? 0.0 : double(correct) / all.size()},
-                                    {"calibration", {{"a", c.calibration.a}, {"b", c.calibration.b}}}});
+    record["components"].push_back(
+        {{"name", c.name},
+         {"rows", c.rows},
+         {"cols", c.cols},
+         {"renders", of[k].size()},
+         {"positives", static_cast<int>(of[k].size()) * o.samples_per_render + example_of[k] * o.example_samples},
+         {"negatives", pools[k].negatives.size()},
+         {"hard_negatives", pools[k].hard},
+         {"train_accuracy", all.empty() ? 0.0 : double(correct) / all.size()},
+         {"calibration", {{"a", c.calibration.a}, {"b", c.calibration.b}}}});
   }
   record["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   model.training = record;

@@ -10,6 +10,7 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <map>
 
 namespace ibrflow {
 
@@ -28,6 +29,9 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
           .number("pad", &P::pad, 0, 4, "cells", "context cells around the car in each filter")
           .number("samples_per_render", &P::samples_per_render, 1, 20, "samples",
                   "jittered positives made from each database render")
+          .group("Training set")
+          .number("example_samples", &P::example_samples, 1, 1000, "samples",
+                  "jittered positives made from each whole car of the 'examples' views")
           .group("Training set")
           .number("negatives", &P::negatives, 10, 1000000, "windows", "random background windows per component")
           .group("Training set")
@@ -111,6 +115,49 @@ namespace {
 
 using namespace detect_cars;
 
+// The views of input 'examples' with their cars from 'examples_truth'. A
+// car is a positive when it is neither cut by the border nor mostly hidden
+// (visible box at least 70 % of its amodal box) nor under 24 px high.
+std::vector<SceneExample> read_examples(NodeContext& ctx) {
+  const bool scene = ctx.has_input("examples"), truth = ctx.has_input("examples_truth");
+  if (scene != truth)
+    throw NodeError(std::string("input '") + (scene ? "examples_truth" : "examples") +
+                    "' is not linked: examples need both their views and their ground truth");
+  std::vector<SceneExample> out;
+  if (!scene) return out;
+  const Artifact& sa = ctx.input("examples");
+  const data::Scene sc = data::read_scene(sa);
+  const data::TruthObjects t = data::read_truth_objects(ctx.input("examples_truth"));
+  std::map<int, const data::TruthObject*> by_id;
+  for (const auto& o : t.objects) by_id[o.id] = &o;
+  int cars = 0;
+  for (const auto& cam : sc.cameras) {
+    ctx.check_cancel();
+    const auto it = t.views.find(cam.name);
+    if (it == t.views.end())
+      throw NodeError("input 'examples_truth' has no view '" + cam.name + "' of input 'examples'");
+    SceneExample e;
+    e.image = data::read_scene_image(sa, cam);
+    for (const auto& v : it->second) {
+      ExampleCar c;
+      c.box = cv::Rect2d(v.box.x0, v.box.y0, v.box.width(), v.box.height());
+      const auto obj = by_id.find(v.id);
+      if (obj != by_id.end()) {
+        const Eigen::Matrix4d& M = obj->second->model_to_world;
+        const Eigen::Matrix3d R = M.block<3, 3>(0, 0) / std::max(obj->second->scale, 1e-12);
+        const Eigen::Vector3d d = R.transpose() * (cam.centre() - M.block<3, 1>(0, 3));
+        c.abs_sin = std::abs(d.y()) / std::max(std::hypot(d.x(), d.y()), 1e-12);
+      }
+      c.whole = obj != by_id.end() && !v.truncated && v.box.height() >= 24 && v.box.area() >= 0.7 * v.amodal.area();
+      cars += c.whole;
+      e.cars.push_back(c);
+    }
+    out.push_back(std::move(e));
+  }
+  ctx.log().info("{} example views with {} whole cars from input 'examples'", out.size(), cars);
+  return out;
+}
+
 NodeType train_node() {
   return NodeTypeBuilder("ibr.detect.train", 1)
       .label("Train car detector")
@@ -128,6 +175,12 @@ NodeType train_node() {
              "optional: views without cars (e.g. the street photographed or rendered without them), added to the "
              "backgrounds",
              false)
+      .input("examples", DataType::Scene,
+             "optional: rendered views with cars (ibr.scene.assets of a stretch or seed never scored), with "
+             "'examples_truth': their whole cars are positives in context, and for the CNN the windows around "
+             "them hard negatives",
+             false)
+      .input("examples_truth", DataType::DepthMaps, "the ground truth of 'examples' (its cars' boxes and poses)", false)
       .output("model", DataType::TrainedModel,
               "model.json (kind, components, calibration, training record) + component_K.npy HOG filters or "
               "cnn.pt")
@@ -173,14 +226,15 @@ NodeType train_node() {
               "no backgrounds: set street_backgrounds or clutter_backgrounds > 0, or a 'backgrounds' folder of "
               "car-free "
               "images, or link car-free views to input 'backgrounds'");
+        const std::vector<SceneExample> examples = read_examples(ctx);
         DetectorModel m;
         const auto progress = [&](double f, const std::string& msg) {
           ctx.check_cancel();
           ctx.progress(f, msg);
         };
         try {
-          m = o.classifier == Classifier::kCnn ? train_cnn_detector(db, bgs, o, progress)
-                                               : train_detector(db, bgs, o, progress);
+          m = o.classifier == Classifier::kCnn ? train_cnn_detector(db, bgs, o, progress, examples)
+                                               : train_detector(db, bgs, o, progress, examples);
         } catch (const std::invalid_argument& e) {
           throw NodeError(e.what());
         }

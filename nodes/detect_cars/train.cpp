@@ -293,8 +293,30 @@ cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Compone
   return patch;
 }
 
+cv::Mat example_patch(const cv::Mat& image, const cv::Rect2d& box, const Component& c, int cell, cv::RNG& rng) {
+  const cv::Size size((c.filter_cols() + 2) * cell, (c.filter_rows() + 2) * cell);
+  // The box onto the object cells, jittered like the composited positives.
+  const double tw = c.cols * cell * (1 + rng.uniform(-0.06, 0.06)), th = c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
+  const double tx = (c.pad + 1) * cell + 0.5 * (c.cols * cell - tw) + rng.uniform(-0.05, 0.05) * tw;
+  const double ty = (c.pad + 1) * cell + 0.5 * (c.rows * cell - th) + rng.uniform(-0.05, 0.05) * th;
+  const double sx = tw / std::max(box.width, 1.0), sy = th / std::max(box.height, 1.0);
+  // The image region the patch covers, read through a grey canvas where it
+  // leaves the image, then shrunk by area (no aliasing on near cars).
+  const cv::Rect region(static_cast<int>(std::floor(box.x - tx / sx)), static_cast<int>(std::floor(box.y - ty / sy)),
+                        std::max(1, static_cast<int>(std::ceil(size.width / sx))),
+                        std::max(1, static_cast<int>(std::ceil(size.height / sy))));
+  cv::Mat canvas(region.size(), CV_8UC3, cv::Scalar::all(128));
+  const cv::Rect inside = region & cv::Rect(0, 0, image.cols, image.rows);
+  if (!inside.empty()) image(inside).copyTo(canvas(inside - region.tl()));
+  cv::Mat patch;
+  cv::resize(canvas, patch, size, 0, 0, sx < 1 && sy < 1 ? cv::INTER_AREA : cv::INTER_LINEAR);
+  if (rng.uniform(0, 2)) cv::flip(patch, patch, 1);
+  return patch;
+}
+
 DetectorModel train_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
-                             const TrainOptions& o, const std::function<void(double, const std::string&)>& progress) {
+                             const TrainOptions& o, const std::function<void(double, const std::string&)>& progress,
+                             const std::vector<SceneExample>& examples) {
   if (backgrounds.empty()) throw std::invalid_argument("no car-free background images to train against");
   if (db.models.empty() || db.views.empty()) throw std::invalid_argument("the model database holds no renders");
   const auto t0 = std::chrono::steady_clock::now();
@@ -307,6 +329,7 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
   json record = {{"models", db.models.size()},
                  {"viewpoints", db.views.size()},
                  {"backgrounds", backgrounds.size()},
+                 {"example_views", examples.size()},
                  {"seed", o.seed},
                  {"components", json::array()}};
   const int n = static_cast<int>(model.components.size());
@@ -331,6 +354,11 @@ DetectorModel train_detector(const cad_database::Database& db, const std::vector
     for (const Render* r : mine_renders)
       for (int s = 0; s < o.samples_per_render; ++s)
         add(window_of(positive_patch(r->colour, r->mask, c, kCell, backgrounds, o, rng), c, kCell), 1);
+    for (const auto& e : examples)
+      for (const auto& car : e.cars)
+        if (car.whole && component_of(car.abs_sin, n) == k)
+          for (int s = 0; s < o.example_samples; ++s)
+            add(window_of(example_patch(e.image, car.box, c, kCell, rng), c, kCell), 1);
     const int positives = static_cast<int>(y.size());
     const cv::Size psize((c.filter_cols() + 2) * kCell, (c.filter_rows() + 2) * kCell);
     for (int i = 0; i < o.negatives; ++i)

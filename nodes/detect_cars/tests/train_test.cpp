@@ -4,7 +4,9 @@
 #include "ibrflow/cad_database/nodes.h"
 #include "ibrflow/cad_database/procedural.h"
 #include "ibrflow/data/objects.h"
+#include "ibrflow/detect_cars/detector.h"
 #include "ibrflow/detect_cars/nodes.h"
+#include "ibrflow/detect_cars/train.h"
 #include "ibrflow/scene_assets/nodes.h"
 #include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
@@ -150,4 +152,58 @@ TEST(Nodes, UnlinkedModelAndNoBackgroundsAreClearErrors) {
   } catch (const std::exception& e) {  // refused before it runs, while its inputs are hashed
     EXPECT_NE(std::string(e.what()).find("nowhere"), std::string::npos) << e.what();
   }
+}
+
+// A car of a rendered view fills the patch's object cells, whatever its
+// size; past the image the patch is border grey.
+TEST(Train, ExamplePatchPutsTheBoxOnTheObjectCells) {
+  detect_cars::Component c;
+  c.rows = 4, c.cols = 10, c.pad = 1;
+  cv::Mat img(300, 400, CV_8UC3, cv::Scalar(0, 200, 0));
+  const cv::Rect2d box(0, 100, 250, 100);  // touches the left border
+  img(cv::Rect(0, 100, 250, 100)).setTo(cv::Scalar(0, 0, 255));
+  cv::RNG rng(3);
+  for (int i = 0; i < 8; ++i) {
+    const cv::Mat p = detect_cars::example_patch(img, box, c, 8, rng);
+    ASSERT_EQ(p.size(), cv::Size((c.filter_cols() + 2) * 8, (c.filter_rows() + 2) * 8));
+    // The middle of the object cells is the car; the margin rows are not.
+    const cv::Vec3b mid = p.at<cv::Vec3b>(p.rows / 2, p.cols / 2);
+    EXPECT_GT(mid[2], 200) << "sample " << i;
+    EXPECT_LT(mid[1], 50);
+    const cv::Vec3b top = p.at<cv::Vec3b>(2, p.cols / 2);
+    EXPECT_GT(top[1], 150) << "sample " << i;
+    // Left of the image (mirrored or not, one side is past the border).
+    const cv::Vec3b l = p.at<cv::Vec3b>(p.rows / 2, 1), r = p.at<cv::Vec3b>(p.rows / 2, p.cols - 2);
+    EXPECT_TRUE(l == cv::Vec3b(128, 128, 128) || r == cv::Vec3b(128, 128, 128)) << l << " " << r;
+  }
+}
+
+// Rendered views with cars train the detector too; without their truth
+// they are refused by name.
+TEST(Nodes, ExamplesGivePositivesAndNeedTheirTruth) {
+  test::Runtime rt;
+  register_all(rt.registry());
+  const auto shapes = cad_database::procedural_car_shapes();
+  for (int i : {0, 2}) cad_database::write_procedural_car(rt.dir() / "cars", shapes[static_cast<std::size_t>(i)]);
+  Graph g = chain(rt.dir(), "");
+  fs::create_directories(rt.dir() / "ex");
+  json ex = scene_params(test::write_street_obj(rt.dir() / "ex", {11, 5, false}),
+                         (rt.dir() / "cars/sedan/model.obj").string());
+  ex["seed"] = 7;
+  g.nodes.push_back(test::node("ex", "ibr.scene.assets", ex));
+  g.nodes[1].params["mining_rounds"] = 0;
+  g.links.push_back(test::link("ex.scene -> train.examples"));
+  RunResult r = rt.run(g, {"train"});
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.find("train")->error.find("'examples_truth' is not linked"), std::string::npos) << r.find("train")->error;
+  g.links.push_back(test::link("ex.truth -> train.examples_truth"));
+  r = rt.run(g, {"train"});
+  ASSERT_TRUE(r.ok()) << r.find("train")->error;
+  const detect_cars::DetectorModel m = detect_cars::read_detector(rt.output(r, "train", "model"));
+  EXPECT_EQ(m.training.at("example_views").get<int>(), 9);  // 10 views, one held out
+  int positives = 0;
+  for (const auto& c : m.training.at("components")) positives += c.at("positives").get<int>();
+  // 3 components x 108 renders of 2 models, one sample each, and the
+  // example cars' 16 samples each on top.
+  EXPECT_GT(positives, 2 * 108 + 16 * 3) << m.training.dump();
 }

@@ -27,9 +27,12 @@ inline constexpr int kBorderGrey = 128;
 
 // `progress(fraction, message)` may throw to cancel. Throws
 // std::invalid_argument when there are no backgrounds or no renders.
+// `examples`' whole cars are positives, and their images are mined for hard
+// negatives away from every car (IoU < 0.3: parts and neighbours included).
 DetectorModel train_cnn_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
                                  const TrainOptions& o,
-                                 const std::function<void(double, const std::string&)>& progress = {});
+                                 const std::function<void(double, const std::string&)>& progress = {},
+                                 const std::vector<SceneExample>& examples = {});
 
 // An untrained network (weights from `seed`) with one head per component.
 std::shared_ptr<CnnNet> make_cnn(int channels, const std::vector<Component>& components, std::uint64_t seed);

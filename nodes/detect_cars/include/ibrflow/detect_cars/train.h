@@ -25,7 +25,8 @@ struct TrainOptions {
   int cells_high = 6;  // HOG filter rows the car fills
   int pad = 1;         // context cells
   int samples_per_render = 2;
-  int negatives = 6000;  // random background windows per component
+  int example_samples = 16;  // jittered positives per whole car of the 'examples' views (they are few)
+  int negatives = 6000;      // random background windows per component
   int mining_rounds = 3;
   int hard_per_image = 150;  // hard negatives taken per background image, per round and component
   double C = 0.01;
@@ -42,8 +43,8 @@ struct TrainOptions {
   // and the share of positives cut by a simulated image border.
   int cnn_cells_high = 4;
   int cnn_channels = 32;
-  int cnn_epochs = 4;
-  int cnn_mining_epochs = 2;
+  int cnn_epochs = 8;
+  int cnn_mining_epochs = 3;
   double cnn_learning_rate = 2e-3;
   double truncation = 0.25;
 };
@@ -79,11 +80,30 @@ std::vector<cv::Mat> clutter_backgrounds(int n, int width, int height, std::uint
 // Every readable image under `folder` (sorted); `skipped` gets the others.
 std::vector<cv::Mat> folder_backgrounds(const std::filesystem::path& folder, std::vector<std::string>* skipped);
 
+// A rendered view with its cars' true boxes (ibr.scene.assets truth): cars
+// in their context (the scene's light, shading, occluders, neighbours) as
+// positives, and for the CNN the windows around them as hard negatives.
+struct ExampleCar {
+  cv::Rect2d box;      // visible box, px
+  double abs_sin = 1;  // how side-on the camera sees it
+  bool whole = true;   // neither cut by the border nor too small: a positive
+};
+struct SceneExample {
+  cv::Mat image;
+  std::vector<ExampleCar> cars;
+};
+// The patch of component `c` (one cell of margin, as positive_patch) with
+// `box` of `image` filling its object cells, jittered and maybe mirrored;
+// outside the image: border grey.
+cv::Mat example_patch(const cv::Mat& image, const cv::Rect2d& box, const Component& c, int cell, cv::RNG& rng);
+
 // `progress(fraction, message)` may throw to cancel. Throws
 // std::invalid_argument when there are no backgrounds or no renders.
+// `examples`' whole cars are positives too.
 DetectorModel train_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
                              const TrainOptions& o,
-                             const std::function<void(double, const std::string&)>& progress = {});
+                             const std::function<void(double, const std::string&)>& progress = {},
+                             const std::vector<SceneExample>& examples = {});
 
 // A positive training patch: a render (colour + mask) composited over a
 // background crop for component `c`, jittered as TrainOptions say; the patch
