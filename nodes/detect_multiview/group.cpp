@@ -199,6 +199,14 @@ data::Detections group_detections(const data::Detections& in, const data::Scene&
       const double h = b.height() * z / cam.fy, hc = c.height;
       if (hc > 0 && (h / hc > 1.5 || hc / h > 1.5)) return 1e30;
     }
+    // The box's free edge must lie within the object's half extent (1.5x
+    // slack) of its centre: a neighbouring car's box, cut by the same
+    // border, reaches further.
+    const double wpx = c.width * cam.fx / z, hpx = c.height * cam.fy / z, k = 0.75;
+    if (c.width > 0 && ((left && !right && b.x1 - px.x() > k * wpx) || (right && !left && px.x() - b.x0 > k * wpx)))
+      return 1e30;
+    if (c.height > 0 && ((top && !bottom && b.y1 - px.y() > k * hpx) || (bottom && !top && px.y() - b.y0 > k * hpx)))
+      return 1e30;
     return std::abs(px.y() - b.centre().y()) / std::max(b.height(), 1.0);
   };
   std::vector<Cluster> clusters;

@@ -116,6 +116,33 @@ TEST(Group, TwoCarsBecomeTwoObjectsAndTheMissedBoxIsInferred) {
   }
 }
 
+// A box cut by the border whose centre ray passes the object and whose
+// height fits it, but which reaches far past the object's extent: another
+// car's, and it must not join.
+TEST(Group, ACutBoxReachingPastTheObjectDoesNotJoinIt) {
+  const std::vector<Car> cars{{{0.5, 6.0, 0.75}}};
+  const data::Scene s = street(cars, 6, false);
+  data::Detections d = boxes(s, cars, 5);
+  const data::Box own = project(s.cameras[5], cars[0]);
+  const double cx = 0.5 * (own.x0 + own.x1);
+  data::Detection wrong;
+  wrong.box = {0, own.y0, cx + 1.2 * (own.x1 - own.x0), own.y1};  // left-cut, as tall as the car
+  wrong.score = 0.8;
+  wrong.truncated = true;
+  d.views[5].boxes.push_back(wrong);
+  // The same box, cut where the object ends, joins.
+  data::Detections fits = d;
+  fits.views[5].boxes.back().box.x1 = own.x1;
+  const data::Detections g = group_detections(d, s, GroupOptions{}), h = group_detections(fits, s, GroupOptions{});
+  ASSERT_EQ(g.objects.size(), 1u);
+  ASSERT_EQ(h.objects.size(), 1u);
+  const auto real = [](const data::ViewDetections& v) {
+    return std::find_if(v.boxes.begin(), v.boxes.end(), [](const data::Detection& b) { return !b.inferred; });
+  };
+  EXPECT_EQ(real(g.views[5])->object, -1);
+  EXPECT_EQ(real(h.views[5])->object, 0);
+}
+
 TEST(Group, OneViewNoCameraAndNoBoxesGiveNoObjectsNotACrash) {
   const std::vector<Car> cars{{{0.5, 6.0, 0.75}}};
   const data::Scene s = street(cars, 1);
