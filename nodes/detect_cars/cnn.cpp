@@ -77,8 +77,8 @@ void cut_by_border(cv::Mat& patch, const Component& c, int cell, cv::RNG& rng) {
 }
 
 struct Pool {
-  std::vector<cv::Mat> positives, negatives;
-  int hard = 0;
+  std::vector<cv::Mat> negatives;
+  int hard = 0;  // of them mined
 };
 
 cv::Mat make_positive(const Render& r, const Component& c, int cell, const std::vector<cv::Mat>& bgs,
@@ -107,23 +107,18 @@ cv::Mat part_of_car(const Render& r, const Component& c, int cell, const std::ve
   return positive_patch(r.colour, r.mask, c, cell, bgs, o, rng, at);
 }
 
-double rect_iou(const cv::Rect2d& a, const cv::Rect2d& b) {
-  const double i = (a & b).area(), u = a.area() + b.area() - i;
-  return u > 0 ? i / u : 0.0;
-}
-
 // Background windows whose margin is at least `floor` (local maxima), best
 // first, at most `keep` per image, each as a patch with one cell of margin.
 // Windows overlapping a car of `cars[image]` by IoU 0.3 or more are no
 // negatives.
 void mine(CnnNet& net, const std::vector<cv::Mat>& bgs, const std::vector<Component>& comps, int cell, double floor,
-          int keep, std::vector<std::vector<cv::Mat>>& out, const std::vector<std::vector<cv::Rect2d>>& cars = {}) {
+          int keep, std::vector<std::vector<cv::Mat>>& out, const std::vector<std::vector<data::Box>>& cars = {}) {
   const int border = DetectOptions{}.border_cells;
   int min_rows = comps.front().filter_rows();
   for (const auto& c : comps) min_rows = std::min(min_rows, c.filter_rows());
   for (std::size_t bi = 0; bi < bgs.size(); ++bi) {
     const cv::Mat& bg = bgs[bi];
-    const std::vector<cv::Rect2d> none;
+    const std::vector<data::Box> none;
     const auto& avoid = bi < cars.size() ? cars[bi] : none;
     struct Hit {
       float margin;
@@ -146,10 +141,10 @@ void mine(CnnNet& net, const std::vector<cv::Mat>& bgs, const std::vector<Compon
             if (v < floor) continue;
             if (!local_maximum(m, r, col)) continue;
             if (!avoid.empty()) {
-              const cv::Rect2d object(((col - border + c.pad) * cell) / s, ((r - border + c.pad) * cell) / s,
-                                      c.cols * cell / s, c.rows * cell / s);
+              const double x0 = (col - border + c.pad) * cell / s, y0 = (r - border + c.pad) * cell / s;
+              const data::Box object{x0, y0, x0 + c.cols * cell / s, y0 + c.rows * cell / s};
               if (std::any_of(avoid.begin(), avoid.end(),
-                              [&](const cv::Rect2d& car) { return rect_iou(object, car) >= 0.3; }))
+                              [&](const data::Box& car) { return data::iou(object, car) >= 0.3; }))
                 continue;
             }
             const cv::Rect win(col * cell, r * cell, psize.width, psize.height);
@@ -176,7 +171,8 @@ std::vector<double> margins(CnnNet& net, std::size_t k, const std::vector<cv::Ma
     for (std::size_t j = i; j < std::min(patches.size(), i + 128); ++j) b.push_back(&patches[j]);
     const torch::Tensor y = net.heads[k]->forward(net.features(to_tensor(b)));
     const auto acc = y.index({torch::indexing::Slice(), 0, 1, 1}).contiguous();
-    for (long j = 0; j < acc.size(0); ++j) out.push_back(acc[j].item<float>());
+    const float* v = acc.data_ptr<float>();
+    out.insert(out.end(), v, v + acc.size(0));
   }
   return out;
 }
@@ -214,13 +210,11 @@ std::vector<cv::Mat> cnn_responses(const CnnNet& cnet, const cv::Mat& level_bgr,
 DetectorModel train_cnn_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
                                  const TrainOptions& o, const std::function<void(double, const std::string&)>& progress,
                                  const std::vector<SceneExample>& examples) {
-  if (backgrounds.empty()) throw std::invalid_argument("no car-free background images to train against");
-  if (db.models.empty() || db.views.empty()) throw std::invalid_argument("the model database holds no renders");
   const auto t0 = std::chrono::steady_clock::now();
   constexpr int kCell = 8;
-  torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   report(progress, 0.0, "reading the renders");
-  const std::vector<Render> renders = database_renders(db);
+  const std::vector<Render> renders = training_renders(db, backgrounds);
+  torch::set_num_threads(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   DetectorModel model;
   model.kind = "cnn";
   model.cell = kCell;
@@ -239,7 +233,7 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
       pools[k].negatives.push_back(background_crop(backgrounds, psize, rng, 0.3, 4.0));
   }
   std::vector<cv::Mat> example_images;
-  std::vector<std::vector<cv::Rect2d>> example_cars;
+  std::vector<std::vector<data::Box>> example_cars;
   int example_positives = 0;
   std::vector<int> example_of(n, 0);
   for (const auto& e : examples) {

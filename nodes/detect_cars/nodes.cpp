@@ -140,7 +140,7 @@ std::vector<SceneExample> read_examples(NodeContext& ctx) {
     e.image = data::read_scene_image(sa, cam);
     for (const auto& v : it->second) {
       ExampleCar c;
-      c.box = cv::Rect2d(v.box.x0, v.box.y0, v.box.width(), v.box.height());
+      c.box = v.box;
       const auto obj = by_id.find(v.id);
       if (obj != by_id.end()) {
         const Eigen::Matrix4d& M = obj->second->model_to_world;

@@ -92,6 +92,12 @@ std::vector<Render> database_renders(const cad_database::Database& db) {
   return renders;
 }
 
+std::vector<Render> training_renders(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds) {
+  if (backgrounds.empty()) throw std::invalid_argument("no car-free background images to train against");
+  if (db.models.empty() || db.views.empty()) throw std::invalid_argument("the model database holds no renders");
+  return database_renders(db);
+}
+
 namespace {
 
 // A background's HOG maps at scales 1, 2^(-1/4), ... while the image's
@@ -230,6 +236,23 @@ std::vector<cv::Mat> folder_backgrounds(const fs::path& folder, std::vector<std:
   return out;
 }
 
+namespace {
+
+// Where a car's box goes in a patch: the component's object cells, scaled
+// by 1 +- 6 % and moved by +-5 % (plus `at`'s growth and shift, in box sizes).
+struct Target {
+  double x, y, w, h;
+};
+Target jittered_target(const Component& c, int cell, cv::RNG& rng, const Placement& at) {
+  const double w = at.grow * c.cols * cell * (1 + rng.uniform(-0.06, 0.06)),
+               h = at.grow * c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
+  const double x = (c.pad + 1) * cell + 0.5 * (c.cols * cell - w) + (at.shift_x + rng.uniform(-0.05, 0.05)) * w;
+  const double y = (c.pad + 1) * cell + 0.5 * (c.rows * cell - h) + (at.shift_y + rng.uniform(-0.05, 0.05)) * h;
+  return {x, y, w, h};
+}
+
+}  // namespace
+
 cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Component& c, int cell,
                        const std::vector<cv::Mat>& backgrounds, const TrainOptions& o, cv::RNG& rng,
                        const Placement& at) {
@@ -238,10 +261,7 @@ cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Compone
   const cv::Rect box = cv::boundingRect(mask);
   if (box.empty()) return patch;
   // The car fills the component's object cells, jittered in scale and place.
-  const double tw = at.grow * c.cols * cell * (1 + rng.uniform(-0.06, 0.06)),
-               th = at.grow * c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
-  const double tx = (c.pad + 1) * cell + 0.5 * (c.cols * cell - tw) + (at.shift_x + rng.uniform(-0.05, 0.05)) * tw;
-  const double ty = (c.pad + 1) * cell + 0.5 * (c.rows * cell - th) + (at.shift_y + rng.uniform(-0.05, 0.05)) * th;
+  const auto [tx, ty, tw, th] = jittered_target(c, cell, rng, at);
   const bool flip = rng.uniform(0.0, 1.0) < 0.5;
   const double sx = tw / box.width, sy = th / box.height;
   cv::Matx23d A = flip ? cv::Matx23d(-sx, 0, tx + tw + sx * box.x, 0, sy, ty - sy * box.y)
@@ -293,16 +313,14 @@ cv::Mat positive_patch(const cv::Mat& colour, const cv::Mat& mask, const Compone
   return patch;
 }
 
-cv::Mat example_patch(const cv::Mat& image, const cv::Rect2d& box, const Component& c, int cell, cv::RNG& rng) {
+cv::Mat example_patch(const cv::Mat& image, const data::Box& box, const Component& c, int cell, cv::RNG& rng) {
   const cv::Size size((c.filter_cols() + 2) * cell, (c.filter_rows() + 2) * cell);
   // The box onto the object cells, jittered like the composited positives.
-  const double tw = c.cols * cell * (1 + rng.uniform(-0.06, 0.06)), th = c.rows * cell * (1 + rng.uniform(-0.06, 0.06));
-  const double tx = (c.pad + 1) * cell + 0.5 * (c.cols * cell - tw) + rng.uniform(-0.05, 0.05) * tw;
-  const double ty = (c.pad + 1) * cell + 0.5 * (c.rows * cell - th) + rng.uniform(-0.05, 0.05) * th;
-  const double sx = tw / std::max(box.width, 1.0), sy = th / std::max(box.height, 1.0);
+  const auto [tx, ty, tw, th] = jittered_target(c, cell, rng, {});
+  const double sx = tw / std::max(box.width(), 1.0), sy = th / std::max(box.height(), 1.0);
   // The image region the patch covers, read through a grey canvas where it
   // leaves the image, then shrunk by area (no aliasing on near cars).
-  const cv::Rect region(static_cast<int>(std::floor(box.x - tx / sx)), static_cast<int>(std::floor(box.y - ty / sy)),
+  const cv::Rect region(static_cast<int>(std::floor(box.x0 - tx / sx)), static_cast<int>(std::floor(box.y0 - ty / sy)),
                         std::max(1, static_cast<int>(std::ceil(size.width / sx))),
                         std::max(1, static_cast<int>(std::ceil(size.height / sy))));
   cv::Mat canvas(region.size(), CV_8UC3, cv::Scalar::all(128));
@@ -317,12 +335,10 @@ cv::Mat example_patch(const cv::Mat& image, const cv::Rect2d& box, const Compone
 DetectorModel train_detector(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds,
                              const TrainOptions& o, const std::function<void(double, const std::string&)>& progress,
                              const std::vector<SceneExample>& examples) {
-  if (backgrounds.empty()) throw std::invalid_argument("no car-free background images to train against");
-  if (db.models.empty() || db.views.empty()) throw std::invalid_argument("the model database holds no renders");
   const auto t0 = std::chrono::steady_clock::now();
   constexpr int kCell = 8;
   report(progress, 0.0, "reading the renders");
-  const std::vector<Render> renders = database_renders(db);
+  const std::vector<Render> renders = training_renders(db, backgrounds);
   DetectorModel model;
   model.cell = kCell;
   model.components = make_components(renders, o.components, o.cells_high, o.pad);

@@ -83,6 +83,8 @@ struct YawPrior {
 
 namespace {
 
+bool whole(const ViewBox& b) { return !b.cut[0] && !b.cut[1] && !b.cut[2] && !b.cut[3]; }
+
 PoseResult fit(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d& dims, double yaw_deg,
                const std::vector<ViewBox>& boxes, const data::Scene& scene, const Eigen::Vector3d& up,
                const PoseOptions& o) {
@@ -108,7 +110,7 @@ PoseResult fit(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d
     const Eigen::Vector2d m = b.box.centre();
     origins.push_back(c.centre());
     dirs.push_back(c.ray(m.x(), m.y()));
-    if (!b.cut[0] && !b.cut[1] && !b.cut[2] && !b.cut[3]) {
+    if (whole(b)) {
       whole_origins.push_back(origins.back());
       whole_dirs.push_back(dirs.back());
     }
@@ -194,8 +196,6 @@ PoseResult fit(const std::vector<Eigen::Vector3d>& points, const Eigen::Vector3d
   res.residual = n ? std::sqrt(sum / n) : 0.0;
   return res;
 }
-
-bool whole(const ViewBox& b) { return !b.cut[0] && !b.cut[1] && !b.cut[2] && !b.cut[3]; }
 
 }  // namespace
 

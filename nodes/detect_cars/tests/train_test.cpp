@@ -160,7 +160,7 @@ TEST(Train, ExamplePatchPutsTheBoxOnTheObjectCells) {
   detect_cars::Component c;
   c.rows = 4, c.cols = 10, c.pad = 1;
   cv::Mat img(300, 400, CV_8UC3, cv::Scalar(0, 200, 0));
-  const cv::Rect2d box(0, 100, 250, 100);  // touches the left border
+  const data::Box box{0, 100, 250, 200};  // touches the left border
   img(cv::Rect(0, 100, 250, 100)).setTo(cv::Scalar(0, 0, 255));
   cv::RNG rng(3);
   for (int i = 0; i < 8; ++i) {

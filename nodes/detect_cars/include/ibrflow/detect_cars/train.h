@@ -58,6 +58,9 @@ struct Render {
 // Every non-empty render of every model. Throws std::invalid_argument when
 // all are empty.
 std::vector<Render> database_renders(const cad_database::Database& db);
+// The renders a detector trains on, after the checks both trainers need:
+// std::invalid_argument when there are no backgrounds or no renders.
+std::vector<Render> training_renders(const cad_database::Database& db, const std::vector<cv::Mat>& backgrounds);
 // The component of a viewpoint: how side-on the camera sees the car.
 int component_of(double abs_sin, int components);
 // One component per viewpoint cluster, `cells_high` rows, as wide as the
@@ -84,7 +87,7 @@ std::vector<cv::Mat> folder_backgrounds(const std::filesystem::path& folder, std
 // in their context (the scene's light, shading, occluders, neighbours) as
 // positives, and for the CNN the windows around them as hard negatives.
 struct ExampleCar {
-  cv::Rect2d box;      // visible box, px
+  data::Box box;       // visible box, px
   double abs_sin = 1;  // how side-on the camera sees it
   bool whole = true;   // neither cut by the border nor too small: a positive
 };
@@ -95,7 +98,7 @@ struct SceneExample {
 // The patch of component `c` (one cell of margin, as positive_patch) with
 // `box` of `image` filling its object cells, jittered and maybe mirrored;
 // outside the image: border grey.
-cv::Mat example_patch(const cv::Mat& image, const cv::Rect2d& box, const Component& c, int cell, cv::RNG& rng);
+cv::Mat example_patch(const cv::Mat& image, const data::Box& box, const Component& c, int cell, cv::RNG& rng);
 
 // `progress(fraction, message)` may throw to cancel. Throws
 // std::invalid_argument when there are no backgrounds or no renders.
