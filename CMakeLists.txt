@@ -49,6 +49,11 @@ find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
 find_package(Torch 1.13 REQUIRED CONFIG)  # torch (the CNN car detector, CPU)
+# CGAL last: its Find modules (FindEigen3, FindTBB, ...) would shadow the
+# packages above. Header-only; CGAL::CGAL adds -frounding-math, so only the
+# family that needs it links it, PRIVATE (nodes/mesh_semiconvex).
+find_package(CGAL 5.5 REQUIRED)  # CGAL::CGAL
+include(CGAL_Eigen3_support)     # CGAL::Eigen3_support (Garland-Heckbert simplification)
 
 if(IBRFLOW_BUILD_TESTS)
   enable_testing()

@@ -115,6 +115,36 @@ TEST(ParamTable, DefaultsComeFromTheStructAndReadingIsGenerated) {
   EXPECT_THROW(options_table().read(j), std::invalid_argument);
 }
 
+// A family reusing another's table: the embedded params carry the prefix,
+// the outer struct's defaults for its member, and read into that member.
+struct Outer {
+  int rounds = 2;
+  Options opts = [] {
+    Options o;
+    o.count = 9;  // the embedding family's own default
+    return o;
+  }();
+};
+TEST(ParamTable, EmbeddedTablesArePrefixedAndReadIntoTheirMember) {
+  const auto t = ParamTable<Outer>()
+                     .number("rounds", &Outer::rounds, 1, 10, "", "rounds")
+                     .embed(options_table(), &Outer::opts, "opts_", "Options");
+  ASSERT_EQ(t.specs().size(), 1u + options_table().specs().size());
+  const NodeType nt = NodeTypeBuilder("t.outer", 1).params(t).run([](NodeContext&) {}).build();
+  EXPECT_EQ(nt.find_param("opts_count")->default_value, 9);
+  EXPECT_EQ(nt.find_param("opts_sigma")->group, "Options");
+  EXPECT_EQ(nt.find_param("opts_weight")->enabled_if_param, "opts_mode");
+  EXPECT_EQ(nt.find_param("count"), nullptr);
+  json j = nt.default_params();
+  j["opts_count"] = 5, j["opts_weight"] = 0.5, j["rounds"] = 3;
+  const Outer o = t.read(j);
+  EXPECT_EQ(o.rounds, 3);
+  EXPECT_EQ(o.opts.count, 5);
+  EXPECT_EQ(o.opts.inner.weight, 0.5);
+  EXPECT_EQ(o.opts.sigma, 1.5);
+  EXPECT_EQ(t.write(o), j);
+}
+
 TEST(ParamTable, EnabledIfFollowsTheOtherParam) {
   const ParamSpec& w = options_table().specs().back();
   EXPECT_TRUE(param_enabled(w, options_table().write(Options{})));

@@ -1,5 +1,7 @@
 #include "ibrflow/detect_cars/cnn.h"
 
+#include "cnn_net.h"
+
 #include <opencv2/imgproc.hpp>
 #include <torch/torch.h>
 
@@ -11,27 +13,6 @@
 #include <thread>
 
 namespace ibrflow::detect_cars {
-
-namespace nn = torch::nn;
-
-struct CnnNet : nn::Module {
-  int channels = 32;
-  nn::Sequential trunk{nullptr};
-  std::vector<nn::Conv2d> heads;
-
-  CnnNet(int ch, const std::vector<Component>& comps) : channels(ch) {
-    const int a = std::max(2, ch / 2), b = ch, c = 2 * ch;
-    auto conv = [](int in, int out) { return nn::Conv2d(nn::Conv2dOptions(in, out, 3).padding(1)); };
-    trunk = register_module(
-        "trunk", nn::Sequential(conv(3, a), nn::ReLU(), nn::MaxPool2d(2), conv(a, b), nn::ReLU(), nn::MaxPool2d(2),
-                                conv(b, c), nn::ReLU(), nn::MaxPool2d(2), conv(c, c), nn::ReLU()));
-    for (std::size_t k = 0; k < comps.size(); ++k)
-      heads.push_back(
-          register_module("head" + std::to_string(k),
-                          nn::Conv2d(nn::Conv2dOptions(c, 1, {comps[k].filter_rows(), comps[k].filter_cols()}))));
-  }
-  torch::Tensor features(const torch::Tensor& x) { return trunk->forward(x); }
-};
 
 namespace {
 
@@ -88,13 +69,21 @@ cv::Mat make_positive(const Render& r, const Component& c, int cell, const std::
   return p;
 }
 
-// A window on part of a car or beside it (IoU with the car under 0.4): the
-// negatives that keep a component from firing on a car's front, back or
-// cabin, which background windows never show.
+// A window on part of a car, beside it, or around a much smaller car (IoU
+// with the car under 0.4): the negatives that keep a component from firing
+// on a car's front, back or cabin, or on a coarse pyramid level where the
+// whole street, car included, fits one window; background windows never
+// show these.
 cv::Mat part_of_car(const Render& r, const Component& c, int cell, const std::vector<cv::Mat>& bgs,
                     const TrainOptions& o, cv::RNG& rng) {
   Placement at;
-  if (rng.uniform(0, 2)) {
+  const int mode = rng.uniform(0, 3);
+  if (mode == 2) {
+    at.grow = rng.uniform(0.3, 0.6);  // the car somewhere inside the window
+    const double room = 0.5 * (1 / at.grow - 1);
+    at.shift_x = rng.uniform(-room, room);
+    at.shift_y = rng.uniform(-room, room);
+  } else if (mode == 1) {
     at.grow = rng.uniform(1.7, 3.0);  // the window inside a larger car
     const double room = 0.5 * (1 - 1 / at.grow);
     at.shift_x = rng.uniform(-room, room);
@@ -179,6 +168,42 @@ std::vector<double> margins(CnnNet& net, std::size_t k, const std::vector<cv::Ma
 
 }  // namespace
 
+double cosine_step(double lr, double floor, double t) {
+  t = std::clamp(t, 0.0, 1.0);
+  return lr * (floor + (1 - floor) * 0.5 * (1 + std::cos(M_PI * t)));
+}
+
+struct WeightAverage::Impl {
+  std::vector<torch::Tensor> weights, average;
+  double decay = 0;
+};
+
+WeightAverage::WeightAverage(CnnNet& net, double decay) : impl_(std::make_unique<Impl>()) {
+  torch::NoGradGuard ng;
+  impl_->decay = decay;
+  for (auto& p : net.parameters()) {
+    impl_->weights.push_back(p);
+    impl_->average.push_back(p.detach().clone());
+  }
+}
+
+WeightAverage::~WeightAverage() = default;
+
+void WeightAverage::update() {
+  torch::NoGradGuard ng;
+  for (std::size_t i = 0; i < impl_->weights.size(); ++i)
+    impl_->average[i].mul_(impl_->decay).add_(impl_->weights[i].detach(), 1 - impl_->decay);
+}
+
+void WeightAverage::swap() {
+  torch::NoGradGuard ng;
+  for (std::size_t i = 0; i < impl_->weights.size(); ++i) {
+    torch::Tensor w = impl_->weights[i].detach().clone();
+    impl_->weights[i].detach().copy_(impl_->average[i]);
+    impl_->average[i].copy_(w);
+  }
+}
+
 std::shared_ptr<CnnNet> make_cnn(int channels, const std::vector<Component>& components, std::uint64_t seed) {
   torch::manual_seed(seed);
   auto net = std::make_shared<CnnNet>(channels, components);
@@ -246,6 +271,13 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
     }
   }
   torch::optim::Adam opt(net->parameters(), torch::optim::AdamOptions(o.cnn_learning_rate));
+  WeightAverage average(*net, o.cnn_average);
+  // Mining and calibration see the averaged network; training goes on from
+  // the weights the optimiser left.
+  auto averaged = [&](bool on) {
+    if (o.cnn_average > 0) average.swap();
+    on ? net->eval() : net->train();
+  };
   const int half = 32;
   double last_loss = 0;
   const int rounds = std::max(0, o.mining_rounds);
@@ -279,6 +311,8 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
         std::swap(order[i - 1], order[static_cast<std::size_t>(rng.uniform(0, static_cast<int>(i)))]);
       double sum = 0;
       for (std::size_t b = 0; b < order.size(); ++b) {
+        const double lr = cosine_step(o.cnn_learning_rate, o.cnn_lr_floor, (e + double(b) / order.size()) / epochs);
+        for (auto& g : opt.param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
         const auto [k, i0] = order[b];
         std::vector<const cv::Mat*> batch;
         std::vector<cv::Mat> flipped;
@@ -306,6 +340,7 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
         torch::Tensor loss = torch::binary_cross_entropy_with_logits(logit, y);
         loss.backward();
         opt.step();
+        average.update();
         sum += loss.item<double>();
         if (progress && b % 16 == 0)
           progress(0.9 * (epoch_done + double(b) / order.size()) / std::max(1, total_epochs), stage);
@@ -319,7 +354,7 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
   net->train();
   train_epochs(o.cnn_epochs, "training");
   for (int round = 0; round < rounds; ++round) {
-    net->eval();
+    averaged(true);
     std::vector<std::vector<cv::Mat>> hard(n);
     mine(*net, backgrounds, model.components, kCell, -1.0, o.hard_per_image, hard);
     mine(*net, example_images, model.components, kCell, -1.0, o.hard_per_image, hard, example_cars);
@@ -331,11 +366,11 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
     }
     report(progress, 0.9 * epoch_done / std::max(1, total_epochs),
            "round " + std::to_string(round + 1) + ": " + std::to_string(found) + " hard negatives");
+    averaged(false);
     if (found == 0) break;
-    net->train();
     train_epochs(o.cnn_mining_epochs, "round " + std::to_string(round + 1));
   }
-  net->eval();
+  averaged(true);
   report(progress, 0.92, "calibrating");
   // Calibration on fresh positives, the hardest windows of the final network
   // and random background windows, as for the HOG filters.
@@ -352,6 +387,9 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
                  {"seed", o.seed},
                  {"channels", o.cnn_channels},
                  {"epochs", total_epochs},
+                 {"learning_rate", o.cnn_learning_rate},
+                 {"lr_floor", o.cnn_lr_floor},
+                 {"average", o.cnn_average},
                  {"final_loss", last_loss},
                  {"components", json::array()}};
   for (std::size_t k = 0; k < n; ++k) {

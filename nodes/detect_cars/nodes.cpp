@@ -57,7 +57,18 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
           .number("cnn_mining_epochs", &P::cnn_mining_epochs, 0, 1000, "epochs", "passes after each mining round")
           .group("CNN")
           .enabled_if("classifier", {"cnn"})
-          .number("cnn_learning_rate", &P::cnn_learning_rate, 1e-6, 1.0, "", "Adam step size")
+          .number("cnn_learning_rate", &P::cnn_learning_rate, 1e-6, 1.0, "",
+                  "Adam step size at the start of each stage")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_lr_floor", &P::cnn_lr_floor, 0.0, 1.0, "fraction",
+                  "step size at the end of each stage (before and after each mining round), as a fraction of "
+                  "cnn_learning_rate, reached along a cosine; 1 = constant")
+          .group("CNN")
+          .enabled_if("classifier", {"cnn"})
+          .number("cnn_average", &P::cnn_average, 0.0, 0.9999, "decay",
+                  "the network that mines and ships is an exponential moving average of the weights over steps "
+                  "with this decay per step (0.99: about the last 100 batches); 0 = the last step's weights")
           .group("CNN")
           .enabled_if("classifier", {"cnn"})
           .number("truncation", &P::truncation, 0.0, 1.0, "probability",
@@ -159,7 +170,7 @@ std::vector<SceneExample> read_examples(NodeContext& ctx) {
 }
 
 NodeType train_node() {
-  return NodeTypeBuilder("ibr.detect.train", 1)
+  return NodeTypeBuilder("ibr.detect.train", 2)
       .label("Train car detector")
       .category("objects")
       .doc(

@@ -148,6 +148,24 @@ ObjectsSummary summarize_objects(const Artifact& a, const std::string& where) {
   return s;
 }
 
+ObjectsSummary summarize_cars(const Artifact& a, const std::string& where) {
+  const json& meta = a.meta();
+  if (!meta.contains("cars") || !meta["cars"].is_object())
+    throw NodeError(where + " has no 'cars' in its meta: link the output of ibr.eval.cars");
+  ObjectsSummary s;
+  s.values = sorted_json::parse(meta["cars"].dump());
+  if (meta.contains("notes") && meta["notes"].is_array())
+    for (const json& n : meta["notes"])
+      if (n.is_string()) s.notes.push_back(n.get<std::string>());
+  try {
+    const data::Metrics m = data::read_metrics(a);
+    if (const auto* t = m.find_table("cars_per_car")) s.per_car = *t;
+  } catch (const std::exception& e) {
+    throw NodeError(where + ": " + e.what());
+  }
+  return s;
+}
+
 LabelSummary read_label_summary(const Artifact& a) {
   const std::string where = "input 'labels' file '" + (a.dir() / "labels.json").string() + "'";
   LabelSummary s;
@@ -287,6 +305,10 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   if (d.objects) {
     j["objects"] = d.objects->values;
     j["objects_notes"] = d.objects->notes;
+  }
+  if (d.cars) {
+    j["cars"] = d.cars->values;
+    j["cars_notes"] = d.cars->notes;
   }
   return j;
 }

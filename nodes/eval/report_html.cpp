@@ -329,6 +329,22 @@ std::string objects_section(const ObjectsSummary& o, const HtmlImages& im) {
   return s;
 }
 
+std::string cars_section(const ObjectsSummary& o) {
+  std::string s = "<table id=\"cars\">" + header_row({"Figure", "Value"}) + "<tbody>";
+  for (const auto& [k, v] : o.values.items())
+    s += "<tr><td>cars." + html_escape(k) + "</td>" + json_cell(json::parse(v.dump())) + "</tr>";
+  s += "</tbody><caption>IoU of the model's silhouette with the car's true pixels (mean over cars of the mean "
+       "over views), at the initial and the aligned pose; errors in degrees or percent of the true length; "
+       "&ndash;: undefined.</caption></table>\n";
+  if (!o.notes.empty()) {
+    s += "<ul class=\"notes\">";
+    for (const auto& n : o.notes) s += "<li>" + html_escape(n) + "</li>";
+    s += "</ul>\n";
+  }
+  if (!o.per_car.rows.empty()) s += "<h3>Per car</h3>" + metrics_table(o.per_car, "cars-per-car", "") + "\n";
+  return s;
+}
+
 }  // namespace
 
 std::string report_html(const ReportData& d, const HtmlImages& im) {
@@ -353,6 +369,7 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
     s += "<h2>Interpolated and extrapolated views</h2>" + view_group_table(d) + "\n";
   if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
   if (d.objects) s += "<h2>Cars: detection, retrieval, pose</h2>" + objects_section(*d.objects, im);
+  if (d.cars) s += "<h2>Cars: multi-view alignment</h2>" + cars_section(*d.cars);
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

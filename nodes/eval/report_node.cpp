@@ -117,10 +117,10 @@ std::string scene_name(const std::string& p, const data::Scene* ref, const std::
 void run_report(NodeContext& ctx) {
   const auto metrics = ctx.inputs("metrics");
   const auto renders = ctx.inputs("renders");
-  if (metrics.empty() && !ctx.has_input("objects"))
+  if (metrics.empty() && !ctx.has_input("objects") && !ctx.has_input("cars"))
     throw NodeError(
         "input 'metrics' has no links: link one ibr.eval.metrics per method run (or ibr.eval.objects "
-        "to input 'objects')");
+        "to input 'objects', ibr.eval.cars to input 'cars')");
   if (!renders.empty() && renders.size() != metrics.size())
     throw NodeError("input 'renders' has " + std::to_string(renders.size()) + " links but input 'metrics' has " +
                     std::to_string(metrics.size()) + "; link one renders per metrics run, in the same order");
@@ -174,6 +174,10 @@ void run_report(NodeContext& ctx) {
       im.object_crops.emplace_back(caption, strip_uri(m, width));
     }
     add_preprocess_peak(d, a);
+  }
+  if (ctx.has_input("cars")) {
+    d.cars = summarize_cars(ctx.input("cars"), "input 'cars'");
+    add_preprocess_peak(d, ctx.input("cars"));
   }
 
   // Preprocessing time per node type, per training view.
@@ -241,10 +245,12 @@ NodeType report_node() {
           "the method, with _prefactored for SWARP or Selective on the prefactored solver; repeated names get #2, #3. "
           "With ibr.eval.objects linked to 'objects': report.json objects.<key> (its summary, null where "
           "undefined) and objects_notes, and an HTML section with its figures, per-view and per-car tables "
-          "and per-car crops.")
+          "and per-car crops. With ibr.eval.cars linked to 'cars': report.json cars.<key> and cars_notes, and an "
+          "HTML section with its figures and per-car table.")
       .multi_input("metrics", DataType::Metrics,
                    "one ibr.eval.metrics output per method run (may be left unlinked when 'objects' is linked)", false)
       .input("objects", DataType::Metrics, "optional: the ibr.eval.objects output, for the cars' section", false)
+      .input("cars", DataType::Metrics, "optional: the ibr.eval.cars output, for the aligned cars' section", false)
       .multi_input("renders", DataType::Renders,
                    "optional: the renders of each run, in the metrics' order, for the strips", false)
       .input("labels", DataType::Labels, "optional: the Bayesian labels, for the proportions and label maps", false)

@@ -176,7 +176,32 @@ class ParamTable {
     });
   }
 
+  // Every param of `sub`, bound to the member `field` of O (a callable
+  // returning a reference to the S inside an O), named `prefix` + its name,
+  // in `group` when one is given: a family reuses another's declarations
+  // instead of naming them twice. Defaults are O's own (its S member may
+  // differ from S{}); enabled_if conditions get the prefix too.
+  template <class S, class F>
+  ParamTable& embed(const ParamTable<S>& sub, F field, const std::string& prefix, const std::string& group = {}) {
+    for (std::size_t i = 0; i < sub.specs().size(); ++i) {
+      ParamSpec s = sub.specs()[i];
+      s.name = prefix + s.name;
+      if (!group.empty()) s.group = group;
+      if (!s.enabled_if_param.empty()) s.enabled_if_param = prefix + s.enabled_if_param;
+      auto r = sub.reader(i);
+      auto w = sub.writer(i);
+      auto write = [field, w](const O& o) { return w(std::invoke(field, const_cast<O&>(o))); };
+      s.default_value = write(defaults());
+      add(
+          std::move(s), [field, r](O& o, const json& v) { r(std::invoke(field, o), v); }, write);
+    }
+    return *this;
+  }
+
   const std::vector<ParamSpec>& specs() const { return specs_; }
+  // The reader and writer of param i (embed).
+  const std::function<void(O&, const json&)>& reader(std::size_t i) const { return read_.at(i); }
+  const std::function<json(const O&)>& writer(std::size_t i) const { return write_.at(i); }
   // The struct from a node's checked params (defaults filled in); fields
   // without a param keep the struct's defaults.
   O read(const json& params) const {

@@ -5,6 +5,7 @@
 #include "ibrflow/artifact.h"
 #include "ibrflow/data/image_set.h"  // DataError
 #include "ibrflow/detect_cars/cnn.h"
+#include "../cnn_net.h"
 
 #include <gtest/gtest.h>
 
@@ -129,4 +130,37 @@ TEST(Cnn, DamagedOrMismatchedWeightsAreRefusedByName) {
     EXPECT_THROW(read_detector(a), data::DataError);
   }
   fs::remove_all(dir);
+}
+
+TEST(Cnn, StepSizeFallsAlongACosineToItsFloor) {
+  EXPECT_DOUBLE_EQ(cosine_step(2e-3, 0.05, 0.0), 2e-3);
+  EXPECT_NEAR(cosine_step(2e-3, 0.05, 0.5), 2e-3 * 0.525, 1e-15);
+  EXPECT_NEAR(cosine_step(2e-3, 0.05, 1.0), 1e-4, 1e-15);
+  EXPECT_NEAR(cosine_step(2e-3, 0.05, 7.0), 1e-4, 1e-15);  // past the stage: the floor
+  EXPECT_DOUBLE_EQ(cosine_step(2e-3, 1.0, 0.7), 2e-3);     // floor 1: constant
+  double last = 1;
+  for (int i = 0; i <= 20; ++i) {
+    const double lr = cosine_step(1.0, 0.0, i / 20.0);
+    EXPECT_LE(lr, last);
+    last = lr;
+  }
+}
+
+TEST(Cnn, WeightAverageFollowsTheStepsAndSwapsBack) {
+  const auto comps = two_components();
+  auto net = make_cnn(4, comps, 3);
+  std::vector<torch::Tensor> start;
+  for (const auto& p : net->parameters()) start.push_back(p.detach().clone());
+  WeightAverage avg(*net, 0.5);
+  torch::NoGradGuard ng;
+  for (auto& p : net->parameters()) p.fill_(1.0);
+  avg.update();  // average = (start + 1) / 2
+  for (auto& p : net->parameters()) p.fill_(3.0);
+  avg.update();  // average = (start + 1) / 4 + 1.5
+  avg.swap();
+  const auto params = net->parameters();
+  for (std::size_t i = 0; i < params.size(); ++i)
+    EXPECT_TRUE(torch::allclose(params[i], (start[i] + 1) / 4 + 1.5)) << "tensor " << i;
+  avg.swap();
+  for (const auto& p : net->parameters()) EXPECT_TRUE(torch::allclose(p, torch::full_like(p, 3.0)));
 }

@@ -132,3 +132,34 @@ TEST(ReportObjectsData, MetricsWithoutTheSummaryAreRefused) {
   EXPECT_EQ(j.at("objects").at("cars"), 0);
   EXPECT_NE(eval::report_html(d, {}).find("id=\"objects\""), std::string::npos);
 }
+
+TEST(ReportCarsData, TheAlignedCarsSectionHoldsItsFiguresAndTable) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "c", DataType::Metrics);
+  data::Metrics m;
+  m.set("cars.iou_aligned", 0.9);
+  data::MetricsTable& t = m.table("cars_per_car");
+  t.columns = {"car", "name", "iou_aligned"};
+  t.rows.push_back({1, "sedan", 0.9});
+  data::write_metrics(w, m);
+  w.meta()["cars"] = {{"iou_initial", 0.7}, {"iou_aligned", 0.9}, {"seconds_per_car", nullptr}};
+  w.meta()["notes"] = {"a note"};
+  eval::ReportData d;
+  d.cars = eval::summarize_cars(w.finish(), "input 'cars'");
+  const auto j = eval::report_json(d, 0);
+  EXPECT_EQ(j.at("cars").at("iou_aligned"), 0.9);
+  EXPECT_EQ(j.at("cars").at("seconds_per_car"), nullptr);
+  EXPECT_EQ(j.at("cars_notes").size(), 1u);
+  const std::string html = eval::report_html(d, {});
+  for (const char* id : {"id=\"cars\"", "id=\"cars-per-car\"", "cars.iou_initial", "a note"})
+    EXPECT_NE(html.find(id), std::string::npos) << id;
+
+  ArtifactWriter bad(tmp / "b", DataType::Metrics);
+  data::write_metrics(bad, data::Metrics{});
+  try {
+    eval::summarize_cars(bad.finish(), "input 'cars'");
+    FAIL() << "no throw";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("input 'cars' has no 'cars'"), std::string::npos);
+  }
+}

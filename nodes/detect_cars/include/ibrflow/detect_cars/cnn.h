@@ -17,6 +17,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,30 @@ DetectorModel train_cnn_detector(const cad_database::Database& db, const std::ve
 
 // An untrained network (weights from `seed`) with one head per component.
 std::shared_ptr<CnnNet> make_cnn(int channels, const std::vector<Component>& components, std::uint64_t seed);
+
+// The step size at fraction `t` (clamped to [0, 1]) of a training stage: a
+// half cosine from `lr` down to `floor` * lr (SGDR, Loshchilov & Hutter 2017,
+// restarted at each mining round).
+double cosine_step(double lr, double floor, double t);
+
+// An exponential moving average of a network's weights over optimiser steps
+// (Polyak averaging): the detector's ranking of windows then no longer
+// depends on where the last few batches left the weights. `swap()`
+// exchanges the network's weights with the average; calling it again
+// restores them.
+class WeightAverage {
+ public:
+  WeightAverage(CnnNet& net, double decay);
+  ~WeightAverage();
+  WeightAverage(const WeightAverage&) = delete;
+  WeightAverage& operator=(const WeightAverage&) = delete;
+  void update();  // after each step: average = decay * average + (1 - decay) * weights
+  void swap();
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 // Raw margins (logits) of every component at every window of `level`, padded
 // by `border` grey cells: the same layout as filter_response.

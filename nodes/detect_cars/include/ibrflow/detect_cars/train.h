@@ -40,12 +40,17 @@ struct TrainOptions {
   std::uint32_t seed = 1;
   // The CNN (classifier kCnn): its window height in 8-px cells, width of its
   // layers, training epochs before and after each mining round, step size,
-  // and the share of positives cut by a simulated image border.
+  // and the share of positives cut by a simulated image border. Each stage
+  // (before and after each mining round) decays the step size along a cosine
+  // to `cnn_lr_floor` of it; the weights that mine and ship are an
+  // exponential average over steps (`cnn_average`, 0 = the last step's).
   int cnn_cells_high = 4;
   int cnn_channels = 32;
   int cnn_epochs = 8;
   int cnn_mining_epochs = 3;
   double cnn_learning_rate = 2e-3;
+  double cnn_lr_floor = 0.05;
+  double cnn_average = 0.99;
   double truncation = 0.25;
 };
 

@@ -75,6 +75,10 @@ struct ObjectsSummary {
 };
 // NodeError naming `where` when the meta has no "objects".
 ObjectsSummary summarize_objects(const Artifact& metrics, const std::string& where);
+// The aligned cars' figures, from an ibr.eval.cars artifact, in the same
+// form: meta "cars", "notes", table cars_per_car (no per-view table, no
+// crops). NodeError naming `where` when the meta has no "cars".
+ObjectsSummary summarize_cars(const Artifact& metrics, const std::string& where);
 
 struct ReportData {
   std::string scene;
@@ -86,6 +90,7 @@ struct ReportData {
   std::optional<std::vector<std::string>> views_interpolated, views_extrapolated;
   std::optional<LabelSummary> labels;
   std::optional<ObjectsSummary> objects;
+  std::optional<ObjectsSummary> cars;  // ibr.eval.cars (thesis §4.5-4.6)
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
   // "peak_rss_mb"}}; views = the training views.

@@ -1,0 +1,130 @@
+#include "ibrflow/eval_cars/nodes.h"
+
+#include "ibrflow/cad_database/database.h"
+#include "ibrflow/data/truth.h"
+#include "ibrflow/node.h"
+
+#include <spdlog/spdlog.h>
+
+#include <memory>
+
+namespace ibrflow {
+
+const ParamTable<eval_cars::EvalCarsOptions>& eval_cars::param_table() {
+  using P = EvalCarsOptions;
+  static const auto t = ParamTable<P>().number("min_pixels", &P::min_pixels, 1, 100000000, "px",
+                                               "a car with fewer visible pixels in a view is not scored there");
+  return t;
+}
+
+namespace {
+
+template <class F>
+auto read_input(const char* port, F&& f) {
+  try {
+    return f();
+  } catch (const NodeError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw NodeError(std::string("input '") + port + "': " + e.what());
+  }
+}
+
+NodeType cars_node() {
+  return NodeTypeBuilder("ibr.eval.cars", 1)
+      .label("Car alignment metrics")
+      .category("evaluation")
+      .doc(
+          "Scores the aligned cars against the scene's truth (thesis §4.5): per true car found by a multi-view "
+          "object, the IoU of its model's silhouette with the car's true pixels in every view where it shows at "
+          "least min_pixels, at the initial pose (extra.align.initial_model_to_world), the aligned one and, with "
+          "ibr.mesh.morph "
+          "linked to 'morphed', of the morphed hull; their rotation and translation errors; seconds per car of "
+          "ibr.pose.align plus ibr.mesh.morph. metrics.json: cars.iou_initial, "
+          "cars.iou_aligned, cars.iou_morphed, cars.morphed, cars.rotation_error_deg_{initial,aligned}_median, "
+          "cars.translation_error_pct_{initial,aligned}_median, cars.aligned, cars.posed, cars.seconds_per_car; "
+          "table cars_per_car.")
+      .input("truth", DataType::DepthMaps, "ground truth with the cars' instance masks and poses (ibr.scene.assets)")
+      .input("detections", DataType::Detections, "the multi-view objects (ibr.detect.multiview)")
+      .input("poses", DataType::ObjectPoses, "aligned poses (ibr.pose.align)")
+      .input("database", DataType::ModelDatabase, "the models' meshes")
+      .input("morphed", DataType::ObjectPoses, "optional: the morphed meshes (ibr.mesh.morph)", false)
+      .output("metrics", DataType::Metrics, "cars.* values and the per-car table")
+      .params(eval_cars::param_table())
+      .run([](NodeContext& ctx) {
+        const auto o = eval_cars::param_table().read(ctx.params());
+        eval_cars::CarsInputs in;
+        const Artifact& truth = ctx.input("truth");
+        in.truth = read_input("truth", [&] { return data::read_truth_objects(truth); });
+        const data::Truth views = read_input("truth", [&] {
+          return data::read_truth(truth, {false, false, false, true});
+        });
+        for (const auto& v : views.views) {
+          in.cameras[v.name] = v.camera;
+          if (!v.instance.empty()) in.instance[v.name] = v.instance;
+        }
+        in.detections = read_input("detections", [&] { return data::read_detections(ctx.input("detections")); });
+        in.poses = read_input("poses", [&] { return data::read_object_poses(ctx.input("poses")); });
+        if (in.poses.info.contains("chain"))
+          for (const auto& n : in.poses.info["chain"])
+            if (n.value("type", std::string()) == "ibr.pose.align")
+              in.align_seconds = in.align_seconds.value_or(0.0) + n.value("seconds", 0.0);
+        const cad_database::Database db =
+            read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
+        std::map<int, std::unique_ptr<data::TriMesh>> meshes;
+        in.mesh = [&](int model) -> const data::TriMesh* {
+          auto it = meshes.find(model);
+          if (it == meshes.end()) {
+            std::unique_ptr<data::TriMesh> m;
+            const std::string rel = cad_database::mesh_file(model);
+            if (model >= 0 && db.artifact.has_file(rel))
+              m = std::make_unique<data::TriMesh>(
+                  read_input("database", [&] { return data::read_mesh_ply(db.artifact.file(rel)); }));
+            it = meshes.emplace(model, std::move(m)).first;
+          }
+          return it->second.get();
+        };
+        std::map<int, std::unique_ptr<data::TriMesh>> morphs;
+        if (ctx.has_input("morphed")) {
+          const Artifact& ma = ctx.input("morphed");
+          const data::ObjectPoses mp = read_input("morphed", [&] { return data::read_object_poses(ma); });
+          for (const auto& p : mp.objects)
+            if (p.extra.contains("morph") && p.extra["morph"].value("ok", false)) {
+              const std::string rel = p.extra["morph"].value("mesh", std::string());
+              if (!ma.has_file(rel))
+                throw NodeError("input 'morphed': object " + std::to_string(p.object) + " names no file '" + rel + "'");
+              morphs[p.object] = std::make_unique<data::TriMesh>(
+                  read_input("morphed", [&] { return data::read_mesh_ply(ma.file(rel)); }));
+            }
+          if (mp.info.contains("chain"))
+            for (const auto& n : mp.info["chain"])
+              if (n.value("type", std::string()) == "ibr.mesh.morph")
+                in.morph_seconds = in.morph_seconds.value_or(0.0) + n.value("seconds", 0.0);
+          in.morphed = [&](int object) -> const data::TriMesh* {
+            const auto it = morphs.find(object);
+            return it == morphs.end() ? nullptr : it->second.get();
+          };
+        }
+        if (in.instance.empty())
+          throw NodeError("input 'truth' has no instance masks: a scene with placed cars (ibr.scene.assets) is needed");
+        const eval_cars::CarsScore s = eval_cars::score_cars(in, o);
+        ArtifactWriter& out = ctx.output("metrics");
+        data::write_metrics(out, eval_cars::to_metrics(s));
+        out.meta()["cars"] = eval_cars::summary_json(s);
+        out.meta()["notes"] = s.notes;
+        for (const auto& n : s.notes) ctx.log().info("{}", n);
+        const auto show = [&](const char* k) {
+          const auto v = s.value(k);
+          return v ? std::to_string(*v) : std::string("undefined");
+        };
+        ctx.log().info("{} cars; silhouette IoU initial {}, aligned {}", s.cars.size(), show("iou_initial"),
+                       show("iou_aligned"));
+      })
+      .build();
+}
+
+}  // namespace
+
+void register_eval_cars_nodes(Registry& registry) { registry.add(cars_node()); }
+
+}  // namespace ibrflow

@@ -1,0 +1,3 @@
+add_executable(ibrflow_eval_cars_tests score_test.cpp)
+target_link_libraries(ibrflow_eval_cars_tests PRIVATE ibrflow_eval_cars ibrflow_pose_align ibrflow_testutil)
+gtest_discover_tests(ibrflow_eval_cars_tests TEST_PREFIX "eval_cars." DISCOVERY_TIMEOUT 60)
