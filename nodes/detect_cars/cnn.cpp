@@ -69,21 +69,13 @@ cv::Mat make_positive(const Render& r, const Component& c, int cell, const std::
   return p;
 }
 
-// A window on part of a car, beside it, or around a much smaller car (IoU
-// with the car under 0.4): the negatives that keep a component from firing
-// on a car's front, back or cabin, or on a coarse pyramid level where the
-// whole street, car included, fits one window; background windows never
-// show these.
+// A window on part of a car or beside it (IoU with the car under 0.4): the
+// negatives that keep a component from firing on a car's front, back or
+// cabin, which background windows never show.
 cv::Mat part_of_car(const Render& r, const Component& c, int cell, const std::vector<cv::Mat>& bgs,
                     const TrainOptions& o, cv::RNG& rng) {
   Placement at;
-  const int mode = rng.uniform(0, 3);
-  if (mode == 2) {
-    at.grow = rng.uniform(0.3, 0.6);  // the car somewhere inside the window
-    const double room = 0.5 * (1 / at.grow - 1);
-    at.shift_x = rng.uniform(-room, room);
-    at.shift_y = rng.uniform(-room, room);
-  } else if (mode == 1) {
+  if (rng.uniform(0, 2)) {
     at.grow = rng.uniform(1.7, 3.0);  // the window inside a larger car
     const double room = 0.5 * (1 - 1 / at.grow);
     at.shift_x = rng.uniform(-room, room);

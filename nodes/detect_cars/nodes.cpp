@@ -170,7 +170,7 @@ std::vector<SceneExample> read_examples(NodeContext& ctx) {
 }
 
 NodeType train_node() {
-  return NodeTypeBuilder("ibr.detect.train", 2)
+  return NodeTypeBuilder("ibr.detect.train", 1)
       .label("Train car detector")
       .category("objects")
       .doc(
