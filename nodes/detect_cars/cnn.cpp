@@ -168,6 +168,7 @@ double cosine_step(double lr, double floor, double t) {
 struct WeightAverage::Impl {
   std::vector<torch::Tensor> weights, average;
   double decay = 0;
+  long updates = 0;
 };
 
 WeightAverage::WeightAverage(CnnNet& net, double decay) : impl_(std::make_unique<Impl>()) {
@@ -181,10 +182,13 @@ WeightAverage::WeightAverage(CnnNet& net, double decay) : impl_(std::make_unique
 
 WeightAverage::~WeightAverage() = default;
 
+double WeightAverage::decay_at(double decay, long n) { return std::min(decay, (1.0 + n) / (10.0 + n)); }
+
 void WeightAverage::update() {
   torch::NoGradGuard ng;
+  const double d = decay_at(impl_->decay, impl_->updates++);
   for (std::size_t i = 0; i < impl_->weights.size(); ++i)
-    impl_->average[i].mul_(impl_->decay).add_(impl_->weights[i].detach(), 1 - impl_->decay);
+    impl_->average[i].mul_(d).add_(impl_->weights[i].detach(), 1 - d);
 }
 
 void WeightAverage::swap() {

@@ -68,7 +68,8 @@ const ParamTable<detect_cars::TrainOptions>& detect_cars::train_param_table() {
           .enabled_if("classifier", {"cnn"})
           .number("cnn_average", &P::cnn_average, 0.0, 0.9999, "decay",
                   "the network that mines and ships is an exponential moving average of the weights over steps "
-                  "with this decay per step (0.99: about the last 100 batches); 0 = the last step's weights")
+                  "with this decay per step (0.99: about the last 100 batches; the first steps decay less, so a short "
+                  "training is not averaged with its random start); 0 = the last step's weights")
           .group("CNN")
           .enabled_if("classifier", {"cnn"})
           .number("truncation", &P::truncation, 0.0, 1.0, "probability",

@@ -152,15 +152,20 @@ TEST(Cnn, WeightAverageFollowsTheStepsAndSwapsBack) {
   std::vector<torch::Tensor> start;
   for (const auto& p : net->parameters()) start.push_back(p.detach().clone());
   WeightAverage avg(*net, 0.5);
+  // The first updates follow the steps more closely than the decay says.
+  const double d0 = WeightAverage::decay_at(0.5, 0), d1 = WeightAverage::decay_at(0.5, 1);
+  EXPECT_DOUBLE_EQ(d0, 0.1);
+  EXPECT_DOUBLE_EQ(d1, 2.0 / 11);
+  EXPECT_DOUBLE_EQ(WeightAverage::decay_at(0.5, 1000), 0.5);
   torch::NoGradGuard ng;
   for (auto& p : net->parameters()) p.fill_(1.0);
-  avg.update();  // average = (start + 1) / 2
+  avg.update();
   for (auto& p : net->parameters()) p.fill_(3.0);
-  avg.update();  // average = (start + 1) / 4 + 1.5
+  avg.update();
   avg.swap();
   const auto params = net->parameters();
   for (std::size_t i = 0; i < params.size(); ++i)
-    EXPECT_TRUE(torch::allclose(params[i], (start[i] + 1) / 4 + 1.5)) << "tensor " << i;
+    EXPECT_TRUE(torch::allclose(params[i], d1 * (d0 * start[i] + (1 - d0) * 1.0) + (1 - d1) * 3.0)) << "tensor " << i;
   avg.swap();
   for (const auto& p : net->parameters()) EXPECT_TRUE(torch::allclose(p, torch::full_like(p, 3.0)));
 }

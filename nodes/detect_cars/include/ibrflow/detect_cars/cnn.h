@@ -54,8 +54,11 @@ class WeightAverage {
   ~WeightAverage();
   WeightAverage(const WeightAverage&) = delete;
   WeightAverage& operator=(const WeightAverage&) = delete;
-  void update();  // after each step: average = decay * average + (1 - decay) * weights
+  void update();  // after each step: average = d * average + (1 - d) * weights
   void swap();
+  // d of the n-th update (from 0): min(decay, (1 + n) / (10 + n)), so that a
+  // short training is not averaged with its random start.
+  static double decay_at(double decay, long n);
 
  private:
   struct Impl;
