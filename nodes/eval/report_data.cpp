@@ -115,15 +115,26 @@ void set_view_groups(ReportData& d) {
   }
 }
 
-ObjectsSummary summarize_objects(const Artifact& a, const std::string& where) {
+namespace {
+
+// The summary `key` of a metrics artifact's meta and its notes.
+ObjectsSummary summary_of(const Artifact& a, const std::string& where, const std::string& key,
+                          const std::string& producer) {
   const json& meta = a.meta();
-  if (!meta.contains("objects") || !meta["objects"].is_object())
-    throw NodeError(where + " has no 'objects' in its meta: link the output of ibr.eval.objects");
+  if (!meta.contains(key) || !meta[key].is_object())
+    throw NodeError(where + " has no '" + key + "' in its meta: link the output of " + producer);
   ObjectsSummary s;
-  s.values = sorted_json::parse(meta["objects"].dump());
+  s.values = sorted_json::parse(meta[key].dump());
   if (meta.contains("notes") && meta["notes"].is_array())
     for (const json& n : meta["notes"])
       if (n.is_string()) s.notes.push_back(n.get<std::string>());
+  return s;
+}
+
+}  // namespace
+
+ObjectsSummary summarize_objects(const Artifact& a, const std::string& where) {
+  ObjectsSummary s = summary_of(a, where, "objects", "ibr.eval.objects");
   data::Metrics m;
   try {
     m = data::read_metrics(a);
@@ -149,14 +160,7 @@ ObjectsSummary summarize_objects(const Artifact& a, const std::string& where) {
 }
 
 ObjectsSummary summarize_cars(const Artifact& a, const std::string& where) {
-  const json& meta = a.meta();
-  if (!meta.contains("cars") || !meta["cars"].is_object())
-    throw NodeError(where + " has no 'cars' in its meta: link the output of ibr.eval.cars");
-  ObjectsSummary s;
-  s.values = sorted_json::parse(meta["cars"].dump());
-  if (meta.contains("notes") && meta["notes"].is_array())
-    for (const json& n : meta["notes"])
-      if (n.is_string()) s.notes.push_back(n.get<std::string>());
+  ObjectsSummary s = summary_of(a, where, "cars", "ibr.eval.cars");
   try {
     const data::Metrics m = data::read_metrics(a);
     if (const auto* t = m.find_table("cars_per_car")) s.per_car = *t;

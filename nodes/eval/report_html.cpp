@@ -307,17 +307,24 @@ std::string metrics_table(const data::MetricsTable& t, const std::string& id, co
   return s + "</tbody></table>";
 }
 
-std::string objects_section(const ObjectsSummary& o, const HtmlImages& im) {
-  std::string s = "<table id=\"objects\">" + header_row({"Figure", "Value"}) + "<tbody>";
+// A summary's figures as `key`.<figure> rows, the caption, then its notes.
+std::string figures(const ObjectsSummary& o, const std::string& key, const std::string& caption) {
+  std::string s = "<table id=\"" + key + "\">" + header_row({"Figure", "Value"}) + "<tbody>";
   for (const auto& [k, v] : o.values.items())
-    s += "<tr><td>objects." + html_escape(k) + "</td>" + json_cell(json::parse(v.dump())) + "</tr>";
-  s += "</tbody><caption>Shares (AP, precision, recall, top-k, within10, flip share) are fractions; errors in "
-       "degrees or percent of the true length, scale or dimensions; &ndash;: undefined.</caption></table>\n";
+    s += "<tr><td>" + key + "." + html_escape(k) + "</td>" + json_cell(json::parse(v.dump())) + "</tr>";
+  s += "</tbody><caption>" + caption + "</caption></table>\n";
   if (!o.notes.empty()) {
     s += "<ul class=\"notes\">";
     for (const auto& n : o.notes) s += "<li>" + html_escape(n) + "</li>";
     s += "</ul>\n";
   }
+  return s;
+}
+
+std::string objects_section(const ObjectsSummary& o, const HtmlImages& im) {
+  std::string s = figures(o, "objects",
+                          "Shares (AP, precision, recall, top-k, within10, flip share) are fractions; errors in "
+                          "degrees or percent of the true length, scale or dimensions; &ndash;: undefined.");
   if (!o.per_view.rows.empty()) s += "<h3>Per view</h3>" + metrics_table(o.per_view, "objects-per-view", "") + "\n";
   if (!o.per_car.rows.empty()) s += "<h3>Per car</h3>" + metrics_table(o.per_car, "objects-per-car", "crop") + "\n";
   if (!im.object_crops.empty()) {
@@ -330,17 +337,10 @@ std::string objects_section(const ObjectsSummary& o, const HtmlImages& im) {
 }
 
 std::string cars_section(const ObjectsSummary& o) {
-  std::string s = "<table id=\"cars\">" + header_row({"Figure", "Value"}) + "<tbody>";
-  for (const auto& [k, v] : o.values.items())
-    s += "<tr><td>cars." + html_escape(k) + "</td>" + json_cell(json::parse(v.dump())) + "</tr>";
-  s += "</tbody><caption>IoU of the model's silhouette with the car's true pixels (mean over cars of the mean "
-       "over views), at the initial and the aligned pose; errors in degrees or percent of the true length; "
-       "&ndash;: undefined.</caption></table>\n";
-  if (!o.notes.empty()) {
-    s += "<ul class=\"notes\">";
-    for (const auto& n : o.notes) s += "<li>" + html_escape(n) + "</li>";
-    s += "</ul>\n";
-  }
+  std::string s = figures(o, "cars",
+                          "IoU of the model's silhouette with the car's true pixels (mean over cars of the mean "
+                          "over views), at the initial and the aligned pose and of the morphed hull; errors in degrees "
+                          "or percent of the true length; &ndash;: undefined.");
   if (!o.per_car.rows.empty()) s += "<h3>Per car</h3>" + metrics_table(o.per_car, "cars-per-car", "") + "\n";
   return s;
 }

@@ -3,8 +3,6 @@
 #include "ibrflow/data/stats.h"
 #include "ibrflow/pose_align/raster.h"
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
 #include <numeric>
 
@@ -22,12 +20,6 @@ std::optional<double> median_of(const std::vector<double>& v) {
 
 double world_iou(const data::TriMesh& world, const data::Camera& c, const cv::Mat& truth) {
   return pose_align::mask_iou(pose_align::rasterize(world.vertices, world.faces, c).mask, truth);
-}
-
-double silhouette_iou(const data::TriMesh& m, const Eigen::Matrix4d& T, const data::Camera& c, const cv::Mat& truth) {
-  std::vector<Eigen::Vector3d> world(m.vertices.size());
-  for (std::size_t i = 0; i < world.size(); ++i) world[i] = (T * m.vertices[i].homogeneous()).head<3>();
-  return pose_align::mask_iou(pose_align::rasterize(world, m.faces, c).mask, truth);
 }
 
 double translation_pct(const Eigen::Matrix4d& est, const data::TruthObject& t) {
@@ -81,6 +73,9 @@ CarsScore score_cars(const CarsInputs& in, const EvalCarsOptions& o) {
     const data::TriMesh* morph = in.morphed ? in.morphed(m.object) : nullptr;
     morphed += morph != nullptr;
     if (mesh) {
+      // Posed once per car, rasterised per view.
+      const data::TriMesh at_initial{pose_align::transformed(mesh->vertices, initial), mesh->faces};
+      const data::TriMesh at_aligned{pose_align::transformed(mesh->vertices, p->model_to_world), mesh->faces};
       std::vector<double> a, b, mm;
       for (const auto& v : in.detections.views) {
         const auto tv = in.truth.views.find(v.view);
@@ -90,8 +85,8 @@ CarsScore score_cars(const CarsInputs& in, const EvalCarsOptions& o) {
         for (const auto& g : tv->second) {
           if (g.id != m.car || g.pixels < o.min_pixels) continue;
           const cv::Mat truth = inst->second == g.id;
-          CarViews cv{v.view, silhouette_iou(*mesh, initial, cam->second, truth),
-                      silhouette_iou(*mesh, p->model_to_world, cam->second, truth), std::nullopt};
+          CarViews cv{v.view, world_iou(at_initial, cam->second, truth), world_iou(at_aligned, cam->second, truth),
+                      std::nullopt};
           if (morph) mm.push_back(*(cv.iou_morphed = world_iou(*morph, cam->second, truth)));
           a.push_back(cv.iou_initial);
           b.push_back(cv.iou_aligned);

@@ -51,8 +51,7 @@ MorphResult morph_object(const data::TriMesh& hull, const Eigen::Matrix4d& model
     res.note = "the pose or the car length is degenerate";
     return res;
   }
-  data::TriMesh rest = hull;
-  for (auto& v : rest.vertices) v = (model_to_world * v.homogeneous()).head<3>();
+  const data::TriMesh rest{pose_align::transformed(hull.vertices, model_to_world), hull.faces};
   res.mesh = rest;
   const pose_align::AlignOptions a = matching(o);
   const double reach = o.max_move * length;

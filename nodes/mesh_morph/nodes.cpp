@@ -10,7 +10,6 @@
 #include <chrono>
 #include <cstdio>
 #include <map>
-#include <set>
 
 namespace ibrflow {
 
@@ -82,10 +81,9 @@ NodeType morph_node() {
           const Artifact sa = ctx.input("scene");
           const data::Scene scene = data::read_scene(sa);
           const cad_database::Database db = cad_database::read_database(ctx.input("database"), false);
-          std::map<std::string, int> cam_of;
-          for (std::size_t i = 0; i < scene.cameras.size(); ++i) cam_of[scene.cameras[i].name] = static_cast<int>(i);
-          const pose_align::AlignOptions a = mesh_morph::matching(o.morph);
-          std::map<int, pose_align::ViewImage> prepared;
+          pose_align::ObjectViews object_views(
+              scene, [&](int c) { return data::read_scene_image(sa, scene.cameras[static_cast<std::size_t>(c)]); },
+              mesh_morph::matching(o.morph));
           std::map<int, mesh_semiconvex::SemiconvexResult> hulls;  // by model: two cars of one model share it
           int done = 0;
           for (auto& p : out.objects) {
@@ -110,22 +108,7 @@ NodeType morph_node() {
                 continue;
               }
             }
-            std::set<int> cams;
-            for (const auto& v : det.views)
-              if (const auto c = cam_of.find(v.view); c != cam_of.end())
-                for (const auto& b : v.boxes)
-                  if (b.object == p.object) cams.insert(c->second);
-            std::vector<const pose_align::ViewImage*> views;
-            for (int c : cams) {
-              auto it = prepared.find(c);
-              if (it == prepared.end())
-                it = prepared
-                         .emplace(c, pose_align::prepare_view(
-                                         data::read_scene_image(sa, scene.cameras[static_cast<std::size_t>(c)]),
-                                         scene.cameras[static_cast<std::size_t>(c)], a))
-                         .first;
-              views.push_back(&it->second);
-            }
+            const std::vector<const pose_align::ViewImage*> views = object_views.of(det, p.object);
             const double length = db.models[static_cast<std::size_t>(p.model)].dimensions.x() * p.scale;
             const mesh_morph::MorphResult r = mesh_morph::morph_object(h->second.mesh, p.model_to_world, length, views,
                                                                        o.morph, [&] { ctx.check_cancel(); });

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <set>
 
 namespace ibrflow::pose_align {
 
@@ -69,9 +70,30 @@ struct Pair3 {
 // Each subsampled model vertex visible in a view (in front of the raster's
 // depth) paired with the scene point whose projection is nearest in depth
 // within one pixel of it: the MVS point on its line of view.
+// The scene points seen by one view: per pixel the nearest point's index
+// (-1: none) and every point's depth. The points and cameras are fixed, so
+// this is made once per view, not per round.
+struct PointDepths {
+  cv::Mat index;  // CV_32S
+  std::vector<double> depth;
+};
+
+PointDepths point_depths(const std::vector<Vec3>& points, const data::Camera& c) {
+  PointDepths d{cv::Mat(c.height, c.width, CV_32S, cv::Scalar(-1)), std::vector<double>(points.size(), 0)};
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    Eigen::Vector2d p;
+    if (!c.project(points[i], p, &d.depth[i])) continue;
+    const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
+    if (x < 0 || y < 0 || x >= c.width || y >= c.height) continue;
+    int& s = d.index.at<int>(y, x);
+    if (s < 0 || d.depth[i] < d.depth[static_cast<std::size_t>(s)]) s = static_cast<int>(i);
+  }
+  return d;
+}
+
 std::vector<Pair3> pairs_3d(const std::vector<Vec3>& verts, const std::vector<Vec3>& points,
-                            const std::vector<ViewState>& views, double length, const AlignOptions& o,
-                            std::vector<int>& per_view) {
+                            const std::vector<PointDepths>& seen, const std::vector<ViewState>& views, double length,
+                            const AlignOptions& o, std::vector<int>& per_view) {
   std::vector<Pair3> out;
   per_view.assign(views.size(), 0);
   if (points.empty()) return out;
@@ -80,16 +102,8 @@ std::vector<Pair3> pairs_3d(const std::vector<Vec3>& verts, const std::vector<Ve
     const ViewState& v = views[vi];
     if (!v.image || v.raster.box.empty()) continue;
     const data::Camera& c = v.image->camera;
-    cv::Mat zbuf(c.height, c.width, CV_32S, cv::Scalar(-1));
-    std::vector<double> depth(points.size(), 0);
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      Eigen::Vector2d p;
-      if (!c.project(points[i], p, &depth[i])) continue;
-      const int x = static_cast<int>(std::floor(p.x())), y = static_cast<int>(std::floor(p.y()));
-      if (x < 0 || y < 0 || x >= c.width || y >= c.height) continue;
-      int& s = zbuf.at<int>(y, x);
-      if (s < 0 || depth[i] < depth[static_cast<std::size_t>(s)]) s = static_cast<int>(i);
-    }
+    const cv::Mat& zbuf = seen[vi].index;
+    const std::vector<double>& depth = seen[vi].depth;
     for (const Vec3& X : verts) {
       Eigen::Vector2d p;
       double z;
@@ -177,6 +191,27 @@ ViewImage prepare_view(const cv::Mat& bgr, const data::Camera& c, const AlignOpt
   return v;
 }
 
+ObjectViews::ObjectViews(const data::Scene& scene, std::function<cv::Mat(int)> image, const AlignOptions& o)
+    : scene_(scene), image_(std::move(image)), options_(o) {
+  for (std::size_t i = 0; i < scene.cameras.size(); ++i) camera_of_[scene.cameras[i].name] = static_cast<int>(i);
+}
+
+std::vector<const ViewImage*> ObjectViews::of(const data::Detections& det, int object) {
+  std::set<int> cams;
+  for (const auto& v : det.views)
+    if (const auto c = camera_of_.find(v.view); c != camera_of_.end())
+      for (const auto& b : v.boxes)
+        if (b.object == object) cams.insert(c->second);
+  std::vector<const ViewImage*> views;
+  for (int c : cams) {
+    auto it = prepared_.find(c);
+    if (it == prepared_.end())
+      it = prepared_.emplace(c, prepare_view(image_(c), scene_.cameras[static_cast<std::size_t>(c)], options_)).first;
+    views.push_back(&it->second);
+  }
+  return views;
+}
+
 AlignResult align_object(const data::TriMesh& model, double length, const Eigen::Matrix4d& model_to_world,
                          const std::vector<const ViewImage*>& views, const std::vector<Vec3>& points,
                          const AlignOptions& o, const std::function<void()>& check_cancel) {
@@ -210,13 +245,12 @@ AlignResult align_object(const data::TriMesh& model, double length, const Eigen:
   // the street behind it, and those pairs pull harder than the edges.
   const bool any_points = o.weight_3d > 0 && !points.empty();
   bool with_points = false;
+  std::vector<PointDepths> seen;  // per view, once the points join
   for (int round = 0; round < o.rounds; ++round) {
     if (check_cancel) check_cancel();
     const double scale = std::cbrt(T.topLeftCorner<3, 3>().determinant());
     const double L = length * scale;
-    std::vector<Vec3> world(model.vertices.size()), wsample(sample.size());
-    for (std::size_t i = 0; i < world.size(); ++i) world[i] = (T * model.vertices[i].homogeneous()).head<3>();
-    for (std::size_t i = 0; i < sample.size(); ++i) wsample[i] = (T * sample[i].homogeneous()).head<3>();
+    const std::vector<Vec3> world = transformed(model.vertices, T), wsample = transformed(sample, T);
     std::vector<EdgeMatch> all;
     res.views.assign(views.size(), {});
     for (std::size_t v = 0; v < views.size(); ++v) {
@@ -230,7 +264,11 @@ AlignResult align_object(const data::TriMesh& model, double length, const Eigen:
     kept = o.vote ? vote(all, states, o, dropped) : all;
     std::vector<int> per_view(views.size(), 0);
     pairs.clear();
-    if (with_points) pairs = pairs_3d(wsample, points, states, L, o, per_view);
+    if (with_points) {
+      if (seen.empty())
+        for (const ViewImage* v : views) seen.push_back(point_depths(points, v->camera));
+      pairs = pairs_3d(wsample, points, seen, states, L, o, per_view);
+    }
     for (std::size_t v = 0; v < views.size(); ++v) {
       res.views[v].voted_out = dropped[v];
       res.views[v].pairs_3d = per_view[v];

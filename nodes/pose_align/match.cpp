@@ -85,22 +85,14 @@ ViewState view_state(const ViewImage& image, const std::vector<Eigen::Vector3d>&
   v.image = &image;
   v.raster = rasterize(world_vertices, faces, image.camera);
   if (v.raster.box.empty()) return v;
-  v.contour = silhouette(v.raster, image.camera, o.contour_step);
+  v.gradient = mask_gradient(v.raster.mask);
+  v.contour = silhouette(v.raster, image.camera, o.contour_step, v.gradient);
   const int reach = std::max(1, static_cast<int>(std::lround(o.search_px * o.scale)));
   v.colour = colour_model(image.bgr, v.raster.mask, o.histogram_bins, std::max(8, 3 * o.colour_samples), reach);
   cv::Mat inner, edge;
   cv::erode(v.raster.mask, inner, cv::Mat(), {-1, -1}, 1);
   edge = v.raster.mask & ~inner;
   cv::distanceTransform(~edge, v.contour_distance, cv::DIST_L2, 3);
-  cv::Mat soft, gx, gy, n;
-  v.raster.mask.convertTo(soft, CV_32F, 1.0 / 255);
-  cv::GaussianBlur(soft, soft, {0, 0}, 1.5);
-  cv::Sobel(soft, gx, CV_32F, 1, 0);
-  cv::Sobel(soft, gy, CV_32F, 0, 1);
-  cv::magnitude(gx, gy, n);
-  n = cv::max(n, 1e-6f);
-  v.normal_x = -gx / n;
-  v.normal_y = -gy / n;
   return v;
 }
 
@@ -162,7 +154,8 @@ std::vector<EdgeMatch> vote(const std::vector<EdgeMatch>& matches, const std::ve
       int x, y;
       if (!pixel_of(a, cj.width, cj.height, x, y) || v.contour_distance.at<float>(y, x) > o.vote_band_px) continue;
       if ((b - a).norm() < 0.25) continue;  // the move is invisible there
-      const Eigen::Vector2d n(v.normal_x.at<float>(y, x), v.normal_y.at<float>(y, x));
+      const Eigen::Vector2d g(v.gradient.gx.at<float>(y, x), v.gradient.gy.at<float>(y, x));
+      const Eigen::Vector2d n = -g / std::max(g.norm(), 1e-6);
       if (!(n.norm() > 0.5)) continue;
       const double before = v.colour.energy(v.image->bgr, a, n, o.colour_samples);
       const double after = v.colour.energy(v.image->bgr, b, n, o.colour_samples);

@@ -7,8 +7,6 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <map>
-#include <set>
 
 namespace ibrflow {
 
@@ -68,14 +66,12 @@ const ParamTable<pose_align::AlignOptions>& pose_align::param_table() {
 }
 
 data::ObjectPoses pose_align::align_objects(const data::ObjectPoses& poses, const data::Detections& det,
-                                            const data::Scene& scene, const std::vector<cv::Mat>& images,
+                                            const data::Scene& scene, const std::function<cv::Mat(int)>& image,
                                             const std::vector<data::TriMesh>& meshes,
                                             const std::vector<double>& lengths, const AlignOptions& o,
                                             const std::function<void(double, const std::string&)>& progress) {
   data::ObjectPoses out = poses;
-  std::map<std::string, int> cam_of;
-  for (std::size_t i = 0; i < scene.cameras.size(); ++i) cam_of[scene.cameras[i].name] = static_cast<int>(i);
-  std::map<int, ViewImage> prepared;  // by camera, shared by the objects
+  ObjectViews object_views(scene, image, o);
   int done = 0;
   for (auto& p : out.objects) {
     if (progress) progress(static_cast<double>(done++) / out.objects.size(), "object " + std::to_string(p.object));
@@ -85,23 +81,7 @@ data::ObjectPoses pose_align::align_objects(const data::ObjectPoses& poses, cons
       p.extra["align"] = {{"ok", false}, {"note", "no mesh for model " + std::to_string(p.model)}};
       continue;
     }
-    std::set<int> cams;
-    for (const auto& v : det.views) {
-      const auto cam = cam_of.find(v.view);
-      if (cam == cam_of.end()) continue;
-      for (const auto& b : v.boxes)
-        if (b.object == p.object) cams.insert(cam->second);
-    }
-    std::vector<const ViewImage*> views;
-    for (int c : cams) {
-      auto it = prepared.find(c);
-      if (it == prepared.end())
-        it = prepared
-                 .emplace(c, prepare_view(images[static_cast<std::size_t>(c)],
-                                          scene.cameras[static_cast<std::size_t>(c)], o))
-                 .first;
-      views.push_back(&it->second);
-    }
+    const std::vector<const ViewImage*> views = object_views.of(det, p.object);
     const double length = lengths[static_cast<std::size_t>(p.model)];
     const Eigen::Vector3d centre = (p.model_to_world * Eigen::Vector4d(0, 0, 0, 1)).head<3>();
     const double reach = length * p.scale;
@@ -186,19 +166,14 @@ NodeType align_node() {
               throw NodeError("input 'database': model '" + db.models[m].name + "' has no " + rel);
             meshes[m] = data::read_mesh_ply(db.artifact.file(rel));
           }
-          // Images only of views some object is seen in.
-          std::set<std::string> used;
-          for (const auto& v : det.views)
-            for (const auto& b : v.boxes)
-              if (b.object >= 0) used.insert(v.view);
-          std::vector<cv::Mat> images(scene.cameras.size());
-          for (std::size_t i = 0; i < scene.cameras.size(); ++i)
-            if (used.count(scene.cameras[i].name)) images[i] = data::read_scene_image(sa, scene.cameras[i]);
-          out = pose_align::align_objects(in, det, scene, images, meshes, lengths, o,
-                                          [&](double f, const std::string& m) {
-                                            ctx.check_cancel();
-                                            ctx.progress(f, m);
-                                          });
+          const auto image = [&](int c) {
+            return data::read_scene_image(sa, scene.cameras[static_cast<std::size_t>(c)]);
+          };
+          out =
+              pose_align::align_objects(in, det, scene, image, meshes, lengths, o, [&](double f, const std::string& m) {
+                ctx.check_cancel();
+                ctx.progress(f, m);
+              });
           for (const auto& p : out.objects) {
             if (!p.posed) continue;
             const auto& a = p.extra["align"];

@@ -75,17 +75,29 @@ Raster rasterize(const std::vector<Eigen::Vector3d>& vertices, const std::vector
   return r;
 }
 
-std::vector<ContourPoint> silhouette(const Raster& r, const data::Camera& c, int step) {
+MaskGradient mask_gradient(const cv::Mat& mask) {
+  MaskGradient g;
+  cv::Mat soft;
+  mask.convertTo(soft, CV_32F, 1.0 / 255);
+  cv::GaussianBlur(soft, soft, {0, 0}, 1.5);
+  cv::Sobel(soft, g.gx, CV_32F, 1, 0);
+  cv::Sobel(soft, g.gy, CV_32F, 0, 1);
+  return g;
+}
+
+std::vector<Eigen::Vector3d> transformed(const std::vector<Eigen::Vector3d>& v, const Eigen::Matrix4d& T) {
+  std::vector<Eigen::Vector3d> out(v.size());
+  for (std::size_t i = 0; i < v.size(); ++i) out[i] = T.topLeftCorner<3, 3>() * v[i] + T.topRightCorner<3, 1>();
+  return out;
+}
+
+std::vector<ContourPoint> silhouette(const Raster& r, const data::Camera& c, int step, const MaskGradient& mg) {
   std::vector<ContourPoint> out;
   if (r.box.empty()) return out;
   step = std::max(1, step);
   std::vector<std::vector<cv::Point>> contours;
   cv::findContours(r.mask.clone(), contours, cv::RETR_EXTERNAL, cv::CHAIN_APPROX_NONE);
-  cv::Mat soft, gx, gy;
-  r.mask.convertTo(soft, CV_32F, 1.0 / 255);
-  cv::GaussianBlur(soft, soft, {0, 0}, 1.5);
-  cv::Sobel(soft, gx, CV_32F, 1, 0);
-  cv::Sobel(soft, gy, CV_32F, 0, 1);
+  const cv::Mat &gx = mg.gx, &gy = mg.gy;
   const Eigen::Matrix3d Rt = c.R.transpose();
   for (const auto& contour : contours)
     for (std::size_t i = 0; i < contour.size(); i += static_cast<std::size_t>(step)) {

@@ -17,6 +17,7 @@
 #include <opencv2/core.hpp>
 
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -58,6 +59,23 @@ struct ViewImage {
   cv::Mat gx, gy;       // grey gradients, CV_32F
 };
 ViewImage prepare_view(const cv::Mat& bgr, const data::Camera& c, const AlignOptions& o);
+
+// The prepared views of a scene, each made (its image read by `image(camera
+// index)`) when an object first needs it and shared by the objects after.
+class ObjectViews {
+ public:
+  ObjectViews(const data::Scene& scene, std::function<cv::Mat(int camera)> image, const AlignOptions& o);
+  // The views in which `det` has a box (detected or inferred) of `object`,
+  // in camera order; views the scene lacks are left out.
+  std::vector<const ViewImage*> of(const data::Detections& det, int object);
+
+ private:
+  const data::Scene& scene_;
+  std::function<cv::Mat(int)> image_;
+  AlignOptions options_;
+  std::map<std::string, int> camera_of_;
+  std::map<int, ViewImage> prepared_;
+};
 
 struct ViewAlignment {
   std::string view;

@@ -29,8 +29,8 @@ struct ViewState {
   Raster raster;
   std::vector<ContourPoint> contour;
   ColourModel colour;
-  cv::Mat contour_distance;    // CV_32F px (scaled) to the nearest silhouette pixel
-  cv::Mat normal_x, normal_y;  // outward normal field of the smoothed mask
+  cv::Mat contour_distance;  // CV_32F px (scaled) to the nearest silhouette pixel
+  MaskGradient gradient;     // of the raster's mask: its outline's normals
 };
 ViewState view_state(const ViewImage& image, const std::vector<Eigen::Vector3d>& world_vertices,
                      const std::vector<Eigen::Vector3i>& faces, const AlignOptions& o);

@@ -14,11 +14,13 @@ namespace pose_align {
 const ParamTable<AlignOptions>& param_table();
 
 // Aligns every posed object of `poses` in the views where it has a box
-// (detected or inferred); `images` in scene camera order (BGR); `meshes`
-// and `lengths` per database model (empty meshes for models no object uses).
+// (detected or inferred); `image(i)` reads scene camera i's image (BGR),
+// only for the views an object is aligned in; `meshes` and `lengths` per
+// database model (empty meshes for models no object uses).
 data::ObjectPoses align_objects(const data::ObjectPoses& poses, const data::Detections& det, const data::Scene& scene,
-                                const std::vector<cv::Mat>& images, const std::vector<data::TriMesh>& meshes,
-                                const std::vector<double>& lengths, const AlignOptions& o,
+                                const std::function<cv::Mat(int camera)>& image,
+                                const std::vector<data::TriMesh>& meshes, const std::vector<double>& lengths,
+                                const AlignOptions& o,
                                 const std::function<void(double, const std::string&)>& progress = {});
 }  // namespace pose_align
 

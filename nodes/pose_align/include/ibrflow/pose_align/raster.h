@@ -38,10 +38,23 @@ struct ContourPoint {
   double depth = 0;        // its camera z
 };
 
+// The gradient of the mask smoothed by a Gaussian (sigma 1.5 px): it rises
+// inwards, so minus it is the outline's outward normal.
+struct MaskGradient {
+  cv::Mat gx, gy;  // CV_32F
+};
+MaskGradient mask_gradient(const cv::Mat& mask);
+
 // Boundary pixels of the mask every `step` pixels along each contour, their
-// normals from the smoothed mask's gradient; pixels where the gradient
+// normals from `g` (the raster's mask_gradient); pixels where the gradient
 // vanishes (thin slivers) are left out.
-std::vector<ContourPoint> silhouette(const Raster& r, const data::Camera& c, int step);
+std::vector<ContourPoint> silhouette(const Raster& r, const data::Camera& c, int step, const MaskGradient& g);
+inline std::vector<ContourPoint> silhouette(const Raster& r, const data::Camera& c, int step) {
+  return silhouette(r, c, step, mask_gradient(r.mask));
+}
+
+// The mesh's vertices through a 4x4 transform.
+std::vector<Eigen::Vector3d> transformed(const std::vector<Eigen::Vector3d>& v, const Eigen::Matrix4d& T);
 
 // Intersection over union of two masks of one size; 0 when both are empty.
 double mask_iou(const cv::Mat& a, const cv::Mat& b);
