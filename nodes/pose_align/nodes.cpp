@@ -130,8 +130,9 @@ NodeType align_node() {
       .doc(
           "Aligns each posed model to the photos (thesis §4.5.2, Eq. 4.3-4.6): its silhouette, rasterised in "
           "every view with a box of the object, is matched to Canny edges along the silhouette normal (gradient "
-          "within angle_deg, colour energy of Eq. 4.5 not rising, a multi-view vote), its visible vertices to the "
-          "scene's MVS points on their lines of view (outliers beyond outlier_length dropped); rotation "
+          "within angle_deg, colour energy of Eq. 4.5 not rising, a multi-view vote), and, once the edges have "
+          "converged, points sampled on its visible surface to the scene's MVS points on their lines of view (outliers "
+          "beyond outlier_length dropped); rotation "
           "(quaternion), translation and scale solved by Ceres with a Huber loss, alternating with matching until "
           "the pose stops moving. An object with too few matches keeps its input pose (extra.align.note says "
           "why).")
