@@ -10,7 +10,7 @@ ibrflow_add_plugin(plugin_video     OUTPUT_NAME video     SOURCES video/plugin.c
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval)
 ibrflow_add_plugin(plugin_objects   OUTPUT_NAME objects   SOURCES objects/plugin.cpp   LINK ibrflow_cad_database ibrflow_detect_cars
   ibrflow_detect_multiview ibrflow_cad_retrieve ibrflow_pose_initial ibrflow_detect_dnn ibrflow_eval_objects
-  ibrflow_mesh_semiconvex ibrflow_pose_align ibrflow_eval_cars ibrflow_mesh_morph)
+  ibrflow_mesh_semiconvex ibrflow_pose_align ibrflow_eval_cars ibrflow_mesh_morph ibrflow_render_mixed)
 
 # Every plugin above: what the CLI needs to run any shipped graph, what tests
 # that run the binary depend on, and what `tools/quickstart.sh demo` builds.

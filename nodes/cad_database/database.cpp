@@ -185,4 +185,16 @@ Database read_database(const Artifact& a, bool descriptors) {
   return db;
 }
 
+const data::TriMesh* MeshCache::get(int model) {
+  auto it = meshes_.find(model);
+  if (it == meshes_.end()) {
+    std::unique_ptr<data::TriMesh> m;
+    const std::string rel = mesh_file(model);
+    if (model >= 0 && db_.artifact.has_file(rel))
+      m = std::make_unique<data::TriMesh>(data::read_mesh_ply(db_.artifact.file(rel)));
+    it = meshes_.emplace(model, std::move(m)).first;
+  }
+  return it->second.get();
+}
+
 }  // namespace ibrflow::cad_database

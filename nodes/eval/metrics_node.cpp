@@ -59,7 +59,7 @@ const data::TruthView& truth_view(const std::vector<data::TruthView>& truth, con
 // Per-run accumulators, one entry per frame.
 struct RunTotals {
   std::vector<double> psnr, ssim, psnr_masked, ssim_masked, coverage;
-  std::map<std::string, std::vector<double>> material_psnr;
+  std::map<std::string, std::vector<double>> material_psnr, material_ssim;
   DepthError depth;
   int capped = 0, masked_empty = 0, frames_with_depth = 0;
   // The photo protocol's per-frame values by name, over all frames and per
@@ -167,13 +167,22 @@ std::vector<json> measure_frame(const FrameInputs& in, const MetricsOptions& o, 
                            in.frame.frame_ms,
                            in.frame.cpu_ms,
                            in.frame.gpu_ms >= 0 ? json(in.frame.gpu_ms) : json(nullptr)};
+  std::vector<json> ssim_cells;
   for (const auto& g : in.groups) {
-    std::optional<double> v;
-    if (in.truth)
-      if (const auto gp = masked_psnr(img, in.reference, material_mask(in.truth->material, g))) v = gp->db;
+    std::optional<double> v, sv;
+    if (in.truth) {
+      const cv::Mat gm = material_mask(in.truth->material, g);
+      if (const auto gp = masked_psnr(img, in.reference, gm)) v = gp->db;
+      // Structure inside one material: the car pixels a substituted model
+      // must get right (thesis §4.5), not only their colour.
+      if (v) sv = masked_ssim(img, in.reference, gm);
+    }
     if (v) t.material_psnr[g.name].push_back(*v);
+    if (sv) t.material_ssim[g.name].push_back(*sv);
     row.push_back(optional_cell(v));
+    ssim_cells.push_back(optional_cell(sv));
   }
+  row.insert(row.end(), ssim_cells.begin(), ssim_cells.end());
   std::optional<double> depth_rel;
   if (in.truth && !in.frame.depth.empty()) {
     const DepthError e = depth_error(in.frame.depth, in.truth->depth);
@@ -191,6 +200,7 @@ std::vector<std::string> per_frame_columns() {
   std::vector<std::string> c = {"name",        "psnr",     "psnr_capped", "ssim",   "psnr_masked",
                                 "ssim_masked", "coverage", "frame_ms",    "cpu_ms", "gpu_ms"};
   for (const auto& g : material_group_names()) c.push_back("psnr_" + g);
+  for (const auto& g : material_group_names()) c.push_back("ssim_" + g);
   c.push_back("depth_abs_rel");
   for (auto& p : photo_columns()) c.push_back(std::move(p));
   c.push_back("error_map");
@@ -225,6 +235,7 @@ void put_run_values(data::Metrics& m, const RunTotals& t, const data::RenderTimi
     m.set("prepare_ms_per_view", timing.prepare_ms_per_view);
   }
   for (const auto& [name, v] : t.material_psnr) put_optional(m, "psnr_" + name, mean(v));
+  for (const auto& [name, v] : t.material_ssim) put_optional(m, "ssim_" + name, mean(v));
   if (t.frames_with_depth > 0) {
     m.set("depth_pixels", static_cast<double>(t.depth.pixels));
     put_optional(m, "depth_abs_rel", t.depth.mean_abs_rel());
@@ -357,7 +368,8 @@ const ParamTable<MetricsOptions>& metrics_params() {
 NodeType metrics_node() {
   // Version 2: stage and GPU times; colour-fitted scores, the training input
   // (view groups, seen counts) and the color_fit table; per_frame has new columns.
-  return NodeTypeBuilder("ibr.eval.metrics", 2)
+  // 3: SSIM per material (ssim_<material>).
+  return NodeTypeBuilder("ibr.eval.metrics", 3)
       .label("Render metrics")
       .category("eval")
       .doc(
@@ -365,7 +377,7 @@ NodeType metrics_node() {
           "reference cameras by name): PSNR and SSIM (as ibr.eval.image_metrics) on the whole "
           "frame and on the covered pixels only, mean coverage, frame times from the renders' "
           "timing; with ground truth also the depth error (mean |d - t| / t and fractions within "
-          "1 % and 5 %, where both depths exist) and PSNR per material (facade, vegetation, car = "
+          "1 % and 5 %, where both depths exist) and PSNR and SSIM per material (facade, vegetation, car = "
           "paint + window + tyre, ground; all pixels of the material). Values are means over frames "
           "(depth error pooled over pixels); a masked value is left out when no frame has a "
           "covered pixel (masked_empty_frames counts those); renders without a coverage mask "
@@ -394,7 +406,7 @@ NodeType metrics_node() {
               "values psnr, ssim, psnr_masked, ssim_masked, coverage, frame_ms_median, frame_ms_p95, "
               "cpu_ms_median, cpu_ms_p95, warp_ms_median, upload_ms_median, submit_ms_median, gpu_ms_median, "
               "gpu_ms_p95 (GL timer queries), prepare_ms, prepare_ms_per_view (SWARP systems), "
-              "psnr_<material>, depth_*, *_color_fit, *_interpolated, *_extrapolated, seen2_share, "
+              "psnr_<material>, ssim_<material>, depth_*, *_color_fit, *_interpolated, *_extrapolated, seen2_share, "
               "psnr_seen2; tables per_frame, color_fit and run; meta method, solver, name, interpolated, "
               "extrapolated; NNNN.error.png heat maps, NNNN.seen.png seen counts")
       .params(metrics_params())

@@ -6,6 +6,7 @@
 #include "ibrflow/fsutil.h"
 #include "ibrflow/node.h"
 
+#include <cctype>
 #include <algorithm>
 #include <cmath>
 
@@ -260,6 +261,41 @@ void add_preprocess(ReportData& d, const Artifact& a, int training_views) {
   d.producers_peak_rss_mb = std::max(d.producers_peak_rss_mb, num("peak_rss_mb"));
 }
 
+namespace {
+
+// A run's name as a key: lower case, anything but letters and digits '_'.
+std::string key_of(const std::string& name) {
+  std::string k;
+  for (char c : name) k += std::isalnum(static_cast<unsigned char>(c)) ? static_cast<char>(std::tolower(c)) : '_';
+  return k;
+}
+
+sorted_json car_pixel_values(const std::vector<RunSummary>& runs) {
+  sorted_json j = sorted_json::object();
+  const auto find = [&](const std::string& name) -> const RunSummary* {
+    for (const auto& r : runs)
+      if (r.name == name) return &r;
+    return nullptr;
+  };
+  for (const auto& r : runs) {
+    const auto psnr = r.value("psnr_car");
+    if (!psnr) continue;
+    const std::string k = key_of(r.name);
+    j["car_psnr_" + k] = *psnr;
+    if (const auto ssim = r.value("ssim_car")) j["car_ssim_" + k] = *ssim;
+    // Against Selective on the same cameras: "Mixed far" against "Selective far".
+    const std::size_t space = r.name.find(' ');
+    const RunSummary* base = find("Selective" + (space == std::string::npos ? "" : r.name.substr(space)));
+    if (!base || base == &r) continue;
+    if (const auto b = base->value("psnr_car")) j["car_psnr_gain_" + k] = *psnr - *b;
+    const auto f = r.value("frame_ms_median"), fb = base->value("frame_ms_median");
+    if (f && fb && *f > 0 && *fb > 0) j["frame_ratio_" + k] = *f / *fb;
+  }
+  return j;
+}
+
+}  // namespace
+
 sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   sorted_json methods = sorted_json::object(), pareto = sorted_json::array();
   for (const auto& r : d.runs) {
@@ -312,6 +348,9 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   }
   if (d.cars) {
     j["cars"] = d.cars->values;
+    // The renders' car pixels (thesis §4.5): cars.car_psnr_<run>, car_ssim_<run>,
+    // and for each run its car PSNR gain and frame time over Selective's.
+    j["cars"].update(car_pixel_values(d.runs));
     j["cars_notes"] = d.cars->notes;
   }
   return j;

@@ -3,6 +3,7 @@
 #include "ibrflow/cad_database/database.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/node.h"
+#include "ibrflow/read_input.h"
 
 #include <spdlog/spdlog.h>
 
@@ -18,17 +19,6 @@ const ParamTable<eval_cars::EvalCarsOptions>& eval_cars::param_table() {
 }
 
 namespace {
-
-template <class F>
-auto read_input(const char* port, F&& f) {
-  try {
-    return f();
-  } catch (const NodeError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw NodeError(std::string("input '") + port + "': " + e.what());
-  }
-}
 
 NodeType cars_node() {
   return NodeTypeBuilder("ibr.eval.cars", 1)
@@ -71,19 +61,8 @@ NodeType cars_node() {
               in.align_seconds = in.align_seconds.value_or(0.0) + n.value("seconds", 0.0);
         const cad_database::Database db =
             read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
-        std::map<int, std::unique_ptr<data::TriMesh>> meshes;
-        in.mesh = [&](int model) -> const data::TriMesh* {
-          auto it = meshes.find(model);
-          if (it == meshes.end()) {
-            std::unique_ptr<data::TriMesh> m;
-            const std::string rel = cad_database::mesh_file(model);
-            if (model >= 0 && db.artifact.has_file(rel))
-              m = std::make_unique<data::TriMesh>(
-                  read_input("database", [&] { return data::read_mesh_ply(db.artifact.file(rel)); }));
-            it = meshes.emplace(model, std::move(m)).first;
-          }
-          return it->second.get();
-        };
+        cad_database::MeshCache meshes(db);
+        in.mesh = [&](int model) { return read_input("database", [&] { return meshes.get(model); }); };
         std::map<int, std::unique_ptr<data::TriMesh>> morphs;
         if (ctx.has_input("morphed")) {
           const Artifact& ma = ctx.input("morphed");
@@ -123,8 +102,54 @@ NodeType cars_node() {
       .build();
 }
 
+// The ablation that separates the renderer from the chain before it: the
+// scene's true cars as posed objects, so a mixed render of them shows what
+// substitution gives when detection, retrieval and pose are right.
+NodeType true_poses_node() {
+  return NodeTypeBuilder("ibr.eval.true_poses", 1)
+      .label("True car poses (oracle)")
+      .category("evaluation")
+      .doc(
+          "The synthetic scene's cars as posed objects (ObjectPoses): each true car with the database model of the "
+          "same name at its true model_to_world, for an upper bound of the car chain's renders (ibr.render.mixed "
+          "with car_mesh=aligned): substitution with perfect detection, retrieval and pose. A car whose model is "
+          "not in the database (leave-one-out) is listed unposed. Evaluation only: it reads the truth.")
+      .input("truth", DataType::DepthMaps, "ground truth with the cars' poses (ibr.scene.assets)")
+      .input("database", DataType::ModelDatabase, "the models, matched to the true cars by name")
+      .output("poses", DataType::ObjectPoses, "one object per true car, extra.oracle = true")
+      .run([](NodeContext& ctx) {
+        const data::TruthObjects t = read_input("truth", [&] { return data::read_truth_objects(ctx.input("truth")); });
+        const cad_database::Database db =
+            read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
+        data::ObjectPoses out;
+        out.info = {{"oracle", true}};
+        int missing = 0;
+        for (const auto& o : t.objects) {
+          data::ObjectPose p;
+          p.object = o.id;
+          p.name = o.name;
+          for (std::size_t m = 0; m < db.models.size(); ++m)
+            if (db.models[m].name == o.name) p.model = static_cast<int>(m);
+          p.posed = p.model >= 0;
+          missing += !p.posed;
+          p.model_to_world = o.model_to_world;
+          p.scale = o.scale;
+          p.extra = {{"oracle", true}};
+          out.objects.push_back(std::move(p));
+        }
+        if (missing)
+          ctx.log().warn("{} of {} true cars have no model of their name in the database: left unposed", missing,
+                         t.objects.size());
+        data::write_object_poses(ctx.output("poses"), out);
+      })
+      .build();
+}
+
 }  // namespace
 
-void register_eval_cars_nodes(Registry& registry) { registry.add(cars_node()); }
+void register_eval_cars_nodes(Registry& registry) {
+  registry.add(cars_node());
+  registry.add(true_poses_node());
+}
 
 }  // namespace ibrflow

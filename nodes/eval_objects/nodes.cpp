@@ -7,6 +7,7 @@
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/node.h"
+#include "ibrflow/read_input.h"
 
 #include <opencv2/imgcodecs.hpp>
 #include <spdlog/spdlog.h>
@@ -16,40 +17,6 @@
 
 namespace ibrflow::eval_objects {
 namespace {
-
-// Reader errors name the file; the port tells which link to fix.
-template <class F>
-auto read_input(const char* port, F&& f) {
-  try {
-    return f();
-  } catch (const NodeError&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw NodeError(std::string("input '") + port + "': " + e.what());
-  }
-}
-
-// Meshes of the database models, read when first asked for.
-class MeshCache {
- public:
-  explicit MeshCache(const cad_database::Database& db) : db_(db) {}
-  const std::vector<Eigen::Vector3d>* get(int model) {
-    auto it = meshes_.find(model);
-    if (it == meshes_.end()) {
-      std::unique_ptr<std::vector<Eigen::Vector3d>> v;
-      const std::string rel = cad_database::mesh_file(model);
-      if (db_.artifact.has_file(rel))
-        v = std::make_unique<std::vector<Eigen::Vector3d>>(
-            read_input("database", [&] { return data::read_mesh_ply(db_.artifact.file(rel)); }).vertices);
-      it = meshes_.emplace(model, std::move(v)).first;
-    }
-    return it->second.get();
-  }
-
- private:
-  const cad_database::Database& db_;
-  std::map<int, std::unique_ptr<std::vector<Eigen::Vector3d>>> meshes_;
-};
 
 // The database viewpoint the chain matched in `view`, else its best-scored match, else the first.
 int render_viewpoint(const data::ObjectPose& p, const std::string& view) {
@@ -94,13 +61,16 @@ void run_objects(NodeContext& ctx) {
     chain.push_back(&ctx.input("poses"));
   }
   std::optional<cad_database::Database> db;
-  std::optional<MeshCache> meshes;
+  std::optional<cad_database::MeshCache> meshes;
   if (ctx.has_input("database")) {
     db = read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
     in.models.emplace();
     for (const auto& m : db->models) in.models->push_back({m.index, m.name, m.dimensions});
     meshes.emplace(*db);
-    in.mesh = [&](int model) { return meshes->get(model); };
+    in.mesh = [&](int model) -> const std::vector<Eigen::Vector3d>* {
+      const data::TriMesh* m = read_input("database", [&] { return meshes->get(model); });
+      return m ? &m->vertices : nullptr;
+    };
   }
   ctx.progress(0.2, "read the chain's outputs");
   ObjectsScore s = score_objects(in, o);
@@ -127,7 +97,7 @@ void run_objects(NodeContext& ctx) {
       if (db && c.pose) {
         render = model_render(*db, *c.pose, c.best_view, ctx.log());
         const auto truth_cam = in.cameras.find(c.best_view);
-        if (const auto* v = c.pose->posed && c.pose->model >= 0 ? meshes->get(c.pose->model) : nullptr;
+        if (const auto* v = c.pose->posed && c.pose->model >= 0 ? in.mesh(c.pose->model) : nullptr;
             v && truth_cam != in.cameras.end())
           outline = projected_outline(*v, c.pose->model_to_world, truth_cam->second);
       }

@@ -70,10 +70,12 @@ double mean(const std::vector<double>& v) {
 }
 
 NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params, const data::Scene& scene)
+    : NodeRenderer(ctx, method, params, read_node_sources(ctx, method), scene.mesh ? &*scene.mesh : nullptr) {}
+
+NodeRenderer::NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params,
+                           std::vector<SourceInput> sources, const data::TriMesh* mesh)
     : rt_(gl::RenderThread::shared()) {
-  std::vector<SourceInput> sources = read_node_sources(ctx, method);
   ctx.progress(0.05, "read " + std::to_string(sources.size()) + " source views");
-  const data::TriMesh* mesh = scene.mesh ? &*scene.mesh : nullptr;
   try {
     run([&] {
       r_ = std::make_unique<Renderer>(std::move(sources), params.options, mesh);

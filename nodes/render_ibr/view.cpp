@@ -109,12 +109,7 @@ class RenderView final : public NodeView {
 
  private:
   void build() {
-    GLint major = 0, minor = 0;
-    glGetIntegerv(GL_MAJOR_VERSION, &major);
-    glGetIntegerv(GL_MINOR_VERSION, &minor);
-    if (major * 10 + minor < 45)
-      throw std::runtime_error("the IBR renderers need OpenGL 4.5 core; this context is " + std::to_string(major) +
-                               "." + std::to_string(minor));
+    require_gl45();
     renderer_ = std::make_unique<Renderer>(std::move(sources_), params_.options, mesh_ ? &*mesh_ : nullptr);
     sources_.clear();
   }
@@ -129,6 +124,15 @@ class RenderView final : public NodeView {
 };
 
 }  // namespace
+
+void require_gl45() {
+  GLint major = 0, minor = 0;
+  glGetIntegerv(GL_MAJOR_VERSION, &major);
+  glGetIntegerv(GL_MINOR_VERSION, &minor);
+  if (major * 10 + minor < 45)
+    throw std::runtime_error("the IBR renderers need OpenGL 4.5 core; this context is " + std::to_string(major) + "." +
+                             std::to_string(minor));
+}
 
 std::unique_ptr<NodeView> make_render_view(const ViewRequest& request, RenderMethod method,
                                            const ParamTable<NodeParams>& params) {

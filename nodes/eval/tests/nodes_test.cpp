@@ -116,6 +116,10 @@ TEST_F(EvalNodes, MetricsMeasureEachRunAgainstReferenceAndTruth) {
   EXPECT_NEAR(*m.get("psnr_ground"), masked, 1e-9);
   EXPECT_LT(*m.get("psnr_car"), masked - 3);
   EXPECT_FALSE(m.get("psnr_vegetation").has_value());
+  // SSIM inside each material: the car's black columns cost it structure too.
+  EXPECT_GT(*m.get("ssim_facade"), *m.get("ssim_car"));
+  EXPECT_LE(*m.get("ssim_facade"), 1.0);
+  EXPECT_FALSE(m.get("ssim_vegetation").has_value());
   EXPECT_NEAR(*m.get("depth_abs_rel"), 0.02, 1e-6);
   EXPECT_EQ(*m.get("depth_within_1pct"), 0.0);
   EXPECT_EQ(*m.get("depth_within_5pct"), 1.0);

@@ -150,6 +150,7 @@ TEST(ReportCarsData, TheAlignedCarsSectionHoldsItsFiguresAndTable) {
   EXPECT_EQ(j.at("cars").at("iou_aligned"), 0.9);
   EXPECT_EQ(j.at("cars").at("seconds_per_car"), nullptr);
   EXPECT_EQ(j.at("cars_notes").size(), 1u);
+  EXPECT_FALSE(j.at("cars").contains("car_psnr_selective")) << "no run scored car pixels";
   const std::string html = eval::report_html(d, {});
   for (const char* id : {"id=\"cars\"", "id=\"cars-per-car\"", "cars.iou_initial", "a note"})
     EXPECT_NE(html.find(id), std::string::npos) << id;
@@ -162,4 +163,39 @@ TEST(ReportCarsData, TheAlignedCarsSectionHoldsItsFiguresAndTable) {
   } catch (const NodeError& e) {
     EXPECT_NE(std::string(e.what()).find("input 'cars' has no 'cars'"), std::string::npos);
   }
+}
+
+TEST(ReportCarsData, CarPixelFiguresOfEachRunAgainstSelectiveOnTheSameCameras) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "c", DataType::Metrics);
+  data::write_metrics(w, data::Metrics{});
+  w.meta()["cars"] = {{"iou_aligned", 0.9}};
+  eval::ReportData d;
+  d.cars = eval::summarize_cars(w.finish(), "input 'cars'");
+  const auto run = [](const std::string& name, double psnr_car, double ms) {
+    eval::RunSummary r;
+    r.name = r.method = name;
+    r.values = {{"psnr_car", psnr_car}, {"ssim_car", psnr_car / 100}, {"frame_ms_median", ms}};
+    return r;
+  };
+  d.runs = {run("Selective", 20, 100), run("Mixed", 23, 120), run("Selective far", 15, 80), run("Mixed far", 21, 0)};
+  eval::RunSummary plain;
+  plain.name = "ULR";  // no car pixels scored: no keys
+  d.runs.push_back(plain);
+  const auto c = eval::report_json(d, 0).at("cars");
+  EXPECT_EQ(c.at("iou_aligned"), 0.9);
+  EXPECT_EQ(c.at("car_psnr_selective"), 20);
+  EXPECT_EQ(c.at("car_psnr_mixed"), 23);
+  EXPECT_EQ(c.at("car_psnr_selective_far"), 15);
+  EXPECT_EQ(c.at("car_psnr_mixed_far"), 21);
+  EXPECT_DOUBLE_EQ(c.at("car_ssim_mixed").get<double>(), 0.23);
+  EXPECT_DOUBLE_EQ(c.at("car_psnr_gain_mixed").get<double>(), 3);
+  EXPECT_DOUBLE_EQ(c.at("car_psnr_gain_mixed_far").get<double>(), 6) << "against Selective far, not Selective";
+  EXPECT_DOUBLE_EQ(c.at("frame_ratio_mixed").get<double>(), 1.2);
+  EXPECT_FALSE(c.contains("frame_ratio_selective_far")) << "Selective is not compared with itself";
+  EXPECT_FALSE(c.contains("car_psnr_gain_selective"));
+  EXPECT_FALSE(c.contains("car_psnr_ulr"));
+  // A frame time of 0 is a frame time not measured, not a ratio of 0.
+  EXPECT_TRUE(c.contains("car_psnr_gain_mixed_far"));
+  EXPECT_FALSE(c.contains("frame_ratio_mixed_far"));
 }

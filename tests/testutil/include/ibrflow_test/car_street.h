@@ -30,10 +30,10 @@ struct CarStreet {
   std::shared_ptr<Runtime> runtime;  // owns the artifacts' folder
 };
 
-inline CarStreet make_car_street(const std::string& car = "suv") {
-  CarStreet s;
-  s.runtime = std::make_shared<Runtime>();
-  Runtime& rt = *s.runtime;
+// The street's graph: node "db" (every procedural shape, 64 px renders)
+// and node "street" (the car parked 7 m from a 10-view path, view 4 held
+// out), for tests that add nodes to it. Registers both node families in rt.
+inline Graph car_street_graph(Runtime& rt, const std::string& car = "suv") {
   register_cad_database_nodes(rt.registry());
   register_scene_assets_nodes(rt.registry());
   for (const auto& shape : cad_database::procedural_car_shapes())
@@ -55,6 +55,14 @@ inline CarStreet make_car_street(const std::string& car = "suv") {
                    {"camera_height", 1.6},
                    {"mvs_samples", 0.05},
                    {"car_offset", 7.0}})};
+  return g;
+}
+
+inline CarStreet make_car_street(const std::string& car = "suv") {
+  CarStreet s;
+  s.runtime = std::make_shared<Runtime>();
+  Runtime& rt = *s.runtime;
+  const Graph g = car_street_graph(rt, car);
   const RunResult r = rt.run(g);
   for (const auto& n : r.nodes)
     if (!n.error.empty()) throw std::runtime_error(n.node + ": " + n.error);

@@ -27,6 +27,8 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -94,5 +96,17 @@ struct Database {
 // Throws DataError naming the artifact and field on bad data. Without
 // `descriptors` the (large) descriptor matrix stays unread.
 Database read_database(const Artifact& a, bool descriptors = true);
+
+// A database's meshes (model frame), each read when first asked for;
+// nullptr for a model without a mesh file. Reader errors propagate.
+class MeshCache {
+ public:
+  explicit MeshCache(const Database& db) : db_(db) {}
+  const data::TriMesh* get(int model);
+
+ private:
+  const Database& db_;
+  std::map<int, std::unique_ptr<data::TriMesh>> meshes_;
+};
 
 }  // namespace ibrflow::cad_database

@@ -1,5 +1,6 @@
 // The evaluation of the aligned (later morphed, rendered) cars:
 //   ibr.eval.cars  truth, detections, poses (aligned), database -> metrics cars.*
+//   ibr.eval.true_poses  truth, database -> poses (the true cars: an oracle for ablations)
 #pragma once
 
 #include "ibrflow/eval_cars/score.h"

@@ -33,6 +33,10 @@ double mean(const std::vector<double>& v);
 class NodeRenderer {
  public:
   NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params, const data::Scene& scene);
+  // Sources the caller read (and changed: ibr.render.mixed drops the cars'
+  // superpixels) and its own proxy mesh (nullptr: none).
+  NodeRenderer(NodeContext& ctx, RenderMethod method, const NodeParams& params, std::vector<SourceInput> sources,
+               const data::TriMesh* mesh);
   ~NodeRenderer();
   NodeRenderer(const NodeRenderer&) = delete;
   NodeRenderer& operator=(const NodeRenderer&) = delete;

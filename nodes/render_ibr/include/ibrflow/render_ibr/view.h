@@ -15,6 +15,10 @@ namespace ibrflow::render_ibr {
 // its params are declared by: reads the sources (no GL call); the renderer is
 // built on the first frame. Throws std::runtime_error naming a missing input
 // or a bad param.
+// Throws std::runtime_error when the current context is older than OpenGL
+// 4.5 core, which the renderers need: for views built on a host's context.
+void require_gl45();
+
 std::unique_ptr<NodeView> make_render_view(const ViewRequest& request, RenderMethod method,
                                            const ParamTable<NodeParams>& params);
 

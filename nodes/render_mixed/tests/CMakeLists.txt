@@ -1,0 +1,7 @@
+add_executable(ibrflow_render_mixed_tests mixed_test.cpp node_test.cpp)
+target_link_libraries(ibrflow_render_mixed_tests PRIVATE ibrflow_render_mixed ibrflow_render_ibr ibrflow_segment_slic
+  ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_cad_database
+  ibrflow_scene_assets ibrflow_eval_cars ibrflow_testutil opencv_imgcodecs opencv_imgproc)
+# The street and the renderers on llvmpipe.
+gtest_discover_tests(ibrflow_render_mixed_tests TEST_PREFIX "render_mixed." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300)
