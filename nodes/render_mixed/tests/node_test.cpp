@@ -16,6 +16,7 @@
 #include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow/select_bayes/nodes.h"
 #include "ibrflow_test/car_street.h"
+#include "ibrflow_test/param_defaults.h"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -199,4 +200,10 @@ TEST(MixedNode, ItsViewRendersTheNodesFramesInItsModes) {
   cv::absdiff(shown["Background"], shown["Mixed"], diff);
   EXPECT_GT(cv::mean(diff, c.car)[1], 5.0) << "the background lacks the car";
   EXPECT_LT(cv::mean(diff, ~c.car)[1], 1.0);
+}
+
+TEST(MixedNode, DefaultsAreTheOptionsStruct) {
+  test::Runtime rt;
+  register_render_mixed_nodes(rt.registry());
+  test::expect_struct_defaults(rt.registry(), "ibr.render.mixed", render_mixed::param_table());
 }
