@@ -3,6 +3,7 @@
 #include "ibrflow/eval/report.h"
 
 #include "ibrflow/data/metrics.h"
+#include "ibrflow/data/scene.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/node.h"
 
@@ -247,6 +248,23 @@ sorted_json paired_difference(const std::vector<RunSummary>& runs) {
   return out;
 }
 
+sorted_json geometry_of(const data::Scene* scene, const std::vector<const Artifact*>& depth_samples) {
+  sorted_json g = sorted_json::object();
+  if (!scene) return g;
+  g["points"] = scene->points.size();
+  // Fused stereo, the synthetic scenes' simulated MVS, or a calibration's sparse points.
+  g["source"] = scene->extra.value("points_source", std::string()) == "ibr.mvs.fuse" ? "mvs"
+                : scene->format == "synthetic"                                       ? "simulated"
+                                                                                     : "sparse";
+  for (const Artifact* a : depth_samples) {
+    const json& m = a->meta();
+    const bool samples = m.contains("producer") && m["producer"].value("type", std::string()) == "ibr.depth.samples";
+    if (samples && m.contains("fraction_with_3_samples") && m["fraction_with_3_samples"].is_number())
+      g["superpixels_with_3_samples"] = m["fraction_with_3_samples"];
+  }
+  return g;
+}
+
 void add_preprocess(ReportData& d, const Artifact& a, int training_views) {
   if (!a.meta().contains("producer") || !a.meta()["producer"].is_object()) return;
   const json& p = a.meta()["producer"];
@@ -331,6 +349,7 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
                    {"speedup", speedups(d.runs)},
                    {"peak_rss_mb", std::max(peak_rss_mb, d.producers_peak_rss_mb)},
                    {"preprocess", d.preprocess}};
+  if (!d.geometry.empty()) j["geometry"] = d.geometry;
   if (d.labels) {
     j["label_proportions"] = d.labels->summary;
     sorted_json per_view = sorted_json::array();

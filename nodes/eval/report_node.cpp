@@ -182,11 +182,15 @@ void run_report(NodeContext& ctx) {
 
   // Preprocessing time per node type, per training view.
   int training_views = 0;
-  if (ctx.has_input("scene"))
-    training_views = static_cast<int>(data::read_scene(ctx.input("scene")).cameras.size());
-  else if (d.labels)
+  std::optional<data::Scene> training;
+  if (ctx.has_input("scene")) {
+    training = data::read_scene(ctx.input("scene"));
+    training_views = static_cast<int>(training->cameras.size());
+  } else if (d.labels) {
     training_views = static_cast<int>(d.labels->views.size());
-  for (const char* port : {"scene", "superpixels", "depth_samples", "planes", "labels"})
+  }
+  d.geometry = geometry_of(training ? &*training : nullptr, ctx.inputs("depth_samples"));
+  for (const char* port : {"scene", "superpixels", "depth_samples", "planes", "labels", "depth_maps"})
     for (const Artifact* a : ctx.inputs(port)) add_preprocess(d, *a, training_views);
   for (const Artifact* a : metrics) add_preprocess_peak(d, *a);
   for (const Artifact* a : renders) add_preprocess_peak(d, *a);
@@ -246,7 +250,9 @@ NodeType report_node() {
           "With ibr.eval.objects linked to 'objects': report.json objects.<key> (its summary, null where "
           "undefined) and objects_notes, and an HTML section with its figures, per-view and per-car tables "
           "and per-car crops. With ibr.eval.cars linked to 'cars': report.json cars.<key> and cars_notes, and an "
-          "HTML section with its figures and per-car table.")
+          "HTML section with its figures and per-car table. With the training scene linked: geometry.points, "
+          "geometry.source (mvs: fused by ibr.mvs.fuse; simulated: a synthetic scene's; sparse: the calibration's) "
+          "and, with ibr.depth.samples linked, geometry.superpixels_with_3_samples.")
       .multi_input("metrics", DataType::Metrics,
                    "one ibr.eval.metrics output per method run (may be left unlinked when 'objects' is linked)", false)
       .input("objects", DataType::Metrics, "optional: the ibr.eval.objects output, for the cars' section", false)
@@ -261,6 +267,7 @@ NodeType report_node() {
       .multi_input("depth_samples", DataType::DepthSamples,
                    "optional: depth samples and synthesis outputs, for their times per view", false)
       .input("planes", DataType::Planes, "optional: for the plane fitting's time per view", false)
+      .input("depth_maps", DataType::DepthMaps, "optional: the stereo's depth maps, for its time per view", false)
       .output("report", DataType::Report, "report.json, report.csv, report.html")
       .params(report_params())
       .run(run_report)

@@ -16,10 +16,10 @@ target_compile_definitions(ibrflow_cli_tests PRIVATE
 add_dependencies(ibrflow_cli_tests ibrflow testnodes_plugin ibrflow_plugins)
 gtest_discover_tests(ibrflow_cli_tests TEST_PREFIX "cli." PROPERTIES TIMEOUT 60)
 
-# The shipped selective-IBR graph end to end (slower: its own binary and timeout).
-add_executable(ibrflow_selective_graph_tests cli_harness.cpp selective_graph_test.cpp)
+# The shipped selective-IBR and photos graphs end to end (slower: their own binary and timeout).
+add_executable(ibrflow_selective_graph_tests cli_harness.cpp selective_graph_test.cpp photos_graph_test.cpp)
 target_link_libraries(ibrflow_selective_graph_tests PRIVATE GTest::gtest_main GTest::gmock
-  nlohmann_json::nlohmann_json)
+  nlohmann_json::nlohmann_json opencv_imgcodecs opencv_imgproc)
 target_compile_definitions(ibrflow_selective_graph_tests PRIVATE
   IBRFLOW_CLI_BIN="$<TARGET_FILE:ibrflow>"
   IBRFLOW_TEST_PLUGIN_DIR="${IBRFLOW_TEST_PLUGIN_DIR}"

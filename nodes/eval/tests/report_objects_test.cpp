@@ -5,6 +5,7 @@
 
 #include "eval_source.h"
 #include "ibrflow/data/metrics.h"
+#include "ibrflow/data/scene.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
 
@@ -198,4 +199,33 @@ TEST(ReportCarsData, CarPixelFiguresOfEachRunAgainstSelectiveOnTheSameCameras) {
   // A frame time of 0 is a frame time not measured, not a ratio of 0.
   EXPECT_TRUE(c.contains("car_psnr_gain_mixed_far"));
   EXPECT_FALSE(c.contains("frame_ratio_mixed_far"));
+}
+
+TEST(ReportGeometry, WhereTheTrainingViewsPointsCameFrom) {
+  test::TempDir tmp;
+  const auto samples = [&](const std::string& dir, const std::string& type, double fraction) {
+    ArtifactWriter w(tmp / dir, DataType::DepthSamples);
+    w.meta()["producer"] = {{"type", type}};
+    w.meta()["fraction_with_3_samples"] = fraction;
+    return w.finish();
+  };
+  const Artifact real = samples("a", "ibr.depth.samples", 0.62), synth = samples("b", "ibr.depth.synthesis", 0.99);
+  data::Scene s;
+  s.points.resize(7);
+  s.format = "colmap";
+  auto g = eval::geometry_of(&s, {&real, &synth});
+  EXPECT_EQ(g.at("points"), 7);
+  EXPECT_EQ(g.at("source"), "sparse");
+  EXPECT_EQ(g.at("superpixels_with_3_samples"), 0.62) << "the real samples', not the synthesis'";
+  s.extra["points_source"] = "ibr.mvs.fuse";
+  EXPECT_EQ(eval::geometry_of(&s, {}).at("source"), "mvs");
+  EXPECT_FALSE(eval::geometry_of(&s, {}).contains("superpixels_with_3_samples"));
+  s.extra.erase("points_source");
+  s.format = "synthetic";
+  EXPECT_EQ(eval::geometry_of(&s, {}).at("source"), "simulated");
+  EXPECT_TRUE(eval::geometry_of(nullptr, {&real}).empty());
+  eval::ReportData d;
+  EXPECT_FALSE(eval::report_json(d, 0).contains("geometry")) << "no training scene linked";
+  d.geometry = g;
+  EXPECT_EQ(eval::report_json(d, 0).at("geometry").at("source"), "sparse");
 }

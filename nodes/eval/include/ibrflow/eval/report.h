@@ -16,6 +16,10 @@
 #include <string>
 #include <vector>
 
+namespace ibrflow::data {
+struct Scene;
+}  // namespace ibrflow::data
+
 namespace ibrflow::eval {
 
 // Keys sorted, so report.json does not depend on insertion order.
@@ -96,6 +100,10 @@ struct ReportData {
   // "peak_rss_mb"}}; views = the training views.
   sorted_json preprocess = sorted_json::object();
   double producers_peak_rss_mb = 0;  // highest peak RSS any linked producer recorded
+  // Where the training views' geometry came from: {"points", "source":
+  // "mvs" | "simulated" | "sparse", "superpixels_with_3_samples"}; empty
+  // without a linked training scene.
+  sorted_json geometry = sorted_json::object();
   // Where the frame times were measured (ibrflow/provenance.h TimingCheck):
   // {"mixed", "run_id", "host", "gl_renderer", "sources"}; mixed only when allowed.
   sorted_json timing = sorted_json::object();
@@ -104,6 +112,10 @@ struct ReportData {
 // Adds the producer record of one artifact (its meta "producer", written by
 // the executor) to d.preprocess; artifacts without one are skipped.
 void add_preprocess(ReportData& d, const Artifact& a, int training_views);
+// The geometry section from the training scene (`scene`, may be null) and
+// the linked depth samples (ibr.depth.samples' fraction of superpixels with
+// >= 3 samples, over the training views).
+sorted_json geometry_of(const data::Scene* scene, const std::vector<const Artifact*>& depth_samples);
 // d.views_interpolated / _extrapolated from the runs that have them; NodeError
 // naming both runs when two disagree (their metrics saw different training views).
 void set_view_groups(ReportData& d);
