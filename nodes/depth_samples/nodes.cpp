@@ -64,8 +64,9 @@ void run_samples(NodeContext& ctx) {
                                                          : "") +
                     " (" + std::to_string(scene.cameras.size()) +
                     " cameras): depth samples come from reconstructed points. A NeRF capture or a "
-                    "cameras-only model has none; reconstruct it first (ibr.scene.colmap) or give a scene "
-                    "with points or a mesh (use_mesh)");
+                    "cameras-only model has none; reconstruct it first (ibr.scene.colmap), compute dense points "
+                    "for its known cameras (ibr.mvs.patchmatch with min_depth and max_depth, then ibr.mvs.fuse), "
+                    "or give a scene with points or a mesh (use_mesh)");
   const auto lists = points_per_view(scene, p.visibility);
   const int views = static_cast<int>(scene.cameras.size());
   std::vector<data::DepthSampleView> out;

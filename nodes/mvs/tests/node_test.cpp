@@ -2,7 +2,9 @@
 // street: its depth maps read back as DepthMaps and agree with the truth
 // where they are confident; bad scenes are refused by name.
 #include "ibrflow/data/npy.h"
+#include "ibrflow/data/scene.h"
 #include "ibrflow/data/truth.h"
+#include "ibrflow/node.h"
 #include "ibrflow/mvs/nodes.h"
 #include "ibrflow/scene_synthetic/nodes.h"
 #include "ibrflow_test/param_defaults.h"
@@ -132,4 +134,44 @@ TEST(MvsNode, DefaultsAreTheOptionsStructs) {
   Street s;
   test::expect_struct_defaults(s.rt.registry(), "ibr.mvs.patchmatch", mvs::patchmatch_param_table());
   test::expect_struct_defaults(s.rt.registry(), "ibr.mvs.fuse", mvs::fuse_param_table());
+}
+
+// A capture with cameras but no points (a NeRF transforms.json, a cameras-only
+// model): the stereo runs on its known cameras given a depth range, and the
+// fused points are what the selective chain then samples.
+TEST(MvsNode, CamerasWithoutPointsGetDensePointsGivenADepthRange) {
+  Street s;
+  s.rt.registry().add(NodeTypeBuilder("test.strip_points", 1)
+                          .input("scene", DataType::Scene, "")
+                          .output("scene", DataType::Scene, "")
+                          .run([](NodeContext& ctx) {
+                            const Artifact& a = ctx.input("scene");
+                            data::Scene sc = data::read_scene(a);
+                            std::vector<cv::Mat> images;
+                            for (const auto& c : sc.cameras) images.push_back(data::read_scene_image(a, c));
+                            sc.points.clear();
+                            data::write_scene(ctx.output("scene"), std::move(sc), images);
+                          })
+                          .build());
+  Graph g;
+  g.id = "nerf_like";
+  g.base_dir = s.rt.dir();
+  g.nodes = {
+      node("street", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 160}, {"height", 120}}),
+      node("strip", "test.strip_points"),
+      node("mvs", "ibr.mvs.patchmatch", {{"scale", 0.5}, {"min_depth", 1.0}, {"max_depth", 100.0}}),
+      node("fuse", "ibr.mvs.fuse")};
+  g.links = {link("street.scene -> strip.scene"), link("strip.scene -> mvs.scene"), link("strip.scene -> fuse.scene"),
+             link("mvs.depth_maps -> fuse.depth_maps")};
+  const RunResult r = s.rt.run(g);
+  ASSERT_TRUE(r.ok()) << r.find("mvs")->error << r.find("fuse")->error;
+  EXPECT_TRUE(data::read_scene(s.rt.output(r, "strip", "scene")).points.empty());
+  EXPECT_GT(data::read_scene(s.rt.output(r, "fuse", "scene")).points.size(), 500U);
+  // Without the range there is nothing to draw depths from: refused by name.
+  g.nodes[2] = node("mvs", "ibr.mvs.patchmatch", {{"scale", 0.5}});
+  const RunResult bad = s.rt.run(g);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.find("mvs")->error.find("sees fewer than 10 sparse points: set min_depth and max_depth"),
+            std::string::npos)
+      << bad.find("mvs")->error;
 }
