@@ -1,5 +1,7 @@
 #include "ibrflow/mvs/nodes.h"
 
+#include "maps.h"
+
 #include "ibrflow/data/npy.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/mvs/fuse.h"
@@ -227,47 +229,12 @@ void run(NodeContext& ctx) {
                  total, total / static_cast<double>(n));
 }
 
-// The maps of an ibr.mvs.patchmatch output, matched to the scene's cameras by name.
-std::vector<MapView> read_maps(const Artifact& a, const data::Scene& scene) {
-  const data::Truth t = read_input("depth_maps", [&] { return data::read_truth(a, {true, true, false, false}); });
-  json index;
-  try {
-    index = json::parse(std::ifstream(a.dir() / "depth.json"));
-  } catch (const json::exception& e) {
-    throw NodeError("input 'depth_maps': depth.json: " + std::string(e.what()));
-  }
-  std::vector<MapView> out;
-  for (std::size_t i = 0; i < t.views.size(); ++i) {
-    const data::TruthView& v = t.views[i];
-    MapView m;
-    m.view = -1;
-    for (std::size_t c = 0; c < scene.cameras.size(); ++c)
-      if (scene.cameras[c].name == v.name) m.view = static_cast<int>(c);
-    if (m.view < 0) throw NodeError("input 'depth_maps' has view '" + v.name + "', which input 'scene' lacks");
-    m.camera = v.camera;
-    m.depth = v.depth;
-    m.normal = v.normal;
-    const json& files = index.at("views").at(i).at("files");
-    if (files.contains("cost")) {
-      const std::string rel = files["cost"].get<std::string>();
-      const data::NpyArray c = read_input("depth_maps", [&] { return data::read_npy(a.dir() / rel); });
-      if (c.dtype != "<f4" || c.shape != std::vector<std::size_t>{static_cast<std::size_t>(v.camera.height),
-                                                                  static_cast<std::size_t>(v.camera.width)})
-        throw NodeError("input 'depth_maps': " + rel + " is not float32 of the view's size");
-      m.cost = cv::Mat(v.camera.height, v.camera.width, CV_32F);
-      std::memcpy(m.cost.data, c.bytes.data(), m.cost.total() * sizeof(float));
-    }
-    out.push_back(std::move(m));
-  }
-  return out;
-}
-
 void run_fuse(NodeContext& ctx) {
   const auto t0 = std::chrono::steady_clock::now();
   const FuseOptions o = fuse_param_table().read(ctx.params());
   const Artifact& sa = ctx.input("scene");
   data::Scene scene = read_input("scene", [&] { return data::read_scene(sa); });
-  const std::vector<MapView> maps = read_maps(ctx.input("depth_maps"), scene);
+  const std::vector<MapView> maps = read_maps(ctx.input("depth_maps"), scene.cameras);
   std::vector<cv::Mat> images;
   for (const auto& c : scene.cameras) {
     ctx.check_cancel();
@@ -341,6 +308,7 @@ NodeType patchmatch_node() {
 void register_mvs_nodes(Registry& registry) {
   registry.add(patchmatch_node());
   registry.add(fuse_node());
+  mvs::register_depth_eval_node(registry);
 }
 
 }  // namespace ibrflow

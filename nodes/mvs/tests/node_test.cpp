@@ -1,6 +1,7 @@
 // ibr.mvs.patchmatch through the registry and executor on the synthetic
 // street: its depth maps read back as DepthMaps and agree with the truth
 // where they are confident; bad scenes are refused by name.
+#include "ibrflow/data/metrics.h"
 #include "ibrflow/data/npy.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/truth.h"
@@ -35,9 +36,11 @@ struct Street {
     g.base_dir = rt.dir();
     g.nodes = {
         node("street", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 320}, {"height", 240}}),
-        node("mvs", "ibr.mvs.patchmatch", std::move(mvs_params)), node("fuse", "ibr.mvs.fuse")};
+        node("mvs", "ibr.mvs.patchmatch", std::move(mvs_params)), node("fuse", "ibr.mvs.fuse"),
+        node("score", "ibr.eval.depth")};
     g.links = {link("street.scene -> mvs.scene"), link("street.scene -> fuse.scene"),
-               link("mvs.depth_maps -> fuse.depth_maps")};
+               link("mvs.depth_maps -> fuse.depth_maps"), link("mvs.depth_maps -> score.depth_maps"),
+               link("street.truth -> score.truth")};
     return g;
   }
 };
@@ -174,4 +177,28 @@ TEST(MvsNode, CamerasWithoutPointsGetDensePointsGivenADepthRange) {
   EXPECT_NE(bad.find("mvs")->error.find("sees fewer than 10 sparse points: set min_depth and max_depth"),
             std::string::npos)
       << bad.find("mvs")->error;
+}
+
+TEST(MvsNode, DepthMetricsPerMaterialCountEverySurfacePixelOnce) {
+  Street& s = chain().s;
+  const RunResult& r = chain().r;
+  ASSERT_TRUE(r.ok()) << r.find("score")->error;
+  const data::Metrics m = data::read_metrics(s.rt.output(r, "score", "metrics"));
+  const data::MetricsTable* t = m.find_table("depth_per_material");
+  ASSERT_NE(t, nullptr);
+  double sum = 0;
+  for (const auto& row : t->rows) {
+    const std::string name = row[0].get<std::string>();
+    std::cout << name << ": " << row[1] << " px, completeness " << row[2] << ", within 1 % " << row[3]
+              << ", within 5 % " << row[4] << "\n";
+    if (name != "all") sum += row[1].get<double>();
+    EXPECT_LE(row[3].get<double>(), row[4].get<double>()) << name;
+  }
+  EXPECT_EQ(sum, *m.get("depth.all.pixels"));
+  EXPECT_LT(*m.get("depth.all.pixels"), 8.0 * 160 * 120) << "the sky has no surface to score";
+  EXPECT_GT(*m.get("depth.all.pixels"), 0.5 * 8 * 160 * 120);
+  // Stereo on the synthetic street is right on matte facades and wrong on
+  // glass, whose look changes with the view (the simulated MVS assumes it).
+  EXPECT_GT(*m.get("depth.facade.within_5pct"), *m.get("depth.car_window.within_5pct") + 0.1);
+  EXPECT_GT(*m.get("depth.all.completeness"), 0.5);
 }
