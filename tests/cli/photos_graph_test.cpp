@@ -1,5 +1,5 @@
 // The shipped photos graph end to end through the CLI, CI-sized: the 11
-// castle photos downscaled to 512 px are calibrated by COLMAP, the training
+// castle photos downscaled to 384 px are calibrated by COLMAP, the training
 // views get dense geometry from the CPU stereo, and the held-out photos are
 // rendered and scored. Skips without the shared data.
 #include "cli_harness.h"
@@ -22,19 +22,19 @@ TEST_F(CliTest, PhotosGraphCalibratesMatchesAndRendersAFolderOfPhotos) {
   for (const auto& e : fs::directory_iterator(kCastle)) {
     cv::Mat m = cv::imread(e.path().string(), cv::IMREAD_COLOR);
     if (m.empty()) continue;
-    cv::resize(m, m, {512, 512 * m.rows / m.cols}, 0, 0, cv::INTER_AREA);
+    cv::resize(m, m, {384, 384 * m.rows / m.cols}, 0, 0, cv::INTER_AREA);
     ASSERT_TRUE(cv::imwrite((photos / e.path().filename()).string(), m));
     ++n;
   }
   ASSERT_EQ(n, 11);
   const json r = run_json(quote(kGraph), "--set images=" + quote(photos) +
-                                             " --set max_image_size=512 --set superpixels=300 --set timing_frames=1"
+                                             " --set max_image_size=384 --set superpixels=300 --set timing_frames=1"
                                              " --set mvs_scale=0.25 --out out");
   ASSERT_EQ(r.at("ok"), true);
   const json report = json::parse(read_text(dir() / "out/report/report/report.json"));
   const json& g = report.at("geometry");
   EXPECT_EQ(g.at("source"), "mvs");
-  EXPECT_GT(g.at("points").get<double>(), 5000) << "dense points from 9 views at 128 px";
+  EXPECT_GT(g.at("points").get<double>(), 5000) << "dense points from 9 views at 96 px";
   EXPECT_GT(g.at("superpixels_with_3_samples").get<double>(), 0.5);
   EXPECT_GT(report.at("preprocess").at("ibr.mvs.patchmatch").at("seconds_per_view").get<double>(), 0);
   for (const char* m : {"Selective", "ULR"}) {

@@ -58,7 +58,7 @@ Chain& chain() {
 
 }  // namespace
 
-TEST(MvsNode, DepthAgreesWithTheTruthMostWhereItsCostIsLow) {
+static void DepthAgreesWithTheTruthMostWhereItsCostIsLow() {
   Street& s = chain().s;
   const RunResult& r = chain().r;
   ASSERT_TRUE(r.ok()) << r.find("mvs")->error;
@@ -104,7 +104,7 @@ TEST(MvsNode, AHalfGivenDepthRangeIsRefusedByName) {
   EXPECT_NE(r.find("mvs")->error.find("min_depth"), std::string::npos) << r.find("mvs")->error;
 }
 
-TEST(MvsNode, FusedPointsAreManyMoreThanTheSparseOnesAndOnTheSurface) {
+static void FusedPointsAreManyMoreThanTheSparseOnesAndOnTheSurface() {
   Street& s = chain().s;
   const RunResult& r = chain().r;
   ASSERT_TRUE(r.ok()) << r.find("fuse")->error;
@@ -179,7 +179,7 @@ TEST(MvsNode, CamerasWithoutPointsGetDensePointsGivenADepthRange) {
       << bad.find("mvs")->error;
 }
 
-TEST(MvsNode, DepthMetricsPerMaterialCountEverySurfacePixelOnce) {
+static void DepthMetricsPerMaterialCountEverySurfacePixelOnce() {
   Street& s = chain().s;
   const RunResult& r = chain().r;
   ASSERT_TRUE(r.ok()) << r.find("score")->error;
@@ -201,4 +201,21 @@ TEST(MvsNode, DepthMetricsPerMaterialCountEverySurfacePixelOnce) {
   // glass, whose look changes with the view (the simulated MVS assumes it).
   EXPECT_GT(*m.get("depth.facade.within_5pct"), *m.get("depth.car_window.within_5pct") + 0.1);
   EXPECT_GT(*m.get("depth.all.completeness"), 0.5);
+}
+
+// One test for the checks that share the chain's run: ctest runs each test in its own process, so separate tests would
+// run the chain once each.
+TEST(MvsNode, OnTheSyntheticStreet) {
+  {
+    SCOPED_TRACE("DepthAgreesWithTheTruthMostWhereItsCostIsLow");
+    DepthAgreesWithTheTruthMostWhereItsCostIsLow();
+  }
+  {
+    SCOPED_TRACE("FusedPointsAreManyMoreThanTheSparseOnesAndOnTheSurface");
+    FusedPointsAreManyMoreThanTheSparseOnesAndOnTheSurface();
+  }
+  {
+    SCOPED_TRACE("DepthMetricsPerMaterialCountEverySurfacePixelOnce");
+    DepthMetricsPerMaterialCountEverySurfacePixelOnce();
+  }
 }

@@ -121,7 +121,7 @@ double psnr_in(const cv::Mat& a, const cv::Mat& b, const cv::Mat& mask) {
 
 }  // namespace
 
-TEST(MixedNode, WithoutSubstitutionItIsTheSelectiveRenderer) {
+static void WithoutSubstitutionItIsTheSelectiveRenderer() {
   const Chain& c = chain();
   const auto& sel = c.renders.at("selective").frames.at(0).image;
   EXPECT_EQ(cv::norm(c.renders.at("as_selective").frames.at(0).image, sel, cv::NORM_INF), 0);
@@ -129,7 +129,7 @@ TEST(MixedNode, WithoutSubstitutionItIsTheSelectiveRenderer) {
   EXPECT_EQ(c.renders.at("as_selective").extra["mixed"]["dropped_total"], 0);
 }
 
-TEST(MixedNode, NoPosedCarDrawsTheBackgroundAloneWithNoCarWork) {
+static void NoPosedCarDrawsTheBackgroundAloneWithNoCarWork() {
   const Chain& c = chain();
   const auto& absent = c.renders.at("absent");
   EXPECT_EQ(cv::norm(absent.frames.at(0).image, c.renders.at("selective").frames.at(0).image, cv::NORM_INF), 0);
@@ -137,7 +137,7 @@ TEST(MixedNode, NoPosedCarDrawsTheBackgroundAloneWithNoCarWork) {
   EXPECT_EQ(absent.extra["mixed"]["dropped_total"], 0);
 }
 
-TEST(MixedNode, TheSubstitutedCarIsCloserToTheTruthOnItsPixels) {
+static void TheSubstitutedCarIsCloserToTheTruthOnItsPixels() {
   const Chain& c = chain();
   ASSERT_GT(cv::countNonZero(c.car), 2000) << "the car shows in the held-out view";
   const auto& sel = c.renders.at("selective").frames.at(0);
@@ -159,7 +159,7 @@ TEST(MixedNode, TheSubstitutedCarIsCloserToTheTruthOnItsPixels) {
   EXPECT_LT(away, 1.0);
 }
 
-TEST(MixedNode, ItsViewRendersTheNodesFramesInItsModes) {
+static void ItsViewRendersTheNodesFramesInItsModes() {
   const Chain& c = chain();
   test::Runtime& rt = *c.rt;
   ViewRequest req;
@@ -206,4 +206,25 @@ TEST(MixedNode, DefaultsAreTheOptionsStruct) {
   test::Runtime rt;
   register_render_mixed_nodes(rt.registry());
   test::expect_struct_defaults(rt.registry(), "ibr.render.mixed", render_mixed::param_table());
+}
+
+// One test for the checks that share the chain's run: ctest runs each test in its own process, so separate tests would
+// run the chain once each.
+TEST(MixedNode, OnTheCarStreet) {
+  {
+    SCOPED_TRACE("WithoutSubstitutionItIsTheSelectiveRenderer");
+    WithoutSubstitutionItIsTheSelectiveRenderer();
+  }
+  {
+    SCOPED_TRACE("NoPosedCarDrawsTheBackgroundAloneWithNoCarWork");
+    NoPosedCarDrawsTheBackgroundAloneWithNoCarWork();
+  }
+  {
+    SCOPED_TRACE("TheSubstitutedCarIsCloserToTheTruthOnItsPixels");
+    TheSubstitutedCarIsCloserToTheTruthOnItsPixels();
+  }
+  {
+    SCOPED_TRACE("ItsViewRendersTheNodesFramesInItsModes");
+    ItsViewRendersTheNodesFramesInItsModes();
+  }
 }
