@@ -23,9 +23,9 @@ bool pixel_of(const data::Camera& c, const Vec3& X, int& x, int& y, double& z) {
   return x >= 0 && y >= 0 && x < c.width && y < c.height;
 }
 
-Vec3 back_project(const data::Camera& c, int x, int y, double d) {
-  const Vec3 r = c.K().inverse() * Vec3(x + 0.5, y + 0.5, 1.0);
-  return c.R.transpose() * (d * r - c.t);
+// `Kinv` is c.K().inverse(), made once per map: this runs per pixel and view pair.
+Vec3 back_project(const data::Camera& c, const Eigen::Matrix3d& Kinv, int x, int y, double d) {
+  return c.R.transpose() * (d * (Kinv * Vec3(x + 0.5, y + 0.5, 1.0)) - c.t);
 }
 
 Vec3 normal_at(const cv::Mat& n, int x, int y) {
@@ -64,13 +64,15 @@ std::vector<data::ScenePoint> fuse(const std::vector<MapView>& maps, const std::
     int x, y;
   };
   std::vector<Hit> hits;
+  std::vector<Eigen::Matrix3d> Kinv;
+  for (const auto& m : maps) Kinv.push_back(m.camera.K().inverse());
   for (std::size_t i = 0; i < maps.size(); ++i) {
     const MapView& mi = maps[i];
     for (int y = 0; y < mi.depth.rows; y += step)
       for (int x = 0; x < mi.depth.cols; x += step) {
         if (!usable(i, x, y)) continue;
         ++st.started[i];
-        const Vec3 X = back_project(mi.camera, x, y, mi.depth.at<float>(y, x));
+        const Vec3 X = back_project(mi.camera, Kinv[i], x, y, mi.depth.at<float>(y, x));
         const bool with_normal = !mi.normal.empty();
         const Vec3 ni = with_normal ? normal_at(mi.normal, x, y) : Vec3::Zero();
         hits.assign(1, {i, x, y});
@@ -83,7 +85,7 @@ std::vector<data::ScenePoint> fuse(const std::vector<MapView>& maps, const std::
           if (!pixel_of(mj.camera, X, qx, qy, z) || !usable(j, qx, qy)) continue;
           const double dj = mj.depth.at<float>(qy, qx);
           if (std::abs(z - dj) > o.depth_tolerance * dj) continue;
-          const Vec3 Xj = back_project(mj.camera, qx, qy, dj);
+          const Vec3 Xj = back_project(mj.camera, Kinv[j], qx, qy, dj);
           const Eigen::Vector2d back = mi.camera.project_camera(mi.camera.to_camera(Xj));
           if ((back - Eigen::Vector2d(x + 0.5, y + 0.5)).norm() > o.reprojection_px) continue;
           if (with_normal && !mj.normal.empty() && normal_at(mj.normal, qx, qy).dot(ni) < cos_normal) continue;

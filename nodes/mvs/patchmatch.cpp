@@ -284,7 +284,7 @@ DepthNormal patchmatch(const StereoView& ref, const std::vector<StereoView>& sou
               best_n = cv::Vec3f(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()));
             }
           };
-          const Vec3 ray = (Kinv * Vec3(x + 0.5, y + 0.5, 1.0)).normalized();
+          const Vec3 r = Kinv * Vec3(x + 0.5, y + 0.5, 1.0), ray = r.normalized();
           for (const auto& [dx, dy] : kNeighbours) {
             const int xx = x + dx, yy = y + dy;
             if (xx < 0 || yy < 0 || xx >= W || yy >= H) continue;
@@ -292,7 +292,6 @@ DepthNormal patchmatch(const StereoView& ref, const std::vector<StereoView>& sou
             const Vec3 n = normal_at(out.normal, xx, yy);
             const double dn = out.depth.at<float>(yy, xx);
             const Vec3 Xn = dn * (Kinv * Vec3(xx + 0.5, yy + 0.5, 1.0));
-            const Vec3 r = Kinv * Vec3(x + 0.5, y + 0.5, 1.0);
             const double denom = n.dot(r);
             if (std::abs(denom) < 1e-9) continue;
             const double d = n.dot(Xn) / denom;
