@@ -4,4 +4,4 @@
 ibrflow_add_node_family(ibrflow_eval_cars
   SOURCES nodes.cpp score.cpp
   PUBLIC ibrflow::core ibrflow::data ibrflow_eval_objects
-  PRIVATE ibrflow_cad_database ibrflow_pose_align opencv_imgproc)
+  PRIVATE ibrflow_cad_database ibrflow_mesh_morph ibrflow_pose_align opencv_imgproc)

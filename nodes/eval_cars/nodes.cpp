@@ -2,6 +2,7 @@
 
 #include "ibrflow/cad_database/database.h"
 #include "ibrflow/data/truth.h"
+#include "ibrflow/mesh_morph/nodes.h"
 #include "ibrflow/node.h"
 #include "ibrflow/read_input.h"
 
@@ -63,25 +64,18 @@ NodeType cars_node() {
             read_input("database", [&] { return cad_database::read_database(ctx.input("database"), false); });
         cad_database::MeshCache meshes(db);
         in.mesh = [&](int model) { return read_input("database", [&] { return meshes.get(model); }); };
-        std::map<int, std::unique_ptr<data::TriMesh>> morphs;
+        std::map<int, data::TriMesh> morphs;
         if (ctx.has_input("morphed")) {
           const Artifact& ma = ctx.input("morphed");
           const data::ObjectPoses mp = read_input("morphed", [&] { return data::read_object_poses(ma); });
-          for (const auto& p : mp.objects)
-            if (p.extra.contains("morph") && p.extra["morph"].value("ok", false)) {
-              const std::string rel = p.extra["morph"].value("mesh", std::string());
-              if (!ma.has_file(rel))
-                throw NodeError("input 'morphed': object " + std::to_string(p.object) + " names no file '" + rel + "'");
-              morphs[p.object] = std::make_unique<data::TriMesh>(
-                  read_input("morphed", [&] { return data::read_mesh_ply(ma.file(rel)); }));
-            }
+          morphs = mesh_morph::read_morphed(ma, mp, "morphed");
           if (mp.info.contains("chain"))
             for (const auto& n : mp.info["chain"])
               if (n.value("type", std::string()) == "ibr.mesh.morph")
                 in.morph_seconds = in.morph_seconds.value_or(0.0) + n.value("seconds", 0.0);
           in.morphed = [&](int object) -> const data::TriMesh* {
             const auto it = morphs.find(object);
-            return it == morphs.end() ? nullptr : it->second.get();
+            return it == morphs.end() ? nullptr : &it->second;
           };
         }
         if (in.instance.empty())

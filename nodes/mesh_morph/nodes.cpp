@@ -4,6 +4,7 @@
 #include "ibrflow/data/objects.h"
 #include "ibrflow/data/scene.h"
 #include "ibrflow/mesh_semiconvex/nodes.h"
+#include "ibrflow/read_input.h"
 
 #include <spdlog/spdlog.h>
 
@@ -47,6 +48,20 @@ std::string mesh_morph::morphed_file(int id) {
   char b[48];
   std::snprintf(b, sizeof b, "morphed/object_%03d.ply", id);
   return b;
+}
+
+std::map<int, data::TriMesh> mesh_morph::read_morphed(const Artifact& a, const data::ObjectPoses& poses,
+                                                      const char* port) {
+  std::map<int, data::TriMesh> out;
+  for (const auto& p : poses.objects) {
+    if (!p.extra.contains("morph") || !p.extra["morph"].value("ok", false)) continue;
+    const std::string rel = p.extra["morph"].value("mesh", std::string());
+    if (!a.has_file(rel))
+      throw NodeError(std::string("input '") + port + "': object " + std::to_string(p.object) +
+                      " names no morphed mesh file '" + rel + "'");
+    out.emplace(p.object, read_input(port, [&] { return data::read_mesh_ply(a.file(rel)); }));
+  }
+  return out;
 }
 
 namespace {

@@ -4,4 +4,4 @@
 ibrflow_add_node_family(ibrflow_render_mixed
   SOURCES mixed.cpp nodes.cpp sources.cpp view.cpp
   PUBLIC ibrflow::core ibrflow::data ibrflow::gl ibrflow_render_ibr opencv_core
-  PRIVATE ibrflow_pose_align ibrflow_cad_database opencv_imgproc)
+  PRIVATE ibrflow_pose_align ibrflow_cad_database ibrflow_mesh_morph opencv_imgproc)

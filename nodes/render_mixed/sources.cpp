@@ -2,6 +2,7 @@
 
 #include "ibrflow/cad_database/database.h"
 #include "ibrflow/data/objects.h"
+#include "ibrflow/mesh_morph/nodes.h"
 #include "ibrflow/read_input.h"
 
 #include <map>
@@ -12,7 +13,9 @@ namespace ibrflow::render_mixed {
 
 std::vector<PosedCar> read_cars(const Artifact& pa, const Artifact* database, CarMesh which) {
   const data::ObjectPoses poses = read_input("poses", [&] { return data::read_object_poses(pa); });
-  std::map<int, std::unique_ptr<data::TriMesh>> morphs;
+  // Only the morphed proxy reads the morph's files.
+  const std::map<int, data::TriMesh> morphs =
+      which == CarMesh::Morphed ? mesh_morph::read_morphed(pa, poses, "poses") : std::map<int, data::TriMesh>{};
   std::optional<cad_database::Database> db;
   std::optional<cad_database::MeshCache> models;
   const auto database_mesh = [&](int model) -> const data::TriMesh* {
@@ -28,18 +31,8 @@ std::vector<PosedCar> read_cars(const Artifact& pa, const Artifact* database, Ca
     return read_input("database", [&] { return models->get(model); });
   };
   const auto morphed = [&](int object) -> const data::TriMesh* {
-    for (const auto& o : poses.objects) {
-      if (o.object != object || !o.extra.contains("morph") || !o.extra["morph"].value("ok", false)) continue;
-      const std::string rel = o.extra["morph"].value("mesh", std::string());
-      if (!pa.has_file(rel))
-        throw NodeError("input 'poses': object " + std::to_string(object) + " names no morphed mesh file '" + rel +
-                        "'");
-      auto& m = morphs[object];
-      if (!m)
-        m = std::make_unique<data::TriMesh>(read_input("poses", [&] { return data::read_mesh_ply(pa.file(rel)); }));
-      return m.get();
-    }
-    return nullptr;
+    const auto it = morphs.find(object);
+    return it == morphs.end() ? nullptr : &it->second;
   };
   try {
     return posed_cars(poses, which, database_mesh, morphed);

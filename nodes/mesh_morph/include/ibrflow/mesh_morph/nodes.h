@@ -4,10 +4,13 @@
 //                   morphed/object_NNN.ply, named by extra.morph.mesh)
 #pragma once
 
+#include "ibrflow/data/objects.h"
 #include "ibrflow/mesh_morph/morph.h"
 #include "ibrflow/mesh_semiconvex/hull.h"
 #include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
+
+#include <map>
 
 namespace ibrflow {
 
@@ -27,6 +30,12 @@ const ParamTable<MorphNodeOptions>& param_table();
 
 // The file of object `id`'s morphed mesh in the node's output.
 std::string morphed_file(int id);
+
+// The morphed meshes (world frame) that `poses`, read from this node's
+// output `a`, name in extra.morph.mesh, by object; objects whose morph did
+// not succeed are absent. NodeError naming input `port` for a missing or
+// unreadable file.
+std::map<int, data::TriMesh> read_morphed(const Artifact& a, const data::ObjectPoses& poses, const char* port);
 
 }  // namespace mesh_morph
 
