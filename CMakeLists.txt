@@ -31,6 +31,11 @@ add_compile_options(-Wall -Wextra -Wpedantic)
 # GCC 12 reports false -Wrestrict on std::string concatenation (GCC bug 105329).
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
   add_compile_options(-Wno-restrict)
+  # ... and false -Wstringop-overflow, -Wstringop-overread and -Warray-bounds on the same
+  # "literal" + std::string concatenations (GCC bugs 105651, 106199), which
+  # the inlining order of a precompiled header brings out. Real
+  # out-of-bounds accesses are the sanitizers' job (tests/fuzz).
+  add_compile_options(-Wno-stringop-overflow -Wno-stringop-overread -Wno-array-bounds)
 endif()
 if(IBRFLOW_WERROR)
   add_compile_options(-Werror)
@@ -43,7 +48,7 @@ find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(TBB 2021.8 REQUIRED CONFIG)
 find_package(spdlog 1.10 REQUIRED CONFIG)
 find_package(CLI11 2.1 REQUIRED CONFIG)
-find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d quality ximgproc)
+find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d features2d quality ximgproc)
 find_package(assimp 5.2 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
@@ -65,6 +70,7 @@ endif()
 list(APPEND CMAKE_MODULE_PATH ${PROJECT_SOURCE_DIR}/framework/cmake)
 include(IbrflowPlugin)
 include(IbrflowNodeFamily)
+include(IbrflowBuildSpeed)
 
 add_subdirectory(framework)
 add_subdirectory(nodes)
@@ -77,3 +83,4 @@ if(IBRFLOW_BUILD_TESTS)
 endif()
 
 include(IbrflowInstall)
+ibrflow_tune_build()

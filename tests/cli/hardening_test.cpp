@@ -169,7 +169,10 @@ TEST_F(Hardening, Item07_GraphFileMustBeARegularFileOfBoundedSize) {
 // the real mesh references of an OBJ/MTL, by the scene_assets tests.
 
 // Item 11: a scene without 3D points ran the photo benchmark for minutes to
-// black renders and exit 0. Now the samples node refuses it by name.
+// black renders and exit 0. Now the graph triangulates points for it
+// (ibr.scene.triangulate), and where there is nothing to triangulate (these
+// noise images match nowhere) that node fails naming why; without it the
+// samples node refuses such a scene by name (scene_triangulate tests).
 TEST_F(Hardening, Item11_SceneWithoutPointsFailsNamingWhy) {
   json frames = json::array();
   for (int i = 0; i < 4; ++i) {
@@ -187,7 +190,7 @@ TEST_F(Hardening, Item11_SceneWithoutPointsFailsNamingWhy) {
                 quote(fs::path(IBRFLOW_SOURCE_DIR) / "graphs/benchmark_photos.json") +
                 " --cache cache --out out --to samples --set scene=" + quote(dir() / "nerf") + " --set superpixels=20");
   EXPECT_EQ(r.code, 3) << r.err;
-  EXPECT_THAT(r.err, HasSubstr("input 'scene' has no 3D points"));
+  EXPECT_THAT(r.err, HasSubstr("no point of input 'scene' could be triangulated"));
 }
 
 // Item 14: one bad *.so stopped every command, or was skipped with no status,

@@ -15,7 +15,7 @@ build() {
   exec 9>"$work/build.lock"
   flock 9
   cmake -S "$src/tests/fuzz/standalone" -B "$work/build" -G Ninja -DCMAKE_CXX_COMPILER=clang++ \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo > "$work/configure.log"
+    -DCMAKE_BUILD_TYPE= > "$work/configure.log"
   cmake --build "$work/build" "$@" > "$work/build.log" || { tail -n 30 "$work/build.log"; exit 1; }
   exec 9>&-
 }

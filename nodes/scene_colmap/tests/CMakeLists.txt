@@ -5,4 +5,4 @@ target_compile_definitions(ibrflow_scene_colmap_tests PRIVATE
   IBRFLOW_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 # COLMAP on the castle takes about a minute of CPU.
 gtest_discover_tests(ibrflow_scene_colmap_tests TEST_PREFIX "scene_colmap." DISCOVERY_TIMEOUT 30
-  PROPERTIES TIMEOUT 900)
+  PROPERTIES TIMEOUT 900 COST 40)

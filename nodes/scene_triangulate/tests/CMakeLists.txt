@@ -1,0 +1,5 @@
+add_executable(ibrflow_scene_triangulate_tests triangulate_test.cpp node_test.cpp)
+target_link_libraries(ibrflow_scene_triangulate_tests PRIVATE ibrflow_scene_triangulate ibrflow_scene_synthetic
+  ibrflow_scene_import ibrflow_depth_samples ibrflow_testutil opencv_imgproc opencv_imgcodecs)
+gtest_discover_tests(ibrflow_scene_triangulate_tests TEST_PREFIX "scene_triangulate." DISCOVERY_TIMEOUT 60
+  PROPERTIES TIMEOUT 300)
