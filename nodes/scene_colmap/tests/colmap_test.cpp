@@ -76,7 +76,9 @@ TEST_F(ColmapTest, UnrelatedPhotosFailRegistrationClearly) {
 TEST_F(ColmapTest, CastleRegistersEveryPhotoBelowOnePixel) {
   if (!fs::exists(kCastle)) GTEST_SKIP() << "shared data absent: " << kCastle;
   if (scene_colmap::find_executable("colmap").empty()) GTEST_SKIP() << "colmap not installed";
-  const auto r = rt.run(colmap_graph(kCastle));
+  // Features at 640 px instead of the photos' 1024: the same registration
+  // at a fraction of the CI time.
+  const auto r = rt.run(colmap_graph(kCastle, {{"max_image_size", 640}}));
   ASSERT_TRUE(r.ok()) << r.find("sfm")->error;
   const Artifact a = rt.output(r, "sfm", "scene");
   const data::Scene s = data::read_scene(a);
