@@ -320,37 +320,38 @@ std::vector<data::ScenePoint> triangulate_scene(const std::vector<data::Camera>&
       uf.unite(offset[static_cast<std::size_t>(pairs[p].first)] + ia,
                offset[static_cast<std::size_t>(pairs[p].second)] + ib);
   }
-  // Groups in the order of their first feature, so the points' order does
-  // not depend on the threads.
-  std::vector<std::vector<int>> groups;
-  {
-    std::vector<int> group_of(static_cast<std::size_t>(offset[n]), -1);
-    for (int g = 0; g < offset[n]; ++g) {
-      const auto r = static_cast<std::size_t>(uf.find(g));
-      if (group_of[r] < 0) {
-        group_of[r] = static_cast<int>(groups.size());
-        groups.emplace_back();
-      }
-      groups[static_cast<std::size_t>(group_of[r])].push_back(g);
-    }
-  }
+  // Tracks: the features of each connected group of two or more. unite()
+  // keeps the smallest member as the root, so a group's first feature is
+  // its root and tracks come in the order of their first feature, not of
+  // the threads; within a track the views ascend.
+  const auto total = static_cast<std::size_t>(offset[n]);
+  std::vector<int> root(total), size(total, 0), track_of(total, -1);
+  for (std::size_t g = 0; g < total; ++g) ++size[static_cast<std::size_t>(root[g] = uf.find(static_cast<int>(g)))];
   std::vector<std::vector<data::Observation>> tracks;
-  for (const auto& members : groups) {
-    if (members.size() < 2) continue;
-    ++st.tracks;
-    std::vector<data::Observation> t;
-    std::vector<int> per_view(n, 0);
-    for (int g : members) {
-      const auto v = static_cast<std::size_t>(std::upper_bound(offset.begin(), offset.end(), g) - offset.begin() - 1);
-      ++per_view[v];
-      t.push_back({static_cast<int>(v), feats[v].xy[static_cast<std::size_t>(g - offset[v])]});
+  for (std::size_t v = 0; v < n; ++v)
+    for (std::size_t i = 0; i < feats[v].xy.size(); ++i) {
+      const std::size_t g = static_cast<std::size_t>(offset[v]) + i;
+      const auto r = static_cast<std::size_t>(root[g]);
+      if (size[r] < 2) continue;
+      if (g == r) {
+        track_of[r] = static_cast<int>(tracks.size());
+        tracks.emplace_back();
+      }
+      tracks[static_cast<std::size_t>(track_of[r])].push_back({static_cast<int>(v), feats[v].xy[i]});
     }
+  st.tracks = tracks.size();
+  for (auto& t : tracks) {
     // Two features of one view in a track cannot both be the point: that
     // view's observations are dropped, the other views keep theirs.
-    const auto before = t.size();
-    std::erase_if(t, [&](const data::Observation& ob) { return per_view[static_cast<std::size_t>(ob.view)] > 1; });
-    if (t.size() != before) ++st.conflicting;
-    tracks.push_back(std::move(t));
+    std::vector<data::Observation> kept;
+    for (std::size_t a = 0; a < t.size();) {
+      std::size_t b = a + 1;
+      while (b < t.size() && t[b].view == t[a].view) ++b;
+      if (b == a + 1) kept.push_back(t[a]);
+      a = b;
+    }
+    if (kept.size() != t.size()) ++st.conflicting;
+    t = std::move(kept);
   }
 
   std::vector<std::optional<TrackFit>> fits(tracks.size());
