@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 namespace ibrflow::mvs {
@@ -36,19 +37,6 @@ SourceGeometry geometry(const data::Camera& ref, const data::Camera& src) {
   return g;
 }
 
-// Bilinear grey at continuous pixel coordinates (pixel i covers [i, i+1));
-// false outside the image.
-inline bool sample(const cv::Mat& img, double u, double v, float& out) {
-  const double x = u - 0.5, y = v - 0.5;
-  if (!(x >= 0 && y >= 0 && x <= img.cols - 1 && y <= img.rows - 1)) return false;
-  const int x0 = std::min(static_cast<int>(x), img.cols - 2), y0 = std::min(static_cast<int>(y), img.rows - 2);
-  const float fx = static_cast<float>(x - x0), fy = static_cast<float>(y - y0);
-  const float* r0 = img.ptr<float>(y0) + x0;
-  const float* r1 = img.ptr<float>(y0 + 1) + x0;
-  out = (1 - fy) * ((1 - fx) * r0[0] + fx * r0[1]) + fy * ((1 - fx) * r1[0] + fx * r1[1]);
-  return true;
-}
-
 // splitmix64: a deterministic stream per pixel and sweep, whatever thread runs it.
 struct Rng {
   std::uint64_t s;
@@ -71,6 +59,58 @@ struct Window {
   std::vector<float> du, dv, a, w;
   double sum_w = 0, mean_a = 0, var_a = 0;
 };
+
+// Four window samples at a time (GCC vector extensions: SSE on x86-64,
+// NEON on arm64, scalar elsewhere). Float inside the window: grey in
+// [0, 1] over a few dozen samples loses nothing to it, and the
+// homography's rounding stays under 1e-4 px.
+constexpr std::size_t kLanes = 4;
+using F4 = float __attribute__((vector_size(16)));
+using I4 = int __attribute__((vector_size(16)));
+
+inline F4 load4(const float* p) {
+  F4 v;
+  std::memcpy(&v, p, sizeof v);
+  return v;
+}
+
+// The weighted sums of the source grey b under the window mapped by H
+// (sum w b, sum w b^2, sum w a b); false when a sample falls outside the
+// source (or behind it).
+inline bool window_moments(const Window& w, const Eigen::Matrix3f& H, const cv::Mat& img, float& sb, float& sbb,
+                           float& sab) {
+  const F4 xmax = F4{} + static_cast<float>(img.cols - 1), ymax = F4{} + static_cast<float>(img.rows - 1);
+  const I4 cmax = I4{} + (img.cols - 2), rmax = I4{} + (img.rows - 2);
+  const float* base = img.ptr<float>(0);
+  const auto stride = static_cast<std::ptrdiff_t>(img.step1());
+  F4 vb{}, vbb{}, vab{};
+  for (std::size_t i = 0; i < w.a.size(); i += kLanes) {
+    const F4 u = load4(&w.du[i]), v = load4(&w.dv[i]);
+    const F4 qz = H(2, 0) * u + H(2, 1) * v + H(2, 2);
+    const F4 iz = 1.0f / qz;
+    // Pixel i covers [i, i+1): its centre is at i + 0.5.
+    const F4 px = (H(0, 0) * u + H(0, 1) * v + H(0, 2)) * iz - 0.5f;
+    const F4 py = (H(1, 0) * u + H(1, 1) * v + H(1, 2)) * iz - 0.5f;
+    const I4 ok = (qz > 0.0f) & (px >= 0.0f) & (py >= 0.0f) & (px <= xmax) & (py <= ymax);
+    if ((ok[0] & ok[1] & ok[2] & ok[3]) == 0) return false;
+    I4 x0 = __builtin_convertvector(px, I4), y0 = __builtin_convertvector(py, I4);
+    x0 = x0 < cmax ? x0 : cmax;
+    y0 = y0 < rmax ? y0 : rmax;
+    const F4 fx = px - __builtin_convertvector(x0, F4), fy = py - __builtin_convertvector(y0, F4);
+    F4 g00, g01, g10, g11;
+    for (std::size_t k = 0; k < kLanes; ++k) {
+      const float* r0 = base + y0[k] * stride + x0[k];
+      g00[k] = r0[0], g01[k] = r0[1], g10[k] = r0[stride], g11[k] = r0[stride + 1];
+    }
+    const F4 b = (1.0f - fy) * ((1.0f - fx) * g00 + fx * g01) + fy * ((1.0f - fx) * g10 + fx * g11);
+    const F4 wb = load4(&w.w[i]) * b;
+    vb += wb, vbb += wb * b, vab += wb * load4(&w.a[i]);
+  }
+  sb = (vb[0] + vb[1]) + (vb[2] + vb[3]);
+  sbb = (vbb[0] + vbb[1]) + (vbb[2] + vbb[3]);
+  sab = (vab[0] + vab[1]) + (vab[2] + vab[3]);
+  return true;
+}
 
 class Matcher {
  public:
@@ -104,6 +144,12 @@ class Matcher {
       w.w.push_back(static_cast<float>(wt));
       sw += wt, sa += wt * a, saa += wt * a * a;
     }
+    // Padded to whole lanes with weight-0 copies of a real sample, so the
+    // padding is inside the source exactly when the window is.
+    while (!w.a.empty() && w.a.size() % kLanes) {
+      w.du.push_back(w.du[0]), w.dv.push_back(w.dv[0]), w.a.push_back(w.a[0]);
+      w.w.push_back(0.0f);
+    }
     w.sum_w = sw;
     w.mean_a = sw > 0 ? sa / sw : 0;
     w.var_a = sw > 0 ? std::max(0.0, saa / sw - w.mean_a * w.mean_a) : 0;
@@ -121,19 +167,9 @@ class Matcher {
     const std::size_t ns = std::min<std::size_t>(sources_.size(), costs.size());
     for (std::size_t s = 0; s < ns; ++s) {
       const SourceGeometry& g = geo_[s];
-      const Mat3 H = g.A + g.b * m;
-      double sb = 0, sbb = 0, sab = 0;
-      bool inside = true;
-      for (std::size_t i = 0; i < w.a.size(); ++i) {
-        const Vec3 q = H * Vec3(w.du[i], w.dv[i], 1.0);
-        float b = 0;
-        if (!(q.z() > 0) || !sample(sources_[s].grey, q.x() / q.z(), q.y() / q.z(), b)) {
-          inside = false;
-          break;
-        }
-        const double wt = w.w[i];
-        sb += wt * b, sbb += wt * b * b, sab += wt * w.a[i] * b;
-      }
+      const Eigen::Matrix3f H = (g.A + g.b * m).cast<float>();
+      float sb = 0, sbb = 0, sab = 0;
+      const bool inside = window_moments(w, H, sources_[s].grey, sb, sbb, sab);
       double c = o_.cost_max;
       if (inside) {
         const double mb = sb / w.sum_w, var_b = sbb / w.sum_w - mb * mb;
@@ -284,6 +320,23 @@ DepthNormal patchmatch(const StereoView& ref, const std::vector<StereoView>& sou
               best_n = cv::Vec3f(static_cast<float>(n.x()), static_cast<float>(n.y()), static_cast<float>(n.z()));
             }
           };
+          // Propagation copies planes, so neighbours often offer the plane
+          // this pixel holds or one offered already: same normal, depth
+          // equal up to the re-intersection's rounding. Its cost is known
+          // not to win, so it is not paid for again.
+          std::array<cv::Vec4f, kNeighbours.size() + 1> tried;
+          std::size_t n_tried = 0;
+          tried[n_tried++] = {best_d, best_n[0], best_n[1], best_n[2]};
+          const auto seen = [&](double d, const Vec3& n) {
+            const cv::Vec4f h(static_cast<float>(d), static_cast<float>(n.x()), static_cast<float>(n.y()),
+                              static_cast<float>(n.z()));
+            for (std::size_t i = 0; i < n_tried; ++i)
+              if (tried[i][1] == h[1] && tried[i][2] == h[2] && tried[i][3] == h[3] &&
+                  std::abs(tried[i][0] - h[0]) <= 1e-5f * h[0])
+                return true;
+            tried[n_tried++] = h;
+            return false;
+          };
           const Vec3 r = Kinv * Vec3(x + 0.5, y + 0.5, 1.0), ray = r.normalized();
           for (const auto& [dx, dy] : kNeighbours) {
             const int xx = x + dx, yy = y + dy;
@@ -295,7 +348,8 @@ DepthNormal patchmatch(const StereoView& ref, const std::vector<StereoView>& sou
             const double denom = n.dot(r);
             if (std::abs(denom) < 1e-9) continue;
             const double d = n.dot(Xn) / denom;
-            if (d > 0) consider(d, n);
+            if (!(d > 0) || seen(d, n)) continue;
+            consider(d, n);
           }
           Rng rng = seed_of(x, y, it + 1);
           // Depth and normal perturbed apart and together (COLMAP's

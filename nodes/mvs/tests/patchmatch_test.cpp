@@ -154,6 +154,64 @@ TEST(PatchMatch, PlaneCostIsLowestAtTheTruePlane) {
   EXPECT_EQ(plane_cost(ref, src, 100, 60, d, ray.cross(Vector3d::UnitY()), o), o.cost_max) << "a plane seen edge-on";
 }
 
+// The cost by its definition, in double: each window pixel's ray meets the
+// plane, the point projects into the source, bilinear grey there (pixel
+// centres at i + 0.5), 1 - bilateral-weighted NCC. The matcher computes
+// it through the plane's homography, four samples at a time in float.
+double ncc_cost_by_definition(const StereoView& ref, const StereoView& src, int x, int y, double d, const Vector3d& n,
+                              const PatchMatchOptions& o) {
+  const Eigen::Matrix3d Kinv = ref.camera.K().inverse();
+  const Vector3d X0 = d * (Kinv * Vector3d(x + 0.5, y + 0.5, 1));  // reference camera frame
+  const float centre = ref.grey.at<float>(y, x);
+  double sw = 0, sa = 0, saa = 0, sb = 0, sbb = 0, sab = 0;
+  for (int dy = -o.window_radius; dy <= o.window_radius; dy += o.window_step)
+    for (int dx = -o.window_radius; dx <= o.window_radius; dx += o.window_step) {
+      const int xx = x + dx, yy = y + dy;
+      if (xx < 0 || yy < 0 || xx >= ref.grey.cols || yy >= ref.grey.rows) continue;
+      const Vector3d ray = Kinv * Vector3d(xx + 0.5, yy + 0.5, 1);
+      const Vector3d Xr = (n.dot(X0) / n.dot(ray)) * ray;
+      const Vector3d Xw = ref.camera.R.transpose() * (Xr - ref.camera.t);
+      const Vector3d q = src.camera.K() * src.camera.to_camera(Xw);
+      const double u = q.x() / q.z() - 0.5, v = q.y() / q.z() - 0.5;
+      if (!(u >= 0 && v >= 0 && u <= src.grey.cols - 1 && v <= src.grey.rows - 1)) return o.cost_max;
+      const int u0 = std::min(static_cast<int>(u), src.grey.cols - 2),
+                v0 = std::min(static_cast<int>(v), src.grey.rows - 2);
+      const double fu = u - u0, fv = v - v0;
+      const auto g = [&](int r, int c) { return static_cast<double>(src.grey.at<float>(r, c)); };
+      const double b = (1 - fv) * ((1 - fu) * g(v0, u0) + fu * g(v0, u0 + 1)) +
+                       fv * ((1 - fu) * g(v0 + 1, u0) + fu * g(v0 + 1, u0 + 1));
+      const double a = ref.grey.at<float>(yy, xx);
+      const double w = std::exp(-(a - centre) * (a - centre) / (2 * o.sigma_colour * o.sigma_colour) -
+                                (dx * dx + dy * dy) / (2 * o.sigma_spatial * o.sigma_spatial));
+      sw += w, sa += w * a, saa += w * a * a, sb += w * b, sbb += w * b * b, sab += w * a * b;
+    }
+  const double ma = sa / sw, mb = sb / sw;
+  const double ncc = (sab / sw - ma * mb) / std::sqrt((saa / sw - ma * ma) * (sbb / sw - mb * mb));
+  return std::clamp(1 - ncc, 0.0, o.cost_max);
+}
+
+TEST(PatchMatch, PlaneCostIsTheBilateralNccOfTheWarpedWindow) {
+  Plane p;
+  p.n = Eigen::AngleAxisd(0.5, Vector3d::UnitY()) * Vector3d(0, 0, -1);
+  const StereoView ref = p.render(camera_at({0, 0, 0}, "ref"));
+  const StereoView src = p.render(camera_at({0.4, 0.1, 0}, "b", 3));
+  // Off the true plane too, so the NCC is not near 1 everywhere.
+  const Vector3d n = Eigen::AngleAxisd(0.3, Vector3d::UnitX()) * Vector3d(0.2, 0, -1).normalized();
+  int compared = 0;
+  for (int step : {1, 2, 3}) {
+    PatchMatchOptions o;
+    o.window_step = step;  // 121, 36 and 16 samples: whole and partial lanes
+    for (const auto& [x, y] : std::vector<std::pair<int, int>>{{80, 60}, {2, 3}, {150, 100}, {41, 117}})
+      for (double d : {4.0, 5.0, 6.5}) {
+        const double want = ncc_cost_by_definition(ref, src, x, y, d, n, o);
+        EXPECT_NEAR(plane_cost(ref, {src}, x, y, d, n, o), want, 2e-4)
+            << "step " << step << " at " << x << ", " << y << " depth " << d;
+        compared += want < o.cost_max;
+      }
+  }
+  EXPECT_GT(compared, 20) << "most windows should fall inside the source";
+}
+
 TEST(PatchMatch, BadInputIsNamed) {
   const Plane p;
   const StereoView ref = p.render(camera_at({0, 0, 0}, "ref"));
