@@ -54,6 +54,8 @@ find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
 find_package(Torch 1.13 REQUIRED CONFIG)  # torch (the CNN car detector, CPU)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(MAXFLOW REQUIRED IMPORTED_TARGET maxflow)  # PkgConfig::MAXFLOW (alpha-expansion, nodes/depth_errors)
 # CGAL last: its Find modules (FindEigen3, FindTBB, ...) would shadow the
 # packages above. Header-only; CGAL::CGAL adds -frounding-math, so only the
 # family that needs it links it, PRIVATE (nodes/mesh_semiconvex).

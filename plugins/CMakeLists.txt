@@ -8,6 +8,7 @@ ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plug
 ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_render_ibr)
 ibrflow_add_plugin(plugin_video     OUTPUT_NAME video     SOURCES video/plugin.cpp     LINK ibrflow_render_path)
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval)
+ibrflow_add_plugin(plugin_depth     OUTPUT_NAME depth     SOURCES depth/plugin.cpp     LINK ibrflow_feature_daisy ibrflow_depth_errors)
 ibrflow_add_plugin(plugin_objects   OUTPUT_NAME objects   SOURCES objects/plugin.cpp   LINK ibrflow_cad_database ibrflow_detect_cars
   ibrflow_detect_multiview ibrflow_cad_retrieve ibrflow_pose_initial ibrflow_detect_dnn ibrflow_eval_objects
   ibrflow_mesh_semiconvex ibrflow_pose_align ibrflow_eval_cars ibrflow_mesh_morph ibrflow_render_mixed)
@@ -16,7 +17,7 @@ ibrflow_add_plugin(plugin_objects   OUTPUT_NAME objects   SOURCES objects/plugin
 # that run the binary depend on, and what `tools/quickstart.sh demo` builds.
 # view.so (the `ibrflow view` window) is the framework's: framework/view.
 add_custom_target(ibrflow_plugins DEPENDS plugin_image plugin_scene plugin_synthetic plugin_selective plugin_video
-  plugin_eval plugin_objects)
+  plugin_eval plugin_objects plugin_depth)
 if(TARGET plugin_view)
   add_dependencies(ibrflow_plugins plugin_view)
 endif()
@@ -29,11 +30,12 @@ if(IBRFLOW_BUILD_TESTS)
     COMMAND sh -c "for p in \"$@\"; do if ${IBRFLOW_READELF} -d \"$p\" | grep -i 'NEEDED.*glfw'; then echo \"$p needs GLFW\"; exit 1; fi; done"
             sh $<TARGET_FILE:plugin_image> $<TARGET_FILE:plugin_scene> $<TARGET_FILE:plugin_synthetic>
             $<TARGET_FILE:plugin_selective> $<TARGET_FILE:plugin_video> $<TARGET_FILE:plugin_eval>
-            $<TARGET_FILE:plugin_objects>)
+            $<TARGET_FILE:plugin_objects> $<TARGET_FILE:plugin_depth>)
   # The renderers and the benchmark load without OpenCV's video I/O (its
   # FFmpeg and GStreamer closure): only video.so may need it.
   add_test(NAME plugins.only_video_plugin_needs_videoio
     COMMAND sh -c "for p in \"$@\"; do if ${IBRFLOW_READELF} -d \"$p\" | grep -i 'NEEDED.*videoio'; then echo \"$p needs videoio\"; exit 1; fi; done"
             sh $<TARGET_FILE:plugin_image> $<TARGET_FILE:plugin_scene> $<TARGET_FILE:plugin_synthetic>
-            $<TARGET_FILE:plugin_selective> $<TARGET_FILE:plugin_eval> $<TARGET_FILE:plugin_objects>)
+            $<TARGET_FILE:plugin_selective> $<TARGET_FILE:plugin_eval> $<TARGET_FILE:plugin_objects>
+            $<TARGET_FILE:plugin_depth>)
 endif()

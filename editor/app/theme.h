@@ -46,6 +46,7 @@ inline ImU32 type_colour(DataType t) {
       IM_COL32(190, 90, 255, 255),   // planes
       IM_COL32(150, 180, 120, 255),  // model_database
       IM_COL32(230, 150, 160, 255),  // trained_model
+      IM_COL32(100, 170, 170, 255),  // features
   };
   const auto i = static_cast<std::size_t>(t);
   return i < sizeof kColours / sizeof kColours[0] ? kColours[i] : IM_COL32(255, 255, 255, 255);

@@ -48,6 +48,9 @@ constexpr std::array kTypes{
                  "descriptors.npy"},
     DataTypeInfo{DataType::TrainedModel, "trained_model", "a learned model and its training record",
                  "model.json (kind, training set, figures) + the model's own files"},
+    DataTypeInfo{DataType::Features, "features", "dense per-pixel feature maps per view",
+                 "features.json (kind, views: camera, size, channels, files) + NNNN.<name>.npy (float32 "
+                 "[H, W, C])"},
 };
 
 }  // namespace

@@ -32,6 +32,7 @@ enum class DataType {
   Planes,         // per-view, per-superpixel planes and fronto-parallel depths
   ModelDatabase,  // normalised 3D models with their renders and descriptors
   TrainedModel,   // a learned model file with its training record
+  Features,       // dense per-pixel feature maps per view (descriptors, photo-consistency)
 };
 
 struct DataTypeInfo {

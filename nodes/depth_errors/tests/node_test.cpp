@@ -1,0 +1,130 @@
+// ibr.feature.daisy and ibr.depth.errors through the registry and executor,
+// after the selective preprocessing of a synthetic street: every training
+// view gets a label map with d, d* and the views that see each point, a
+// preview, class shares and an energy that smoothing lowered; wrong inputs
+// are refused by name.
+#include "ibrflow/data/features.h"
+#include "ibrflow/depth_errors/nodes.h"
+#include "ibrflow/depth_samples/nodes.h"
+#include "ibrflow/depth_synthesis/nodes.h"
+#include "ibrflow/feature_daisy/nodes.h"
+#include "ibrflow/planes/nodes.h"
+#include "ibrflow/scene_synthetic/nodes.h"
+#include "ibrflow/segment_slic/nodes.h"
+#include "ibrflow_test/param_defaults.h"
+#include "ibrflow_test/runtime.h"
+
+#include <gtest/gtest.h>
+
+using namespace ibrflow;
+using test::link;
+using test::node;
+
+namespace {
+
+struct Street {
+  test::Runtime rt;
+  Street() {
+    register_scene_synthetic_nodes(rt.registry());
+    register_segment_slic_nodes(rt.registry());
+    register_depth_samples_nodes(rt.registry());
+    register_depth_synthesis_nodes(rt.registry());
+    register_planes_nodes(rt.registry());
+    feature_daisy::register_feature_daisy_nodes(rt.registry());
+    depth_errors::register_depth_errors_nodes(rt.registry());
+  }
+  Graph graph() {
+    Graph g;
+    g.id = "errors";
+    g.base_dir = rt.dir();
+    g.nodes = {
+        node("street", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 320}, {"height", 240}}),
+        node("slic", "ibr.segment.slic", {{"count", 300}}),
+        node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
+        node("synthesis", "ibr.depth.synthesis"),
+        node("planes", "ibr.geometry.planes"),
+        node("daisy", "ibr.feature.daisy", {{"scale", 1.0}, {"radius", 7.0}}),
+        node("errors", "ibr.depth.errors")};
+    g.links = {link("street.scene -> slic.scene"),
+               link("street.scene -> samples.scene"),
+               link("slic.superpixels -> samples.superpixels"),
+               link("street.scene -> synthesis.scene"),
+               link("slic.superpixels -> synthesis.superpixels"),
+               link("samples.depth_samples -> synthesis.depth_samples"),
+               link("street.scene -> planes.scene"),
+               link("slic.superpixels -> planes.superpixels"),
+               link("synthesis.depth_samples -> planes.depth_samples"),
+               link("street.scene -> daisy.scene"),
+               link("street.scene -> errors.scene"),
+               link("daisy.features -> errors.features"),
+               link("slic.superpixels -> errors.superpixels"),
+               link("planes.planes -> errors.planes")};
+    return g;
+  }
+};
+
+}  // namespace
+
+TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
+  Street s;
+  const RunResult r = s.rt.run(s.graph());
+  ASSERT_TRUE(r.ok()) << (r.find("errors") ? r.find("errors")->error : "");
+  const data::FeatureSet daisy = data::read_features(s.rt.output(r, "daisy", "features"));
+  EXPECT_EQ(daisy.kind, "daisy");
+  EXPECT_EQ(daisy.channels, 24);
+  ASSERT_EQ(daisy.views.size(), 8U) << "the training views";
+  EXPECT_EQ(daisy.views[0].camera.width, 320);
+  const Artifact a = s.rt.output(r, "errors", "errors");
+  const data::FeatureSet f = data::read_features(a);
+  EXPECT_EQ(f.kind, "depth_errors");
+  ASSERT_EQ(f.channels, 4);
+  ASSERT_EQ(f.views.size(), 8U);
+  long labelled[4] = {0, 0, 0, 0};
+  for (const auto& v : f.views) {
+    EXPECT_EQ(v.map.cols, 160) << "half the DAISY maps";
+    for (int y = 0; y < v.map.rows; ++y)
+      for (int x = 0; x < v.map.cols; ++x) {
+        const cv::Vec4f px = v.map.at<cv::Vec4f>(y, x);
+        const int l = static_cast<int>(px[0]);
+        ASSERT_TRUE(l >= 0 && l < 4 && px[0] == l);
+        ++labelled[l];
+        if (l == depth_errors::kMissingOccluder) {
+          EXPECT_GT(px[3], 0) << "missing needs other views of the point";
+        }
+      }
+  }
+  const json& m = a.meta();
+  double sum = 0;
+  for (const auto& [k, v] : m.at("shares").items()) sum += v.get<double>();
+  EXPECT_NEAR(sum, 1.0, 1e-9);
+  std::printf("shares %s; energy %.1f -> %.1f; %.2f s per view\n", m.at("shares").dump().c_str(),
+              m.at("energy_initial").get<double>(), m.at("energy_final").get<double>(),
+              m.at("seconds_per_view").get<double>());
+  EXPECT_GT(labelled[depth_errors::kReconstructed], labelled[depth_errors::kExtraOccluder])
+      << "most of a synthetic street's depth is right";
+  EXPECT_GT(labelled[depth_errors::kNoGeometry], 0) << "the sky has no depth";
+  EXPECT_LE(m.at("energy_final").get<double>(), m.at("energy_initial").get<double>());
+  EXPECT_TRUE(a.has_file("0000.errors.png"));
+}
+
+TEST(DepthErrorsNode, FeaturesThatAreNotDaisyAreRefusedByName) {
+  Street s;
+  // A second labelling fed the first one's output as its features.
+  Graph g = s.graph();
+  g.nodes.push_back(node("again", "ibr.depth.errors"));
+  g.links.push_back(link("street.scene -> again.scene"));
+  g.links.push_back(link("errors.errors -> again.features"));
+  g.links.push_back(link("slic.superpixels -> again.superpixels"));
+  g.links.push_back(link("planes.planes -> again.planes"));
+  const RunResult r = s.rt.run(g);
+  ASSERT_FALSE(r.ok());
+  const std::string e = r.find("again")->error;
+  EXPECT_NE(e.find("features"), std::string::npos) << e;
+  EXPECT_NE(e.find("daisy"), std::string::npos) << e;
+}
+
+TEST(DepthErrorsNode, DefaultsAreTheOptionsStructs) {
+  Street s;
+  test::expect_struct_defaults(s.rt.registry(), "ibr.feature.daisy", feature_daisy::param_table());
+  test::expect_struct_defaults(s.rt.registry(), "ibr.depth.errors", depth_errors::param_table());
+}

@@ -1,0 +1,3 @@
+add_executable(ibrflow_feature_daisy_tests daisy_test.cpp)
+target_link_libraries(ibrflow_feature_daisy_tests PRIVATE ibrflow_feature_daisy ibrflow_testutil opencv_imgproc)
+gtest_discover_tests(ibrflow_feature_daisy_tests TEST_PREFIX "feature_daisy." DISCOVERY_TIMEOUT 60)
