@@ -122,8 +122,8 @@ void run(NodeContext& ctx) {
   }
   data::FeatureSet out;
   out.kind = "depth_errors";
-  out.channels = 4;
-  out.options = {{"channels", {"label", "d", "d_star", "seen_by"}},
+  out.channels = 5;
+  out.options = {{"channels", {"label", "d", "d_star", "seen_by", "depth"}},
                  {"labels", {label_name(0), label_name(1), label_name(2), label_name(3)}}};
   ArtifactWriter& w = ctx.output("errors");
   std::array<long, kErrorLabels> total{};
@@ -137,7 +137,7 @@ void run(NodeContext& ctx) {
     v.seen_by.convertTo(seen, CV_32F);
     cv::Mat labels;
     v.labels.convertTo(labels, CV_32F);
-    cv::merge(std::vector<cv::Mat>{labels, v.d, v.d_star, seen}, fv.map);
+    cv::merge(std::vector<cv::Mat>{labels, v.d, v.d_star, seen, views[i].depth}, fv.map);
     out.views.push_back(std::move(fv));
     std::array<long, kErrorLabels> count{};
     cv::Mat preview = photos[i].clone();
@@ -233,14 +233,16 @@ void register_depth_errors_nodes(Registry& registry) {
                "see the pixel's point; d* (Eq. 5.3): the same among the other views. A 4-label MRF (Eq. 5.4-5.7: "
                "reconstructed / missing occluder / extra occluder / no geometry, Potts smoothness guided by "
                "superpixel colours and depth) is solved by alpha-expansion on libmaxflow. Output: per view "
-               "label, d, d* and the count of views seeing the point (features, kind 'depth_errors'), a preview "
+               "label, d, d*, the count of views seeing the point and the checked depth (features, kind "
+               "'depth_errors'), a preview "
                "(NNNN.errors.png: missing occluder green, extra occluder blue, no geometry red), class shares and "
                "the energy before and after smoothing.")
           .input("scene", DataType::Scene, "calibrated views and their images")
           .input("features", DataType::Features, "DAISY of the same views (ibr.feature.daisy)")
           .input("superpixels", DataType::Superpixels, "the views' superpixels (ibr.segment.slic)")
           .input("planes", DataType::Planes, "their planes (ibr.geometry.planes): the depth checked")
-          .output("errors", DataType::Features, "per view: label, d, d*, views seeing the point")
+          .output("errors", DataType::Features,
+                  "per view: label, d, d*, views seeing the point, and the depth that was checked")
           .params(param_table())
           .run(run)
           .build());

@@ -4,6 +4,8 @@
 // preview, class shares and an energy that smoothing lowered; wrong inputs
 // are refused by name.
 #include "ibrflow/data/features.h"
+#include "ibrflow/data/metrics.h"
+#include "ibrflow/depth_errors/evaluate.h"
 #include "ibrflow/depth_errors/nodes.h"
 #include "ibrflow/depth_samples/nodes.h"
 #include "ibrflow/depth_synthesis/nodes.h"
@@ -32,6 +34,7 @@ struct Street {
     register_planes_nodes(rt.registry());
     feature_daisy::register_feature_daisy_nodes(rt.registry());
     depth_errors::register_depth_errors_nodes(rt.registry());
+    depth_errors::register_depth_errors_eval_node(rt.registry());
   }
   Graph graph() {
     Graph g;
@@ -44,7 +47,8 @@ struct Street {
         node("synthesis", "ibr.depth.synthesis"),
         node("planes", "ibr.geometry.planes"),
         node("daisy", "ibr.feature.daisy", {{"scale", 1.0}, {"radius", 7.0}}),
-        node("errors", "ibr.depth.errors")};
+        node("errors", "ibr.depth.errors"),
+        node("score", "ibr.eval.depth_errors")};
     g.links = {link("street.scene -> slic.scene"),
                link("street.scene -> samples.scene"),
                link("slic.superpixels -> samples.superpixels"),
@@ -58,7 +62,9 @@ struct Street {
                link("street.scene -> errors.scene"),
                link("daisy.features -> errors.features"),
                link("slic.superpixels -> errors.superpixels"),
-               link("planes.planes -> errors.planes")};
+               link("planes.planes -> errors.planes"),
+               link("errors.errors -> score.errors"),
+               link("street.truth -> score.truth")};
     return g;
   }
 };
@@ -77,17 +83,18 @@ TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
   const Artifact a = s.rt.output(r, "errors", "errors");
   const data::FeatureSet f = data::read_features(a);
   EXPECT_EQ(f.kind, "depth_errors");
-  ASSERT_EQ(f.channels, 4);
+  ASSERT_EQ(f.channels, 5);
   ASSERT_EQ(f.views.size(), 8U);
   long labelled[4] = {0, 0, 0, 0};
   for (const auto& v : f.views) {
     EXPECT_EQ(v.map.cols, 160) << "half the DAISY maps";
     for (int y = 0; y < v.map.rows; ++y)
       for (int x = 0; x < v.map.cols; ++x) {
-        const cv::Vec4f px = v.map.at<cv::Vec4f>(y, x);
+        const cv::Vec<float, 5> px = v.map.at<cv::Vec<float, 5>>(y, x);
         const int l = static_cast<int>(px[0]);
         ASSERT_TRUE(l >= 0 && l < 4 && px[0] == l);
         ++labelled[l];
+        EXPECT_EQ(l == depth_errors::kNoGeometry, !(px[4] > 0)) << "no geometry exactly where no depth";
         if (l == depth_errors::kMissingOccluder) {
           EXPECT_GT(px[3], 0) << "missing needs other views of the point";
         }
@@ -105,6 +112,24 @@ TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
   EXPECT_GT(labelled[depth_errors::kNoGeometry], 0) << "the sky has no depth";
   EXPECT_LE(m.at("energy_final").get<double>(), m.at("energy_initial").get<double>());
   EXPECT_TRUE(a.has_file("0000.errors.png"));
+  // Against the street's truth: "no geometry" is exactly where there is no
+  // depth, so it is scored perfectly; every label pixel is counted once.
+  const data::Metrics score = data::read_metrics(s.rt.output(r, "score", "metrics"));
+  EXPECT_EQ(*score.get("precision_no_geometry"), 1.0);
+  EXPECT_EQ(*score.get("recall_no_geometry"), 1.0);
+  const data::MetricsTable* c = score.find_table("confusion");
+  ASSERT_NE(c, nullptr);
+  long counted = 0;
+  for (const auto& row : c->rows)
+    for (std::size_t k = 1; k < row.size(); ++k) counted += row[k].get<long>();
+  EXPECT_EQ(counted, labelled[0] + labelled[1] + labelled[2] + labelled[3]);
+  std::printf(
+      "precision / recall: reconstructed %.2f / %.2f, missing %.2f / %.2f, extra %.2f / %.2f; "
+      "median depth error %.3f all, %.3f flagged\n",
+      *score.get("precision_reconstructed"), *score.get("recall_reconstructed"),
+      *score.get("precision_missing_occluder"), *score.get("recall_missing_occluder"),
+      *score.get("precision_extra_occluder"), *score.get("recall_extra_occluder"),
+      *score.get("abs_error_all_median_rel_error"), *score.get("abs_error_flagged_median_rel_error"));
 }
 
 TEST(DepthErrorsNode, FeaturesThatAreNotDaisyAreRefusedByName) {

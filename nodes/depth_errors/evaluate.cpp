@@ -1,0 +1,150 @@
+#include "ibrflow/depth_errors/evaluate.h"
+
+#include "ibrflow/data/metrics.h"
+#include "ibrflow/node.h"
+#include "ibrflow/param_table.h"
+#include "ibrflow/read_input.h"
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+
+namespace ibrflow::depth_errors {
+namespace {
+
+DepthErrorStats stats(std::vector<float> rel) {
+  DepthErrorStats s;
+  s.pixels = static_cast<long>(rel.size());
+  if (rel.empty()) return s;
+  long w1 = 0, w5 = 0;
+  for (float r : rel) w1 += r <= 0.01f, w5 += r <= 0.05f;
+  std::nth_element(rel.begin(), rel.begin() + static_cast<long>(rel.size() / 2), rel.end());
+  s.median_rel = rel[rel.size() / 2];
+  s.within_1pct = static_cast<double>(w1) / static_cast<double>(rel.size());
+  s.within_5pct = static_cast<double>(w5) / static_cast<double>(rel.size());
+  return s;
+}
+
+struct EvalParams {
+  double tolerance = 0.05;
+};
+
+const ParamTable<EvalParams>& eval_table() {
+  static const auto t = ParamTable<EvalParams>().number(
+      "tolerance", &EvalParams::tolerance, 1e-4, 1.0, "fraction",
+      "checked depth within this fraction of the true depth is 'reconstructed'; farther is missing or extra occluder");
+  return t;
+}
+
+void put(data::Metrics& m, const std::string& prefix, const DepthErrorStats& s) {
+  m.set(prefix + "pixels", static_cast<double>(s.pixels));
+  m.set(prefix + "median_rel_error", s.median_rel);
+  m.set(prefix + "within_1pct", s.within_1pct);
+  m.set(prefix + "within_5pct", s.within_5pct);
+}
+
+void run(NodeContext& ctx) {
+  const EvalParams p = eval_table().read(ctx.params());
+  const data::FeatureSet f = read_input("errors", [&] { return data::read_features(ctx.input("errors")); });
+  const data::Truth truth = read_input("truth", [&] {
+    return data::read_truth(ctx.input("truth"), {true, false, false, false});
+  });
+  ErrorScore s;
+  try {
+    s = score_errors(f, truth, p.tolerance);
+  } catch (const data::DataError& e) {
+    throw NodeError(std::string("input 'errors': ") + e.what());
+  }
+  if (s.views == 0) throw NodeError("no view of input 'errors' is in input 'truth' (matched by name)");
+  data::Metrics m;
+  for (int l = 0; l < kErrorLabels; ++l) {
+    m.set(std::string("precision_") + label_name(l), s.precision[static_cast<std::size_t>(l)]);
+    m.set(std::string("recall_") + label_name(l), s.recall[static_cast<std::size_t>(l)]);
+  }
+  put(m, "abs_error_all_", s.all);
+  put(m, "abs_error_flagged_", s.flagged);
+  m.set("views", s.views);
+  data::MetricsTable& t = m.table("confusion");
+  t.columns = {"true class"};
+  for (int l = 0; l < kErrorLabels; ++l) t.columns.push_back(std::string("labelled ") + label_name(l));
+  for (int a = 0; a < kErrorLabels; ++a) {
+    std::vector<json> row = {label_name(a)};
+    for (int b = 0; b < kErrorLabels; ++b)
+      row.push_back(s.confusion[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)]);
+    t.rows.push_back(std::move(row));
+  }
+  data::write_metrics(ctx.output("metrics"), m);
+}
+
+}  // namespace
+
+int true_class(float depth, float truth, double tolerance) {
+  if (!(depth > 0)) return kNoGeometry;
+  if (!(truth > 0)) return kExtraOccluder;
+  if (std::abs(depth - truth) <= tolerance * truth) return kReconstructed;
+  return depth > truth ? kMissingOccluder : kExtraOccluder;
+}
+
+ErrorScore score_errors(const data::FeatureSet& f, const data::Truth& truth, double tolerance) {
+  if (f.kind != "depth_errors" || f.channels < 5)
+    throw data::DataError("features of kind '" + f.kind + "' with " + std::to_string(f.channels) +
+                          " channels, not 'depth_errors' with 5");
+  std::map<std::string, const data::TruthView*> by_name;
+  for (const auto& v : truth.views) by_name[v.name] = &v;
+  ErrorScore s;
+  std::vector<float> all, flagged;
+  for (const auto& v : f.views) {
+    const auto it = by_name.find(v.name);
+    if (it == by_name.end() || it->second->depth.empty()) continue;
+    const cv::Mat& T = it->second->depth;
+    ++s.views;
+    for (int y = 0; y < v.map.rows; ++y)
+      for (int x = 0; x < v.map.cols; ++x) {
+        const float* px = v.map.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * f.channels;
+        const int predicted = std::clamp(static_cast<int>(px[0]), 0, kErrorLabels - 1);
+        // The truth pixel under the label pixel's centre.
+        const int tx = std::min(static_cast<int>((x + 0.5) * T.cols / v.map.cols), T.cols - 1);
+        const int ty = std::min(static_cast<int>((y + 0.5) * T.rows / v.map.rows), T.rows - 1);
+        const float z = px[4], t = T.at<float>(ty, tx);
+        ++s.confusion[static_cast<std::size_t>(true_class(z, t, tolerance))][static_cast<std::size_t>(predicted)];
+        if (z > 0 && t > 0) {
+          const float rel = std::abs(z - t) / t;
+          all.push_back(rel);
+          if (predicted == kMissingOccluder || predicted == kExtraOccluder) flagged.push_back(rel);
+        }
+      }
+  }
+  for (int l = 0; l < kErrorLabels; ++l) {
+    long labelled = 0, actual = 0;
+    for (int k = 0; k < kErrorLabels; ++k)
+      labelled += s.confusion[static_cast<std::size_t>(k)][static_cast<std::size_t>(l)],
+          actual += s.confusion[static_cast<std::size_t>(l)][static_cast<std::size_t>(k)];
+    const double hit = static_cast<double>(s.confusion[static_cast<std::size_t>(l)][static_cast<std::size_t>(l)]);
+    s.precision[static_cast<std::size_t>(l)] = labelled ? hit / static_cast<double>(labelled) : -1;
+    s.recall[static_cast<std::size_t>(l)] = actual ? hit / static_cast<double>(actual) : -1;
+  }
+  s.all = stats(std::move(all));
+  s.flagged = stats(std::move(flagged));
+  return s;
+}
+
+void register_depth_errors_eval_node(Registry& registry) {
+  registry.add(NodeTypeBuilder("ibr.eval.depth_errors", 1)
+                   .label("Score depth-error labels")
+                   .category("eval")
+                   .doc("The labels of ibr.depth.errors against a synthetic scene's truth: each label pixel's true "
+                        "class from its checked depth and the true depth (within `tolerance`: reconstructed; "
+                        "behind the true surface: missing occluder; in front of it or on the sky: extra "
+                        "occluder; none: no geometry). Output: precision and recall per class, the confusion "
+                        "table, and the checked depth's error (median relative, share within 1 % and 5 %) on all "
+                        "pixels and on those labelled missing or extra occluder. (ibr.eval.depth scores the "
+                        "stereo's depth maps.)")
+                   .input("errors", DataType::Features, "the labels (ibr.depth.errors)")
+                   .input("truth", DataType::DepthMaps, "the scene's truth (ibr.scene.synthetic, ibr.scene.assets)")
+                   .output("metrics", DataType::Metrics, "precision_<class>, recall_<class>, abs_error_*, confusion")
+                   .params(eval_table())
+                   .run(run)
+                   .build());
+}
+
+}  // namespace ibrflow::depth_errors
