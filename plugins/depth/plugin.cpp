@@ -1,5 +1,6 @@
 // The depth plugin (depth.so): depth-error detection and correction
 // (thesis chapter 5). One register_* call per node family.
+#include "ibrflow/depth_correct/nodes.h"
 #include "ibrflow/depth_errors/evaluate.h"
 #include "ibrflow/depth_errors/nodes.h"
 #include "ibrflow/feature_daisy/nodes.h"
@@ -9,4 +10,5 @@ IBRFLOW_PLUGIN("depth") {
   ibrflow::feature_daisy::register_feature_daisy_nodes(registry);
   ibrflow::depth_errors::register_depth_errors_nodes(registry);
   ibrflow::depth_errors::register_depth_errors_eval_node(registry);
+  ibrflow::depth_correct::register_depth_correct_nodes(registry);
 }

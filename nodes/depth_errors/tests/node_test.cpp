@@ -5,16 +5,8 @@
 // are refused by name.
 #include "ibrflow/data/features.h"
 #include "ibrflow/data/metrics.h"
-#include "ibrflow/depth_errors/evaluate.h"
-#include "ibrflow/depth_errors/nodes.h"
-#include "ibrflow/depth_samples/nodes.h"
-#include "ibrflow/depth_synthesis/nodes.h"
-#include "ibrflow/feature_daisy/nodes.h"
-#include "ibrflow/planes/nodes.h"
-#include "ibrflow/scene_synthetic/nodes.h"
-#include "ibrflow/segment_slic/nodes.h"
+#include "errors_street.h"
 #include "ibrflow_test/param_defaults.h"
-#include "ibrflow_test/runtime.h"
 
 #include <gtest/gtest.h>
 
@@ -22,54 +14,7 @@ using namespace ibrflow;
 using test::link;
 using test::node;
 
-namespace {
-
-struct Street {
-  test::Runtime rt;
-  Street() {
-    register_scene_synthetic_nodes(rt.registry());
-    register_segment_slic_nodes(rt.registry());
-    register_depth_samples_nodes(rt.registry());
-    register_depth_synthesis_nodes(rt.registry());
-    register_planes_nodes(rt.registry());
-    feature_daisy::register_feature_daisy_nodes(rt.registry());
-    depth_errors::register_depth_errors_nodes(rt.registry());
-    depth_errors::register_depth_errors_eval_node(rt.registry());
-  }
-  Graph graph() {
-    Graph g;
-    g.id = "errors";
-    g.base_dir = rt.dir();
-    g.nodes = {
-        node("street", "ibr.scene.synthetic", {{"views", 10}, {"heldout_every", 5}, {"width", 320}, {"height", 240}}),
-        node("slic", "ibr.segment.slic", {{"count", 300}}),
-        node("samples", "ibr.depth.samples", {{"use_mesh", false}}),
-        node("synthesis", "ibr.depth.synthesis"),
-        node("planes", "ibr.geometry.planes"),
-        node("daisy", "ibr.feature.daisy", {{"scale", 1.0}, {"radius", 7.0}}),
-        node("errors", "ibr.depth.errors"),
-        node("score", "ibr.eval.depth_errors")};
-    g.links = {link("street.scene -> slic.scene"),
-               link("street.scene -> samples.scene"),
-               link("slic.superpixels -> samples.superpixels"),
-               link("street.scene -> synthesis.scene"),
-               link("slic.superpixels -> synthesis.superpixels"),
-               link("samples.depth_samples -> synthesis.depth_samples"),
-               link("street.scene -> planes.scene"),
-               link("slic.superpixels -> planes.superpixels"),
-               link("synthesis.depth_samples -> planes.depth_samples"),
-               link("street.scene -> daisy.scene"),
-               link("street.scene -> errors.scene"),
-               link("daisy.features -> errors.features"),
-               link("slic.superpixels -> errors.superpixels"),
-               link("planes.planes -> errors.planes"),
-               link("errors.errors -> score.errors"),
-               link("street.truth -> score.truth")};
-    return g;
-  }
-};
-
-}  // namespace
+using Street = test::ErrorsStreet;
 
 TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
   Street s;

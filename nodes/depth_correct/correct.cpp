@@ -1,0 +1,49 @@
+#include "ibrflow/depth_correct/correct.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace ibrflow::depth_correct {
+namespace {
+
+// The depth-error labels' codes (ibr.depth.errors).
+constexpr int kMissingOccluder = 1, kExtraOccluder = 2;
+
+}  // namespace
+
+data::DepthSampleView correct_samples(const data::DepthSampleView& in, const data::FeatureView& errors,
+                                      const data::Camera& camera, const CorrectOptions& o, CorrectStats* stats) {
+  if (errors.map.empty() || errors.map.depth() != CV_32F || errors.map.channels() < 1)
+    throw std::invalid_argument("depth correction: view '" + in.name + "' has no float label map");
+  if (camera.width <= 0 || camera.height <= 0)
+    throw std::invalid_argument("depth correction: view '" + in.name + "' has a camera of no size");
+  const cv::Mat& L = errors.map;
+  const int C = L.channels();
+  CorrectStats s;
+  data::DepthSampleView out;
+  out.name = in.name;
+  out.superpixels = in.superpixels;
+  for (const auto& sample : in.samples) {
+    if (sample.flags & data::kSampleSynthetic) {
+      ++s.passed;
+      out.samples.push_back(sample);
+      continue;
+    }
+    // Sample pixel coordinates are continuous (centres at + 0.5): scale to the map.
+    const int x = std::clamp(static_cast<int>(sample.xy.x() * L.cols / camera.width), 0, L.cols - 1);
+    const int y = std::clamp(static_cast<int>(sample.xy.y() * L.rows / camera.height), 0, L.rows - 1);
+    const int label = static_cast<int>(L.ptr<float>(y)[static_cast<std::ptrdiff_t>(x) * C]);
+    if (label == kExtraOccluder && o.drop_extra) {
+      ++s.dropped_extra;
+    } else if (label == kMissingOccluder && o.drop_missing) {
+      ++s.dropped_missing;
+    } else {
+      ++s.kept;
+      out.samples.push_back(sample);
+    }
+  }
+  if (stats) *stats = s;
+  return out;
+}
+
+}  // namespace ibrflow::depth_correct

@@ -1,0 +1,115 @@
+// The correction removes exactly the real samples on flagged pixels, and on
+// the synthetic street the samples it keeps are closer to the truth than
+// those it drops; a second synthesis then runs on them.
+#include "ibrflow/data/truth.h"
+#include "ibrflow/depth_correct/nodes.h"
+#include "errors_street.h"
+#include "ibrflow_test/param_defaults.h"
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <stdexcept>
+
+using namespace ibrflow;
+using test::link;
+using test::node;
+
+TEST(DepthCorrect, RealSamplesOnFlaggedPixelsAreDroppedAndTheRestKept) {
+  data::DepthSampleView v;
+  v.name = "a";
+  v.superpixels = 2;
+  // A 40 x 20 view; labels at 4 x 2: columns 0 reconstructed, 1 missing, 2 extra, 3 no geometry.
+  for (double x : {5.0, 15.0, 25.0, 35.0})
+    for (int flags : {data::kSampleReal, data::kSampleSynthetic}) {
+      data::DepthSample s;
+      s.xy = {x, 12.5};
+      s.depth = 3;
+      s.flags = flags;
+      v.samples.push_back(s);
+    }
+  data::FeatureView e;
+  e.name = "a";
+  e.map = cv::Mat(2, 4, CV_32FC(5), cv::Scalar::all(0));
+  for (int y = 0; y < 2; ++y)
+    for (int x = 0; x < 4; ++x) e.map.ptr<float>(y)[x * 5] = static_cast<float>(x);
+  data::Camera c;
+  c.width = 40, c.height = 20;
+  depth_correct::CorrectStats s;
+  const data::DepthSampleView out = depth_correct::correct_samples(v, e, c, {}, &s);
+  EXPECT_EQ(s.dropped_missing, 1);
+  EXPECT_EQ(s.dropped_extra, 1);
+  EXPECT_EQ(s.kept, 2) << "reconstructed and no-geometry pixels keep theirs";
+  EXPECT_EQ(s.passed, 4) << "synthesized samples are not checked";
+  EXPECT_EQ(out.samples.size(), 6U);
+  EXPECT_EQ(out.superpixels, 2);
+  depth_correct::CorrectOptions keep_missing;
+  keep_missing.drop_missing = false;
+  EXPECT_EQ(depth_correct::correct_samples(v, e, c, keep_missing, &s).samples.size(), 7U);
+  EXPECT_THROW(depth_correct::correct_samples(v, data::FeatureView{}, c, {}, &s), std::invalid_argument);
+}
+
+namespace {
+
+// The labelling street plus the correction and a second synthesis and planes.
+struct Street : test::ErrorsStreet {
+  Street() { depth_correct::register_depth_correct_nodes(rt.registry()); }
+  Graph graph() {
+    Graph g = ErrorsStreet::graph();
+    g.id = "correct";
+    g.nodes.push_back(node("correct", "ibr.depth.correct"));
+    g.nodes.push_back(node("synthesis2", "ibr.depth.synthesis"));
+    g.nodes.push_back(node("planes2", "ibr.geometry.planes"));
+    for (const char* l :
+         {"street.scene -> correct.scene", "samples.depth_samples -> correct.depth_samples",
+          "errors.errors -> correct.errors", "street.scene -> synthesis2.scene",
+          "slic.superpixels -> synthesis2.superpixels", "correct.depth_samples -> synthesis2.depth_samples",
+          "street.scene -> planes2.scene", "slic.superpixels -> planes2.superpixels",
+          "synthesis2.depth_samples -> planes2.depth_samples"})
+      g.links.push_back(link(l));
+    return g;
+  }
+};
+
+// Share of the real samples within 5 % of the true depth at their pixel.
+double share_right(const std::vector<data::DepthSampleView>& views, const data::Truth& truth, long* count) {
+  std::map<std::string, const data::TruthView*> by_name;
+  for (const auto& t : truth.views) by_name[t.name] = &t;
+  long n = 0, right = 0;
+  for (const auto& v : views)
+    for (const auto& s : v.samples) {
+      if (s.flags & data::kSampleSynthetic) continue;
+      const cv::Mat& T = by_name.at(v.name)->depth;
+      const float t = T.at<float>(std::min(static_cast<int>(s.xy.y()), T.rows - 1),
+                                  std::min(static_cast<int>(s.xy.x()), T.cols - 1));
+      if (!(t > 0)) continue;
+      ++n;
+      right += std::abs(s.depth - t) <= 0.05 * t;
+    }
+  *count = n;
+  return n ? static_cast<double>(right) / n : 0;
+}
+
+}  // namespace
+
+TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndSynthesisRunsAgain) {
+  Street s;
+  const RunResult r = s.rt.run(s.graph());
+  ASSERT_TRUE(r.ok()) << (r.find("correct") ? r.find("correct")->error : "");
+  const data::Truth truth = data::read_truth(s.rt.output(r, "street", "truth"), {true, false, false, false});
+  long before_n = 0, after_n = 0;
+  const double before =
+      share_right(data::read_depth_samples(s.rt.output(r, "samples", "depth_samples")), truth, &before_n);
+  const double after =
+      share_right(data::read_depth_samples(s.rt.output(r, "correct", "depth_samples")), truth, &after_n);
+  std::printf("real samples within 5 %%: %.4f of %ld before, %.4f of %ld after\n", before, before_n, after, after_n);
+  EXPECT_LT(after_n, before_n) << "some samples were flagged";
+  EXPECT_GT(after_n, before_n / 2) << "most were kept";
+  EXPECT_GT(after, before) << "those dropped were wrong more often than those kept";
+  EXPECT_TRUE(s.rt.output(r, "planes2", "planes").has_file("planes.json"));
+}
+
+TEST(DepthCorrect, DefaultsAreTheOptionsStruct) {
+  Street s;
+  test::expect_struct_defaults(s.rt.registry(), "ibr.depth.correct", depth_correct::param_table());
+}
