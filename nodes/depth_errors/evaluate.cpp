@@ -1,6 +1,9 @@
 #include "ibrflow/depth_errors/evaluate.h"
 
 #include "ibrflow/data/metrics.h"
+#include "ibrflow/data/scene.h"
+#include "ibrflow/data/superpixels.h"
+#include "ibrflow/depth_errors/proxy_depth.h"
 #include "ibrflow/node.h"
 #include "ibrflow/param_table.h"
 #include "ibrflow/read_input.h"
@@ -11,6 +14,13 @@
 
 namespace ibrflow::depth_errors {
 namespace {
+
+// The truth pixel under the centre of map pixel (x, y) of a w x h map.
+float truth_at(const cv::Mat& T, int x, int y, int w, int h) {
+  const int tx = std::min(static_cast<int>((x + 0.5) * T.cols / w), T.cols - 1);
+  const int ty = std::min(static_cast<int>((y + 0.5) * T.rows / h), T.rows - 1);
+  return T.at<float>(ty, tx);
+}
 
 DepthErrorStats stats(std::vector<float> rel) {
   DepthErrorStats s;
@@ -43,6 +53,53 @@ void put(data::Metrics& m, const std::string& prefix, const DepthErrorStats& s) 
   m.set(prefix + "within_5pct", s.within_5pct);
 }
 
+// The depth the renderers draw after a correction (planes_after, synthesized
+// superpixels included) against the truth: all pixels and those the labels
+// flagged.
+std::pair<DepthErrorStats, DepthErrorStats> after_correction(NodeContext& ctx, const data::FeatureSet& f,
+                                                             const data::Truth& truth) {
+  for (const char* port : {"scene", "superpixels"})
+    if (!ctx.has_input(port)) throw NodeError(std::string("input 'planes_after' needs input '") + port + "' too");
+  const data::Scene scene = read_input("scene", [&] { return data::read_scene(ctx.input("scene")); });
+  const std::vector<data::PlaneView> planes =
+      read_input("planes_after", [&] { return data::read_planes(ctx.input("planes_after")); });
+  const Artifact& spa = ctx.input("superpixels");
+  std::map<std::string, int> sp_index;
+  const int nsp = read_input("superpixels", [&] { return data::superpixel_view_count(spa); });
+  for (int i = 0; i < nsp; ++i)
+    sp_index[read_input("superpixels", [&] { return data::superpixel_view_info(spa, i); }).name] = i;
+  std::map<std::string, const data::PlaneView*> plane_of;
+  for (const auto& p : planes) plane_of[p.name] = &p;
+  std::map<std::string, const data::Camera*> camera_of;
+  for (const auto& c : scene.cameras) camera_of[c.name] = &c;
+  std::map<std::string, const data::TruthView*> truth_of;
+  for (const auto& t : truth.views) truth_of[t.name] = &t;
+  std::vector<float> all, flagged;
+  for (const auto& v : f.views) {
+    const auto t = truth_of.find(v.name);
+    if (t == truth_of.end() || t->second->depth.empty()) continue;
+    const auto c = camera_of.find(v.name);
+    const auto p = plane_of.find(v.name);
+    const auto sp = sp_index.find(v.name);
+    if (c == camera_of.end() || p == plane_of.end() || sp == sp_index.end())
+      throw NodeError("view '" + v.name +
+                      "' of input 'errors' is missing from input 'scene', 'planes_after' or "
+                      "'superpixels'");
+    const cv::Mat labels = read_input("superpixels", [&] { return data::read_superpixel_labels(spa, sp->second); });
+    const cv::Mat after = plane_depth(*c->second, v.camera, labels, *p->second, true);
+    for (int y = 0; y < v.map.rows; ++y)
+      for (int x = 0; x < v.map.cols; ++x) {
+        const float z = after.at<float>(y, x), tz = truth_at(t->second->depth, x, y, v.map.cols, v.map.rows);
+        if (!(z > 0) || !(tz > 0)) continue;
+        const float rel = std::abs(z - tz) / tz;
+        all.push_back(rel);
+        const int l = static_cast<int>(v.map.ptr<float>(y)[static_cast<std::ptrdiff_t>(x) * f.channels]);
+        if (l == kMissingOccluder || l == kExtraOccluder) flagged.push_back(rel);
+      }
+  }
+  return {stats(std::move(all)), stats(std::move(flagged))};
+}
+
 void run(NodeContext& ctx) {
   const EvalParams p = eval_table().read(ctx.params());
   const data::FeatureSet f = read_input("errors", [&] { return data::read_features(ctx.input("errors")); });
@@ -73,7 +130,33 @@ void run(NodeContext& ctx) {
       row.push_back(s.confusion[static_cast<std::size_t>(a)][static_cast<std::size_t>(b)]);
     t.rows.push_back(std::move(row));
   }
-  data::write_metrics(ctx.output("metrics"), m);
+  // The report's depth.* keys (ibr.eval.report copies this meta).
+  json depth = {{"abs_error_before", s.all.median_rel},
+                {"flagged_abs_error_before", s.flagged.median_rel},
+                {"recall_missing_occluder", s.recall[kMissingOccluder]},
+                {"precision_missing_occluder", s.precision[kMissingOccluder]},
+                {"recall_extra_occluder", s.recall[kExtraOccluder]},
+                {"precision_extra_occluder", s.precision[kExtraOccluder]},
+                {"recall_no_geometry", s.recall[kNoGeometry]}};
+  if (ctx.has_input("planes_after")) {
+    const auto [all, flagged] = after_correction(ctx, f, truth);
+    put(m, "abs_error_after_all_", all);
+    put(m, "abs_error_after_flagged_", flagged);
+    depth["abs_error_after"] = all.median_rel;
+    depth["flagged_abs_error_after"] = flagged.median_rel;
+  }
+  for (const auto& [port, key] :
+       {std::pair{"metrics_without", "psnr_without_correction"}, std::pair{"metrics_with", "psnr_with_correction"}})
+    if (ctx.has_input(port)) {
+      const data::Metrics r = read_input(port, [&] { return data::read_metrics(ctx.input(port)); });
+      const auto psnr = r.get("psnr");
+      if (!psnr) throw NodeError(std::string("input '") + port + "' has no 'psnr': link an ibr.eval.metrics output");
+      m.set(key, *psnr);
+      depth[key] = *psnr;
+    }
+  ArtifactWriter& w = ctx.output("metrics");
+  data::write_metrics(w, m);
+  w.meta()["depth"] = depth;
 }
 
 }  // namespace
@@ -102,10 +185,7 @@ ErrorScore score_errors(const data::FeatureSet& f, const data::Truth& truth, dou
       for (int x = 0; x < v.map.cols; ++x) {
         const float* px = v.map.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * f.channels;
         const int predicted = std::clamp(static_cast<int>(px[0]), 0, kErrorLabels - 1);
-        // The truth pixel under the label pixel's centre.
-        const int tx = std::min(static_cast<int>((x + 0.5) * T.cols / v.map.cols), T.cols - 1);
-        const int ty = std::min(static_cast<int>((y + 0.5) * T.rows / v.map.rows), T.rows - 1);
-        const float z = px[4], t = T.at<float>(ty, tx);
+        const float z = px[4], t = truth_at(T, x, y, v.map.cols, v.map.rows);
         ++s.confusion[static_cast<std::size_t>(true_class(z, t, tolerance))][static_cast<std::size_t>(predicted)];
         if (z > 0 && t > 0) {
           const float rel = std::abs(z - t) / t;
@@ -129,22 +209,33 @@ ErrorScore score_errors(const data::FeatureSet& f, const data::Truth& truth, dou
 }
 
 void register_depth_errors_eval_node(Registry& registry) {
-  registry.add(NodeTypeBuilder("ibr.eval.depth_errors", 1)
-                   .label("Score depth-error labels")
-                   .category("eval")
-                   .doc("The labels of ibr.depth.errors against a synthetic scene's truth: each label pixel's true "
-                        "class from its checked depth and the true depth (within `tolerance`: reconstructed; "
-                        "behind the true surface: missing occluder; in front of it or on the sky: extra "
-                        "occluder; none: no geometry). Output: precision and recall per class, the confusion "
-                        "table, and the checked depth's error (median relative, share within 1 % and 5 %) on all "
-                        "pixels and on those labelled missing or extra occluder. (ibr.eval.depth scores the "
-                        "stereo's depth maps.)")
-                   .input("errors", DataType::Features, "the labels (ibr.depth.errors)")
-                   .input("truth", DataType::DepthMaps, "the scene's truth (ibr.scene.synthetic, ibr.scene.assets)")
-                   .output("metrics", DataType::Metrics, "precision_<class>, recall_<class>, abs_error_*, confusion")
-                   .params(eval_table())
-                   .run(run)
-                   .build());
+  registry.add(
+      NodeTypeBuilder("ibr.eval.depth_errors", 1)
+          .label("Score depth-error labels")
+          .category("eval")
+          .doc("The labels of ibr.depth.errors against a synthetic scene's truth: each label pixel's true "
+               "class from its checked depth and the true depth (within `tolerance`: reconstructed; "
+               "behind the true surface: missing occluder; in front of it or on the sky: extra "
+               "occluder; none: no geometry). Output: precision and recall per class, the confusion "
+               "table, and the checked depth's error (median relative, share within 1 % and 5 %) on all "
+               "pixels and on those labelled missing or extra occluder; with planes_after, the same for the depth "
+               "after correction; with the two renders' metrics, their PSNR. Its meta 'depth' is what "
+               "ibr.eval.report writes as report.json depth.*. (ibr.eval.depth scores the stereo's depth "
+               "maps.)")
+          .input("errors", DataType::Features, "the labels (ibr.depth.errors)")
+          .input("truth", DataType::DepthMaps, "the scene's truth (ibr.scene.synthetic, ibr.scene.assets)")
+          .input("scene", DataType::Scene, "optional, with planes_after: the views", false)
+          .input("superpixels", DataType::Superpixels, "optional, with planes_after: their superpixels", false)
+          .input("planes_after", DataType::Planes,
+                 "optional: the planes after ibr.depth.correct and a second synthesis, scored the same way", false)
+          .input("metrics_without", DataType::Metrics,
+                 "optional: ibr.eval.metrics of the renders without correction (depth.psnr_without_correction)", false)
+          .input("metrics_with", DataType::Metrics,
+                 "optional: ibr.eval.metrics of the renders with correction (depth.psnr_with_correction)", false)
+          .output("metrics", DataType::Metrics, "precision_<class>, recall_<class>, abs_error_*, confusion")
+          .params(eval_table())
+          .run(run)
+          .build());
 }
 
 }  // namespace ibrflow::depth_errors

@@ -172,6 +172,10 @@ ObjectsSummary summarize_cars(const Artifact& a, const std::string& where) {
   return s;
 }
 
+ObjectsSummary summarize_depth(const Artifact& a, const std::string& where) {
+  return summary_of(a, where, "depth", "ibr.eval.depth_errors");
+}
+
 LabelSummary read_label_summary(const Artifact& a) {
   const std::string where = "input 'labels' file '" + (a.dir() / "labels.json").string() + "'";
   LabelSummary s;
@@ -372,6 +376,7 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
     j["cars"].update(car_pixel_values(d.runs));
     j["cars_notes"] = d.cars->notes;
   }
+  if (d.depth) j["depth"] = d.depth->values;
   return j;
 }
 

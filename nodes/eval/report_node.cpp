@@ -179,6 +179,7 @@ void run_report(NodeContext& ctx) {
     d.cars = summarize_cars(ctx.input("cars"), "input 'cars'");
     add_preprocess_peak(d, ctx.input("cars"));
   }
+  if (ctx.has_input("depth")) d.depth = summarize_depth(ctx.input("depth"), "input 'depth'");
 
   // Preprocessing time per node type, per training view.
   int training_views = 0;
@@ -257,6 +258,8 @@ NodeType report_node() {
                    "one ibr.eval.metrics output per method run (may be left unlinked when 'objects' is linked)", false)
       .input("objects", DataType::Metrics, "optional: the ibr.eval.objects output, for the cars' section", false)
       .input("cars", DataType::Metrics, "optional: the ibr.eval.cars output, for the aligned cars' section", false)
+      .input("depth", DataType::Metrics,
+             "optional: the ibr.eval.depth_errors output, for report.json depth.* (labels and correction)", false)
       .multi_input("renders", DataType::Renders,
                    "optional: the renders of each run, in the metrics' order, for the strips", false)
       .input("labels", DataType::Labels, "optional: the Bayesian labels, for the proportions and label maps", false)

@@ -65,7 +65,8 @@ struct Street : test::ErrorsStreet {
           "errors.errors -> correct.errors", "street.scene -> synthesis2.scene",
           "slic.superpixels -> synthesis2.superpixels", "correct.depth_samples -> synthesis2.depth_samples",
           "street.scene -> planes2.scene", "slic.superpixels -> planes2.superpixels",
-          "synthesis2.depth_samples -> planes2.depth_samples"})
+          "synthesis2.depth_samples -> planes2.depth_samples", "street.scene -> score.scene",
+          "slic.superpixels -> score.superpixels", "planes2.planes -> score.planes_after"})
       g.links.push_back(link(l));
     return g;
   }
@@ -107,6 +108,16 @@ TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndSynthesisRunsAgain) {
   EXPECT_GT(after_n, before_n / 2) << "most were kept";
   EXPECT_GT(after, before) << "those dropped were wrong more often than those kept";
   EXPECT_TRUE(s.rt.output(r, "planes2", "planes").has_file("planes.json"));
+  // The scoring of the depth before and after, for report.json depth.*.
+  const Artifact score = s.rt.output(r, "score", "metrics");
+  const json& depth = score.meta().at("depth");
+  for (const char* k : {"abs_error_before", "abs_error_after", "flagged_abs_error_before", "flagged_abs_error_after",
+                        "recall_missing_occluder", "recall_no_geometry"})
+    EXPECT_TRUE(depth.contains(k) && depth[k].is_number()) << k;
+  EXPECT_FALSE(depth.contains("psnr_with_correction")) << "no renders linked";
+  std::printf("median relative depth error: all %.4f -> %.4f, flagged %.4f -> %.4f\n",
+              depth["abs_error_before"].get<double>(), depth["abs_error_after"].get<double>(),
+              depth["flagged_abs_error_before"].get<double>(), depth["flagged_abs_error_after"].get<double>());
 }
 
 TEST(DepthCorrect, DefaultsAreTheOptionsStruct) {

@@ -229,3 +229,26 @@ TEST(ReportGeometry, WhereTheTrainingViewsPointsCameFrom) {
   d.geometry = g;
   EXPECT_EQ(eval::report_json(d, 0).at("geometry").at("source"), "sparse");
 }
+
+// The depth-error labels' and correction's figures go to report.json
+// depth.* as ibr.eval.depth_errors wrote them in its meta.
+TEST(ReportDepthData, TheDepthMetaBecomesReportJsonDepth) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "d", DataType::Metrics);
+  data::write_metrics(w, data::Metrics{});
+  w.meta()["depth"] = {{"recall_missing_occluder", 0.1}, {"psnr_with_correction", 27.5}, {"abs_error_after", 0.002}};
+  eval::ReportData d;
+  d.depth = eval::summarize_depth(w.finish(), "input 'depth'");
+  const auto j = eval::report_json(d, 0);
+  EXPECT_EQ(j.at("depth").at("recall_missing_occluder"), 0.1);
+  EXPECT_EQ(j.at("depth").at("psnr_with_correction"), 27.5);
+  EXPECT_FALSE(eval::report_json(eval::ReportData{}, 0).contains("depth")) << "absent unless linked";
+  ArtifactWriter bad(tmp / "b", DataType::Metrics);
+  data::write_metrics(bad, data::Metrics{});
+  try {
+    eval::summarize_depth(bad.finish(), "input 'depth'");
+    FAIL() << "no throw";
+  } catch (const NodeError& e) {
+    EXPECT_NE(std::string(e.what()).find("ibr.eval.depth_errors"), std::string::npos) << e.what();
+  }
+}

@@ -83,6 +83,10 @@ ObjectsSummary summarize_objects(const Artifact& metrics, const std::string& whe
 // form: meta "cars", "notes", table cars_per_car (no per-view table, no
 // crops). NodeError naming `where` when the meta has no "cars".
 ObjectsSummary summarize_cars(const Artifact& metrics, const std::string& where);
+// The depth-error labels' and correction's figures, from an
+// ibr.eval.depth_errors artifact: its meta "depth". NodeError naming
+// `where` when the meta has none.
+ObjectsSummary summarize_depth(const Artifact& metrics, const std::string& where);
 
 struct ReportData {
   std::string scene;
@@ -94,7 +98,8 @@ struct ReportData {
   std::optional<std::vector<std::string>> views_interpolated, views_extrapolated;
   std::optional<LabelSummary> labels;
   std::optional<ObjectsSummary> objects;
-  std::optional<ObjectsSummary> cars;  // ibr.eval.cars (thesis §4.5-4.6)
+  std::optional<ObjectsSummary> cars;   // ibr.eval.cars (thesis §4.5-4.6)
+  std::optional<ObjectsSummary> depth;  // ibr.eval.depth_errors (thesis 5.2)
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
   // "peak_rss_mb"}}; views = the training views.
