@@ -3,4 +3,5 @@
 # plugins/depth.
 ibrflow_add_node_family(ibrflow_depth_correct
   SOURCES correct.cpp nodes.cpp
-  PUBLIC ibrflow::core ibrflow::data opencv_core)
+  PUBLIC ibrflow::core ibrflow::data opencv_core
+  PRIVATE ibrflow_depth_errors)

@@ -1,15 +1,14 @@
 #include "ibrflow/depth_correct/correct.h"
 
+#include "ibrflow/depth_errors/errors.h"
+
 #include <algorithm>
 #include <stdexcept>
 
 namespace ibrflow::depth_correct {
-namespace {
 
-// The depth-error labels' codes (ibr.depth.errors).
-constexpr int kMissingOccluder = 1, kExtraOccluder = 2;
-
-}  // namespace
+using depth_errors::kExtraOccluder;
+using depth_errors::kMissingOccluder;
 
 data::DepthSampleView correct_samples(const data::DepthSampleView& in, const data::FeatureView& errors,
                                       const data::Camera& camera, const CorrectOptions& o, CorrectStats* stats) {

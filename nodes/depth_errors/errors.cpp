@@ -133,8 +133,10 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
     r.d = cv::Mat(H, W, CV_32F, cv::Scalar(-1));
     r.d_star = cv::Mat(H, W, CV_32F, cv::Scalar(-1));
     r.seen_by = cv::Mat(H, W, CV_8U, cv::Scalar(0));
-    links[static_cast<std::size_t>(m)].assign(static_cast<std::size_t>(W) * H, {});
-    // Views by distance from this one: m' and the multi-view links take the nearest.
+    // Multi-view links only when they are weighted: one vector per pixel.
+    const bool linking = o.lambda_multi > 0 && o.multi_links > 0;
+    if (linking) links[static_cast<std::size_t>(m)].assign(static_cast<std::size_t>(W) * H, {});
+    // Views by distance from this one: the multi-view links take the nearest.
     std::vector<int> near(static_cast<std::size_t>(V));
     std::iota(near.begin(), near.end(), 0);
     std::stable_sort(near.begin(), near.end(), [&](int a, int b) {
@@ -156,14 +158,15 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
         const Vector3d xc = z * (geo[static_cast<std::size_t>(m)].Kinv * Vector3d(x + 0.5, y + 0.5, 1));
         const Vector3d X = vm.camera.R.transpose() * (xc - vm.camera.t);
         seen.clear();
-        auto& lk = links[static_cast<std::size_t>(m)][static_cast<std::size_t>(y * W + x)];
+        std::vector<Link>* lk =
+            linking ? &links[static_cast<std::size_t>(m)][static_cast<std::size_t>(y * W + x)] : nullptr;
         for (int n : near) {
           if (n == m) continue;
           int px = 0, py = 0;
           if (!sees(views[static_cast<std::size_t>(n)], X, o.depth_tolerance, px, py)) continue;
           if (!describe(views[static_cast<std::size_t>(n)], X, &desc[static_cast<std::size_t>(n) * dsize])) continue;
           seen.push_back(n);
-          if (static_cast<int>(lk.size()) < o.multi_links) lk.push_back({n, px, py});
+          if (lk && static_cast<int>(lk->size()) < o.multi_links) lk->push_back({n, px, py});
         }
         const bool described = describe(vm, X, own.data());
         double d = -1, d_star = 1;  // unknown: reconstructed and extra tie, missing cannot win
@@ -258,7 +261,7 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
                                  o.lambda_single * depth_weight(z, vm.depth.at<float>(y + 1, x)) *
                                      colour_weight(g, vm.guide.at<cv::Vec3f>(y + 1, x), o.gamma_colour)});
         }
-        if (o.lambda_multi > 0)
+        if (!links[static_cast<std::size_t>(m)].empty())
           for (const Link& l : links[static_cast<std::size_t>(m)][static_cast<std::size_t>(y * W + x)])
             mrf.edges.push_back(
                 {node(m, x, y), node(l.view, l.x, l.y),

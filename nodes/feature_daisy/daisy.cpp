@@ -85,13 +85,11 @@ DaisyLayers compute_layers(const cv::Mat& image, const DaisyOptions& o) {
   d.options = o;
   // Each ring blurs the previous one by the sigma still missing.
   double have = 0;
-  const cv::Mat* from = &g;
   for (int q = 0; q < o.rings; ++q) {
     const double want = ring_sigma(o, q), step = std::sqrt(want * want - have * have);
     cv::Mat layer;
-    cv::GaussianBlur(*from, layer, {0, 0}, step, step, cv::BORDER_REPLICATE);
+    cv::GaussianBlur(q == 0 ? g : d.layers.back(), layer, {0, 0}, step, step, cv::BORDER_REPLICATE);
     d.layers.push_back(layer);
-    from = &d.layers.back();
     have = want;
   }
   return d;

@@ -2,6 +2,7 @@
 
 #include "maps.h"
 
+#include "ibrflow/data/features.h"  // camera_at_size
 #include "ibrflow/data/npy.h"
 #include "ibrflow/data/truth.h"
 #include "ibrflow/mvs/fuse.h"
@@ -92,10 +93,7 @@ StereoView stereo_view(const cv::Mat& bgr, const data::Camera& c, double scale) 
   cv::cvtColor(bgr, grey, cv::COLOR_BGR2GRAY);
   cv::resize(grey, grey, {w, h}, 0, 0, cv::INTER_AREA);
   grey.convertTo(v.grey, CV_32F, 1.0 / 255);
-  v.camera = c;
-  const double sx = static_cast<double>(w) / c.width, sy = static_cast<double>(h) / c.height;
-  v.camera.width = w, v.camera.height = h;
-  v.camera.fx *= sx, v.camera.cx *= sx, v.camera.fy *= sy, v.camera.cy *= sy;
+  v.camera = data::camera_at_size(c, w, h);
   return v;
 }
 
