@@ -8,7 +8,7 @@ ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plug
 ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_render_ibr)
 ibrflow_add_plugin(plugin_video     OUTPUT_NAME video     SOURCES video/plugin.cpp     LINK ibrflow_render_path)
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval)
-ibrflow_add_plugin(plugin_depth     OUTPUT_NAME depth     SOURCES depth/plugin.cpp     LINK ibrflow_feature_daisy ibrflow_depth_errors ibrflow_depth_correct)
+ibrflow_add_plugin(plugin_depth     OUTPUT_NAME depth     SOURCES depth/plugin.cpp     LINK ibrflow_feature_daisy ibrflow_depth_errors ibrflow_depth_correct ibrflow_depth_learn)
 ibrflow_add_plugin(plugin_objects   OUTPUT_NAME objects   SOURCES objects/plugin.cpp   LINK ibrflow_cad_database ibrflow_detect_cars
   ibrflow_detect_multiview ibrflow_cad_retrieve ibrflow_pose_initial ibrflow_detect_dnn ibrflow_eval_objects
   ibrflow_mesh_semiconvex ibrflow_pose_align ibrflow_eval_cars ibrflow_mesh_morph ibrflow_render_mixed)

@@ -45,4 +45,27 @@ data::DepthSampleView correct_samples(const data::DepthSampleView& in, const dat
   return out;
 }
 
+std::vector<data::DepthSample> fill_samples(const cv::Mat& labels, const cv::Mat& depth, const cv::Mat& superpixels,
+                                            const std::function<bool(int label)>& fill_on) {
+  if (labels.type() != CV_32F || depth.type() != CV_32F || labels.size() != depth.size())
+    throw std::invalid_argument("depth correction fill: labels and depth must be CV_32F maps of one size");
+  if (superpixels.type() != CV_32S || superpixels.empty())
+    throw std::invalid_argument("depth correction fill: superpixel labels must be CV_32S");
+  std::vector<data::DepthSample> out;
+  for (int y = 0; y < labels.rows; ++y)
+    for (int x = 0; x < labels.cols; ++x) {
+      const float z = depth.at<float>(y, x);
+      if (!(z > 0) || !fill_on(static_cast<int>(labels.at<float>(y, x)))) continue;
+      data::DepthSample s;
+      s.xy = {(x + 0.5) * superpixels.cols / labels.cols, (y + 0.5) * superpixels.rows / labels.rows};
+      const int px = std::min(static_cast<int>(s.xy.x()), superpixels.cols - 1),
+                py = std::min(static_cast<int>(s.xy.y()), superpixels.rows - 1);
+      s.superpixel = superpixels.at<int>(py, px);
+      if (s.superpixel < 0) continue;
+      s.depth = z;
+      out.push_back(s);
+    }
+  return out;
+}
+
 }  // namespace ibrflow::depth_correct

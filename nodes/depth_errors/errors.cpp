@@ -28,6 +28,9 @@ void check(const std::vector<ErrorView>& views, const ErrorOptions& o) {
     throw std::invalid_argument("depth errors: lambdas and gammas must be >= 0");
   if (!(o.consistency_tau > 0)) throw std::invalid_argument("depth errors: consistency_tau must be > 0");
   if (!(o.depth_tolerance > 0)) throw std::invalid_argument("depth errors: depth_tolerance must be > 0");
+  if (o.search_steps < 0 || o.search_views < 1 || !(o.search_front > 0) || !(o.search_back > 0 && o.search_back < 1))
+    throw std::invalid_argument(
+        "depth errors: search_steps must be >= 0, search_views >= 1, search_front > 0 and search_back in (0, 1)");
   const feature_daisy::DaisyOptions* first = nullptr;
   for (const auto& v : views) {
     const std::string at = "depth errors: view '" + v.camera.name + "'";
@@ -87,6 +90,72 @@ struct Link {
   int view, x, y;
 };
 
+// The cosine-weighted mean chi-square distance between this view's
+// descriptor and those of `others` at the point of depth z on the pixel's
+// ray; -1 when no other view describes it.
+double consistency_at(const std::vector<ErrorView>& views, const std::vector<Geometry>& geo, int m, const Vector3d& ray,
+                      double z, const float* own, const std::vector<int>& others, float* buf) {
+  const ErrorView& vm = views[static_cast<std::size_t>(m)];
+  const Vector3d X = vm.camera.R.transpose() * (z * ray - vm.camera.t);
+  double sw = 0, s = 0;
+  for (int n : others) {
+    if (!describe(views[static_cast<std::size_t>(n)], X, buf)) continue;
+    const double w = ray_cosine(X, geo[static_cast<std::size_t>(m)].centre, geo[static_cast<std::size_t>(n)].centre);
+    sw += w, s += w * feature_daisy::chi2_distance(own, buf, vm.daisy->options);
+  }
+  return sw > 0 ? s / sw : -1;
+}
+
+struct Search {
+  double at = -1, front = -1, front_z = -1, back = -1, back_z = -1;
+};
+
+// Depths along the ray, evenly spaced in inverse depth, against the nearest
+// views that see the checked point's pixel footprint (visibility unknown).
+Search search_ray(const std::vector<ErrorView>& views, const std::vector<Geometry>& geo, int m,
+                  const std::vector<int>& near, const Vector3d& ray, double z, const float* own, const ErrorOptions& o,
+                  float* buf) {
+  const ErrorView& vm = views[static_cast<std::size_t>(m)];
+  const Vector3d X = vm.camera.R.transpose() * (z * ray - vm.camera.t);
+  std::vector<int> others;
+  for (int n : near) {
+    if (static_cast<int>(others.size()) >= o.search_views) break;
+    if (n != m && describe(views[static_cast<std::size_t>(n)], X, buf)) others.push_back(n);
+  }
+  Search s;
+  if (others.empty()) return s;
+  s.at = consistency_at(views, geo, m, ray, z, own, others, buf);
+  // Costs at steps 0 (the checked depth) .. search_steps on each side; the
+  // best step is refined by a parabola through its neighbours (in inverse
+  // depth, where the steps are even), so the depth found is not held to the
+  // grid.
+  const int S = o.search_steps;
+  for (int side = 0; side < 2; ++side) {
+    const double range = side == 0 ? o.search_front : -o.search_back;
+    std::vector<double> c(static_cast<std::size_t>(S) + 1, -1);
+    c[0] = s.at;
+    int best = -1;
+    for (int k = 1; k <= S; ++k) {
+      c[static_cast<std::size_t>(k)] = consistency_at(views, geo, m, ray, z / (1 + range * k / S), own, others, buf);
+      if (c[static_cast<std::size_t>(k)] >= 0 &&
+          (best < 0 || c[static_cast<std::size_t>(k)] < c[static_cast<std::size_t>(best)]))
+        best = k;
+    }
+    if (best < 0) continue;
+    double step = best;
+    if (best < S) {
+      const double a = c[static_cast<std::size_t>(best) - 1], b = c[static_cast<std::size_t>(best)],
+                   d = c[static_cast<std::size_t>(best) + 1];
+      const double curve = a - 2 * b + d;
+      if (a >= 0 && d >= 0 && curve > 1e-12) step += std::clamp(0.5 * (a - d) / curve, -0.5, 0.5);
+    }
+    const double zk = z / (1 + range * step / S);
+    (side == 0 ? s.front : s.back) = c[static_cast<std::size_t>(best)];
+    (side == 0 ? s.front_z : s.back_z) = zk;
+  }
+  return s;
+}
+
 }  // namespace
 
 const char* label_name(int label) {
@@ -124,7 +193,6 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
   mrf.labels = kErrorLabels;
   mrf.unary.assign(static_cast<std::size_t>(mrf.nodes) * kErrorLabels, 0.0);
   std::vector<std::vector<std::vector<Link>>> links(static_cast<std::size_t>(V));
-  const double label2 = std::exp((o.sigma - 1) / o.sigma);
   for (int m = 0; m < V; ++m) {
     if (check_cancel) check_cancel();
     const ErrorView& vm = views[static_cast<std::size_t>(m)];
@@ -133,6 +201,7 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
     r.d = cv::Mat(H, W, CV_32F, cv::Scalar(-1));
     r.d_star = cv::Mat(H, W, CV_32F, cv::Scalar(-1));
     r.seen_by = cv::Mat(H, W, CV_8U, cv::Scalar(0));
+    for (cv::Mat* mp : {&r.front, &r.front_z, &r.back, &r.back_z}) *mp = cv::Mat(H, W, CV_32F, cv::Scalar(-1));
     // Multi-view links only when they are weighted: one vector per pixel.
     const bool linking = o.lambda_multi > 0 && o.multi_links > 0;
     if (linking) links[static_cast<std::size_t>(m)].assign(static_cast<std::size_t>(W) * H, {});
@@ -155,8 +224,8 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
           continue;
         }
         u[3] = kForbidden;  // the data terms follow once the scale of d is known
-        const Vector3d xc = z * (geo[static_cast<std::size_t>(m)].Kinv * Vector3d(x + 0.5, y + 0.5, 1));
-        const Vector3d X = vm.camera.R.transpose() * (xc - vm.camera.t);
+        const Vector3d ray = geo[static_cast<std::size_t>(m)].Kinv * Vector3d(x + 0.5, y + 0.5, 1);
+        const Vector3d X = vm.camera.R.transpose() * (z * ray - vm.camera.t);
         seen.clear();
         std::vector<Link>* lk =
             linking ? &links[static_cast<std::size_t>(m)][static_cast<std::size_t>(y * W + x)] : nullptr;
@@ -198,6 +267,14 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
             if (sw2 > 0) d_star = std::min(d_star, s2 / sw2);
           }
         }
+        if (described && o.search_steps > 0 && (d < 0 || 1 - std::exp(-d / o.consistency_tau) >= o.search_gate)) {
+          const Search sr = search_ray(views, geo, m, near, ray, z, own.data(), o, desc.data());
+          if (d < 0) d = sr.at;  // nobody sees the point: judge it by the nearest views
+          r.front.at<float>(y, x) = static_cast<float>(sr.front),
+                               r.front_z.at<float>(y, x) = static_cast<float>(sr.front_z);
+          r.back.at<float>(y, x) = static_cast<float>(sr.back),
+                              r.back_z.at<float>(y, x) = static_cast<float>(sr.back_z);
+        }
         r.d.at<float>(y, x) = static_cast<float>(d);
         r.d_star.at<float>(y, x) = static_cast<float>(d_star);
         r.seen_by.at<std::uint8_t>(y, x) = static_cast<std::uint8_t>(seen.size());
@@ -211,7 +288,8 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
   std::vector<float> all_d;
   for (const auto& r : result.views)
     for (int i = 0; i < r.d.rows * r.d.cols; ++i)
-      if (r.seen_by.data[i] > 0) all_d.push_back(reinterpret_cast<const float*>(r.d.data)[i]);
+      if (reinterpret_cast<const float*>(r.d.data)[i] >= 0)
+        all_d.push_back(reinterpret_cast<const float*>(r.d.data)[i]);
   if (!all_d.empty()) {
     std::nth_element(all_d.begin(), all_d.begin() + static_cast<long>(all_d.size() / 2), all_d.end());
     result.median_d = all_d[all_d.size() / 2];
@@ -225,13 +303,20 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
       if (u[3] == 0) continue;  // no geometry: already forced
       const float d = reinterpret_cast<const float*>(r.d.data)[i],
                   ds = reinterpret_cast<const float*>(r.d_star.data)[i];
-      const bool known = r.seen_by.data[i] > 0;
-      u[0] = std::exp(((known ? rho(d) : o.sigma) - 1) / o.sigma);
+      const bool known = d >= 0;
+      const double rd = known ? rho(d) : o.sigma;
+      u[0] = std::exp((rd - 1) / o.sigma);
       // Eq. 5.6 takes rho = d* for label 1; on a surface every view agrees
       // on, d* is as low as d and the two labels would tie. "The others agree
-      // *and this view does not*": the larger of rho(d*) and 1 - rho(d).
-      u[1] = known && ds >= 0 && ds < 1 ? std::exp((std::max(rho(ds), 1 - rho(d)) - 1) / o.sigma) : 1.0;
-      u[2] = label2;
+      // *and this view does not*": the larger of rho(d*) and 1 - rho(d). The
+      // search's best depth in front (behind) is read the same way.
+      double r1 = known && ds >= 0 && ds < 1 ? std::max(rho(ds), 1 - rd) : 1.0, r2 = o.sigma;
+      const float fr = reinterpret_cast<const float*>(r.front.data)[i],
+                  bk = reinterpret_cast<const float*>(r.back.data)[i];
+      if (known && fr >= 0) r1 = std::min(r1, std::max(rho(fr), 1 - rd));
+      if (known && bk >= 0) r2 = std::min(r2, std::max(rho(bk), 1 - rd));
+      u[1] = std::exp((r1 - 1) / o.sigma);
+      u[2] = std::exp((r2 - 1) / o.sigma);
     }
   }
   // Smoothness: Eq. 5.7 within a view, without the depth weight between views.

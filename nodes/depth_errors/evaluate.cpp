@@ -53,11 +53,34 @@ void put(data::Metrics& m, const std::string& prefix, const DepthErrorStats& s) 
   m.set(prefix + "within_5pct", s.within_5pct);
 }
 
+// Depth maps by view name, at the labels' size, against the truth: all
+// pixels and those the labels flagged.
+std::pair<DepthErrorStats, DepthErrorStats> score_depth(const data::FeatureSet& f,
+                                                        const std::map<std::string, cv::Mat>& depth_of,
+                                                        const data::Truth& truth) {
+  std::map<std::string, const data::TruthView*> truth_of;
+  for (const auto& t : truth.views) truth_of[t.name] = &t;
+  std::vector<float> all, flagged;
+  for (const auto& v : f.views) {
+    const auto t = truth_of.find(v.name);
+    const auto d = depth_of.find(v.name);
+    if (t == truth_of.end() || t->second->depth.empty() || d == depth_of.end()) continue;
+    for (int y = 0; y < v.map.rows; ++y)
+      for (int x = 0; x < v.map.cols; ++x) {
+        const float z = d->second.at<float>(y, x), tz = truth_at(t->second->depth, x, y, v.map.cols, v.map.rows);
+        if (!(z > 0) || !(tz > 0)) continue;
+        const float rel = std::abs(z - tz) / tz;
+        all.push_back(rel);
+        const int l = static_cast<int>(v.map.ptr<float>(y)[static_cast<std::ptrdiff_t>(x) * f.channels]);
+        if (l == kMissingOccluder || l == kExtraOccluder) flagged.push_back(rel);
+      }
+  }
+  return {stats(std::move(all)), stats(std::move(flagged))};
+}
+
 // The depth the renderers draw after a correction (planes_after, synthesized
-// superpixels included) against the truth: all pixels and those the labels
-// flagged.
-std::pair<DepthErrorStats, DepthErrorStats> after_correction(NodeContext& ctx, const data::FeatureSet& f,
-                                                             const data::Truth& truth) {
+// superpixels included).
+std::map<std::string, cv::Mat> depth_after_correction(NodeContext& ctx, const data::FeatureSet& f) {
   for (const char* port : {"scene", "superpixels"})
     if (!ctx.has_input(port)) throw NodeError(std::string("input 'planes_after' needs input '") + port + "' too");
   const data::Scene scene = read_input("scene", [&] { return data::read_scene(ctx.input("scene")); });
@@ -72,12 +95,8 @@ std::pair<DepthErrorStats, DepthErrorStats> after_correction(NodeContext& ctx, c
   for (const auto& p : planes) plane_of[p.name] = &p;
   std::map<std::string, const data::Camera*> camera_of;
   for (const auto& c : scene.cameras) camera_of[c.name] = &c;
-  std::map<std::string, const data::TruthView*> truth_of;
-  for (const auto& t : truth.views) truth_of[t.name] = &t;
-  std::vector<float> all, flagged;
+  std::map<std::string, cv::Mat> out;
   for (const auto& v : f.views) {
-    const auto t = truth_of.find(v.name);
-    if (t == truth_of.end() || t->second->depth.empty()) continue;
     const auto c = camera_of.find(v.name);
     const auto p = plane_of.find(v.name);
     const auto sp = sp_index.find(v.name);
@@ -86,18 +105,28 @@ std::pair<DepthErrorStats, DepthErrorStats> after_correction(NodeContext& ctx, c
                       "' of input 'errors' is missing from input 'scene', 'planes_after' or "
                       "'superpixels'");
     const cv::Mat labels = read_input("superpixels", [&] { return data::read_superpixel_labels(spa, sp->second); });
-    const cv::Mat after = plane_depth(*c->second, v.camera, labels, *p->second, true);
-    for (int y = 0; y < v.map.rows; ++y)
-      for (int x = 0; x < v.map.cols; ++x) {
-        const float z = after.at<float>(y, x), tz = truth_at(t->second->depth, x, y, v.map.cols, v.map.rows);
-        if (!(z > 0) || !(tz > 0)) continue;
-        const float rel = std::abs(z - tz) / tz;
-        all.push_back(rel);
-        const int l = static_cast<int>(v.map.ptr<float>(y)[static_cast<std::ptrdiff_t>(x) * f.channels]);
-        if (l == kMissingOccluder || l == kExtraOccluder) flagged.push_back(rel);
-      }
+    out[v.name] = plane_depth(*c->second, v.camera, labels, *p->second, true);
   }
-  return {stats(std::move(all)), stats(std::move(flagged))};
+  return out;
+}
+
+// The learned refinement's depth (ibr.depth.refine), channel 0.
+std::map<std::string, cv::Mat> refined_depth(NodeContext& ctx, const data::FeatureSet& f) {
+  const data::FeatureSet r = read_input("refined", [&] { return data::read_features(ctx.input("refined")); });
+  if (r.kind != "refined_depth" || r.channels < 1)
+    throw NodeError("input 'refined': features of kind '" + r.kind + "', not ibr.depth.refine's 'refined_depth'");
+  std::map<std::string, cv::Mat> out;
+  for (const auto& v : r.views) {
+    cv::Mat d;
+    cv::extractChannel(v.map, d, 0);
+    out[v.name] = d;
+  }
+  for (const auto& v : f.views) {
+    const auto it = out.find(v.name);
+    if (it != out.end() && it->second.size() != v.map.size())
+      throw NodeError("input 'refined': view '" + v.name + "' is not the size of the labels");
+  }
+  return out;
 }
 
 void run(NodeContext& ctx) {
@@ -139,11 +168,18 @@ void run(NodeContext& ctx) {
                 {"precision_extra_occluder", s.precision[kExtraOccluder]},
                 {"recall_no_geometry", s.recall[kNoGeometry]}};
   if (ctx.has_input("planes_after")) {
-    const auto [all, flagged] = after_correction(ctx, f, truth);
+    const auto [all, flagged] = score_depth(f, depth_after_correction(ctx, f), truth);
     put(m, "abs_error_after_all_", all);
     put(m, "abs_error_after_flagged_", flagged);
     depth["abs_error_after"] = all.median_rel;
     depth["flagged_abs_error_after"] = flagged.median_rel;
+  }
+  if (ctx.has_input("refined")) {
+    const auto [all, flagged] = score_depth(f, refined_depth(ctx, f), truth);
+    put(m, "abs_error_learned_all_", all);
+    put(m, "abs_error_learned_flagged_", flagged);
+    depth["learned_abs_error_after"] = all.median_rel;
+    depth["learned_flagged_abs_error_after"] = flagged.median_rel;
   }
   for (const auto& [port, key] :
        {std::pair{"metrics_without", "psnr_without_correction"}, std::pair{"metrics_with", "psnr_with_correction"}})
@@ -228,6 +264,8 @@ void register_depth_errors_eval_node(Registry& registry) {
           .input("superpixels", DataType::Superpixels, "optional, with planes_after: their superpixels", false)
           .input("planes_after", DataType::Planes,
                  "optional: the planes after ibr.depth.correct and a second synthesis, scored the same way", false)
+          .input("refined", DataType::Features,
+                 "optional: the learned refinement (ibr.depth.refine), scored the same way (depth.learned_*)", false)
           .input("metrics_without", DataType::Metrics,
                  "optional: ibr.eval.metrics of the renders without correction (depth.psnr_without_correction)", false)
           .input("metrics_with", DataType::Metrics,

@@ -98,8 +98,8 @@ void run(NodeContext& ctx) {
   }
   data::FeatureSet out;
   out.kind = "depth_errors";
-  out.channels = 5;
-  out.options = {{"channels", {"label", "d", "d_star", "seen_by", "depth"}},
+  out.channels = 9;
+  out.options = {{"channels", {"label", "d", "d_star", "seen_by", "depth", "front", "front_z", "back", "back_z"}},
                  {"labels", {label_name(0), label_name(1), label_name(2), label_name(3)}}};
   ArtifactWriter& w = ctx.output("errors");
   std::array<long, kErrorLabels> total{};
@@ -113,7 +113,8 @@ void run(NodeContext& ctx) {
     v.seen_by.convertTo(seen, CV_32F);
     cv::Mat labels;
     v.labels.convertTo(labels, CV_32F);
-    cv::merge(std::vector<cv::Mat>{labels, v.d, v.d_star, seen, views[i].depth}, fv.map);
+    cv::merge(std::vector<cv::Mat>{labels, v.d, v.d_star, seen, views[i].depth, v.front, v.front_z, v.back, v.back_z},
+              fv.map);
     out.views.push_back(std::move(fv));
     std::array<long, kErrorLabels> count{};
     cv::Mat preview = photos[i].clone();
@@ -194,7 +195,23 @@ const ParamTable<ErrorParams>& param_table() {
           .number("multi_links", e(&O::multi_links), 0, 8, "views", "nearest views each pixel is linked to")
           .number("depth_tolerance", e(&O::depth_tolerance), 1e-4, 1.0, "fraction",
                   "a view sees a point when its depth there agrees within this fraction")
-          .number("max_cycles", e(&O::max_cycles), 1, 50, "", "alpha-expansion cycles over the 4 labels");
+          .number("max_cycles", e(&O::max_cycles), 1, 50, "", "alpha-expansion cycles over the 4 labels")
+          .group("Search along the ray")
+          .number("search_steps", e(&O::search_steps), 0, 64, "",
+                  "depths tried in front of and behind the checked one where this view disagrees (0: off, as the "
+                  "thesis)")
+          .group("Search along the ray")
+          .number("search_front", e(&O::search_front), 0.01, 10.0, "fraction",
+                  "in front: inverse depth up to (1 + this) times the checked one")
+          .group("Search along the ray")
+          .number("search_back", e(&O::search_back), 0.01, 0.99, "fraction",
+                  "behind: inverse depth down to (1 - this) times the checked one")
+          .group("Search along the ray")
+          .number("search_views", e(&O::search_views), 1, 32, "views",
+                  "nearest views the searched depths are scored against")
+          .group("Search along the ray")
+          .number("search_gate", e(&O::search_gate), 0.0, 1.0, "",
+                  "search where rho(d) is at least this (or where no view sees the point)");
   return t;
 }
 

@@ -3,6 +3,7 @@
 #include "ibrflow/depth_correct/nodes.h"
 #include "ibrflow/depth_errors/evaluate.h"
 #include "ibrflow/depth_errors/nodes.h"
+#include "ibrflow/depth_learn/nodes.h"
 #include "ibrflow/feature_daisy/nodes.h"
 #include "ibrflow/plugin.h"
 
@@ -11,4 +12,5 @@ IBRFLOW_PLUGIN("depth") {
   ibrflow::depth_errors::register_depth_errors_nodes(registry);
   ibrflow::depth_errors::register_depth_errors_eval_node(registry);
   ibrflow::depth_correct::register_depth_correct_nodes(registry);
+  ibrflow::depth_learn::register_depth_learn_nodes(registry);
 }

@@ -30,7 +30,7 @@ TEST(DepthCorrect, RealSamplesOnFlaggedPixelsAreDroppedAndTheRestKept) {
     }
   data::FeatureView e;
   e.name = "a";
-  e.map = cv::Mat(2, 4, CV_32FC(5), cv::Scalar::all(0));
+  e.map = cv::Mat::zeros(2, 4, CV_32FC(5));
   for (int y = 0; y < 2; ++y)
     for (int x = 0; x < 4; ++x) e.map.ptr<float>(y)[x * 5] = static_cast<float>(x);
   data::Camera c;
@@ -49,24 +49,45 @@ TEST(DepthCorrect, RealSamplesOnFlaggedPixelsAreDroppedAndTheRestKept) {
   EXPECT_THROW(depth_correct::correct_samples(v, data::FeatureView{}, c, {}, &s), std::invalid_argument);
 }
 
+TEST(DepthCorrect, FillSamplesGoToTheFlaggedPixelsInTheSuperpixelUnderThem) {
+  // Labels at 4 x 2 of a 40 x 20 view: column 1 missing occluder, column 2 extra.
+  cv::Mat labels(2, 4, CV_32F, cv::Scalar(0)), depth(2, 4, CV_32F, cv::Scalar(2));
+  labels.col(1).setTo(depth_errors::kMissingOccluder);
+  labels.col(2).setTo(depth_errors::kExtraOccluder);
+  depth.at<float>(1, 1) = 0;  // nothing found there
+  cv::Mat ids(20, 40, CV_32S, cv::Scalar(0));
+  ids(cv::Rect(10, 0, 10, 10)).setTo(5);
+  const auto missing = [](int l) { return l == depth_errors::kMissingOccluder; };
+  const std::vector<data::DepthSample> f = depth_correct::fill_samples(labels, depth, ids, missing);
+  ASSERT_EQ(f.size(), 1U) << "one flagged pixel with a depth";
+  EXPECT_DOUBLE_EQ(f[0].xy.x(), 15.0);
+  EXPECT_DOUBLE_EQ(f[0].xy.y(), 5.0);
+  EXPECT_EQ(f[0].superpixel, 5);
+  EXPECT_EQ(f[0].depth, 2);
+  EXPECT_EQ(f[0].flags, data::kSampleReal);
+  const auto both = [](int l) { return l == depth_errors::kMissingOccluder || l == depth_errors::kExtraOccluder; };
+  EXPECT_EQ(depth_correct::fill_samples(labels, depth, ids, both).size(), 3U);
+  EXPECT_THROW(depth_correct::fill_samples(labels, cv::Mat(3, 3, CV_32F), ids, both), std::invalid_argument);
+}
+
 namespace {
 
 // The labelling street plus the correction and a second synthesis and planes.
 struct Street : test::ErrorsStreet {
   Street() { depth_correct::register_depth_correct_nodes(rt.registry()); }
-  Graph graph() {
+  Graph graph(const json& correct_params = json::object()) {
     Graph g = ErrorsStreet::graph();
     g.id = "correct";
-    g.nodes.push_back(node("correct", "ibr.depth.correct"));
+    g.nodes.push_back(node("correct", "ibr.depth.correct", correct_params));
     g.nodes.push_back(node("synthesis2", "ibr.depth.synthesis"));
     g.nodes.push_back(node("planes2", "ibr.geometry.planes"));
-    for (const char* l :
-         {"street.scene -> correct.scene", "samples.depth_samples -> correct.depth_samples",
-          "errors.errors -> correct.errors", "street.scene -> synthesis2.scene",
-          "slic.superpixels -> synthesis2.superpixels", "correct.depth_samples -> synthesis2.depth_samples",
-          "street.scene -> planes2.scene", "slic.superpixels -> planes2.superpixels",
-          "synthesis2.depth_samples -> planes2.depth_samples", "street.scene -> score.scene",
-          "slic.superpixels -> score.superpixels", "planes2.planes -> score.planes_after"})
+    for (const char* l : {"street.scene -> correct.scene", "samples.depth_samples -> correct.depth_samples",
+                          "errors.errors -> correct.errors", "slic.superpixels -> correct.superpixels",
+                          "street.scene -> synthesis2.scene", "slic.superpixels -> synthesis2.superpixels",
+                          "correct.depth_samples -> synthesis2.depth_samples", "street.scene -> planes2.scene",
+                          "slic.superpixels -> planes2.superpixels",
+                          "synthesis2.depth_samples -> planes2.depth_samples", "street.scene -> score.scene",
+                          "slic.superpixels -> score.superpixels", "planes2.planes -> score.planes_after"})
       g.links.push_back(link(l));
     return g;
   }
@@ -118,6 +139,28 @@ TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndSynthesisRunsAgain) {
   std::printf("median relative depth error: all %.4f -> %.4f, flagged %.4f -> %.4f\n",
               depth["abs_error_before"].get<double>(), depth["abs_error_after"].get<double>(),
               depth["flagged_abs_error_before"].get<double>(), depth["flagged_abs_error_after"].get<double>());
+}
+
+// Filling the missing occluders at the depth the search found makes the
+// flagged pixels' depth better than dropping their samples alone.
+TEST(DepthCorrect, FillingFromTheSearchLowersTheFlaggedDepthError) {
+  Street s;
+  const RunResult drop = s.rt.run(s.graph());
+  const RunResult fill = s.rt.run(s.graph({{"fill", "search"}}));
+  ASSERT_TRUE(drop.ok() && fill.ok()) << (fill.find("correct") ? fill.find("correct")->error : "");
+  const json samples = s.rt.output(fill, "correct", "depth_samples").meta().at("samples");
+  EXPECT_GT(samples.at("filled").get<long>(), 0);
+  const double a = s.rt.output(drop, "score", "metrics").meta().at("depth").at("flagged_abs_error_after").get<double>();
+  const double b = s.rt.output(fill, "score", "metrics").meta().at("depth").at("flagged_abs_error_after").get<double>();
+  std::printf("flagged pixels' median relative depth error after: drop %.4f, drop + fill %.4f (%ld filled)\n", a, b,
+              samples.at("filled").get<long>());
+  EXPECT_LT(b, a);
+  // A fill needs the superpixels its samples go to.
+  Graph g = s.graph({{"fill", "search"}});
+  std::erase_if(g.links, [](const Link& l) { return l.to.node == "correct" && l.to.port == "superpixels"; });
+  const RunResult r = s.rt.run(g);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.find("correct")->error.find("input 'superpixels'"), std::string::npos) << r.find("correct")->error;
 }
 
 TEST(DepthCorrect, DefaultsAreTheOptionsStruct) {

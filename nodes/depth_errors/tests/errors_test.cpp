@@ -173,6 +173,30 @@ TEST(DepthErrors, APoleMissingFromTheDepthIsAMissingOccluder) {
   EXPECT_LT(share(q, s, kMissingOccluder, true), pole);
 }
 
+// The search along the ray finds the pole's depth in front of the wall the
+// depth holds (what a correction can use); search_steps 0 turns it off.
+TEST(DepthErrors, TheSearchAlongTheRayFindsTheMissingPolesDepth) {
+  const Scene s = scene({kWall, kPole}, {kWall}, kPole);
+  const ErrorResult r = label_depth_errors(views(s), ErrorOptions{});
+  std::vector<double> found;
+  for (std::size_t v = 0; v < r.views.size(); ++v)
+    for (int y = 0; y < kH; ++y)
+      for (int x = 0; x < kW; ++x)
+        if (s.truth_mask[v].at<std::uint8_t>(y, x) && r.views[v].labels.at<std::uint8_t>(y, x) == kMissingOccluder) {
+          ASSERT_GT(r.views[v].front.at<float>(y, x), -1) << "a missing occluder label without a search";
+          found.push_back(r.views[v].front_z.at<float>(y, x));
+        }
+  ASSERT_GT(found.size(), 100U);
+  std::nth_element(found.begin(), found.begin() + static_cast<long>(found.size() / 2), found.end());
+  const double median = found[found.size() / 2];
+  std::printf("pole pixels' depth found in front: median %.3f (true %.2f, the depth's %.2f)\n", median, kPoleZ, kWallZ);
+  EXPECT_NEAR(median, kPoleZ, 0.15 * kPoleZ);
+  ErrorOptions off;
+  off.search_steps = 0;
+  const ErrorResult q = label_depth_errors(views(s), off);
+  EXPECT_EQ(cv::countNonZero(q.views[2].front >= 0), 0) << "search_steps 0 searches nothing";
+}
+
 TEST(DepthErrors, AFloatingSquareNotInThePhotosIsAnExtraOccluder) {
   const Scene s = scene({kWall}, {kWall, kBlob}, kBlob);
   const ErrorResult r = label_depth_errors(views(s), ErrorOptions{});
@@ -212,6 +236,9 @@ TEST(DepthErrors, BadInputIsRefused) {
   ErrorOptions o;
   o.sigma = 1.0;
   EXPECT_THROW(label_depth_errors(v, o), std::invalid_argument) << "sigma outside (0, 1)";
+  o = ErrorOptions{};
+  o.search_back = 1.0;
+  EXPECT_THROW(label_depth_errors(v, o), std::invalid_argument) << "a search behind to infinity";
   // No depth at all: every pixel is no geometry, nothing else to say.
   for (auto& e : v) e.depth = cv::Mat(kH, kW, CV_32F, cv::Scalar(0));
   const ErrorResult r = label_depth_errors(v, ErrorOptions{});

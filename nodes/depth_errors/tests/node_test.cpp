@@ -28,20 +28,20 @@ TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
   const Artifact a = s.rt.output(r, "errors", "errors");
   const data::FeatureSet f = data::read_features(a);
   EXPECT_EQ(f.kind, "depth_errors");
-  ASSERT_EQ(f.channels, 5);
+  ASSERT_EQ(f.channels, 9);
   ASSERT_EQ(f.views.size(), 8U);
   long labelled[4] = {0, 0, 0, 0};
   for (const auto& v : f.views) {
     EXPECT_EQ(v.map.cols, 160) << "half the DAISY maps";
     for (int y = 0; y < v.map.rows; ++y)
       for (int x = 0; x < v.map.cols; ++x) {
-        const cv::Vec<float, 5> px = v.map.at<cv::Vec<float, 5>>(y, x);
+        const cv::Vec<float, 9> px = v.map.at<cv::Vec<float, 9>>(y, x);
         const int l = static_cast<int>(px[0]);
         ASSERT_TRUE(l >= 0 && l < 4 && px[0] == l);
         ++labelled[l];
         EXPECT_EQ(l == depth_errors::kNoGeometry, !(px[4] > 0)) << "no geometry exactly where no depth";
         if (l == depth_errors::kMissingOccluder) {
-          EXPECT_GT(px[3], 0) << "missing needs other views of the point";
+          EXPECT_TRUE(px[3] > 0 || px[6] > 0) << "missing needs other views of the point or a depth in front";
         }
       }
   }

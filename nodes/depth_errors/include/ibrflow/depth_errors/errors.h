@@ -46,6 +46,18 @@ struct ErrorOptions {
   double depth_tolerance = 0.05;  // a view sees a point when its depth there is within this fraction
   int multi_links = 2;            // nearest views each pixel is linked to (thesis: 2)
   int max_cycles = 5;             // alpha-expansion cycles over the 4 labels
+  // The search along the ray: where this view disagrees (rho(d) >= search_gate)
+  // or no view sees the point, search_steps depths in front of the checked one
+  // (inverse depth up to 1 + search_front times larger) and as many behind (up
+  // to 1 - search_back times smaller) are scored against the search_views
+  // nearest views, visibility unknown. A depth in front that this view agrees
+  // on is direct evidence of a missing occluder (its depth is kept, so a
+  // correction can use it), one behind of an extra occluder.
+  int search_steps = 8;  // per side; 0: off (Eq. 5.5-5.6 as in the thesis)
+  double search_front = 1.0;
+  double search_back = 0.5;
+  int search_views = 4;
+  double search_gate = 0.2;
 };
 
 struct ErrorView {
@@ -60,6 +72,9 @@ struct ErrorViewResult {
   cv::Mat labels;     // CV_8U, ErrorLabel
   cv::Mat d, d_star;  // CV_32F, Eq. 5.2 and 5.3 (d -1: not computed, no depth or no other view)
   cv::Mat seen_by;    // CV_8U, views (other than this one) that see the pixel's point
+  // The search along the ray (-1: not searched): the best distance in front
+  // and behind, and the depths (camera Z) where they were found.
+  cv::Mat front, front_z, back, back_z;  // CV_32F
 };
 
 struct ErrorResult {
