@@ -8,6 +8,9 @@
 #include "ibrflow/param_table.h"
 #include "ibrflow/read_input.h"
 
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <map>
@@ -129,6 +132,27 @@ std::map<std::string, cv::Mat> refined_depth(NodeContext& ctx, const data::Featu
   return out;
 }
 
+// The label map beside the true classes, for the report (BGR; grey
+// reconstructed, green missing occluder, blue extra occluder, red no
+// geometry, as the node's previews), 2x enlarged.
+cv::Mat classes_beside_truth(const data::FeatureView& v, int channels, const cv::Mat& T, double tolerance) {
+  static const cv::Vec3b colour[kErrorLabels] = {{150, 150, 150}, {60, 220, 60}, {230, 120, 40}, {40, 40, 230}};
+  const int W = v.map.cols, H = v.map.rows;
+  cv::Mat out(H, 2 * W + 4, CV_8UC3, cv::Scalar(255, 255, 255));
+  for (int y = 0; y < H; ++y)
+    for (int x = 0; x < W; ++x) {
+      const float* px = v.map.ptr<float>(y) + static_cast<std::ptrdiff_t>(x) * channels;
+      const int l = std::clamp(static_cast<int>(px[0]), 0, kErrorLabels - 1);
+      out.at<cv::Vec3b>(y, x) = colour[l];
+      out.at<cv::Vec3b>(y, W + 4 + x) = colour[true_class(px[4], truth_at(T, x, y, W, H), tolerance)];
+    }
+  cv::resize(out, out, {}, 2, 2, cv::INTER_NEAREST);
+  return out;
+}
+
+// The first views' maps (a report shows a few, not every view).
+constexpr std::size_t kReportMaps = 4;
+
 void run(NodeContext& ctx) {
   const EvalParams p = eval_table().read(ctx.params());
   const data::FeatureSet f = read_input("errors", [&] { return data::read_features(ctx.input("errors")); });
@@ -192,6 +216,21 @@ void run(NodeContext& ctx) {
     }
   ArtifactWriter& w = ctx.output("metrics");
   data::write_metrics(w, m);
+  json maps = json::array();
+  {
+    std::map<std::string, const data::TruthView*> truth_of;
+    for (const auto& t : truth.views) truth_of[t.name] = &t;
+    for (const auto& v : f.views) {
+      if (maps.size() >= kReportMaps) break;
+      const auto t = truth_of.find(v.name);
+      if (t == truth_of.end() || t->second->depth.empty()) continue;
+      const std::string file = "classes_" + std::to_string(maps.size()) + ".png";
+      if (!cv::imwrite(w.path(file).string(), classes_beside_truth(v, f.channels, t->second->depth, p.tolerance)))
+        throw NodeError("cannot write " + w.path(file).string());
+      maps.push_back({{"view", v.name}, {"file", file}});
+    }
+  }
+  w.meta()["class_maps"] = maps;
   w.meta()["depth"] = depth;
 }
 

@@ -173,7 +173,18 @@ ObjectsSummary summarize_cars(const Artifact& a, const std::string& where) {
 }
 
 ObjectsSummary summarize_depth(const Artifact& a, const std::string& where) {
-  return summary_of(a, where, "depth", "ibr.eval.depth_errors");
+  ObjectsSummary s = summary_of(a, where, "depth", "ibr.eval.depth_errors");
+  try {
+    const data::Metrics m = data::read_metrics(a);
+    if (const auto* t = m.find_table("confusion")) s.per_view = *t;
+  } catch (const std::exception& e) {
+    throw NodeError(where + ": " + e.what());
+  }
+  const json& maps = a.meta().value("class_maps", json::array());
+  for (const json& e : maps)
+    if (e.is_object() && e.value("file", json()).is_string() && a.has_file(e["file"].get<std::string>()))
+      s.crops.emplace_back(e.value("view", std::string("view")), a.file(e["file"].get<std::string>()));
+  return s;
 }
 
 LabelSummary read_label_summary(const Artifact& a) {

@@ -345,6 +345,23 @@ std::string cars_section(const ObjectsSummary& o) {
   return s;
 }
 
+std::string depth_section(const ObjectsSummary& o, const HtmlImages& im) {
+  std::string s = figures(o, "depth",
+                          "Depth errors (median relative, over pixels with depth and truth) before and after "
+                          "correction, on all pixels and on those labelled missing or extra occluder; recall and "
+                          "precision of the labels against the classes the truth gives; PSNR of Selective without "
+                          "and with the correction.");
+  if (!o.per_view.rows.empty())
+    s += "<h3>Confusion (pixels)</h3>" + metrics_table(o.per_view, "depth-confusion", "") + "\n";
+  if (!im.depth_maps.empty()) {
+    s += "<p>Labels (left) beside the true classes (right): grey reconstructed, green missing occluder, blue "
+         "extra occluder, red no geometry.</p><div class=\"strip\">";
+    for (const auto& [view, uri] : im.depth_maps) s += figure(uri, view);
+    s += "</div>\n";
+  }
+  return s;
+}
+
 }  // namespace
 
 std::string report_html(const ReportData& d, const HtmlImages& im) {
@@ -370,6 +387,7 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (!d.preprocess.empty()) s += "<h2>Preprocessing</h2>" + preprocess_table(d) + "\n";
   if (d.objects) s += "<h2>Cars: detection, retrieval, pose</h2>" + objects_section(*d.objects, im);
   if (d.cars) s += "<h2>Cars: multi-view alignment</h2>" + cars_section(*d.cars);
+  if (d.depth) s += "<h2>Depth errors and correction</h2>" + depth_section(*d.depth, im);
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

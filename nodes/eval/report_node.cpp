@@ -179,7 +179,14 @@ void run_report(NodeContext& ctx) {
     d.cars = summarize_cars(ctx.input("cars"), "input 'cars'");
     add_preprocess_peak(d, ctx.input("cars"));
   }
-  if (ctx.has_input("depth")) d.depth = summarize_depth(ctx.input("depth"), "input 'depth'");
+  if (ctx.has_input("depth")) {
+    d.depth = summarize_depth(ctx.input("depth"), "input 'depth'");
+    for (const auto& [view, file] : d.depth->crops) {
+      const cv::Mat m = cv::imread(file.string(), cv::IMREAD_COLOR);
+      if (m.empty()) throw NodeError("input 'depth': cannot read the class map '" + file.string() + "'");
+      im.depth_maps.emplace_back(view, strip_uri(m, width));
+    }
+  }
 
   // Preprocessing time per node type, per training view.
   int training_views = 0;

@@ -10,6 +10,8 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/imgcodecs.hpp>
+
 using namespace ibrflow;
 using test::link;
 using test::node;
@@ -59,7 +61,13 @@ TEST(DepthErrorsNode, EveryTrainingViewGetsLabelsAPreviewAndShares) {
   EXPECT_TRUE(a.has_file("0000.errors.png"));
   // Against the street's truth: "no geometry" is exactly where there is no
   // depth, so it is scored perfectly; every label pixel is counted once.
-  const data::Metrics score = data::read_metrics(s.rt.output(r, "score", "metrics"));
+  const Artifact score_artifact = s.rt.output(r, "score", "metrics");
+  const data::Metrics score = data::read_metrics(score_artifact);
+  // The report's maps: labels beside the true classes, the first views.
+  const json maps = score_artifact.meta().at("class_maps");
+  ASSERT_EQ(maps.size(), 4U);
+  const cv::Mat first = cv::imread(score_artifact.file(maps[0].at("file").get<std::string>()).string());
+  EXPECT_EQ(first.cols, 2 * (2 * 160 + 4)) << "two maps side by side, enlarged twice";
   EXPECT_EQ(*score.get("precision_no_geometry"), 1.0);
   EXPECT_EQ(*score.get("recall_no_geometry"), 1.0);
   const data::MetricsTable* c = score.find_table("confusion");

@@ -252,3 +252,32 @@ TEST(ReportDepthData, TheDepthMetaBecomesReportJsonDepth) {
     EXPECT_NE(std::string(e.what()).find("ibr.eval.depth_errors"), std::string::npos) << e.what();
   }
 }
+
+// report.html's depth section: the figures, the confusion table and the
+// label maps beside the true classes that ibr.eval.depth_errors wrote.
+TEST(ReportDepthData, TheHtmlShowsTheFiguresTheConfusionAndTheClassMaps) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "d", DataType::Metrics);
+  data::Metrics m;
+  data::MetricsTable& t = m.table("confusion");
+  t.columns = {"true class", "labelled reconstructed"};
+  t.rows.push_back({"missing_occluder", 17});
+  data::write_metrics(w, m);
+  cv::imwrite(w.path("classes_0.png").string(), cv::Mat(4, 8, CV_8UC3, cv::Scalar(60, 220, 60)));
+  w.meta()["depth"] = {{"recall_missing_occluder", 0.25}};
+  w.meta()["class_maps"] =
+      json::array({{{"view", "view_03"}, {"file", "classes_0.png"}}, {{"view", "gone"}, {"file", "absent.png"}}});
+  eval::ReportData d;
+  d.depth = eval::summarize_depth(w.finish(), "input 'depth'");
+  ASSERT_EQ(d.depth->crops.size(), 1U) << "a listed map that is not in the artifact is skipped";
+  EXPECT_EQ(d.depth->crops[0].first, "view_03");
+  eval::HtmlImages im;
+  im.depth_maps.emplace_back("view_03", "data:image/png;base64,AAAA");
+  const std::string html = eval::report_html(d, im);
+  EXPECT_NE(html.find("depth.recall_missing_occluder"), std::string::npos);
+  EXPECT_NE(html.find("id=\"depth-confusion\""), std::string::npos);
+  EXPECT_NE(html.find("<td>17</td>"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,AAAA"), std::string::npos);
+  EXPECT_EQ(eval::report_html(eval::ReportData{}, {}).find("Depth errors"), std::string::npos)
+      << "absent unless linked";
+}

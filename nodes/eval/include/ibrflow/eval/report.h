@@ -161,6 +161,7 @@ struct HtmlImages {
   std::vector<std::map<std::string, std::string>> errors;         // per run: view -> heat map
   std::vector<std::pair<std::string, std::string>> label_maps;    // view, label map
   std::vector<std::pair<std::string, std::string>> object_crops;  // caption, crop
+  std::vector<std::pair<std::string, std::string>> depth_maps;    // view, labels beside the true classes
 };
 // The self-contained page: inline CSS and SVG, images as data URIs, no links.
 std::string report_html(const ReportData& d, const HtmlImages& images);
