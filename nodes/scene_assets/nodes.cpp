@@ -101,7 +101,8 @@ const ParamTable<scene_assets::AssetsParams>& scene_assets::param_table() {
               "mvs_min_views", [](P& p) -> int& { return p.mvs.min_views; }, 2, kMaxViews, "views",
               "views a point must be photo-consistent in")
           .group("MVS")
-          .flag("mesh", &P::mesh, "store the ground-truth triangle mesh in the scene (Scene::mesh)");
+          .flag("mesh", &P::mesh, "store the ground-truth triangle mesh in the scene (Scene::mesh)")
+          .embed(scene_synthetic::exposure_param_table(), &P::exposure, "", "Exposure");
   return t;
 }
 
@@ -221,6 +222,9 @@ NodeType assets_node() {
                                             ctx.progress(f, msg);
                                           });
         g.objects = std::move(objects);
+        scene_synthetic::ExposureJitter jitter = o.exposure;
+        jitter.seed = o.path.seed;
+        jitter_exposure(g, jitter);
         ctx.log().info("{}", g.gl_summary);
         ctx.log().info("{} triangles, {} cars, {} training + {} held-out views, {} MVS points",
                        g.model.triangle_count(), cars.size(), g.train.cameras.size(), g.heldout.cameras.size(),

@@ -14,6 +14,7 @@ struct SyntheticParams {
   StreetSpec street;
   MvsParams mvs;
   bool mesh = true;
+  ExposureJitter exposure;
 };
 
 // Params named once: each bound to its StreetSpec / MvsParams field.
@@ -55,7 +56,8 @@ const ParamTable<SyntheticParams>& synthetic_params() {
               "mvs_min_views", [](P& p) -> int& { return p.mvs.min_views; }, 2, kMaxViews, "views",
               "training views (reference included) a point must be photo-consistent in")
           .group("MVS")
-          .flag("mesh", &P::mesh, "store the ground-truth triangle mesh in the scene (Scene::mesh)");
+          .flag("mesh", &P::mesh, "store the ground-truth triangle mesh in the scene (Scene::mesh)")
+          .embed(exposure_param_table(), &P::exposure, "", "Exposure");
   return t;
 }
 
@@ -88,10 +90,12 @@ NodeType synthetic_node() {
         SyntheticParams p = synthetic_params().read(ctx.params());
         p.mvs.seed = p.street.seed;  // one seed for the street and its simulated MVS
         const StreetSpec& s = p.street;
-        const Generated g = generate(s, p.mvs, p.mesh, [&](double f, const std::string& msg) {
+        Generated g = generate(s, p.mvs, p.mesh, [&](double f, const std::string& msg) {
           ctx.check_cancel();
           ctx.progress(f, msg);
         });
+        p.exposure.seed = s.seed;
+        jitter_exposure(g, p.exposure);
         ctx.log().info("{}", g.gl_summary);
         ctx.log().info("{} triangles, {} training + {} held-out views, {} MVS points", g.model.triangle_count(),
                        g.train.cameras.size(), g.heldout.cameras.size(), g.mvs.points.size());

@@ -5,6 +5,7 @@
 #include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
 #include "ibrflow/scene_assets/assets.h"
+#include "ibrflow/scene_synthetic/exposure.h"
 #include "ibrflow/scene_synthetic/mvs.h"
 
 #include <string>
@@ -27,6 +28,7 @@ struct AssetsParams {
   PathSpec path;
   scene_synthetic::MvsParams mvs;
   bool mesh = true;
+  scene_synthetic::ExposureJitter exposure;
 };
 // Each param bound once to its AssetsParams field.
 const ParamTable<AssetsParams>& param_table();

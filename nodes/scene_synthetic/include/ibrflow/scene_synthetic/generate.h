@@ -3,6 +3,7 @@
 // the training views, and write the three artifacts.
 #pragma once
 
+#include "ibrflow/scene_synthetic/exposure.h"
 #include "ibrflow/scene_synthetic/mvs.h"
 #include "ibrflow/scene_synthetic/render.h"
 #include "ibrflow/scene_synthetic/street.h"
@@ -45,6 +46,9 @@ Generated generate_from_model(SceneModel model, std::vector<PathView> path, cons
 // so that build_street gives the same model and its truth can be rendered at
 // any camera (fly-throughs); nullopt for scenes of any other origin.
 std::optional<StreetSpec> street_spec_of(const data::Scene& scene);
+
+// Exposure that differs between the photos (exposure.h).
+void jitter_exposure(Generated& g, const ExposureJitter& j);
 
 // scene:   Scene folder form + mvs_points.npy (int32 [N, 3]: material, outlier
 //          0/1, reference view) + mesh_materials.npy (uint8 [F]) with the mesh
