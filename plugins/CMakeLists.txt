@@ -5,7 +5,7 @@
 ibrflow_add_plugin(plugin_image     OUTPUT_NAME image     SOURCES image/plugin.cpp     LINK ibrflow_image)
 ibrflow_add_plugin(plugin_scene     OUTPUT_NAME scene     SOURCES scene/plugin.cpp     LINK ibrflow_scene_import ibrflow_scene_colmap ibrflow_scene_split ibrflow_mvs ibrflow_scene_triangulate ibrflow_color_harmonize)
 ibrflow_add_plugin(plugin_synthetic OUTPUT_NAME synthetic SOURCES synthetic/plugin.cpp LINK ibrflow_scene_synthetic ibrflow_scene_assets)
-ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic ibrflow_depth_samples ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_render_ibr)
+ibrflow_add_plugin(plugin_selective OUTPUT_NAME selective SOURCES selective/plugin.cpp LINK ibrflow_segment_slic ibrflow_depth_samples ibrflow_floor ibrflow_depth_synthesis ibrflow_planes ibrflow_select_bayes ibrflow_render_ibr)
 ibrflow_add_plugin(plugin_video     OUTPUT_NAME video     SOURCES video/plugin.cpp     LINK ibrflow_render_path)
 ibrflow_add_plugin(plugin_eval      OUTPUT_NAME eval      SOURCES eval/plugin.cpp      LINK ibrflow_eval)
 ibrflow_add_plugin(plugin_depth     OUTPUT_NAME depth     SOURCES depth/plugin.cpp     LINK ibrflow_feature_daisy ibrflow_depth_errors ibrflow_depth_correct ibrflow_depth_learn)

@@ -128,7 +128,9 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
     const ChannelMap& m = r.maps[static_cast<std::size_t>(ob.view)].rgb[static_cast<std::size_t>(c)];
     return m.gain * ob.rgb[static_cast<std::size_t>(c)] + m.offset;
   };
-  std::vector<bool> refused(V, false);
+  std::vector<bool> refused(V, !o.enabled);
+  if (!o.enabled)
+    for (auto& m : r.maps) m.note = "harmonization is off (enabled false)";
   for (int round = 0; round < std::max(1, o.rounds); ++round) {
     std::vector<std::array<std::vector<double>, 3>> xs(V), ys(V);
     for (const auto& p : points)

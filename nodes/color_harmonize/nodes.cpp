@@ -40,7 +40,7 @@ void run(NodeContext& ctx) {
   for (std::size_t i = 0; i < scene.cameras.size(); ++i) {
     const ViewMap& vm = r.maps[i];
     fitted += vm.fitted;
-    if (!vm.fitted) ctx.log().warn("view '{}' {}", scene.cameras[i].name, vm.note);
+    if (!vm.fitted && o.enabled) ctx.log().warn("view '{}' {}", scene.cameras[i].name, vm.note);
     out.push_back(apply_map(images[i], vm));
     t.rows.push_back({scene.cameras[i].name, vm.points, vm.fitted, vm.rgb[0].gain, vm.rgb[1].gain, vm.rgb[2].gain,
                       vm.rgb[0].offset, vm.rgb[1].offset, vm.rgb[2].offset, r.before.per_view[i], r.after.per_view[i],
@@ -75,6 +75,9 @@ const ParamTable<HarmonizeOptions>& param_table() {
   using O = HarmonizeOptions;
   static const auto t =
       ParamTable<O>()
+          .flag("enabled", &O::enabled,
+                "false: the images pass unchanged and the spread is still measured (a graph input can turn the "
+                "node off)")
           .flag("affine", &O::affine, "fit y = a x + b per channel instead of the thesis' y = a x")
           .number("min_points", &O::min_points, 2, 1000000, "points",
                   "a view seeing fewer reconstructed points (also seen by another view) keeps its colours")

@@ -187,6 +187,31 @@ ObjectsSummary summarize_depth(const Artifact& a, const std::string& where) {
   return s;
 }
 
+namespace {
+
+// A summary and the artifact's per-view table 'views'.
+ObjectsSummary summary_with_views(const Artifact& a, const std::string& where, const std::string& key,
+                                  const std::string& producer) {
+  ObjectsSummary s = summary_of(a, where, key, producer);
+  try {
+    const data::Metrics m = data::read_metrics(a);
+    if (const auto* t = m.find_table("views")) s.per_view = *t;
+  } catch (const std::exception& e) {
+    throw NodeError(where + ": " + e.what());
+  }
+  return s;
+}
+
+}  // namespace
+
+ObjectsSummary summarize_color(const Artifact& a, const std::string& where) {
+  return summary_with_views(a, where, "color", "ibr.color.harmonize");
+}
+
+ObjectsSummary summarize_floor(const Artifact& a, const std::string& where) {
+  return summary_with_views(a, where, "floor", "ibr.geometry.floor");
+}
+
 LabelSummary read_label_summary(const Artifact& a) {
   const std::string where = "input 'labels' file '" + (a.dir() / "labels.json").string() + "'";
   LabelSummary s;
@@ -388,6 +413,8 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
     j["cars_notes"] = d.cars->notes;
   }
   if (d.depth) j["depth"] = d.depth->values;
+  if (d.color) j["color"] = d.color->values;
+  if (d.floor) j["floor"] = d.floor->values;
   return j;
 }
 

@@ -388,6 +388,22 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.objects) s += "<h2>Cars: detection, retrieval, pose</h2>" + objects_section(*d.objects, im);
   if (d.cars) s += "<h2>Cars: multi-view alignment</h2>" + cars_section(*d.cars);
   if (d.depth) s += "<h2>Depth errors and correction</h2>" + depth_section(*d.depth, im);
+  if (d.floor) {
+    s += "<h2>Floor plane</h2>" + figures(*d.floor, "floor",
+                                          "found: a plane within max_tilt of the cameras' up below them; superpixels: "
+                                          "share of the training views' superpixels given samples on it.");
+    if (!d.floor->per_view.rows.empty())
+      s += "<h3>Per view</h3>" + metrics_table(d.floor->per_view, "floor-per-view", "") + "\n";
+  }
+  if (d.color) {
+    s += "<h2>Colour harmonization</h2>" +
+         figures(*d.color, "color",
+                 "Multi-view colour difference: the mean absolute difference (0-255 levels, over channels) "
+                 "between the colours two training views show of one reconstructed point, before and after the "
+                 "per-view maps; p95 over the pairs.");
+    if (!d.color->per_view.rows.empty())
+      s += "<h3>Per view</h3>" + metrics_table(d.color->per_view, "color-per-view", "") + "\n";
+  }
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

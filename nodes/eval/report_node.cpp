@@ -179,6 +179,8 @@ void run_report(NodeContext& ctx) {
     d.cars = summarize_cars(ctx.input("cars"), "input 'cars'");
     add_preprocess_peak(d, ctx.input("cars"));
   }
+  if (ctx.has_input("color")) d.color = summarize_color(ctx.input("color"), "input 'color'");
+  if (ctx.has_input("floor")) d.floor = summarize_floor(ctx.input("floor"), "input 'floor'");
   if (ctx.has_input("depth")) {
     d.depth = summarize_depth(ctx.input("depth"), "input 'depth'");
     for (const auto& [view, file] : d.depth->crops) {
@@ -265,6 +267,10 @@ NodeType report_node() {
                    "one ibr.eval.metrics output per method run (may be left unlinked when 'objects' is linked)", false)
       .input("objects", DataType::Metrics, "optional: the ibr.eval.objects output, for the cars' section", false)
       .input("cars", DataType::Metrics, "optional: the ibr.eval.cars output, for the aligned cars' section", false)
+      .input("color", DataType::Metrics,
+             "optional: the ibr.color.harmonize metrics, for report.json color.* (multi-view colour difference)", false)
+      .input("floor", DataType::Metrics,
+             "optional: the ibr.geometry.floor metrics, for report.json floor.* (found, share of superpixels)", false)
       .input("depth", DataType::Metrics,
              "optional: the ibr.eval.depth_errors output, for report.json depth.* (labels and correction)", false)
       .multi_input("renders", DataType::Renders,

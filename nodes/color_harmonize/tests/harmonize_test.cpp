@@ -94,6 +94,16 @@ TEST(Harmonize, ConsistentImagesAreLeftAsTheyAre) {
   EXPECT_EQ(cv::norm(apply_map(c.images[1], r.maps[1]), c.images[1], cv::NORM_INF), 0);
 }
 
+TEST(Harmonize, TurnedOffItChangesNothingAndStillMeasures) {
+  const Constructed c;
+  HarmonizeOptions off;
+  off.enabled = false;
+  const HarmonizeResult r = harmonize(c.scene, c.images, off);
+  for (const auto& m : r.maps) EXPECT_FALSE(m.fitted);
+  EXPECT_GT(r.before.mean, 10);
+  EXPECT_EQ(r.after.mean, r.before.mean);
+}
+
 TEST(Harmonize, DegenerateFitsAndBadInputAreRefusedByName) {
   Constructed c;
   c.images[1].setTo(0);  // black: no slope to fit

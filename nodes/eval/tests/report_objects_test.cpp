@@ -253,6 +253,36 @@ TEST(ReportDepthData, TheDepthMetaBecomesReportJsonDepth) {
   }
 }
 
+// The harmonization's figures go to report.json color.* and report.html.
+TEST(ReportColorData, TheColorMetaBecomesReportJsonColorAndAnHtmlSection) {
+  test::TempDir tmp;
+  ArtifactWriter w(tmp / "c", DataType::Metrics);
+  data::Metrics m;
+  data::MetricsTable& t = m.table("views");
+  t.columns = {"view", "gain_r"};
+  t.rows.push_back({"v0", 1.25});
+  data::write_metrics(w, m);
+  w.meta()["color"] = {{"spread_before", 11.0}, {"spread_after", 5.5}};
+  eval::ReportData d;
+  d.color = eval::summarize_color(w.finish(), "input 'color'");
+  const auto j = eval::report_json(d, 0);
+  EXPECT_EQ(j.at("color").at("spread_before"), 11.0);
+  EXPECT_EQ(j.at("color").at("spread_after"), 5.5);
+  const std::string html = eval::report_html(d, {});
+  EXPECT_NE(html.find("color.spread_after"), std::string::npos);
+  EXPECT_NE(html.find("id=\"color-per-view\""), std::string::npos);
+  EXPECT_FALSE(eval::report_json(eval::ReportData{}, 0).contains("color")) << "absent unless linked";
+  ArtifactWriter fw(tmp / "f", DataType::Metrics);
+  data::write_metrics(fw, data::Metrics{});
+  fw.meta()["floor"] = {{"found", true}, {"superpixels", 0.26}};
+  d.floor = eval::summarize_floor(fw.finish(), "input 'floor'");
+  EXPECT_EQ(eval::report_json(d, 0).at("floor").at("found"), true);
+  EXPECT_NE(eval::report_html(d, {}).find("floor.superpixels"), std::string::npos);
+  ArtifactWriter bad(tmp / "b", DataType::Metrics);
+  data::write_metrics(bad, data::Metrics{});
+  EXPECT_THROW(eval::summarize_color(bad.finish(), "input 'color'"), NodeError);
+}
+
 // report.html's depth section: the figures, the confusion table and the
 // label maps beside the true classes that ibr.eval.depth_errors wrote.
 TEST(ReportDepthData, TheHtmlShowsTheFiguresTheConfusionAndTheClassMaps) {

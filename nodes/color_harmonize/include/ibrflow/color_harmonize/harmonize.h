@@ -25,6 +25,7 @@
 namespace ibrflow::color_harmonize {
 
 struct HarmonizeOptions {
+  bool enabled = true;    // false: the node passes the images through (and still measures the spread)
   bool affine = false;    // y = a x + b instead of y = a x
   int min_points = 30;    // points a view must see to be fitted
   double huber = 8.0;     // levels: residuals beyond are down-weighted (occlusions, specularities)

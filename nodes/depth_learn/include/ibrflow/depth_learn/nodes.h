@@ -8,8 +8,8 @@
 namespace ibrflow::depth_learn {
 
 struct LearnParams {
-  int channels = 16;
-  int steps = 1500;
+  int channels = 32;
+  int steps = 8000;
   int batch = 16;
   int crop = 48;
   double learning_rate = 2e-3;

@@ -87,6 +87,13 @@ ObjectsSummary summarize_cars(const Artifact& metrics, const std::string& where)
 // ibr.eval.depth_errors artifact: its meta "depth". NodeError naming
 // `where` when the meta has none.
 ObjectsSummary summarize_depth(const Artifact& metrics, const std::string& where);
+// The colour harmonization's figures, from an ibr.color.harmonize metrics
+// artifact: its meta "color" (spread_before, spread_after, ...) and its
+// per-view table. NodeError naming `where` when the meta has no "color".
+ObjectsSummary summarize_color(const Artifact& metrics, const std::string& where);
+// The floor plane's figures (ibr.geometry.floor): meta "floor" (found,
+// superpixels, ...) and its per-view table.
+ObjectsSummary summarize_floor(const Artifact& metrics, const std::string& where);
 
 struct ReportData {
   std::string scene;
@@ -100,6 +107,8 @@ struct ReportData {
   std::optional<ObjectsSummary> objects;
   std::optional<ObjectsSummary> cars;   // ibr.eval.cars (thesis §4.5-4.6)
   std::optional<ObjectsSummary> depth;  // ibr.eval.depth_errors (thesis 5.2)
+  std::optional<ObjectsSummary> color;  // ibr.color.harmonize (thesis App. C)
+  std::optional<ObjectsSummary> floor;  // ibr.geometry.floor (thesis App. A)
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
   // "peak_rss_mb"}}; views = the training views.
