@@ -45,7 +45,7 @@ void run(NodeContext& ctx) {
     throw NodeError("param 'fill': the new samples need input 'superpixels'");
   if (o.fill == Fill::kSearch && errors.channels < 9)
     throw NodeError(
-        "param 'fill' search: input 'errors' has no search depths (an ibr.depth.errors of version 1 "
+        "param 'fill' search: input 'errors' has no search depths (ibr.depth.errors version 2 or later "
         "with search_steps > 0 writes them)");
   std::map<std::string, cv::Mat> fill_depth;
   if (o.fill == Fill::kSearch)

@@ -285,7 +285,7 @@ ErrorScore score_errors(const data::FeatureSet& f, const data::Truth& truth, dou
 
 void register_depth_errors_eval_node(Registry& registry) {
   registry.add(
-      NodeTypeBuilder("ibr.eval.depth_errors", 1)
+      NodeTypeBuilder("ibr.eval.depth_errors", 2)
           .label("Score depth-error labels")
           .category("eval")
           .doc("The labels of ibr.depth.errors against a synthetic scene's truth: each label pixel's true "

@@ -217,7 +217,7 @@ const ParamTable<ErrorParams>& param_table() {
 
 void register_depth_errors_nodes(Registry& registry) {
   registry.add(
-      NodeTypeBuilder("ibr.depth.errors", 1)
+      NodeTypeBuilder("ibr.depth.errors", 2)
           .label("Depth errors (photo-consistency labels)")
           .category("depth")
           .doc("Where each view's depth is wrong (thesis 5.2): the depth the renderers use (superpixel planes; "

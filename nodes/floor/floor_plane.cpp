@@ -37,9 +37,27 @@ FloorPlane find_floor(const std::vector<Eigen::Vector3d>& points, const std::vec
                       const FloorOptions& o) {
   if (cameras.empty()) throw std::invalid_argument("floor: no cameras");
   FloorPlane f;
-  // The cameras' up: image y points down.
-  Eigen::Vector3d up = Eigen::Vector3d::Zero();
-  for (const auto& c : cameras) up -= c.R.transpose() * Eigen::Vector3d::UnitY();
+  // The cameras' up. Photographers hold cameras level (no roll) but pitch
+  // them freely, so the image x axes are horizontal: when they span the
+  // horizontal plane (views from several directions), up is orthogonal to
+  // all of them. A walk that faces one way leaves that ambiguous; then the
+  // mean image -y (image y points down), orthogonal to the x axes, is used.
+  Eigen::Vector3d down_y = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d xx = Eigen::Matrix3d::Zero();
+  for (const auto& c : cameras) {
+    const Eigen::Vector3d x = c.R.transpose() * Eigen::Vector3d::UnitX();
+    down_y -= c.R.transpose() * Eigen::Vector3d::UnitY();
+    xx += x * x.transpose();
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> ex(xx);
+  Eigen::Vector3d up = down_y;
+  if (ex.info() == Eigen::Success && ex.eigenvalues()(1) > 0.05 * ex.eigenvalues()(2)) {
+    up = ex.eigenvectors().col(0);
+    if (up.dot(down_y) < 0) up = -up;
+  } else if (ex.info() == Eigen::Success) {
+    const Eigen::Vector3d x = ex.eigenvectors().col(2);
+    up = down_y - down_y.dot(x) * x;
+  }
   if (!(up.norm() > 1e-9)) {
     f.why = "the cameras' up directions cancel out";
     return f;

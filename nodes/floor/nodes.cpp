@@ -133,14 +133,24 @@ void run(NodeContext& ctx) {
                                : read_scribbles(scribbles, "param 'scribbles' (" + scribble_file + ")", views[i]);
       is_floor = label_floor(*cams[i], views[i], samples[i], f, appearance, sc, p.labels);
     }
+    // Floor superpixels with enough real samples keep them (MVS saw that
+    // ground); the others are given the plane's.
+    std::vector<int> real(static_cast<std::size_t>(S), 0);
+    for (const auto& s : samples[i].samples)
+      if (s.superpixel >= 0 && s.superpixel < S && !(s.flags & data::kSampleSynthetic))
+        ++real[static_cast<std::size_t>(s.superpixel)];
+    for (int s = 0; s < S; ++s)
+      if (is_floor[static_cast<std::size_t>(s)] && p.keep_real > 0 && real[static_cast<std::size_t>(s)] >= p.keep_real)
+        is_floor[static_cast<std::size_t>(s)] = 2;
     std::vector<data::DepthSample> kept;
     for (const auto& s : samples[i].samples)
-      if (!(s.superpixel >= 0 && s.superpixel < S && is_floor[static_cast<std::size_t>(s.superpixel)]))
+      if (!(s.superpixel >= 0 && s.superpixel < S && is_floor[static_cast<std::size_t>(s.superpixel)] == 1))
         kept.push_back(s);
     long n = 0, view_added = 0;
     for (int s = 0; s < S; ++s)
-      if (is_floor[static_cast<std::size_t>(s)]) {
-        ++n;
+      if (is_floor[static_cast<std::size_t>(s)]) ++n;
+    for (int s = 0; s < S; ++s)
+      if (is_floor[static_cast<std::size_t>(s)] == 1) {
         auto more = floor_samples(*cams[i], views[i], s, f, p.samples_per_superpixel);
         view_added += static_cast<long>(more.size());
         kept.insert(kept.end(), more.begin(), more.end());
@@ -230,6 +240,9 @@ const ParamTable<FloorParams>& param_table() {
           .group("Labels")
           .number("samples_per_superpixel", &P::samples_per_superpixel, 1, 1000, "",
                   "samples on the plane per floor superpixel (its real samples are replaced)")
+          .number("keep_real", &P::keep_real, 0, 1000000, "samples",
+                  "a floor superpixel with this many real samples keeps them (MVS saw that ground); 0: all are "
+                  "replaced")
           .path("scribbles", &P::scribbles,
                 "optional JSON of strokes per view ({\"views\": {name: [{\"label\": \"floor\"|\"other\", "
                 "\"points\": [[x, y], ...]}]}}): superpixels a stroke crosses are held to its label (E_p)");

@@ -59,6 +59,22 @@ TEST(FloorPlane, TheHorizontalPlaneBelowTheCamerasIsChosenAndAWallIsNot) {
   EXPECT_FALSE(g.found);
   EXPECT_NE(g.why.find("above the cameras"), std::string::npos) << g.why;
   EXPECT_FALSE(find_floor({}, cams, FloorOptions{}).found);
+  // Level cameras pitched 30 degrees up (at a castle), facing three ways:
+  // their mean -y axis is 30 degrees off, their x axes still give up.
+  std::vector<data::Camera> pitched;
+  for (double yaw : {-0.6, 0.0, 0.7}) {
+    data::Camera c = camera_at(yaw, 0, 1.6);
+    const Eigen::Matrix3d world = (Eigen::AngleAxisd(yaw, Eigen::Vector3d::UnitZ()) *
+                                   Eigen::AngleAxisd(30 * M_PI / 180, Eigen::Vector3d::UnitX()))
+                                      .toRotationMatrix();
+    c.R = c.R * world.transpose();
+    c.t = -c.R * Eigen::Vector3d(yaw, 0, 1.6);
+    pitched.push_back(c);
+  }
+  const FloorPlane h = find_floor(pts, pitched, FloorOptions{});
+  ASSERT_TRUE(h.found) << h.why;
+  EXPECT_NEAR(-h.offset, 0.3, 0.01);
+  EXPECT_LT(h.tilt_deg, 1.0);
   EXPECT_THROW(find_floor(pts, {}, FloorOptions{}), std::invalid_argument);
 }
 
@@ -105,7 +121,9 @@ struct Street {
 
 TEST(FloorNode, TheStreetsRoadIsFoundAndItsGroundSuperpixelsLabelled) {
   Street s;
-  const RunResult r = s.rt.run(s.graph());
+  // keep_real 0: every floor superpixel gets the plane's samples, so the
+  // labels can be read back from them.
+  const RunResult r = s.rt.run(s.graph({{"keep_real", 0}}));
   ASSERT_TRUE(r.ok()) << (r.find("floor") ? r.find("floor")->error : "");
   const Artifact m = s.rt.output(r, "floor", "metrics");
   const json f = m.meta().at("floor");
@@ -174,6 +192,12 @@ TEST(FloorNode, TheStreetsRoadIsFoundAndItsGroundSuperpixelsLabelled) {
   EXPECT_GE(static_cast<double>(right) / all, 0.93);
   EXPECT_GT(floor_count, all / 10) << "a street's ground is a large part of its views";
   EXPECT_NEAR(f.at("superpixels").get<double>(), static_cast<double>(floor_count) / all, 1e-9);
+  // By default, floor superpixels that MVS sampled keep their samples.
+  const RunResult k = s.rt.run(s.graph());
+  ASSERT_TRUE(k.ok());
+  const json fk = s.rt.output(k, "floor", "metrics").meta().at("floor");
+  EXPECT_EQ(fk.at("superpixels").get<double>(), f.at("superpixels").get<double>()) << "the same labels";
+  EXPECT_LT(fk.at("samples_added").get<long>(), f.at("samples_added").get<long>());
 }
 
 TEST(FloorNode, ScribblesHoldSuperpixelsAndBadOnesAreNamed) {

@@ -6,8 +6,9 @@
 //
 // find_floor: sequential RANSAC planes in the points (recentred, double);
 // the floor is the plane with the most inliers among those whose normal is
-// within max_tilt of the cameras' up (the mean of their -y axes) and that
-// lies below most camera centres; refined by least squares on its inliers.
+// within max_tilt of the cameras' up (orthogonal to their level image x
+// axes, or their mean -y axis when those are parallel) and that lies below
+// most camera centres; refined by least squares on its inliers.
 //
 // label_floor (Eq. A.1, per view over its superpixels, two labels):
 //   E_g  orientation and position: a superpixel with 3+ samples fits a

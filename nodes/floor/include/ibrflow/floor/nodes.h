@@ -14,6 +14,7 @@ struct FloorParams {
   LabelOptions labels;
   int components = 3;              // Gaussians per appearance model
   int samples_per_superpixel = 9;  // samples on the plane per floor superpixel
+  int keep_real = 3;               // a floor superpixel with this many real samples keeps them instead (0: never)
   std::string scribbles;           // optional JSON of strokes per view
 };
 
