@@ -112,10 +112,16 @@ double share_right(const std::vector<data::DepthSampleView>& views, const data::
   return n ? static_cast<double>(right) / n : 0;
 }
 
+// One runtime for the street tests: later ones reuse the cached chain.
+Street& street() {
+  static Street s;
+  return s;
+}
+
 }  // namespace
 
-TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndSynthesisRunsAgain) {
-  Street s;
+TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndAFillFromTheSearchHelps) {
+  Street& s = street();
   const RunResult r = s.rt.run(s.graph());
   ASSERT_TRUE(r.ok()) << (r.find("correct") ? r.find("correct")->error : "");
   const data::Truth truth = data::read_truth(s.rt.output(r, "street", "truth"), {true, false, false, false});
@@ -139,18 +145,13 @@ TEST(DepthCorrect, OnTheStreetTheKeptSamplesAreRighterAndSynthesisRunsAgain) {
   std::printf("median relative depth error: all %.4f -> %.4f, flagged %.4f -> %.4f\n",
               depth["abs_error_before"].get<double>(), depth["abs_error_after"].get<double>(),
               depth["flagged_abs_error_before"].get<double>(), depth["flagged_abs_error_after"].get<double>());
-}
-
-// Filling the missing occluders at the depth the search found makes the
-// flagged pixels' depth better than dropping their samples alone.
-TEST(DepthCorrect, FillingFromTheSearchLowersTheFlaggedDepthError) {
-  Street s;
-  const RunResult drop = s.rt.run(s.graph());
+  // Filling the missing occluders at the depth the search found makes the
+  // flagged pixels' depth better than dropping their samples alone.
   const RunResult fill = s.rt.run(s.graph({{"fill", "search"}}));
-  ASSERT_TRUE(drop.ok() && fill.ok()) << (fill.find("correct") ? fill.find("correct")->error : "");
+  ASSERT_TRUE(fill.ok()) << (fill.find("correct") ? fill.find("correct")->error : "");
   const json samples = s.rt.output(fill, "correct", "depth_samples").meta().at("samples");
   EXPECT_GT(samples.at("filled").get<long>(), 0);
-  const double a = s.rt.output(drop, "score", "metrics").meta().at("depth").at("flagged_abs_error_after").get<double>();
+  const double a = s.rt.output(r, "score", "metrics").meta().at("depth").at("flagged_abs_error_after").get<double>();
   const double b = s.rt.output(fill, "score", "metrics").meta().at("depth").at("flagged_abs_error_after").get<double>();
   std::printf("flagged pixels' median relative depth error after: drop %.4f, drop + fill %.4f (%ld filled)\n", a, b,
               samples.at("filled").get<long>());
@@ -158,12 +159,12 @@ TEST(DepthCorrect, FillingFromTheSearchLowersTheFlaggedDepthError) {
   // A fill needs the superpixels its samples go to.
   Graph g = s.graph({{"fill", "search"}});
   std::erase_if(g.links, [](const Link& l) { return l.to.node == "correct" && l.to.port == "superpixels"; });
-  const RunResult r = s.rt.run(g);
-  ASSERT_FALSE(r.ok());
-  EXPECT_NE(r.find("correct")->error.find("input 'superpixels'"), std::string::npos) << r.find("correct")->error;
+  const RunResult bad = s.rt.run(g);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.find("correct")->error.find("input 'superpixels'"), std::string::npos) << bad.find("correct")->error;
 }
 
 TEST(DepthCorrect, DefaultsAreTheOptionsStruct) {
-  Street s;
+  Street& s = street();
   test::expect_struct_defaults(s.rt.registry(), "ibr.depth.correct", depth_correct::param_table());
 }

@@ -154,7 +154,7 @@ double share(const ErrorResult& r, const Scene& s, int label, bool inside) {
 
 }  // namespace
 
-TEST(DepthErrors, APoleMissingFromTheDepthIsAMissingOccluder) {
+TEST(DepthErrors, APoleMissingFromTheDepthIsAMissingOccluderAndTheSearchFindsItsDepth) {
   const Scene s = scene({kWall, kPole}, {kWall}, kPole);
   const ErrorResult r = label_depth_errors(views(s), ErrorOptions{});
   const double pole = share(r, s, kMissingOccluder, true), wall = share(r, s, kReconstructed, false);
@@ -171,13 +171,8 @@ TEST(DepthErrors, APoleMissingFromTheDepthIsAMissingOccluder) {
   const ErrorResult q = label_depth_errors(views(s), linked);
   EXPECT_GT(q.edges, r.edges);
   EXPECT_LT(share(q, s, kMissingOccluder, true), pole);
-}
-
-// The search along the ray finds the pole's depth in front of the wall the
-// depth holds (what a correction can use); search_steps 0 turns it off.
-TEST(DepthErrors, TheSearchAlongTheRayFindsTheMissingPolesDepth) {
-  const Scene s = scene({kWall, kPole}, {kWall}, kPole);
-  const ErrorResult r = label_depth_errors(views(s), ErrorOptions{});
+  // The search along the ray finds the pole's depth in front of the wall
+  // the depth holds (what a correction can use); search_steps 0 turns it off.
   std::vector<double> found;
   for (std::size_t v = 0; v < r.views.size(); ++v)
     for (int y = 0; y < kH; ++y)
@@ -193,8 +188,8 @@ TEST(DepthErrors, TheSearchAlongTheRayFindsTheMissingPolesDepth) {
   EXPECT_NEAR(median, kPoleZ, 0.15 * kPoleZ);
   ErrorOptions off;
   off.search_steps = 0;
-  const ErrorResult q = label_depth_errors(views(s), off);
-  EXPECT_EQ(cv::countNonZero(q.views[2].front >= 0), 0) << "search_steps 0 searches nothing";
+  const ErrorResult o = label_depth_errors(views(s), off);
+  EXPECT_EQ(cv::countNonZero(o.views[2].front >= 0), 0) << "search_steps 0 searches nothing";
 }
 
 TEST(DepthErrors, AFloatingSquareNotInThePhotosIsAnExtraOccluder) {

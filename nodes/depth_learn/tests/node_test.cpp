@@ -29,10 +29,16 @@ struct LearnStreet : test::ErrorsStreet {
   }
 };
 
+// One runtime for both tests: the second reuses the first's cached street.
+LearnStreet& street() {
+  static LearnStreet s;
+  return s;
+}
+
 }  // namespace
 
-TEST(DepthLearnNodes, ATrainedModelRefinesEveryViewByItsLogRatio) {
-  LearnStreet s;
+TEST(DepthLearnNodes, ATrainedModelRefinesEveryViewByItsLogRatioAndUnpairedLinksAreRefused) {
+  LearnStreet& s = street();
   const RunResult r = s.rt.run(s.learn_graph(30));
   ASSERT_TRUE(r.ok()) << (r.find("learn") ? r.find("learn")->error : "") << " "
                       << (r.find("refine") ? r.find("refine")->error : "");
@@ -64,15 +70,14 @@ TEST(DepthLearnNodes, ATrainedModelRefinesEveryViewByItsLogRatio) {
       }
   }
   EXPECT_GT(moved, 0) << "30 steps move some pixel";
-}
+  // Links that do not pair up (two scenes, one errors), in the same runtime:
+  // the street is cached.
 
-TEST(DepthLearnNodes, MismatchedLinksAreRefusedByName) {
-  LearnStreet s;
   Graph g = s.learn_graph(2);
   g.links.push_back(link("street.scene -> learn.scene"));  // two scenes, one errors
-  RunResult r = s.rt.run(g);
-  ASSERT_FALSE(r.ok());
-  ASSERT_TRUE(r.find("learn"));
-  EXPECT_NE(r.find("learn")->error.find("'errors', 'scene' and 'truth' have 1, 2 and 1"), std::string::npos)
-      << r.find("learn")->error;
+  const RunResult m = s.rt.run(g);
+  ASSERT_FALSE(m.ok());
+  ASSERT_TRUE(m.find("learn"));
+  EXPECT_NE(m.find("learn")->error.find("'errors', 'scene' and 'truth' have 1, 2 and 1"), std::string::npos)
+      << m.find("learn")->error;
 }
