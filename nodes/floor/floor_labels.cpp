@@ -133,7 +133,16 @@ std::vector<int> sample_votes(const data::Camera& camera, const data::DepthSampl
   const auto pts = real_points(camera, samples, superpixels);
   for (int s = 0; s < superpixels; ++s) {
     const auto& p = pts[static_cast<std::size_t>(s)];
-    if (p.size() < 3) continue;
+    if (p.empty()) continue;
+    if (p.size() < 3) {
+      // One or two samples far off the floor still say "not floor": car
+      // paint and glass, sparse in MVS, would otherwise be missing from the
+      // other-colour model, which then cannot tell them from the road.
+      bool far = true;
+      for (const auto& X : p) far = far && std::abs(floor.signed_distance(X)) > 3 * o.distance * floor.scale;
+      if (far) votes[static_cast<std::size_t>(s)] = 0;
+      continue;
+    }
     long on = 0;
     for (const auto& X : p) on += std::abs(floor.signed_distance(X)) <= o.distance * floor.scale;
     const double share = static_cast<double>(on) / static_cast<double>(p.size());

@@ -186,10 +186,10 @@ TEST(FloorNode, TheStreetsRoadIsFoundAndItsGroundSuperpixelsLabelled) {
   }
   std::printf("ground superpixels labelled right: %ld of %ld (%.3f); %ld floor, %ld ground missed, %ld not ground\n",
               right, all, static_cast<double>(right) / all, floor_count, missed, wrong);
-  // The goal is 0.95. Seed 1 here (the tuning seed) gives 0.943:
-  // most of the misses are car-paint superpixels without samples whose
-  // colour the floor model claims (E_p scribbles are the thesis' remedy).
-  EXPECT_GE(static_cast<double>(right) / all, 0.93);
+  // The goal is 0.95; seed 1 here (the tuning seed) gives 0.951.
+  // The bound leaves a little room: most misses are car-paint superpixels
+  // without samples whose colour the floor model claims.
+  EXPECT_GE(static_cast<double>(right) / all, 0.945);
   EXPECT_GT(floor_count, all / 10) << "a street's ground is a large part of its views";
   EXPECT_NEAR(f.at("superpixels").get<double>(), static_cast<double>(floor_count) / all, 1e-9);
   // By default, floor superpixels that MVS sampled keep their samples.
