@@ -141,3 +141,44 @@ TEST(Mvs, MoreRequiredViewsThanTrainingViewsIsAClearError) {
     EXPECT_NE(std::string(e.what()).find("mvs_min_views"), std::string::npos) << e.what();
   }
 }
+
+// Exposure jitter: each training view's image is its render times the
+// recorded per-channel factors (to rounding, below saturation); held-out
+// views and the geometry are untouched; zero jitter changes nothing.
+TEST(ExposureJitter, TrainingImagesAreScaledByTheirRecordedFactorsAndHeldOutOnesKept) {
+  const Generated& base = fixture::small_scene();
+  Generated g = base;
+  for (auto& r : g.renders) r.rgb = r.rgb.clone();
+  jitter_exposure(g, ExposureJitter{});
+  for (std::size_t i = 0; i < g.renders.size(); ++i)
+    EXPECT_EQ(cv::norm(g.renders[i].rgb, base.renders[i].rgb, cv::NORM_INF), 0) << "no jitter, no change";
+  jitter_exposure(g, ExposureJitter{0.2, 0.05, 7});
+  const json& views = g.train.extra.at("synthetic").at("exposure").at("views");
+  ASSERT_EQ(views.size(), g.train_views.size());
+  for (std::size_t k = 0; k < g.train_views.size(); ++k) {
+    const auto v = static_cast<std::size_t>(g.train_views[k]);
+    EXPECT_EQ(views[k].at("name"), g.train.cameras[k].name);
+    const double f[3] = {views[k]["rgb"][0].get<double>(), views[k]["rgb"][1].get<double>(),
+                         views[k]["rgb"][2].get<double>()};
+    for (double x : f) EXPECT_TRUE(x > std::exp(-0.25) && x < std::exp(0.25)) << x;
+    long checked = 0;
+    for (int y = 0; y < base.renders[v].rgb.rows; y += 7)
+      for (int x = 0; x < base.renders[v].rgb.cols; x += 7) {
+        const cv::Vec3b a = base.renders[v].rgb.at<cv::Vec3b>(y, x), b = g.renders[v].rgb.at<cv::Vec3b>(y, x);
+        for (int c = 0; c < 3; ++c) {
+          const double want = a[c] * f[2 - c];  // BGR in the image, RGB in the record
+          if (want < 254) {
+            EXPECT_NEAR(b[c], want, 0.51);
+            ++checked;
+          }
+        }
+      }
+    EXPECT_GT(checked, 100);
+  }
+  for (int h : g.heldout_views)
+    EXPECT_EQ(cv::norm(g.renders[static_cast<std::size_t>(h)].rgb, base.renders[static_cast<std::size_t>(h)].rgb,
+                       cv::NORM_INF),
+              0)
+        << "held-out views keep the true colours";
+  EXPECT_EQ(g.mvs.points.size(), base.mvs.points.size()) << "the geometry is the same";
+}
