@@ -1,5 +1,7 @@
 #include "ibrflow/color_harmonize/harmonize.h"
 
+#include "ibrflow/data/stats.h"
+
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
@@ -26,14 +28,6 @@ bool sample(const cv::Mat& bgr, const Eigen::Vector2d& xy, int r, std::array<dou
   const double n = (2.0 * r + 1) * (2.0 * r + 1);
   out = {s[0] / n, s[1] / n, s[2] / n};
   return true;
-}
-
-double median(std::vector<double> v) {
-  const std::size_t m = v.size() / 2;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(m), v.end());
-  if (v.size() % 2) return v[m];
-  const double hi = v[m];
-  return 0.5 * (hi + *std::max_element(v.begin(), v.begin() + static_cast<long>(m)));
 }
 
 // Huber IRLS of y ~ a x (+ b). False when degenerate (no spread in x).
@@ -137,7 +131,7 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
       for (int c = 0; c < 3; ++c) {
         std::vector<double> v;
         for (const auto& ob : p) v.push_back(mapped(ob, c));
-        const double m = median(v);
+        const double m = data::median(std::move(v));
         for (const auto& ob : p) {
           xs[static_cast<std::size_t>(ob.view)][static_cast<std::size_t>(c)].push_back(mapped(ob, c));
           ys[static_cast<std::size_t>(ob.view)][static_cast<std::size_t>(c)].push_back(m);

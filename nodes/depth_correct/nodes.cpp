@@ -58,12 +58,8 @@ void run(NodeContext& ctx) {
     for (const auto& v : r.views) fill_depth[v.name] = channel(v.map, 0);
   }
   std::map<std::string, int> sp_index;
-  if (o.fill != Fill::kNone) {
-    const Artifact& spa = ctx.input("superpixels");
-    const int n = read_input("superpixels", [&] { return data::superpixel_view_count(spa); });
-    for (int i = 0; i < n; ++i)
-      sp_index[read_input("superpixels", [&] { return data::superpixel_view_info(spa, i); }).name] = i;
-  }
+  if (o.fill != Fill::kNone)
+    sp_index = read_input("superpixels", [&] { return data::superpixel_view_index(ctx.input("superpixels")); });
   const auto fill_on = [&](int label) {
     return label == depth_errors::kMissingOccluder ||
            (o.fill == Fill::kRefined && label == depth_errors::kExtraOccluder);

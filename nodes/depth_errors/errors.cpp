@@ -193,6 +193,11 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
   mrf.labels = kErrorLabels;
   mrf.unary.assign(static_cast<std::size_t>(mrf.nodes) * kErrorLabels, 0.0);
   std::vector<std::vector<std::vector<Link>>> links(static_cast<std::size_t>(V));
+  // Chi-square distances of blurred DAISY histograms are small in absolute
+  // terms (under 1e-3 for a match, 1e-2 to 1e-1 for a mismatch), so they
+  // are mapped to rho = 1 - exp(-d / consistency_tau) in [0, 1), where
+  // sigma applies (unknown d: sigma).
+  const auto rho = [&](double d) { return d < 0 ? o.sigma : 1 - std::exp(-d / o.consistency_tau); };
   for (int m = 0; m < V; ++m) {
     if (check_cancel) check_cancel();
     const ErrorView& vm = views[static_cast<std::size_t>(m)];
@@ -267,7 +272,7 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
             if (sw2 > 0) d_star = std::min(d_star, s2 / sw2);
           }
         }
-        if (described && o.search_steps > 0 && (d < 0 || 1 - std::exp(-d / o.consistency_tau) >= o.search_gate)) {
+        if (described && o.search_steps > 0 && (d < 0 || rho(d) >= o.search_gate)) {
           const Search sr = search_ray(views, geo, m, near, ray, z, own.data(), o, desc.data());
           if (d < 0) d = sr.at;  // nobody sees the point: judge it by the nearest views
           r.front.at<float>(y, x) = static_cast<float>(sr.front),
@@ -281,10 +286,7 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
       }
     });
   }
-  // Chi-square distances of blurred DAISY histograms are small in absolute
-  // terms (under 1e-3 for a match, 1e-2 to 1e-1 for a mismatch), so they
-  // are mapped to rho = 1 - exp(-d / consistency_tau) in [0, 1), where
-  // sigma applies. The median is reported, to set tau on other material.
+  // The median of d is reported, to set consistency_tau on other material.
   std::vector<float> all_d;
   for (const auto& r : result.views)
     for (int i = 0; i < r.d.rows * r.d.cols; ++i)
@@ -294,8 +296,6 @@ ErrorResult label_depth_errors(const std::vector<ErrorView>& views, const ErrorO
     std::nth_element(all_d.begin(), all_d.begin() + static_cast<long>(all_d.size() / 2), all_d.end());
     result.median_d = all_d[all_d.size() / 2];
   }
-  const double tau = o.consistency_tau;
-  const auto rho = [&](double d) { return d < 0 ? o.sigma : 1 - std::exp(-d / tau); };
   for (int m = 0; m < V; ++m) {
     const ErrorViewResult& r = result.views[static_cast<std::size_t>(m)];
     for (int i = 0; i < r.d.rows * r.d.cols; ++i) {

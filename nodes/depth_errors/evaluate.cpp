@@ -18,13 +18,6 @@
 namespace ibrflow::depth_errors {
 namespace {
 
-// The truth pixel under the centre of map pixel (x, y) of a w x h map.
-float truth_at(const cv::Mat& T, int x, int y, int w, int h) {
-  const int tx = std::min(static_cast<int>((x + 0.5) * T.cols / w), T.cols - 1);
-  const int ty = std::min(static_cast<int>((y + 0.5) * T.rows / h), T.rows - 1);
-  return T.at<float>(ty, tx);
-}
-
 DepthErrorStats stats(std::vector<float> rel) {
   DepthErrorStats s;
   s.pixels = static_cast<long>(rel.size());
@@ -90,10 +83,8 @@ std::map<std::string, cv::Mat> depth_after_correction(NodeContext& ctx, const da
   const std::vector<data::PlaneView> planes =
       read_input("planes_after", [&] { return data::read_planes(ctx.input("planes_after")); });
   const Artifact& spa = ctx.input("superpixels");
-  std::map<std::string, int> sp_index;
-  const int nsp = read_input("superpixels", [&] { return data::superpixel_view_count(spa); });
-  for (int i = 0; i < nsp; ++i)
-    sp_index[read_input("superpixels", [&] { return data::superpixel_view_info(spa, i); }).name] = i;
+  const std::map<std::string, int> sp_index =
+      read_input("superpixels", [&] { return data::superpixel_view_index(spa); });
   std::map<std::string, const data::PlaneView*> plane_of;
   for (const auto& p : planes) plane_of[p.name] = &p;
   std::map<std::string, const data::Camera*> camera_of;
@@ -235,6 +226,12 @@ void run(NodeContext& ctx) {
 }
 
 }  // namespace
+
+float truth_at(const cv::Mat& T, int x, int y, int w, int h) {
+  const int tx = std::min(static_cast<int>((x + 0.5) * T.cols / w), T.cols - 1);
+  const int ty = std::min(static_cast<int>((y + 0.5) * T.rows / h), T.rows - 1);
+  return T.at<float>(ty, tx);
+}
 
 int true_class(float depth, float truth, double tolerance) {
   if (!(depth > 0)) return kNoGeometry;

@@ -53,11 +53,9 @@ void run(NodeContext& ctx) {
   const Artifact& spa = ctx.input("superpixels");
   const std::vector<data::PlaneView> planes =
       read_input("planes", [&] { return data::read_planes(ctx.input("planes")); });
-  std::map<std::string, std::size_t> sp_index, plane_index, feature_index;
-  const int nsp = read_input("superpixels", [&] { return data::superpixel_view_count(spa); });
-  for (int i = 0; i < nsp; ++i)
-    sp_index[read_input("superpixels", [&] { return data::superpixel_view_info(spa, i); }).name] =
-        static_cast<std::size_t>(i);
+  const std::map<std::string, int> sp_index =
+      read_input("superpixels", [&] { return data::superpixel_view_index(spa); });
+  std::map<std::string, std::size_t> plane_index, feature_index;
   for (std::size_t i = 0; i < planes.size(); ++i) plane_index[planes[i].name] = i;
   for (std::size_t i = 0; i < features.views.size(); ++i) feature_index[features.views[i].name] = i;
   std::vector<ErrorView> views;
@@ -65,12 +63,13 @@ void run(NodeContext& ctx) {
   std::vector<cv::Mat> photos;
   for (const auto& c : scene.cameras) {
     ctx.check_cancel();
-    const auto f = feature_index.find(c.name), s = sp_index.find(c.name), pl = plane_index.find(c.name);
+    const auto f = feature_index.find(c.name), pl = plane_index.find(c.name);
+    const auto s = sp_index.find(c.name);
     if (f == feature_index.end()) throw NodeError("input 'features' has no view '" + c.name + "' of input 'scene'");
     if (s == sp_index.end()) throw NodeError("input 'superpixels' has no view '" + c.name + "' of input 'scene'");
     if (pl == plane_index.end()) throw NodeError("input 'planes' has no view '" + c.name + "' of input 'scene'");
     const data::SuperpixelView sp =
-        read_input("superpixels", [&] { return data::read_superpixel_view(spa, static_cast<int>(s->second)); });
+        read_input("superpixels", [&] { return data::read_superpixel_view(spa, s->second); });
     if (sp.labels.cols != c.width || sp.labels.rows != c.height)
       throw NodeError("input 'superpixels': view '" + c.name + "' is " + std::to_string(sp.labels.cols) + "x" +
                       std::to_string(sp.labels.rows) + ", its camera " + std::to_string(c.width) + "x" +

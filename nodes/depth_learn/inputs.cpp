@@ -1,5 +1,7 @@
 #include "ibrflow/depth_learn/refiner.h"
 
+#include "ibrflow/depth_errors/evaluate.h"
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -62,9 +64,7 @@ cv::Mat log_ratio_target(const cv::Mat& depth, const cv::Mat& truth) {
   cv::Mat t(depth.size(), CV_32F, cv::Scalar(std::numeric_limits<float>::quiet_NaN()));
   for (int y = 0; y < depth.rows; ++y)
     for (int x = 0; x < depth.cols; ++x) {
-      const int tx = std::min(static_cast<int>((x + 0.5) * truth.cols / depth.cols), truth.cols - 1);
-      const int ty = std::min(static_cast<int>((y + 0.5) * truth.rows / depth.rows), truth.rows - 1);
-      const float z = depth.at<float>(y, x), g = truth.at<float>(ty, tx);
+      const float z = depth.at<float>(y, x), g = depth_errors::truth_at(truth, x, y, depth.cols, depth.rows);
       if (z > 0 && g > 0) t.at<float>(y, x) = std::log(g / z);
     }
   return t;

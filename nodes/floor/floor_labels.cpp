@@ -12,20 +12,17 @@
 namespace ibrflow::floor {
 namespace {
 
-Eigen::Vector3d sample_point(const data::Camera& c, const data::DepthSample& s) {
-  const Eigen::Vector3d xc = s.depth * (c.K().inverse() * Eigen::Vector3d(s.xy.x(), s.xy.y(), 1));
-  return c.R.transpose() * (xc - c.t);
-}
-
 std::vector<std::vector<Eigen::Vector3d>> real_points(const data::Camera& c, const data::DepthSampleView& v,
                                                       int superpixels) {
   std::vector<std::vector<Eigen::Vector3d>> out(static_cast<std::size_t>(superpixels));
+  const Eigen::Matrix3d Kinv = c.K().inverse();
   for (const auto& s : v.samples) {
     if (s.flags & data::kSampleSynthetic) continue;
     if (s.superpixel < 0 || s.superpixel >= superpixels)
       throw std::invalid_argument("floor: view '" + v.name + "' has a sample of superpixel " +
                                   std::to_string(s.superpixel) + " of " + std::to_string(superpixels));
-    out[static_cast<std::size_t>(s.superpixel)].push_back(sample_point(c, s));
+    const Eigen::Vector3d xc = s.depth * (Kinv * Eigen::Vector3d(s.xy.x(), s.xy.y(), 1));
+    out[static_cast<std::size_t>(s.superpixel)].push_back(c.R.transpose() * (xc - c.t));
   }
   return out;
 }

@@ -87,10 +87,8 @@ void run(NodeContext& ctx) {
     ctx.log().warn("no floor: {}; the samples pass unchanged", f.why);
   std::map<std::string, const data::Camera*> camera_of;
   for (const auto& c : scene.cameras) camera_of[c.name] = &c;
-  std::map<std::string, int> sp_index;
-  const int nsp = read_input("superpixels", [&] { return data::superpixel_view_count(spa); });
-  for (int i = 0; i < nsp; ++i)
-    sp_index[read_input("superpixels", [&] { return data::superpixel_view_info(spa, i); }).name] = i;
+  const std::map<std::string, int> sp_index =
+      read_input("superpixels", [&] { return data::superpixel_view_index(spa); });
   // The appearance model, from every view's superpixels whose samples vote.
   std::vector<data::SuperpixelView> views;
   std::vector<const data::Camera*> cams;

@@ -234,6 +234,13 @@ cv::Mat read_labels(const Artifact& a, const ViewEntry& e) {
 
 SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index) { return superpixel_entry(a, index).info; }
 
+std::map<std::string, int> superpixel_view_index(const Artifact& a) {
+  std::map<std::string, int> out;
+  const int n = superpixel_view_count(a);
+  for (int i = 0; i < n; ++i) out[superpixel_view_info(a, i).name] = i;
+  return out;
+}
+
 cv::Mat read_superpixel_labels(const Artifact& a, int index) { return read_labels(a, superpixel_entry(a, index)); }
 
 SuperpixelView read_superpixel_view(const Artifact& a, int index) {

@@ -77,6 +77,7 @@ TEST(Superpixels, RoundTripIsExact) {
   EXPECT_EQ(info.width, 4);
   EXPECT_EQ(info.height, 3);
   EXPECT_EQ(info.count, 3);
+  EXPECT_EQ(superpixel_view_index(a), (std::map<std::string, int>{{"a", 0}, {"b", 1}}));
   const SuperpixelView want = small_view("b");
   const SuperpixelView got = read_superpixel_view(a, 1);
   EXPECT_EQ(got.name, "b");

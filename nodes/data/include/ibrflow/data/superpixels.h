@@ -30,6 +30,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -118,6 +119,8 @@ struct SuperpixelViewInfo {
   int count = 0;  // superpixels
 };
 SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index);
+// Camera name -> view index, for consumers that match views by name.
+std::map<std::string, int> superpixel_view_index(const Artifact& a);
 cv::Mat read_superpixel_labels(const Artifact& a, int index);  // CV_32S, checked ids
 
 void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views);

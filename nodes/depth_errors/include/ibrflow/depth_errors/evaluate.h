@@ -32,6 +32,10 @@ struct ErrorScore {
   int views = 0;
 };
 
+// The truth (CV_32F, any size) under the centre of pixel (x, y) of a
+// width x height map: how every score here, and the learned refinement's
+// targets, sample it.
+float truth_at(const cv::Mat& truth, int x, int y, int width, int height);
 int true_class(float depth, float truth, double tolerance);
 
 // `errors`: features of kind depth_errors (ibr.depth.errors). Views the
