@@ -256,7 +256,8 @@ void register_floor_nodes(Registry& registry) {
                "planes in the points, the floor chosen by orientation (within max_tilt of the cameras' up) and "
                "position (below the cameras); then per view a superpixel MRF (Eq. A.1: local-plane orientation and "
                "distance E_g, floor/other colour mixtures E_a, optional scribbles E_p, Potts smoothness) solved by "
-               "graph cut. Floor superpixels get samples on the plane in place of theirs. Link the samples before "
+               "graph cut. Floor superpixels with fewer than keep_real real samples get samples on the plane in place "
+               "of theirs. Link the samples before "
                "synthesis; a scene without a floor passes unchanged (meta floor.found false).")
           .input("scene", DataType::Scene, "the views and their points")
           .input("superpixels", DataType::Superpixels, "the views' superpixels")
