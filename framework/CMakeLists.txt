@@ -3,16 +3,19 @@
 add_library(ibrflow_core SHARED
   src/artifact.cpp
   src/cache.cpp
+  src/chunks.cpp
   src/data_types.cpp
   src/elf_check.cpp
   src/executor.cpp
   src/fsutil.cpp
   src/graph.cpp
   src/hash.cpp
+  src/jobs.cpp
   src/json_io.cpp
   src/node.cpp
   src/node_context.cpp
   src/params.cpp
+  src/plan.cpp
   src/provenance.cpp
   src/registry.cpp
   src/run_stats.cpp

@@ -3,7 +3,7 @@
 add_subdirectory(testutil)
 add_subdirectory(testnodes)
 add_subdirectory(extremes)
-foreach(dir cli plugin_example fuzz bench)
+foreach(dir cli slurm plugin_example fuzz bench)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/CMakeLists.txt)
     add_subdirectory(${dir})
   endif()

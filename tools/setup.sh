@@ -22,6 +22,8 @@ PACKAGES=(
   jq debootstrap
   # the format check of .ci/run (tools/format.sh)
   clang-format
+  # the SLURM engine's end-to-end test: a one-host cluster (tools/slurm-local.sh)
+  slurmctld slurmd slurm-client munge
   # shared compile cache for developers working in several build folders (optional)
   ccache
 )

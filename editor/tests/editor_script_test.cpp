@@ -318,7 +318,7 @@ TEST_F(EditorBinary, BenchmarkFramedWholeHasReadableTitlesAndSceneLinksCanBeHidd
   const json lod = layout_of(out / "benchmark.png");
   EXPECT_LT(lod["zoom"].get<double>(), 0.7) << "the benchmark no longer needs zooming out to fit";
   for (const char* shot : {"benchmark.png", "benchmark_blocks.png"}) {
-    expect_screenshot_shows_nodes(out / shot, 21);
+    expect_screenshot_shows_nodes(out / shot, 22);
     const json l = layout_of(out / shot);
     for (const auto& [id, n] : l["nodes"].items()) EXPECT_GE(n["title_px"].get<double>(), 12.0) << id << " in " << shot;
   }

@@ -4,6 +4,9 @@ add_executable(ibrflow
   cmd_nodes.cpp
   cmd_validate.cpp
   cmd_run.cpp
+  cmd_run_chunk.cpp
+  cmd_submit.cpp
+  slurm.cpp
   cmd_sweep.cpp
   run_common.cpp
   signals.cpp

@@ -23,6 +23,8 @@ enum Exit : int {
   kFailed = 3,     // one or more nodes failed
   kCancelled = 4,  // Ctrl-C / SIGTERM
   kLocked = 5,     // another live run holds the cache
+  kNotReady = 6,   // run-chunk: upstream entries (or chunks, for a merge) are not in the cache
+  kCluster = 7,    // submit, status, cancel: the cluster's commands are missing or refused
 };
 
 // Thrown by commands to stop with one line of explanation and an exit code.
@@ -77,6 +79,7 @@ struct RunCmdOptions {
   bool json = false;
   bool force_unlock = false;
   bool retime = false;
+  int chunk_size = 0;
 };
 
 struct SweepCmdOptions {
@@ -93,7 +96,44 @@ struct SweepCmdOptions {
   bool allow_mixed_timing = false;
 };
 
+struct RunChunkOptions {
+  fs::path graph;
+  std::vector<std::string> sets;
+  std::string node;
+  int chunk = -1;  // -1: the whole node (or --merge)
+  bool merge = false;
+  int chunk_size = 0;
+  fs::path cache;
+  int jobs = 0;
+  bool force = false;
+  bool json = false;
+};
+
+// ibrflow submit / status / cancel (cluster engines, framework/cli/slurm.cpp).
+struct SubmitOptions {
+  fs::path graph;
+  std::vector<std::string> sets;
+  std::vector<std::string> targets;
+  std::string engine = "slurm";
+  fs::path cache;
+  fs::path dir;  // the submission folder; empty: <cache>/submissions/<graph id>-<time>
+  int chunk_size = 0;
+  std::string partition;
+  std::vector<fs::path> plugin_dirs;
+  bool dry_run = false;
+  bool json = false;
+  bool resume = false;  // --continue: the next round of the submission in `dir`
+};
+struct SubmissionOptions {
+  fs::path dir;
+  bool json = false;
+};
+
 int cmd_nodes(const Registry& reg, const NodesOptions& o);
+int cmd_run_chunk(const Registry& reg, const RunChunkOptions& o);
+int cmd_submit(const Registry& reg, const SubmitOptions& o);
+int cmd_status(const Registry& reg, const SubmissionOptions& o);
+int cmd_cancel(const SubmissionOptions& o);
 int cmd_describe(const Registry& reg, const DescribeOptions& o);
 int cmd_validate(const Registry& reg, const ValidateOptions& o);
 int cmd_run(const Registry& reg, const RunCmdOptions& o);

@@ -36,6 +36,7 @@ int run_graph(const Registry& reg, const RunCmdOptions& o) {
   ro.jobs = o.jobs;
   ro.force_unlock = o.force_unlock;
   ro.retime = o.retime;
+  ro.chunk_size = o.chunk_size;
   ro.cancel = &token;
   const RunResult res = execute(reg, *cache, g, ro, progress, o.graph);
 

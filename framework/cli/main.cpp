@@ -6,6 +6,7 @@
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <set>
 
 namespace {
 
@@ -20,6 +21,9 @@ constexpr const char* kFooter = R"(Exit codes:
      sweep: one or more configurations failed (the others still ran)
   4  cancelled (Ctrl-C or SIGTERM; a second Ctrl-C exits at once)
   5  the cache is locked by another live run (see --force-unlock)
+  6  run-chunk: what the job needs is not in the cache yet (its upstream jobs
+     have not finished, or failed)
+  7  submit, status, cancel: the cluster's commands are missing or refused
 
 Environment:
   IBRFLOW_PLUGIN_PATH  ':'-separated plugin folders, searched after --plugin-dir
@@ -99,7 +103,9 @@ int run_main(int argc, char** argv) {
   std::string footer = kFooter;
   if (pre.word) {
     const std::string word = argv[pre.word];
-    if (word != "nodes" && word != "describe" && word != "validate" && word != "run" && word != "sweep") {
+    static const std::set<std::string> builtin = {"nodes",     "describe", "validate", "run",   "sweep",
+                                                  "run-chunk", "submit",   "status",   "cancel"};
+    if (!builtin.count(word)) {
       setup_logging(pre.verbose);
       const Registry reg = load_registry(pre.plugin_dirs, pre.verbose);
       if (const CommandSpec* c = reg.find_command(word))
@@ -153,6 +159,58 @@ int run_main(int argc, char** argv) {
                 "run timed nodes (renderers) again when their cached figures come from another run, and "
                 "what they feed, so every frame time of this run is measured in it");
 
+  run->add_option("--chunk-size", run_o.chunk_size,
+                  "run nodes that are parallel over views in chunks of N views, each cached on its own "
+                  "(0: whole; as cluster jobs run them)")
+      ->check(CLI::Range(0, 1000000))
+      ->type_name("N");
+
+  RunChunkOptions chunk_o;
+  auto* run_chunk = app.add_subcommand(
+      "run-chunk", "run one job of a graph against the cache: a node, one chunk of a chunked node, or its merge");
+  add_graph_options(run_chunk, chunk_o.graph, chunk_o.sets, chunk_o.json);
+  run_chunk->add_option("--node", chunk_o.node, "the node")->required()->type_name("NODE");
+  run_chunk->add_option("--chunk", chunk_o.chunk, "chunk index (a chunked node's job array task)")
+      ->check(CLI::Range(0, 100000000))
+      ->type_name("I");
+  run_chunk->add_flag("--merge", chunk_o.merge, "merge the node's chunks into its entry");
+  run_chunk->add_option("--chunk-size", chunk_o.chunk_size, "items per chunk (default: the node type's)")
+      ->check(CLI::Range(0, 1000000))
+      ->type_name("N");
+  run_chunk->add_option("--cache", chunk_o.cache, "cache folder (default as for run)")->type_name("DIR");
+  run_chunk->add_option("--jobs,-j", chunk_o.jobs, "threads (default: all cores)")
+      ->check(CLI::Range(0, 4096))
+      ->type_name("N");
+  run_chunk->add_flag("--force", chunk_o.force, "recompute even if cached");
+
+  SubmitOptions submit_o;
+  auto* submit = app.add_subcommand("submit", "run a graph as cluster jobs (SLURM job arrays chained by afterok)");
+  submit->add_option("GRAPH", submit_o.graph, "graph file (.json)");
+  submit->add_option("--set", submit_o.sets, "as for run")->type_name("ASSIGN");
+  submit->add_option("--to", submit_o.targets, "submit only what NODE needs (repeatable)")->type_name("NODE");
+  submit->add_option("--engine", submit_o.engine, "cluster engine: slurm")->type_name("ENGINE");
+  submit->add_option("--cache", submit_o.cache, "cache folder on a file system every host shares")->type_name("DIR");
+  submit
+      ->add_option("--dir", submit_o.dir,
+                   "submission folder: scripts, logs, job ids (default <cache>/submissions/<graph>-<time>)")
+      ->type_name("DIR");
+  submit->add_option("--chunk-size", submit_o.chunk_size, "items per chunk (default: each node type's)")
+      ->check(CLI::Range(0, 1000000))
+      ->type_name("N");
+  submit->add_option("--partition", submit_o.partition, "SLURM partition")->type_name("NAME");
+  submit->add_flag("--dry-run", submit_o.dry_run, "print the job scripts and their dependencies; submit nothing");
+  submit->add_flag("--json", submit_o.json, "the submitted jobs as JSON on stdout");
+  std::string resume_dir;
+  submit->add_option("--continue", resume_dir, "the next round of submission DIR (what a continuation job runs)")
+      ->type_name("DIR");
+
+  SubmissionOptions status_o, cancel_o;
+  auto* status = app.add_subcommand("status", "jobs of a submission (SLURM's states) and its nodes (the cache's)");
+  status->add_option("DIR", status_o.dir, "submission folder")->required();
+  status->add_flag("--json", status_o.json, "one JSON object on stdout");
+  auto* cancel = app.add_subcommand("cancel", "cancel every job of a submission (scancel)");
+  cancel->add_option("DIR", cancel_o.dir, "submission folder")->required();
+
   SweepCmdOptions sweep_o;
   auto* sweep = app.add_subcommand("sweep",
                                    "run a graph once per combination of swept param values, one cache for all; "
@@ -192,6 +250,19 @@ int run_main(int argc, char** argv) {
   if (*describe) return cmd_describe(reg, desc_o);
   if (*validate) return cmd_validate(reg, val_o);
   if (*sweep) return cmd_sweep(reg, sweep_o);
+  if (*run_chunk) return cmd_run_chunk(reg, chunk_o);
+  if (*submit) {
+    submit_o.plugin_dirs = plugin_dirs;
+    if (!resume_dir.empty()) {
+      submit_o.resume = true;
+      submit_o.dir = resume_dir;
+    } else if (submit_o.graph.empty()) {
+      throw CliError(kUsage, "submit: give GRAPH (or --continue DIR)");
+    }
+    return cmd_submit(reg, submit_o);
+  }
+  if (*status) return cmd_status(reg, status_o);
+  if (*cancel) return cmd_cancel(cancel_o);
   return cmd_run(reg, run_o);
 }
 

@@ -100,7 +100,8 @@ std::optional<std::map<std::string, Artifact>> Cache::lookup(const std::string& 
 }
 
 fs::path Cache::make_staging(const std::string& type, const std::string& key) const {
-  const fs::path p = root_ / ".staging" / unique_name(type + "-" + key.substr(0, 16));
+  // The host is in the name: a cache shared by hosts cleans only its own.
+  const fs::path p = root_ / ".staging" / unique_name(type + "-" + key.substr(0, 16) + "@" + host_name());
   fs::create_directories(p);
   return p;
 }
@@ -142,7 +143,8 @@ std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std
 void Cache::clean_staging() const {
   std::error_code ec;
   for (const auto& d : fs::directory_iterator(root_ / ".staging", ec)) {
-    // Names are "<type>-<key16>-<pid>-<n>-<rand>": the pid is the third field from the end.
+    // Names are "<type>-<key16>@<host>-<pid>-<n>-<rand>" (older ones have no
+    // host): the pid is the third field from the end.
     const std::string n = d.path().filename().string();
     std::size_t end = n.size();
     long pid = -1;
@@ -152,6 +154,9 @@ void Cache::clean_staging() const {
       if (field == 2) pid = std::strtol(n.c_str() + dash + 1, nullptr, 10);
       end = dash;
     }
+    if (const auto at = n.rfind('@'); at != std::string::npos && end != std::string::npos && at < end &&
+                                      n.substr(at + 1, end - at - 1) != host_name())
+      continue;  // another host's: only it knows whether its process lives
     if (pid == ::getpid() || process_alive(pid)) continue;
     fs::remove_all(d.path(), ec);
   }
@@ -231,6 +236,96 @@ Lease::~Lease() {
   if (state_->beater.joinable()) state_->beater.join();
   if (auto cur = read(file_.parent_path()); cur && cur->pid == ::getpid() && cur->host == host_name())
     ::unlink(file_.c_str());
+}
+
+struct EntryLease::State {
+  std::mutex m;
+  std::condition_variable cv;
+  bool stop = false;
+  std::thread beater;
+};
+
+namespace {
+
+std::optional<LeaseInfo> read_lease(const fs::path& file) {
+  try {
+    const json j = json::parse(read_file(file));
+    return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(), j.at("heartbeat").get<double>()};
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+bool ours(const std::optional<LeaseInfo>& l) { return l && l->pid == ::getpid() && l->host == host_name(); }
+
+}  // namespace
+
+std::unique_ptr<EntryLease> EntryLease::try_acquire(const fs::path& cache_root, const std::string& type,
+                                                    const std::string& key, std::string* holder) {
+  const fs::path dir = cache_root / ".leases" / type;
+  fs::create_directories(dir);
+  const fs::path file = dir / (key + ".json");
+  for (int attempt = 0; attempt < 8; ++attempt) {
+    const fs::path tmp = dir / ("." + unique_name("lease"));
+    write_file_atomic(tmp, lease_json(), false);
+    const int rc = ::link(tmp.c_str(), file.c_str());
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    if (rc == 0) return std::unique_ptr<EntryLease>(new EntryLease(file));
+    if (err != EEXIST) throw std::runtime_error("cannot create '" + file.string() + "': " + std::strerror(err));
+    const auto cur = read_lease(file);
+    if (ours(cur)) {
+      // Another thread of this process: it is computing the entry.
+      if (holder) *holder = "this process (pid " + std::to_string(::getpid()) + ")";
+      return nullptr;
+    }
+    const double age = cur ? now_seconds() - cur->heartbeat : 1e9;
+    // A file being written reads as nothing for an instant: give it a moment
+    // before calling it stale.
+    const bool stale =
+        cur ? age > kStaleAfterSeconds || (cur->host == host_name() && !process_alive(cur->pid)) : attempt >= 2;
+    if (!stale) {
+      if (holder)
+        *holder = cur ? "pid " + std::to_string(cur->pid) + " on host " + cur->host + " (heartbeat " +
+                            std::to_string(static_cast<int>(age)) + " s ago)"
+                      : "a process that is writing its lease";
+      if (cur) return nullptr;
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      continue;
+    }
+    // Rename, not unlink: of two processes taking over one stale lease, only
+    // one moves it; the other's link() then fails on the winner's lease.
+    const fs::path aside = dir / ("." + unique_name("stale-lease"));
+    if (::rename(file.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
+  }
+  if (holder) *holder = "processes that keep taking it over";
+  return nullptr;
+}
+
+EntryLease::EntryLease(fs::path file) : file_(std::move(file)), state_(std::make_unique<State>()) {
+  state_->beater = std::thread([this] {
+    std::unique_lock lk(state_->m);
+    while (!state_->cv.wait_for(lk, std::chrono::seconds(5), [this] { return state_->stop; })) beat();
+  });
+}
+
+void EntryLease::beat() {
+  try {
+    if (!ours(read_lease(file_))) return;  // taken over: never write ours back over it
+    write_file_atomic(file_, lease_json(), false);
+  } catch (const std::exception&) {
+    // A missed heartbeat only makes the lease look older; the next one retries.
+  }
+}
+
+EntryLease::~EntryLease() {
+  {
+    std::lock_guard lk(state_->m);
+    state_->stop = true;
+  }
+  state_->cv.notify_all();
+  if (state_->beater.joinable()) state_->beater.join();
+  if (ours(read_lease(file_))) ::unlink(file_.c_str());
 }
 
 }  // namespace ibrflow

@@ -28,6 +28,15 @@ const Artifact& NodeContext::input(const std::string& port) const {
   return *v.front();
 }
 
+std::pair<int, int> NodeContext::item_range(int items) const {
+  const ChunkRange* c = chunk();
+  if (!c) return {0, items};
+  if (c->items != items)
+    throw NodeError("node '" + node_id() + "': chunk " + std::to_string(c->index) + " was planned over " +
+                    std::to_string(c->items) + " items, but the inputs have " + std::to_string(items));
+  return {c->begin, c->end};
+}
+
 namespace {
 template <class V>
 auto find_named(const V& v, const std::string& n) -> decltype(&v.front()) {
@@ -71,6 +80,18 @@ NodeTypeBuilder& NodeTypeBuilder::timed() {
 }
 NodeTypeBuilder& NodeTypeBuilder::view(ViewFactory f) {
   t_.view = std::move(f);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::chunked(Chunking c) {
+  if (!c.items || !c.merge || c.block < 1)
+    throw std::invalid_argument("node type '" + t_.id + "': chunked() needs items, merge and a block of 1 or more");
+  t_.chunking = std::move(c);
+  return *this;
+}
+NodeTypeBuilder& NodeTypeBuilder::resources(Resources r) {
+  if (r.cpus < 1 || !(r.memory_gb > 0) || r.gpus < 0 || !(r.minutes > 0))
+    throw std::invalid_argument("node type '" + t_.id + "': resources need 1+ CPUs, memory and minutes above 0");
+  t_.resources = r;
   return *this;
 }
 NodeTypeBuilder& NodeTypeBuilder::doc(std::string s) {

@@ -31,8 +31,9 @@ class Context final : public NodeContext {
  public:
   Context(const Graph& g, const GraphNode& n, const NodeType& t, json params, fs::path staging,
           const std::map<std::string, std::vector<const Artifact*>>& inputs, const CancelToken& cancel,
-          const std::function<void(double, const std::string&)>& prog)
-      : g_(g),
+          const std::function<void(double, const std::string&)>& prog, const ChunkRange* chunk)
+      : chunk_(chunk),
+        g_(g),
         n_(n),
         t_(t),
         params_(std::move(params)),
@@ -49,6 +50,7 @@ class Context final : public NodeContext {
   }
 
   const std::string& node_id() const override { return n_.id; }
+  const ChunkRange* chunk() const override { return chunk_; }
   std::vector<const Artifact*> inputs(const std::string& port) const override {
     if (!t_.find_input(port)) throw NodeError("node '" + n_.id + "' (" + t_.id + ") has no input '" + port + "'");
     auto it = inputs_.find(port);
@@ -88,6 +90,7 @@ class Context final : public NodeContext {
   void close_log() { log_->flush(); }
 
  private:
+  const ChunkRange* chunk_;
   const Graph& g_;
   const GraphNode& n_;
   const NodeType& t_;
@@ -127,16 +130,21 @@ json timing_sources_of(const GraphNode& n, const NodeType& t, const RunInfo& run
 NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const std::string& key, const Cache& cache,
                  const RunInfo& run, const std::map<std::string, std::vector<const Artifact*>>& inputs,
                  const CancelToken& cancel, const std::function<void(double, const std::string&)>& on_progress,
-                 bool replace) {
+                 bool replace, const NodeRunSpec& spec) {
   NodeRun r;
+  const std::string entry_type = spec.entry_type.empty() ? t.id : spec.entry_type;
   const auto t0 = std::chrono::steady_clock::now();
   const double c0 = thread_cpu_seconds();
   const double m0 = peak_rss_mb();
-  const fs::path staging = cache.make_staging(t.id, key);
-  const std::string where = "graph '" + g.id + "', node '" + n.id + "' (" + t.id + "): ";
+  const fs::path staging = cache.make_staging(entry_type, key);
+  const std::string where =
+      "graph '" + g.id + "', node '" + n.id + "' (" + t.id + ")" +
+      (spec.chunk ? ", chunk " + std::to_string(spec.chunk->index) + " of " + std::to_string(spec.chunk->count)
+                  : std::string()) +
+      ": ";
   try {
-    Context ctx(g, n, t, resolve_params(g, n, t), staging, inputs, cancel, on_progress);
-    t.run(ctx);
+    Context ctx(g, n, t, resolve_params(g, n, t), staging, inputs, cancel, on_progress, spec.chunk);
+    (spec.body ? *spec.body : t.run)(ctx);
     ctx.check_cancel();
     // Every output says what made it and at what cost, so reports downstream
     // (benchmarks) can attribute time without the run report.
@@ -161,6 +169,17 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
       producer[k] = v;
     }
     producer["timing_sources"] = timing_sources_of(n, t, run, inputs, producer);
+    if (spec.chunk)
+      producer["chunk"] = {{"index", spec.chunk->index},
+                           {"count", spec.chunk->count},
+                           {"begin", spec.chunk->begin},
+                           {"end", spec.chunk->end},
+                           {"items", spec.chunk->items}};
+    if (!spec.chunks.is_null()) {
+      producer["wall_s"] = producer["wall_s"].get<double>() + spec.extra_wall_s;
+      producer["cpu_s"] = producer["cpu_s"].get<double>() + spec.extra_cpu_s;
+      producer["chunks"] = spec.chunks;
+    }
     for (auto& [port, w] : ctx.writers())
       if (!w.finished()) {
         w.meta()["producer"] = producer;
@@ -172,9 +191,10 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     r.cpu_s = thread_cpu_seconds() - c0;
     r.peak_rss_mb = peak_rss_mb();
     r.rss_growth_mb = r.peak_rss_mb - m0;
-    const json info = {{"node", n.id},
-                       {"stats", {{"wall_s", r.wall_s}, {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}}}};
-    r.outputs = cache.commit(staging, t.id, key, info, replace);
+    json info = spec.entry_info;
+    info["node"] = n.id;
+    info["stats"] = {{"wall_s", r.wall_s}, {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}};
+    r.outputs = cache.commit(staging, entry_type, key, info, replace);
     r.state = NodeState::Done;
   } catch (const Cancelled&) {
     r.state = NodeState::Cancelled;

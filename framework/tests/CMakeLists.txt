@@ -10,7 +10,7 @@ foreach(p bad_abi no_entry dup_type throws)
 endforeach()
 
 add_executable(framework_tests
-  test_cache.cpp test_executor.cpp test_hash.cpp test_params.cpp test_registry.cpp
+  test_cache.cpp test_chunks.cpp test_executor.cpp test_hash.cpp test_params.cpp test_registry.cpp
   test_sweep.cpp test_util.cpp test_validate.cpp)
 target_link_libraries(framework_tests PRIVATE ibrflow::core ibrflow_testnodes ibrflow_testutil)
 target_compile_definitions(framework_tests PRIVATE

@@ -4,6 +4,7 @@
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/depth_samples/depth_samples.h"
 #include "ibrflow/data/view_batches.h"
+#include "ibrflow/data/view_merge.h"
 
 #include <spdlog/spdlog.h>
 
@@ -68,13 +69,13 @@ void run_samples(NodeContext& ctx) {
                     "for its known cameras (ibr.mvs.patchmatch with min_depth and max_depth, then ibr.mvs.fuse), "
                     "or give a scene with points or a mesh (use_mesh)");
   const auto lists = points_per_view(scene, p.visibility);
-  const int views = static_cast<int>(scene.cameras.size());
+  const auto range = ctx.item_range(static_cast<int>(scene.cameras.size()));
   std::vector<data::DepthSampleView> out;
   json per_view = json::array(), from_mesh = json::array(), frac = json::array();
   std::size_t samples = 0;
   long long superpixels = 0, with_three = 0;
   data::for_each_view_batched<data::DepthSampleView>(
-      ctx, views, "sampled depth in",
+      ctx, range, "sampled depth in",
       [&](int i) {
         const data::SuperpixelViewInfo info = data::superpixel_view_info(sp, i);
         const cv::Mat labels = data::read_superpixel_labels(sp, i);
@@ -108,6 +109,27 @@ void run_samples(NodeContext& ctx) {
       superpixels > 0 ? static_cast<double>(samples) / static_cast<double>(superpixels) : 0.0;
 }
 
+// The chunks' samples as one run over every view writes them; the shares
+// from the samples themselves, summed as run_samples sums them.
+void merge_samples(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+  std::vector<const Artifact*> parts;
+  long long superpixels = 0, with_three = 0;
+  std::size_t samples = 0;
+  for (const auto& c : chunks) {
+    parts.push_back(&c.at("depth_samples"));
+    for (const auto& v : data::read_depth_samples(c.at("depth_samples"))) {
+      const SampleStats s = sample_stats(v);
+      samples += s.samples, superpixels += s.superpixels, with_three += s.with_three;
+    }
+  }
+  ArtifactWriter& w = ctx.output("depth_samples");
+  data::merge_view_sets(w, parts, "depth_samples.json");
+  w.meta()["fraction_with_3_samples"] =
+      superpixels > 0 ? static_cast<double>(with_three) / static_cast<double>(superpixels) : 0.0;
+  w.meta()["mean_samples_per_superpixel"] =
+      superpixels > 0 ? static_cast<double>(samples) / static_cast<double>(superpixels) : 0.0;
+}
+
 NodeType samples_node() {
   return NodeTypeBuilder("ibr.depth.samples", 1)
       .label("Depth samples")
@@ -126,6 +148,10 @@ NodeType samples_node() {
               "per-view samples: superpixel, x, y (px), depth (camera Z), weight, flags")
       .params(depth_samples::param_table())
       .run(run_samples)
+      .chunked({.items = [](const InputMap& in) { return data::superpixel_view_count(*in.at("superpixels").front()); },
+                .block = 8,
+                .merge = merge_samples,
+                .doc = "views"})
       .build();
 }
 

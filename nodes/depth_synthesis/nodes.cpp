@@ -53,6 +53,18 @@ json stats_to_json(const SynthesisStats& s) {
           {"filled_per_pass", s.filled_per_pass}};
 }
 
+// One view's stats back from stats_to_json, for the merge of chunks.
+SynthesisStats stats_from_json(const json& j) {
+  SynthesisStats s;
+  s.superpixels = j.at("superpixels").get<int>();
+  s.with_depth = j.at("with_depth").get<int>();
+  s.filled = j.at("filled").get<int>();
+  s.left = j.at("left").get<int>();
+  s.samples_added = j.at("samples_added").get<std::size_t>();
+  s.filled_per_pass = j.at("filled_per_pass").get<std::vector<int>>();
+  return s;
+}
+
 }  // namespace depth_synthesis
 
 namespace {
@@ -91,6 +103,15 @@ NodeType synthesis_node() {
         ctx.log().info("depth synthesis: {} superpixels, {} with depth, {} filled, {} left", total.superpixels,
                        total.with_depth, total.filled, total.left);
       })
+      .chunked({.items = data::superpixel_views_of,
+                .block = 8,
+                .merge =
+                    [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+                      data::merge_per_view_node<depth_synthesis::SynthesisStats>(
+                          ctx, chunks, "depth_samples", "depth_samples.json", "synthesis",
+                          depth_synthesis::stats_from_json, depth_synthesis::stats_to_json);
+                    },
+                .doc = "views"})
       .build();
 }
 

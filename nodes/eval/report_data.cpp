@@ -189,13 +189,13 @@ ObjectsSummary summarize_depth(const Artifact& a, const std::string& where) {
 
 namespace {
 
-// A summary and the artifact's per-view table 'views'.
+// A summary and the artifact's table `table` (per view, or per material).
 ObjectsSummary summary_with_views(const Artifact& a, const std::string& where, const std::string& key,
-                                  const std::string& producer) {
+                                  const std::string& producer, const std::string& table = "views") {
   ObjectsSummary s = summary_of(a, where, key, producer);
   try {
     const data::Metrics m = data::read_metrics(a);
-    if (const auto* t = m.find_table("views")) s.per_view = *t;
+    if (const auto* t = m.find_table(table)) s.per_view = *t;
   } catch (const std::exception& e) {
     throw NodeError(where + ": " + e.what());
   }
@@ -210,6 +210,10 @@ ObjectsSummary summarize_color(const Artifact& a, const std::string& where) {
 
 ObjectsSummary summarize_floor(const Artifact& a, const std::string& where) {
   return summary_with_views(a, where, "floor", "ibr.geometry.floor");
+}
+
+ObjectsSummary summarize_plane_depth(const Artifact& a, const std::string& where) {
+  return summary_with_views(a, where, "plane_depth", "ibr.eval.plane_depth", "materials");
 }
 
 LabelSummary read_label_summary(const Artifact& a) {
@@ -415,6 +419,7 @@ sorted_json report_json(const ReportData& d, double peak_rss_mb) {
   if (d.depth) j["depth"] = d.depth->values;
   if (d.color) j["color"] = d.color->values;
   if (d.floor) j["floor"] = d.floor->values;
+  if (d.plane_depth) j["plane_depth"] = d.plane_depth->values;
   return j;
 }
 

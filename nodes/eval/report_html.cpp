@@ -388,22 +388,31 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.objects) s += "<h2>Cars: detection, retrieval, pose</h2>" + objects_section(*d.objects, im);
   if (d.cars) s += "<h2>Cars: multi-view alignment</h2>" + cars_section(*d.cars);
   if (d.depth) s += "<h2>Depth errors and correction</h2>" + depth_section(*d.depth, im);
-  if (d.floor) {
-    s += "<h2>Floor plane</h2>" + figures(*d.floor, "floor",
-                                          "found: a plane within max_tilt of the cameras' up below them; superpixels: "
-                                          "share of the training views' superpixels given samples on it.");
-    if (!d.floor->per_view.rows.empty())
-      s += "<h3>Per view</h3>" + metrics_table(d.floor->per_view, "floor-per-view", "") + "\n";
-  }
-  if (d.color) {
-    s += "<h2>Colour harmonization</h2>" +
-         figures(*d.color, "color",
-                 "Multi-view colour difference: the mean absolute difference (0-255 levels, over channels) "
-                 "between the colours two training views show of one reconstructed point, before and after the "
-                 "per-view maps; p95 over the pairs.");
-    if (!d.color->per_view.rows.empty())
-      s += "<h3>Per view</h3>" + metrics_table(d.color->per_view, "color-per-view", "") + "\n";
-  }
+  // A summary's figures and its table (per view, or per material).
+  auto summary = [&](const std::optional<ObjectsSummary>& o, const std::string& title, const std::string& key,
+                     const std::string& caption, const std::string& table_title) {
+    if (!o) return;
+    s += "<h2>" + title + "</h2>" + figures(*o, key, caption);
+    std::string id = key;
+    std::replace(id.begin(), id.end(), '_', '-');
+    if (!o->per_view.rows.empty())
+      s += "<h3>" + table_title + "</h3>" +
+           metrics_table(o->per_view, id + (table_title == "Per view" ? "-per-view" : "-per-material"), "") + "\n";
+  };
+  summary(d.floor, "Floor plane", "floor",
+          "found: a plane within max_tilt of the cameras' up below them; superpixels: share of the training views' "
+          "superpixels given samples on it.",
+          "Per view");
+  summary(d.plane_depth, "Depth of the planes", "plane_depth",
+          "The depth the selective renderers draw at the training views against the truth, per material: covered "
+          "(share of true surface pixels with a depth), median relative error, within (share within tolerance, a "
+          "pixel without depth counting as wrong).",
+          "Per material");
+  summary(d.color, "Colour harmonization", "color",
+          "Multi-view colour difference: the mean absolute difference (0-255 levels, over channels) between the "
+          "colours two training views show of one reconstructed point, before and after the per-view maps; p95 "
+          "over the pairs.",
+          "Per view");
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

@@ -181,6 +181,8 @@ void run_report(NodeContext& ctx) {
   }
   if (ctx.has_input("color")) d.color = summarize_color(ctx.input("color"), "input 'color'");
   if (ctx.has_input("floor")) d.floor = summarize_floor(ctx.input("floor"), "input 'floor'");
+  if (ctx.has_input("plane_depth"))
+    d.plane_depth = summarize_plane_depth(ctx.input("plane_depth"), "input 'plane_depth'");
   if (ctx.has_input("depth")) {
     d.depth = summarize_depth(ctx.input("depth"), "input 'depth'");
     for (const auto& [view, file] : d.depth->crops) {
@@ -271,6 +273,10 @@ NodeType report_node() {
              "optional: the ibr.color.harmonize metrics, for report.json color.* (multi-view colour difference)", false)
       .input("floor", DataType::Metrics,
              "optional: the ibr.geometry.floor metrics, for report.json floor.* (found, share of superpixels)", false)
+      .input("plane_depth", DataType::Metrics,
+             "optional: the ibr.eval.plane_depth output, for report.json plane_depth.* (the planes' depth error "
+             "per material)",
+             false)
       .input("depth", DataType::Metrics,
              "optional: the ibr.eval.depth_errors output, for report.json depth.* (labels and correction)", false)
       .multi_input("renders", DataType::Renders,

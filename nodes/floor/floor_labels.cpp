@@ -153,7 +153,8 @@ std::vector<int> sample_votes(const data::Camera& camera, const data::DepthSampl
 
 std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::SuperpixelView& view,
                                       const data::DepthSampleView& samples, const FloorPlane& floor,
-                                      const Appearance& appearance, const Scribbles& scribbles, const LabelOptions& o) {
+                                      const Appearance& appearance, const Scribbles& scribbles, const LabelOptions& o,
+                                      const std::vector<double>& consistency) {
   const int S = static_cast<int>(view.superpixels.size());
   std::vector<std::uint8_t> out(static_cast<std::size_t>(S), 0);
   if (!floor.found || S == 0) return out;
@@ -194,6 +195,11 @@ std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::Su
     const double pa = appearance.floor_probability(sp.mean_lab);
     u[1] += o.appearance_weight * (1 - pa);
     u[0] += o.appearance_weight * pa;
+    if (static_cast<std::size_t>(s) < consistency.size() && consistency[static_cast<std::size_t>(s)] >= 0) {
+      const double pc = consistency[static_cast<std::size_t>(s)];
+      u[1] += o.photo_weight * (1 - pc);
+      u[0] += o.photo_weight * pc;
+    }
     if (static_cast<std::size_t>(s) < scribbles.size() && scribbles[static_cast<std::size_t>(s)] >= 0)
       u[scribbles[static_cast<std::size_t>(s)] == 1 ? 0 : 1] = depth_errors::kForbidden;
   }

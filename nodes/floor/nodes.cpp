@@ -100,6 +100,18 @@ void run(NodeContext& ctx) {
     views.push_back(read_input("superpixels", [&] { return data::read_superpixel_view(spa, s->second); }));
     cams.push_back(c->second);
   }
+  // E_c compares each view with its nearest views: their images, loaded once.
+  std::vector<cv::Mat> images;
+  if (f.found && p.labels.photo_views > 0 && p.labels.photo_weight > 0) {
+    const Artifact& sa = ctx.input("scene");
+    for (const data::Camera* c : cams) {
+      cv::Mat im = read_input("scene", [&] { return data::read_scene_image(sa, *c); });
+      if (im.channels() == 4) cv::cvtColor(im, im, cv::COLOR_BGRA2BGR);
+      if (im.depth() != CV_8U || im.channels() != 3)
+        throw NodeError("input 'scene': the image of view '" + c->name + "' is not 8-bit colour");
+      images.push_back(std::move(im));
+    }
+  }
   Appearance appearance;
   if (f.found) {
     std::vector<Eigen::Vector3d> on, off;
@@ -129,7 +141,20 @@ void run(NodeContext& ctx) {
       const Scribbles sc = scribbles.is_null()
                                ? Scribbles{}
                                : read_scribbles(scribbles, "param 'scribbles' (" + scribble_file + ")", views[i]);
-      is_floor = label_floor(*cams[i], views[i], samples[i], f, appearance, sc, p.labels);
+      std::vector<double> consistency;
+      if (!images.empty()) {
+        std::vector<const data::Camera*> near;
+        std::vector<const cv::Mat*> near_images;
+        for (int j : nearest_views(cams, i, p.labels.photo_views))
+          near.push_back(cams[static_cast<std::size_t>(j)]),
+              near_images.push_back(&images[static_cast<std::size_t>(j)]);
+        try {
+          consistency = floor_consistency(*cams[i], images[i], views[i], f, near, near_images, p.labels);
+        } catch (const std::invalid_argument& e) {
+          throw NodeError(std::string("input 'scene': ") + e.what());
+        }
+      }
+      is_floor = label_floor(*cams[i], views[i], samples[i], f, appearance, sc, p.labels, consistency);
     }
     // Floor superpixels with enough real samples keep them (MVS saw that
     // ground); the others are given the plane's.
@@ -234,6 +259,18 @@ const ParamTable<FloorParams>& param_table() {
               "gamma_colour", [](P& p) -> double& { return p.labels.gamma_colour; }, 0.0, 10.0, "",
               "per squared Lab difference of neighbours")
           .group("Labels")
+          .number(
+              "photo_weight", [](P& p) -> double& { return p.labels.photo_weight; }, 0.0, 100.0, "",
+              "weight of E_c: a superpixel put on the floor must look the same from the nearest views")
+          .group("Labels")
+          .number(
+              "photo_sigma", [](P& p) -> double& { return p.labels.photo_sigma; }, 0.1, 255.0, "levels",
+              "E_c: the mean absolute colour difference at which the floor is 1/e as likely")
+          .group("Labels")
+          .number(
+              "photo_views", [](P& p) -> int& { return p.labels.photo_views; }, 0, 16, "views",
+              "E_c: the nearest training views compared (the best of them counts); 0: E_c off")
+          .group("Labels")
           .number("components", &P::components, 1, 16, "", "Gaussians per appearance model")
           .group("Labels")
           .number("samples_per_superpixel", &P::samples_per_superpixel, 1, 1000, "",
@@ -249,13 +286,14 @@ const ParamTable<FloorParams>& param_table() {
 
 void register_floor_nodes(Registry& registry) {
   registry.add(
-      NodeTypeBuilder("ibr.geometry.floor", 1)
+      NodeTypeBuilder("ibr.geometry.floor", 2)
           .label("Floor plane")
           .category("geometry")
           .doc("The ground (thesis App. A): MVS misses it and depth synthesis fills it with billboards. RANSAC "
                "planes in the points, the floor chosen by orientation (within max_tilt of the cameras' up) and "
                "position (below the cameras); then per view a superpixel MRF (Eq. A.1: local-plane orientation and "
-               "distance E_g, floor/other colour mixtures E_a, optional scribbles E_p, Potts smoothness) solved by "
+               "distance E_g, floor/other colour mixtures E_a, optional scribbles E_p, Potts smoothness; and ours, "
+               "E_c: the superpixel put on the floor must look the same from the nearest views) solved by "
                "graph cut. Floor superpixels with fewer than keep_real real samples get samples on the plane in place "
                "of theirs. Link the samples before "
                "synthesis; a scene without a floor passes unchanged (meta floor.found false).")

@@ -40,6 +40,18 @@ json stats_to_json(const PlaneStats& s) {
           {"fraction_none", s.none / n},   {"rejected", rejects}};
 }
 
+PlaneStats stats_from_json(const json& j) {
+  PlaneStats s;
+  s.superpixels = j.at("superpixels").get<int>();
+  s.valid = j.at("valid").get<int>();
+  s.fronto_only = j.at("fronto_only").get<int>();
+  s.none = j.at("none").get<int>();
+  const json& r = j.at("rejected");
+  for (std::size_t i = 1; i < s.rejects.size(); ++i)
+    s.rejects[i] = r.value(std::string(to_string(static_cast<Reject>(i))), 0);
+  return s;
+}
+
 }  // namespace planes
 
 namespace {
@@ -77,6 +89,14 @@ NodeType planes_node() {
         ctx.log().info("planes: {} superpixels, {} valid, {} fronto-parallel only, {} none", total.superpixels,
                        total.valid, total.fronto_only, total.none);
       })
+      .chunked({.items = data::superpixel_views_of,
+                .block = 8,
+                .merge =
+                    [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+                      data::merge_per_view_node<planes::PlaneStats>(ctx, chunks, "planes", "planes.json", "planes",
+                                                                    planes::stats_from_json, planes::stats_to_json);
+                    },
+                .doc = "views"})
       .build();
 }
 

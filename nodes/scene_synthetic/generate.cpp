@@ -15,6 +15,7 @@ json spec_json(const StreetSpec& s, const MvsParams& m) {
           {"seed", s.seed},
           {"views", s.views},
           {"heldout_every", s.heldout_every},
+          {"heldout_distance", s.heldout_distance},
           {"units", "m"},
           {"frame", "Z up, X along the street, +Y towards the facades"},
           {"mvs",
@@ -52,6 +53,7 @@ std::optional<StreetSpec> street_spec_of(const data::Scene& scene) {
   s.seed = info.at("seed").get<std::uint32_t>();
   s.views = info.at("views").get<int>();
   s.heldout_every = info.at("heldout_every").get<int>();
+  s.heldout_distance = info.value("heldout_distance", 1.0);
   s.width = scene.cameras.front().width;
   s.height = scene.cameras.front().height;
   return s;

@@ -29,6 +29,11 @@ const ParamTable<SyntheticParams>& synthetic_params() {
               "heldout_every", [](P& p) -> int& { return p.street.heldout_every; }, 2, kMaxViews, "views",
               "every k-th view is held out: view i when i % k == min(k / 2, (views - 1) / 2)")
           .number(
+              "heldout_distance", [](P& p) -> double& { return p.street.heldout_distance; }, 1.0, kMaxHeldoutDistance,
+              "x path distance",
+              "held-out cameras back away from the point they look at to this multiple of their distance on the "
+              "path (novel views off the capture; 1: on the path)")
+          .number(
               "width", [](P& p) -> int& { return p.street.width; }, kMinSize, kMaxSize, "px", "image width")
           .number(
               "height", [](P& p) -> int& { return p.street.height; }, kMinSize, kMaxSize, "px",

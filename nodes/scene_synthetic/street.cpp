@@ -243,6 +243,9 @@ void check_street_spec(const StreetSpec& s) {
   range("width", s.width, kMinSize, kMaxSize, "px");
   range("height", s.height, kMinSize, kMaxSize, "px");
   range("texture_scale", s.texture_scale, 0, 1024, "texels/m");
+  if (!(s.heldout_distance >= 1.0 && s.heldout_distance <= kMaxHeldoutDistance))
+    throw NodeError("param 'heldout_distance' = " + std::to_string(s.heldout_distance) + " is out of range [1, " +
+                    std::to_string(kMaxHeldoutDistance) + "]");
   const long long total = 1LL * s.views * s.width * s.height;
   if (total > kMaxTotalPixels)
     throw NodeError(std::to_string(s.views) + " views of " + std::to_string(s.width) + "x" + std::to_string(s.height) +
@@ -261,11 +264,12 @@ std::vector<PathView> street_path(const StreetSpec& s) {
     const double t = static_cast<double>(k) / (s.views - 1);
     // A walk along the pavement: the hand-held camera bobs and sways, and
     // turns towards the part of the facades it is photographing.
-    const Vector3d C{-6.0 + 12.0 * t + rng.normal(0, 0.05),
-                     -2.5 + 0.25 * std::sin(2 * kPi * 1.3 * t + phase) + rng.normal(0, 0.05),
-                     1.6 + 0.06 * std::sin(2 * kPi * 2.1 * t + phase) + rng.normal(0, 0.02)};
+    Vector3d C{-6.0 + 12.0 * t + rng.normal(0, 0.05),
+               -2.5 + 0.25 * std::sin(2 * kPi * 1.3 * t + phase) + rng.normal(0, 0.05),
+               1.6 + 0.06 * std::sin(2 * kPi * 2.1 * t + phase) + rng.normal(0, 0.02)};
     const Vector3d target{0.55 * C.x() + 0.8 + rng.normal(0, 0.15), 9.0, 2.4 + rng.normal(0, 0.15)};
     const Vector3d fwd = (target - C).normalized();
+    if (k % s.heldout_every == heldout_offset(s)) C = target + s.heldout_distance * (C - target);
     Vector3d right = fwd.cross(Vector3d::UnitZ()).normalized();
     Vector3d down = fwd.cross(right);
     const double roll = rng.normal(0, 0.6) * kPi / 180;

@@ -4,6 +4,7 @@
 #include "ibrflow/data/superpixels.h"
 #include "ibrflow/segment_slic/slic.h"
 #include "ibrflow/data/view_batches.h"
+#include "ibrflow/data/view_merge.h"
 
 #include <spdlog/spdlog.h>
 
@@ -77,11 +78,12 @@ void run_slic(NodeContext& ctx) {
   check_sizes(scene, ctx.param<double>("max_megapixels"));
   const SlicParams p = params_of(ctx);
   data::SuperpixelWriter out(ctx.output("superpixels"));
-  const int views = static_cast<int>(scene.cameras.size());
+  const auto range = ctx.item_range(static_cast<int>(scene.cameras.size()));
+  const int views = range.second - range.first;
   json counts = json::array(), steps = json::array();
   long long total = 0;
   data::for_each_view_batched<Segmented>(
-      ctx, views, "segmented",
+      ctx, range, "segmented",
       [&](int i) {
         const data::Camera& cam = scene.cameras[static_cast<std::size_t>(i)];
         const cv::Mat image = data::read_scene_image(in, cam);
@@ -126,6 +128,24 @@ NodeType slic_node() {
                    "views larger than this are refused before segmenting (SLIC time grows "
                    "with the pixels)")
       .run(run_slic)
+      .chunked({.items =
+                    [](const InputMap& in) {
+                      return static_cast<int>(data::read_scene(*in.at("scene").front()).cameras.size());
+                    },
+                .block = 8,
+                .merge =
+                    [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+                      std::vector<const Artifact*> parts;
+                      for (const auto& c : chunks) parts.push_back(&c.at("superpixels"));
+                      ArtifactWriter& w = ctx.output("superpixels");
+                      data::merge_view_sets(w, parts, "superpixels.json");
+                      const long long views = w.meta().at("views").get<long long>();
+                      w.meta()["mean_superpixels_per_view"] =
+                          views > 0 ? static_cast<double>(w.meta().at("superpixels").get<long long>()) /
+                                          static_cast<double>(views)
+                                    : 0.0;
+                    },
+                .doc = "views"})
       .build();
 }
 

@@ -11,6 +11,7 @@ IBRFLOW_PLUGIN("depth") {
   ibrflow::feature_daisy::register_feature_daisy_nodes(registry);
   ibrflow::depth_errors::register_depth_errors_nodes(registry);
   ibrflow::depth_errors::register_depth_errors_eval_node(registry);
+  ibrflow::depth_errors::register_plane_depth_eval_node(registry);
   ibrflow::depth_correct::register_depth_correct_nodes(registry);
   ibrflow::depth_learn::register_depth_learn_nodes(registry);
 }

@@ -5,6 +5,7 @@ add_executable(ibrflow_cli_tests
   inspect_test.cpp
   run_test.cpp
   interrupt_test.cpp
+  jobs_test.cpp
   shipped_graph_test.cpp
   sweep_test.cpp
 )

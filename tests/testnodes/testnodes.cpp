@@ -20,6 +20,11 @@ std::atomic<int>& run_count() {
   return n;
 }
 
+std::atomic<int>& item_count() {
+  static std::atomic<int> n{0};
+  return n;
+}
+
 double read_value(const std::filesystem::path& dir) { return value_of(Artifact::open(dir)); }
 
 void register_all(Registry& r) {
@@ -115,6 +120,51 @@ void register_all(Registry& r) {
     if (alone) b.exclusive();
     r.add(b.build());
   }
+  // Parallel over n items: item i is i * i, one file per item; value.json
+  // sums them. A chunk whose range holds fail_item throws while the file
+  // fail_marker exists (so a test can fail a chunk, then let it pass).
+  r.add(NodeTypeBuilder("test.items", 1)
+            .doc("Squares of 0..n-1, chunked over the items.")
+            .input("n", DataType::Value, "how many items")
+            .output("out", DataType::Value, "sum of the squares; NNNN.item.json per item")
+            .param_float("seconds", 0.0, 0, 3600, "s", "time per item")
+            .param_int("fail_item", -1, -1, 1000000, "", "the item that fails while fail_marker exists")
+            .param_path("fail_marker", "", "a file: while it exists, fail_item fails")
+            .no_invalidate()
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              const int n = static_cast<int>(value_of(ctx.input("n")));
+              const auto [b, e] = ctx.item_range(n);
+              double sum = 0;
+              for (int i = b; i < e; ++i) {
+                ++item_count();
+                if (i == ctx.param<long long>("fail_item") && !ctx.param<std::string>("fail_marker").empty() &&
+                    std::filesystem::exists(ctx.path_param("fail_marker")))
+                  throw NodeError("item " + std::to_string(i) + " fails");
+                std::this_thread::sleep_for(std::chrono::duration<double>(ctx.param<double>("seconds")));
+                char name[32];
+                std::snprintf(name, sizeof name, "%04d.item.json", i);
+                ctx.output("out").write_json(name, json{{"item", i}, {"square", i * i}});
+                sum += i * i;
+              }
+              write_value(ctx, sum);
+            })
+            .chunked({.items = [](const InputMap& in) { return static_cast<int>(value_of(*in.at("n").front())); },
+                      .block = 3,
+                      .merge =
+                          [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+                            double sum = 0;
+                            for (const auto& c : chunks) {
+                              const Artifact& a = c.at("out");
+                              sum += value_of(a);
+                              for (const auto& [rel, info] : a.files())
+                                if (rel != "value.json")
+                                  std::filesystem::copy_file(a.file(rel), ctx.output("out").path(rel));
+                            }
+                            write_value(ctx, sum);
+                          },
+                      .doc = "items"})
+            .build());
   r.add(NodeTypeBuilder("test.file", 1)
             .doc("Size of an input file.")
             .output("out", DataType::Value, "size in bytes")

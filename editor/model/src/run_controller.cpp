@@ -65,7 +65,8 @@ RunController::~RunController() {
 
 bool RunController::start(const Graph& g, std::vector<std::string> targets, std::string* why, bool retime) {
   std::lock_guard lk(mu_);
-  if (working_ || pending_run_) {
+  // A probe being worked on only delays the run: jobs go in the order asked.
+  if (running_ || pending_run_) {
     if (why) *why = "a run is in progress; cancel it first";
     return false;
   }
@@ -127,6 +128,7 @@ void RunController::worker() {
     else
       pending_refresh_.reset();
     working_ = true;
+    running_ = job.run;
     lk.unlock();
     try {
       if (job.run)
@@ -139,7 +141,7 @@ void RunController::worker() {
       ++generation_;
     }
     lk.lock();
-    working_ = false;
+    working_ = running_ = false;
     if (!pending_run_ && !pending_refresh_) idle_cv_.notify_all();
   }
 }

@@ -82,6 +82,29 @@ class Lease {
   std::unique_ptr<State> state_;
 };
 
+// Held while one process computes one entry (or one chunk of it), so that
+// processes on many hosts sharing one cache folder never compute an entry
+// twice at once: <root>/.leases/<type>/<key>.json, taken with link() (atomic
+// on local and NFS file systems), kept alive by a heartbeat, taken over when
+// its holder is gone (same host) or silent for kStaleAfterSeconds.
+class EntryLease {
+ public:
+  static constexpr double kStaleAfterSeconds = 30.0;
+  // Null when a live process holds it; `holder` then says who.
+  static std::unique_ptr<EntryLease> try_acquire(const fs::path& cache_root, const std::string& type,
+                                                 const std::string& key, std::string* holder = nullptr);
+  ~EntryLease();
+  EntryLease(const EntryLease&) = delete;
+  EntryLease& operator=(const EntryLease&) = delete;
+
+ private:
+  explicit EntryLease(fs::path file);
+  void beat();
+  fs::path file_;
+  struct State;
+  std::unique_ptr<State> state_;
+};
+
 struct CacheLocked : std::runtime_error {
   using std::runtime_error::runtime_error;
 };

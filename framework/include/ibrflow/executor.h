@@ -43,6 +43,13 @@ struct RunOptions {
   // Timed nodes (NodeType::timed) whose cache entry another run made are run
   // again, with everything they feed: their figures then all come from this run.
   bool retime = false;
+  // Chunked nodes (NodeType::chunking) run in chunks of this many items,
+  // each a cache entry, merged when all are done; 0: each runs whole (in one
+  // process its own parallel loops already use every core).
+  int chunk_size = 0;
+  // Wait at most this long for another process that computes an entry this
+  // run needs (its entry lease); then fail the node, naming the holder.
+  double lease_wait_s = 24 * 3600;
 };
 
 struct RunEvent {

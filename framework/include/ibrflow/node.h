@@ -9,6 +9,8 @@
 #include <atomic>
 #include <filesystem>
 #include <functional>
+#include <map>
+#include <optional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -49,9 +51,23 @@ class CancelToken {
   std::atomic<bool> flag_{false};
 };
 
+// One chunk of a node that is parallel over items (views): items [begin,
+// end) of `items`, chunk `index` of `count`.
+struct ChunkRange {
+  int index = 0, count = 1;
+  int begin = 0, end = 0;
+  int items = 0;
+};
+
 class NodeContext {
  public:
   virtual ~NodeContext() = default;
+
+  // The chunk this run computes, or null when it computes every item (a
+  // node that is not chunked, or a run that does not split it).
+  virtual const ChunkRange* chunk() const { return nullptr; }
+  // Items [first, second) of `items` this run computes: its chunk's, or all.
+  std::pair<int, int> item_range(int items) const;
 
   virtual const std::string& node_id() const = 0;
 
@@ -96,6 +112,27 @@ class NodeContext {
 std::vector<std::string> split_path_list(const std::string& s);
 
 using RunFn = std::function<void(NodeContext&)>;
+using InputMap = std::map<std::string, std::vector<const Artifact*>>;  // port -> artifacts, link order
+
+// A node parallel over items (Meshroom's parallelization / blockSize): its
+// run() computes the items of NodeContext::chunk(), each chunk is a cache
+// entry of its own, and merge() joins them, in chunk order, into the node's
+// outputs, which must equal those of one run over every item.
+struct Chunking {
+  std::function<int(const InputMap&)> items;  // how many, from the node's inputs
+  int block = 8;                              // items per chunk unless a run says otherwise
+  std::function<void(NodeContext&, const std::vector<std::map<std::string, Artifact>>&)> merge;
+  std::string doc;  // what the items are ("training views")
+};
+
+// What one job of the node needs on a cluster (ibrflow submit); a run on
+// one machine ignores it.
+struct Resources {
+  int cpus = 2;
+  double memory_gb = 4;
+  int gpus = 0;
+  double minutes = 60;  // wall-time limit of one job (one chunk)
+};
 // Rewrites params saved by an older type version in place.
 using UpgradeFn = std::function<void(json& params, int from_version)>;
 
@@ -120,6 +157,8 @@ struct NodeType {
   bool timed = false;
   // An interactive view of the node's results (ibrflow/view.h); empty: none.
   ViewFactory view;
+  std::optional<Chunking> chunking;  // none: one run computes every item
+  Resources resources;
   std::string plugin;  // filled in by the registry
 
   const PortSpec* find_input(const std::string& n) const;
@@ -167,6 +206,8 @@ class NodeTypeBuilder {
   NodeTypeBuilder& exclusive();
   NodeTypeBuilder& timed();
   NodeTypeBuilder& view(ViewFactory f);
+  NodeTypeBuilder& chunked(Chunking c);
+  NodeTypeBuilder& resources(Resources r);
   NodeTypeBuilder& run(RunFn f);
   NodeType build();
 

@@ -1,5 +1,7 @@
 #include "ibrflow/data/view_inputs.h"
 
+#include "ibrflow/data/view_merge.h"
+
 #include <tbb/parallel_for.h>
 
 #include <map>
@@ -21,6 +23,10 @@ ViewInputs read_view_inputs(NodeContext& ctx) {
   std::map<std::string, int> by_name;
   for (std::size_t i = 0; i < in.scene.cameras.size(); ++i)
     by_name.emplace(in.scene.cameras[i].name, static_cast<int>(i));
+  const auto [first, last] = ctx.item_range(views);
+  in.samples.erase(in.samples.begin() + last, in.samples.end());
+  in.samples.erase(in.samples.begin(), in.samples.begin() + first);
+  in.first = first;
   for (const auto& v : in.samples) {
     const auto it = by_name.find(v.name);
     if (it == by_name.end())
@@ -40,11 +46,11 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
   const std::size_t n = in.size();
   tbb::parallel_for(std::size_t{0}, n, [&](std::size_t i) {
     ctx.check_cancel();
-    const data::SuperpixelView view = data::read_superpixel_view(*in.superpixels, static_cast<int>(i));
+    const data::SuperpixelView view = data::read_superpixel_view(*in.superpixels, in.first + static_cast<int>(i));
     const auto& samples = in.samples[i];
     if (view.name != samples.name)
-      throw NodeError("view " + std::to_string(i) + " is '" + view.name + "' in input 'superpixels' but '" +
-                      samples.name + "' in 'depth_samples'");
+      throw NodeError("view " + std::to_string(in.first + static_cast<int>(i)) + " is '" + view.name +
+                      "' in input 'superpixels' but '" + samples.name + "' in 'depth_samples'");
     const data::Camera& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[i])];
     if (!view.labels.empty() && (view.labels.cols != cam.width || view.labels.rows != cam.height))
       throw NodeError("view '" + view.name + "': label image is " + std::to_string(view.labels.cols) + "x" +
@@ -59,6 +65,15 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
     ++done;
     ctx.progress(static_cast<double>(done) / static_cast<double>(n), verb + " " + view.name);
   });
+}
+
+int superpixel_views_of(const InputMap& inputs) { return superpixel_view_count(*inputs.at("superpixels").front()); }
+
+void merge_view_sets_of(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
+                        const std::string& port, const std::string& index_file) {
+  std::vector<const Artifact*> parts;
+  for (const auto& c : chunks) parts.push_back(&c.at(port));
+  merge_view_sets(out, parts, index_file);
 }
 
 }  // namespace ibrflow::data

@@ -278,9 +278,21 @@ TEST(ReportColorData, TheColorMetaBecomesReportJsonColorAndAnHtmlSection) {
   d.floor = eval::summarize_floor(fw.finish(), "input 'floor'");
   EXPECT_EQ(eval::report_json(d, 0).at("floor").at("found"), true);
   EXPECT_NE(eval::report_html(d, {}).find("floor.superpixels"), std::string::npos);
+  ArtifactWriter pw(tmp / "p", DataType::Metrics);
+  data::Metrics pm;
+  pm.table("materials") = {{"material", "pixels", "covered", "median_rel_error", "within"},
+                           {{"ground", 10, 1.0, 0.01, 0.9}}};
+  data::write_metrics(pw, pm);
+  pw.meta()["plane_depth"] = {{"ground_within", 0.9}, {"views", 3}};
+  d.plane_depth = eval::summarize_plane_depth(pw.finish(), "input 'plane_depth'");
+  EXPECT_EQ(eval::report_json(d, 0).at("plane_depth").at("ground_within"), 0.9);
+  EXPECT_NE(eval::report_html(d, {}).find("plane_depth.ground_within"), std::string::npos);
+  EXPECT_NE(eval::report_html(d, {}).find("id=\"plane-depth-per-material\""), std::string::npos);
   ArtifactWriter bad(tmp / "b", DataType::Metrics);
   data::write_metrics(bad, data::Metrics{});
-  EXPECT_THROW(eval::summarize_color(bad.finish(), "input 'color'"), NodeError);
+  const Artifact b = bad.finish();
+  EXPECT_THROW(eval::summarize_color(b, "input 'color'"), NodeError);
+  EXPECT_THROW(eval::summarize_plane_depth(b, "input 'plane_depth'"), NodeError);
 }
 
 // report.html's depth section: the figures, the confusion table and the

@@ -13,6 +13,7 @@
 #include "ibrflow_test/runtime.h"
 
 #include <Eigen/Dense>
+#include <opencv2/imgproc.hpp>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -76,6 +77,87 @@ TEST(FloorPlane, TheHorizontalPlaneBelowTheCamerasIsChosenAndAWallIsNot) {
   EXPECT_NEAR(-h.offset, 0.3, 0.01);
   EXPECT_LT(h.tilt_deg, 1.0);
   EXPECT_THROW(find_floor(pts, {}, FloorOptions{}), std::invalid_argument);
+}
+
+namespace {
+
+// A textured floor z = 0 and a slab z = 0.8 over x in [0.2, 2], y in [2, 6],
+// seen by camera c (ray casting at pixel centres); sky is 200. `what` gets
+// 0 floor, 1 slab, 2 sky per pixel.
+cv::Mat render_floor_and_slab(const data::Camera& c, cv::Mat* what = nullptr) {
+  cv::Mat im(c.height, c.width, CV_8UC3), w(c.height, c.width, CV_32S);
+  for (int y = 0; y < c.height; ++y)
+    for (int x = 0; x < c.width; ++x) {
+      const Eigen::Vector3d C = c.centre(), r = c.ray(x + 0.5, y + 0.5);
+      double v = 200;
+      int kind = 2;
+      if (r.z() < -1e-9) {
+        const Eigen::Vector3d S = C + ((0.8 - C.z()) / r.z()) * r;
+        if (S.x() >= 0.2 && S.x() <= 2 && S.y() >= 2 && S.y() <= 6) {
+          v = 128 + 100 * std::sin(5 * S.x() + 1) * std::sin(4 * S.y()), kind = 1;
+        } else {
+          const Eigen::Vector3d X = C + (-C.z() / r.z()) * r;
+          v = 128 + 100 * std::sin(1.5 * X.x()) * std::cos(1.0 * X.y()), kind = 0;
+        }
+      }
+      im.at<cv::Vec3b>(y, x) = cv::Vec3b::all(cv::saturate_cast<std::uint8_t>(v));
+      w.at<int>(y, x) = kind;
+    }
+  if (what) *what = w;
+  return im;
+}
+
+}  // namespace
+
+TEST(FloorConsistency, TheFloorLooksTheSameFromTheNextViewASlabAboveItDoesNot) {
+  data::Camera a = camera_at(0, 0, 1.6), b = camera_at(0.6, 0, 1.6);
+  a.name = "a", b.name = "b";
+  cv::Mat what;
+  const cv::Mat ia = render_floor_and_slab(a, &what), ib = render_floor_and_slab(b);
+  // Superpixels: 0 the floor left of the slab, 3 the floor below it (both
+  // near enough for the texture not to alias, and seen by b), 1 the slab,
+  // 2 the sky, 4 the rest of the floor (towards the horizon).
+  data::SuperpixelView v;
+  v.name = "a";
+  v.labels = cv::Mat(a.height, a.width, CV_32S);
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x) {
+      const int k = what.at<int>(y, x);
+      v.labels.at<int>(y, x) = k != 0 ? k : y >= 45 ? 3 : (y >= 32 && x < 30) ? 0 : 4;
+    }
+  v.superpixels.resize(5);
+  for (int s = 0; s < 5; ++s) {
+    v.superpixels[static_cast<std::size_t>(s)].id = s;
+    v.superpixels[static_cast<std::size_t>(s)].bbox = cv::boundingRect(v.labels == s);
+    const cv::Moments mo = cv::moments(v.labels == s, true);
+    v.superpixels[static_cast<std::size_t>(s)].centroid = {mo.m10 / mo.m00 + 0.5, mo.m01 / mo.m00 + 0.5};
+    ASSERT_GT(cv::countNonZero(v.labels == s), 50) << s;
+  }
+  FloorPlane f;
+  f.found = true;  // z = 0, normal up
+  LabelOptions o;
+  const std::vector<double> c = floor_consistency(a, ia, v, f, {&b}, {&ib}, o);
+  ASSERT_EQ(c.size(), 5u);
+  std::printf("P(floor) from colour: floor %.3f / %.3f, slab %.3f, sky %.3f\n", c[0], c[3], c[1], c[2]);
+  EXPECT_GT(c[0], 0.8);
+  EXPECT_GT(c[3], 0.8);
+  EXPECT_LT(c[1], 0.3) << "the slab put on the floor lands elsewhere in b";
+  EXPECT_EQ(c[2], -1) << "the sky's rays miss the floor";
+  // No neighbour, or sigma 0: nothing judged.
+  EXPECT_EQ(floor_consistency(a, ia, v, f, {}, {}, o), std::vector<double>(5, -1.0));
+  // The wrong image type is named.
+  cv::Mat grey;
+  cv::cvtColor(ia, grey, cv::COLOR_BGR2GRAY);
+  EXPECT_THROW(floor_consistency(a, grey, v, f, {&b}, {&ib}, o), std::invalid_argument);
+  // E_c decides a superpixel E_g and E_a leave open: with it, the slab is
+  // not floor and the road is.
+  data::DepthSampleView none;
+  none.name = "a";
+  LabelOptions only_c = o;
+  only_c.smoothness = 0;
+  const auto l = label_floor(a, v, none, f, Appearance{}, {}, only_c, c);
+  EXPECT_EQ(std::vector<std::uint8_t>(l.begin(), l.begin() + 4), std::vector<std::uint8_t>({1, 0, 0, 1}));
+  EXPECT_EQ(nearest_views({&a, &b}, 0, 3), std::vector<int>({1}));
 }
 
 TEST(FloorAppearance, TheColourModelsSeparateTwoClusters) {
@@ -186,10 +268,11 @@ TEST(FloorNode, TheStreetsRoadIsFoundAndItsGroundSuperpixelsLabelled) {
   }
   std::printf("ground superpixels labelled right: %ld of %ld (%.3f); %ld floor, %ld ground missed, %ld not ground\n",
               right, all, static_cast<double>(right) / all, floor_count, missed, wrong);
-  // The goal is 0.95; seed 1 here (the tuning seed) gives 0.951.
-  // The bound leaves a little room: most misses are car-paint superpixels
-  // without samples whose colour the floor model claims.
-  EXPECT_GE(static_cast<double>(right) / all, 0.945);
+  // The goal is 0.95. Seed 1 here (the tuning seed) gives 0.951
+  // with the thesis' terms and 0.959 with E_c (photo_sigma 8; 5 gave 0.965
+  // but leaves little room for real photos' noise). Most misses are car-paint
+  // superpixels without samples whose colour the floor model claims.
+  EXPECT_GE(static_cast<double>(right) / all, 0.95);
   EXPECT_GT(floor_count, all / 10) << "a street's ground is a large part of its views";
   EXPECT_NEAR(f.at("superpixels").get<double>(), static_cast<double>(floor_count) / all, 1e-9);
   // By default, floor superpixels that MVS sampled keep their samples.

@@ -119,6 +119,30 @@ TEST(Node, HeldOutViewsAreNotInTheTrainingScene) {
       EXPECT_GE(held, 1) << views << " views, every " << k;
       EXPECT_LE(held, (views + 1) / 2);
     }
+  // heldout_distance backs the held-out cameras away along their view ray to
+  // k times their distance from the facade point they look at (y = 9); the
+  // training cameras stay where they were.
+  StreetSpec near = fixture::small_spec(), far = near;
+  far.heldout_distance = 2.0;
+  const auto pn = street_path(near), pf = street_path(far);
+  ASSERT_EQ(pn.size(), pf.size());
+  for (std::size_t i = 0; i < pn.size(); ++i) {
+    const data::Camera &a = pn[i].camera, &b = pf[i].camera;
+    EXPECT_TRUE(a.R.isApprox(b.R)) << a.name;
+    const Eigen::Vector3d fwd = a.R.row(2).transpose(), C = a.centre();
+    const double to_facade = (9.0 - C.y()) / fwd.y();
+    const Eigen::Vector3d want = pn[i].heldout ? Eigen::Vector3d(C - to_facade * fwd) : C;
+    EXPECT_LT((b.centre() - want).norm(), 1e-9) << a.name;
+  }
+  for (double bad : {0.5, kMaxHeldoutDistance + 1}) {
+    far.heldout_distance = bad;
+    try {
+      street_path(far);
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const NodeError& e) {
+      EXPECT_NE(std::string(e.what()).find("heldout_distance"), std::string::npos) << e.what();
+    }
+  }
   const Generated& g = fixture::small_scene();
   std::set<std::string> train;
   for (const auto& c : g.train.cameras) train.insert(c.name);

@@ -95,6 +95,7 @@ class RunController {
   std::condition_variable cv_, idle_cv_;
   std::optional<Job> pending_run_, pending_refresh_;
   bool working_ = false, stop_ = false;
+  bool running_ = false;  // the job being worked on is a run (a probe does not block start())
   std::unique_ptr<CancelToken> token_;
   std::map<std::string, NodeRunState> states_;
   std::string last_error_;

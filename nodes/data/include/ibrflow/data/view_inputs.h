@@ -16,14 +16,28 @@ namespace ibrflow::data {
 struct ViewInputs {
   data::Scene scene;
   const Artifact* superpixels = nullptr;
-  std::vector<data::DepthSampleView> samples;  // in superpixel-view order
+  std::vector<data::DepthSampleView> samples;  // in superpixel-view order, from view `first`
   std::vector<int> camera;                     // scene camera of each view
+  int first = 0;                               // the superpixel view of samples[0]
   std::size_t size() const { return samples.size(); }
 };
 
 // Reads ports `scene`, `superpixels`, `depth_samples`; throws NodeError when
-// their views do not match by name.
+// their views do not match by name. Keeps the views of the node's chunk
+// (NodeContext::item_range), all of them when it runs whole.
 ViewInputs read_view_inputs(NodeContext& ctx);
+
+// The views a chunked per-view node splits: those of its `superpixels`.
+int superpixel_views_of(const InputMap& inputs);
+
+// The merge of such a node's chunks (NodeType::chunking): merge_view_sets
+// over output `port` (index `index_file`), then meta[key] recomputed from
+// the joined meta[key + "_per_view"] as one run sums it; from_json reads one
+// view's Stats back from what to_json wrote.
+template <class Stats, class FromJson, class ToJson>
+void merge_per_view_node(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks,
+                         const std::string& port, const std::string& index_file, const std::string& key,
+                         FromJson from_json, ToJson to_json);
 
 // Runs fn(view index, that view's segmentation) for every view on TBB,
 // loading one segmentation per task; reports progress and honours cancel.
@@ -68,6 +82,20 @@ ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const 
     r.out[ii] = fn(ii, v, r.stats[ii]);
   });
   return r;
+}
+
+void merge_view_sets_of(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
+                        const std::string& port, const std::string& index_file);
+
+template <class Stats, class FromJson, class ToJson>
+void merge_per_view_node(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks,
+                         const std::string& port, const std::string& index_file, const std::string& key,
+                         FromJson from_json, ToJson to_json) {
+  ArtifactWriter& w = ctx.output(port);
+  merge_view_sets_of(w, chunks, port, index_file);
+  Stats total;
+  for (const json& v : w.meta().at(key + "_per_view")) total.add(from_json(v));
+  w.meta()[key] = to_json(total);
 }
 
 }  // namespace ibrflow::data

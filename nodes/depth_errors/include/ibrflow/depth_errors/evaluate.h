@@ -43,5 +43,7 @@ int true_class(float depth, float truth, double tolerance);
 ErrorScore score_errors(const data::FeatureSet& errors, const data::Truth& truth, double tolerance);
 
 void register_depth_errors_eval_node(Registry& registry);
+// ibr.eval.plane_depth (plane_depth_eval.cpp).
+void register_plane_depth_eval_node(Registry& registry);
 
 }  // namespace ibrflow::depth_errors

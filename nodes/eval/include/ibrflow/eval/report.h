@@ -94,6 +94,10 @@ ObjectsSummary summarize_color(const Artifact& metrics, const std::string& where
 // The floor plane's figures (ibr.geometry.floor): meta "floor" (found,
 // superpixels, ...) and its per-view table.
 ObjectsSummary summarize_floor(const Artifact& metrics, const std::string& where);
+// The planes' depth against the truth (ibr.eval.plane_depth): meta
+// "plane_depth" (<material>_covered, _median_rel_error, _within) and its
+// table 'materials' as per_view. NodeError naming `where` when absent.
+ObjectsSummary summarize_plane_depth(const Artifact& metrics, const std::string& where);
 
 struct ReportData {
   std::string scene;
@@ -105,10 +109,11 @@ struct ReportData {
   std::optional<std::vector<std::string>> views_interpolated, views_extrapolated;
   std::optional<LabelSummary> labels;
   std::optional<ObjectsSummary> objects;
-  std::optional<ObjectsSummary> cars;   // ibr.eval.cars (thesis §4.5-4.6)
-  std::optional<ObjectsSummary> depth;  // ibr.eval.depth_errors (thesis 5.2)
-  std::optional<ObjectsSummary> color;  // ibr.color.harmonize (thesis App. C)
-  std::optional<ObjectsSummary> floor;  // ibr.geometry.floor (thesis App. A)
+  std::optional<ObjectsSummary> cars;         // ibr.eval.cars (thesis §4.5-4.6)
+  std::optional<ObjectsSummary> depth;        // ibr.eval.depth_errors (thesis 5.2)
+  std::optional<ObjectsSummary> color;        // ibr.color.harmonize (thesis App. C)
+  std::optional<ObjectsSummary> floor;        // ibr.geometry.floor (thesis App. A)
+  std::optional<ObjectsSummary> plane_depth;  // ibr.eval.plane_depth
   // Preprocessing cost per node type from the producer records of the linked
   // artifacts: {"<type>": {"node", "seconds", "cpu_seconds", "seconds_per_view",
   // "peak_rss_mb"}}; views = the training views.

@@ -19,6 +19,10 @@
 //   E_a  appearance: a Gaussian mixture of the Lab colours of superpixels
 //        whose samples lie on the floor against one of those whose samples
 //        do not (-log of the posterior).
+//   E_c  photo-consistency (ours, not in the thesis): the superpixel's pixels
+//        put on the floor must look the same from the nearest views. The
+//        road passes; car paint without samples, whose colour E_a may take
+//        for the road's, lands elsewhere in the other views and fails.
 //   E_p  scribbles: superpixels a stroke crosses are held to its label.
 //   Potts smoothness between neighbouring superpixels, weighted by their
 //   colour similarity; solved by one graph cut (libmaxflow).
@@ -90,17 +94,34 @@ struct LabelOptions {
   double appearance_weight = 1;
   double smoothness = 0.5;     // Potts weight between neighbours
   double gamma_colour = 0.01;  // per squared Lab difference
+  double photo_weight = 1;     // weight of E_c
+  double photo_sigma = 8;      // E_c: mean absolute colour difference (levels) at which P(floor) is 1/e
+  int photo_views = 2;         // E_c: the nearest views compared (0: off)
 };
 
 // What a view's scribbles say per superpixel: 1 floor, 0 other, -1 none.
 using Scribbles = std::vector<int>;
 
 // 1 where the superpixel is floor. `samples` are the view's (real ones are
-// used). Throws std::invalid_argument for samples of superpixels the view
-// does not have.
+// used); `consistency` is floor_consistency's (empty: E_c off). Throws
+// std::invalid_argument for samples of superpixels the view does not have.
 std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::SuperpixelView& view,
                                       const data::DepthSampleView& samples, const FloorPlane& floor,
-                                      const Appearance& appearance, const Scribbles& scribbles, const LabelOptions& o);
+                                      const Appearance& appearance, const Scribbles& scribbles, const LabelOptions& o,
+                                      const std::vector<double>& consistency = {});
+
+// E_c per superpixel: P(floor) = exp(-(e / photo_sigma)^2), e the smallest
+// over `others` of the mean absolute BGR difference between up to 8 x 8 of
+// its pixels and where their floor points land in that view (a view judges
+// when half of them land inside it); -1 where none judges or the ray misses
+// the floor. Images are 8-bit BGR. Throws std::invalid_argument otherwise.
+std::vector<double> floor_consistency(const data::Camera& camera, const cv::Mat& image,
+                                      const data::SuperpixelView& view, const FloorPlane& floor,
+                                      const std::vector<const data::Camera*>& others,
+                                      const std::vector<const cv::Mat*>& other_images, const LabelOptions& o);
+
+// Indices of the `count` cameras whose centres are nearest camera i's.
+std::vector<int> nearest_views(const std::vector<const data::Camera*>& cameras, std::size_t i, int count);
 
 // Superpixels whose samples mostly lie on the floor (for the appearance
 // model): 1 floor, 0 other (samples off it), -1 too few samples.

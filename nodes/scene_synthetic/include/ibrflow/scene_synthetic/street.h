@@ -28,7 +28,11 @@ struct StreetSpec {
   int heldout_every = 8;  // view i is held out when i % k == heldout_offset()
   int width = 512, height = 384;
   int texture_scale = 0;  // texels per metre of the facades; 0 picks from the image size
+  // Held-out cameras back away from the point they look at, to this multiple
+  // of their distance on the path: novel views off the capture (1 = on it).
+  double heldout_distance = 1.0;
 };
+inline constexpr double kMaxHeldoutDistance = 4.0;
 inline constexpr int kMinViews = 10, kMaxViews = 30;
 inline constexpr int kMinSize = 16, kMaxSize = 4096;
 

@@ -1,0 +1,92 @@
+// `ibrflow run-chunk`, `run --chunk-size` and `submit --dry-run`, without a
+// cluster: one job against the cache, its exit codes, the job scripts and
+// dependency chain a submission would send, and a clear error where SLURM's
+// commands are missing. (The real cluster: tests/slurm/slurm_e2e.sh.)
+#include "cli_harness.h"
+
+namespace ibrflow::clitest {
+namespace {
+
+using ::testing::HasSubstr;
+
+constexpr const char* kItems = R"({"ibrflow_graph": 1, "id": "items",
+  "nodes": {"n": {"type": "test.const", "params": {"value": 7}},
+            "sq": {"type": "test.items"},
+            "plus": {"type": "test.add", "version": 2, "params": {"bias": 1}}},
+  "links": ["n.out -> sq.n", "sq.out -> plus.a"]})";
+
+class Jobs : public CliTest {
+ protected:
+  void SetUp() override {
+    CliTest::SetUp();
+    write("g.json", kItems);
+  }
+  Result job(const std::string& args) const { return cli("run-chunk g.json --cache " + quote(cache()) + " " + args); }
+};
+
+TEST_F(Jobs, RunChunkRunsOneJobAndSaysWhatIsMissing) {
+  const Result early = job("--node sq --chunk 0");
+  EXPECT_EQ(early.code, 6) << early.err;
+  EXPECT_THAT(early.err, HasSubstr("needs upstream node 'n'"));
+  ASSERT_EQ(job("--node n").code, 0);
+  EXPECT_EQ(job("--node sq --merge").code, 6) << "no chunk yet";
+  for (int i = 0; i < 3; ++i) ASSERT_EQ(job("--node sq --chunk " + std::to_string(i)).code, 0);
+  const Result past = job("--node sq --chunk 9 --json");
+  EXPECT_EQ(past.code, 0);
+  EXPECT_THAT(past.out_json().at("note").get<std::string>(), HasSubstr("nothing to do"));
+  const Result again = job("--node sq --chunk 1 --json");
+  EXPECT_EQ(again.out_json().at("state"), "cached");
+  ASSERT_EQ(job("--node sq --merge").code, 0);
+  ASSERT_EQ(job("--node plus").code, 0);
+  EXPECT_EQ(job("--node n --chunk 0").code, 1) << "not chunked";
+  EXPECT_EQ(job("--node ghost").code, 1);
+  EXPECT_EQ(job("--node sq --chunk 0 --merge").code, 1);
+  // The graph run finds it all; the whole run on a fresh cache gives the same value.
+  const json r = run_json("g.json");
+  EXPECT_TRUE(node_ids(r, false).empty()) << r.dump(2);
+  EXPECT_EQ(json::parse(read_text(dir() / "out/items/plus/out/value.json")).at("value"), 92);
+}
+
+TEST_F(Jobs, RunWithAChunkSizeGivesTheWholeRunsResult) {
+  const json r = run_json("g.json", "--chunk-size 2");
+  EXPECT_EQ(json::parse(read_text(dir() / "out/items/plus/out/value.json")).at("value"), 92);
+  EXPECT_EQ(cli("run g.json --cache " + quote(dir() / "c2") + " --chunk-size -1").code, 1);
+}
+
+TEST_F(Jobs, DryRunPrintsTheJobsAndTheirChainWithoutACluster) {
+  // Nothing computed: the chunks of sq wait for n, so a continuation plans them.
+  const Result first = cli("submit g.json --engine slurm --dry-run --cache " + quote(cache()), "PATH=/nonexistent");
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_THAT(first.out, HasSubstr("# job n: sbatch --parsable"));
+  EXPECT_THAT(first.out, HasSubstr("--dependency=afterok:<n> --kill-on-invalid-dep=yes"));
+  EXPECT_THAT(first.out, HasSubstr("# planned when their inputs are computed (by job continue-1): [\"sq\",\"plus\"]"));
+  EXPECT_THAT(first.out, HasSubstr("run-chunk"));
+  EXPECT_THAT(first.out, HasSubstr("#SBATCH --cpus-per-task="));
+  // With n computed, the chunks are a job array, then the merge, then plus.
+  ASSERT_EQ(job("--node n").code, 0);
+  ASSERT_EQ(job("--node sq --chunk 1").code, 0);
+  const Result second = cli("submit g.json --dry-run --cache " + quote(cache()));
+  ASSERT_EQ(second.code, 0) << second.err;
+  EXPECT_THAT(second.out, HasSubstr("already cached: [\"n\"]"));
+  EXPECT_THAT(second.out, HasSubstr("#SBATCH --array=0,2")) << "chunk 1 is cached";
+  EXPECT_THAT(second.out, HasSubstr("'--chunk' \"$SLURM_ARRAY_TASK_ID\""));
+  EXPECT_THAT(second.out, HasSubstr("# job sq.merge: sbatch --parsable --dependency=afterok:<sq.chunks>"));
+  EXPECT_THAT(second.out, HasSubstr("# job plus: sbatch --parsable --dependency=afterok:<sq.merge>"));
+  EXPECT_THAT(second.out, ::testing::Not(HasSubstr("continue-")));
+}
+
+TEST_F(Jobs, WithoutSlurmSubmitNamesSbatchAndStatusItsSubmission) {
+  const Result r =
+      cli("submit g.json --cache " + quote(cache()) + " --dir " + quote(dir() / "sub"), "PATH=/nonexistent");
+  EXPECT_EQ(r.code, 7) << r.err;
+  EXPECT_THAT(r.err, HasSubstr("sbatch is not on PATH"));
+  EXPECT_THAT(r.err, HasSubstr("slurm-client"));
+  EXPECT_TRUE(fs::exists(dir() / "sub" / "jobs" / "n.sh")) << "the script is kept for a look";
+  EXPECT_EQ(cli("submit g.json --engine pbs --cache " + quote(cache())).code, 1);
+  const Result none = cli("status " + quote(dir() / "nothing"));
+  EXPECT_EQ(none.code, 1);
+  EXPECT_THAT(none.err, HasSubstr("cannot read submission"));
+}
+
+}  // namespace
+}  // namespace ibrflow::clitest
