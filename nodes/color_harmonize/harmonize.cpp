@@ -12,6 +12,7 @@ namespace {
 struct Obs {
   int view;
   std::array<double, 3> rgb;
+  Eigen::Vector2d xy;
 };
 
 // Mean colour (R, G, B) of the window around pixel position xy (continuous,
@@ -108,7 +109,7 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
     std::vector<Obs> obs;
     for (const auto& t : p.track) {
       if (t.view < 0 || static_cast<std::size_t>(t.view) >= V) continue;
-      Obs ob{t.view, {}};
+      Obs ob{t.view, {}, t.xy};
       if (sample(images[static_cast<std::size_t>(t.view)], t.xy, o.window, ob.rgb)) obs.push_back(ob);
     }
     if (obs.size() >= 2) points.push_back(std::move(obs));
@@ -173,7 +174,36 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
   }
   r.before = spread(points, V, nullptr);
   r.after = spread(points, V, &r.maps);
+  if (o.local && o.enabled) {
+    r.residuals.resize(V);
+    for (const auto& p : points) {
+      std::array<double, 3> target{};
+      for (int c = 0; c < 3; ++c) {
+        std::vector<double> v;
+        for (const auto& ob : p) v.push_back(mapped(ob, c));
+        target[static_cast<std::size_t>(c)] = data::median(std::move(v));
+      }
+      for (const auto& ob : p)
+        if (r.maps[static_cast<std::size_t>(ob.view)].fitted)
+          r.residuals[static_cast<std::size_t>(ob.view)].push_back(
+              {ob.xy, {mapped(ob, 0), mapped(ob, 1), mapped(ob, 2)}, target});
+    }
+  }
   return r;
+}
+
+Spread measure_spread(const data::Scene& scene, const std::vector<cv::Mat>& images, int window) {
+  std::vector<std::vector<Obs>> points;
+  for (const auto& p : scene.points) {
+    std::vector<Obs> obs;
+    for (const auto& t : p.track) {
+      if (t.view < 0 || static_cast<std::size_t>(t.view) >= images.size()) continue;
+      Obs ob{t.view, {}, t.xy};
+      if (sample(images[static_cast<std::size_t>(t.view)], t.xy, window, ob.rgb)) obs.push_back(ob);
+    }
+    if (obs.size() >= 2) points.push_back(std::move(obs));
+  }
+  return spread(points, images.size(), nullptr);
 }
 
 cv::Mat apply_map(const cv::Mat& bgr, const ViewMap& m) {

@@ -2,12 +2,14 @@
 
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/data/scene.h"
+#include "ibrflow/data/superpixels.h"
 #include "ibrflow/node.h"
 #include "ibrflow/read_input.h"
 
 #include <spdlog/spdlog.h>
 
 #include <chrono>
+#include <map>
 
 namespace ibrflow::color_harmonize {
 namespace {
@@ -37,17 +39,40 @@ void run(NodeContext& ctx) {
                "offset_r", "offset_g", "offset_b", "spread_before", "spread_after", "note"};
   std::vector<cv::Mat> out;
   int fitted = 0;
+  const bool local = o.local && o.enabled;
+  if (local && !ctx.has_input("superpixels"))
+    throw NodeError("param 'local' needs input 'superpixels' (a segmentation of this scene's views)");
+  std::map<std::string, int> sp_index;
+  if (local)
+    sp_index = read_input("superpixels", [&] { return data::superpixel_view_index(ctx.input("superpixels")); });
+  long corrected_total = 0;
   for (std::size_t i = 0; i < scene.cameras.size(); ++i) {
     const ViewMap& vm = r.maps[i];
     fitted += vm.fitted;
     if (!vm.fitted && o.enabled) ctx.log().warn("view '{}' {}", scene.cameras[i].name, vm.note);
     out.push_back(apply_map(images[i], vm));
+    if (local && vm.fitted) {
+      const auto sp = sp_index.find(scene.cameras[i].name);
+      if (sp == sp_index.end()) throw NodeError("input 'superpixels' has no view '" + scene.cameras[i].name + "'");
+      const cv::Mat labels =
+          read_input("superpixels", [&] { return data::read_superpixel_labels(ctx.input("superpixels"), sp->second); });
+      int corrected = 0;
+      try {
+        out.back() = local_refine(out.back(), labels, r.residuals[i], o, &corrected);
+      } catch (const std::invalid_argument& e) {
+        throw NodeError("view '" + scene.cameras[i].name + "': " + e.what());
+      }
+      corrected_total += corrected;
+    }
     t.rows.push_back({scene.cameras[i].name, vm.points, vm.fitted, vm.rgb[0].gain, vm.rgb[1].gain, vm.rgb[2].gain,
                       vm.rgb[0].offset, vm.rgb[1].offset, vm.rgb[2].offset, r.before.per_view[i], r.after.per_view[i],
                       vm.note});
   }
+  // With the local correction the spread after is measured on the images.
+  if (local) r.after = measure_spread(scene, out, o.window);
   m.set("spread_before", r.before.mean);
   m.set("spread_after", r.after.mean);
+  if (local) m.set("superpixels_corrected", static_cast<double>(corrected_total));
   m.set("spread_before_p95", r.before.p95);
   m.set("spread_after_p95", r.after.p95);
   m.set("views_fitted", fitted);
@@ -89,7 +114,23 @@ const ParamTable<HarmonizeOptions>& param_table() {
           .number("window", &O::window, 0, 8, "px", "colours are the mean of the (2 window + 1)^2 pixels at a point")
           .number("rounds", &O::rounds, 1, 20, "",
                   "1: the thesis' single fit; more: refit to the medians of the harmonized colours (views at the "
-                  "ends of a path come out consistent)");
+                  "ends of a path come out consistent)")
+          .flag("local", &O::local,
+                "after the global maps, a correction per superpixel from its points, smoothed along the image's "
+                "edges (joint bilateral; the thesis' proposed extension after Okura et al. 2015); needs input "
+                "'superpixels'")
+          .group("Local")
+          .number("local_min_points", &O::local_min_points, 1, 100000, "points",
+                  "points a superpixel needs for its own correction")
+          .group("Local")
+          .number("local_max_gain", &O::local_max_gain, 1.001, 10.0, "", "a local gain is clamped to [1/x, x]")
+          .group("Local")
+          .number("local_sigma_color", &O::local_sigma_color, 0.1, 255.0, "levels",
+                  "range of the joint bilateral filter: the correction stops at edges this strong")
+          .group("Local")
+          .number("local_sigma_space", &O::local_sigma_space, 0.0, 10000.0, "px",
+                  "reach of the joint bilateral filter; 0: the superpixels' mean size")
+          .group("Local");
   return t;
 }
 
@@ -104,8 +145,12 @@ void register_color_harmonize_nodes(Registry& registry) {
                "median over all views that see them. Views with too few points keep their colours and say so. "
                "Output: the scene with harmonized images (the originals untouched), and the maps and the "
                "multi-view colour difference before and after (mean and p95, per view; meta 'color' for "
-               "report.json color.*). Drops in after any scene source with points.")
+               "report.json color.*). Drops in after any scene source with points. With 'local' (the thesis' "
+               "proposed extension, after Okura et al. 2015), a correction per superpixel from its points follows, "
+               "smoothed by a joint bilateral filter guided by the image; the spread after is then measured on the "
+               "corrected images (at the points the correction was fitted on).")
           .input("scene", DataType::Scene, "the views and their reconstructed points (with tracks)")
+          .input("superpixels", DataType::Superpixels, "optional, with 'local': a segmentation of the views", false)
           .output("scene", DataType::Scene, "the same scene, images harmonized")
           .output("metrics", DataType::Metrics,
                   "spread_before/after (levels), p95, views_fitted; table 'views': gains, offsets, spreads, notes")

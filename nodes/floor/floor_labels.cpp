@@ -164,6 +164,39 @@ std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::Su
   mrf.labels = 2;  // 0 other, 1 floor
   mrf.unary.assign(static_cast<std::size_t>(S) * 2, 0.0);
   const double max_angle = o.max_angle * M_PI / 180;
+  // MVS misses the ground where it is textureless, and then around too. A
+  // connected patch of superpixels it missed, bordered by floor it sampled
+  // well, is more likely an object on it (a car's paint and glass) than
+  // ground: each of its superpixels gets the share of its border that is.
+  std::vector<double> unsampled_share(static_cast<std::size_t>(S), 0.0);
+  if (o.unsampled_weight > 0) {
+    std::vector<int> rich(static_cast<std::size_t>(S), 0), seen(static_cast<std::size_t>(S), -1);
+    for (int s = 0; s < S; ++s) {
+      const auto& q = pts[static_cast<std::size_t>(s)];
+      long on = 0;
+      for (const auto& X : q) on += std::abs(floor.signed_distance(X)) <= o.distance * floor.scale;
+      rich[static_cast<std::size_t>(s)] = q.size() >= 3 && 5 * on >= 4 * static_cast<long>(q.size());
+    }
+    for (int s0 = 0; s0 < S; ++s0) {
+      if (!pts[static_cast<std::size_t>(s0)].empty() || seen[static_cast<std::size_t>(s0)] >= 0) continue;
+      std::vector<int> patch = {s0}, border;
+      seen[static_cast<std::size_t>(s0)] = s0;
+      for (std::size_t k = 0; k < patch.size(); ++k)
+        for (int n : view.superpixels[static_cast<std::size_t>(patch[k])].neighbours) {
+          if (n < 0 || n >= S) continue;
+          if (pts[static_cast<std::size_t>(n)].empty()) {
+            if (seen[static_cast<std::size_t>(n)] < 0) seen[static_cast<std::size_t>(n)] = s0, patch.push_back(n);
+          } else if (seen[static_cast<std::size_t>(n)] != s0 + S) {
+            seen[static_cast<std::size_t>(n)] = s0 + S;  // a border superpixel of this patch, counted once
+            border.push_back(n);
+          }
+        }
+      int r = 0;
+      for (int b : border) r += rich[static_cast<std::size_t>(b)];
+      const double share = border.empty() ? 0.0 : static_cast<double>(r) / static_cast<double>(border.size());
+      for (int m : patch) unsampled_share[static_cast<std::size_t>(m)] = share;
+    }
+  }
   for (int s = 0; s < S; ++s) {
     const data::Superpixel& sp = view.superpixels[static_cast<std::size_t>(s)];
     double* u = &mrf.unary[static_cast<std::size_t>(s) * 2];
@@ -191,6 +224,8 @@ std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::Su
       }
       u[1] += o.geometry_weight * (1 - pg);
       u[0] += o.geometry_weight * pg;
+    } else if (o.unsampled_weight > 0 && unsampled_share[static_cast<std::size_t>(s)] > 0) {
+      u[1] += o.unsampled_weight * unsampled_share[static_cast<std::size_t>(s)];
     }
     const double pa = appearance.floor_probability(sp.mean_lab);
     u[1] += o.appearance_weight * (1 - pa);

@@ -271,6 +271,11 @@ const ParamTable<FloorParams>& param_table() {
               "photo_views", [](P& p) -> int& { return p.labels.photo_views; }, 0, 16, "views",
               "E_c: the nearest training views compared (the best of them counts); 0: E_c off")
           .group("Labels")
+          .number(
+              "unsampled_weight", [](P& p) -> double& { return p.labels.unsampled_weight; }, 0.0, 100.0, "",
+              "E_g without samples: against the floor label, times the share of the border of its patch of "
+              "unsampled superpixels that MVS sampled on the floor (a car's paint and glass in a sampled road)")
+          .group("Labels")
           .number("components", &P::components, 1, 16, "", "Gaussians per appearance model")
           .group("Labels")
           .number("samples_per_superpixel", &P::samples_per_superpixel, 1, 1000, "",

@@ -5,6 +5,7 @@
 #include "ibrflow/color_harmonize/nodes.h"
 #include "ibrflow/data/metrics.h"
 #include "ibrflow/scene_synthetic/nodes.h"
+#include "ibrflow/segment_slic/nodes.h"
 #include "ibrflow_test/param_defaults.h"
 #include "ibrflow_test/runtime.h"
 
@@ -82,6 +83,57 @@ TEST(Harmonize, KnownGainsAreRecoveredAndAViewWithoutPointsKeepsItsColours) {
   EXPECT_NEAR(a.maps[1].rgb[0].offset, 0.0, 2.0) << "no offset was applied";
 }
 
+// Vignetting no gain can fix: view 1 darkens towards its left edge, view 2
+// towards its right. The local correction per 16 px cell removes most of
+// what the global maps leave; consistent images stay as they are.
+TEST(Harmonize, TheLocalCorrectionFixesWhatOneGainCannot) {
+  Constructed c;
+  c.scene.cameras.pop_back(), c.images.pop_back();
+  cv::RNG rng(9);
+  c.scene.points.clear();
+  for (int k = 0; k < 3000; ++k) {
+    data::ScenePoint p;
+    const Eigen::Vector2d xy(rng.uniform(4.0, 124.0), rng.uniform(4.0, 92.0));
+    for (int v = 0; v < 3; ++v) p.track.push_back({v, xy});
+    c.scene.points.push_back(p);
+  }
+  for (int v = 1; v < 3; ++v) {
+    cv::Mat f;
+    c.images[static_cast<std::size_t>(v)].convertTo(f, CV_32FC3);
+    for (int y = 0; y < f.rows; ++y)
+      for (int x = 0; x < f.cols; ++x) {
+        const double t = static_cast<double>(x) / f.cols;
+        f.at<cv::Vec3f>(y, x) *= static_cast<float>(v == 1 ? 0.7 + 0.3 * t : 1.0 - 0.3 * t);
+      }
+    f.convertTo(c.images[static_cast<std::size_t>(v)], CV_8UC3);
+  }
+  cv::Mat labels(96, 128, CV_32S);
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 128; ++x) labels.at<int>(y, x) = (y / 16) * 8 + x / 16;
+  HarmonizeOptions o;
+  o.local = true;
+  const HarmonizeResult r = harmonize(c.scene, c.images, o);
+  std::vector<cv::Mat> global, local;
+  int corrected = 0;
+  for (std::size_t v = 0; v < 3; ++v) {
+    global.push_back(apply_map(c.images[v], r.maps[v]));
+    local.push_back(local_refine(global.back(), labels, r.residuals[v], o, &corrected));
+    EXPECT_EQ(corrected, 48) << "every cell has points";
+  }
+  const double before = measure_spread(c.scene, c.images, 1).mean, g = measure_spread(c.scene, global, 1).mean,
+               l = measure_spread(c.scene, local, 1).mean;
+  std::printf("spread %.2f, global maps %.2f, with the local correction %.2f levels\n", before, g, l);
+  EXPECT_NEAR(g, r.after.mean, 0.5) << "measure_spread agrees with harmonize's own";
+  EXPECT_LT(l, 0.5 * g);
+  // Nothing to correct: the images come back as they were.
+  Constructed same;
+  for (auto& img : same.images) img = same.images[0].clone();
+  const HarmonizeResult s = harmonize(same.scene, same.images, o);
+  EXPECT_EQ(cv::norm(local_refine(same.images[1], labels, s.residuals[1], o), same.images[1], cv::NORM_INF), 0);
+  EXPECT_EQ(cv::norm(local_refine(same.images[1], labels, {}, o), same.images[1], cv::NORM_INF), 0);
+  EXPECT_THROW(local_refine(same.images[1], cv::Mat(10, 10, CV_32S, cv::Scalar(0)), {}, o), std::invalid_argument);
+}
+
 TEST(Harmonize, ConsistentImagesAreLeftAsTheyAre) {
   Constructed c;
   for (auto& img : c.images) img = c.images[0].clone();
@@ -132,6 +184,7 @@ struct Street {
   test::Runtime rt;
   Street() {
     register_scene_synthetic_nodes(rt.registry());
+    register_segment_slic_nodes(rt.registry());
     register_color_harmonize_nodes(rt.registry());
   }
   Graph graph(double gain, double white_balance) {
@@ -192,6 +245,26 @@ TEST(HarmonizeNode, TheStreetsJitteredGainsAreRecoveredWithin2Percent) {
   const data::Scene out = data::read_scene(s.rt.output(r, "harmonize", "scene"));
   EXPECT_EQ(out.cameras.size(), in.cameras.size());
   EXPECT_EQ(out.points.size(), in.points.size());
+  // The local correction (superpixels of the jittered views): the street's
+  // jitter is one gain per view, so it has nothing left to fix and must not
+  // make it worse (the vignetting it fixes: TheLocalCorrectionFixesWhatOneGainCannot);
+  // without superpixels it is refused by name.
+  Graph g = s.graph(0.15, 0.05);
+  g.nodes.push_back(node("slic", "ibr.segment.slic", {{"count", 300}}));
+  g.nodes.push_back(node("local", "ibr.color.harmonize", {{"local", true}}));
+  g.nodes.push_back(node("unlinked", "ibr.color.harmonize", {{"local", true}}));
+  for (const char* l : {"street.scene -> slic.scene", "street.scene -> local.scene",
+                        "slic.superpixels -> local.superpixels", "street.scene -> unlinked.scene"})
+    g.links.push_back(link(l));
+  const RunResult lr = s.rt.run(g);
+  ASSERT_TRUE(lr.find("local") && lr.find("local")->state == NodeState::Done) << lr.find("local")->error;
+  const data::Metrics lm = data::read_metrics(s.rt.output(lr, "local", "metrics"));
+  std::printf("street: with the local correction %.2f levels (%g superpixels corrected)\n", *lm.get("spread_after"),
+              *lm.get("superpixels_corrected"));
+  EXPECT_LT(*lm.get("spread_after"), after + 0.1);
+  EXPECT_GT(*lm.get("superpixels_corrected"), 100);
+  EXPECT_NE(lr.find("unlinked")->error.find("needs input 'superpixels'"), std::string::npos)
+      << lr.find("unlinked")->error;
 }
 
 TEST(HarmonizeNode, DefaultsAreTheOptionsStruct) {

@@ -269,8 +269,9 @@ TEST(FloorNode, TheStreetsRoadIsFoundAndItsGroundSuperpixelsLabelled) {
   std::printf("ground superpixels labelled right: %ld of %ld (%.3f); %ld floor, %ld ground missed, %ld not ground\n",
               right, all, static_cast<double>(right) / all, floor_count, missed, wrong);
   // The goal is 0.95. Seed 1 here (the tuning seed) gives 0.951
-  // with the thesis' terms and 0.959 with E_c (photo_sigma 8; 5 gave 0.965
-  // but leaves little room for real photos' noise). Most misses are car-paint
+  // with the thesis' terms, 0.959 with E_c (photo_sigma 8; 5 gave 0.965 but
+  // leaves little room for real photos' noise) and 0.965 with the unsampled
+  // patches' term (unsampled_weight 4). The misses left are mostly car-paint
   // superpixels without samples whose colour the floor model claims.
   EXPECT_GE(static_cast<double>(right) / all, 0.95);
   EXPECT_GT(floor_count, all / 10) << "a street's ground is a large part of its views";

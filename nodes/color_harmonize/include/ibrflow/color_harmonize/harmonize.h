@@ -33,6 +33,20 @@ struct HarmonizeOptions {
   double max_gain = 4.0;  // a fitted gain outside [1/max_gain, max_gain] is refused as degenerate
   int window = 1;         // colours are the mean of the (2 window + 1)^2 pixels at a projection
   int rounds = 3;         // 1: the thesis; more: medians of the harmonized colours, refitted
+  // The thesis' proposed extension (after Okura et al. 2015): after the
+  // global map, a correction per superpixel, smoothed edge-aware.
+  bool local = false;
+  int local_min_points = 3;       // points a superpixel needs for its own correction
+  double local_max_gain = 1.5;    // its gain is clamped to [1/x, x]
+  double local_sigma_color = 12;  // levels: the joint bilateral filter's range
+  double local_sigma_space = 0;   // px; 0: the superpixels' mean size
+};
+
+// What a point looks like from one view after the global map, and the
+// point's median over the views (per channel, R, G, B): local_refine's data.
+struct Residual {
+  Eigen::Vector2d xy;
+  std::array<double, 3> harmonized{}, target{};
 };
 
 struct ChannelMap {
@@ -55,7 +69,8 @@ struct Spread {
 struct HarmonizeResult {
   std::vector<ViewMap> maps;  // per camera
   Spread before, after;
-  long points = 0;  // points seen by 2 or more views inside their images
+  long points = 0;                               // points seen by 2 or more views inside their images
+  std::vector<std::vector<Residual>> residuals;  // per camera, with `local` only
 };
 
 // `images`: BGR 8-bit, one per camera of `scene`, of its size. Throws
@@ -64,5 +79,17 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
 
 // The image through its map (rounded, clipped to 0-255).
 cv::Mat apply_map(const cv::Mat& bgr, const ViewMap& m);
+
+// The local correction of one harmonized view: per superpixel of `labels`
+// (CV_32S, the image's size) with local_min_points residuals, the median
+// log ratio target / harmonized per channel (clamped by local_max_gain);
+// none elsewhere; the log gain image smoothed by a joint bilateral filter
+// guided by the image, so the correction follows its edges, not the
+// superpixels' borders. `corrected` counts the superpixels that had one.
+cv::Mat local_refine(const cv::Mat& harmonized, const cv::Mat& labels, const std::vector<Residual>& residuals,
+                     const HarmonizeOptions& o, int* corrected = nullptr);
+
+// The multi-view colour difference of these images at the scene's points.
+Spread measure_spread(const data::Scene& scene, const std::vector<cv::Mat>& images, int window);
 
 }  // namespace ibrflow::color_harmonize

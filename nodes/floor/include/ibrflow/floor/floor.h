@@ -14,7 +14,10 @@
 //   E_g  orientation and position: a superpixel with 3+ samples fits a
 //        local plane, whose angle to the floor and the samples' distance to
 //        it make the floor label cheap or dear; fewer samples: distance only;
-//        none: neutral. A superpixel whose centre ray does not meet the floor
+//        none: the share of the border of its patch of unsampled superpixels
+//        whose samples lie on the floor (ours: MVS misses textureless ground,
+//        and then all around; a patch it missed inside sampled road is an
+//        object on it, a car's paint and glass). A superpixel whose centre ray does not meet the floor
 //        in front of the camera cannot be floor (the sky).
 //   E_a  appearance: a Gaussian mixture of the Lab colours of superpixels
 //        whose samples lie on the floor against one of those whose samples
@@ -97,6 +100,10 @@ struct LabelOptions {
   double photo_weight = 1;     // weight of E_c
   double photo_sigma = 8;      // E_c: mean absolute colour difference (levels) at which P(floor) is 1/e
   int photo_views = 2;         // E_c: the nearest views compared (0: off)
+  // E_g for a superpixel without samples: the share of the border of its
+  // patch of unsampled superpixels that MVS sampled on the floor, times
+  // this, against the floor label (a car in a sampled road).
+  double unsampled_weight = 4;
 };
 
 // What a view's scribbles say per superpixel: 1 floor, 0 other, -1 none.
