@@ -163,27 +163,63 @@ void Cache::clean_staging() const {
   fs::remove_all(root_ / ".trash", ec);
 }
 
-struct Lease::State {
-  std::mutex m;
-  std::condition_variable cv;
-  bool stop = false;
-  std::thread beater;
-};
+namespace {
 
-std::optional<LeaseInfo> Lease::read(const fs::path& cache_root) {
+std::string lease_json() {
+  return json{{"pid", ::getpid()}, {"host", host_name()}, {"heartbeat", now_seconds()}}.dump() + "\n";
+}
+
+std::optional<LeaseInfo> read_lease(const fs::path& file) {
   try {
-    const json j = json::parse(read_file(cache_root / "lease.json"));
+    const json j = json::parse(read_file(file));
     return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(), j.at("heartbeat").get<double>()};
   } catch (const std::exception&) {
     return std::nullopt;
   }
 }
 
-namespace {
-std::string lease_json() {
-  return json{{"pid", ::getpid()}, {"host", host_name()}, {"heartbeat", now_seconds()}}.dump() + "\n";
-}
+bool ours(const std::optional<LeaseInfo>& l) { return l && l->pid == ::getpid() && l->host == host_name(); }
+
+// A lease file of this process, kept fresh every 5 s and removed at the
+// end; never written back once another process took it over (a
+// --force-unlock, a stale takeover).
+struct Heartbeat {
+  fs::path file;
+  std::mutex m;
+  std::condition_variable cv;
+  bool stop = false;
+  std::thread beater;
+
+  void start() {
+    beater = std::thread([this] {
+      std::unique_lock lk(m);
+      while (!cv.wait_for(lk, std::chrono::seconds(5), [this] { return stop; })) beat();
+    });
+  }
+  void beat() {
+    try {
+      if (ours(read_lease(file))) write_file_atomic(file, lease_json(), false);
+    } catch (const std::exception&) {
+      // A missed heartbeat only makes the lease look older; the next one retries.
+    }
+  }
+  void end() {
+    {
+      std::lock_guard lk(m);
+      stop = true;
+    }
+    cv.notify_all();
+    if (beater.joinable()) beater.join();
+    if (ours(read_lease(file))) ::unlink(file.c_str());
+  }
+};
+
 }  // namespace
+
+struct Lease::State : Heartbeat {};
+struct EntryLease::State : Heartbeat {};
+
+std::optional<LeaseInfo> Lease::read(const fs::path& cache_root) { return read_lease(cache_root / "lease.json"); }
 
 Lease::Lease(const fs::path& cache_root, bool force)
     : file_(cache_root / "lease.json"), state_(std::make_unique<State>()) {
@@ -209,56 +245,13 @@ Lease::Lease(const fs::path& cache_root, bool force)
     const fs::path aside = cache_root / ("." + unique_name("stale-lease"));
     if (::rename(file_.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
   }
-  state_->beater = std::thread([this] {
-    std::unique_lock lk(state_->m);
-    while (!state_->cv.wait_for(lk, std::chrono::seconds(5), [this] { return state_->stop; })) beat();
-  });
+  state_->file = file_;
+  state_->start();
 }
 
-void Lease::beat() {
-  try {
-    // After a --force-unlock elsewhere the lease is another run's: never
-    // write ours back over it.
-    const auto cur = read(file_.parent_path());
-    if (!cur || cur->pid != ::getpid() || cur->host != host_name()) return;
-    write_file_atomic(file_, lease_json(), false);
-  } catch (const std::exception&) {
-    // A missed heartbeat only makes the lease look older; the next one retries.
-  }
-}
+void Lease::beat() { state_->beat(); }
 
-Lease::~Lease() {
-  {
-    std::lock_guard lk(state_->m);
-    state_->stop = true;
-  }
-  state_->cv.notify_all();
-  if (state_->beater.joinable()) state_->beater.join();
-  if (auto cur = read(file_.parent_path()); cur && cur->pid == ::getpid() && cur->host == host_name())
-    ::unlink(file_.c_str());
-}
-
-struct EntryLease::State {
-  std::mutex m;
-  std::condition_variable cv;
-  bool stop = false;
-  std::thread beater;
-};
-
-namespace {
-
-std::optional<LeaseInfo> read_lease(const fs::path& file) {
-  try {
-    const json j = json::parse(read_file(file));
-    return LeaseInfo{j.at("pid").get<long>(), j.at("host").get<std::string>(), j.at("heartbeat").get<double>()};
-  } catch (const std::exception&) {
-    return std::nullopt;
-  }
-}
-
-bool ours(const std::optional<LeaseInfo>& l) { return l && l->pid == ::getpid() && l->host == host_name(); }
-
-}  // namespace
+Lease::~Lease() { state_->end(); }
 
 std::unique_ptr<EntryLease> EntryLease::try_acquire(const fs::path& cache_root, const std::string& type,
                                                     const std::string& key, std::string* holder) {
@@ -303,29 +296,12 @@ std::unique_ptr<EntryLease> EntryLease::try_acquire(const fs::path& cache_root, 
 }
 
 EntryLease::EntryLease(fs::path file) : file_(std::move(file)), state_(std::make_unique<State>()) {
-  state_->beater = std::thread([this] {
-    std::unique_lock lk(state_->m);
-    while (!state_->cv.wait_for(lk, std::chrono::seconds(5), [this] { return state_->stop; })) beat();
-  });
+  state_->file = file_;
+  state_->start();
 }
 
-void EntryLease::beat() {
-  try {
-    if (!ours(read_lease(file_))) return;  // taken over: never write ours back over it
-    write_file_atomic(file_, lease_json(), false);
-  } catch (const std::exception&) {
-    // A missed heartbeat only makes the lease look older; the next one retries.
-  }
-}
+void EntryLease::beat() { state_->beat(); }
 
-EntryLease::~EntryLease() {
-  {
-    std::lock_guard lk(state_->m);
-    state_->stop = true;
-  }
-  state_->cv.notify_all();
-  if (state_->beater.joinable()) state_->beater.join();
-  if (ours(read_lease(file_))) ::unlink(file_.c_str());
-}
+EntryLease::~EntryLease() { state_->end(); }
 
 }  // namespace ibrflow
