@@ -120,13 +120,15 @@ Round plan_round(const Registry& reg, Cache& cache, const Graph& g, const json& 
     if (!t.chunking) {
       slurm::Job j = job(id, id, "node '" + id + "' (" + t.id + ")");
       j.after = after;
+      j.records = id;
       r.jobs.push_back(std::move(j));
       done_by[id] = id;
       continue;
     }
-    const auto st = chunk_status(reg, cache, g, id, chunk_size);
+    const auto st = chunk_status(reg, cache, g, id, chunk_size, &jg.keys);
     slurm::Job merge = job(id + ".merge", id, "merges the chunks of node '" + id + "' (" + t.id + ")");
     merge.argv.push_back("--merge");
+    merge.records = id;
     merge.resources.cpus = 1;
     merge.resources.minutes = std::min(merge.resources.minutes, 30.0);
     if (!st->missing.empty()) {
@@ -192,10 +194,7 @@ void submit_round(const fs::path& dir, json& sub, const Round& r, const std::str
     id_of[j.name] = id;
     json jr = {{"name", j.name}, {"id", id}, {"script", file.string()}, {"after", after}, {"array", j.array}};
     rec.push_back(jr);
-    // The node's entry is made by its job, or by its merge job.
-    const std::string node =
-        j.name.substr(0, j.name.rfind(".merge") == std::string::npos ? j.name.size() : j.name.rfind(".merge"));
-    if (j.name.rfind("continue-", 0) != 0 && j.name.find(".chunks") == std::string::npos) sub["nodes"][node] = id;
+    if (!j.records.empty()) sub["nodes"][j.records] = id;
     save_submission(dir, sub);
     std::cerr << "ibrflow: submitted " << j.name << " as job " << id
               << (after.empty() ? std::string() : " (after " + json(after).dump() + ")") << "\n";

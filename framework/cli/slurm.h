@@ -23,6 +23,7 @@ struct Job {
   std::vector<std::string> after;  // names of jobs that must succeed first
   Resources resources;
   std::string partition;
+  std::string records;  // the node whose cache entry this job makes (empty: chunks, a continuation)
 };
 
 // The batch script of `job`, its log files under `log_dir`.

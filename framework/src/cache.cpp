@@ -180,6 +180,34 @@ std::optional<LeaseInfo> read_lease(const fs::path& file) {
 
 bool ours(const std::optional<LeaseInfo>& l) { return l && l->pid == ::getpid() && l->host == host_name(); }
 
+// Writes this process's lease under a temp name and link()s it into place:
+// link fails if a lease exists, so two processes can never both take it,
+// and a linked lease is always complete. False when one exists.
+bool link_lease(const fs::path& file) {
+  const fs::path tmp = file.parent_path() / ("." + unique_name("lease"));
+  write_file_atomic(tmp, lease_json(), false);
+  const int rc = ::link(tmp.c_str(), file.c_str());
+  const int err = errno;
+  ::unlink(tmp.c_str());
+  if (rc == 0) return true;
+  if (err != EEXIST) throw std::runtime_error("cannot create '" + file.string() + "': " + std::strerror(err));
+  return false;
+}
+
+// Unreadable, its process gone (same host), or its heartbeat older than
+// `stale_after`; `age` gets the heartbeat's age.
+bool is_stale(const std::optional<LeaseInfo>& cur, double stale_after, double* age) {
+  *age = cur ? now_seconds() - cur->heartbeat : 1e9;
+  return !cur || *age > stale_after || (cur->host == host_name() && !process_alive(cur->pid));
+}
+
+// Rename, not unlink: of two processes taking over one stale lease, only
+// one moves it; the other's link() then fails on the winner's lease.
+void move_aside(const fs::path& file) {
+  const fs::path aside = file.parent_path() / ("." + unique_name("stale-lease"));
+  if (::rename(file.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
+}
+
 // A lease file of this process, kept fresh every 5 s and removed at the
 // end; never written back once another process took it over (a
 // --force-unlock, a stale takeover).
@@ -224,26 +252,14 @@ std::optional<LeaseInfo> Lease::read(const fs::path& cache_root) { return read_l
 Lease::Lease(const fs::path& cache_root, bool force)
     : file_(cache_root / "lease.json"), state_(std::make_unique<State>()) {
   fs::create_directories(cache_root);
-  for (;;) {
-    // Write the lease under a temp name, then link() it into place: link fails
-    // if a lease exists, so two runs can never both take it.
-    const fs::path tmp = cache_root / ("." + unique_name("lease"));
-    write_file_atomic(tmp, lease_json(), false);
-    const int rc = ::link(tmp.c_str(), file_.c_str());
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    if (rc == 0) break;
-    if (err != EEXIST) throw std::runtime_error("cannot create '" + file_.string() + "': " + std::strerror(err));
-    const auto cur = read(cache_root);
-    const bool same_host = cur && cur->host == host_name();
-    const double age = cur ? now_seconds() - cur->heartbeat : 1e9;
-    const bool stale = !cur || age > kStaleAfterSeconds || (same_host && !process_alive(cur->pid));
-    if (!stale && !force)
+  while (!link_lease(file_)) {
+    const auto cur = read_lease(file_);
+    double age = 0;
+    if (!is_stale(cur, kStaleAfterSeconds, &age) && !force)
       throw CacheLocked("cache '" + cache_root.string() + "' is in use by pid " + std::to_string(cur->pid) +
                         " on host " + cur->host + " (heartbeat " + std::to_string(static_cast<int>(age)) +
                         " s ago); wait for it or pass --force-unlock");
-    const fs::path aside = cache_root / ("." + unique_name("stale-lease"));
-    if (::rename(file_.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
+    move_aside(file_);
   }
   state_->file = file_;
   state_->start();
@@ -259,37 +275,21 @@ std::unique_ptr<EntryLease> EntryLease::try_acquire(const fs::path& cache_root, 
   fs::create_directories(dir);
   const fs::path file = dir / (key + ".json");
   for (int attempt = 0; attempt < 8; ++attempt) {
-    const fs::path tmp = dir / ("." + unique_name("lease"));
-    write_file_atomic(tmp, lease_json(), false);
-    const int rc = ::link(tmp.c_str(), file.c_str());
-    const int err = errno;
-    ::unlink(tmp.c_str());
-    if (rc == 0) return std::unique_ptr<EntryLease>(new EntryLease(file));
-    if (err != EEXIST) throw std::runtime_error("cannot create '" + file.string() + "': " + std::strerror(err));
+    if (link_lease(file)) return std::unique_ptr<EntryLease>(new EntryLease(file));
     const auto cur = read_lease(file);
+    double age = 0;
     if (ours(cur)) {
       // Another thread of this process: it is computing the entry.
       if (holder) *holder = "this process (pid " + std::to_string(::getpid()) + ")";
       return nullptr;
     }
-    const double age = cur ? now_seconds() - cur->heartbeat : 1e9;
-    // A file being written reads as nothing for an instant: give it a moment
-    // before calling it stale.
-    const bool stale =
-        cur ? age > kStaleAfterSeconds || (cur->host == host_name() && !process_alive(cur->pid)) : attempt >= 2;
-    if (!stale) {
+    if (!is_stale(cur, kStaleAfterSeconds, &age)) {
       if (holder)
-        *holder = cur ? "pid " + std::to_string(cur->pid) + " on host " + cur->host + " (heartbeat " +
-                            std::to_string(static_cast<int>(age)) + " s ago)"
-                      : "a process that is writing its lease";
-      if (cur) return nullptr;
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      continue;
+        *holder = "pid " + std::to_string(cur->pid) + " on host " + cur->host + " (heartbeat " +
+                  std::to_string(static_cast<int>(age)) + " s ago)";
+      return nullptr;
     }
-    // Rename, not unlink: of two processes taking over one stale lease, only
-    // one moves it; the other's link() then fails on the winner's lease.
-    const fs::path aside = dir / ("." + unique_name("stale-lease"));
-    if (::rename(file.c_str(), aside.c_str()) == 0) ::unlink(aside.c_str());
+    move_aside(file);
   }
   if (holder) *holder = "processes that keep taking it over";
   return nullptr;

@@ -23,6 +23,10 @@ std::vector<ChunkRange> plan_chunks(int items, int chunk_size) {
   return out;
 }
 
+std::vector<ChunkRange> plan_chunks(const Chunking& c, int items, int chunk_size) {
+  return plan_chunks(items, chunk_size > 0 ? chunk_size : c.block);
+}
+
 std::string chunk_key(const std::string& node_key, const ChunkRange& c) {
   return Sha256()
       .update("ibrflow-chunk-1\nnode=" + node_key + "\nitems=" + std::to_string(c.items) +
@@ -108,7 +112,7 @@ NodeRun run_chunked(const Graph& g, const GraphNode& n, const NodeType& t, const
     failed.error = where + "cannot count its " + (c.doc.empty() ? "items" : c.doc) + ": " + e.what();
     return failed;
   }
-  const std::vector<ChunkRange> chunks = plan_chunks(items, chunk_size > 0 ? chunk_size : c.block);
+  const std::vector<ChunkRange> chunks = plan_chunks(c, items, chunk_size);
   std::vector<NodeRun> runs(chunks.size());
   std::mutex mu;
   std::vector<double> fraction(chunks.size(), 0.0);

@@ -18,7 +18,8 @@ struct Prepared {
   std::vector<std::string> missing;                                 // upstream nodes not in the cache
 };
 
-Prepared prepare(const Registry& reg, Cache& cache, const Graph& graph, const std::string& node) {
+Prepared prepare(const Registry& reg, Cache& cache, const Graph& graph, const std::string& node,
+                 const std::map<std::string, std::string>* keys = nullptr) {
   Prepared p;
   p.g = graph;
   if (auto v = validate_graph(p.g, reg); !v.ok()) throw GraphInvalid(v.summary());
@@ -26,8 +27,12 @@ Prepared prepare(const Registry& reg, Cache& cache, const Graph& graph, const st
   p.node = p.g.find_node(node);
   if (!p.node) throw GraphInvalid("graph '" + p.g.id + "' has no node '" + node + "'");
   p.type = p.plan.types.at(node);
-  const std::set<std::string> needed = ancestors_of(p.plan, {node});
-  p.keys = compute_keys(p.g, p.plan, &needed);
+  if (keys) {
+    p.keys = *keys;
+  } else {
+    const std::set<std::string> needed = ancestors_of(p.plan, {node});
+    p.keys = compute_keys(p.g, p.plan, &needed);
+  }
   if (auto it = p.plan.in_links.find(node); it != p.plan.in_links.end())
     for (const Link* l : it->second) {
       const std::string& up = l->from.node;
@@ -81,13 +86,13 @@ JobGraph job_graph(const Registry& reg, const Graph& graph, const std::vector<st
 }
 
 std::optional<ChunkStatus> chunk_status(const Registry& reg, Cache& cache, const Graph& g, const std::string& node,
-                                        int chunk_size) {
-  const Prepared p = prepare(reg, cache, g, node);
+                                        int chunk_size, const std::map<std::string, std::string>* keys) {
+  const Prepared p = prepare(reg, cache, g, node, keys);
   if (!p.type->chunking) return ChunkStatus{};
   if (!p.missing.empty()) return std::nullopt;
   const int items = p.type->chunking->items(inputs_of(p));
   ChunkStatus s;
-  const auto chunks = plan_chunks(items, chunk_size > 0 ? chunk_size : p.type->chunking->block);
+  const auto chunks = plan_chunks(*p.type->chunking, items, chunk_size);
   s.count = static_cast<int>(chunks.size());
   for (const ChunkRange& c : chunks)
     if (!cache.lookup(chunk_entry_type(*p.type), chunk_key(p.keys.at(node), c))) s.missing.push_back(c.index);
@@ -120,14 +125,13 @@ JobResult run_job(const Registry& reg, Cache& cache, const Graph& graph, const J
     r = leased_entry(cache, t.id, key, replace, cancel, opt.lease_wait_s,
                      [&] { return run_node(p.g, *p.node, t, key, cache, run, inputs, cancel, no_progress, replace); });
   } else {
-    const int size = job.chunk_size > 0 ? job.chunk_size : t.chunking->block;
     int items = 0;
     try {
       items = t.chunking->items(inputs);
     } catch (const std::exception& e) {
       throw JobNotReady("node '" + job.node + "': cannot count its " + t.chunking->doc + ": " + e.what());
     }
-    const std::vector<ChunkRange> chunks = plan_chunks(items, size);
+    const std::vector<ChunkRange> chunks = plan_chunks(*t.chunking, items, job.chunk_size);
     res.chunks = static_cast<int>(chunks.size());
     if (job.part == JobSpec::Part::Chunk) {
       if (job.chunk < 0 || job.chunk >= res.chunks) {

@@ -89,6 +89,22 @@ Spread spread(const std::vector<std::vector<Obs>>& points, std::size_t views, co
   return s;
 }
 
+// Every point seen by 2 or more views inside their images, with the colour
+// each view shows at it.
+std::vector<std::vector<Obs>> observations(const data::Scene& scene, const std::vector<cv::Mat>& images, int window) {
+  std::vector<std::vector<Obs>> points;
+  for (const auto& p : scene.points) {
+    std::vector<Obs> obs;
+    for (const auto& t : p.track) {
+      if (t.view < 0 || static_cast<std::size_t>(t.view) >= images.size()) continue;
+      Obs ob{t.view, {}, t.xy};
+      if (sample(images[static_cast<std::size_t>(t.view)], t.xy, window, ob.rgb)) obs.push_back(ob);
+    }
+    if (obs.size() >= 2) points.push_back(std::move(obs));
+  }
+  return points;
+}
+
 }  // namespace
 
 HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& images, const HarmonizeOptions& o) {
@@ -104,16 +120,7 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
     throw std::invalid_argument(
         "harmonize: min_points >= 2, huber > 0, max_gain > 1 and window in [0, 8] are required");
   const std::size_t V = scene.cameras.size();
-  std::vector<std::vector<Obs>> points;
-  for (const auto& p : scene.points) {
-    std::vector<Obs> obs;
-    for (const auto& t : p.track) {
-      if (t.view < 0 || static_cast<std::size_t>(t.view) >= V) continue;
-      Obs ob{t.view, {}, t.xy};
-      if (sample(images[static_cast<std::size_t>(t.view)], t.xy, o.window, ob.rgb)) obs.push_back(ob);
-    }
-    if (obs.size() >= 2) points.push_back(std::move(obs));
-  }
+  const std::vector<std::vector<Obs>> points = observations(scene, images, o.window);
   HarmonizeResult r;
   r.points = static_cast<long>(points.size());
   r.maps.resize(V);
@@ -193,17 +200,7 @@ HarmonizeResult harmonize(const data::Scene& scene, const std::vector<cv::Mat>& 
 }
 
 Spread measure_spread(const data::Scene& scene, const std::vector<cv::Mat>& images, int window) {
-  std::vector<std::vector<Obs>> points;
-  for (const auto& p : scene.points) {
-    std::vector<Obs> obs;
-    for (const auto& t : p.track) {
-      if (t.view < 0 || static_cast<std::size_t>(t.view) >= images.size()) continue;
-      Obs ob{t.view, {}, t.xy};
-      if (sample(images[static_cast<std::size_t>(t.view)], t.xy, window, ob.rgb)) obs.push_back(ob);
-    }
-    if (obs.size() >= 2) points.push_back(std::move(obs));
-  }
-  return spread(points, images.size(), nullptr);
+  return spread(observations(scene, images, window), images.size(), nullptr);
 }
 
 cv::Mat apply_map(const cv::Mat& bgr, const ViewMap& m) {

@@ -112,18 +112,16 @@ void run_samples(NodeContext& ctx) {
 // The chunks' samples as one run over every view writes them; the shares
 // from the samples themselves, summed as run_samples sums them.
 void merge_samples(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
-  std::vector<const Artifact*> parts;
   long long superpixels = 0, with_three = 0;
   std::size_t samples = 0;
   for (const auto& c : chunks) {
-    parts.push_back(&c.at("depth_samples"));
     for (const auto& v : data::read_depth_samples(c.at("depth_samples"))) {
       const SampleStats s = sample_stats(v);
       samples += s.samples, superpixels += s.superpixels, with_three += s.with_three;
     }
   }
   ArtifactWriter& w = ctx.output("depth_samples");
-  data::merge_view_sets(w, parts, "depth_samples.json");
+  data::merge_view_sets(w, chunks, "depth_samples", "depth_samples.json");
   w.meta()["fraction_with_3_samples"] =
       superpixels > 0 ? static_cast<double>(with_three) / static_cast<double>(superpixels) : 0.0;
   w.meta()["mean_samples_per_superpixel"] =

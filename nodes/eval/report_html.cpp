@@ -390,29 +390,26 @@ std::string report_html(const ReportData& d, const HtmlImages& im) {
   if (d.depth) s += "<h2>Depth errors and correction</h2>" + depth_section(*d.depth, im);
   // A summary's figures and its table (per view, or per material).
   auto summary = [&](const std::optional<ObjectsSummary>& o, const std::string& title, const std::string& key,
-                     const std::string& caption, const std::string& table_title) {
+                     const std::string& caption, const std::string& table_title, const std::string& table_id) {
     if (!o) return;
     s += "<h2>" + title + "</h2>" + figures(*o, key, caption);
-    std::string id = key;
-    std::replace(id.begin(), id.end(), '_', '-');
     if (!o->per_view.rows.empty())
-      s += "<h3>" + table_title + "</h3>" +
-           metrics_table(o->per_view, id + (table_title == "Per view" ? "-per-view" : "-per-material"), "") + "\n";
+      s += "<h3>" + table_title + "</h3>" + metrics_table(o->per_view, table_id, "") + "\n";
   };
   summary(d.floor, "Floor plane", "floor",
           "found: a plane within max_tilt of the cameras' up below them; superpixels: share of the training views' "
           "superpixels given samples on it.",
-          "Per view");
+          "Per view", "floor-per-view");
   summary(d.plane_depth, "Depth of the planes", "plane_depth",
           "The depth the selective renderers draw at the training views against the truth, per material: covered "
           "(share of true surface pixels with a depth), median relative error, within (share within tolerance, a "
           "pixel without depth counting as wrong).",
-          "Per material");
+          "Per material", "plane-depth-per-material");
   summary(d.color, "Colour harmonization", "color",
           "Multi-view colour difference: the mean absolute difference (0-255 levels, over channels) between the "
           "colours two training views show of one reconstructed point, before and after the per-view maps; p95 "
           "over the pairs.",
-          "Per view");
+          "Per view", "color-per-view");
   s += "<h2>Speed and quality</h2><p>Median frame time against PSNR; red points are on the Pareto front "
        "(no other run is both faster and better).</p>" +
        scatter_svg(d.runs) + "\n";

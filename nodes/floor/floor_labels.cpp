@@ -124,30 +124,67 @@ double Appearance::floor_probability(const Eigen::Vector3d& lab) const {
   return 1 / (1 + std::exp(d));
 }
 
+namespace {
+
+// What a superpixel's real samples say: 1 floor (3+ samples, 80 % on it),
+// 0 other (20 % or fewer on it; or one or two samples all far off it),
+// -1 nothing.
+int vote_of(const std::vector<Eigen::Vector3d>& p, const FloorPlane& floor, const LabelOptions& o) {
+  if (p.empty()) return -1;
+  if (p.size() < 3) {
+    // One or two samples far off the floor still say "not floor": car
+    // paint and glass, sparse in MVS, would otherwise be missing from the
+    // other-colour model, which then cannot tell them from the road.
+    bool far = true;
+    for (const auto& X : p) far = far && std::abs(floor.signed_distance(X)) > 3 * o.distance * floor.scale;
+    return far ? 0 : -1;
+  }
+  long on = 0;
+  for (const auto& X : p) on += std::abs(floor.signed_distance(X)) <= o.distance * floor.scale;
+  const double share = static_cast<double>(on) / static_cast<double>(p.size());
+  return share >= 0.8 ? 1 : share <= 0.2 ? 0 : -1;
+}
+
+// MVS misses the ground where it is textureless, and then around too. A
+// connected patch of superpixels it missed, bordered by floor it sampled
+// well, is more likely an object on it (a car's paint and glass) than
+// ground: each of its superpixels gets the share of its border that is.
+std::vector<double> unsampled_patch_shares(const data::SuperpixelView& view,
+                                           const std::vector<std::vector<Eigen::Vector3d>>& pts,
+                                           const FloorPlane& floor, const LabelOptions& o) {
+  const int S = static_cast<int>(view.superpixels.size());
+  std::vector<double> share(static_cast<std::size_t>(S), 0.0);
+  std::vector<int> seen(static_cast<std::size_t>(S), -1);
+  for (int s0 = 0; s0 < S; ++s0) {
+    if (!pts[static_cast<std::size_t>(s0)].empty() || seen[static_cast<std::size_t>(s0)] >= 0) continue;
+    std::vector<int> patch = {s0};
+    int border = 0, floor_border = 0;
+    seen[static_cast<std::size_t>(s0)] = s0;
+    for (std::size_t k = 0; k < patch.size(); ++k)
+      for (int n : view.superpixels[static_cast<std::size_t>(patch[k])].neighbours) {
+        if (n < 0 || n >= S) continue;
+        int& mark = seen[static_cast<std::size_t>(n)];
+        if (pts[static_cast<std::size_t>(n)].empty()) {
+          if (mark < 0) mark = s0, patch.push_back(n);
+        } else if (mark != s0 + S) {
+          mark = s0 + S;  // a border superpixel of this patch, counted once
+          ++border;
+          floor_border += vote_of(pts[static_cast<std::size_t>(n)], floor, o) == 1;
+        }
+      }
+    const double v = border ? static_cast<double>(floor_border) / border : 0.0;
+    for (int m : patch) share[static_cast<std::size_t>(m)] = v;
+  }
+  return share;
+}
+
+}  // namespace
+
 std::vector<int> sample_votes(const data::Camera& camera, const data::DepthSampleView& samples, int superpixels,
                               const FloorPlane& floor, const LabelOptions& o) {
-  std::vector<int> votes(static_cast<std::size_t>(superpixels), -1);
   const auto pts = real_points(camera, samples, superpixels);
-  for (int s = 0; s < superpixels; ++s) {
-    const auto& p = pts[static_cast<std::size_t>(s)];
-    if (p.empty()) continue;
-    if (p.size() < 3) {
-      // One or two samples far off the floor still say "not floor": car
-      // paint and glass, sparse in MVS, would otherwise be missing from the
-      // other-colour model, which then cannot tell them from the road.
-      bool far = true;
-      for (const auto& X : p) far = far && std::abs(floor.signed_distance(X)) > 3 * o.distance * floor.scale;
-      if (far) votes[static_cast<std::size_t>(s)] = 0;
-      continue;
-    }
-    long on = 0;
-    for (const auto& X : p) on += std::abs(floor.signed_distance(X)) <= o.distance * floor.scale;
-    const double share = static_cast<double>(on) / static_cast<double>(p.size());
-    if (share >= 0.8)
-      votes[static_cast<std::size_t>(s)] = 1;
-    else if (share <= 0.2)
-      votes[static_cast<std::size_t>(s)] = 0;
-  }
+  std::vector<int> votes;
+  for (const auto& p : pts) votes.push_back(vote_of(p, floor, o));
   return votes;
 }
 
@@ -164,39 +201,9 @@ std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::Su
   mrf.labels = 2;  // 0 other, 1 floor
   mrf.unary.assign(static_cast<std::size_t>(S) * 2, 0.0);
   const double max_angle = o.max_angle * M_PI / 180;
-  // MVS misses the ground where it is textureless, and then around too. A
-  // connected patch of superpixels it missed, bordered by floor it sampled
-  // well, is more likely an object on it (a car's paint and glass) than
-  // ground: each of its superpixels gets the share of its border that is.
-  std::vector<double> unsampled_share(static_cast<std::size_t>(S), 0.0);
-  if (o.unsampled_weight > 0) {
-    std::vector<int> rich(static_cast<std::size_t>(S), 0), seen(static_cast<std::size_t>(S), -1);
-    for (int s = 0; s < S; ++s) {
-      const auto& q = pts[static_cast<std::size_t>(s)];
-      long on = 0;
-      for (const auto& X : q) on += std::abs(floor.signed_distance(X)) <= o.distance * floor.scale;
-      rich[static_cast<std::size_t>(s)] = q.size() >= 3 && 5 * on >= 4 * static_cast<long>(q.size());
-    }
-    for (int s0 = 0; s0 < S; ++s0) {
-      if (!pts[static_cast<std::size_t>(s0)].empty() || seen[static_cast<std::size_t>(s0)] >= 0) continue;
-      std::vector<int> patch = {s0}, border;
-      seen[static_cast<std::size_t>(s0)] = s0;
-      for (std::size_t k = 0; k < patch.size(); ++k)
-        for (int n : view.superpixels[static_cast<std::size_t>(patch[k])].neighbours) {
-          if (n < 0 || n >= S) continue;
-          if (pts[static_cast<std::size_t>(n)].empty()) {
-            if (seen[static_cast<std::size_t>(n)] < 0) seen[static_cast<std::size_t>(n)] = s0, patch.push_back(n);
-          } else if (seen[static_cast<std::size_t>(n)] != s0 + S) {
-            seen[static_cast<std::size_t>(n)] = s0 + S;  // a border superpixel of this patch, counted once
-            border.push_back(n);
-          }
-        }
-      int r = 0;
-      for (int b : border) r += rich[static_cast<std::size_t>(b)];
-      const double share = border.empty() ? 0.0 : static_cast<double>(r) / static_cast<double>(border.size());
-      for (int m : patch) unsampled_share[static_cast<std::size_t>(m)] = share;
-    }
-  }
+  const std::vector<double> unsampled_share = o.unsampled_weight > 0
+                                                  ? unsampled_patch_shares(view, pts, floor, o)
+                                                  : std::vector<double>(static_cast<std::size_t>(S), 0.0);
   for (int s = 0; s < S; ++s) {
     const data::Superpixel& sp = view.superpixels[static_cast<std::size_t>(s)];
     double* u = &mrf.unary[static_cast<std::size_t>(s) * 2];
@@ -224,7 +231,7 @@ std::vector<std::uint8_t> label_floor(const data::Camera& camera, const data::Su
       }
       u[1] += o.geometry_weight * (1 - pg);
       u[0] += o.geometry_weight * pg;
-    } else if (o.unsampled_weight > 0 && unsampled_share[static_cast<std::size_t>(s)] > 0) {
+    } else if (unsampled_share[static_cast<std::size_t>(s)] > 0) {
       u[1] += o.unsampled_weight * unsampled_share[static_cast<std::size_t>(s)];
     }
     const double pa = appearance.floor_probability(sp.mean_lab);

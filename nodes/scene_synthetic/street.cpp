@@ -232,6 +232,10 @@ int auto_texture_scale(const StreetSpec& s) {
 
 int heldout_offset(const StreetSpec& s) { return std::min(s.heldout_every / 2, (s.views - 1) / 2); }
 
+namespace {
+bool is_heldout(const StreetSpec& s, int k) { return k % s.heldout_every == heldout_offset(s); }
+}  // namespace
+
 void check_street_spec(const StreetSpec& s) {
   auto range = [](const char* name, long long v, long long lo, long long hi, const char* unit) {
     if (v < lo || v > hi)
@@ -269,7 +273,7 @@ std::vector<PathView> street_path(const StreetSpec& s) {
                1.6 + 0.06 * std::sin(2 * kPi * 2.1 * t + phase) + rng.normal(0, 0.02)};
     const Vector3d target{0.55 * C.x() + 0.8 + rng.normal(0, 0.15), 9.0, 2.4 + rng.normal(0, 0.15)};
     const Vector3d fwd = (target - C).normalized();
-    if (k % s.heldout_every == heldout_offset(s)) C = target + s.heldout_distance * (C - target);
+    if (is_heldout(s, k)) C = target + s.heldout_distance * (C - target);
     Vector3d right = fwd.cross(Vector3d::UnitZ()).normalized();
     Vector3d down = fwd.cross(right);
     const double roll = rng.normal(0, 0.6) * kPi / 180;
@@ -285,7 +289,7 @@ PathView path_view(const StreetSpec& s, int k, const Eigen::Vector3d& C, const E
                    const Eigen::Vector3d& down, const Eigen::Vector3d& fwd, double f) {
   PathView v;
   v.index = k;
-  v.heldout = k % s.heldout_every == heldout_offset(s);
+  v.heldout = is_heldout(s, k);
   char name[16];
   std::snprintf(name, sizeof name, "view_%02d", k);
   v.camera.name = name;

@@ -135,10 +135,8 @@ NodeType slic_node() {
                 .block = 8,
                 .merge =
                     [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
-                      std::vector<const Artifact*> parts;
-                      for (const auto& c : chunks) parts.push_back(&c.at("superpixels"));
                       ArtifactWriter& w = ctx.output("superpixels");
-                      data::merge_view_sets(w, parts, "superpixels.json");
+                      data::merge_view_sets(w, chunks, "superpixels", "superpixels.json");
                       const long long views = w.meta().at("views").get<long long>();
                       w.meta()["mean_superpixels_per_view"] =
                           views > 0 ? static_cast<double>(w.meta().at("superpixels").get<long long>()) /

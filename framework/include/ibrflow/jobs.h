@@ -38,6 +38,8 @@ struct JobNotReady : std::runtime_error {
 // (below 1: 1); no items: one empty chunk, so the node still runs and
 // merges. Each chunk's entry is (chunk_entry_type(t), chunk_key(node key, c)).
 std::vector<ChunkRange> plan_chunks(int items, int chunk_size);
+// The same in blocks of `chunk_size`, or of the type's block when that is 0.
+std::vector<ChunkRange> plan_chunks(const Chunking& c, int items, int chunk_size);
 std::string chunk_key(const std::string& node_key, const ChunkRange& c);
 std::string chunk_entry_type(const NodeType& t);
 
@@ -63,7 +65,9 @@ struct ChunkStatus {
   int count = 1;
   std::vector<int> missing;
 };
+// `keys`: the graph's keys when the caller has them (job_graph's), so its
+// input files are not hashed again for every node.
 std::optional<ChunkStatus> chunk_status(const Registry& reg, Cache& cache, const Graph& g, const std::string& node,
-                                        int chunk_size);
+                                        int chunk_size, const std::map<std::string, std::string>* keys = nullptr);
 
 }  // namespace ibrflow

@@ -1,7 +1,5 @@
 #include "ibrflow/data/view_inputs.h"
 
-#include "ibrflow/data/view_merge.h"
-
 #include <tbb/parallel_for.h>
 
 #include <map>
@@ -68,12 +66,5 @@ void for_each_view(NodeContext& ctx, const ViewInputs& in, const std::string& ve
 }
 
 int superpixel_views_of(const InputMap& inputs) { return superpixel_view_count(*inputs.at("superpixels").front()); }
-
-void merge_view_sets_of(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
-                        const std::string& port, const std::string& index_file) {
-  std::vector<const Artifact*> parts;
-  for (const auto& c : chunks) parts.push_back(&c.at(port));
-  merge_view_sets(out, parts, index_file);
-}
 
 }  // namespace ibrflow::data

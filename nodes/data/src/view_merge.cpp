@@ -101,4 +101,11 @@ void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& ch
   for (const auto& [k, v] : meta.items()) out.meta()[k] = v;
 }
 
+void merge_view_sets(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
+                     const std::string& port, const std::string& index_file) {
+  std::vector<const Artifact*> parts;
+  for (const auto& c : chunks) parts.push_back(&c.at(port));
+  merge_view_sets(out, parts, index_file);
+}
+
 }  // namespace ibrflow::data

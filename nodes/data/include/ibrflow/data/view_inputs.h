@@ -6,6 +6,7 @@
 
 #include "ibrflow/data/scene.h"
 #include "ibrflow/data/superpixels.h"
+#include "ibrflow/data/view_merge.h"
 #include "ibrflow/node.h"
 
 #include <functional>
@@ -84,15 +85,12 @@ ViewResults<Out, Stats> map_views(NodeContext& ctx, const ViewInputs& in, const 
   return r;
 }
 
-void merge_view_sets_of(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
-                        const std::string& port, const std::string& index_file);
-
 template <class Stats, class FromJson, class ToJson>
 void merge_per_view_node(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks,
                          const std::string& port, const std::string& index_file, const std::string& key,
                          FromJson from_json, ToJson to_json) {
   ArtifactWriter& w = ctx.output(port);
-  merge_view_sets_of(w, chunks, port, index_file);
+  merge_view_sets(w, chunks, port, index_file);
   Stats total;
   for (const json& v : w.meta().at(key + "_per_view")) total.add(from_json(v));
   w.meta()[key] = to_json(total);

@@ -6,6 +6,7 @@
 
 #include "ibrflow/artifact.h"
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -19,5 +20,8 @@ namespace ibrflow::data {
 // left out (the node's merge computes them); "producer" is the framework's. Throws DataError naming
 // the chunk and field when chunks disagree or a file is not per view.
 void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& chunks, const std::string& index_file);
+// The same over output `port` of each chunk (what NodeType::chunking's merge gets).
+void merge_view_sets(ArtifactWriter& out, const std::vector<std::map<std::string, Artifact>>& chunks,
+                     const std::string& port, const std::string& index_file);
 
 }  // namespace ibrflow::data
