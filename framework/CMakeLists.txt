@@ -19,6 +19,7 @@ add_library(ibrflow_core SHARED
   src/provenance.cpp
   src/registry.cpp
   src/run_stats.cpp
+  src/strokes.cpp
   src/sweep.cpp
   src/validate.cpp
   src/view.cpp

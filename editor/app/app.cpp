@@ -87,6 +87,8 @@ std::map<std::string, std::array<float, 4>> App::title_rects() const {
 std::map<std::string, std::array<float, 4>> App::panel_rects() const {
   const ImVec2 scale = ImGui::GetIO().DisplayFramebufferScale;
   auto out = view_panel_->rects();
+  if (!preview_->empty() && preview_->image_rect()[2] > preview_->image_rect()[0])
+    out["preview_image"] = preview_->image_rect();
   out["canvas"] = {view_.origin.x, view_.origin.y, view_.origin.x + view_.size.x, view_.origin.y + view_.size.y};
   for (auto& [id, r] : out) r = {r[0] * scale.x, r[1] * scale.y, r[2] * scale.x, r[3] * scale.y};
   return out;
@@ -265,6 +267,36 @@ void App::preview(const PinRef& pin) {
     return;
   }
   preview_->show(it->second.outputs.at(pin.port), pin.node + "." + pin.port);
+}
+
+void App::draw_strokes_or_throw(const std::string& node, const std::string& param) {
+  const GraphNode* n = doc_.graph().find_node(node);
+  if (!n) throw std::runtime_error("no node '" + node + "' in the graph");
+  const NodeType* t = reg_.find(n->type);
+  const ParamSpec* spec = t ? t->find_param(param) : nullptr;
+  if (!spec || spec->strokes_over.empty())
+    throw std::runtime_error("'" + node + "." + param + "' is not a param strokes are drawn for");
+  const auto inputs = linked_input_artifacts(doc_.graph(), runs_->states(), node);
+  const auto in = inputs.find(spec->strokes_over);
+  if (in == inputs.end())
+    throw std::runtime_error("node '" + node + "': link its input '" + spec->strokes_over + "' to draw strokes over");
+  std::string file = resolve_params(doc_.graph(), *n, *t).value(param, std::string());
+  if (file.empty()) {
+    if (n->params.contains(param) && n->params[param].is_object())
+      throw std::runtime_error("'" + node + "." + param + "' is bound to a graph input: give that input a file");
+    const std::string stem = doc_.file().empty() ? std::string("graph") : doc_.file().stem().string();
+    file = stem + "." + node + "." + param + ".json";
+    doc_.set_param(node, param, file);
+  }
+  fs::path path = file;
+  if (path.is_relative()) path = doc_.graph().base_dir / path;
+  auto editor = std::make_unique<StrokeEditor>(path, spec->stroke_labels);
+  // The file is an input of the node: its cache state changes with it.
+  preview_->show_strokes(in->second, node + "." + param, std::move(editor), [this] { probed_rev_ = ~0ull; });
+}
+
+void App::draw_strokes(const std::string& node, const std::string& param) {
+  guarded([&] { draw_strokes_or_throw(node, param); });
 }
 
 bool App::has_view(const std::string& node) const {

@@ -98,6 +98,13 @@ class App {
   void redo();
   void select_all();
   void preview(const PinRef& pin);
+  // Opens the preview on the images of the input a path param draws strokes
+  // over (ParamSpec::strokes_over), to draw them. An empty param is first
+  // set to GRAPH.NODE.PARAM.json beside the graph. The _or_throw variant is
+  // for scripts.
+  void draw_strokes(const std::string& node, const std::string& param);
+  void draw_strokes_or_throw(const std::string& node, const std::string& param);
+  Preview& preview_panel() { return *preview_; }
   // Opens the view panel on a node whose type has a view (registered with
   // its descriptor) and whose inputs have results; `mode`: one of the view's
   // modes, empty for its own. The _or_throw variant is for scripts.

@@ -169,6 +169,12 @@ void param_row(App& app, const GraphNode& n, const ParamSpec& s, bool enabled) {
     ImGui::SetTooltip("reset to the default %s", s.default_value.dump().c_str());
   if (!set) ImGui::EndDisabled();
   ImGui::SameLine();
+  if (!s.strokes_over.empty()) {
+    if (ImGui::SmallButton("draw")) app.draw_strokes(n.id, s.name);
+    if (ImGui::IsItemHovered())
+      ImGui::SetTooltip("draw strokes over the images of input '%s' (run the graph first)", s.strokes_over.c_str());
+    ImGui::SameLine();
+  }
   if (ImGui::SmallButton("in")) ImGui::OpenPopup("bind");
   if (ImGui::IsItemHovered()) ImGui::SetTooltip("take the value from a graph input");
   if (ImGui::BeginPopup("bind")) {
@@ -264,7 +270,9 @@ void node_panel(App& app, const GraphNode& n) {
   else if (ImGui::BeginTable("params", 3, ImGuiTableFlags_SizingStretchProp | ImGuiTableFlags_RowBg)) {
     ImGui::TableSetupColumn("name", ImGuiTableColumnFlags_WidthFixed, 120);
     ImGui::TableSetupColumn("value", ImGuiTableColumnFlags_WidthStretch);
-    ImGui::TableSetupColumn("act", ImGuiTableColumnFlags_WidthFixed, 44);
+    const bool draws =
+        std::any_of(t->params.begin(), t->params.end(), [](const ParamSpec& p) { return !p.strokes_over.empty(); });
+    ImGui::TableSetupColumn("act", ImGuiTableColumnFlags_WidthFixed, draws ? 84.0f : 44.0f);
     param_rows(app, n, *t);
     ImGui::EndTable();
   }

@@ -4,6 +4,8 @@
 #include "thumbnails.h"
 #include "view_panel.h"
 
+#include <algorithm>
+#include <array>
 #include <cstdlib>
 #include <sstream>
 #include <stdexcept>
@@ -361,6 +363,39 @@ bool ScriptRunner::exec(const ScriptLine& l) {
       frames_left_ = 2;
     }
     return --frames_left_ <= 0;
+  } else if (cmd == "strokes") {
+    need(1, "strokes NODE.PARAM");
+    const auto [n, p] = dotted(w[1]);
+    if (frames_left_ < 0) {
+      app_.draw_strokes_or_throw(n, p);
+      frames_left_ = 2;
+    }
+    // Frames until the images are decoded and shown.
+    if (--frames_left_ > 0 || !app_.preview_panel().ready()) {
+      frames_left_ = std::max(frames_left_, 1);
+      return false;
+    }
+    frames_left_ = -1;
+    return true;
+  } else if (cmd == "stroke") {
+    need(3, "stroke VIEW LABEL X,Y [X,Y]...");
+    StrokeEditor* e = app_.preview_panel().strokes();
+    if (!e) throw std::runtime_error("no strokes are being drawn: 'strokes NODE.PARAM' first");
+    const auto& labels = e->labels();
+    const auto it = std::find(labels.begin(), labels.end(), w[2]);
+    if (it == labels.end()) throw std::runtime_error("'" + w[2] + "' is not one of this param's stroke labels");
+    std::vector<std::array<double, 2>> pts;
+    for (std::size_t i = 3; i < w.size(); ++i) {
+      const auto comma = w[i].find(',');
+      if (comma == std::string::npos) throw std::runtime_error("'" + w[i] + "' is not X,Y");
+      pts.push_back({number(w[i].substr(0, comma)), number(w[i].substr(comma + 1))});
+    }
+    app_.preview_panel().stroke(w[1], static_cast<int>(it - labels.begin()), pts);
+  } else if (cmd == "undo_stroke") {
+    need(1, "undo_stroke VIEW");
+    if (!app_.preview_panel().strokes())
+      throw std::runtime_error("no strokes are being drawn: 'strokes NODE.PARAM' first");
+    if (!app_.preview_panel().undo_stroke(w[1])) throw std::runtime_error("view '" + w[1] + "' has no stroke to undo");
   } else if (cmd == "view") {
     need(1, "view NODE [MODE]");
     return view_frame(w);

@@ -19,6 +19,9 @@
 //   expect_state NODE STATE             stale, cached, running, done, failed, ...
 //   expect_nodes N                      the graph has N nodes
 //   preview NODE.PORT | frames N | fit | screenshot FILE.png
+//   strokes NODE.PARAM                  draw the param's strokes over its input's images (the preview)
+//   stroke VIEW LABEL X,Y [X,Y]...      one stroke, in the view image's pixels, saved as a drag saves it
+//   undo_stroke VIEW
 //   view NODE [MODE]                    the view panel of a node with a view; waits for its frame
 //   view_save FILE.png                  the view's last frame at its own size (not the panel's)
 //   lod on|off                          titles at a readable size when zoomed out (default on)

@@ -4,6 +4,7 @@ add_library(ibrflow_editor_model STATIC
   src/document.cpp
   src/files.cpp
   src/run_controller.cpp
+  src/stroke_editor.cpp
 )
 target_include_directories(ibrflow_editor_model PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(ibrflow_editor_model PUBLIC ibrflow::core Threads::Threads)

@@ -3,6 +3,7 @@ add_executable(ibrflow_editor_model_tests
   document_test.cpp
   files_test.cpp
   run_controller_test.cpp
+  stroke_editor_test.cpp
 )
 target_link_libraries(ibrflow_editor_model_tests PRIVATE ibrflow_editor_model ibrflow_testnodes
   ibrflow_testutil GTest::gmock)

@@ -278,10 +278,10 @@ TEST_F(EditorBinary, UnknownGraphFileExitsTwo) {
 
 json layout_of(const fs::path& png) { return json::parse(read_file(fs::path(png) += ".layout.json")); }
 
-// Pixels of the canvas within a small distance of `rgb`: a link colour.
-long pixels_like(const fs::path& png, std::array<int, 3> rgb) {
+// Pixels of a panel within a small distance of `rgb`: a link colour.
+long pixels_like(const fs::path& png, std::array<int, 3> rgb, const std::string& panel = "canvas") {
   const Image im = load_png(png);
-  const json c = layout_of(png)["panels"]["canvas"];
+  const json c = layout_of(png)["panels"].at(panel);
   long n = 0;
   for (int y = static_cast<int>(c[1].get<double>()); y < static_cast<int>(c[3].get<double>()); ++y)
     for (int x = static_cast<int>(c[0].get<double>()); x < static_cast<int>(c[2].get<double>()); ++x) {
@@ -478,6 +478,73 @@ TEST_F(EditorBinary, CachedCanvasMatchesTheCanvasDrawnEveryFrameAfterEdits) {
   // Each shot follows one kind of change only (an edit, then a selection).
   for (const char* shot : {"edited.png", "selected.png"})
     expect_same_canvas(tmp_ / "cached" / shot, tmp_ / "direct" / shot);
+}
+
+// The floor's scribbles drawn in the preview over the scene's images: the
+// param is set to a file beside the graph, each stroke is saved as drawn, the
+// next run uses them (its result is the cache entry a run of the saved graph
+// finds) and they change which superpixels are floor.
+TEST_F(EditorBinary, ScribblesDrawnInThePreviewReachTheFloorNode) {
+  const fs::path out = kArtifacts / "scribbles";
+  fs::remove_all(out);
+  fs::create_directories(out);
+  std::string strokes;
+  for (const char* v : {"view_01", "view_03", "view_04"})
+    strokes += std::string("stroke ") + v + " other 4,112 80,110 156,112\nstroke " + v + " floor 4,70 40,72\n";
+  write_file_atomic(tmp_ / "floor.script",
+                    "new\n"
+                    "add ibr.scene.synthetic street 0 0\n"
+                    "add ibr.segment.slic slic 260 0\n"
+                    "add ibr.depth.samples samples 520 0\n"
+                    "add ibr.geometry.floor floor 780 0\n"
+                    "link street.scene -> slic.scene\n"
+                    "link street.scene -> samples.scene\n"
+                    "link slic.superpixels -> samples.superpixels\n"
+                    "link street.scene -> floor.scene\n"
+                    "link slic.superpixels -> floor.superpixels\n"
+                    "link samples.depth_samples -> floor.depth_samples\n"
+                    "set street.views 10\nset street.heldout_every 5\nset street.width 160\nset street.height 120\n"
+                    "set slic.count 100\nset samples.use_mesh false\n"
+                    "save ${OUT}/floor.json\n"
+                    "run\nwait 300\n"
+                    "strokes floor.scribbles\n"
+                    "stroke view_00 other 10,10\nundo_stroke view_00\n" +
+                        strokes +
+                        "screenshot ${OUT}/strokes.png\n"
+                        "run\nwait 300\n"
+                        "save\nquit\n");
+  const Proc r = editor("--script floor.script", "OUT=" + quote(out));
+  ASSERT_EQ(r.code, 0) << r.output;
+
+  Graph g = load_graph_file(out / "floor.json");
+  EXPECT_EQ(g.find_node("floor")->params.value("scribbles", ""), "floor.floor.scribbles.json");
+  const json file = json::parse(read_file(out / "floor.floor.scribbles.json"));
+  ASSERT_EQ(file["views"].size(), 3u) << file.dump() << ": view_00's stroke was undone";
+  EXPECT_EQ(file["views"]["view_01"][0]["label"], "other");
+  EXPECT_EQ(file["views"]["view_01"][1]["points"].size(), 2u);
+  EXPECT_GT(pixels_like(out / "strokes.png", {240, 70, 60}, "preview_image"), 20) << "'other' strokes drawn in red";
+  EXPECT_GT(pixels_like(out / "strokes.png", {60, 230, 90}, "preview_image"), 5) << "'floor' strokes in green";
+
+  Registry reg;
+  reg.load_plugins({IBRFLOW_PLUGIN_DIR}, false);
+  Cache cache(tmp_ / "cache");
+  Executor ex(reg, cache);
+  RunOptions o;
+  o.targets = {"floor"};
+  auto share = [&](const Graph& graph, bool* hit) {
+    const RunResult res = ex.run(graph, o);
+    const NodeStats* st = res.find("floor");
+    if (!st || !st->error.empty()) throw std::runtime_error(st ? st->error : "no floor node");
+    if (hit) *hit = st->cache_hit;
+    return Artifact::open(st->outputs.at("metrics")).meta()["floor"]["superpixels"].get<double>();
+  };
+  bool hit = false;
+  const double with = share(g, &hit);
+  EXPECT_TRUE(hit) << "the editor's second run computed the floor with the strokes";
+  g.find_node("floor")->params.erase("scribbles");
+  const double without = share(g, nullptr);
+  std::printf("floor share: %.4f with the strokes, %.4f without\n", with, without);
+  EXPECT_LT(with, without) << "road held to 'other' is not floor";
 }
 
 }  // namespace

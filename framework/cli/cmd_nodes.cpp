@@ -33,6 +33,7 @@ json param_json(const ParamSpec& p) {
   if (!p.group.empty()) j["group"] = p.group;
   if (p.advanced) j["advanced"] = true;
   if (!p.enabled_if_param.empty()) j["enabled_if"] = {{"param", p.enabled_if_param}, {"values", p.enabled_if_values}};
+  if (!p.strokes_over.empty()) j["strokes"] = {{"over", p.strokes_over}, {"labels", p.stroke_labels}};
   j["doc"] = p.doc;
   return j;
 }
@@ -127,6 +128,11 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
       o << "  (when " << p.enabled_if_param << " is";
       for (std::size_t i = 0; i < p.enabled_if_values.size(); ++i)
         o << (i ? " or " : " ") << p.enabled_if_values[i].dump();
+      o << ")";
+    }
+    if (!p.strokes_over.empty()) {
+      o << "  (strokes over " << p.strokes_over << ":";
+      for (const auto& l : p.stroke_labels) o << " " << l;
       o << ")";
     }
     if (!p.doc.empty()) o << "  " << p.doc;

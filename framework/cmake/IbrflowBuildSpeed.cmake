@@ -25,6 +25,15 @@
 # Sources still include what they use: the build without PCH
 # (-DIBRFLOW_PCH=OFF) is the check.
 option(IBRFLOW_PCH "Precompile the common system headers" ON)
+
+# Linking: gold (binutils) links the test executables, which pull in
+# OpenCV, libtorch and the families, in half bfd's time (2.7 s -> 1.3 s for
+# the car detector's tests); about 80 links per cold build.
+include(CheckLinkerFlag)
+check_linker_flag(CXX -fuse-ld=gold IBRFLOW_HAVE_GOLD)
+if(IBRFLOW_HAVE_GOLD)
+  add_link_options(-fuse-ld=gold)
+endif()
 set(IBRFLOW_TEST_OPT "-O1" CACHE STRING "Optimisation of the test executables' own sources (empty: the build type's)")
 
 set(IBRFLOW_PCH_HEADERS

@@ -40,6 +40,14 @@ std::string check_descriptor(const NodeType& t) {
     if (!p.enabled_if_param.empty() && !t.find_param(p.enabled_if_param))
       return "node type '" + t.id + "': param '" + p.name + "' is enabled_if unknown param '" + p.enabled_if_param +
              "'";
+  for (const auto& p : t.params) {
+    if (p.strokes_over.empty()) continue;
+    const bool input =
+        std::any_of(t.inputs.begin(), t.inputs.end(), [&](const auto& i) { return i.name == p.strokes_over; });
+    if (p.kind != ParamKind::Path || !input || p.stroke_labels.empty())
+      return "node type '" + t.id + "': param '" + p.name + "' draws strokes over '" + p.strokes_over +
+             "', which must be an input, the param a path and its labels named";
+  }
   return {};
 }
 

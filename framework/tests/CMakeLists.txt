@@ -11,7 +11,7 @@ endforeach()
 
 add_executable(framework_tests
   test_cache.cpp test_chunks.cpp test_executor.cpp test_hash.cpp test_params.cpp test_registry.cpp
-  test_sweep.cpp test_util.cpp test_validate.cpp)
+  test_strokes.cpp test_sweep.cpp test_util.cpp test_validate.cpp)
 target_link_libraries(framework_tests PRIVATE ibrflow::core ibrflow_testnodes ibrflow_testutil)
 target_compile_definitions(framework_tests PRIVATE
   IBRFLOW_BAD_PLUGIN_DIR="${_bad_dir}"

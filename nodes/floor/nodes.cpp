@@ -8,42 +8,34 @@
 #include <spdlog/spdlog.h>
 
 #include <chrono>
-#include <fstream>
 #include <map>
 
 namespace ibrflow::floor {
 
-std::vector<int> read_scribbles(const json& file, const std::string& where, const data::SuperpixelView& view) {
+std::vector<int> scribbled_superpixels(const std::vector<Stroke>& strokes, const data::SuperpixelView& view) {
   std::vector<int> out(view.superpixels.size(), -1);
-  if (!file.is_object() || !file.contains("views") || !file["views"].is_object())
-    throw NodeError(where + ": no object 'views'");
-  const json& v = file["views"];
-  if (!v.contains(view.name)) return out;
-  if (!v[view.name].is_array()) throw NodeError(where + ": views." + view.name + " is not a list of strokes");
-  for (std::size_t k = 0; k < v[view.name].size(); ++k) {
-    const json& s = v[view.name][k];
-    const std::string at = where + ": views." + view.name + "[" + std::to_string(k) + "]";
-    const std::string label = s.is_object() ? s.value("label", std::string()) : std::string();
-    if (label != "floor" && label != "other") throw NodeError(at + ".label is not 'floor' or 'other'");
-    if (!s.contains("points") || !s["points"].is_array() || s["points"].empty())
-      throw NodeError(at + ".points is not a list of [x, y]");
+  for (const Stroke& s : strokes) {
     cv::Mat mask = cv::Mat::zeros(view.labels.size(), CV_8U);
     std::vector<cv::Point> pts;
-    for (const json& p : s["points"]) {
-      if (!p.is_array() || p.size() != 2 || !p[0].is_number() || !p[1].is_number())
-        throw NodeError(at + ".points has an entry that is not [x, y]");
-      pts.emplace_back(static_cast<int>(p[0].get<double>()), static_cast<int>(p[1].get<double>()));
-    }
+    for (const auto& p : s.points) pts.emplace_back(static_cast<int>(p[0]), static_cast<int>(p[1]));
     if (pts.size() == 1) pts.push_back(pts[0]);
     cv::polylines(mask, pts, false, cv::Scalar(255), 3);
     for (int y = 0; y < mask.rows; ++y)
       for (int x = 0; x < mask.cols; ++x)
         if (mask.at<std::uint8_t>(y, x)) {
           const int id = view.labels.at<int>(y, x);
-          if (id >= 0 && id < static_cast<int>(out.size())) out[static_cast<std::size_t>(id)] = label == "floor";
+          if (id >= 0 && id < static_cast<int>(out.size())) out[static_cast<std::size_t>(id)] = s.label == "floor";
         }
   }
   return out;
+}
+
+std::vector<int> read_scribbles(const json& file, const std::string& where, const data::SuperpixelView& view) {
+  try {
+    return scribbled_superpixels(parse_strokes(file, where, kScribbleLabels).of(view.name), view);
+  } catch (const std::invalid_argument& e) {
+    throw NodeError(e.what());
+  }
 }
 
 namespace {
@@ -55,15 +47,14 @@ void run(NodeContext& ctx) {
   std::vector<data::DepthSampleView> samples =
       read_input("depth_samples", [&] { return data::read_depth_samples(ctx.input("depth_samples")); });
   const Artifact& spa = ctx.input("superpixels");
-  json scribbles;
-  const std::string scribble_file = p.scribbles.empty() ? "" : ctx.resolve_path(p.scribbles).string();
-  if (!scribble_file.empty()) {
-    std::ifstream in(scribble_file);
-    if (!in) throw NodeError("param 'scribbles': cannot read " + scribble_file);
+  StrokeFile scribbles;
+  if (!p.scribbles.empty()) {
+    const std::filesystem::path file = ctx.resolve_path(p.scribbles);
+    if (!std::filesystem::is_regular_file(file)) throw NodeError("param 'scribbles': cannot read " + file.string());
     try {
-      scribbles = json::parse(in);
-    } catch (const json::exception& e) {
-      throw NodeError("param 'scribbles': " + scribble_file + " is not JSON: " + e.what());
+      scribbles = read_strokes(file, kScribbleLabels);
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(std::string("param 'scribbles': ") + e.what());
     }
   }
   FloorPlane f;
@@ -138,9 +129,8 @@ void run(NodeContext& ctx) {
     const int S = static_cast<int>(views[i].superpixels.size());
     std::vector<std::uint8_t> is_floor(static_cast<std::size_t>(S), 0);
     if (f.found) {
-      const Scribbles sc = scribbles.is_null()
-                               ? Scribbles{}
-                               : read_scribbles(scribbles, "param 'scribbles' (" + scribble_file + ")", views[i]);
+      const std::vector<Stroke>& strokes = scribbles.of(views[i].name);
+      const Scribbles sc = strokes.empty() ? Scribbles{} : scribbled_superpixels(strokes, views[i]);
       std::vector<double> consistency;
       if (!images.empty()) {
         std::vector<const data::Camera*> near;
@@ -285,7 +275,9 @@ const ParamTable<FloorParams>& param_table() {
                   "replaced")
           .path("scribbles", &P::scribbles,
                 "optional JSON of strokes per view ({\"views\": {name: [{\"label\": \"floor\"|\"other\", "
-                "\"points\": [[x, y], ...]}]}}): superpixels a stroke crosses are held to its label (E_p)");
+                "\"points\": [[x, y], ...]}]}}), drawn in the editor over the scene's images: superpixels a "
+                "stroke crosses are held to its label (E_p)")
+          .strokes("scene", kScribbleLabels);
   return t;
 }
 

@@ -105,13 +105,42 @@ struct ViewData {
   const ViewRender* render;
   cv::Mat luma;
   Matrix3d K, Kinv;
+  int id = 0;  // index among all training views: tracks and random streams use it
 };
+
+ViewData view_data(const data::Camera& cam, const ViewRender& r, int id, const MvsParams& p) {
+  if (r.depth.cols != cam.width || r.depth.rows != cam.height)
+    throw std::invalid_argument("simulate_mvs: render " + std::to_string(id) + " does not match its camera size");
+  ViewData v;
+  v.cam = &cam;
+  v.render = &r;
+  v.id = id;
+  v.luma = matching_image(r.rgb, p.image_noise, Rng(p.seed, 500u + static_cast<std::uint32_t>(id)));
+  v.K = cam.K();
+  v.Kinv = v.K.inverse();
+  return v;
+}
 
 struct RefResult {
   std::vector<data::ScenePoint> points;
   std::vector<std::uint8_t> material, outlier;
   std::array<MaterialStats, kMaterialCount> stats{};
 };
+
+void append(MvsResult& res, RefResult&& pr, int reference) {
+  for (std::size_t i = 0; i < pr.points.size(); ++i) {
+    res.points.push_back(std::move(pr.points[i]));
+    res.material.push_back(pr.material[i]);
+    res.outlier.push_back(pr.outlier[i]);
+    res.reference.push_back(reference);
+  }
+  for (int m = 0; m < kMaterialCount; ++m) {
+    auto& s = res.stats[static_cast<std::size_t>(m)];
+    const auto& q = pr.stats[static_cast<std::size_t>(m)];
+    s.candidates += q.candidates, s.kept += q.kept, s.outliers += q.outliers;
+    s.interior_candidates += q.interior_candidates, s.interior_kept += q.interior_kept;
+  }
+}
 
 class Simulator {
  public:
@@ -122,8 +151,8 @@ class Simulator {
     const ViewData& ref = views_[static_cast<std::size_t>(r)];
     // Separate streams, so that where candidates lie does not depend on
     // which earlier ones were kept.
-    Rng grid(p_.seed, 1000u + static_cast<std::uint32_t>(r));
-    Rng rng(p_.seed, 100000u + static_cast<std::uint32_t>(r));
+    Rng grid(p_.seed, 1000u + static_cast<std::uint32_t>(ref.id));
+    Rng rng(p_.seed, 100000u + static_cast<std::uint32_t>(ref.id));
     const double step = std::max(1.0, 1.0 / std::sqrt(p_.sample_density));
     const int w = ref.cam->width, h = ref.cam->height, m = kPatchRadius + 1;
     // The grid covers the pixels whose patch fits in the image.
@@ -169,7 +198,8 @@ class Simulator {
     const Patch wt = bilateral_weights(a, p_.colour_sigma);
     if (std::sqrt(moments(a, a, wt).var_a) < kMinPatchStd) return;  // textureless
 
-    std::vector<data::Observation> track{{r, p}};
+    std::vector<data::Observation> track{{ref.id, p}};
+    std::vector<const data::Camera*> seen{ref.cam};
     for (std::size_t j = 0; j < views_.size(); ++j) {
       if (static_cast<int>(j) == r) continue;
       const ViewData& v = views_[j];
@@ -191,7 +221,10 @@ class Simulator {
           const Vector3d hq = H * Vector3d(p.x() + dx, p.y() + dy, 1.0);
           inside = hq.z() > 0 && sample(v.luma, hq.x() / hq.z(), hq.y() / hq.z(), b[static_cast<std::size_t>(i)]);
         }
-      if (inside && ncc(a, b, wt) >= p_.ncc_threshold) track.push_back({static_cast<int>(j), q});
+      if (inside && ncc(a, b, wt) >= p_.ncc_threshold) {
+        track.push_back({v.id, q});
+        seen.push_back(v.cam);
+      }
     }
     if (static_cast<int>(track.size()) < p_.min_views) return;
 
@@ -211,9 +244,9 @@ class Simulator {
     const cv::Vec3b bgr = ref.render->rgb.at<cv::Vec3b>(y, x);
     pt.rgb = {bgr[2], bgr[1], bgr[0]};
     double err = 0;
-    for (const auto& o : track) {
+    for (std::size_t k = 0; k < track.size(); ++k) {
       Vector2d q;
-      if (views_[static_cast<std::size_t>(o.view)].cam->project(pt.X, q)) err += (q - o.xy).norm();
+      if (seen[k]->project(pt.X, q)) err += (q - track[k].xy).norm();
     }
     pt.error = err / static_cast<double>(track.size());
     pt.track = std::move(track);
@@ -261,16 +294,8 @@ MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vect
   if (!(p.sample_density > 0 && p.sample_density <= 1))
     throw NodeError("MVS sample density " + std::to_string(p.sample_density) + " is outside (0, 1]");
   std::vector<ViewData> views(cameras.size());
-  tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t i) {
-    ViewData& v = views[i];
-    v.cam = &cameras[i];
-    v.render = &renders[i];
-    if (renders[i].depth.cols != cameras[i].width || renders[i].depth.rows != cameras[i].height)
-      throw std::invalid_argument("simulate_mvs: render " + std::to_string(i) + " does not match its camera size");
-    v.luma = matching_image(renders[i].rgb, p.image_noise, Rng(p.seed, 500u + static_cast<std::uint32_t>(i)));
-    v.K = cameras[i].K();
-    v.Kinv = v.K.inverse();
-  });
+  tbb::parallel_for(std::size_t{0}, views.size(),
+                    [&](std::size_t i) { views[i] = view_data(cameras[i], renders[i], static_cast<int>(i), p); });
 
   const Simulator sim(views, p);
   const int n = static_cast<int>(views.size());
@@ -286,22 +311,51 @@ MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vect
   if (progress) progress(n, n);
 
   MvsResult res;
-  for (int r = 0; r < n; ++r) {
-    auto& pr = per[static_cast<std::size_t>(r)];
-    for (std::size_t i = 0; i < pr.points.size(); ++i) {
-      res.points.push_back(std::move(pr.points[i]));
-      res.material.push_back(pr.material[i]);
-      res.outlier.push_back(pr.outlier[i]);
-      res.reference.push_back(r);
-    }
-    for (int m = 0; m < kMaterialCount; ++m) {
-      auto& s = res.stats[static_cast<std::size_t>(m)];
-      const auto& q = pr.stats[static_cast<std::size_t>(m)];
-      s.candidates += q.candidates, s.kept += q.kept, s.outliers += q.outliers;
-      s.interior_candidates += q.interior_candidates, s.interior_kept += q.interior_kept;
-    }
-  }
+  for (int r = 0; r < n; ++r) append(res, std::move(per[static_cast<std::size_t>(r)]), r);
   return res;
+}
+
+struct StreamingMvs::Held {
+  data::Camera camera;
+  ViewRender render;
+  ViewData data;
+};
+
+StreamingMvs::StreamingMvs(const MvsParams& p, int window) : p_(p), window_(window) {
+  if (window < 1) throw std::invalid_argument("StreamingMvs: window " + std::to_string(window) + " < 1");
+  if (!(p.sample_density > 0 && p.sample_density <= 1))
+    throw NodeError("MVS sample density " + std::to_string(p.sample_density) + " is outside (0, 1]");
+}
+
+StreamingMvs::~StreamingMvs() = default;
+
+void StreamingMvs::add(const data::Camera& camera, ViewRender render) {
+  auto h = std::make_unique<Held>();
+  h->camera = camera;
+  h->render = std::move(render);
+  h->data = view_data(h->camera, h->render, added_++, p_);
+  held_.push_back(std::move(h));
+  // Reference r needs the views up to r + window.
+  while (next_ + window_ < added_) reference(next_++);
+}
+
+void StreamingMvs::finish() {
+  if (p_.min_views > added_)
+    throw NodeError("MVS needs " + std::to_string(p_.min_views) + " consistent views ('mvs_min_views') but there are " +
+                    std::to_string(added_) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
+  while (next_ < added_) reference(next_++);
+}
+
+void StreamingMvs::reference(int r) {
+  // held_ covers views [added_ - held_.size(), added_).
+  const int first = added_ - static_cast<int>(held_.size());
+  const int lo = std::max(first, r - window_), hi = std::min(added_ - 1, r + window_);
+  std::vector<ViewData> views;
+  for (int i = lo; i <= hi; ++i) views.push_back(held_[static_cast<std::size_t>(i - first)]->data);
+  const Simulator sim(views, p_);
+  append(result_, sim.run(r - lo), r);
+  // Views before r + 1 - window are no reference's neighbour any more.
+  while (!held_.empty() && added_ - static_cast<int>(held_.size()) < r + 1 - window_) held_.pop_front();
 }
 
 }  // namespace ibrflow::scene_synthetic

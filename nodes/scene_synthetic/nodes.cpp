@@ -116,6 +116,9 @@ NodeType synthetic_node() {
 
 }  // namespace
 
-void register_scene_synthetic_nodes(Registry& registry) { registry.add(synthetic_node()); }
+void register_scene_synthetic_nodes(Registry& registry) {
+  registry.add(synthetic_node());
+  register_district_node(registry);
+}
 
 }  // namespace ibrflow

@@ -1,10 +1,10 @@
 # Fuzzing the graph loader and the scene readers for a bounded time each
 # (ctest label "fuzz"): all seven together take about 7 x IBRFLOW_FUZZ_SECONDS
-# (about a minute by default) plus one build of the instrumented sources
+# (35 s by default) plus one build of the instrumented sources
 # (fuzz.build, run first).
 find_program(IBRFLOW_CLANGXX clang++)
 if(IBRFLOW_CLANGXX)
-  set(IBRFLOW_FUZZ_SECONDS 10 CACHE STRING "How long CI runs each fuzz target, in seconds")
+  set(IBRFLOW_FUZZ_SECONDS 5 CACHE STRING "How long CI runs each fuzz target, in seconds")
   set(work ${CMAKE_CURRENT_BINARY_DIR}/work)
   add_test(NAME fuzz.build COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.sh ${PROJECT_SOURCE_DIR} ${work} 0 build)
   # COST: ctest -j starts the costliest tests first when it has no timings

@@ -68,6 +68,20 @@ void image_set(const Artifact& a, PreviewData& p, std::size_t max) {
   }
 }
 
+// By camera name, as strokes over them are keyed; an older scene without
+// names by file.
+void scene_images(const Artifact& a, PreviewData& p, std::size_t max) {
+  const json j = a.has_file("scene.json") ? read_json(a.file("scene.json")) : json::object();
+  if (j.contains("cameras") && j["cameras"].is_array()) {
+    for (const auto& c : j["cameras"])
+      if (p.images.size() < max && c.contains("image") && a.has_file(c["image"].get<std::string>()))
+        p.images.push_back(read_png(a.file(c["image"].get<std::string>()), c.value("name", std::string())));
+    if (!p.images.empty()) return;
+  }
+  for (const auto& rel : listed(a, ".png", "images/"))
+    if (p.images.size() < max) p.images.push_back(read_png(a.file(rel), rel));
+}
+
 void depth_files(const Artifact& a, PreviewData& p, std::size_t max) {
   for (const auto& rel : listed(a, ".depth.npy")) {
     if (p.images.size() >= max) break;
@@ -184,8 +198,7 @@ PreviewData load_preview(const fs::path& dir, std::size_t max) {
         p.text += "timing: " + read_json(a.file("renders.json")).value("timing", json()).dump(2) + "\n";
       break;
     case DataType::Scene:
-      for (const auto& rel : listed(a, ".png", "images/"))
-        if (p.images.size() < max) p.images.push_back(read_png(a.file(rel), rel));
+      scene_images(a, p, max);
       break;
     case DataType::DepthMaps:
       depth_files(a, p, max);

@@ -169,6 +169,14 @@ class ParamTable {
   ParamTable& references(ParamSpec::References f) {
     return last([&](ParamSpec& s) { s.references = std::move(f); });
   }
+  // The last path param names a file of strokes drawn over the images of
+  // `input`, each labelled one of `labels` (ParamSpec::strokes_over).
+  ParamTable& strokes(std::string input, std::vector<std::string> labels) {
+    return last([&](ParamSpec& s) {
+      s.strokes_over = std::move(input);
+      s.stroke_labels = std::move(labels);
+    });
+  }
   ParamTable& enabled_if(std::string param, std::vector<json> values) {
     return last([&](ParamSpec& s) {
       s.enabled_if_param = std::move(param);

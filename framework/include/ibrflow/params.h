@@ -55,6 +55,11 @@ struct ParamSpec {
   // is still validated and keyed, a UI greys it out otherwise.
   std::string enabled_if_param;
   std::vector<json> enabled_if_values;
+  // Path params naming a file of strokes (ibrflow/strokes.h) drawn over
+  // the images of input `strokes_over`, each labelled one of
+  // `stroke_labels`: a UI offers to draw them on those images.
+  std::string strokes_over;
+  std::vector<std::string> stroke_labels;
 };
 
 // Whether `spec` applies given the node's resolved `params` (enabled_if).

@@ -202,20 +202,32 @@ Camera camera_from_json(const json& c, const std::string& where) {
   return cam;
 }
 
+void write_scene_image(ArtifactWriter& out, std::size_t i, const Camera& c, const cv::Mat& image) {
+  if (image.cols != c.width || image.rows != c.height)
+    throw DataError("write_scene: image " + std::to_string(i) + " ('" + c.name + "') is " + std::to_string(image.cols) +
+                    "x" + std::to_string(image.rows) + ", its camera says " + std::to_string(c.width) + "x" +
+                    std::to_string(c.height));
+  const std::string file = image_file(i);
+  if (!cv::imwrite(out.path(file).string(), image)) throw DataError("write_scene: cannot write " + file);
+}
+
 void write_scene(ArtifactWriter& out, Scene s, const std::vector<cv::Mat>& images) {
   if (images.size() != s.cameras.size())
     throw DataError("write_scene: " + std::to_string(images.size()) + " images for " +
                     std::to_string(s.cameras.size()) + " cameras");
   check_scene(s, "scene being written");
+  for (std::size_t i = 0; i < s.cameras.size(); ++i) write_scene_image(out, i, s.cameras[i], images[i]);
+  write_scene_files(out, std::move(s));
+}
+
+void write_scene_files(ArtifactWriter& out, Scene s) {
+  check_scene(s, "scene being written");
   json cams = json::array();
   for (std::size_t i = 0; i < s.cameras.size(); ++i) {
     auto& c = s.cameras[i];
-    if (images[i].cols != c.width || images[i].rows != c.height)
-      throw DataError("write_scene: image " + std::to_string(i) + " ('" + c.name + "') is " +
-                      std::to_string(images[i].cols) + "x" + std::to_string(images[i].rows) + ", its camera says " +
-                      std::to_string(c.width) + "x" + std::to_string(c.height));
     c.image = image_file(i);
-    if (!cv::imwrite(out.path(c.image).string(), images[i])) throw DataError("write_scene: cannot write " + c.image);
+    if (!std::filesystem::is_regular_file(out.path(c.image)))
+      throw DataError("write_scene: no image " + c.image + " of camera '" + c.name + "' was written");
     cams.push_back(camera_to_json(c));
   }
   std::vector<double> tracks;

@@ -1,4 +1,5 @@
 add_executable(ibrflow_synthetic_tests
+  district_test.cpp
   gl_test.cpp
   mvs_test.cpp
   node_test.cpp

@@ -28,6 +28,10 @@ target_include_directories(fuzz_framework PUBLIC ${src}/include)
 target_compile_options(fuzz_framework PUBLIC -fno-sanitize-recover=undefined
   PRIVATE ${fuzz_opt} -fsanitize=fuzzer-no-link,address,undefined)
 target_link_libraries(fuzz_framework PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog ${CMAKE_DL_LIBS})
+# Precompiled: json and spdlog are most of each source's compile time, and
+# this build runs cold in every CI run.
+set(fuzz_pch <nlohmann/json.hpp> <spdlog/spdlog.h> <filesystem> <functional> <map> <string> <vector>)
+target_precompile_headers(fuzz_framework PRIVATE ${fuzz_pch})
 
 add_executable(fuzz_graph_loader ${CMAKE_CURRENT_SOURCE_DIR}/../fuzz_graph_loader.cpp)
 target_compile_options(fuzz_graph_loader PRIVATE ${fuzz_opt} ${sanitize})
@@ -50,6 +54,7 @@ target_include_directories(fuzz_scene_readers PUBLIC ${root}/nodes/data/include
 target_compile_options(fuzz_scene_readers PRIVATE ${fuzz_opt} -fsanitize=fuzzer-no-link,address,undefined)
 target_link_libraries(fuzz_scene_readers PUBLIC fuzz_framework Eigen3::Eigen
   TBB::tbb opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d assimp::assimp)
+target_precompile_headers(fuzz_scene_readers PRIVATE ${fuzz_pch} <opencv2/core.hpp> <Eigen/Core>)
 foreach(t colmap_text colmap_binary bundler nerf ply image_check)
   set(file ${t})
   if(t MATCHES "^colmap_")

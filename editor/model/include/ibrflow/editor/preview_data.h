@@ -1,7 +1,7 @@
 // What the preview panel shows for an output: RGBA images decoded from the
 // artifact's documented on-disk form (no node library involved), plus text.
 //   images / renders: the PNGs of images.json (renders: + per-frame timings)
-//   scene: images/NNNN.png
+//   scene: its cameras' images, labelled by camera name
 //   superpixels: NNNN.boundaries.png when written, else the label map coloured
 //   labels: NNNN.png label images
 //   depth_maps (and renders' NNNN.depth.npy): camera Z colour-mapped between the

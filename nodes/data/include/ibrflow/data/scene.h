@@ -118,6 +118,11 @@ Camera camera_from_json(const json& j, const std::string& where);
 // Writes the folder form; `images` are in camera order (BGR, 8-bit) and
 // each camera's `image` field is set to its file.
 void write_scene(ArtifactWriter& out, Scene scene, const std::vector<cv::Mat>& images);
+// For scenes too large to hold every image: write_scene_image puts camera
+// i's image where write_scene would, as each is made, and write_scene_files
+// writes the rest once every camera's image is there.
+void write_scene_image(ArtifactWriter& out, std::size_t i, const Camera& camera, const cv::Mat& image);
+void write_scene_files(ArtifactWriter& out, Scene scene);
 // Everything but the images; throws DataError naming the file on bad data.
 Scene read_scene(const Artifact& a);
 cv::Mat read_scene_image(const Artifact& a, const Camera& cam);

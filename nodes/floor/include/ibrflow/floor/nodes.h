@@ -5,6 +5,7 @@
 #include "ibrflow/floor/floor.h"
 #include "ibrflow/param_table.h"
 #include "ibrflow/registry.h"
+#include "ibrflow/strokes.h"
 
 namespace ibrflow::floor {
 
@@ -21,10 +22,15 @@ struct FloorParams {
 const ParamTable<FloorParams>& param_table();
 void register_floor_nodes(Registry& registry);
 
-// Scribbles file: {"views": {"<camera name>": [{"label": "floor" | "other",
-// "points": [[x, y], ...]}, ...]}} in the view's pixels; consecutive points
-// are joined. Per view, what each superpixel is held to (-1: none). Throws
-// NodeError naming the file and field on bad content.
+// The scribbles' labels: a strokes file (ibrflow/strokes.h) the editor
+// draws over the node's input 'scene'.
+inline const std::vector<std::string> kScribbleLabels = {"floor", "other"};
+
+// What each superpixel of the view is held to (1 floor, 0 other, -1 none):
+// the superpixels under its strokes, consecutive points joined, 3 px wide;
+// a later stroke wins.
+std::vector<int> scribbled_superpixels(const std::vector<Stroke>& strokes, const data::SuperpixelView& view);
+// The same from a file's JSON; throws NodeError naming `where` and the field.
 std::vector<int> read_scribbles(const json& file, const std::string& where, const data::SuperpixelView& view);
 
 }  // namespace ibrflow::floor

@@ -36,6 +36,8 @@
 
 #include <array>
 #include <cstdint>
+#include <deque>
+#include <memory>
 #include <functional>
 #include <vector>
 
@@ -86,5 +88,36 @@ struct MvsResult {
 // may throw (e.g. Cancelled) to stop. Deterministic for given inputs.
 MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vector<ViewRender>& views,
                        const MvsParams& params, const std::function<void(int done, int total)>& progress = {});
+
+// The same for captures too long to hold: training views come one at a
+// time, and each reference is matched against the `window` training views on
+// either side of it only (along a long street, views farther apart share no
+// surface), so 2 window + 1 renders are held and time is linear in views.
+// With a window covering every view it gives simulate_mvs's result.
+class StreamingMvs {
+ public:
+  StreamingMvs(const MvsParams& params, int window);
+  ~StreamingMvs();
+  StreamingMvs(const StreamingMvs&) = delete;
+  StreamingMvs& operator=(const StreamingMvs&) = delete;
+  // The next training view (index: the views added before it).
+  void add(const data::Camera& camera, ViewRender render);
+  // Runs the references still waiting for neighbours; throws NodeError when
+  // there are fewer views than min_views.
+  void finish();
+  const MvsResult& result() const { return result_; }
+  // Renders held now (at most 2 window + 1).
+  std::size_t held() const { return held_.size(); }
+
+ private:
+  struct Held;
+  void reference(int r);
+
+  MvsParams p_;
+  int window_;
+  int added_ = 0, next_ = 0;
+  std::deque<std::unique_ptr<Held>> held_;
+  MvsResult result_;
+};
 
 }  // namespace ibrflow::scene_synthetic
