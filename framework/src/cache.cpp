@@ -3,6 +3,7 @@
 #include "ibrflow/fsutil.h"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <signal.h>
 #include <unistd.h>
 
@@ -57,6 +58,28 @@ bool process_alive(long pid) {
   return ::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM;
 }
 
+namespace {
+
+// What a file is on disk without reading it: size, inode, change time.
+// Hashing every file of every cached input on each lookup made a cluster
+// job cost as much as its inputs' bytes (5 s of SHA-256 per job at 100
+// views, 260 MB; O(views) per job). A full check is stamped with each
+// file's stat in the entry's verified.json; a later lookup hashes again
+// only the outputs whose files changed on disk (rewritten, truncated,
+// replaced), which is what a crash or a stray write does.
+std::string stamp_of(const Artifact& a) {
+  std::string out;
+  for (const auto& [rel, info] : a.files()) {
+    struct stat st {};
+    if (::stat((a.dir() / rel).c_str(), &st) != 0) return {};
+    out += rel + ":" + std::to_string(st.st_size) + ":" + std::to_string(st.st_ino) + ":" +
+           std::to_string(st.st_ctim.tv_sec) + "." + std::to_string(st.st_ctim.tv_nsec) + ";";
+  }
+  return out;
+}
+
+}  // namespace
+
 Cache::Cache(fs::path root) : root_(fs::absolute(std::move(root))) { fs::create_directories(root_ / ".staging"); }
 
 fs::path Cache::entry_dir(const std::string& type, const std::string& key) const { return root_ / type / key; }
@@ -85,15 +108,35 @@ std::optional<std::map<std::string, Artifact>> Cache::lookup(const std::string& 
       !e.contains("outputs") || !e["outputs"].is_object())
     return bad("entry.json does not describe this entry");
   std::map<std::string, Artifact> out;
+  json stamps;
+  try {
+    stamps = json::parse(read_file(dir / "verified.json"));
+  } catch (const std::exception&) {
+    stamps = json::object();  // none yet, or unreadable: verify everything
+  }
+  if (!stamps.is_object()) stamps = json::object();
+  bool restamp = false;
   for (const auto& [port, digest] : e["outputs"].items()) {
     try {
       Artifact a = Artifact::open(dir / "outputs" / port);
       if (!digest.is_string() || a.digest() != digest.get<std::string>())
         return bad("manifest of output '" + port + "' changed after it was written");
-      if (auto err = a.verify()) return bad(*err);
+      const std::string stamp = stamp_of(a);
+      if (stamp.empty() || stamps.value(port, std::string()) != stamp) {
+        if (auto err = a.verify()) return bad(*err);
+        stamps[port] = stamp;
+        restamp = true;
+      }
       out.emplace(port, std::move(a));
     } catch (const std::exception& ex) {
       return bad(std::string("output '") + port + "': " + ex.what());
+    }
+  }
+  if (restamp) {
+    try {
+      write_file_atomic(dir / "verified.json", stamps.dump() + "\n", false);
+    } catch (const std::exception&) {
+      // A read-only cache still works; it verifies in full each time.
     }
   }
   return out;

@@ -34,8 +34,7 @@ StrokeFile parse_strokes(const json& j, const std::string& where, const std::vec
       const std::string at = where + ": views." + view + "[" + std::to_string(k) + "]";
       Stroke st;
       st.label = s.is_object() && s.contains("label") && s["label"].is_string() ? s["label"].get<std::string>() : "";
-      if (st.label.empty() ||
-          (!labels.empty() && std::find(labels.begin(), labels.end(), st.label) == labels.end())) {
+      if (st.label.empty() || (!labels.empty() && std::find(labels.begin(), labels.end(), st.label) == labels.end())) {
         std::string want;
         for (const auto& l : labels) want += (want.empty() ? "'" : " or '") + l + "'";
         throw std::invalid_argument(at + ".label is not " + (want.empty() ? "a name" : want));

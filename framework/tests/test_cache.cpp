@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <fstream>
 
 using namespace ibrflow;
 
@@ -56,6 +57,27 @@ TEST(Cache, CommitThenLookupHits) {
   std::string why;
   EXPECT_FALSE(c.lookup("t.node", "k2", &why));
   EXPECT_EQ(why, "not cached");
+}
+
+// A hit hashes the files once and stamps their stat; a file rewritten in
+// place at the same size (same inode, new ctime) is hashed again and caught.
+TEST(Cache, AVerifiedEntryIsStampedAndARewriteInPlaceIsStillCaught) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  put(c, "k1", "{\"value\": 1}");
+  ASSERT_TRUE(c.lookup("t.node", "k1"));
+  const auto dir = c.entry_dir("t.node", "k1");
+  const json stamps = json::parse(read_file(dir / "verified.json"));
+  ASSERT_TRUE(stamps.contains("out")) << stamps.dump();
+  EXPECT_TRUE(c.lookup("t.node", "k1")) << "a stamped entry still hits";
+  {
+    std::ofstream f(dir / "outputs" / "out" / "value.json", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(10);
+    f << '9';
+  }
+  std::string why;
+  EXPECT_FALSE(c.lookup("t.node", "k1", &why));
+  EXPECT_NE(why.find("checksum"), std::string::npos) << why;
 }
 
 TEST(Cache, CorruptOrPartialEntriesAreDiscarded) {

@@ -133,7 +133,8 @@ void run(NodeContext& ctx) {
   heldout.extra["synthetic"]["split"] = "heldout";
   heldout.extra["synthetic"]["path_indices"] = heldout_views;
   std::vector<std::int32_t> labels;
-  for (std::size_t i = 0; i < m.points.size(); ++i) labels.insert(labels.end(), {m.material[i], m.outlier[i], m.reference[i]});
+  for (std::size_t i = 0; i < m.points.size(); ++i)
+    labels.insert(labels.end(), {m.material[i], m.outlier[i], m.reference[i]});
   data::write_npy<std::int32_t>(scene_out.path("mvs_points.npy"), {m.points.size(), 3}, labels.data());
   scene_out.meta()["mvs"] = m.stats_json();
   const std::size_t points = m.points.size();

@@ -5,6 +5,8 @@
 #include "ibrflow/data/npy.h"
 
 #include <cmath>
+#include <list>
+#include <mutex>
 #include <cstdio>
 
 namespace ibrflow::data::detail {
@@ -31,6 +33,28 @@ json read_json(const Artifact& a, const std::string& rel) {
   } catch (const json::exception& e) {
     throw DataError(describe(a.dir()) + ": file '" + rel + "' is not valid JSON: " + e.what());
   }
+}
+
+std::shared_ptr<const json> read_json_shared(const Artifact& a, const std::string& rel) {
+  const auto f = a.files().find(rel);
+  if (f == a.files().end() || f->second.second.empty()) return std::make_shared<const json>(read_json(a, rel));
+  // A few recent indexes: a node reads one or two inputs' at a time.
+  static std::mutex mu;
+  static std::list<std::pair<std::string, std::shared_ptr<const json>>> recent;
+  const std::string& sha = f->second.second;
+  {
+    std::lock_guard lk(mu);
+    for (auto it = recent.begin(); it != recent.end(); ++it)
+      if (it->first == sha) {
+        recent.splice(recent.begin(), recent, it);
+        return it->second;
+      }
+  }
+  auto j = std::make_shared<const json>(read_json(a, rel));
+  std::lock_guard lk(mu);
+  recent.emplace_front(sha, j);
+  if (recent.size() > 8) recent.pop_back();
+  return j;
 }
 
 void expect_finite(double v, const fs::path& dir, const std::string& what) {

@@ -6,6 +6,7 @@
 #include "ibrflow/data/image_set.h"
 #include "ibrflow/data/npy.h"
 
+#include <memory>
 #include <string>
 
 namespace ibrflow::data::detail {
@@ -16,6 +17,11 @@ std::string describe(const fs::path& dir);
 void expect_type(const Artifact& a, DataType t);
 // Parses a JSON file the manifest lists; throws DataError naming it.
 json read_json(const Artifact& a, const std::string& rel);
+// The same, parsed once per content (the manifest's hash) for the process:
+// per-view readers look a view up in an index of every view, and reading it
+// again per view made reading N views cost N^2 (1,000 views: 2,000 parses
+// of a 200 KB index in ibr.depth.samples).
+std::shared_ptr<const json> read_json_shared(const Artifact& a, const std::string& rel);
 // Throws DataError for NaN or infinity, which JSON cannot hold.
 void expect_finite(double v, const fs::path& dir, const std::string& what);
 

@@ -53,10 +53,10 @@ std::vector<double> numbers(const json& j, const char* key, std::size_t n, const
   return out;
 }
 
-const json& view_entry(const Artifact& a, const char* index_file, int i, json& holder) {
-  holder = detail::read_json(a, index_file);
+const json& view_entry(const Artifact& a, const char* index_file, int i, std::shared_ptr<const json>& holder) {
+  holder = detail::read_json_shared(a, index_file);
   const std::string where = describe(a.dir()) + ": file '" + index_file + "'";
-  const json& views = index_views(holder, where);
+  const json& views = index_views(*holder, where);
   if (i < 0 || static_cast<std::size_t>(i) >= views.size())
     throw DataError(describe(a.dir()) + ": view " + std::to_string(i) + " requested, " + index_file + " has " +
                     std::to_string(views.size()));
@@ -174,8 +174,8 @@ void SuperpixelWriter::finish() {
 
 int superpixel_view_count(const Artifact& a) {
   detail::expect_type(a, DataType::Superpixels);
-  const json j = detail::read_json(a, kSuperpixelIndex);
-  return static_cast<int>(index_views(j, describe(a.dir()) + ": file '" + kSuperpixelIndex + "'").size());
+  const auto j = detail::read_json_shared(a, kSuperpixelIndex);
+  return static_cast<int>(index_views(*j, describe(a.dir()) + ": file '" + kSuperpixelIndex + "'").size());
 }
 
 namespace {
@@ -187,7 +187,7 @@ struct ViewEntry {
 
 ViewEntry superpixel_entry(const Artifact& a, int index) {
   detail::expect_type(a, DataType::Superpixels);
-  json holder;
+  std::shared_ptr<const json> holder;
   const json& e = view_entry(a, kSuperpixelIndex, index, holder);
   const std::string where = describe(a.dir()) + ": file '" + kSuperpixelIndex + "' view " + std::to_string(index);
   ViewEntry v;

@@ -72,9 +72,9 @@ TEST(District, BlocksLieAlongXWithTheStreetsViewsInEach) {
   Graph g;
   g.id = "district";
   g.base_dir = rt.dir();
-  g.nodes.push_back(ibrflow::test::node("d", "ibr.scene.district",
-                                        {{"blocks", 3}, {"views", 10}, {"heldout_every", 5}, {"width", 64},
-                                         {"height", 48}, {"mvs_samples", 0.05}}));
+  g.nodes.push_back(ibrflow::test::node(
+      "d", "ibr.scene.district",
+      {{"blocks", 3}, {"views", 10}, {"heldout_every", 5}, {"width", 64}, {"height", 48}, {"mvs_samples", 0.05}}));
   const RunResult r = rt.run(g);
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const data::Scene train = data::read_scene(rt.output(r, "d", "scene"));
