@@ -12,7 +12,6 @@
 // next one starts kBlockLength away, outside the views' field of view.
 #include "ibrflow/scene_synthetic/nodes.h"
 
-#include "ibrflow/data/npy.h"
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/node.h"
 #include "ibrflow/param_table.h"
@@ -132,11 +131,7 @@ void run(NodeContext& ctx) {
   train.extra["synthetic"]["mvs_stats"] = m.stats_json();
   heldout.extra["synthetic"]["split"] = "heldout";
   heldout.extra["synthetic"]["path_indices"] = heldout_views;
-  std::vector<std::int32_t> labels;
-  for (std::size_t i = 0; i < m.points.size(); ++i)
-    labels.insert(labels.end(), {m.material[i], m.outlier[i], m.reference[i]});
-  data::write_npy<std::int32_t>(scene_out.path("mvs_points.npy"), {m.points.size(), 3}, labels.data());
-  scene_out.meta()["mvs"] = m.stats_json();
+  write_mvs_labels(scene_out, m);
   const std::size_t points = m.points.size();
   data::write_scene_files(scene_out, std::move(train));
   data::write_scene_files(heldout_out, std::move(heldout));

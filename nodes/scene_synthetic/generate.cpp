@@ -114,13 +114,9 @@ void write_generated(const Generated& g, ArtifactWriter& scene, ArtifactWriter& 
     return out;
   };
   data::write_scene(scene, g.train, images(g.train_views));
-  std::vector<std::int32_t> labels;
-  for (std::size_t i = 0; i < g.mvs.points.size(); ++i)
-    labels.insert(labels.end(), {g.mvs.material[i], g.mvs.outlier[i], g.mvs.reference[i]});
-  data::write_npy<std::int32_t>(scene.path("mvs_points.npy"), {g.mvs.points.size(), 3}, labels.data());
+  write_mvs_labels(scene, g.mvs);
   if (g.train.mesh)
     data::write_npy<std::uint8_t>(scene.path("mesh_materials.npy"), {g.face_materials.size()}, g.face_materials.data());
-  scene.meta()["mvs"] = g.mvs.stats_json();
   data::write_scene(heldout, g.heldout, images(g.heldout_views));
 
   TruthWriter tw(truth);

@@ -1,5 +1,7 @@
 #include "ibrflow/scene_synthetic/mvs.h"
 
+#include "ibrflow/data/npy.h"
+
 #include "ibrflow/node.h"
 #include "ibrflow/scene_synthetic/rng.h"
 
@@ -126,6 +128,17 @@ struct RefResult {
   std::vector<std::uint8_t> material, outlier;
   std::array<MaterialStats, kMaterialCount> stats{};
 };
+
+void check_views(const MvsParams& p, int views) {
+  if (p.min_views > views)
+    throw NodeError("MVS needs " + std::to_string(p.min_views) + " consistent views ('mvs_min_views') but there are " +
+                    std::to_string(views) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
+}
+
+void check_density(const MvsParams& p) {
+  if (!(p.sample_density > 0 && p.sample_density <= 1))
+    throw NodeError("MVS sample density " + std::to_string(p.sample_density) + " is outside (0, 1]");
+}
 
 void append(MvsResult& res, RefResult&& pr, int reference) {
   for (std::size_t i = 0; i < pr.points.size(); ++i) {
@@ -288,11 +301,8 @@ MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vect
   if (cameras.size() != renders.size())
     throw std::invalid_argument("simulate_mvs: " + std::to_string(cameras.size()) + " cameras but " +
                                 std::to_string(renders.size()) + " renders");
-  if (p.min_views > static_cast<int>(cameras.size()))
-    throw NodeError("MVS needs " + std::to_string(p.min_views) + " consistent views ('mvs_min_views') but there are " +
-                    std::to_string(cameras.size()) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
-  if (!(p.sample_density > 0 && p.sample_density <= 1))
-    throw NodeError("MVS sample density " + std::to_string(p.sample_density) + " is outside (0, 1]");
+  check_views(p, static_cast<int>(cameras.size()));
+  check_density(p);
   std::vector<ViewData> views(cameras.size());
   tbb::parallel_for(std::size_t{0}, views.size(),
                     [&](std::size_t i) { views[i] = view_data(cameras[i], renders[i], static_cast<int>(i), p); });
@@ -323,11 +333,19 @@ struct StreamingMvs::Held {
 
 StreamingMvs::StreamingMvs(const MvsParams& p, int window) : p_(p), window_(window) {
   if (window < 1) throw std::invalid_argument("StreamingMvs: window " + std::to_string(window) + " < 1");
-  if (!(p.sample_density > 0 && p.sample_density <= 1))
-    throw NodeError("MVS sample density " + std::to_string(p.sample_density) + " is outside (0, 1]");
+  check_density(p);
 }
 
 StreamingMvs::~StreamingMvs() = default;
+
+void write_mvs_labels(ArtifactWriter& scene, const MvsResult& m) {
+  std::vector<std::int32_t> labels;
+  labels.reserve(3 * m.points.size());
+  for (std::size_t i = 0; i < m.points.size(); ++i)
+    labels.insert(labels.end(), {m.material[i], m.outlier[i], m.reference[i]});
+  data::write_npy<std::int32_t>(scene.path("mvs_points.npy"), {m.points.size(), 3}, labels.data());
+  scene.meta()["mvs"] = m.stats_json();
+}
 
 void StreamingMvs::add(const data::Camera& camera, ViewRender render) {
   auto h = std::make_unique<Held>();
@@ -340,9 +358,7 @@ void StreamingMvs::add(const data::Camera& camera, ViewRender render) {
 }
 
 void StreamingMvs::finish() {
-  if (p_.min_views > added_)
-    throw NodeError("MVS needs " + std::to_string(p_.min_views) + " consistent views ('mvs_min_views') but there are " +
-                    std::to_string(added_) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
+  check_views(p_, added_);
   while (next_ < added_) reference(next_++);
 }
 

@@ -47,18 +47,13 @@ bool StrokeEditor::end() {
   return true;
 }
 
-bool StrokeEditor::undo(const std::string& view) {
+bool StrokeEditor::remove(const std::string& view, bool all) {
   auto it = strokes_.views.find(view);
   if (it == strokes_.views.end() || it->second.empty()) return false;
-  it->second.pop_back();
-  save();
-  return true;
-}
-
-bool StrokeEditor::clear(const std::string& view) {
-  auto it = strokes_.views.find(view);
-  if (it == strokes_.views.end() || it->second.empty()) return false;
-  it->second.clear();
+  if (all)
+    it->second.clear();
+  else
+    it->second.pop_back();
   save();
   return true;
 }

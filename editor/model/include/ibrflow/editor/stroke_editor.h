@@ -38,10 +38,11 @@ class StrokeEditor {
   const std::vector<std::array<double, 2>>& points() const { return points_; }
 
   // The view's last stroke removed / all of them; saved. False: none there.
-  bool undo(const std::string& view);
-  bool clear(const std::string& view);
+  bool undo(const std::string& view) { return remove(view, false); }
+  bool clear(const std::string& view) { return remove(view, true); }
 
  private:
+  bool remove(const std::string& view, bool all);
   void save() const;
 
   std::filesystem::path file_;

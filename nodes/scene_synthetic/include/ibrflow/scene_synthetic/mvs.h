@@ -89,6 +89,10 @@ struct MvsResult {
 MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vector<ViewRender>& views,
                        const MvsParams& params, const std::function<void(int done, int total)>& progress = {});
 
+// mvs_points.npy (int32 [N, 3]: material, outlier 0/1, reference view) in
+// `scene`, and the coverage stats in its meta "mvs".
+void write_mvs_labels(ArtifactWriter& scene, const MvsResult& m);
+
 // The same for captures too long to hold: training views come one at a
 // time, and each reference is matched against the `window` training views on
 // either side of it only (along a long street, views farther apart share no
