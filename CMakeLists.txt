@@ -52,6 +52,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(assimp 5.2 REQUIRED CONFIG)
 find_package(Ceres 2.1 REQUIRED)  # Ceres::ceres (pose fitting)
 find_package(Threads REQUIRED)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)  # SHA-256 of files (framework/src/hash.cpp)
 find_package(OpenGL REQUIRED COMPONENTS OpenGL EGL)  # OpenGL::OpenGL, OpenGL::EGL (headless rendering)
 find_package(Torch 1.13 REQUIRED CONFIG)  # torch (the CNN car detector, CPU)
 find_package(PkgConfig REQUIRED)

@@ -17,6 +17,7 @@ add_library(ibrflow_core SHARED
   src/params.cpp
   src/plan.cpp
   src/provenance.cpp
+  src/plugin_index.cpp
   src/registry.cpp
   src/run_stats.cpp
   src/strokes.cpp
@@ -32,7 +33,7 @@ target_include_directories(ibrflow_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(ibrflow_core
   PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog
-  PRIVATE TBB::tbb ${CMAKE_DL_LIBS} Threads::Threads)
+  PRIVATE TBB::tbb OpenSSL::Crypto ${CMAKE_DL_LIBS} Threads::Threads)
 
 add_subdirectory(cli)
 add_subdirectory(gl)

@@ -11,6 +11,8 @@ PACKAGES=(
   libceres-dev libimgui-dev libglfw3-dev libtbb-dev nlohmann-json3-dev
   libassimp-dev libspdlog-dev libcli11-dev libegl-dev libgl1-mesa-dri libgl-dev
   libmaxflow-dev libstb-dev
+  # SHA-256 of cached files at the CPU's speed (libcrypto)
+  libssl-dev
   # the CNN car detector of ibr.detect.train (CPU libtorch)
   libtorch-dev
   # scene reconstruction from photos (CPU build), run by the ibr.scene.colmap node

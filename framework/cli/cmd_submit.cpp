@@ -17,6 +17,7 @@
 
 #include <chrono>
 #include <ctime>
+#include <functional>
 #include <iostream>
 #include <set>
 
@@ -85,6 +86,18 @@ Round plan_round(const Registry& reg, Cache& cache, const Graph& g, const json& 
   Round r;
   std::map<std::string, std::string> done_by;  // node -> job (name or "id:N"); "" when cached
   std::set<std::string> deferred;
+  // The items of a chunked node, once its inputs are cached or it has the
+  // items of a node whose items are known (JobGraph::items_from).
+  std::map<std::string, int> items_of;
+  std::function<std::optional<int>(const std::string&)> known_items = [&](const std::string& u) -> std::optional<int> {
+    if (auto it = items_of.find(u); it != items_of.end()) return it->second;
+    if (!jg.types.at(u)->chunking) return std::nullopt;
+    std::optional<int> shared;
+    if (auto f = jg.items_from.find(u); f != jg.items_from.end()) shared = known_items(f->second);
+    const auto st = chunk_status(reg, cache, g, u, chunk_size, &jg.keys, shared);
+    if (!st) return std::nullopt;
+    return items_of[u] = st->items;
+  };
   auto job = [&](const std::string& name, const std::string& node, const std::string& what) {
     slurm::Job j;
     j.name = name;
@@ -111,8 +124,12 @@ Round plan_round(const Registry& reg, Cache& cache, const Graph& g, const json& 
       if (deferred.count(u)) blocked = true;
       if (!done_by[u].empty()) pending = true, after.push_back(done_by[u]);
     }
-    // A chunked node's chunks are counted from its inputs: they must exist.
-    if (blocked || (t.chunking && pending)) {
+    // A chunked node's chunks are counted from its inputs: they must exist,
+    // unless the node has the items of a node whose count is known.
+    std::optional<int> shared;
+    if (t.chunking && pending && !blocked)
+      if (auto f = jg.items_from.find(id); f != jg.items_from.end()) shared = known_items(f->second);
+    if (blocked || (t.chunking && pending && !shared)) {
       deferred.insert(id);
       r.deferred.push_back(id);
       continue;
@@ -125,18 +142,21 @@ Round plan_round(const Registry& reg, Cache& cache, const Graph& g, const json& 
       done_by[id] = id;
       continue;
     }
-    const auto st = chunk_status(reg, cache, g, id, chunk_size, &jg.keys);
+    const auto st = chunk_status(reg, cache, g, id, chunk_size, &jg.keys, shared);
+    items_of[id] = st->items;
     slurm::Job merge = job(id + ".merge", id, "merges the chunks of node '" + id + "' (" + t.id + ")");
     merge.argv.push_back("--merge");
     merge.records = id;
     merge.resources.cpus = 1;
     merge.resources.minutes = std::min(merge.resources.minutes, 30.0);
+    merge.after = after;
     if (!st->missing.empty()) {
       slurm::Job chunks = job(id + ".chunks", id,
                               std::to_string(st->missing.size()) + " of the " + std::to_string(st->count) +
                                   " chunks of node '" + id + "' (" + t.id + ")");
       chunks.argv.insert(chunks.argv.end(), {"--chunk", "\"$SLURM_ARRAY_TASK_ID\""});
       chunks.array = st->missing;
+      chunks.after = after;
       merge.after = {chunks.name};
       r.jobs.push_back(std::move(chunks));
     }
@@ -296,6 +316,15 @@ int cmd_status(const Registry& reg, const SubmissionOptions& o) {
     nodes[id] = hit ? "cached" : "missing";
     complete = complete && hit;
   }
+  // Nodes no job makes yet: the last round's continuation job plans them.
+  json waiting = json::object();
+  if (const json& last = sub.at("rounds").back(); !last.at("deferred").empty() && !last.at("jobs").empty()) {
+    const json& c = last.at("jobs").back();
+    for (const auto& d : last.at("deferred"))
+      if (nodes.value(d.get<std::string>(), "") != "cached")
+        waiting[d.get<std::string>()] =
+            c.at("name").get<std::string>() + " (job " + c.at("id").get<std::string>() + ")";
+  }
   json jobs = json::array();
   bool failed = false;
   for (const auto& round : sub.at("rounds"))
@@ -308,12 +337,18 @@ int cmd_status(const Registry& reg, const SubmissionOptions& o) {
     }
   const std::string summary = complete ? "complete" : failed ? "failed" : "running";
   if (o.json) {
-    std::cout << json{{"dir", dir.string()}, {"state", summary}, {"nodes", nodes}, {"jobs", jobs}}.dump(2) << "\n";
+    std::cout << json{{"dir", dir.string()}, {"state", summary}, {"nodes", nodes}, {"waiting", waiting}, {"jobs", jobs}}
+                     .dump(2)
+              << "\n";
   } else {
     for (const auto& j : jobs)
       std::cout << j["name"].get<std::string>() << "\t" << j["id"].get<std::string>() << "\t"
                 << j["state"].get<std::string>() << "\n";
-    for (const auto& [n, v] : nodes.items()) std::cout << "node " << n << "\t" << v.get<std::string>() << "\n";
+    for (const auto& [n, v] : nodes.items())
+      std::cout << "node " << n << "\t" << v.get<std::string>()
+                << (waiting.contains(n) ? ", planned by " + waiting[n].get<std::string>() + " once its inputs exist"
+                                        : "")
+                << "\n";
     std::cout << "submission " << dir.string() << ": " << summary << "\n";
   }
   return kOk;

@@ -1,11 +1,14 @@
 // `ibrflow`: list node types, validate and run graphs from the shell.
 #include "cli.h"
 
+#include "ibrflow/fsutil.h"
+
 #include <CLI/CLI.hpp>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <iostream>
+#include <optional>
 #include <set>
 
 namespace {
@@ -29,21 +32,54 @@ Environment:
   IBRFLOW_PLUGIN_PATH  ':'-separated plugin folders, searched after --plugin-dir
                        and the folder installed with this binary
   IBRFLOW_CACHE        cache folder (default $XDG_CACHE_HOME/ibrflow or ~/.cache/ibrflow)
+  IBRFLOW_PLUGIN_INDEX what each plugin registered, so a command opens only the
+                       plugins it needs (default $XDG_CACHE_HOME/ibrflow-plugins.json
+                       or ~/.cache/ibrflow-plugins.json; off: open them all)
 
 See docs/CLI.md for examples.)";
 
-Registry load_registry(const std::vector<fs::path>& dirs, bool verbose) {
+// Without `needs`, every plugin is opened (listing them all, help); with
+// them, only those the plugin index says provide them.
+Registry load_registry(const std::vector<fs::path>& dirs, bool verbose,
+                       const std::optional<PluginNeeds>& needs = std::nullopt) {
   Registry reg;
   std::vector<fs::path> all = dirs;
   for (const auto& d : default_plugin_dirs()) all.push_back(d);
-  reg.load_plugins(all);
+  if (needs)
+    reg.load_plugins_for(*needs, all, default_plugin_index());
+  else
+    reg.load_plugins(all);
   if (verbose) {
     for (const auto& d : reg.searched_dirs()) spdlog::debug("searched plugin folder {}", d.string());
     for (const auto& p : reg.plugins())
       spdlog::debug("plugin {} ({}): {}", p.name, p.file.string(),
-                    p.state == PluginState::Loaded ? "loaded" : "load error: " + p.error);
+                    p.state == PluginState::Loaded      ? "loaded"
+                    : p.state == PluginState::NotOpened ? "not opened (nothing this command needs, by the index)"
+                                                        : "load error: " + p.error);
   }
   return reg;
+}
+
+// The node types a graph file names. Nothing when the file does not parse:
+// then every plugin is opened and the graph loader reports the file.
+std::optional<PluginNeeds> needs_of_graph(const fs::path& graph) {
+  try {
+    const json g = json::parse(read_file(graph));
+    PluginNeeds n;
+    for (const auto& [id, node] : g.at("nodes").items()) n.types.insert(node.at("type").get<std::string>());
+    return n;
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
+}
+
+// A submission's graph, as `submit --continue` and `status` load it.
+std::optional<PluginNeeds> needs_of_submission(const fs::path& dir) {
+  try {
+    return needs_of_graph(json::parse(read_file(dir / "submission.json")).at("graph").get<std::string>());
+  } catch (const std::exception&) {
+    return std::nullopt;
+  }
 }
 
 void setup_logging(bool verbose) {
@@ -107,7 +143,7 @@ int run_main(int argc, char** argv) {
                                                   "run-chunk", "submit",   "status",   "cancel"};
     if (!builtin.count(word)) {
       setup_logging(pre.verbose);
-      const Registry reg = load_registry(pre.plugin_dirs, pre.verbose);
+      const Registry reg = load_registry(pre.plugin_dirs, pre.verbose, PluginNeeds{{}, {word}});
       if (const CommandSpec* c = reg.find_command(word))
         return c->run(std::vector<std::string>(argv + pre.word + 1, argv + argc));
     }  // else CLI11 reports the unknown word
@@ -245,7 +281,16 @@ int run_main(int argc, char** argv) {
   }
 
   setup_logging(verbose);
-  const Registry reg = load_registry(plugin_dirs, verbose);
+  std::optional<PluginNeeds> needs;  // nodes: all of them
+  if (*describe) needs = PluginNeeds{{desc_o.type}, {}};
+  if (*validate) needs = needs_of_graph(val_o.graph);
+  if (*run) needs = needs_of_graph(run_o.graph);
+  if (*sweep) needs = needs_of_graph(sweep_o.graph);
+  if (*run_chunk) needs = needs_of_graph(chunk_o.graph);
+  if (*submit) needs = resume_dir.empty() ? needs_of_graph(submit_o.graph) : needs_of_submission(resume_dir);
+  if (*status) needs = needs_of_submission(status_o.dir);
+  if (*cancel) needs = PluginNeeds{};
+  const Registry reg = load_registry(plugin_dirs, verbose, needs);
   if (*nodes) return cmd_nodes(reg, nodes_o);
   if (*describe) return cmd_describe(reg, desc_o);
   if (*validate) return cmd_validate(reg, val_o);

@@ -3,6 +3,7 @@
 // and every entry is computed under its lease, so processes sharing one
 // cache (cluster jobs on a shared file system) never compute one twice.
 #include "ibrflow/hash.h"
+#include "ibrflow/validate.h"
 #include "node_context.h"
 #include "run_stats.h"
 
@@ -107,7 +108,7 @@ NodeRun run_chunked(const Graph& g, const GraphNode& n, const NodeType& t, const
   NodeRun failed;
   int items = 0;
   try {
-    items = c.items(inputs);
+    items = c.items(inputs, resolve_params(g, n, t));
   } catch (const std::exception& e) {
     failed.error = where + "cannot count its " + (c.doc.empty() ? "items" : c.doc) + ": " + e.what();
     return failed;

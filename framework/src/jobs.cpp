@@ -81,17 +81,27 @@ JobGraph job_graph(const Registry& reg, const Graph& graph, const std::vector<st
     if (auto it = plan.in_links.find(n->id); it != plan.in_links.end())
       for (const Link* l : it->second)
         if (std::find(up.begin(), up.end(), l->from.node) == up.end()) up.push_back(l->from.node);
+    const NodeType& t = *j.types[n->id];
+    if (!t.chunking || t.chunking->same_items_as.empty()) continue;
+    std::vector<const Link*> feeds;
+    if (auto it = plan.in_links.find(n->id); it != plan.in_links.end())
+      for (const Link* l : it->second)
+        if (l->to.port == t.chunking->same_items_as) feeds.push_back(l);
+    if (feeds.size() == 1 && plan.types.at(feeds[0]->from.node)->chunking) j.items_from[n->id] = feeds[0]->from.node;
   }
   return j;
 }
 
 std::optional<ChunkStatus> chunk_status(const Registry& reg, Cache& cache, const Graph& g, const std::string& node,
-                                        int chunk_size, const std::map<std::string, std::string>* keys) {
+                                        int chunk_size, const std::map<std::string, std::string>* keys,
+                                        std::optional<int> known_items) {
   const Prepared p = prepare(reg, cache, g, node, keys);
   if (!p.type->chunking) return ChunkStatus{};
-  if (!p.missing.empty()) return std::nullopt;
-  const int items = p.type->chunking->items(inputs_of(p));
+  if (!known_items && !p.missing.empty()) return std::nullopt;
+  const int items =
+      known_items ? *known_items : p.type->chunking->items(inputs_of(p), resolve_params(p.g, *p.node, *p.type));
   ChunkStatus s;
+  s.items = items;
   const auto chunks = plan_chunks(*p.type->chunking, items, chunk_size);
   s.count = static_cast<int>(chunks.size());
   for (const ChunkRange& c : chunks)
@@ -127,7 +137,7 @@ JobResult run_job(const Registry& reg, Cache& cache, const Graph& graph, const J
   } else {
     int items = 0;
     try {
-      items = t.chunking->items(inputs);
+      items = t.chunking->items(inputs, resolve_params(p.g, *p.node, t));
     } catch (const std::exception& e) {
       throw JobNotReady("node '" + job.node + "': cannot count its " + t.chunking->doc + ": " + e.what());
     }

@@ -1,6 +1,7 @@
 #include "ibrflow/registry.h"
 
 #include "elf_check.h"
+#include "plugin_index.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/plugin.h"
 
@@ -48,6 +49,11 @@ std::string check_descriptor(const NodeType& t) {
       return "node type '" + t.id + "': param '" + p.name + "' draws strokes over '" + p.strokes_over +
              "', which must be an input, the param a path and its labels named";
   }
+  if (t.chunking && !t.chunking->same_items_as.empty() &&
+      std::none_of(t.inputs.begin(), t.inputs.end(),
+                   [&](const auto& i) { return i.name == t.chunking->same_items_as; }))
+    return "node type '" + t.id + "': chunked with the items of '" + t.chunking->same_items_as +
+           "', which is not an input";
   return {};
 }
 
@@ -168,7 +174,8 @@ const PluginStatus& Registry::load_plugin(const std::filesystem::path& file) {
   return plugins_.back();
 }
 
-void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool use_env) {
+std::vector<std::filesystem::path> Registry::plugin_files(const std::vector<std::filesystem::path>& dirs,
+                                                          bool use_env) {
   namespace fs = std::filesystem;
   std::vector<fs::path> all = dirs;
   if (use_env)
@@ -178,6 +185,7 @@ void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool
       while (std::getline(ss, d, ':'))
         if (!d.empty()) all.emplace_back(d);
     }
+  std::vector<fs::path> files;
   for (const auto& d : all) {
     std::error_code canon_ec;
     fs::path dir = fs::weakly_canonical(d, canon_ec);
@@ -186,13 +194,66 @@ void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool
     searched_.push_back(dir);
     std::error_code ec;
     if (!fs::is_directory(dir, ec)) continue;
-    // Every *.so gets a status, whatever it is: one bad entry stops nothing else.
-    std::vector<fs::path> files;
+    std::vector<fs::path> in_dir;
     for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec))
-      if (it->path().extension() == ".so") files.push_back(it->path());
-    std::sort(files.begin(), files.end());
-    for (const auto& f : files) load_plugin(f);
+      if (it->path().extension() == ".so") in_dir.push_back(it->path());
+    std::sort(in_dir.begin(), in_dir.end());
+    files.insert(files.end(), in_dir.begin(), in_dir.end());
   }
+  return files;
+}
+
+void Registry::load_plugins(const std::vector<std::filesystem::path>& dirs, bool use_env) {
+  // Every *.so gets a status, whatever it is: one bad entry stops nothing else.
+  for (const auto& f : plugin_files(dirs, use_env)) load_plugin(f);
+}
+
+bool Registry::provides_all(const PluginNeeds& needs) const {
+  return std::all_of(needs.types.begin(), needs.types.end(), [&](const auto& t) { return types_.count(t); }) &&
+         std::all_of(needs.commands.begin(), needs.commands.end(), [&](const auto& c) { return commands_.count(c); });
+}
+
+void Registry::load_plugins_for(const PluginNeeds& needs, const std::vector<std::filesystem::path>& dirs,
+                                const std::filesystem::path& index_file, bool use_env) {
+  if (index_file.empty()) return load_plugins(dirs, use_env);
+  detail::PluginIndex index(index_file);
+  auto wanted = [&](const detail::IndexedPlugin& p) {
+    return std::any_of(p.types.begin(), p.types.end(), [&](const auto& t) { return needs.types.count(t); }) ||
+           std::any_of(p.commands.begin(), p.commands.end(), [&](const auto& c) { return needs.commands.count(c); });
+  };
+  auto open = [&](const std::filesystem::path& f) {
+    const PluginStatus& st = load_plugin(f);
+    if (st.state != PluginState::Loaded) return;  // never indexed: opened, and reported, every time
+    detail::IndexedPlugin p{st.name, st.node_types, {}};
+    for (const auto& [name, c] : commands_)
+      if (c.plugin == st.name) p.commands.push_back(name);
+    index.record(f, std::move(p));
+  };
+  for (const auto& f : plugin_files(dirs, use_env)) {
+    const detail::IndexedPlugin* known = index.find(f);
+    if (!known || wanted(*known)) {
+      open(f);
+      continue;
+    }
+    PluginStatus st;
+    st.name = known->name;
+    st.file = f;
+    st.state = PluginState::NotOpened;
+    st.node_types = known->types;
+    plugins_.push_back(std::move(st));
+  }
+  if (!provides_all(needs)) {
+    std::vector<std::filesystem::path> rest;
+    for (auto it = plugins_.begin(); it != plugins_.end();)
+      if (it->state == PluginState::NotOpened) {
+        rest.push_back(it->file);
+        it = plugins_.erase(it);
+      } else {
+        ++it;
+      }
+    for (const auto& f : rest) open(f);
+  }
+  index.save();
 }
 
 std::string Registry::describe_sources() const {
@@ -200,7 +261,9 @@ std::string Registry::describe_sources() const {
   if (plugins_.empty()) s += "(none)";
   for (std::size_t i = 0; i < plugins_.size(); ++i) {
     const auto& p = plugins_[i];
-    s += (i ? ", " : "") + p.name + (p.state == PluginState::Loaded ? "" : " (load error: " + p.error + ")");
+    s += (i ? ", " : "") + p.name;
+    if (p.state == PluginState::LoadError) s += " (load error: " + p.error + ")";
+    if (p.state == PluginState::NotOpened) s += " (not opened: not needed)";
   }
   s += "; searched folders: ";
   if (searched_.empty()) s += "(none)";
@@ -217,6 +280,15 @@ std::vector<std::filesystem::path> default_plugin_dirs() {
   // Build tree: <build>/bin/ibrflow + <build>/lib/ibrflow/plugins;
   // install tree: <prefix>/bin + <prefix>/lib/ibrflow/plugins.
   return {bin / ".." / "lib" / "ibrflow" / "plugins"};
+}
+
+std::filesystem::path default_plugin_index() {
+  namespace fs = std::filesystem;
+  if (const char* e = std::getenv("IBRFLOW_PLUGIN_INDEX")) return std::string(e) == "off" ? fs::path() : fs::path(e);
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && fs::path(x).is_absolute())
+    return fs::path(x) / "ibrflow-plugins.json";
+  if (const char* h = std::getenv("HOME"); h && *h) return fs::path(h) / ".cache" / "ibrflow-plugins.json";
+  return {};
 }
 
 }  // namespace ibrflow

@@ -23,6 +23,21 @@ TEST(Sha256, KnownVectors) {
   EXPECT_EQ(h.hex(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
 }
 
+// Files are hashed by OpenSSL, strings by Sha256: one digest, whatever the
+// size (empty, under a block, across the 64 KiB read buffer).
+TEST(Sha256, FilesHashAsTheirBytesDo) {
+  test::TempDir t;
+  std::string bytes;
+  for (std::size_t n : {std::size_t{0}, std::size_t{3}, std::size_t{64}, std::size_t{65536}, std::size_t{200003}}) {
+    bytes.resize(n);
+    for (std::size_t i = 0; i < n; ++i) bytes[i] = static_cast<char>((i * 131 + n) % 251);
+    write_file_atomic(t / "f.bin", bytes);
+    EXPECT_EQ(sha256_file(t / "f.bin"), sha256_hex(bytes)) << n << " bytes";
+  }
+  write_file_atomic(t / "abc", "abc");
+  EXPECT_EQ(sha256_file(t / "abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+}
+
 TEST(Sha256, TreeHashIgnoresLocationButNotContentOrNames) {
   test::TempDir t;
   for (const char* d : {"a", "b"}) {

@@ -146,10 +146,12 @@ NodeType samples_node() {
               "per-view samples: superpixel, x, y (px), depth (camera Z), weight, flags")
       .params(depth_samples::param_table())
       .run(run_samples)
-      .chunked({.items = [](const InputMap& in) { return data::superpixel_view_count(*in.at("superpixels").front()); },
+      .chunked({.items = [](const InputMap& in,
+                            const json&) { return data::superpixel_view_count(*in.at("superpixels").front()); },
                 .block = 8,
                 .merge = merge_samples,
-                .doc = "views"})
+                .doc = "views",
+                .same_items_as = "superpixels"})
       .build();
 }
 

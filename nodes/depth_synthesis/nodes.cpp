@@ -103,7 +103,7 @@ NodeType synthesis_node() {
         ctx.log().info("depth synthesis: {} superpixels, {} with depth, {} filled, {} left", total.superpixels,
                        total.with_depth, total.filled, total.left);
       })
-      .chunked({.items = data::superpixel_views_of,
+      .chunked({.items = [](const InputMap& in, const json&) { return data::superpixel_views_of(in); },
                 .block = 8,
                 .merge =
                     [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
@@ -111,7 +111,8 @@ NodeType synthesis_node() {
                           ctx, chunks, "depth_samples", "depth_samples.json", "synthesis",
                           depth_synthesis::stats_from_json, depth_synthesis::stats_to_json);
                     },
-                .doc = "views"})
+                .doc = "views",
+                .same_items_as = "superpixels"})
       .build();
 }
 

@@ -89,14 +89,15 @@ NodeType planes_node() {
         ctx.log().info("planes: {} superpixels, {} valid, {} fronto-parallel only, {} none", total.superpixels,
                        total.valid, total.fronto_only, total.none);
       })
-      .chunked({.items = data::superpixel_views_of,
+      .chunked({.items = [](const InputMap& in, const json&) { return data::superpixel_views_of(in); },
                 .block = 8,
                 .merge =
                     [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
                       data::merge_per_view_node<planes::PlaneStats>(ctx, chunks, "planes", "planes.json", "planes",
                                                                     planes::stats_from_json, planes::stats_to_json);
                     },
-                .doc = "views"})
+                .doc = "views",
+                .same_items_as = "superpixels"})
       .build();
 }
 

@@ -10,6 +10,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 namespace ibrflow::scene_synthetic {
@@ -128,12 +129,6 @@ struct RefResult {
   std::vector<std::uint8_t> material, outlier;
   std::array<MaterialStats, kMaterialCount> stats{};
 };
-
-void check_views(const MvsParams& p, int views) {
-  if (p.min_views > views)
-    throw NodeError("MVS needs " + std::to_string(p.min_views) + " consistent views ('mvs_min_views') but there are " +
-                    std::to_string(views) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
-}
 
 void check_density(const MvsParams& p) {
   if (!(p.sample_density > 0 && p.sample_density <= 1))
@@ -274,6 +269,12 @@ class Simulator {
 
 }  // namespace
 
+void check_views(const MvsParams& p, int views) {
+  if (p.min_views > views)
+    throw NodeError("MVS needs " + std::to_string(p.min_views) + " consistent views ('mvs_min_views') but there are " +
+                    std::to_string(views) + " training views; lower 'mvs_min_views' or raise 'heldout_every'");
+}
+
 json MvsResult::stats_json() const {
   json mats = json::object();
   std::size_t obs = 0, n_out = 0;
@@ -331,9 +332,17 @@ struct StreamingMvs::Held {
   ViewData data;
 };
 
-StreamingMvs::StreamingMvs(const MvsParams& p, int window) : p_(p), window_(window) {
+StreamingMvs::StreamingMvs(const MvsParams& p, int window)
+    : p_(p), window_(window), to_(std::numeric_limits<int>::max()), whole_(true) {
   if (window < 1) throw std::invalid_argument("StreamingMvs: window " + std::to_string(window) + " < 1");
   check_density(p);
+}
+
+StreamingMvs::StreamingMvs(const MvsParams& p, int window, int first, int from, int to) : StreamingMvs(p, window) {
+  if (first < 0 || from < first || to < from)
+    throw std::invalid_argument("StreamingMvs: references [" + std::to_string(from) + ", " + std::to_string(to) +
+                                ") from view " + std::to_string(first));
+  first_ = first, next_ = from, to_ = to, whole_ = false;
 }
 
 StreamingMvs::~StreamingMvs() = default;
@@ -351,27 +360,28 @@ void StreamingMvs::add(const data::Camera& camera, ViewRender render) {
   auto h = std::make_unique<Held>();
   h->camera = camera;
   h->render = std::move(render);
-  h->data = view_data(h->camera, h->render, added_++, p_);
+  h->data = view_data(h->camera, h->render, first_ + added_++, p_);
   held_.push_back(std::move(h));
   // Reference r needs the views up to r + window.
-  while (next_ + window_ < added_) reference(next_++);
+  while (next_ < to_ && next_ + window_ < end()) reference(next_++);
 }
 
 void StreamingMvs::finish() {
-  check_views(p_, added_);
-  while (next_ < added_) reference(next_++);
+  // A chunk's caller checks the capture's count: the chunk sees only its part.
+  if (whole_) check_views(p_, added_);
+  while (next_ < std::min(to_, end())) reference(next_++);
 }
 
 void StreamingMvs::reference(int r) {
-  // held_ covers views [added_ - held_.size(), added_).
-  const int first = added_ - static_cast<int>(held_.size());
-  const int lo = std::max(first, r - window_), hi = std::min(added_ - 1, r + window_);
+  // held_ covers views [end() - held_.size(), end()).
+  const int first = end() - static_cast<int>(held_.size());
+  const int lo = std::max(first, r - window_), hi = std::min(end() - 1, r + window_);
   std::vector<ViewData> views;
   for (int i = lo; i <= hi; ++i) views.push_back(held_[static_cast<std::size_t>(i - first)]->data);
   const Simulator sim(views, p_);
   append(result_, sim.run(r - lo), r);
   // Views before r + 1 - window are no reference's neighbour any more.
-  while (!held_.empty() && added_ - static_cast<int>(held_.size()) < r + 1 - window_) held_.pop_front();
+  while (!held_.empty() && end() - static_cast<int>(held_.size()) < r + 1 - window_) held_.pop_front();
 }
 
 }  // namespace ibrflow::scene_synthetic

@@ -110,6 +110,11 @@ void TruthWriter::add(const PathView& v, int split_index, const ViewRender& r) {
   views_.push_back(std::move(view));
 }
 
+void TruthWriter::add_written(json view, int width, int height) {
+  width_ = width, height_ = height;
+  views_.push_back(std::move(view));
+}
+
 void TruthWriter::finish(const std::string& units) {
   json index = {{"ibrflow_depth", 1},
                 {"count", views_.size()},

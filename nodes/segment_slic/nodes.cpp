@@ -129,7 +129,7 @@ NodeType slic_node() {
                    "with the pixels)")
       .run(run_slic)
       .chunked({.items =
-                    [](const InputMap& in) {
+                    [](const InputMap& in, const json&) {
                       return static_cast<int>(data::read_scene(*in.at("scene").front()).cameras.size());
                     },
                 .block = 8,

@@ -4,7 +4,9 @@
 namespace ibrflow::clitest {
 namespace {
 
+using ::testing::ContainsRegex;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 class Inspect : public CliTest {};
 
@@ -119,6 +121,26 @@ TEST_F(Inspect, DescribeUnknownTypeExits1NamingItAndSources) {
   EXPECT_THAT(r.err, HasSubstr("testnodes"));
   EXPECT_THAT(r.err, HasSubstr("searched folders:"));
   EXPECT_TRUE(r.out.empty());
+}
+
+// A graph of test.* types needs only testnodes: once the index knows what
+// each plugin registers, the shipped plugins (libtorch's among them) stay closed.
+TEST_F(Inspect, AGraphOpensOnlyThePluginsOfItsTypesOnceIndexed) {
+  write("g.json", kFiveNodes);
+  const std::string env = "IBRFLOW_PLUGIN_INDEX=" + quote(dir() / "index.json");
+  const Result first = cli("validate g.json -v", env);
+  ASSERT_EQ(first.code, 0) << first.err;
+  EXPECT_THAT(first.err, Not(HasSubstr("not opened"))) << "no index yet: every plugin is opened";
+  EXPECT_TRUE(fs::exists(dir() / "index.json"));
+  const Result second = cli("validate g.json -v", env);
+  ASSERT_EQ(second.code, 0) << second.err;
+  EXPECT_THAT(second.err, HasSubstr("plugin testnodes"));
+  EXPECT_THAT(second.err, ContainsRegex("plugin objects \\([^)]*\\): not opened"));
+  EXPECT_THAT(second.err, Not(ContainsRegex("plugin testnodes \\([^)]*\\): not opened")));
+  // Listing opens everything, index or not.
+  const Result nodes = cli("nodes --json", env);
+  ASSERT_EQ(nodes.code, 0) << nodes.err;
+  for (const auto& p : nodes.out_json().at("plugins")) EXPECT_EQ(p.at("state"), "loaded") << p.dump();
 }
 
 TEST_F(Inspect, ValidateGoodGraphExits0) {

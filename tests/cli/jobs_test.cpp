@@ -75,6 +75,37 @@ TEST_F(Jobs, DryRunPrintsTheJobsAndTheirChainWithoutACluster) {
   EXPECT_THAT(second.out, ::testing::Not(HasSubstr("continue-")));
 }
 
+// pp has sq's items (Chunking::same_items_as): its chunks are planned with
+// sq's, waiting for sq's merge and for e, not in a round after sq has run.
+constexpr const char* kSameItems = R"({"ibrflow_graph": 1, "id": "same",
+  "nodes": {"n": {"type": "test.const", "params": {"value": 7}},
+            "sq": {"type": "test.items"},
+            "e": {"type": "test.add", "version": 2},
+            "pp": {"type": "test.items_plus"}},
+  "links": ["n.out -> sq.n", "n.out -> e.a", "sq.out -> pp.in", "e.out -> pp.extra"]})";
+
+TEST_F(Jobs, ANodeWithAnUpstreamNodesItemsIsPlannedInItsRound) {
+  write("same.json", kSameItems);
+  ASSERT_EQ(cli("run-chunk same.json --node n --cache " + quote(cache())).code, 0);
+  const Result r = cli("submit same.json --dry-run --cache " + quote(cache()));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_THAT(r.out, HasSubstr("# job pp.chunks: sbatch --parsable --dependency=afterok:<sq.merge>:<e>"));
+  EXPECT_THAT(r.out, HasSubstr("# job pp.merge: sbatch --parsable --dependency=afterok:<pp.chunks>"));
+  EXPECT_THAT(r.out, ::testing::Not(HasSubstr("continue-")));
+  // The jobs in that order give the whole run's value: (i^2 + 1 + 7) over 7 items.
+  for (const std::string j :
+       {"--node sq --chunk 0", "--node sq --chunk 1", "--node sq --chunk 2", "--node sq --merge", "--node e",
+        "--node pp --chunk 0", "--node pp --chunk 1", "--node pp --chunk 2", "--node pp --merge"})
+    ASSERT_EQ(cli("run-chunk same.json --cache " + quote(cache()) + " " + j).code, 0) << j;
+  const Result whole = cli("run same.json --json --cache " + quote(dir() / "whole"));
+  ASSERT_EQ(whole.code, 0) << whole.err;
+  EXPECT_FALSE(node_ids(whole.out_json(), false).empty());
+  EXPECT_EQ(json::parse(read_text(dir() / "out/same/pp/out/value.json")).at("value"), 147);
+  const json chunked = run_json("same.json");
+  EXPECT_TRUE(node_ids(chunked, false).empty()) << "every job was cached: " << chunked.dump(2);
+  EXPECT_EQ(json::parse(read_text(dir() / "out/same/pp/out/value.json")).at("value"), 147);
+}
+
 TEST_F(Jobs, WithoutSlurmSubmitNamesSbatchAndStatusItsSubmission) {
   const Result r =
       cli("submit g.json --cache " + quote(cache()) + " --dir " + quote(dir() / "sub"), "PATH=/nonexistent");

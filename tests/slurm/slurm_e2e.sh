@@ -70,8 +70,17 @@ cat >"$work/street.json" <<'G'
 G
 t0=$SECONDS
 ibrflow submit "$work/street.json" --cache "$work/cluster-cache" --dir "$work/s1" --chunk-size 3
+# Until the street exists, its chunked readers wait for the continuation job, and status says so
+# (the street takes seconds to render: it is not there yet when status is asked first).
+st=$(ibrflow status "$work/s1")
+grep -P '^node street\tmissing' <<<"$st" >/dev/null || fail "the street was computed before status could look: $st"
+grep -P '^node slic\tmissing, planned by continue-1 \(job [0-9]+\)' <<<"$st" >/dev/null ||
+  fail "status does not say who plans slic: $st"
 wait_for "$work/s1" complete
 echo "street submitted and done in $((SECONDS - t0)) s"
+# samples has slic's views (same_items_as): one continuation plans both.
+conts=$(grep -c '"name": "continue-' "$work/s1/submission.json")
+[ "$conts" = 1 ] || fail "$conts continuation jobs (want 1: samples is planned with slic)"
 ibrflow run "$work/street.json" --to street --to slic --to samples --cache "$work/cluster-cache" --out "$work/from-cluster" --json >"$work/r1.json" 2>/dev/null
 grep -F '"cache_hit": false' "$work/r1.json" >/dev/null && fail "the cluster left nodes uncomputed"
 ibrflow run "$work/street.json" --to street --to slic --to samples --cache "$work/local-cache" --out "$work/local" >/dev/null 2>&1

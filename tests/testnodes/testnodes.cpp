@@ -13,6 +13,18 @@ double value_of(const Artifact& a) { return json::parse(read_file(a.file("value.
 
 void write_value(NodeContext& ctx, double v) { ctx.output("out").write_json("value.json", json{{"value", v}}); }
 
+// The merge of test.items and test.items_plus: the chunks' sums added, their item files kept.
+void merge_item_files(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+  double sum = 0;
+  for (const auto& c : chunks) {
+    const Artifact& a = c.at("out");
+    sum += value_of(a);
+    for (const auto& [rel, info] : a.files())
+      if (rel != "value.json") std::filesystem::copy_file(a.file(rel), ctx.output("out").path(rel));
+  }
+  write_value(ctx, sum);
+}
+
 }  // namespace
 
 std::atomic<int>& run_count() {
@@ -149,22 +161,49 @@ void register_all(Registry& r) {
               }
               write_value(ctx, sum);
             })
-            .chunked({.items = [](const InputMap& in) { return static_cast<int>(value_of(*in.at("n").front())); },
+            .chunked({.items = [](const InputMap& in,
+                                  const json&) { return static_cast<int>(value_of(*in.at("n").front())); },
                       .block = 3,
-                      .merge =
-                          [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
-                            double sum = 0;
-                            for (const auto& c : chunks) {
-                              const Artifact& a = c.at("out");
-                              sum += value_of(a);
-                              for (const auto& [rel, info] : a.files())
-                                if (rel != "value.json")
-                                  std::filesystem::copy_file(a.file(rel), ctx.output("out").path(rel));
-                            }
-                            write_value(ctx, sum);
-                          },
+                      .merge = merge_item_files,
                       .doc = "items"})
             .build());
+  // Chunked over the items of the test.items linked to 'in', one for one
+  // (Chunking::same_items_as): item i is that item's square plus one plus 'extra'.
+  auto item_files = [](const Artifact& a) {
+    int n = 0;
+    for (const auto& [rel, info] : a.files())
+      n += rel.size() > 10 && rel.compare(rel.size() - 10, 10, ".item.json") == 0;
+    return n;
+  };
+  r.add(
+      NodeTypeBuilder("test.items_plus", 1)
+          .doc("Each item of a test.items plus one, chunked over the same items.")
+          .input("in", DataType::Value, "a test.items output")
+          .input("extra", DataType::Value, "added to each item", false)
+          .output("out", DataType::Value, "sum of the items plus one each; NNNN.item.json per item")
+          .no_invalidate()
+          .run([item_files](NodeContext& ctx) {
+            ++run_count();
+            const Artifact& in = ctx.input("in");
+            const auto [b, e] = ctx.item_range(item_files(in));
+            const double extra = ctx.has_input("extra") ? value_of(ctx.input("extra")) : 0;
+            double sum = 0;
+            for (int i = b; i < e; ++i) {
+              ++item_count();
+              char name[32];
+              std::snprintf(name, sizeof name, "%04d.item.json", i);
+              const double v = json::parse(read_file(in.file(name))).at("square").get<double>() + 1 + extra;
+              ctx.output("out").write_json(name, json{{"item", i}, {"square", v}});
+              sum += v;
+            }
+            write_value(ctx, sum);
+          })
+          .chunked({.items = [item_files](const InputMap& in, const json&) { return item_files(*in.at("in").front()); },
+                    .block = 3,
+                    .merge = merge_item_files,
+                    .doc = "items",
+                    .same_items_as = "in"})
+          .build());
   r.add(NodeTypeBuilder("test.file", 1)
             .doc("Size of an input file.")
             .output("out", DataType::Value, "size in bytes")

@@ -51,6 +51,9 @@ struct JobGraph {
   std::map<std::string, const NodeType*> types;
   std::map<std::string, std::string> keys;
   std::map<std::string, std::vector<std::string>> upstream;  // each once, in link order
+  // node -> the chunked node that feeds its Chunking::same_items_as input
+  // (by one link): the node has that node's items.
+  std::map<std::string, std::string> items_from;
 };
 JobGraph job_graph(const Registry& reg, const Graph& g, const std::vector<std::string>& targets);
 
@@ -63,11 +66,15 @@ JobResult run_job(const Registry& reg, Cache& cache, const Graph& g, const JobSp
 // chunked has one.
 struct ChunkStatus {
   int count = 1;
+  int items = 0;
   std::vector<int> missing;
 };
 // `keys`: the graph's keys when the caller has them (job_graph's), so its
-// input files are not hashed again for every node.
+// input files are not hashed again for every node. `items`: the count when
+// the caller knows it (from JobGraph::items_from); then the inputs need not
+// be computed yet.
 std::optional<ChunkStatus> chunk_status(const Registry& reg, Cache& cache, const Graph& g, const std::string& node,
-                                        int chunk_size, const std::map<std::string, std::string>* keys = nullptr);
+                                        int chunk_size, const std::map<std::string, std::string>* keys = nullptr,
+                                        std::optional<int> items = std::nullopt);
 
 }  // namespace ibrflow

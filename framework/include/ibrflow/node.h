@@ -119,10 +119,17 @@ using InputMap = std::map<std::string, std::vector<const Artifact*>>;  // port -
 // entry of its own, and merge() joins them, in chunk order, into the node's
 // outputs, which must equal those of one run over every item.
 struct Chunking {
-  std::function<int(const InputMap&)> items;  // how many, from the node's inputs
-  int block = 8;                              // items per chunk unless a run says otherwise
+  // How many, from the node's inputs and its params (resolved: defaults and
+  // graph inputs filled in), e.g. a generator's views.
+  std::function<int(const InputMap&, const json& params)> items;
+  int block = 8;  // items per chunk unless a run says otherwise
   std::function<void(NodeContext&, const std::vector<std::map<std::string, Artifact>>&)> merge;
   std::string doc;  // what the items are ("training views")
+  // The input whose producer, a chunked node, has these same items one for
+  // one (planes over 'superpixels': SLIC's views). A submission then plans
+  // this node's chunks in the round of that producer's, rather than in a
+  // round of its own once the producer has run.
+  std::string same_items_as = {};
 };
 
 // What one job of the node needs on a cluster (ibrflow submit); a run on

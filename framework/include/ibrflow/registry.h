@@ -6,12 +6,21 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <set>
 #include <string>
 #include <vector>
 
 namespace ibrflow {
 
-enum class PluginState { Loaded, LoadError };
+// NotOpened: by the plugin index it provides nothing the command needs, so
+// its file was not opened (its node_types are the index's).
+enum class PluginState { Loaded, LoadError, NotOpened };
+
+// What a command needs from the plugins: node type ids and command names.
+struct PluginNeeds {
+  std::set<std::string> types;
+  std::set<std::string> commands;
+};
 
 // A CLI subcommand contributed by a plugin (`ibrflow scene info ...`), so
 // domain tools live with their nodes and the CLI stays domain-free.
@@ -54,11 +63,24 @@ class Registry {
   // Loads every plugin in `dirs` (in order), then those in IBRFLOW_PLUGIN_PATH
   // (':'-separated folders).
   void load_plugins(const std::vector<std::filesystem::path>& dirs, bool use_env = true);
+  // As load_plugins, but opens only the plugins that provide `needs`, going by
+  // `index` (what each plugin file registered, stamped with the file's size,
+  // times and inode): opening a plugin that links libtorch costs a cluster job
+  // half a second. A plugin the index does not know, or whose file changed, is
+  // opened and indexed; the rest are listed NotOpened. If something needed is
+  // still missing (a wrong index), every NotOpened plugin is opened, so the
+  // index only ever saves time. An empty `index` opens everything.
+  void load_plugins_for(const PluginNeeds& needs, const std::vector<std::filesystem::path>& dirs,
+                        const std::filesystem::path& index, bool use_env = true);
 
   // "plugins: a (loaded), b (load error: ...); searched: /x, /y" for messages.
   std::string describe_sources() const;
 
  private:
+  // The *.so files of `dirs` and IBRFLOW_PLUGIN_PATH, each folder once; records them as searched.
+  std::vector<std::filesystem::path> plugin_files(const std::vector<std::filesystem::path>& dirs, bool use_env);
+  bool provides_all(const PluginNeeds& needs) const;
+
   std::map<std::string, NodeType> types_;
   std::map<std::string, CommandSpec> commands_;
   std::vector<PluginStatus> plugins_;
@@ -68,5 +90,9 @@ class Registry {
 
 // Folder of the plugins built with the running binary (next to it, ../lib/ibrflow/plugins).
 std::vector<std::filesystem::path> default_plugin_dirs();
+
+// $IBRFLOW_PLUGIN_INDEX ("off": none), else $XDG_CACHE_HOME/ibrflow-plugins.json
+// or ~/.cache/ibrflow-plugins.json; empty when there is no home.
+std::filesystem::path default_plugin_index();
 
 }  // namespace ibrflow

@@ -34,6 +34,17 @@ MvsResult streamed(const Generated& g, int window, std::size_t* most_held = null
   return s.result();
 }
 
+// 3 blocks of 10 views (2 and 7 of each held out), 64x48.
+Graph small_district(const ibrflow::test::Runtime& rt) {
+  Graph g;
+  g.id = "district";
+  g.base_dir = rt.dir();
+  g.nodes.push_back(ibrflow::test::node(
+      "d", "ibr.scene.district",
+      {{"blocks", 3}, {"views", 10}, {"heldout_every", 5}, {"width", 64}, {"height", 48}, {"mvs_samples", 0.05}}));
+  return g;
+}
+
 }  // namespace
 
 TEST(StreamingMvs, AWindowOverEveryViewGivesTheWholeMatch) {
@@ -69,12 +80,7 @@ TEST(StreamingMvs, ANarrowWindowHoldsFewRendersAndTracksStayInIt) {
 TEST(District, BlocksLieAlongXWithTheStreetsViewsInEach) {
   ibrflow::test::Runtime rt;
   register_scene_synthetic_nodes(rt.registry());
-  Graph g;
-  g.id = "district";
-  g.base_dir = rt.dir();
-  g.nodes.push_back(ibrflow::test::node(
-      "d", "ibr.scene.district",
-      {{"blocks", 3}, {"views", 10}, {"heldout_every", 5}, {"width", 64}, {"height", 48}, {"mvs_samples", 0.05}}));
+  const Graph g = small_district(rt);
   const RunResult r = rt.run(g);
   ASSERT_TRUE(r.ok()) << r.nodes[0].error;
   const data::Scene train = data::read_scene(rt.output(r, "d", "scene"));
@@ -102,4 +108,59 @@ TEST(District, BlocksLieAlongXWithTheStreetsViewsInEach) {
   EXPECT_GT(in_block, train.points.size() * 95 / 100);
   const data::Truth truth = data::read_truth(rt.output(r, "d", "truth"), data::TruthParts::materials_only());
   EXPECT_EQ(truth.views.size(), 30u);
+}
+
+// Chunks of 7 views cut blocks (10 views) and MVS windows (4 either side):
+// each chunk renders its references' neighbours, and the merge gives the
+// whole run's files, meta included.
+TEST(District, ChunksOfViewsMergeIntoTheWholeRunsOutputs) {
+  ibrflow::test::Runtime rt;
+  register_scene_synthetic_nodes(rt.registry());
+  const Graph g = small_district(rt);
+  const RunResult whole = rt.run(g);
+  ASSERT_TRUE(whole.ok()) << whole.nodes[0].error;
+  Cache cache(rt.dir() / "chunked");
+  RunOptions o;
+  o.chunk_size = 7;
+  const RunResult split = Executor(rt.registry(), cache).run(g, o);
+  ASSERT_TRUE(split.ok()) << split.find("d")->error;
+  for (const char* port : {"scene", "heldout", "truth"}) {
+    const Artifact a = Artifact::open(whole.find("d")->outputs.at(port)),
+                   b = Artifact::open(split.find("d")->outputs.at(port));
+    EXPECT_EQ(a.files(), b.files()) << port;
+    json ma = a.meta(), mb = b.meta();
+    ma.erase("producer"), mb.erase("producer");
+    EXPECT_EQ(ma, mb) << port;
+    EXPECT_EQ(b.meta().at("producer").at("chunks").at("count"), 5) << port;
+  }
+  ASSERT_GT(data::read_scene(Artifact::open(split.find("d")->outputs.at("scene"))).points.size(), 100u);
+}
+
+TEST(StreamingMvs, AChunksReferencesAreTheirShareOfTheWholeRun) {
+  const Generated& g = fixture::small_scene();
+  const auto renders = train_renders(g);
+  const int n = static_cast<int>(renders.size()), w = 2;
+  const MvsResult whole = streamed(g, w);
+  MvsResult joined;
+  for (int from = 0; from < n; from += 3) {
+    const int to = std::min(n, from + 3), lo = std::max(0, from - w), hi = std::min(n, to + w);
+    StreamingMvs s(fixture::small_mvs(), w, lo, from, to);
+    for (int i = lo; i < hi; ++i)
+      s.add(g.train.cameras[static_cast<std::size_t>(i)], renders[static_cast<std::size_t>(i)]);
+    s.finish();
+    for (std::size_t i = 0; i < s.result().points.size(); ++i) {
+      joined.points.push_back(s.result().points[i]);
+      joined.reference.push_back(s.result().reference[i]);
+    }
+  }
+  ASSERT_EQ(joined.points.size(), whole.points.size());
+  for (std::size_t i = 0; i < whole.points.size(); ++i) {
+    EXPECT_EQ(joined.points[i].X, whole.points[i].X) << i;
+    EXPECT_EQ(joined.reference[i], whole.reference[i]) << i;
+    ASSERT_EQ(joined.points[i].track.size(), whole.points[i].track.size()) << i;
+    for (std::size_t k = 0; k < whole.points[i].track.size(); ++k)
+      EXPECT_EQ(joined.points[i].track[k].view, whole.points[i].track[k].view) << i;
+  }
+  EXPECT_THROW(StreamingMvs(fixture::small_mvs(), w, 3, 2, 4), std::invalid_argument)
+      << "references before the first view";
 }

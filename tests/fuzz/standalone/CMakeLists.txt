@@ -16,6 +16,7 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(TBB 2021.8 REQUIRED CONFIG)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs calib3d)
 find_package(assimp 5.2 REQUIRED CONFIG)
+find_package(OpenSSL 3 REQUIRED COMPONENTS Crypto)
 set(sanitize -fsanitize=fuzzer,address,undefined)
 
 # The framework sources every target needs, instrumented once.
@@ -23,11 +24,11 @@ set(sanitize -fsanitize=fuzzer,address,undefined)
 add_library(fuzz_framework STATIC
   ${src}/src/artifact.cpp ${src}/src/data_types.cpp ${src}/src/elf_check.cpp ${src}/src/fsutil.cpp
   ${src}/src/graph.cpp ${src}/src/hash.cpp ${src}/src/json_io.cpp ${src}/src/node.cpp ${src}/src/params.cpp
-  ${src}/src/registry.cpp ${src}/src/validate.cpp)
+  ${src}/src/plugin_index.cpp ${src}/src/registry.cpp ${src}/src/validate.cpp)
 target_include_directories(fuzz_framework PUBLIC ${src}/include)
 target_compile_options(fuzz_framework PUBLIC -fno-sanitize-recover=undefined
   PRIVATE ${fuzz_opt} -fsanitize=fuzzer-no-link,address,undefined)
-target_link_libraries(fuzz_framework PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog ${CMAKE_DL_LIBS})
+target_link_libraries(fuzz_framework PUBLIC nlohmann_json::nlohmann_json spdlog::spdlog OpenSSL::Crypto ${CMAKE_DL_LIBS})
 # Precompiled: json and spdlog are most of each source's compile time, and
 # this build runs cold in every CI run.
 set(fuzz_pch <nlohmann/json.hpp> <spdlog/spdlog.h> <filesystem> <functional> <map> <string> <vector>)

@@ -89,6 +89,9 @@ struct MvsResult {
 MvsResult simulate_mvs(const std::vector<data::Camera>& cameras, const std::vector<ViewRender>& views,
                        const MvsParams& params, const std::function<void(int done, int total)>& progress = {});
 
+// Throws NodeError naming the param when `views` training views are fewer than min_views.
+void check_views(const MvsParams& p, int views);
+
 // mvs_points.npy (int32 [N, 3]: material, outlier 0/1, reference view) in
 // `scene`, and the coverage stats in its meta "mvs".
 void write_mvs_labels(ArtifactWriter& scene, const MvsResult& m);
@@ -101,6 +104,12 @@ void write_mvs_labels(ArtifactWriter& scene, const MvsResult& m);
 class StreamingMvs {
  public:
   StreamingMvs(const MvsParams& params, int window);
+  // One chunk of a longer capture: the first view added is training view
+  // `first` (its index among all of them, which tracks and random streams
+  // use), and only references in [from, to) are run. Add the views of
+  // [max(0, from - window), min(views, to + window)), and the result is
+  // those references' share of the whole run's, in the same order.
+  StreamingMvs(const MvsParams& params, int window, int first, int from, int to);
   ~StreamingMvs();
   StreamingMvs(const StreamingMvs&) = delete;
   StreamingMvs& operator=(const StreamingMvs&) = delete;
@@ -117,8 +126,12 @@ class StreamingMvs {
   struct Held;
   void reference(int r);
 
+  int end() const { return first_ + added_; }  // one past the last id added
+
   MvsParams p_;
   int window_;
+  int first_ = 0, to_;
+  bool whole_;
   int added_ = 0, next_ = 0;
   std::deque<std::unique_ptr<Held>> held_;
   MvsResult result_;

@@ -23,6 +23,9 @@ class TruthWriter {
   void set_objects(const SceneModel& model, json objects);
   // One view; `split_index` is its camera index in the training or held-out scene.
   void add(const PathView& view, int split_index, const ViewRender& r);
+  // A view another writer wrote, as its depth.json lists it, with its files
+  // already copied here: how the chunks of a node join their truth.
+  void add_written(json view, int width, int height);
   // Writes depth.json; call once after the last add().
   void finish(const std::string& units);
 
