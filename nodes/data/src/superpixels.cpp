@@ -295,14 +295,23 @@ void write_tables(ArtifactWriter& out, DataType type, const char* index_file, co
   out.meta()[std::string(key) + "_total"] = total;
 }
 
-std::vector<TableView> read_tables(const Artifact& a, DataType type, const char* index_file, const char* key,
-                                   int cols) {
+// Views [first, last) of the index (last < 0: to the end); `views` gets how many it lists.
+std::vector<TableView> read_tables(const Artifact& a, DataType type, const char* index_file, const char* key, int cols,
+                                   int first = 0, int last = -1, int* views = nullptr) {
   detail::expect_type(a, type);
   const json j = detail::read_json(a, index_file);
   const std::string where = describe(a.dir()) + ": file '" + index_file + "'";
+  const json& list = index_views(j, where);
+  const int n = static_cast<int>(list.size());
+  if (last < 0) last = n;
+  if (first < 0 || first > last || last > n)
+    throw DataError(where + ": views [" + std::to_string(first) + ", " + std::to_string(last) + ") asked of " +
+                    std::to_string(n));
+  if (views) *views = n;
   std::vector<TableView> out;
-  for (const json& e : index_views(j, where)) {
-    const std::string w = where + " view " + std::to_string(out.size());
+  for (int i = first; i < last; ++i) {
+    const json& e = list[static_cast<std::size_t>(i)];
+    const std::string w = where + " view " + std::to_string(i);
     TableView t;
     t.name = string_field(e, "name", w);
     t.entry = e;
@@ -322,20 +331,24 @@ std::vector<TableView> read_tables(const Artifact& a, DataType type, const char*
   return out;
 }
 
-void check_sample(const DepthSample& s, int superpixels, const std::string& where) {
+// `where()` names the row for an error: built only then, since a string per
+// row was most of the time of reading a thousand views' samples.
+template <class Where>
+void check_sample(const DepthSample& s, int superpixels, const Where& where) {
   const double hi = superpixels > 0 ? superpixels - 1 : std::numeric_limits<int>::max();
   if (s.superpixel < 0 || s.superpixel > hi)
-    throw DataError(where + ": superpixel id " + std::to_string(s.superpixel) + " is outside 0.." +
+    throw DataError(where() + ": superpixel id " + std::to_string(s.superpixel) + " is outside 0.." +
                     std::to_string(static_cast<long long>(hi)));
   if (!s.xy.allFinite() || !std::isfinite(s.depth) || !(s.depth > 0))
-    throw DataError(where + ": position or depth is not finite and positive");
-  if (!std::isfinite(s.weight) || s.weight < 0) throw DataError(where + ": weight must be finite and >= 0");
-  if (s.flags < 0 || s.flags > kMaxFlags) throw DataError(where + ": unknown flags " + std::to_string(s.flags));
+    throw DataError(where() + ": position or depth is not finite and positive");
+  if (!std::isfinite(s.weight) || s.weight < 0) throw DataError(where() + ": weight must be finite and >= 0");
+  if (s.flags < 0 || s.flags > kMaxFlags) throw DataError(where() + ": unknown flags " + std::to_string(s.flags));
 }
 
-int int_cell(double v, double lo, double hi, const std::string& where, const char* what) {
+template <class Where>
+int int_cell(double v, double lo, double hi, const Where& where, const char* what) {
   if (!is_int_valued(v, lo, hi))
-    throw DataError(where + ": " + what + " " + std::to_string(v) + " is not an integer in range");
+    throw DataError(where() + ": " + what + " " + std::to_string(v) + " is not an integer in range");
   return static_cast<int>(v);
 }
 
@@ -349,9 +362,9 @@ void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>
     t.rows.reserve(v.samples.size() * kSampleCols);
     for (std::size_t k = 0; k < v.samples.size(); ++k) {
       const DepthSample& s = v.samples[k];
-      check_sample(
-          s, v.superpixels,
-          describe(out.dir()) + ": view " + std::to_string(i) + " ('" + v.name + "') sample " + std::to_string(k));
+      check_sample(s, v.superpixels, [&] {
+        return describe(out.dir()) + ": view " + std::to_string(i) + " ('" + v.name + "') sample " + std::to_string(k);
+      });
       t.rows.insert(t.rows.end(), {static_cast<double>(s.superpixel), s.xy.x(), s.xy.y(), s.depth, s.weight,
                                    static_cast<double>(s.flags)});
     }
@@ -360,9 +373,11 @@ void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>
   write_tables(out, DataType::DepthSamples, kSampleIndex, "samples", "samples.npy", kSampleCols, tables);
 }
 
-std::vector<DepthSampleView> read_depth_samples(const Artifact& a) {
+std::vector<DepthSampleView> read_depth_samples(const Artifact& a) { return read_depth_samples(a, 0, -1, nullptr); }
+
+std::vector<DepthSampleView> read_depth_samples(const Artifact& a, int first, int last, int* views) {
   std::vector<DepthSampleView> out;
-  for (auto& t : read_tables(a, DataType::DepthSamples, kSampleIndex, "samples", kSampleCols)) {
+  for (auto& t : read_tables(a, DataType::DepthSamples, kSampleIndex, "samples", kSampleCols, first, last, views)) {
     DepthSampleView v;
     v.name = t.name;
     const json& sp = t.entry.contains("superpixels") ? t.entry["superpixels"] : json(0);
@@ -372,7 +387,7 @@ std::vector<DepthSampleView> read_depth_samples(const Artifact& a) {
     v.samples.reserve(n);
     for (std::size_t k = 0; k < n; ++k) {
       const double* r = &t.rows[k * kSampleCols];
-      const std::string where = describe(a.dir()) + ": file '" + rel + "' row " + std::to_string(k);
+      const auto where = [&] { return describe(a.dir()) + ": file '" + rel + "' row " + std::to_string(k); };
       DepthSample s;
       s.superpixel = int_cell(r[0], 0, std::numeric_limits<int>::max(), where, "superpixel id");
       s.xy = {r[1], r[2]};
@@ -389,13 +404,14 @@ std::vector<DepthSampleView> read_depth_samples(const Artifact& a) {
 
 namespace {
 
-void check_plane(const SuperpixelPlane& p, const std::string& where) {
+template <class Where>
+void check_plane(const SuperpixelPlane& p, const Where& where) {
   if (!p.n.allFinite() || !std::isfinite(p.d) || !std::isfinite(p.median_depth) || !std::isfinite(p.stability))
-    throw DataError(where + ": a value is not finite");
+    throw DataError(where() + ": a value is not finite");
   if ((p.flags & kPlaneValid) && std::abs(p.n.norm() - 1.0) > 1e-6)
-    throw DataError(where + ": a valid plane needs a unit normal (|n| = " + std::to_string(p.n.norm()) + ")");
-  if (p.median_depth < 0 || p.inliers < 0) throw DataError(where + ": negative median depth or inlier count");
-  if (p.flags < 0 || p.flags > kMaxFlags) throw DataError(where + ": unknown flags " + std::to_string(p.flags));
+    throw DataError(where() + ": a valid plane needs a unit normal (|n| = " + std::to_string(p.n.norm()) + ")");
+  if (p.median_depth < 0 || p.inliers < 0) throw DataError(where() + ": negative median depth or inlier count");
+  if (p.flags < 0 || p.flags > kMaxFlags) throw DataError(where() + ": unknown flags " + std::to_string(p.flags));
 }
 
 }  // namespace
@@ -406,8 +422,10 @@ void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views) {
     TableView t{views[i].name, json::object(), {}};
     for (std::size_t k = 0; k < views[i].planes.size(); ++k) {
       const SuperpixelPlane& p = views[i].planes[k];
-      check_plane(p, describe(out.dir()) + ": view " + std::to_string(i) + " ('" + views[i].name + "') superpixel " +
-                         std::to_string(k));
+      check_plane(p, [&] {
+        return describe(out.dir()) + ": view " + std::to_string(i) + " ('" + views[i].name + "') superpixel " +
+               std::to_string(k);
+      });
       t.rows.insert(t.rows.end(), {p.n.x(), p.n.y(), p.n.z(), p.d, p.median_depth, static_cast<double>(p.inliers),
                                    p.stability, static_cast<double>(p.flags)});
     }
@@ -424,7 +442,7 @@ std::vector<PlaneView> read_planes(const Artifact& a) {
     const std::string rel = t.entry["planes"].get<std::string>();
     for (std::size_t k = 0; k < t.rows.size() / kPlaneCols; ++k) {
       const double* r = &t.rows[k * kPlaneCols];
-      const std::string where = describe(a.dir()) + ": file '" + rel + "' row " + std::to_string(k);
+      const auto where = [&] { return describe(a.dir()) + ": file '" + rel + "' row " + std::to_string(k); };
       SuperpixelPlane p;
       p.n = {r[0], r[1], r[2]};
       p.d = r[3];

@@ -13,17 +13,19 @@ ViewInputs read_view_inputs(NodeContext& ctx) {
   ViewInputs in;
   in.scene = data::read_scene(ctx.input("scene"));
   in.superpixels = &ctx.input("superpixels");
-  in.samples = data::read_depth_samples(ctx.input("depth_samples"));
   const int views = data::superpixel_view_count(*in.superpixels);
-  if (views != static_cast<int>(in.samples.size()))
+  // A chunk reads its own views' samples only: all of them, per chunk, made
+  // a chunked run quadratic in views.
+  const auto [first, last] = ctx.item_range(views);
+  int sample_views = 0;
+  data::read_depth_samples(ctx.input("depth_samples"), 0, 0, &sample_views);
+  if (views != sample_views)
     throw NodeError("input 'superpixels' has " + std::to_string(views) + " views but 'depth_samples' has " +
-                    std::to_string(in.samples.size()) + "; both must come from the same scene");
+                    std::to_string(sample_views) + "; both must come from the same scene");
+  in.samples = data::read_depth_samples(ctx.input("depth_samples"), first, last);
   std::map<std::string, int> by_name;
   for (std::size_t i = 0; i < in.scene.cameras.size(); ++i)
     by_name.emplace(in.scene.cameras[i].name, static_cast<int>(i));
-  const auto [first, last] = ctx.item_range(views);
-  in.samples.erase(in.samples.begin() + last, in.samples.end());
-  in.samples.erase(in.samples.begin(), in.samples.begin() + first);
   in.first = first;
   for (const auto& v : in.samples) {
     const auto it = by_name.find(v.name);

@@ -232,6 +232,26 @@ TEST(DepthSamples, WriterRefusesBadSamples) {
   EXPECT_NE(error_of([&] { write_depth_samples(w, views); }).find("weight"), std::string::npos);
 }
 
+// A chunk reads its own views: the same views as a full read, and the count of all.
+TEST(DepthSamples, AViewRangeReadsThoseViewsOnly) {
+  TempDir tmp;
+  const Artifact a = write_samples(tmp / "ds");
+  int views = 0;
+  const auto second = read_depth_samples(a, 1, 2, &views);
+  EXPECT_EQ(views, 2);
+  ASSERT_EQ(second.size(), 1u);
+  EXPECT_EQ(second[0].name, "b");
+  EXPECT_TRUE(read_depth_samples(a, 2, 2).empty());
+  const auto first = read_depth_samples(a, 0, 1);
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_EQ(first[0].samples.size(), 3u);
+  // The second view's file is not read: truncating it does not matter to the first.
+  truncate_file(a.dir() / "0001.samples.npy", 10);
+  EXPECT_EQ(read_depth_samples(a, 0, 1).size(), 1u);
+  for (auto [f, l] : {std::pair{1, 3}, std::pair{-1, 1}, std::pair{2, 1}})
+    EXPECT_NE(error_of([&] { read_depth_samples(a, f, l); }).find("asked of 2"), std::string::npos) << f << " " << l;
+}
+
 TEST(DepthSamples, TruncatedFile) {
   TempDir tmp;
   const Artifact a = write_samples(tmp / "ds");

@@ -125,6 +125,10 @@ cv::Mat read_superpixel_labels(const Artifact& a, int index);  // CV_32S, checke
 
 void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views);
 std::vector<DepthSampleView> read_depth_samples(const Artifact& a);
+// Views [first, last) only (last < 0: to the end), as a chunk of a per-view
+// node needs them; `views` gets how many the artifact has. A range outside
+// them is a DataError.
+std::vector<DepthSampleView> read_depth_samples(const Artifact& a, int first, int last, int* views = nullptr);
 
 void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views);
 std::vector<PlaneView> read_planes(const Artifact& a);
