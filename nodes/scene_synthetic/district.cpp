@@ -14,6 +14,7 @@
 
 #include "ibrflow/data/image_set.h"
 #include "ibrflow/data/npy.h"
+#include "ibrflow/data/view_merge.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/node.h"
@@ -268,7 +269,7 @@ void join_cameras(const Artifact& a, ArtifactWriter& out, data::Scene& into, std
   const json j = json::parse(read_file(file));
   for (const auto& c : j.at("cameras")) {
     data::Camera cam = data::camera_from_json(c, file.string());
-    fs::copy_file(a.file(cam.image), out.path(image_name(into.cameras.size())));
+    data::link_or_copy(a.file(cam.image), out.path(image_name(into.cameras.size())));
     into.cameras.push_back(std::move(cam));
   }
   for (const auto& i : j.at("path_indices")) indices.push_back(i.get<int>());
@@ -316,7 +317,7 @@ void join_truth(const Artifact& a, ArtifactWriter& out, TruthWriter& truth) {
   const json index = json::parse(read_file(a.file("depth.json")));
   for (const auto& v : index.at("views")) {
     for (const auto& [what, f] : v.at("files").items())
-      fs::copy_file(a.file(f.get<std::string>()), out.path(f.get<std::string>()));
+      data::link_or_copy(a.file(f.get<std::string>()), out.path(f.get<std::string>()));
     truth.add_written(v, index.at("width").get<int>(), index.at("height").get<int>());
   }
 }

@@ -58,6 +58,13 @@ void merge_meta(json& out, const json& m, const std::string& where, bool first) 
 
 }  // namespace
 
+void link_or_copy(const fs::path& from, const fs::path& to) {
+  std::error_code ec;
+  fs::remove(to, ec);
+  fs::create_hard_link(from, to, ec);
+  if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing);
+}
+
 void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& chunks, const std::string& index_file) {
   json views = json::array(), top = json::object(), meta = json::object();
   int offset = 0;
@@ -77,13 +84,13 @@ void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& ch
       std::string rest;
       const int v = view_of(rel, &rest);
       if (v < 0) {
-        if (c == 0) fs::copy_file(a.file(rel), out.path(rel), fs::copy_options::overwrite_existing);
+        if (c == 0) link_or_copy(a.file(rel), out.path(rel));
         continue;
       }
       if (v >= static_cast<int>(entries.size()))
         throw DataError(where + ": file '" + rel + "' is of view " + std::to_string(v) + ", but the index lists " +
                         std::to_string(entries.size()));
-      fs::copy_file(a.file(rel), out.path(renumbered(rel, offset)), fs::copy_options::overwrite_existing);
+      link_or_copy(a.file(rel), out.path(renumbered(rel, offset)));
     }
     for (json e : entries) {
       for (auto& [k, v] : e.items()) {

@@ -1,6 +1,7 @@
 // Superpixels, depth samples and planes: round trips and the errors a
 // broken artifact gives (each must name the artifact folder and the file).
 #include "ibrflow/data/superpixels.h"
+#include "ibrflow/data/view_merge.h"
 
 #include "ibrflow/data/image_set.h"
 #include "ibrflow/data/npy.h"
@@ -338,4 +339,25 @@ TEST(Planes, Errors) {
   e = error_of([&] { read_planes(b); });
   EXPECT_NE(e.find("0001.planes.npy"), std::string::npos) << e;
   EXPECT_NE(e.find("count mismatch"), std::string::npos) << e;
+}
+
+// Merges share their chunks' bytes where they can (one cache, one file
+// system) and copy where they cannot.
+TEST(ViewMerge, FilesAreLinkedOnOneFileSystemAndCopiedAcrossThem) {
+  TempDir tmp;
+  write_file_atomic(tmp / "a.bin", "chunk bytes");
+  link_or_copy(tmp / "a.bin", tmp / "b.bin");
+  EXPECT_EQ(read_file(tmp / "b.bin"), "chunk bytes");
+  EXPECT_EQ(fs::hard_link_count(tmp / "a.bin"), 2u);
+  write_file_atomic(tmp / "c.bin", "old");
+  link_or_copy(tmp / "a.bin", tmp / "c.bin");  // an existing target is replaced
+  EXPECT_EQ(read_file(tmp / "c.bin"), "chunk bytes");
+  if (fs::is_directory("/dev/shm")) {  // tmpfs: another file system than the temp folder's
+    const fs::path other = fs::path("/dev/shm") / unique_name("ibrflow-link-test");
+    link_or_copy(tmp / "a.bin", other);
+    EXPECT_EQ(read_file(other), "chunk bytes");
+    EXPECT_EQ(fs::hard_link_count(other), 1u);
+    fs::remove(other);
+  }
+  EXPECT_THROW(link_or_copy(tmp / "missing", tmp / "d.bin"), fs::filesystem_error);
 }
