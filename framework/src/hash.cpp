@@ -27,6 +27,16 @@ constexpr std::uint32_t kK[64] = {
 
 inline std::uint32_t rotr(std::uint32_t x, int n) { return (x >> n) | (x << (32 - n)); }
 
+std::string hex_of(const unsigned char* bytes, std::size_t n) {
+  static const char* d = "0123456789abcdef";
+  std::string s;
+  for (std::size_t i = 0; i < n; ++i) {
+    s += d[bytes[i] >> 4];
+    s += d[bytes[i] & 15];
+  }
+  return s;
+}
+
 }  // namespace
 
 Sha256::Sha256() : h_{0x6a09e667, 0xbb67ae85, 0x3c6ef372, 0xa54ff53a, 0x510e527f, 0x9b05688c, 0x1f83d9ab, 0x5be0cd19} {}
@@ -103,13 +113,8 @@ std::array<std::uint8_t, 32> Sha256::digest() {
 }
 
 std::string Sha256::hex() {
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (auto b : digest()) {
-    s += d[b >> 4];
-    s += d[b & 15];
-  }
-  return s;
+  const auto d = digest();
+  return hex_of(d.data(), d.size());
 }
 
 std::string sha256_hex(std::string_view s) { return Sha256().update(s).hex(); }
@@ -136,13 +141,7 @@ std::string sha256_file(const std::filesystem::path& p, const StopFn& stop) {
   unsigned int len = 0;
   if (EVP_DigestFinal_ex(ctx.get(), md, &len) != 1 || len != 32)
     throw std::runtime_error("cannot hash '" + p.string() + "': OpenSSL's SHA-256 failed");
-  static const char* d = "0123456789abcdef";
-  std::string s;
-  for (unsigned int i = 0; i < len; ++i) {
-    s += d[md[i] >> 4];
-    s += d[md[i] & 15];
-  }
-  return s;
+  return hex_of(md, len);
 }
 
 std::string sha256_tree(const std::filesystem::path& p, const StopFn& stop) {

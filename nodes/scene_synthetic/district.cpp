@@ -138,21 +138,19 @@ void write_district(NodeContext& ctx, const DistrictParams& p, District d, Truth
     s->source = "ibr.scene.district seed " + std::to_string(p.street.seed);
     s->extra["synthetic"] = info;
   }
-  const MvsResult& m = d.mvs;
-  d.train.points = m.points;
   d.train.extra["synthetic"]["split"] = "train";
   d.train.extra["synthetic"]["path_indices"] = d.train_views;
-  d.train.extra["synthetic"]["mvs_stats"] = m.stats_json();
+  d.train.extra["synthetic"]["mvs_stats"] = d.mvs.stats_json();
   d.heldout.extra["synthetic"]["split"] = "heldout";
   d.heldout.extra["synthetic"]["path_indices"] = d.heldout_views;
   ArtifactWriter& scene_out = ctx.output("scene");
-  write_mvs_labels(scene_out, m);
-  const std::size_t train = d.train.cameras.size(), heldout = d.heldout.cameras.size();
+  write_mvs_labels(scene_out, d.mvs);
+  const std::size_t train = d.train.cameras.size(), heldout = d.heldout.cameras.size(), points = d.mvs.points.size();
+  d.train.points = std::move(d.mvs.points);  // the labels and stats are written: the scene takes the points
   data::write_scene_files(scene_out, std::move(d.train));
   data::write_scene_files(ctx.output("heldout"), std::move(d.heldout));
   truth.finish("m");
-  ctx.log().info("{} blocks: {} training + {} held-out views, {} MVS points", p.blocks, train, heldout,
-                 m.points.size());
+  ctx.log().info("{} blocks: {} training + {} held-out views, {} MVS points", p.blocks, train, heldout, points);
 }
 
 // Where write_scene_image puts camera i's image (a merge copies the chunks'
@@ -247,7 +245,7 @@ void run(NodeContext& ctx) {
     ctx.progress(0.98 * (k + 1) / total, "rendered " + v.view.camera.name);
   }
   mvs->finish();
-  d.mvs = mvs->result();
+  d.mvs = mvs->take();
   if (whole)
     write_district(ctx, p, std::move(d), truth);
   else

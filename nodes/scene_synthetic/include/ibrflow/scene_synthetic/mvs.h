@@ -119,6 +119,8 @@ class StreamingMvs {
   // there are fewer views than min_views.
   void finish();
   const MvsResult& result() const { return result_; }
+  // The result, moved out (after finish()): a district's points need not be held twice.
+  MvsResult take() { return std::move(result_); }
   // Renders held now (at most 2 window + 1).
   std::size_t held() const { return held_.size(); }
 
