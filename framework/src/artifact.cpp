@@ -65,6 +65,13 @@ void ArtifactWriter::write_text(const std::string& rel, const std::string& text)
   write_file_atomic(path(rel), text, false);
 }
 
+void ArtifactWriter::link(const std::string& rel, const Artifact& from, const std::string& from_rel) {
+  const fs::path to = path(rel);
+  link_or_copy_file(from.file(from_rel), to);
+  const auto& [bytes, sha] = from.files().at(from_rel);
+  linked_[fs::path(rel).lexically_normal().generic_string()] = {file_stamp(to), bytes, sha};
+}
+
 void ArtifactWriter::write_json(const std::string& rel, const json& j) { write_text(rel, j.dump(2) + "\n"); }
 
 Artifact ArtifactWriter::finish() {
@@ -73,8 +80,18 @@ Artifact ArtifactWriter::finish() {
   for (const auto& e : fs::recursive_directory_iterator(dir_))
     if (e.is_regular_file() && e.path().filename() != "manifest.json") list.push_back(fs::relative(e.path(), dir_));
   std::sort(list.begin(), list.end());
-  for (const auto& rel : list)
-    files[rel.generic_string()] = {{"bytes", fs::file_size(dir_ / rel)}, {"sha256", sha256_file(dir_ / rel)}};
+  for (const auto& rel : list) {
+    const std::string name = rel.generic_string();
+    // A linked file is its source's bytes, hashed when the source was
+    // verified: 5.5 GB of a 1,000-view merge are not read again.
+    const std::string before = file_stamp(dir_ / rel);
+    const auto l = linked_.find(name);
+    if (l != linked_.end() && !before.empty() && before == l->second.stat)
+      files[name] = {{"bytes", l->second.bytes}, {"sha256", l->second.sha256}};
+    else
+      files[name] = {{"bytes", fs::file_size(dir_ / rel)}, {"sha256", sha256_file(dir_ / rel)}};
+    hashed_[name] = before;
+  }
   json m = {{"ibrflow_artifact", kArtifactSchema},
             {"type", std::string(to_string(type_))},
             {"files", files},

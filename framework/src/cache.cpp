@@ -70,10 +70,9 @@ namespace {
 std::string stamp_of(const Artifact& a) {
   std::string out;
   for (const auto& [rel, info] : a.files()) {
-    struct stat st {};
-    if (::stat((a.dir() / rel).c_str(), &st) != 0) return {};
-    out += rel + ":" + std::to_string(st.st_size) + ":" + std::to_string(st.st_ino) + ":" +
-           std::to_string(st.st_ctim.tv_sec) + "." + std::to_string(st.st_ctim.tv_nsec) + ";";
+    const std::string s = file_stamp(a.dir() / rel);
+    if (s.empty()) return {};
+    out += rel + ":" + s + ";";
   }
   return out;
 }
@@ -149,16 +148,32 @@ fs::path Cache::make_staging(const std::string& type, const std::string& key) co
   return p;
 }
 
-std::map<std::string, Artifact> Cache::commit(const fs::path& staging, const std::string& type, const std::string& key,
-                                              const json& info, bool replace) const {
+std::map<std::string, Artifact> Cache::commit(
+    const fs::path& staging, const std::string& type, const std::string& key, const json& info, bool replace,
+    const std::map<std::string, std::map<std::string, std::string>>& hashed) const {
   json e = info;
   e["ibrflow_entry"] = kEntrySchema;
   e["node_type"] = type;
   e["key"] = key;
-  json outs = json::object();
-  for (const auto& d : fs::directory_iterator(staging / "outputs"))
-    outs[d.path().filename().string()] = Artifact::open(d.path()).digest();
+  json outs = json::object(), stamps = json::object();
+  for (const auto& d : fs::directory_iterator(staging / "outputs")) {
+    const std::string port = d.path().filename().string();
+    const Artifact a = Artifact::open(d.path());
+    outs[port] = a.digest();
+    // Files unchanged since their writer hashed them need not be read
+    // again, neither by the lookup below nor by the next job's: at 1,000
+    // views that is 5.5 GB per entry. A rename keeps inodes and ctimes.
+    const auto h = hashed.find(port);
+    bool unchanged = h != hashed.end() && h->second.size() == a.files().size();
+    for (const auto& [rel, info] : a.files()) {
+      if (!unchanged) break;
+      const auto f = h->second.find(rel);
+      unchanged = f != h->second.end() && !f->second.empty() && f->second == file_stamp(a.dir() / rel);
+    }
+    if (unchanged) stamps[port] = stamp_of(a);
+  }
   e["outputs"] = outs;
+  write_file_atomic(staging / "verified.json", stamps.dump() + "\n", false);
   write_file_atomic(staging / "entry.json", e.dump(2) + "\n", false);
 
   const fs::path dst = entry_dir(type, key);

@@ -194,7 +194,9 @@ NodeRun run_node(const Graph& g, const GraphNode& n, const NodeType& t, const st
     json info = spec.entry_info;
     info["node"] = n.id;
     info["stats"] = {{"wall_s", r.wall_s}, {"cpu_s", r.cpu_s}, {"peak_rss_mb", r.peak_rss_mb}};
-    r.outputs = cache.commit(staging, entry_type, key, info, replace);
+    std::map<std::string, std::map<std::string, std::string>> hashed;
+    for (auto& [port, w] : ctx.writers()) hashed[port] = w.hashed_stamps();
+    r.outputs = cache.commit(staging, entry_type, key, info, replace, hashed);
     r.state = NodeState::Done;
   } catch (const Cancelled&) {
     r.state = NodeState::Cancelled;

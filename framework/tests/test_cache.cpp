@@ -47,6 +47,87 @@ TEST(Artifact, ManifestListsFilesAndVerifyCatchesChanges) {
   EXPECT_THROW(Artifact::open(t / "nowhere"), std::runtime_error);
 }
 
+// Merges share their chunks' bytes where they can (one cache, one file
+// system) and copy where they cannot.
+TEST(Fsutil, FilesAreLinkedOnOneFileSystemAndCopiedAcrossThem) {
+  test::TempDir tmp;
+  write_file_atomic(tmp / "a.bin", "chunk bytes");
+  link_or_copy_file(tmp / "a.bin", tmp / "b.bin");
+  EXPECT_EQ(read_file(tmp / "b.bin"), "chunk bytes");
+  EXPECT_EQ(std::filesystem::hard_link_count(tmp / "a.bin"), 2u);
+  write_file_atomic(tmp / "c.bin", "old");
+  link_or_copy_file(tmp / "a.bin", tmp / "c.bin");  // an existing target is replaced
+  EXPECT_EQ(read_file(tmp / "c.bin"), "chunk bytes");
+  if (std::filesystem::is_directory("/dev/shm")) {  // tmpfs: another file system than the temp folder's
+    const auto other = std::filesystem::path("/dev/shm") / unique_name("ibrflow-link-test");
+    link_or_copy_file(tmp / "a.bin", other);
+    EXPECT_EQ(read_file(other), "chunk bytes");
+    EXPECT_EQ(std::filesystem::hard_link_count(other), 1u);
+    std::filesystem::remove(other);
+  }
+  EXPECT_THROW(link_or_copy_file(tmp / "missing", tmp / "d.bin"), std::filesystem::filesystem_error);
+}
+
+// A linked file keeps its source's manifest line without being read: the
+// source's hash is made wrong here, and the link still carries it. A file
+// replaced after its link is hashed for what it holds.
+TEST(Artifact, ALinkedFileTakesItsSourcesHashUnlessItChangedAfterTheLink) {
+  test::TempDir t;
+  ArtifactWriter src(t / "src", DataType::Value);
+  src.write_text("big.bin", "chunk bytes");
+  src.finish();
+  json m = json::parse(read_file(t / "src" / "manifest.json"));
+  const std::string wrong(64, 'a');
+  m["files"]["big.bin"]["sha256"] = wrong;
+  write_file_atomic(t / "src" / "manifest.json", m.dump(2) + "\n");
+  const Artifact from = Artifact::open(t / "src");
+
+  ArtifactWriter kept(t / "kept", DataType::Value);
+  kept.link("sub/0001.bin", from, "big.bin");
+  EXPECT_EQ(kept.finish().files().at("sub/0001.bin").second, wrong) << "a linked file was hashed again";
+  EXPECT_EQ(std::filesystem::hard_link_count(t / "src" / "big.bin"), 2u);
+
+  ArtifactWriter changed(t / "changed", DataType::Value);
+  changed.link("0001.bin", from, "big.bin");
+  write_file_atomic(t / "changed" / "0001.bin", "other bytes");
+  const Artifact c = changed.finish();
+  EXPECT_NE(c.files().at("0001.bin").second, wrong);
+  EXPECT_FALSE(c.verify()) << *c.verify();
+  EXPECT_EQ(read_file(t / "src" / "big.bin"), "chunk bytes") << "the source was written through its link";
+}
+
+// A commit trusts its writer's hashes of files unchanged since: the manifest
+// is made wrong after finish(), and the commit still takes the entry without
+// reading it. A file written after finish() is verified in full, and caught.
+TEST(Cache, ACommitStampsWhatItsWriterHashedAndChecksWhatChangedSince) {
+  test::TempDir t;
+  Cache c(t / "cache");
+  {
+    const auto staging = c.make_staging("t.node", "k1");
+    ArtifactWriter w(staging / "outputs" / "out", DataType::Value);
+    w.write_text("value.json", "{\"value\": 1}");
+    w.finish();
+    json m = json::parse(read_file(staging / "outputs" / "out" / "manifest.json"));
+    m["files"]["value.json"]["sha256"] = std::string(64, 'b');
+    write_file_atomic(staging / "outputs" / "out" / "manifest.json", m.dump(2) + "\n");
+    EXPECT_NO_THROW(c.commit(staging, "t.node", "k1", json::object(), false, {{"out", w.hashed_stamps()}}));
+    EXPECT_TRUE(json::parse(read_file(c.entry_dir("t.node", "k1") / "verified.json")).contains("out"));
+  }
+  {
+    const auto staging = c.make_staging("t.node", "k2");
+    ArtifactWriter w(staging / "outputs" / "out", DataType::Value);
+    w.write_text("value.json", "{\"value\": 1}");
+    w.finish();
+    write_file_atomic(staging / "outputs" / "out" / "value.json", "{\"value\": 9}");
+    try {
+      c.commit(staging, "t.node", "k2", json::object(), false, {{"out", w.hashed_stamps()}});
+      ADD_FAILURE() << "a file changed after its hash was committed";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find("did not verify"), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(Cache, CommitThenLookupHits) {
   test::TempDir t;
   Cache c(t / "cache");

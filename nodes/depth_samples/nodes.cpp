@@ -51,10 +51,14 @@ void check_views(const data::Scene& scene, const Artifact& sp) {
 }
 
 void run_samples(NodeContext& ctx) {
-  const data::Scene scene = data::read_scene(ctx.input("scene"));
   const Artifact& sp = ctx.input("superpixels");
-  check_views(scene, sp);
   const DepthSampleParams p = params_of(ctx);
+  // A chunk needs only its own views' observations (check_views then
+  // checks that the scene has these views).
+  const auto range = ctx.item_range(data::superpixel_view_count(sp));
+  const data::Scene scene =
+      data::read_scene(ctx.input("scene"), {.mesh = p.use_mesh, .first_view = range.first, .end_view = range.second});
+  check_views(scene, sp);
   const bool mesh = p.use_mesh && scene.mesh && !scene.mesh->faces.empty();
   // Without points or a mesh every superpixel would be "no depth": the chain
   // would run for minutes and render black frames. Say so instead.
@@ -69,7 +73,6 @@ void run_samples(NodeContext& ctx) {
                     "for its known cameras (ibr.mvs.patchmatch with min_depth and max_depth, then ibr.mvs.fuse), "
                     "or give a scene with points or a mesh (use_mesh)");
   const auto lists = points_per_view(scene, p.visibility);
-  const auto range = ctx.item_range(static_cast<int>(scene.cameras.size()));
   std::vector<data::DepthSampleView> out;
   json per_view = json::array(), from_mesh = json::array(), frac = json::array();
   std::size_t samples = 0;

@@ -267,7 +267,7 @@ void join_cameras(const Artifact& a, ArtifactWriter& out, data::Scene& into, std
   const json j = json::parse(read_file(file));
   for (const auto& c : j.at("cameras")) {
     data::Camera cam = data::camera_from_json(c, file.string());
-    data::link_or_copy(a.file(cam.image), out.path(image_name(into.cameras.size())));
+    out.link(image_name(into.cameras.size()), a, cam.image);
     into.cameras.push_back(std::move(cam));
   }
   for (const auto& i : j.at("path_indices")) indices.push_back(i.get<int>());
@@ -314,8 +314,7 @@ void join_points(const Artifact& a, MvsResult& m) {
 void join_truth(const Artifact& a, ArtifactWriter& out, TruthWriter& truth) {
   const json index = json::parse(read_file(a.file("depth.json")));
   for (const auto& v : index.at("views")) {
-    for (const auto& [what, f] : v.at("files").items())
-      data::link_or_copy(a.file(f.get<std::string>()), out.path(f.get<std::string>()));
+    for (const auto& [what, f] : v.at("files").items()) out.link(f.get<std::string>(), a, f.get<std::string>());
     truth.add_written(v, index.at("width").get<int>(), index.at("height").get<int>());
   }
 }

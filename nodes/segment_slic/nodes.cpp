@@ -74,7 +74,7 @@ void check_sizes(const data::Scene& scene, double max_megapixels) {
 
 void run_slic(NodeContext& ctx) {
   const Artifact& in = ctx.input("scene");
-  const data::Scene scene = data::read_scene(in);
+  const data::Scene scene = data::read_scene(in, {.points = false});
   check_sizes(scene, ctx.param<double>("max_megapixels"));
   const SlicParams p = params_of(ctx);
   data::SuperpixelWriter out(ctx.output("superpixels"));
@@ -128,22 +128,23 @@ NodeType slic_node() {
                    "views larger than this are refused before segmenting (SLIC time grows "
                    "with the pixels)")
       .run(run_slic)
-      .chunked({.items =
-                    [](const InputMap& in, const json&) {
-                      return static_cast<int>(data::read_scene(*in.at("scene").front()).cameras.size());
-                    },
-                .block = 8,
-                .merge =
-                    [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
-                      ArtifactWriter& w = ctx.output("superpixels");
-                      data::merge_view_sets(w, chunks, "superpixels", "superpixels.json");
-                      const long long views = w.meta().at("views").get<long long>();
-                      w.meta()["mean_superpixels_per_view"] =
-                          views > 0 ? static_cast<double>(w.meta().at("superpixels").get<long long>()) /
-                                          static_cast<double>(views)
-                                    : 0.0;
-                    },
-                .doc = "views"})
+      .chunked(
+          {.items =
+               [](const InputMap& in, const json&) {
+                 return static_cast<int>(data::read_scene(*in.at("scene").front(), {.points = false}).cameras.size());
+               },
+           .block = 8,
+           .merge =
+               [](NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+                 ArtifactWriter& w = ctx.output("superpixels");
+                 data::merge_view_sets(w, chunks, "superpixels", "superpixels.json");
+                 const long long views = w.meta().at("views").get<long long>();
+                 w.meta()["mean_superpixels_per_view"] =
+                     views > 0
+                         ? static_cast<double>(w.meta().at("superpixels").get<long long>()) / static_cast<double>(views)
+                         : 0.0;
+               },
+           .doc = "views"})
       .build();
 }
 

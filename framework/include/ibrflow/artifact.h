@@ -62,15 +62,31 @@ class ArtifactWriter {
   void write_text(const std::string& rel, const std::string& text);
   void write_json(const std::string& rel, const json& j);
   json& meta() { return meta_; }
+  // Puts `from`'s file `from_rel` at `rel` as a hard link (a copy across
+  // file systems), so a merge of chunks moves no bytes. finish() then takes
+  // its size and hash from `from`'s manifest instead of reading it again,
+  // unless the file changed after the link (its inode, size or ctime).
+  // `from` must be verified, as every cached input is.
+  void link(const std::string& rel, const Artifact& from, const std::string& from_rel);
   // Hashes every file under dir and writes manifest.json atomically.
   Artifact finish();
   bool finished() const { return finished_; }
+  // Each file's file_stamp() as it was when finish() hashed it: a file
+  // that still has it holds the bytes the manifest lists.
+  const std::map<std::string, std::string>& hashed_stamps() const { return hashed_; }
 
  private:
   fs::path dir_;
   DataType type_;
   json meta_ = json::object();
   bool finished_ = false;
+  struct Linked {
+    std::string stat;  // of the file right after it was linked
+    std::uintmax_t bytes = 0;
+    std::string sha256;
+  };
+  std::map<std::string, Linked> linked_;
+  std::map<std::string, std::string> hashed_;
 };
 
 }  // namespace ibrflow

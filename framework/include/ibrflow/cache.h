@@ -45,9 +45,12 @@ class Cache {
   // Writes entry.json into `staging` and renames it into place. If an entry
   // of the same key exists (another run committed it meanwhile), keeps that
   // one, unless `replace` (a forced recompute: the user distrusts the old
-  // one), which moves it aside first. Returns the outputs.
-  std::map<std::string, Artifact> commit(const fs::path& staging, const std::string& type, const std::string& key,
-                                         const json& entry_info, bool replace = false) const;
+  // one), which moves it aside first. Returns the outputs. `hashed` is each
+  // output's ArtifactWriter::hashed_stamps(): an output whose files all
+  // still have them is stamped verified without being read again.
+  std::map<std::string, Artifact> commit(
+      const fs::path& staging, const std::string& type, const std::string& key, const json& entry_info,
+      bool replace = false, const std::map<std::string, std::map<std::string, std::string>>& hashed = {}) const;
   // Removes leftover staging folders of dead runs.
   void clean_staging() const;
 

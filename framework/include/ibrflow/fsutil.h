@@ -63,6 +63,15 @@ void write_file_atomic(const std::filesystem::path& file, const std::string& dat
 // Whole regular file as a string, at most `max_bytes`; throws
 // std::runtime_error naming the file and the problem.
 std::string read_file(const std::filesystem::path& file, std::uintmax_t max_bytes = kMaxReadBytes);
+// "size:inode:ctime" of `file` without reading it, empty when it cannot be
+// stat()ed. Any write, truncation, rename over or new link changes it (a
+// link changes the inode's ctime): what tells an unchanged file.
+std::string file_stamp(const std::filesystem::path& file);
+
+// Hard-links `from` to `to`, replacing `to`; copies where linking fails
+// (another file system). Throws std::filesystem_error when both fail.
+void link_or_copy_file(const std::filesystem::path& from, const std::filesystem::path& to);
+
 // A unique name: "<prefix>-<pid>-<counter>-<random>".
 std::string unique_name(const std::string& prefix);
 

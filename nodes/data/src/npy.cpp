@@ -3,6 +3,7 @@
 #include "ibrflow/data/image_set.h"  // DataError
 #include "ibrflow/fsutil.h"
 
+#include <algorithm>
 #include <cstring>
 
 namespace ibrflow::data {
@@ -45,7 +46,13 @@ void write_npy(const std::filesystem::path& file, const std::string& dtype, cons
 }
 
 NpyArray read_npy(const std::filesystem::path& file) {
-  const std::string s = read_file(file);
+  // The header is read first and the data straight into the array: a whole
+  // file read then copied held a 400 MB table (a 1,000-view scene's tracks)
+  // twice.
+  RegularFile f(file);
+  const std::size_t size = static_cast<std::size_t>(f.size());
+  std::string s(std::min<std::size_t>(size, 12), '\0');
+  s.resize(f.read_at(0, s.data(), s.size()));
   auto bad = [&](const std::string& why) { return DataError("'" + file.string() + "': " + why); };
   if (s.size() < 10 || s.compare(0, 6, "\x93NUMPY") != 0) throw bad("not a .npy file");
   const int major = static_cast<unsigned char>(s[6]);
@@ -61,8 +68,9 @@ NpyArray read_npy(const std::filesystem::path& file) {
   } else {
     throw bad("unsupported .npy version " + std::to_string(major));
   }
-  if (s.size() < off + hlen) throw bad("truncated header");
-  const std::string h = s.substr(off, hlen);
+  if (size < off + hlen) throw bad("truncated header");
+  std::string h(hlen, '\0');
+  if (f.read_at(off, h.data(), hlen) != hlen) throw bad("truncated header");
   NpyArray a;
   auto field = [&](const std::string& key) {
     const auto p = h.find("'" + key + "'");
@@ -93,10 +101,12 @@ NpyArray read_npy(const std::filesystem::path& file) {
   }
   const std::size_t need = a.count() * item_size(a.dtype, file);
   const std::size_t data_off = off + hlen;
-  if (s.size() - data_off < need)
-    throw bad("truncated data: " + std::to_string(s.size() - data_off) + " bytes, need " + std::to_string(need));
-  a.bytes.assign(s.begin() + static_cast<std::ptrdiff_t>(data_off),
-                 s.begin() + static_cast<std::ptrdiff_t>(data_off + need));
+  const auto truncated = [&](std::size_t got) {
+    return bad("truncated data: " + std::to_string(got) + " bytes, need " + std::to_string(need));
+  };
+  if (size - data_off < need) throw truncated(size - data_off);
+  a.bytes.resize(need);
+  if (const std::size_t got = f.read_at(data_off, a.bytes.data(), need); got != need) throw truncated(got);
   return a;
 }
 

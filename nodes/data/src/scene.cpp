@@ -6,6 +6,7 @@
 #include "ibrflow/fsutil.h"
 #include "ply.h"
 
+#include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include <Eigen/Dense>
@@ -256,7 +257,7 @@ void write_scene_files(ArtifactWriter& out, Scene s) {
   out.meta()["format"] = s.format;
 }
 
-Scene read_scene(const Artifact& a) {
+Scene read_scene(const Artifact& a, const SceneParts& parts) {
   const std::string where = "scene '" + a.dir().string() + "'";
   Scene s;
   try {
@@ -270,18 +271,31 @@ Scene read_scene(const Artifact& a) {
     s.to_internal.t = vec_of(ti.at("t"), where + " to_internal.t");
     for (const auto& c : j.at("cameras")) s.cameras.push_back(camera_from_json(c, where));
     s.extra = j.value("extra", json::object());
+    if (!parts.points) {
+      check_scene(s, where);
+      return s;
+    }
     s.points = read_points_ply(a.file("points.ply"));
     const NpyArray tr = read_npy(a.file("tracks.npy"));
     if (tr.dtype != "<f8" || (tr.count() > 0 && (tr.shape.size() != 2 || tr.shape[1] != 4)))
       throw DataError(where + ": tracks.npy must be float64 [M, 4]");
     const double* d = tr.as<double>();
+    const double views = static_cast<double>(s.cameras.size());
     for (std::size_t r = 0; r < tr.count() / 4; ++r) {
       const auto pi = static_cast<std::size_t>(d[4 * r]);
       if (pi >= s.points.size())
         throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names point " + std::to_string(pi));
-      s.points[pi].track.push_back({static_cast<int>(d[4 * r + 1]), {d[4 * r + 2], d[4 * r + 3]}});
+      // Checked here for the rows a view range drops, which check_scene
+      // never sees.
+      const double v = d[4 * r + 1];
+      if (!(v >= 0 && v < views))
+        throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names view " + fmt::format("{}", v) +
+                        " of " + std::to_string(s.cameras.size()));
+      const int view = static_cast<int>(v);
+      if (view < parts.first_view || view >= parts.end_view) continue;
+      s.points[pi].track.push_back({view, {d[4 * r + 2], d[4 * r + 3]}});
     }
-    if (j.value("mesh", false)) s.mesh = read_mesh_ply(a.file("mesh.ply"));
+    if (parts.mesh && j.value("mesh", false)) s.mesh = read_mesh_ply(a.file("mesh.ply"));
   } catch (const json::exception& e) {
     throw DataError(where + ": malformed scene.json: " + e.what());
   } catch (const std::runtime_error& e) {

@@ -11,7 +11,7 @@ namespace ibrflow::data {
 
 ViewInputs read_view_inputs(NodeContext& ctx) {
   ViewInputs in;
-  in.scene = data::read_scene(ctx.input("scene"));
+  in.scene = data::read_scene(ctx.input("scene"), {.points = false});
   in.superpixels = &ctx.input("superpixels");
   const int views = data::superpixel_view_count(*in.superpixels);
   // A chunk reads its own views' samples only: all of them, per chunk, made

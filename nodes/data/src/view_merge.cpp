@@ -58,13 +58,6 @@ void merge_meta(json& out, const json& m, const std::string& where, bool first) 
 
 }  // namespace
 
-void link_or_copy(const fs::path& from, const fs::path& to) {
-  std::error_code ec;
-  fs::remove(to, ec);
-  fs::create_hard_link(from, to, ec);
-  if (ec) fs::copy_file(from, to, fs::copy_options::overwrite_existing);
-}
-
 void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& chunks, const std::string& index_file) {
   json views = json::array(), top = json::object(), meta = json::object();
   int offset = 0;
@@ -84,13 +77,13 @@ void merge_view_sets(ArtifactWriter& out, const std::vector<const Artifact*>& ch
       std::string rest;
       const int v = view_of(rel, &rest);
       if (v < 0) {
-        if (c == 0) link_or_copy(a.file(rel), out.path(rel));
+        if (c == 0) out.link(rel, a, rel);
         continue;
       }
       if (v >= static_cast<int>(entries.size()))
         throw DataError(where + ": file '" + rel + "' is of view " + std::to_string(v) + ", but the index lists " +
                         std::to_string(entries.size()));
-      link_or_copy(a.file(rel), out.path(renumbered(rel, offset)));
+      out.link(renumbered(rel, offset), a, rel);
     }
     for (json e : entries) {
       for (auto& [k, v] : e.items()) {

@@ -172,6 +172,53 @@ TEST(Scene, TruncatedFilesAreClearErrors) {
   }
 }
 
+// A chunk reads its cameras alone, or its own views' observations of every
+// point; a bad view in a row it drops is still named.
+TEST(Scene, PartsReadCamerasOnlyOrTheObservationsOfAViewRange) {
+  test::TempDir t;
+  Scene s = make_scene(Eigen::Vector3d::Zero(), 4);
+  s.mesh = TriMesh{{{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}, {{0, 1, 2}}};
+  ArtifactWriter w(t / "scene", DataType::Scene);
+  write_scene(w, s, images_for(s));
+  const Artifact a = w.finish();
+  const Scene all = read_scene(a);
+
+  const Scene cams = read_scene(a, {.points = false});
+  ASSERT_EQ(cams.cameras.size(), 4u);
+  EXPECT_TRUE(cams.cameras[3].R.isApprox(all.cameras[3].R, 1e-15));
+  EXPECT_TRUE(cams.points.empty());
+  EXPECT_FALSE(cams.mesh);
+
+  const Scene mid = read_scene(a, {.mesh = false, .first_view = 1, .end_view = 3});
+  ASSERT_EQ(mid.points.size(), all.points.size()) << "point indices must stay the scene's";
+  EXPECT_FALSE(mid.mesh);
+  std::size_t kept = 0, in_range = 0;
+  for (std::size_t i = 0; i < all.points.size(); ++i) {
+    EXPECT_EQ(mid.points[i].X, all.points[i].X);
+    std::vector<int> want;
+    for (const auto& o : all.points[i].track)
+      if (o.view >= 1 && o.view < 3) want.push_back(o.view);
+    std::vector<int> got;
+    for (const auto& o : mid.points[i].track) got.push_back(o.view);
+    EXPECT_EQ(got, want) << "point " << i;
+    kept += got.size(), in_range += want.size();
+  }
+  EXPECT_GT(kept, 0u);
+  EXPECT_EQ(kept, in_range);
+
+  // View 7 of 4 cameras, in a row of view 0's point: outside the range read.
+  const NpyArray tr = read_npy(a.file("tracks.npy"));
+  std::vector<double> rows(tr.as<double>(), tr.as<double>() + tr.count());
+  rows[1] = 7;
+  write_npy<double>(a.dir() / "tracks.npy", {tr.count() / 4, 4}, rows.data());
+  try {
+    read_scene(a, {.first_view = 1, .end_view = 3});
+    FAIL() << "a row naming view 7 of 4 was dropped unchecked";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("tracks.npy row 0 names view 7 of 4"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Npy, RoundTripAndErrors) {
   test::TempDir t;
   const std::vector<float> v{1.5f, -2.f, 3.f, 4.f, 5.f, 6.f};

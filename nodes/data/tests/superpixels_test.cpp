@@ -6,6 +6,7 @@
 #include "ibrflow/data/image_set.h"
 #include "ibrflow/data/npy.h"
 #include "ibrflow/fsutil.h"
+#include "ibrflow/hash.h"
 #include "ibrflow_test/error_of.h"
 #include "ibrflow_test/temp_dir.h"
 
@@ -52,10 +53,17 @@ Artifact write_superpixels(const fs::path& dir, const std::vector<SuperpixelView
   return w.finish();
 }
 
-void rewrite_json(const Artifact& a, const std::string& rel, const std::function<void(json&)>& edit) {
+// Edits a file and its manifest line, as a writer with a bug would write
+// it, so the readers' checks see it (an index's parse is kept per content
+// hash: an edit the manifest does not know would be read as the original).
+Artifact rewrite_json(const Artifact& a, const std::string& rel, const std::function<void(json&)>& edit) {
   json j = json::parse(read_file(a.dir() / rel));
   edit(j);
   std::ofstream(a.dir() / rel) << j.dump();
+  json m = json::parse(read_file(a.dir() / "manifest.json"));
+  m["files"][rel] = {{"bytes", fs::file_size(a.dir() / rel)}, {"sha256", sha256_file(a.dir() / rel)}};
+  write_file_atomic(a.dir() / "manifest.json", m.dump(2) + "\n");
+  return Artifact::open(a.dir());
 }
 
 void truncate_file(const fs::path& p, std::size_t keep) {
@@ -129,8 +137,8 @@ TEST(Superpixels, TruncatedLabelsNameTheFile) {
 
 TEST(Superpixels, LabelsNotMatchingWidthAndHeight) {
   TempDir tmp;
-  const Artifact a = write_superpixels(tmp / "sp", {small_view("a")});
-  rewrite_json(a, "superpixels.json", [](json& j) { j["views"][0]["width"] = 5; });
+  Artifact a = write_superpixels(tmp / "sp", {small_view("a")});
+  a = rewrite_json(a, "superpixels.json", [](json& j) { j["views"][0]["width"] = 5; });
   const std::string e = error_of([&] { read_superpixel_labels(a, 0); });
   EXPECT_NE(e.find("0000.labels.npy"), std::string::npos) << e;
   EXPECT_NE(e.find("does not match"), std::string::npos) << e;
@@ -139,8 +147,8 @@ TEST(Superpixels, LabelsNotMatchingWidthAndHeight) {
 
 TEST(Superpixels, CountMismatchBetweenIndexAndFeatures) {
   TempDir tmp;
-  const Artifact a = write_superpixels(tmp / "sp", {small_view("a")});
-  rewrite_json(a, "0000.json", [](json& j) { j["superpixels"].erase(2); });
+  Artifact a = write_superpixels(tmp / "sp", {small_view("a")});
+  a = rewrite_json(a, "0000.json", [](json& j) { j["superpixels"].erase(2); });
   const std::string e = error_of([&] { read_superpixel_view(a, 0); });
   EXPECT_NE(e.find("0000.json"), std::string::npos) << e;
   EXPECT_NE(e.find("count mismatch"), std::string::npos) << e;
@@ -158,8 +166,8 @@ TEST(Superpixels, OutOfRangeAndMissingIds) {
   write_npy<std::int32_t>(a.dir() / "0000.labels.npy", {3, 4}, L.ptr<std::int32_t>());
   e = error_of([&] { read_superpixel_labels(a, 0); });
   EXPECT_NE(e.find("superpixel 1 has no pixel"), std::string::npos) << e;
-  const Artifact b = write_superpixels(tmp / "sp2", {small_view("a")});
-  rewrite_json(b, "0000.json", [](json& j) { j["superpixels"][0]["neighbours"] = {9}; });
+  Artifact b = write_superpixels(tmp / "sp2", {small_view("a")});
+  b = rewrite_json(b, "0000.json", [](json& j) { j["superpixels"][0]["neighbours"] = {9}; });
   e = error_of([&] { read_superpixel_view(b, 0); });
   EXPECT_NE(e.find("neighbour 9"), std::string::npos) << e;
   EXPECT_NE(error_of([&] { read_superpixel_view(b, 1); }).find("view 1 requested"), std::string::npos);
@@ -264,15 +272,15 @@ TEST(DepthSamples, TruncatedFile) {
 
 TEST(DepthSamples, CountMismatchAndOutOfRangeId) {
   TempDir tmp;
-  const Artifact a = write_samples(tmp / "ds");
-  rewrite_json(a, "depth_samples.json", [](json& j) { j["views"][0]["count"] = 4; });
+  Artifact a = write_samples(tmp / "ds");
+  a = rewrite_json(a, "depth_samples.json", [](json& j) { j["views"][0]["count"] = 4; });
   std::string e = error_of([&] { read_depth_samples(a); });
   EXPECT_NE(e.find("count mismatch"), std::string::npos) << e;
   EXPECT_NE(e.find("0000.samples.npy"), std::string::npos) << e;
-  const Artifact b = write_samples(tmp / "ds2");
+  Artifact b = write_samples(tmp / "ds2");
   const std::vector<double> rows{5, 0.5, 0.5, 1.0, 1.0, 0};
   write_npy<double>(b.dir() / "0000.samples.npy", {1, 6}, rows.data());
-  rewrite_json(b, "depth_samples.json", [](json& j) { j["views"][0]["count"] = 1; });
+  b = rewrite_json(b, "depth_samples.json", [](json& j) { j["views"][0]["count"] = 1; });
   e = error_of([&] { read_depth_samples(b); });
   EXPECT_NE(e.find("superpixel id 5 is outside 0..2"), std::string::npos) << e;
   EXPECT_NE(e.find("row 0"), std::string::npos) << e;
@@ -334,30 +342,9 @@ TEST(Planes, Errors) {
   EXPECT_NE(e.find("truncated"), std::string::npos) << e;
   ArtifactWriter w2(tmp / "pl2", DataType::Planes);
   write_planes(w2, plane_views());
-  const Artifact b = w2.finish();
-  rewrite_json(b, "planes.json", [](json& j) { j["views"][1]["count"] = 2; });
+  Artifact b = w2.finish();
+  b = rewrite_json(b, "planes.json", [](json& j) { j["views"][1]["count"] = 2; });
   e = error_of([&] { read_planes(b); });
   EXPECT_NE(e.find("0001.planes.npy"), std::string::npos) << e;
   EXPECT_NE(e.find("count mismatch"), std::string::npos) << e;
-}
-
-// Merges share their chunks' bytes where they can (one cache, one file
-// system) and copy where they cannot.
-TEST(ViewMerge, FilesAreLinkedOnOneFileSystemAndCopiedAcrossThem) {
-  TempDir tmp;
-  write_file_atomic(tmp / "a.bin", "chunk bytes");
-  link_or_copy(tmp / "a.bin", tmp / "b.bin");
-  EXPECT_EQ(read_file(tmp / "b.bin"), "chunk bytes");
-  EXPECT_EQ(fs::hard_link_count(tmp / "a.bin"), 2u);
-  write_file_atomic(tmp / "c.bin", "old");
-  link_or_copy(tmp / "a.bin", tmp / "c.bin");  // an existing target is replaced
-  EXPECT_EQ(read_file(tmp / "c.bin"), "chunk bytes");
-  if (fs::is_directory("/dev/shm")) {  // tmpfs: another file system than the temp folder's
-    const fs::path other = fs::path("/dev/shm") / unique_name("ibrflow-link-test");
-    link_or_copy(tmp / "a.bin", other);
-    EXPECT_EQ(read_file(other), "chunk bytes");
-    EXPECT_EQ(fs::hard_link_count(other), 1u);
-    fs::remove(other);
-  }
-  EXPECT_THROW(link_or_copy(tmp / "missing", tmp / "d.bin"), fs::filesystem_error);
 }

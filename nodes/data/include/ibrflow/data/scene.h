@@ -22,6 +22,7 @@
 #include <opencv2/core.hpp>
 
 #include <array>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -123,8 +124,20 @@ void write_scene(ArtifactWriter& out, Scene scene, const std::vector<cv::Mat>& i
 // writes the rest once every camera's image is there.
 void write_scene_image(ArtifactWriter& out, std::size_t i, const Camera& camera, const cv::Mat& image);
 void write_scene_files(ArtifactWriter& out, Scene scene);
+// What of a scene a reader needs. A chunk over views needs the cameras, and
+// at most its own views' observations: reading every point and track in
+// every chunk made a chunked run O(views^2) (1.9 M points, 12.5 M
+// observations, 0.7 s per read at 1,000 views).
+struct SceneParts {
+  bool points = true;  // false: cameras only (no points, tracks or mesh)
+  bool mesh = true;
+  // Observations of views outside [first_view, end_view) are checked and
+  // dropped; every point is kept, so point indices are the scene's.
+  int first_view = 0;
+  int end_view = std::numeric_limits<int>::max();
+};
 // Everything but the images; throws DataError naming the file on bad data.
-Scene read_scene(const Artifact& a);
+Scene read_scene(const Artifact& a, const SceneParts& parts = {});
 cv::Mat read_scene_image(const Artifact& a, const Camera& cam);
 
 void write_mesh_ply(const std::filesystem::path& file, const TriMesh& m);

@@ -12,15 +12,11 @@
 
 namespace ibrflow::data {
 
-// Puts the bytes of `from` at `to`: a hard link when both are on one file
-// system, as a merge's chunk entries and its own entry are in one cache
-// (copying them was most of a 1,000-view merge), else a copy. Cache entries
-// are never written in place, so sharing their files is safe; a file damaged
-// in one is damaged in both, and both fail their check.
-void link_or_copy(const std::filesystem::path& from, const std::filesystem::path& to);
-
 // Entries in chunk order; every file NNNN.* renumbered to its view's place
-// over all chunks and copied (its entry's fields renamed with it); other
+// over all chunks and linked (ArtifactWriter::link: a merge's chunk entries
+// and its own are in one cache, and copying them was most of a 1,000-view
+// merge; cache entries are never written in place, so sharing their files
+// is safe), its entry's fields renamed with it; other
 // files of the index's top level copied from the first chunk. Meta: integers
 // add up (counts), arrays are joined (per-view lists), objects merge by the
 // same rules, strings and booleans must agree; numbers with a fraction are
