@@ -119,6 +119,10 @@ struct SubmitOptions {
   fs::path dir;  // the submission folder; empty: <cache>/submissions/<graph id>-<time>
   int chunk_size = 0;
   std::string partition;
+  // Jobs of node types that ask for a GPU (renderers): "auto" asks for it
+  // where the cluster has one (sinfo), "yes" always, "no" never (EGL then
+  // renders on the CPU).
+  std::string gpus = "auto";
   std::vector<fs::path> plugin_dirs;
   bool dry_run = false;
   bool json = false;

@@ -43,9 +43,20 @@ json type_json(const NodeType& t) {
   for (const auto& p : t.inputs) ins.push_back(port_json(p, true));
   for (const auto& p : t.outputs) outs.push_back(port_json(p, false));
   for (const auto& p : t.params) params.push_back(param_json(p));
-  return {{"id", t.id},         {"version", t.version}, {"label", t.label},         {"category", t.category},
-          {"plugin", t.plugin}, {"doc", t.doc},         {"exclusive", t.exclusive}, {"view", static_cast<bool>(t.view)},
-          {"inputs", ins},      {"outputs", outs},      {"params", params}};
+  const Resources& r = t.resources;
+  return {{"id", t.id},
+          {"version", t.version},
+          {"label", t.label},
+          {"category", t.category},
+          {"plugin", t.plugin},
+          {"doc", t.doc},
+          {"exclusive", t.exclusive},
+          {"view", static_cast<bool>(t.view)},
+          {"chunked", static_cast<bool>(t.chunking)},
+          {"resources", {{"cpus", r.cpus}, {"memory_gb", r.memory_gb}, {"gpus", r.gpus}, {"minutes", r.minutes}}},
+          {"inputs", ins},
+          {"outputs", outs},
+          {"params", params}};
 }
 
 json plugin_json(const PluginStatus& p) {
@@ -102,6 +113,10 @@ void print_type(std::ostream& o, const NodeType& t, bool full) {
     if (!t.category.empty()) o << "    category: " << t.category << "\n";
     if (t.exclusive) o << "    exclusive: runs with no other node at once\n";
     if (t.view) o << "    view: interactive (ibrflow view GRAPH --node ID, or the editor's View)\n";
+    const Resources& r = t.resources;
+    o << "    cluster job: " << r.cpus << (r.cpus == 1 ? " CPU, " : " CPUs, ") << r.memory_gb << " GB, " << r.minutes
+      << " min" << (r.gpus > 0 ? ", " + std::to_string(r.gpus) + " GPU (ibrflow submit --gpus)" : std::string())
+      << (t.chunking ? "; chunked over its items" : "") << "\n";
     o << "    plugin: " << t.plugin << "\n";
   }
   print_ports(o, "inputs", t.inputs, true);

@@ -221,9 +221,37 @@ void submit_round(const fs::path& dir, json& sub, const Round& r, const std::str
   }
 }
 
-void print_dry_run(const json& sub, const Round& r, const std::string& graph_id) {
+// What --gpus makes of the jobs that ask for a GPU: with "no", or "auto" on
+// a cluster without one, they ask for none, and their node renders with EGL
+// on the CPU (llvmpipe), as a local run without a GPU does. A request for a
+// GPU the cluster does not have would be refused by sbatch. Returns a note
+// for the user, empty when no job asks.
+std::string gpu_jobs(Round& r, const std::string& mode, bool dry_run) {
+  int asking = 0;
+  for (const auto& j : r.jobs) asking += j.resources.gpus > 0;
+  if (asking == 0) return {};
+  const std::string n = std::to_string(asking) + (asking == 1 ? " job asks" : " jobs ask");
+  bool keep = mode == "yes";
+  std::string why = mode == "yes" ? "--gpus yes" : "--gpus no";
+  if (mode == "auto") {
+    if (dry_run) return n + " for a GPU (--gpus auto: kept if the cluster has one, by sinfo at submit)";
+    try {
+      keep = slurm::has_gpus();
+    } catch (const std::exception& e) {
+      throw CliError(kCluster, std::string(e.what()) + ": cannot tell whether the cluster has GPUs for " + n +
+                                   " for one; --gpus yes or --gpus no skips the check");
+    }
+    why = keep ? "the cluster has GPUs (sinfo)" : "the cluster has no GPU (sinfo lists no gpu GRES)";
+  }
+  if (!keep)
+    for (auto& j : r.jobs) j.resources.gpus = 0;
+  return n + " for a GPU: " + why + (keep ? ", so they get one" : ", so they render on the CPU (EGL)");
+}
+
+void print_dry_run(const json& sub, const Round& r, const std::string& graph_id, const std::string& gpus) {
   std::cout << "# ibrflow submit --dry-run: " << r.jobs.size() << " jobs; already cached: " << json(r.cached).dump()
             << "\n";
+  if (!gpus.empty()) std::cout << "# " << gpus << "\n";
   if (!r.deferred.empty())
     std::cout << "# planned when their inputs are computed (by job " << r.jobs.back().name
               << "): " << json(r.deferred).dump() << "\n";
@@ -261,6 +289,7 @@ int cmd_submit(const Registry& reg, const SubmitOptions& o) {
            {"cache", c->root().string()},
            {"chunk_size", o.chunk_size},
            {"partition", o.partition},
+           {"gpus", o.gpus},
            {"plugin_dirs", plugins},
            {"ibrflow", self_exe().string()},
            {"dir", dir.string()},
@@ -275,8 +304,9 @@ int cmd_submit(const Registry& reg, const SubmitOptions& o) {
   } catch (const GraphInvalid& e) {
     throw CliError(kUsage, sub.at("graph").get<std::string>() + ": " + e.what());
   }
+  const std::string gpus = gpu_jobs(r, sub.value("gpus", "auto"), o.dry_run);
   if (o.dry_run) {
-    print_dry_run(sub, r, g.id);
+    print_dry_run(sub, r, g.id, gpus);
     return kOk;
   }
   if (!o.resume) {
@@ -284,6 +314,7 @@ int cmd_submit(const Registry& reg, const SubmitOptions& o) {
     if (fs::exists(dir / kSubmissionFile))
       throw CliError(kUsage, "submission folder '" + dir.string() + "' already holds a submission");
   }
+  if (!gpus.empty()) std::cerr << "ibrflow: " << gpus << "\n";
   submit_round(dir, sub, r, g.id);
   if (o.json) std::cout << json{{"dir", dir.string()}, {"jobs", sub["rounds"].back()["jobs"]}}.dump(2) << "\n";
   std::cerr << "ibrflow: submission " << dir.string() << ": " << r.jobs.size() << " jobs, " << r.cached.size()

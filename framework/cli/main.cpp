@@ -234,6 +234,12 @@ int run_main(int argc, char** argv) {
       ->check(CLI::Range(0, 1000000))
       ->type_name("N");
   submit->add_option("--partition", submit_o.partition, "SLURM partition")->type_name("NAME");
+  submit
+      ->add_option("--gpus", submit_o.gpus,
+                   "render jobs ask for a GPU: auto (where the cluster has one, by sinfo), yes, no (EGL renders on "
+                   "the CPU)")
+      ->check(CLI::IsMember({"auto", "yes", "no"}))
+      ->type_name("auto|yes|no");
   submit->add_flag("--dry-run", submit_o.dry_run, "print the job scripts and their dependencies; submit nothing");
   submit->add_flag("--json", submit_o.json, "the submitted jobs as JSON on stdout");
   std::string resume_dir;

@@ -168,6 +168,15 @@ std::map<std::string, std::string> states(const std::vector<std::string>& ids) {
   return out;
 }
 
+bool has_gpus() {
+  const Output o = run({"sinfo", "-h", "-o", "%G"});
+  if (o.rc != 0) throw std::runtime_error("sinfo failed (exit " + std::to_string(o.rc) + "): " + trimmed(o.err));
+  std::istringstream in(o.out);
+  for (std::string line; std::getline(in, line);)
+    if (line.find("gpu") != std::string::npos) return true;  // "gpu:2", "gpu:a100:4(S:0-1)"; "(null)" without
+  return false;
+}
+
 void cancel(const std::vector<std::string>& ids) {
   if (ids.empty()) return;
   std::vector<std::string> a = {"scancel"};

@@ -45,6 +45,10 @@ std::map<std::string, std::string> states(const std::vector<std::string>& ids);
 // scancel; throws as submit does.
 void cancel(const std::vector<std::string>& ids);
 
+// Whether a node of the cluster offers a GPU (a "gpu" GRES in sinfo);
+// throws as submit does when sinfo cannot run or fails.
+bool has_gpus();
+
 // For tests and messages: a command's exit status and output.
 struct Output {
   int rc = 0;

@@ -73,7 +73,8 @@ void run_samples(NodeContext& ctx) {
                     "for its known cameras (ibr.mvs.patchmatch with min_depth and max_depth, then ibr.mvs.fuse), "
                     "or give a scene with points or a mesh (use_mesh)");
   const auto lists = points_per_view(scene, p.visibility);
-  std::vector<data::DepthSampleView> out;
+  ArtifactWriter& w = ctx.output("depth_samples");
+  data::DepthSampleWriter out(w);
   json per_view = json::array(), from_mesh = json::array(), frac = json::array();
   std::size_t samples = 0;
   long long superpixels = 0, with_three = 0;
@@ -96,10 +97,9 @@ void run_samples(NodeContext& ctx) {
         samples += s.samples;
         superpixels += s.superpixels;
         with_three += s.with_three;
-        out.push_back(std::move(v));
+        out.add(v);
       });
-  ArtifactWriter& w = ctx.output("depth_samples");
-  data::write_depth_samples(w, out);
+  out.finish();
   json& m = w.meta();
   m["visibility"] = ctx.param<std::string>("visibility");
   m["mesh_used"] = mesh;

@@ -98,6 +98,9 @@ NodeType render_node(RenderMethod method) {
   NodeTypeBuilder b(type_id(method), 3);
   b.label(std::string(render_ibr::to_string(method)) + " renderer")
       .category("render")
+      // A cluster job asks for a GPU; `submit --gpus auto` drops it where
+      // the cluster has none, and EGL renders on the CPU.
+      .resources({.cpus = 2, .memory_gb = 4, .gpus = 1, .minutes = 60})
       .exclusive()
       .timed()
       .doc(doc_of(method))

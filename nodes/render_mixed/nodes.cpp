@@ -164,6 +164,7 @@ NodeType mixed_node() {
   return NodeTypeBuilder("ibr.render.mixed", 1)
       .label("Mixed renderer (cars by ULR)")
       .category("render")
+      .resources({.cpus = 2, .memory_gb = 4, .gpus = 1, .minutes = 60})  // as ibr.render.*: a GPU where there is one
       .exclusive()
       .timed()
       .doc(

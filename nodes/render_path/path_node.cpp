@@ -220,6 +220,7 @@ NodeType path_node() {
   return NodeTypeBuilder("ibr.render.path", 2)
       .label("Camera path video")
       .category("render")
+      .resources({.cpus = 2, .memory_gb = 4, .gpus = 1, .minutes = 60})  // as ibr.render.*: a GPU where there is one
       .exclusive()
       .timed()
       .doc(

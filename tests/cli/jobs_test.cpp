@@ -106,6 +106,54 @@ TEST_F(Jobs, ANodeWithAnUpstreamNodesItemsIsPlannedInItsRound) {
   EXPECT_EQ(json::parse(read_text(dir() / "out/same/pp/out/value.json")).at("value"), 147);
 }
 
+// A renderer's job asks for a GPU only where the cluster has one: sinfo
+// and sbatch are stand-ins here, printing what SLURM's would.
+constexpr const char* kGpu = R"({"ibrflow_graph": 1, "id": "gpu",
+  "nodes": {"n": {"type": "test.const", "params": {"value": 7}},
+            "r": {"type": "test.gpu"}},
+  "links": ["n.out -> r.a"]})";
+
+TEST_F(Jobs, ARenderJobAsksForAGpuOnlyWhereTheClusterHasOne) {
+  write("gpu.json", kGpu);
+  ASSERT_EQ(cli("run-chunk gpu.json --node n --cache " + quote(cache())).code, 0);
+  const Result dry = cli("submit gpu.json --dry-run --cache " + quote(cache()), "PATH=/nonexistent");
+  ASSERT_EQ(dry.code, 0) << dry.err;
+  EXPECT_THAT(dry.out, HasSubstr("#SBATCH --gres=gpu:1"));
+  EXPECT_THAT(dry.out, HasSubstr("# 1 job asks for a GPU (--gpus auto: kept if the cluster has one"));
+  const Result no = cli("submit gpu.json --dry-run --gpus no --cache " + quote(cache()));
+  ASSERT_EQ(no.code, 0) << no.err;
+  EXPECT_THAT(no.out, ::testing::Not(HasSubstr("--gres")));
+  EXPECT_THAT(no.out, HasSubstr("--gpus no, so they render on the CPU (EGL)"));
+  EXPECT_NE(cli("submit gpu.json --dry-run --gpus maybe --cache " + quote(cache())).code, 0);
+
+  const fs::path bin = dir() / "fake-slurm";
+  fs::create_directories(bin);
+  write("fake-slurm/sbatch", "#!/bin/sh\necho 42\n");
+  auto submit_with = [&](const std::string& sinfo, const std::string& sub) {
+    write("fake-slurm/sinfo", "#!/bin/sh\n" + sinfo + "\n");
+    for (const char* f : {"sbatch", "sinfo"})
+      fs::permissions(bin / f, fs::perms::owner_all | fs::perms::group_read | fs::perms::others_read);
+    return cli("submit gpu.json --cache " + quote(cache()) + " --dir " + quote(dir() / sub),
+               "PATH=" + bin.string() + ":/usr/bin:/bin");
+  };
+  const Result none = submit_with("echo '(null)'", "s1");
+  ASSERT_EQ(none.code, 0) << none.err;
+  EXPECT_THAT(none.err, HasSubstr("the cluster has no GPU (sinfo lists no gpu GRES)"));
+  EXPECT_THAT(read_text(dir() / "s1" / "jobs" / "r.sh"), ::testing::Not(HasSubstr("--gres")));
+  const Result some = submit_with("echo '(null)'; echo 'gpu:a100:4(S:0-1)'", "s2");
+  ASSERT_EQ(some.code, 0) << some.err;
+  EXPECT_THAT(read_text(dir() / "s2" / "jobs" / "r.sh"), HasSubstr("#SBATCH --gres=gpu:1"));
+  const Result down = submit_with("echo 'Unable to contact slurm controller' >&2; exit 1", "s3");
+  EXPECT_EQ(down.code, 7) << down.err;
+  EXPECT_THAT(down.err, HasSubstr("sinfo failed (exit 1): Unable to contact slurm controller"));
+  EXPECT_THAT(down.err, HasSubstr("--gpus yes or --gpus no skips the check"));
+  EXPECT_FALSE(fs::exists(dir() / "s3" / "submission.json")) << "a refused submission left a record";
+
+  const json d = cli("describe test.gpu --json").out_json();
+  EXPECT_EQ(d.at("resources").at("gpus"), 1);
+  EXPECT_THAT(cli("describe test.gpu").out, HasSubstr("cluster job: 1 CPU, 1 GB, 5 min, 1 GPU"));
+}
+
 TEST_F(Jobs, WithoutSlurmSubmitNamesSbatchAndStatusItsSubmission) {
   const Result r =
       cli("submit g.json --cache " + quote(cache()) + " --dir " + quote(dir() / "sub"), "PATH=/nonexistent");

@@ -89,6 +89,10 @@ for n in slic/superpixels samples/depth_samples street/scene; do
     fail "$n differs between the local run and the cluster's"
 done
 echo "street: cluster outputs equal the local run's"
+# The makespan estimate reads this submission's own logs: every chunk has its node's time.
+ms=$("$src/tools/makespan.sh" "$work/s1" 1 4)
+grep -P '^hosts 4: makespan [0-9.]+ s$' <<<"$ms" >/dev/null || fail "makespan of the street: $ms"
+grep -F 'slic.chunks' <<<"$ms" >/dev/null || fail "makespan does not list slic's chunks: $ms"
 
 # 2. Kill a chunk mid-way: 3 chunks of 2 items, 1.5 s each.
 ibrflow submit "$work/items.json" --cache "$work/items-cache" --dir "$work/s2" --chunk-size 2
@@ -129,6 +133,17 @@ done <<<"$stamp"
 ibrflow run "$work/items.json" --cache "$work/items-cache" --out "$work/items-out" >/dev/null 2>&1
 grep -F '"value": 55' "$work/items-out/sq/out/value.json" >/dev/null || fail "sum of squares is not 55"
 echo "kill: only the killed chunk was computed again"
+
+# A render job on a cluster without GPUs: the request is dropped, said, and the job runs.
+cat >"$work/gpu.json" <<'G'
+{"ibrflow_graph": 1, "id": "gpu", "nodes": {"n": {"type": "test.const", "params": {"value": 3}}, "r": {"type": "test.gpu"}},
+ "links": ["n.out -> r.a"]}
+G
+out=$(ibrflow submit "$work/gpu.json" --cache "$work/gpu-cache" --dir "$work/s5" 2>&1)
+grep -F "the cluster has no GPU (sinfo lists no gpu GRES)" <<<"$out" >/dev/null || fail "no GPU note: $out"
+grep -F -- "--gres" "$work/s5/jobs/r.sh" >/dev/null && fail "a GPU was asked of a cluster without one"
+wait_for "$work/s5" complete
+echo "gpu: the render job ran without a GPU on a cluster that has none"
 
 # 3 (second half): the controller is down.
 "$src/tools/slurm-local.sh" stop "$cluster" >/dev/null 2>&1

@@ -86,6 +86,17 @@ void register_all(Registry& r) {
               write_value(ctx, value_of(ctx.input("a")) * ctx.param<double>("scale"));
             })
             .build());
+  r.add(NodeTypeBuilder("test.gpu", 1)
+            .doc("Copies a; its cluster jobs ask for a GPU, as a renderer's do.")
+            .category("render")
+            .input("a", DataType::Value, "value")
+            .output("out", DataType::Value, "copy")
+            .resources({.cpus = 1, .memory_gb = 1, .gpus = 1, .minutes = 5})
+            .run([](NodeContext& ctx) {
+              ++run_count();
+              write_value(ctx, value_of(ctx.input("a")));
+            })
+            .build());
   r.add(NodeTypeBuilder("test.sum", 1)
             .doc("Sum of every linked value, and the values in link order.")
             .multi_input("in", DataType::Value, "terms")

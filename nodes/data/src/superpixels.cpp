@@ -273,26 +273,38 @@ struct TableView {
   std::vector<double> rows;  // row-major, `cols` wide
 };
 
-void write_tables(ArtifactWriter& out, DataType type, const char* index_file, const char* key, const char* suffix,
-                  int cols, const std::vector<TableView>& views) {
+void expect_output_type(const ArtifactWriter& out, DataType type) {
   if (out.type() != type)
     throw DataError(describe(out.dir()) + " is a " + std::string(to_string(out.type())) + " output, not " +
                     std::string(to_string(type)));
-  json list = json::array();
+}
+
+// Writes view i's table and returns its index entry.
+json write_table(ArtifactWriter& out, std::size_t i, const char* key, const char* suffix, int cols,
+                 const TableView& view) {
+  const std::string rel = view_file(i, suffix);
+  const std::size_t n = view.rows.size() / static_cast<std::size_t>(cols);
+  const double none = 0;  // write_npy wants a valid pointer even for no rows
+  write_npy<double>(out.path(rel), {n, static_cast<std::size_t>(cols)}, n ? view.rows.data() : &none);
+  json e = {{"name", view.name}, {key, rel}, {"count", n}};
+  for (const auto& [k, v] : view.entry.items()) e[k] = v;
+  return e;
+}
+
+void finish_tables(ArtifactWriter& out, const char* index_file, const char* key, const json& list) {
   std::size_t total = 0;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const std::string rel = view_file(i, suffix);
-    const std::size_t n = views[i].rows.size() / static_cast<std::size_t>(cols);
-    const double none = 0;  // write_npy wants a valid pointer even for no rows
-    write_npy<double>(out.path(rel), {n, static_cast<std::size_t>(cols)}, n ? views[i].rows.data() : &none);
-    json e = {{"name", views[i].name}, {key, rel}, {"count", n}};
-    for (const auto& [k, v] : views[i].entry.items()) e[k] = v;
-    list.push_back(std::move(e));
-    total += n;
-  }
+  for (const auto& e : list) total += e.at("count").get<std::size_t>();
   out.write_json(index_file, json{{"views", list}});
-  out.meta()["views"] = views.size();
+  out.meta()["views"] = list.size();
   out.meta()[std::string(key) + "_total"] = total;
+}
+
+void write_tables(ArtifactWriter& out, DataType type, const char* index_file, const char* key, const char* suffix,
+                  int cols, const std::vector<TableView>& views) {
+  expect_output_type(out, type);
+  json list = json::array();
+  for (std::size_t i = 0; i < views.size(); ++i) list.push_back(write_table(out, i, key, suffix, cols, views[i]));
+  finish_tables(out, index_file, key, list);
 }
 
 // Views [first, last) of the index (last < 0: to the end); `views` gets how many it lists.
@@ -354,23 +366,36 @@ int int_cell(double v, double lo, double hi, const Where& where, const char* wha
 
 }  // namespace
 
-void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views) {
-  std::vector<TableView> tables;
-  for (std::size_t i = 0; i < views.size(); ++i) {
-    const auto& v = views[i];
-    TableView t{v.name, {{"superpixels", v.superpixels}}, {}};
-    t.rows.reserve(v.samples.size() * kSampleCols);
-    for (std::size_t k = 0; k < v.samples.size(); ++k) {
-      const DepthSample& s = v.samples[k];
-      check_sample(s, v.superpixels, [&] {
-        return describe(out.dir()) + ": view " + std::to_string(i) + " ('" + v.name + "') sample " + std::to_string(k);
-      });
-      t.rows.insert(t.rows.end(), {static_cast<double>(s.superpixel), s.xy.x(), s.xy.y(), s.depth, s.weight,
-                                   static_cast<double>(s.flags)});
-    }
-    tables.push_back(std::move(t));
+DepthSampleWriter::DepthSampleWriter(ArtifactWriter& out) : out_(out) {
+  expect_output_type(out, DataType::DepthSamples);
+}
+
+void DepthSampleWriter::add(const DepthSampleView& v) {
+  if (finished_) throw DataError(describe(out_.dir()) + ": depth samples added after finish()");
+  const std::size_t i = views_.size();
+  TableView t{v.name, {{"superpixels", v.superpixels}}, {}};
+  t.rows.reserve(v.samples.size() * kSampleCols);
+  for (std::size_t k = 0; k < v.samples.size(); ++k) {
+    const DepthSample& s = v.samples[k];
+    check_sample(s, v.superpixels, [&] {
+      return describe(out_.dir()) + ": view " + std::to_string(i) + " ('" + v.name + "') sample " + std::to_string(k);
+    });
+    t.rows.insert(t.rows.end(), {static_cast<double>(s.superpixel), s.xy.x(), s.xy.y(), s.depth, s.weight,
+                                 static_cast<double>(s.flags)});
   }
-  write_tables(out, DataType::DepthSamples, kSampleIndex, "samples", "samples.npy", kSampleCols, tables);
+  views_.push_back(write_table(out_, i, "samples", "samples.npy", kSampleCols, t));
+}
+
+void DepthSampleWriter::finish() {
+  if (finished_) return;
+  finish_tables(out_, kSampleIndex, "samples", views_);
+  finished_ = true;
+}
+
+void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views) {
+  DepthSampleWriter w(out);
+  for (const auto& v : views) w.add(v);
+  w.finish();
 }
 
 std::vector<DepthSampleView> read_depth_samples(const Artifact& a) { return read_depth_samples(a, 0, -1, nullptr); }

@@ -40,6 +40,7 @@ TEST_F(RenderNodes, EveryParamIsDocumented) {
     test::expect_documented(*t);
     EXPECT_EQ(t->version, 3);
     EXPECT_TRUE(t->timed && t->exclusive) << id;
+    EXPECT_EQ(t->resources.gpus, 1) << id << ": a cluster job of a renderer asks for a GPU";
     EXPECT_EQ(t->find_input("labels") != nullptr, std::string(id) == "ibr.render.selective") << id;
     EXPECT_EQ(t->find_param("solver") != nullptr,
               std::string(id) == "ibr.render.swarp" || std::string(id) == "ibr.render.selective");

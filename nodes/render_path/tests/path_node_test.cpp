@@ -82,6 +82,7 @@ TEST_F(PathNode, IsDocumentedWithEveryRenderParamOnce) {
   const NodeType* t = rt.registry().find("ibr.render.path");
   ASSERT_NE(t, nullptr);
   test::expect_documented(*t);
+  EXPECT_EQ(t->resources.gpus, 1) << "a cluster job of a renderer asks for a GPU";
   // Every method's params but timing, each once; method-specific ones say for which method.
   std::set<std::string> expected;
   for (auto m : render_ibr::kRenderMethods)

@@ -123,6 +123,21 @@ SuperpixelViewInfo superpixel_view_info(const Artifact& a, int index);
 std::map<std::string, int> superpixel_view_index(const Artifact& a);
 cv::Mat read_superpixel_labels(const Artifact& a, int index);  // CV_32S, checked ids
 
+// One view at a time, as SuperpixelWriter: a node over 1,000 views then
+// never holds every view's samples (2.3 GB, most of it fresh pages the
+// kernel had to clear). Throws DataError naming the view and sample when a
+// sample is bad.
+class DepthSampleWriter {
+ public:
+  explicit DepthSampleWriter(ArtifactWriter& out);
+  void add(const DepthSampleView& v);
+  void finish();
+
+ private:
+  ArtifactWriter& out_;
+  json views_ = json::array();
+  bool finished_ = false;
+};
 void write_depth_samples(ArtifactWriter& out, const std::vector<DepthSampleView>& views);
 std::vector<DepthSampleView> read_depth_samples(const Artifact& a);
 // Views [first, last) only (last < 0: to the end), as a chunk of a per-view
