@@ -4,6 +4,7 @@
 #include "ibrflow/fsutil.h"
 
 #include <algorithm>
+#include <memory>
 #include <cstring>
 
 namespace ibrflow::data {
@@ -45,11 +46,8 @@ void write_npy(const std::filesystem::path& file, const std::string& dtype, cons
   write_file_atomic(file, out, false);
 }
 
-NpyArray read_npy(const std::filesystem::path& file) {
-  // The header is read first and the data straight into the array: a whole
-  // file read then copied held a 400 MB table (a 1,000-view scene's tracks)
-  // twice.
-  RegularFile f(file);
+NpyReader::NpyReader(const std::filesystem::path& file) : file_(file), f_(std::make_unique<RegularFile>(file)) {
+  RegularFile& f = *f_;
   const std::size_t size = static_cast<std::size_t>(f.size());
   std::string s(std::min<std::size_t>(size, 12), '\0');
   s.resize(f.read_at(0, s.data(), s.size()));
@@ -71,7 +69,6 @@ NpyArray read_npy(const std::filesystem::path& file) {
   if (size < off + hlen) throw bad("truncated header");
   std::string h(hlen, '\0');
   if (f.read_at(off, h.data(), hlen) != hlen) throw bad("truncated header");
-  NpyArray a;
   auto field = [&](const std::string& key) {
     const auto p = h.find("'" + key + "'");
     if (p == std::string::npos) throw bad("header has no '" + key + "'");
@@ -81,7 +78,7 @@ NpyArray read_npy(const std::filesystem::path& file) {
     std::string d = field("descr");
     const auto q1 = d.find('\''), q2 = d.find('\'', q1 + 1);
     if (q1 == std::string::npos || q2 == std::string::npos) throw bad("malformed descr");
-    a.dtype = d.substr(q1 + 1, q2 - q1 - 1);
+    dtype_ = d.substr(q1 + 1, q2 - q1 - 1);
   }
   if (field("fortran_order").find("True") < field("fortran_order").find(','))
     throw bad("Fortran order is not supported");
@@ -95,18 +92,42 @@ NpyArray read_npy(const std::filesystem::path& file) {
       while (pos < in.size() && (in[pos] == ' ' || in[pos] == ',')) ++pos;
       if (pos >= in.size()) break;
       std::size_t used = 0;
-      a.shape.push_back(std::stoull(in.substr(pos), &used));
+      shape_.push_back(std::stoull(in.substr(pos), &used));
       pos += used;
     }
   }
-  const std::size_t need = a.count() * item_size(a.dtype, file);
-  const std::size_t data_off = off + hlen;
-  const auto truncated = [&](std::size_t got) {
-    return bad("truncated data: " + std::to_string(got) + " bytes, need " + std::to_string(need));
-  };
-  if (size - data_off < need) throw truncated(size - data_off);
-  a.bytes.resize(need);
-  if (const std::size_t got = f.read_at(data_off, a.bytes.data(), need); got != need) throw truncated(got);
+  std::size_t count = 1;
+  for (auto n : shape_) count *= n;
+  row_bytes_ = item_size(dtype_, file);
+  for (std::size_t k = 1; k < shape_.size(); ++k) row_bytes_ *= shape_[k];
+  rows_ = shape_.empty() ? 1 : shape_[0];
+  const std::size_t need = count * item_size(dtype_, file);
+  data_offset_ = off + hlen;
+  if (size - data_offset_ < need)
+    throw bad("truncated data: " + std::to_string(size - data_offset_) + " bytes, need " + std::to_string(need));
+}
+
+NpyReader::~NpyReader() = default;
+
+void NpyReader::read_rows(std::size_t first, std::size_t n, void* out) {
+  if (first > rows_ || n > rows_ - first)
+    throw DataError("'" + file_.string() + "': rows [" + std::to_string(first) + ", " + std::to_string(first + n) +
+                    ") asked of " + std::to_string(rows_));
+  const std::size_t bytes = n * row_bytes_;
+  if (const std::size_t got = f_->read_at(data_offset_ + first * row_bytes_, out, bytes); got != bytes)
+    throw DataError("'" + file_.string() + "': truncated data: " + std::to_string(got) + " bytes of rows " +
+                    std::to_string(first) + "-" + std::to_string(first + n) + ", need " + std::to_string(bytes));
+}
+
+NpyArray read_npy(const std::filesystem::path& file) {
+  // The header first, then the data straight into the array: a whole file
+  // read then copied held a 400 MB table (a 1,000-view scene's tracks) twice.
+  NpyReader r(file);
+  NpyArray a;
+  a.dtype = r.dtype();
+  a.shape = r.shape();
+  a.bytes.resize(r.rows() * r.row_bytes());
+  r.read_rows(0, r.rows(), a.bytes.data());
   return a;
 }
 

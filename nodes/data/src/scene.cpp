@@ -276,24 +276,32 @@ Scene read_scene(const Artifact& a, const SceneParts& parts) {
       return s;
     }
     s.points = read_points_ply(a.file("points.ply"));
-    const NpyArray tr = read_npy(a.file("tracks.npy"));
-    if (tr.dtype != "<f8" || (tr.count() > 0 && (tr.shape.size() != 2 || tr.shape[1] != 4)))
+    // Scanned in blocks: a chunk keeps a few of its own views' rows out of
+    // 12.5 M at 1,000 views, and never holds the 400 MB table.
+    NpyReader tr(a.file("tracks.npy"));
+    std::size_t count = 1;
+    for (auto n : tr.shape()) count *= n;
+    if (tr.dtype() != "<f8" || (count > 0 && (tr.shape().size() != 2 || tr.shape()[1] != 4)))
       throw DataError(where + ": tracks.npy must be float64 [M, 4]");
-    const double* d = tr.as<double>();
+    const std::size_t rows = count / 4;
     const double views = static_cast<double>(s.cameras.size());
-    for (std::size_t r = 0; r < tr.count() / 4; ++r) {
-      const auto pi = static_cast<std::size_t>(d[4 * r]);
+    constexpr std::size_t kBlock = 1 << 15;  // rows: 1 MB
+    std::vector<double> block(4 * std::min(rows, kBlock));
+    for (std::size_t r = 0; r < rows; ++r) {
+      if (r % kBlock == 0) tr.read_rows(r, std::min(kBlock, rows - r), block.data());
+      const double* d = block.data() + 4 * (r % kBlock);
+      const auto pi = static_cast<std::size_t>(d[0]);
       if (pi >= s.points.size())
         throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names point " + std::to_string(pi));
       // Checked here for the rows a view range drops, which check_scene
       // never sees.
-      const double v = d[4 * r + 1];
+      const double v = d[1];
       if (!(v >= 0 && v < views))
         throw DataError(where + ": tracks.npy row " + std::to_string(r) + " names view " + fmt::format("{}", v) +
                         " of " + std::to_string(s.cameras.size()));
       const int view = static_cast<int>(v);
       if (view < parts.first_view || view >= parts.end_view) continue;
-      s.points[pi].track.push_back({view, {d[4 * r + 2], d[4 * r + 3]}});
+      s.points[pi].track.push_back({view, {d[2], d[3]}});
     }
     if (parts.mesh && j.value("mesh", false)) s.mesh = read_mesh_ply(a.file("mesh.ply"));
   } catch (const json::exception& e) {

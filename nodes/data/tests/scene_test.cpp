@@ -240,3 +240,48 @@ TEST(Npy, RoundTripAndErrors) {
   write_npy<std::int32_t>(t / "e.npy", {0, 4}, one.data());
   EXPECT_EQ(read_npy(t / "e.npy").count(), 0u);
 }
+
+TEST(Npy, ARowRangeReadsThoseRowsAndARangeOutsideIsNamed) {
+  test::TempDir t;
+  std::vector<double> v(30);
+  for (std::size_t i = 0; i < v.size(); ++i) v[i] = 0.5 * static_cast<double>(i);
+  write_npy<double>(t / "a.npy", {10, 3}, v.data());
+  NpyReader r(t / "a.npy");
+  EXPECT_EQ(r.rows(), 10u);
+  EXPECT_EQ(r.row_bytes(), 24u);
+  std::vector<double> got(6);
+  r.read_rows(3, 2, got.data());
+  EXPECT_EQ(got, std::vector<double>(v.begin() + 9, v.begin() + 15));
+  try {
+    r.read_rows(9, 2, got.data());
+    FAIL() << "rows past the end were read";
+  } catch (const DataError& e) {
+    EXPECT_NE(std::string(e.what()).find("rows [9, 11) asked of 10"), std::string::npos) << e.what();
+  }
+}
+
+// More observations than one block of the scene reader's scan (32,768
+// rows): every track comes back whole, and a view range keeps its own.
+TEST(Scene, TracksLongerThanOneReadBlockRoundTrip) {
+  test::TempDir t;
+  Scene s = make_scene(Eigen::Vector3d::Zero(), 2);
+  s.points.clear();
+  for (int i = 0; i < 20000; ++i) {
+    ScenePoint p;
+    p.X = Eigen::Vector3d(1e-4 * i, 0, 5);
+    for (int view = 0; view < 2; ++view) p.track.push_back({view, {10.0 + view, 1e-3 * i}});
+    s.points.push_back(p);
+  }
+  ArtifactWriter w(t / "scene", DataType::Scene);
+  write_scene(w, s, images_for(s));
+  const Artifact a = w.finish();
+  const Scene all = read_scene(a);
+  const Scene second = read_scene(a, {.first_view = 1, .end_view = 2});
+  ASSERT_EQ(all.points.size(), s.points.size());
+  for (std::size_t i = 0; i < s.points.size(); ++i) {
+    ASSERT_EQ(all.points[i].track.size(), 2u) << i;
+    EXPECT_EQ(all.points[i].track[1].xy, s.points[i].track[1].xy) << i;
+    ASSERT_EQ(second.points[i].track.size(), 1u) << i;
+    EXPECT_EQ(second.points[i].track[0].view, 1);
+  }
+}
