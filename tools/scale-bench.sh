@@ -23,7 +23,7 @@ done
 extra=("$@")
 bin=${IBRFLOW:-build/bin/ibrflow}
 chunk=${CHUNK:-0}
-stages=(district slic samples synthesis planes)
+stages=(district slic samples synthesis planes labels)
 mkdir -p "$out"
 rows=()
 for b in "${sizes[@]}"; do

@@ -24,6 +24,11 @@ const ParamTable<BayesParams>& param_table() {
           .number("neighbours", &P::neighbours, 0, 10000, "views",
                   "views a superpixel is scored in: the nearest by camera centre that look the same "
                   "way (positive viewing-direction dot); 0 = all of them")
+          .number("window", &P::window, 1, 1000000, "views",
+                  "views labelled at a time: a window prepares its views and their neighbour views, "
+                  "then frees them. Larger windows prepare fewer neighbours twice, smaller ones hold "
+                  "less memory (about 21 MB per prepared view at 640x480); the labels are the same")
+          .no_invalidate()
           .number("sigma_geom", &P::sigma_geom, kTiny, kHuge, "px",
                   "sigma of the Gaussian on the re-projection error of a real sample (Eq. 3.14)")
           .group("likelihood")
@@ -136,46 +141,96 @@ const cv::Mat& truth_materials(const select_bayes::MaterialTruth& t, const data:
   return it->second;
 }
 
+// Every superpixel view's camera, matched by name, for the neighbour search.
+std::vector<data::Camera> view_cameras(NodeContext& ctx) {
+  const data::Scene scene = data::read_scene(ctx.input("scene"), {.points = false});
+  std::map<std::string, const data::Camera*> by_name;
+  for (const auto& c : scene.cameras) by_name.emplace(c.name, &c);
+  const Artifact& sp = ctx.input("superpixels");
+  std::vector<data::Camera> out;
+  for (int i = 0, n = data::superpixel_view_count(sp); i < n; ++i) {
+    const std::string name = data::superpixel_view_info(sp, i).name;
+    const auto it = by_name.find(name);
+    if (it == by_name.end())
+      throw NodeError("superpixel view '" + name + "' is not a camera of input 'scene' (" +
+                      std::to_string(scene.cameras.size()) + " cameras)");
+    out.push_back(*it->second);
+  }
+  return out;
+}
+
 void run_bayes(NodeContext& ctx) {
   using namespace select_bayes;
   const auto start = Clock::now();
   const BayesParams p = params_from_json(ctx.params());
-  const data::ViewInputs in = data::read_view_inputs(ctx);
-  const std::vector<data::PlaneView> planes = data::read_planes(ctx.input("planes"));
-  check_planes(in, planes);
+  // Views are labelled in windows of p.window: a window's views are scored
+  // in their neighbour views, so it prepares [lo, hi), which holds those
+  // too, and the other views stay cameras. Holding every view prepared took
+  // 21 MB per view (6.5 GB at 300 views). A chunk is its views' windows.
+  const std::vector<data::Camera> cams = view_cameras(ctx);
+  const int n = static_cast<int>(cams.size());
+  const auto own = ctx.item_range(n);
+  const int b = own.first, e = own.second;
+  const std::vector<data::PlaneView> all_planes = data::read_planes(ctx.input("planes"));
   std::optional<MaterialTruth> truth;
   if (ctx.has_input("truth")) {
     try {
       truth = read_material_truth(ctx.input("truth"));
-    } catch (const std::invalid_argument& e) {
-      throw NodeError(e.what());
+    } catch (const std::invalid_argument& err) {
+      throw NodeError(err.what());
     }
   }
-
   const Artifact& scene = ctx.input("scene");
-  std::vector<PreparedView> views(in.size());
-  std::vector<cv::Mat> segmentations(in.size());
-  std::vector<std::vector<int>> materials(in.size());
-  data::for_each_view(ctx, in, "prepared", [&](int i, const data::SuperpixelView& v) {
-    const auto ii = static_cast<std::size_t>(i);
-    const data::Camera& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[ii])];
-    const ViewInput vi{cam, v, in.samples[ii], planes[ii], data::read_scene_image(scene, cam)};
-    views[ii] = prepare_view(vi, p);
-    segmentations[ii] = v.labels;
-    if (truth)
-      materials[ii] = majority_material(v.labels, static_cast<int>(v.superpixels.size()), truth_materials(*truth, cam));
-  });
-  const double prepare_s = seconds_since(start);
-
-  const auto label_start = Clock::now();
+  std::vector<PreparedView> views(cams.size());
+  const auto unprepare = [&](int g) {
+    views[static_cast<std::size_t>(g)] = PreparedView{};
+    views[static_cast<std::size_t>(g)].source.camera = cams[static_cast<std::size_t>(g)];
+  };
+  for (int g = 0; g < n; ++g) unprepare(g);
+  std::vector<cv::Mat> segmentations(static_cast<std::size_t>(e - b));
+  std::vector<std::vector<int>> materials(static_cast<std::size_t>(e - b));
   std::vector<data::LabelView> labels;
-  try {
-    labels = label_views(views, p,
-                         {[&](double f, const std::string& m) { ctx.progress(f, m); }, [&] { ctx.check_cancel(); }});
-  } catch (const std::invalid_argument& e) {
-    throw NodeError(e.what());
+  double prepare_s = 0, label_s = 0;
+  for (int wb = b; wb < e; wb += p.window) {
+    const int we = std::min(e, wb + p.window);
+    int lo = wb, hi = we;
+    for (int j = wb; j < we; ++j)
+      for (int k : neighbour_views(cams, j, p.neighbours)) lo = std::min(lo, k), hi = std::max(hi, k + 1);
+    const auto prepare_start = Clock::now();
+    const data::ViewInputs in = data::read_view_inputs(ctx, std::pair{lo, hi});
+    const std::vector<data::PlaneView> planes =
+        static_cast<int>(all_planes.size()) == n
+            ? std::vector<data::PlaneView>(all_planes.begin() + lo, all_planes.begin() + hi)
+            : all_planes;
+    check_planes(in, planes);
+    data::for_each_view(ctx, in, "prepared", [&](int i, const data::SuperpixelView& v) {
+      const auto ii = static_cast<std::size_t>(i);
+      const int g = lo + i;  // the view's index among all
+      const data::Camera& cam = in.scene.cameras[static_cast<std::size_t>(in.camera[ii])];
+      const ViewInput vi{cam, v, in.samples[ii], planes[ii], data::read_scene_image(scene, cam)};
+      views[static_cast<std::size_t>(g)] = prepare_view(vi, p);
+      if (g < wb || g >= we) return;
+      const auto o = static_cast<std::size_t>(g - b);
+      segmentations[o] = v.labels;
+      if (truth)
+        materials[o] =
+            majority_material(v.labels, static_cast<int>(v.superpixels.size()), truth_materials(*truth, cam));
+    });
+    prepare_s += seconds_since(prepare_start);
+    const auto label_start = Clock::now();
+    const double done = static_cast<double>(wb - b), share = static_cast<double>(we - wb), all = e - b;
+    try {
+      for (auto& l : label_views(views, p,
+                                 {[&](double f, const std::string&m) { ctx.progress((done + f * share) / all, m); },
+                                  [&] { ctx.check_cancel(); }},
+                                 wb, we))
+        labels.push_back(std::move(l));
+    } catch (const std::invalid_argument& err) {
+      throw NodeError(err.what());
+    }
+    label_s += seconds_since(label_start);
+    for (int g = lo; g < hi; ++g) unprepare(g);
   }
-  const double label_s = seconds_since(label_start);
 
   ArtifactWriter& w = ctx.output("labels");
   data::write_labels(w, labels, segmentations);
@@ -195,6 +250,52 @@ void run_bayes(NodeContext& ctx) {
       props.at("counts").at("superpixels").get<long long>(), labels.size(), m.at("FPLAN").get<double>(),
       m.at("PLAN").get<double>(), m.at("SWARP").get<double>(), m.at("none").get<double>(),
       props.at("counts").at("fallback").get<long long>(), seconds_since(start));
+}
+
+// The chunks' labels written again as one run over every view writes them:
+// write_labels derives its index summary and proportions.csv from all
+// views, and the per-material counts come from the segmentation and truth.
+void merge_bayes(NodeContext& ctx, const std::vector<std::map<std::string, Artifact>>& chunks) {
+  using namespace select_bayes;
+  const auto start = Clock::now();
+  std::vector<data::LabelView> labels;
+  for (const auto& c : chunks)
+    for (auto& v : data::read_labels(c.at("labels"))) labels.push_back(std::move(v));
+  const Artifact& sp = ctx.input("superpixels");
+  if (static_cast<int>(labels.size()) != data::superpixel_view_count(sp))
+    throw NodeError("the chunks hold " + std::to_string(labels.size()) + " label views, input 'superpixels' " +
+                    std::to_string(data::superpixel_view_count(sp)));
+  std::vector<cv::Mat> segmentations;
+  for (int i = 0; i < static_cast<int>(labels.size()); ++i)
+    segmentations.push_back(data::read_superpixel_labels(sp, i));
+  ArtifactWriter& w = ctx.output("labels");
+  data::write_labels(w, labels, segmentations);
+  const json props = proportions_json(labels);
+  w.meta()["proportions"] = props;
+  if (ctx.has_input("truth")) {
+    MaterialTruth truth;
+    try {
+      truth = read_material_truth(ctx.input("truth"));
+    } catch (const std::invalid_argument& e) {
+      throw NodeError(e.what());
+    }
+    const std::vector<data::Camera> cams = view_cameras(ctx);
+    MaterialCounts mc;
+    for (std::size_t i = 0; i < labels.size(); ++i)
+      add_material_counts(mc, labels[i],
+                          majority_material(segmentations[i], static_cast<int>(labels[i].labels.size()),
+                                            truth_materials(truth, cams[i])),
+                          truth.names);
+    w.meta()["materials"] = materials_json(mc);
+    w.write_text("materials.csv", materials_csv(mc));
+  }
+  // The chunks' own stage times, summed; the merge's is its own.
+  json timings = {{"prepare", 0.0}, {"label", 0.0}, {"total", 0.0}};
+  for (const auto& c : chunks)
+    for (auto& [k, v] : timings.items())
+      v = v.get<double>() + c.at("labels").meta().at("timings_s").at(k).get<double>();
+  timings["merge"] = seconds_since(start);
+  w.meta()["timings_s"] = timings;
 }
 
 NodeType bayes_node() {
@@ -223,6 +324,11 @@ NodeType bayes_node() {
               "per superpixel: label, probability, log posteriors, views scored, flags; label images")
       .params(select_bayes::param_table())
       .run(run_bayes)
+      .chunked({.items = [](const InputMap& in, const json&) { return data::superpixel_views_of(in); },
+                .block = 8,
+                .merge = merge_bayes,
+                .doc = "views; a chunk also prepares its views' neighbour views, in which they are scored",
+                .same_items_as = "superpixels"})
       .build();
 }
 

@@ -75,6 +75,7 @@ cv::Mat float_bgr(const cv::Mat& image, const std::string& view) {
 
 void check_params(const BayesParams& p) {
   require(p.neighbours >= 0, "neighbours must be >= 0, got " + std::to_string(p.neighbours));
+  require(p.window >= 1, "window must be >= 1, got " + std::to_string(p.window));
   require(positive(p.sigma_geom), "sigma_geom must be finite and > 0");
   require(positive(p.sigma_photo_planar), "sigma_photo_planar must be finite and > 0");
   require(positive(p.sigma_photo_swarp), "sigma_photo_swarp must be finite and > 0");

@@ -195,22 +195,32 @@ data::SuperpixelLabel decide(const SuperpixelScore& sc) {
   return out;
 }
 
-std::vector<data::LabelView> label_views(std::span<const PreparedView> views, const BayesParams& p,
-                                         const Hooks& hooks) {
+std::vector<data::LabelView> label_views(std::span<const PreparedView> views, const BayesParams& p, const Hooks& hooks,
+                                         int first, int last) {
   check_params(p);
+  const int n = static_cast<int>(views.size());
+  if (last < 0) last = n;
+  if (first < 0 || first > last || last > n)
+    throw std::invalid_argument("label_views: views [" + std::to_string(first) + ", " + std::to_string(last) + ") of " +
+                                std::to_string(n));
   std::vector<data::Camera> cams;
+  for (const auto& v : views) cams.push_back(v.camera());
   std::size_t total = 0;
-  for (const auto& v : views) {
-    cams.push_back(v.camera());
-    total += static_cast<std::size_t>(v.superpixels());
-  }
-  std::vector<data::LabelView> out(views.size());
+  for (int j = first; j < last; ++j)
+    total += static_cast<std::size_t>(views[static_cast<std::size_t>(j)].superpixels());
+  for (int j = first; j < last; ++j)
+    for (int k : neighbour_views(cams, j, p.neighbours))
+      if (views[static_cast<std::size_t>(k)].image.empty() || views[static_cast<std::size_t>(j)].image.empty())
+        throw std::invalid_argument("label_views: view " + std::to_string(k) + " ('" +
+                                    cams[static_cast<std::size_t>(k)].name + "'), or view " + std::to_string(j) +
+                                    " it is a neighbour of, is not prepared");
+  std::vector<data::LabelView> out(static_cast<std::size_t>(last - first));
   std::atomic<std::size_t> done{0};
   std::mutex mu;
   std::size_t reported = 0;
-  tbb::parallel_for(std::size_t{0}, views.size(), [&](std::size_t j) {
+  tbb::parallel_for(static_cast<std::size_t>(first), static_cast<std::size_t>(last), [&](std::size_t j) {
     const std::vector<int> nb = neighbour_views(cams, static_cast<int>(j), p.neighbours);
-    data::LabelView& lv = out[j];
+    data::LabelView& lv = out[j - static_cast<std::size_t>(first)];
     lv.name = cams[j].name;
     lv.labels.resize(static_cast<std::size_t>(views[j].superpixels()));
     tbb::parallel_for(tbb::blocked_range<int>(0, views[j].superpixels(), 64), [&](const tbb::blocked_range<int>& r) {

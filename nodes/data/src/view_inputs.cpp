@@ -9,14 +9,17 @@
 
 namespace ibrflow::data {
 
-ViewInputs read_view_inputs(NodeContext& ctx) {
+ViewInputs read_view_inputs(NodeContext& ctx, std::optional<std::pair<int, int>> range) {
   ViewInputs in;
   in.scene = data::read_scene(ctx.input("scene"), {.points = false});
   in.superpixels = &ctx.input("superpixels");
   const int views = data::superpixel_view_count(*in.superpixels);
   // A chunk reads its own views' samples only: all of them, per chunk, made
   // a chunked run quadratic in views.
-  const auto [first, last] = ctx.item_range(views);
+  const auto [first, last] = range ? *range : ctx.item_range(views);
+  if (first < 0 || first > last || last > views)
+    throw NodeError("views [" + std::to_string(first) + ", " + std::to_string(last) +
+                    ") asked of input 'superpixels' (" + std::to_string(views) + " views)");
   int sample_views = 0;
   data::read_depth_samples(ctx.input("depth_samples"), 0, 0, &sample_views);
   if (views != sample_views)

@@ -40,6 +40,34 @@ TEST(Bayes, NeighboursAreTheNearestViewsLookingTheSameWay) {
   EXPECT_EQ(neighbour_views(cams, 4, 0), (std::vector<int>{}));
 }
 
+// A chunk labels a range of views, scoring them in neighbours it prepared
+// and leaving the rest as cameras; its labels are the whole run's.
+TEST(Bayes, AViewRangeIsLabelledAsInTheWholeRunAndNeedsItsNeighboursPrepared) {
+  const auto in = make_views({0.0, 0.5, 1.0}, slanted(30));
+  std::vector<PreparedView> all;
+  for (const auto& v : in) all.push_back(prepare_view(v, {}));
+  const auto whole = label_views(all, {});
+  const auto mid = label_views(all, {}, {}, 1, 2);
+  ASSERT_EQ(mid.size(), 1u);
+  EXPECT_EQ(mid[0].name, whole[1].name);
+  ASSERT_EQ(mid[0].labels.size(), whole[1].labels.size());
+  for (std::size_t s = 0; s < mid[0].labels.size(); ++s) {
+    EXPECT_EQ(mid[0].labels[s].label, whole[1].labels[s].label) << s;
+    EXPECT_EQ(mid[0].labels[s].probability, whole[1].labels[s].probability) << s;
+  }
+  std::vector<PreparedView> part(all.size());
+  for (std::size_t i = 0; i < all.size(); ++i) part[i].source.camera = all[i].camera();
+  part[1] = all[1];
+  try {
+    label_views(part, {}, {}, 1, 2);
+    FAIL() << "a view was scored in a neighbour that was not prepared";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("view 1 it is a neighbour of, is not prepared"), std::string::npos)
+        << e.what();
+  }
+  EXPECT_THROW(label_views(all, {}, {}, 2, 1), std::invalid_argument);
+}
+
 TEST(Bayes, ReferenceDepthAndTheDepthTest) {
   const auto in = make_views({0.0}, slanted(30));
   const PreparedView v = prepare_view(in[0], {});

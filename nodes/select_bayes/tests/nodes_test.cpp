@@ -9,6 +9,8 @@
 #include "ibrflow/select_bayes/report.h"
 #include "ibrflow/scene_synthetic/nodes.h"
 
+#include "ibrflow/executor.h"
+#include "ibrflow/cache.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow_test/runtime.h"
 #include "ibrflow_test/temp_dir.h"
@@ -241,6 +243,38 @@ TEST_F(BayesNode, SyntheticStreetChainGivesLabelsPerMaterial) {
             << m.at("proportions").at("std").dump() << "\nmaterials: " << mats.dump()
             << "\ncounts: " << m.at("proportions").at("counts").dump() << "\nbayes wall s: " << r.find("bayes")->wall_s
             << " timings " << m.at("timings_s").dump() << "\n";
+}
+
+// Chunks of 2 of the 6 views (each scored in its neighbours, which only
+// the halo prepares) equal the whole run file for file, meta included but
+// the stage times.
+TEST_F(BayesNode, ChunksOfViewsEqualTheWholeRun) {
+  const Graph g = chain(true);
+  const RunResult whole = rt.run(g);
+  ASSERT_TRUE(whole.ok()) << whole.find("bayes")->error;
+  Cache cache(rt.dir() / "chunked");
+  RunOptions o;
+  o.chunk_size = 2;
+  const RunResult split = Executor(rt.registry(), cache).run(g, o);
+  ASSERT_TRUE(split.ok()) << split.find("bayes")->error;
+  const Artifact a = rt.output(whole, "bayes", "labels"), b = Artifact::open(split.find("bayes")->outputs.at("labels"));
+  EXPECT_EQ(a.files(), b.files());
+  json ma = a.meta(), mb = b.meta();
+  for (json* m : {&ma, &mb}) m->erase("producer"), m->erase("timings_s");
+  EXPECT_EQ(ma, mb);
+  EXPECT_EQ(b.meta().at("producer").at("chunks").at("count"), 3);
+  EXPECT_TRUE(b.meta().at("timings_s").contains("merge"));
+
+  // In one run, windows of 2 views (each preparing its neighbours, then
+  // freeing them) give the same labels; the window is not in the key.
+  Graph windowed = g;
+  for (auto& nd : windowed.nodes)
+    if (nd.id == "bayes") nd.params["window"] = 2;
+  Cache wcache(rt.dir() / "windowed");
+  const RunResult w = Executor(rt.registry(), wcache).run(windowed, RunOptions{});
+  ASSERT_TRUE(w.ok()) << w.find("bayes")->error;
+  EXPECT_EQ(w.find("bayes")->key, whole.find("bayes")->key);
+  EXPECT_EQ(Artifact::open(w.find("bayes")->outputs.at("labels")).files(), a.files());
 }
 
 TEST_F(BayesNode, TruthWithoutTheViewNamesIt) {

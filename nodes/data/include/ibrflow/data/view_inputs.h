@@ -10,6 +10,8 @@
 #include "ibrflow/node.h"
 
 #include <functional>
+#include <optional>
+#include <utility>
 #include <vector>
 
 namespace ibrflow::data {
@@ -25,8 +27,9 @@ struct ViewInputs {
 
 // Reads ports `scene`, `superpixels`, `depth_samples`; throws NodeError when
 // their views do not match by name. Keeps the views of the node's chunk
-// (NodeContext::item_range), all of them when it runs whole.
-ViewInputs read_view_inputs(NodeContext& ctx);
+// (NodeContext::item_range), all of them when it runs whole, or `views`
+// [first, last) where given (a chunk that also needs its views' neighbours).
+ViewInputs read_view_inputs(NodeContext& ctx, std::optional<std::pair<int, int>> views = std::nullopt);
 
 // The views a chunked per-view node splits: those of its `superpixels`.
 int superpixel_views_of(const InputMap& inputs);

@@ -89,6 +89,7 @@ enum LabelFlags : int {
 
 struct BayesParams {
   int neighbours = 4;                 // views scored per superpixel, 0 = all in front
+  int window = 16;                    // views labelled at a time (memory); results do not depend on it
   double sigma_geom = 4.0;            // px, sigma of Eq. 3.14
   double sigma_photo_planar = 250.0;  // MSE units (8-bit^2), sigma2 for FPLAN and PLAN
   double sigma_photo_swarp = 300.0;   // MSE units, sigma2 for SWARP (larger: planar wins ties)
@@ -164,8 +165,12 @@ struct Hooks {
   std::function<void()> check_cancel;                        // may throw
 };
 
-// Labels every superpixel of every view (TBB over views and superpixels).
+// Labels every superpixel of views [first, last) (last < 0: to the end;
+// TBB over views and superpixels). A view is scored in its neighbour_views,
+// so those must be prepared; a view that is neither labelled nor a
+// neighbour needs only its camera (a chunk over views prepares its own and
+// their neighbours).
 std::vector<data::LabelView> label_views(std::span<const PreparedView> views, const BayesParams& p,
-                                         const Hooks& hooks = {});
+                                         const Hooks& hooks = {}, int first = 0, int last = -1);
 
 }  // namespace ibrflow::select_bayes
