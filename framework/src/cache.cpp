@@ -77,6 +77,18 @@ std::string stamp_of(const Artifact& a) {
   return out;
 }
 
+// The same from stamps taken earlier (ArtifactWriter::hashed_stamps);
+// empty when one of the artifact's files has none.
+std::string stamp_of(const Artifact& a, const std::map<std::string, std::string>& earlier) {
+  std::string out;
+  for (const auto& [rel, info] : a.files()) {
+    const auto it = earlier.find(rel);
+    if (it == earlier.end() || it->second.empty()) return {};
+    out += rel + ":" + it->second + ";";
+  }
+  return out;
+}
+
 }  // namespace
 
 Cache::Cache(fs::path root) : root_(fs::absolute(std::move(root))) { fs::create_directories(root_ / ".staging"); }
@@ -163,14 +175,10 @@ std::map<std::string, Artifact> Cache::commit(
     // Files unchanged since their writer hashed them need not be read
     // again, neither by the lookup below nor by the next job's: at 1,000
     // views that is 5.5 GB per entry. A rename keeps inodes and ctimes.
-    const auto h = hashed.find(port);
-    bool unchanged = h != hashed.end() && h->second.size() == a.files().size();
-    for (const auto& [rel, info] : a.files()) {
-      if (!unchanged) break;
-      const auto f = h->second.find(rel);
-      unchanged = f != h->second.end() && !f->second.empty() && f->second == file_stamp(a.dir() / rel);
+    if (const auto h = hashed.find(port); h != hashed.end()) {
+      const std::string now = stamp_of(a);
+      if (!now.empty() && now == stamp_of(a, h->second)) stamps[port] = now;
     }
-    if (unchanged) stamps[port] = stamp_of(a);
   }
   e["outputs"] = outs;
   write_file_atomic(staging / "verified.json", stamps.dump() + "\n", false);

@@ -14,7 +14,6 @@
 
 #include "ibrflow/data/image_set.h"
 #include "ibrflow/data/npy.h"
-#include "ibrflow/data/view_merge.h"
 #include "ibrflow/fsutil.h"
 #include "ibrflow/gl/gl.h"
 #include "ibrflow/node.h"

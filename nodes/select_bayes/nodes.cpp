@@ -171,7 +171,13 @@ void run_bayes(NodeContext& ctx) {
   const int n = static_cast<int>(cams.size());
   const auto own = ctx.item_range(n);
   const int b = own.first, e = own.second;
-  const std::vector<data::PlaneView> all_planes = data::read_planes(ctx.input("planes"));
+  // Each window reads its own views' planes: all of them, per chunk, made a
+  // chunked run quadratic in views.
+  int plane_views = 0;
+  data::read_planes(ctx.input("planes"), 0, 0, &plane_views);
+  if (plane_views != n)
+    throw NodeError("input 'planes' has " + std::to_string(plane_views) + " views but 'superpixels' has " +
+                    std::to_string(n) + "; both must come from the same scene");
   std::optional<MaterialTruth> truth;
   if (ctx.has_input("truth")) {
     try {
@@ -198,10 +204,7 @@ void run_bayes(NodeContext& ctx) {
       for (int k : neighbour_views(cams, j, p.neighbours)) lo = std::min(lo, k), hi = std::max(hi, k + 1);
     const auto prepare_start = Clock::now();
     const data::ViewInputs in = data::read_view_inputs(ctx, std::pair{lo, hi});
-    const std::vector<data::PlaneView> planes =
-        static_cast<int>(all_planes.size()) == n
-            ? std::vector<data::PlaneView>(all_planes.begin() + lo, all_planes.begin() + hi)
-            : all_planes;
+    const std::vector<data::PlaneView> planes = data::read_planes(ctx.input("planes"), lo, hi);
     check_planes(in, planes);
     data::for_each_view(ctx, in, "prepared", [&](int i, const data::SuperpixelView& v) {
       const auto ii = static_cast<std::size_t>(i);

@@ -9,11 +9,15 @@
 
 namespace ibrflow::data {
 
-std::size_t NpyArray::count() const {
+namespace {
+std::size_t product(const std::vector<std::size_t>& shape) {
   std::size_t n = 1;
   for (auto s : shape) n *= s;
   return n;
 }
+}  // namespace
+
+std::size_t NpyArray::count() const { return product(shape); }
 
 namespace {
 std::size_t item_size(const std::string& dtype, const std::filesystem::path& f) {
@@ -96,18 +100,18 @@ NpyReader::NpyReader(const std::filesystem::path& file) : file_(file), f_(std::m
       pos += used;
     }
   }
-  std::size_t count = 1;
-  for (auto n : shape_) count *= n;
   row_bytes_ = item_size(dtype_, file);
   for (std::size_t k = 1; k < shape_.size(); ++k) row_bytes_ *= shape_[k];
   rows_ = shape_.empty() ? 1 : shape_[0];
-  const std::size_t need = count * item_size(dtype_, file);
+  const std::size_t need = count() * item_size(dtype_, file);
   data_offset_ = off + hlen;
   if (size - data_offset_ < need)
     throw bad("truncated data: " + std::to_string(size - data_offset_) + " bytes, need " + std::to_string(need));
 }
 
 NpyReader::~NpyReader() = default;
+
+std::size_t NpyReader::count() const { return product(shape_); }
 
 void NpyReader::read_rows(std::size_t first, std::size_t n, void* out) {
   if (first > rows_ || n > rows_ - first)

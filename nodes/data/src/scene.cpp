@@ -279,11 +279,9 @@ Scene read_scene(const Artifact& a, const SceneParts& parts) {
     // Scanned in blocks: a chunk keeps a few of its own views' rows out of
     // 12.5 M at 1,000 views, and never holds the 400 MB table.
     NpyReader tr(a.file("tracks.npy"));
-    std::size_t count = 1;
-    for (auto n : tr.shape()) count *= n;
-    if (tr.dtype() != "<f8" || (count > 0 && (tr.shape().size() != 2 || tr.shape()[1] != 4)))
+    if (tr.dtype() != "<f8" || (tr.count() > 0 && (tr.shape().size() != 2 || tr.shape()[1] != 4)))
       throw DataError(where + ": tracks.npy must be float64 [M, 4]");
-    const std::size_t rows = count / 4;
+    const std::size_t rows = tr.count() / 4;
     const double views = static_cast<double>(s.cameras.size());
     constexpr std::size_t kBlock = 1 << 15;  // rows: 1 MB
     std::vector<double> block(4 * std::min(rows, kBlock));

@@ -459,9 +459,11 @@ void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views) {
   write_tables(out, DataType::Planes, kPlaneIndex, "planes", "planes.npy", kPlaneCols, tables);
 }
 
-std::vector<PlaneView> read_planes(const Artifact& a) {
+std::vector<PlaneView> read_planes(const Artifact& a) { return read_planes(a, 0, -1, nullptr); }
+
+std::vector<PlaneView> read_planes(const Artifact& a, int first, int last, int* views) {
   std::vector<PlaneView> out;
-  for (auto& t : read_tables(a, DataType::Planes, kPlaneIndex, "planes", kPlaneCols)) {
+  for (auto& t : read_tables(a, DataType::Planes, kPlaneIndex, "planes", kPlaneCols, first, last, views)) {
     PlaneView v;
     v.name = t.name;
     const std::string rel = t.entry["planes"].get<std::string>();

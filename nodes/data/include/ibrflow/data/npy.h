@@ -72,6 +72,7 @@ class NpyReader {
   NpyReader& operator=(const NpyReader&) = delete;
   const std::string& dtype() const { return dtype_; }
   const std::vector<std::size_t>& shape() const { return shape_; }
+  std::size_t count() const;                            // items: the product of the shape
   std::size_t rows() const { return rows_; }            // shape[0] (1 for a scalar)
   std::size_t row_bytes() const { return row_bytes_; }  // item size x the other axes
   // Rows [first, first + n) into `out` (n * row_bytes() bytes).

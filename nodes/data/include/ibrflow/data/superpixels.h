@@ -147,5 +147,7 @@ std::vector<DepthSampleView> read_depth_samples(const Artifact& a, int first, in
 
 void write_planes(ArtifactWriter& out, const std::vector<PlaneView>& views);
 std::vector<PlaneView> read_planes(const Artifact& a);
+// Views [first, last) only, as read_depth_samples' range.
+std::vector<PlaneView> read_planes(const Artifact& a, int first, int last, int* views = nullptr);
 
 }  // namespace ibrflow::data
